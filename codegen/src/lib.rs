@@ -1,0 +1,1 @@
+//! flatarm-codegen: the generator behind `flat_robot!` (work in progress).

@@ -1,0 +1,2 @@
+//! The `flatarm` command line (being written).
+fn main() {}
