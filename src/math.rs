@@ -66,3 +66,13 @@ pub fn copy_into(dst: &mut [f64], src: &[f64]) {
         *d = *s;
     }
 }
+
+/// Copies rows of `[q, qd, qdd]` into a fixed-size array, zero-filling what `src` lacks.
+#[inline(always)]
+pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
+    let mut out = [[0.0; 3]; N];
+    for (o, s) in out.iter_mut().zip(src) {
+        *o = *s;
+    }
+    out
+}

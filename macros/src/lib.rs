@@ -1,9 +1,71 @@
-//! `flat_robot!`: a thin proc macro over `flatarm-codegen` (work in progress).
-use proc_macro::TokenStream;
+//! `flat_robot!`: a thin proc macro over [`flatarm_codegen`].
+//!
+//! It resolves the path literal against the invoking crate's `CARGO_MANIFEST_DIR`, asks the
+//! generator for the robot's items, and turns every generator error into a `compile_error!` at the
+//! literal's span. All the work (and its tests) lives in `flatarm-codegen`.
 
-/// Expands a robot YAML file into a flat robot type (work in progress).
+use proc_macro::TokenStream;
+use quote::quote;
+use syn::LitStr;
+
+/// Expands a robot YAML file into a flat robot type with straight-line dynamics.
+///
+/// ```ignore
+/// flatarm::flat_robot!("robots/4dof.yaml");
+/// let m = Paper4dof::mass_matrix(&[0.1, 0.2, 0.3, 0.0]);
+/// ```
+///
+/// The path is relative to the crate's manifest directory, or, when it starts with `./` or
+/// `../`, to the source file that invokes the macro (as for `include_str!`). An unbalanced design, an invalid
+/// field or an unreadable file fails the build with a message naming the file, the field and what
+/// would be valid. Editing the YAML file makes cargo expand the macro again.
 #[proc_macro]
 pub fn flat_robot(input: TokenStream) -> TokenStream {
-    let _ = input;
-    "compile_error!(\"flat_robot! is not implemented yet\");".parse().unwrap_or_default()
+    let lit = match syn::parse::<LitStr>(input) {
+        Ok(lit) => lit,
+        Err(e) => {
+            let msg = format!("{e}; flat_robot! takes the path of a robot YAML file, e.g. flat_robot!(\"robots/4dof.yaml\")");
+            return syn::Error::new(e.span(), msg).to_compile_error().into();
+        }
+    };
+    expand(&lit).unwrap_or_else(|e| e.to_compile_error()).into()
+}
+
+fn expand(lit: &LitStr) -> Result<proc_macro2::TokenStream, syn::Error> {
+    let rel = lit.value();
+    // Like askama, a plain path is relative to the crate's manifest directory; like
+    // `include_str!`, a path starting with `./` or `../` is relative to the invoking source file.
+    let source_relative = rel.starts_with("./") || rel.starts_with("../");
+    let base = if source_relative {
+        proc_macro::Span::call_site()
+            .local_file()
+            .and_then(|f| f.parent().map(std::path::Path::to_path_buf))
+            .unwrap_or_default()
+    } else {
+        std::path::PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default())
+    };
+    let path = base.join(&rel);
+    let model = flatarm_codegen::load(&path, &rel).map_err(|err| {
+        let text = err.to_string();
+        let mut errors = text.lines().map(|line| syn::Error::new(lit.span(), line));
+        let mut first = errors.next().unwrap_or_else(|| syn::Error::new(lit.span(), "invalid robot description"));
+        for e in errors {
+            first.combine(e);
+        }
+        first
+    })?;
+    let items = flatarm_codegen::generate(&model);
+    // Cargo re-expands the macro when the YAML file changes because the expansion reads it with
+    // `include_str!`. The path is either source-relative (as written) or built from the crate's
+    // manifest dir at compile time, so no absolute path of this machine is baked into the output.
+    let track = if source_relative {
+        quote!(include_str!(#rel))
+    } else {
+        let rooted = format!("/{rel}");
+        quote!(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), #rooted)))
+    };
+    Ok(quote! {
+        const _: &str = #track;
+        #items
+    })
 }

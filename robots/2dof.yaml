@@ -1,0 +1,24 @@
+# The 2-DOF prototype of Tonan et al. (Robotica 2024), Tables I and II, as a balanced design.
+#
+# Table I gives link 2 a mass of 8.7 g, a_G = 0 and a counterweight of 8.7 g at 0.08 m, which
+# would put link 2's centre of mass 40 mm behind its joint. The paper's formulas and its measured
+# 1.4 Hz treat link 2 as balanced, so link 2 here is the balanced assembly: mass 8.7 g + 8.7 g,
+# centre of mass on joint 2, barycentric inertia 3.5e-5 kg m^2 (I*_2 = 3.5e-5). Link 1 need not be
+# balanced (its static moment never enters the dynamics in a horizontal plane).
+# The literal table is tests/ui/paper_table_1_literal.yaml, which must fail to build.
+name: paper_2dof
+description: "Tonan et al. 2024, section 4: one motor, one passive joint with a spring and viscous friction."
+plane: horizontal
+links:
+  - mass: 2.55e-2      # kg
+    inertia: 4.5e-5    # kg m^2, about the link's centre of mass
+    length: 0.13       # m, joint 1 to joint 2
+    com: 7.1e-2        # m, centre of mass from joint 1
+  - mass: 1.74e-2      # kg: 8.7 g link + 8.7 g counterweight
+    inertia: 3.5e-5
+    length: 0.08
+    com: 0.0           # balanced: centre of mass on joint 2
+passive_joints:
+  - joint: 2
+    stiffness: 2.6e-3  # N m/rad (Table II)
+    damping: 1.87e-5   # N m s/rad (Table II)
