@@ -18,6 +18,8 @@ mod robot;
 
 pub use robot::{FlatRobot, Link, PassiveJoint, Spec};
 
+#[cfg(feature = "cli")]
+pub mod dynamic;
 #[cfg(feature = "std")]
 pub mod laws;
 #[cfg(feature = "std")]

@@ -109,12 +109,12 @@ pub fn check(robot: &Robot) -> Result<MassProperties, Error> {
             continue;
         }
         let moment = l.mass * l.com + distal * l.length; // what the counterweight must cancel
-        let assumption = if changed_beyond { " (with the counterweights suggested for the links beyond)" } else { "" };
+        let assumption = if changed_beyond { ", once the links beyond are balanced as suggested" } else { "" };
         let fix = if l.has_counterweight {
             let mc = moment / l.counterweight_distance;
             suggested[k] = mc;
             format!(
-                "a counterweight of {} kg at its distance {} m would balance it{assumption} (it has {} kg)",
+                "a counterweight of {} kg at its distance {} m would balance it (it has {} kg){assumption}",
                 fmt_num(mc),
                 fmt_num(l.counterweight_distance),
                 fmt_num(l.counterweight_mass)

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./missing_field.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./no_such_robot.yaml");
+
+fn main() {}

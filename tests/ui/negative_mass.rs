@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./negative_mass.yaml");
+
+fn main() {}

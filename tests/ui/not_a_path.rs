@@ -1,0 +1,3 @@
+flatarm::flat_robot!(4);
+
+fn main() {}

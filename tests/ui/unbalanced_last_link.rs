@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./unbalanced_last_link.yaml");
+
+fn main() {}

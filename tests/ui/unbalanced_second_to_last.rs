@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./unbalanced_second_to_last.yaml");
+
+fn main() {}

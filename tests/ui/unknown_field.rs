@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./unknown_field.yaml");
+
+fn main() {}
