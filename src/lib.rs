@@ -28,5 +28,7 @@ pub mod metrics;
 pub mod plan;
 #[cfg(feature = "std")]
 pub mod reference;
+#[cfg(feature = "cli")]
+pub mod report;
 #[cfg(feature = "std")]
 pub mod simulate;
