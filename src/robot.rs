@@ -88,10 +88,11 @@ pub trait FlatRobot {
 
     /// Motor torques `tau_1 ..= tau_{n-p}` through the recursion from the tip (paper eqs. 6, 15).
     ///
-    /// `proximal[i] = [q, qd, qdd]` of joint `i+1` for the joints `1..n-p` (the flat outputs
+    /// `proximal[i] = [q, qd, qdd]` of joint `i+1` for the joints `1..=n-p-1` (the flat outputs
     /// `y_2 ..= y_{n-p}` and their first two derivatives); `tail_torque` is the torque that the
     /// last motor (joint `n-p`) passes to the balanced tail, `J_{n-p} thdd_{n-p} + tau_{n-p+1}`,
     /// as a torque law computes it from `y1`; `tail_angle` is the absolute angle `th_{n-p}`
-    /// (used only by the gravity term of an unbalanced link 1 when `n-p = 1`).
+    /// (used only by the gravity term `g S_(n-p) cos(th_(n-p))` of an unbalanced link 1 when
+    /// `n-p = 1`, which implementations add to every motor torque).
     fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]);
 }
