@@ -14,6 +14,7 @@
 pub use flatarm_macros::flat_robot;
 
 pub mod math;
+pub mod params;
 mod robot;
 
 pub use robot::{FlatRobot, Link, PassiveJoint, Spec};

@@ -9,7 +9,7 @@
 
 use crate::balance::{self, LinkBalance, MassProperties};
 use crate::error::Error;
-use crate::expr::{Graph, Id};
+use crate::expr::{Graph, Id, Role};
 use crate::model::Robot;
 
 /// A torque law that the generator emits as straight-line code.
@@ -284,7 +284,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
                      with the distal mass lumped at its far joint, kg m^2.",
                     k + 1
                 ),
-                None,
+                Role::Inertia(k),
             )
         })
         .collect();
@@ -293,7 +293,8 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         h[i][i] = j[i];
         for l in i + 1..n {
             let v = robot.links[i].length * s_eff[l];
-            if v != 0.0 {
+            // A parametric robot keeps every coupling the balance conditions do not force to zero.
+            if v != 0.0 || (robot.parametric && !balance[l].required) {
                 let id = g.symbol(
                     &format!("H_{}_{}", i + 1, l + 1),
                     v,
@@ -303,7 +304,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
                         l + 1,
                         balance::fmt_num(s_eff[l])
                     ),
-                    None,
+                    Role::Coupling(i, l),
                 );
                 h[i][l] = id;
                 h[l][i] = id;
@@ -313,38 +314,40 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let gs: Vec<Id> = (0..n)
         .map(|k| {
             let v = robot.gravity * s_eff[k];
-            if v == 0.0 {
+            if v == 0.0 && !(robot.parametric && robot.gravity != 0.0 && !balance[k].required) {
                 zero
             } else {
                 g.symbol(
                     &format!("G_S_{}", k + 1),
                     v,
                     &format!("`g S_{0}`: gravity moment of links {0}..{n} about joint {0}, N m.", k + 1),
-                    None,
+                    Role::GravityMoment(k),
                 )
             }
         })
         .collect();
     let a: Vec<Id> = (0..n)
         .map(|k| {
-            g.symbol(&format!("A_{}", k + 1), robot.links[k].length, &format!("`a_{}`: length of link {}, m.", k + 1, k + 1), None)
+            g.symbol(&format!("A_{}", k + 1), robot.links[k].length, &format!("`a_{}`: length of link {}, m.", k + 1, k + 1), Role::Length(k))
         })
         .collect();
     let stiff: Vec<Id> = robot
         .passive
         .iter()
-        .map(|pj| g.symbol(&format!("K_{}", pj.joint), pj.stiffness, &format!("`k_{}`: stiffness of passive joint {}, N m/rad.", pj.joint, pj.joint), None))
+        .enumerate()
+        .map(|(i, pj)| g.symbol(&format!("K_{}", pj.joint), pj.stiffness, &format!("`k_{}`: stiffness of passive joint {}, N m/rad.", pj.joint, pj.joint), Role::Stiffness(i)))
         .collect();
     let damp: Vec<Option<Id>> = robot
         .passive
         .iter()
-        .map(|pj| {
-            (pj.damping != 0.0).then(|| {
+        .enumerate()
+        .map(|(i, pj)| {
+            (pj.damping != 0.0 || robot.parametric).then(|| {
                 g.symbol(
                     &format!("C_{}", pj.joint),
                     pj.damping,
                     &format!("`c_{}`: viscous damping of passive joint {}, N m s/rad.", pj.joint, pj.joint),
-                    None,
+                    Role::Damping(i),
                 )
             })
         })

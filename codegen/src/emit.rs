@@ -4,7 +4,7 @@
 
 use crate::balance::fmt_num;
 use crate::derive::{Function, Model, Shape};
-use crate::expr::{Graph, Id, Node};
+use crate::expr::{Graph, Id, Node, Role};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
@@ -86,6 +86,8 @@ fn velocity_label(g: &Graph, id: Id, wide: bool) -> Option<(String, String)> {
 struct Printer<'a> {
     g: &'a Graph,
     bound: HashMap<Id, Ident>,
+    /// Named constants are fields of `self` (parametric robot) rather than associated consts.
+    parametric: bool,
 }
 
 impl Printer<'_> {
@@ -104,8 +106,14 @@ impl Printer<'_> {
                 (float_lit(x), if x < 0.0 { Prec::Unary } else { Prec::Atom })
             }
             Node::Sym(s) => {
-                let name = ident(&g.symbols()[*s as usize].name);
-                (quote!(Self::#name), Prec::Atom)
+                let name = &g.symbols()[*s as usize].name;
+                if self.parametric {
+                    let field = ident(&name.to_lowercase());
+                    (quote!(self.#field), Prec::Atom)
+                } else {
+                    let name = ident(name);
+                    (quote!(Self::#name), Prec::Atom)
+                }
             }
             Node::Var(v) => {
                 let name = ident(&g.vars()[*v as usize].name);
@@ -209,7 +217,7 @@ impl Printer<'_> {
 }
 
 /// The `let` bindings and result expression of one function.
-fn body(g: &Graph, f: &Function, n: usize) -> TokenStream {
+fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
     let reach = g.reachable(&f.outputs);
     let mut uses: HashMap<Id, usize> = HashMap::new();
     for &id in &reach {
@@ -221,7 +229,7 @@ fn body(g: &Graph, f: &Function, n: usize) -> TokenStream {
         *uses.entry(o).or_default() += 1;
     }
     let wide = n >= 10;
-    let mut p = Printer { g, bound: HashMap::new() };
+    let mut p = Printer { g, bound: HashMap::new(), parametric };
     let mut lets = TokenStream::new();
     let mut temp = 0;
     let mut taken = std::collections::HashSet::new();
@@ -331,7 +339,7 @@ fn ty(shape: Shape) -> TokenStream {
     }
 }
 
-fn function(g: &Graph, f: &Function, n: usize) -> TokenStream {
+fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
     let name = ident(&f.name);
     let reach: std::collections::HashSet<Id> = g.reachable(&f.outputs).into_iter().collect();
     let params = f.args.iter().map(|a| {
@@ -350,13 +358,14 @@ fn function(g: &Graph, f: &Function, n: usize) -> TokenStream {
     for a in &f.args {
         doc.push_str(&format!("\n\n`{}`: {}.", a.name, a.doc));
     }
-    let body = body(g, f, n);
+    let body = body(g, f, n, parametric);
+    let receiver = if parametric { quote!(&self,) } else { quote!() };
     let doc = doc_attrs(&doc);
     quote! {
         #doc
         #[inline]
         #[must_use]
-        pub fn #name(#(#params),*) -> #ret {
+        pub fn #name(#receiver #(#params),*) -> #ret {
             #body
         }
     }
@@ -421,13 +430,147 @@ pub fn items(model: &Model) -> TokenStream {
         let doc = doc_attrs(&doc);
         quote!(#doc pub const NATURAL_FREQUENCY: f64 = #v;)
     });
-    let fns = model.functions.iter().map(|f| function(g, f, n));
+    let fns: Vec<TokenStream> = model.functions.iter().map(|f| function(g, f, n, r.parametric)).collect();
     let law_derivs = model.tail.iter().map(|t| {
         let c = format_ident!("{}_DERIVATIVES", t.law.snake().to_uppercase());
         let d = int(t.derivatives);
         let doc = doc_attrs(&format!("Highest derivative of y1 that the {} law needs.", t.law.snake().replace('_', "-")));
         quote!(#doc pub const #c: usize = #d;)
     });
+    if r.parametric {
+        let links: Vec<TokenStream> = links.collect();
+        let passive: Vec<TokenStream> = passive.collect();
+        let tol = float_lit(r.tolerance);
+        let fields: Vec<Ident> = g.symbols().iter().map(|s| ident(&s.name.to_lowercase())).collect();
+        let field_docs = g.symbols().iter().map(|s| doc_attrs(&s.doc));
+        let values = g.symbols().iter().map(|s| match s.role {
+            Role::Inertia(k) => quote!(props.inertia[#k]),
+            Role::Coupling(i, j) => quote!(links[#i].length * props.static_moment[#j]),
+            Role::GravityMoment(k) => quote!(Self::GRAVITY * props.static_moment[#k]),
+            Role::Length(k) => quote!(links[#k].length),
+            Role::Stiffness(i) => quote!(passive_joints[#i].stiffness),
+            Role::Damping(i) => quote!(passive_joints[#i].damping),
+            Role::Other => quote!(0.0),
+        });
+        let tail_sums = (m0..n).map(|k| {
+            let terms = (k..n).map(|l| quote!(props.inertia[#l]));
+            quote!(#(#terms)+*)
+        });
+        let freq = (p == 1).then(|| {
+            quote! {
+                /// Natural frequency of the tail with the last motor's torque zero (paper eq. 19),
+                /// rad/s: `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))`.
+                #[must_use]
+                pub fn natural_frequency(&self) -> f64 {
+                    let [i1, i2] = self.tail_inertias;
+                    ::flatarm::math::sqrt(self.passive_joints[0].stiffness * i1 / (i2 * (i1 - i2)))
+                }
+            }
+        });
+        let ty_doc = doc_attrs(&format!(
+            "`{name}`, parametric: the geometry, masses, stiffnesses and damping are run-time values \
+             (the description's are [`Self::nominal`]); the balance conditions are checked by [`Self::new`].\n\n\
+             Generated by flatarm from `{}`.",
+            r.file
+        ));
+        return quote! {
+            #ty_doc
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct #ty_name {
+                links: [::flatarm::Link; #n_lit],
+                passive_joints: [::flatarm::PassiveJoint; #p_lit],
+                static_moments: [f64; #n_lit],
+                tail_inertias: [f64; #np1],
+                #(#field_docs #fields: f64,)*
+            }
+
+            #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+            impl #ty_name {
+                /// Number of joints `n`.
+                pub const DOF: usize = #n_lit;
+                /// Number of motors `n - p` (joints `1..=n-p`).
+                pub const MOTORS: usize = #motors_lit;
+                /// Number of passive joints `p` at the end of the chain.
+                pub const PASSIVE: usize = #p_lit;
+                /// Gravity along -y, m/s^2 (fixed by the plane of the description).
+                pub const GRAVITY: f64 = #grav;
+                /// How far (m) a balanced assembly's centre of mass may sit off its joint.
+                pub const BALANCE_TOLERANCE: f64 = #tol;
+                /// The links of the description.
+                pub const NOMINAL_LINKS: [::flatarm::Link; #n_lit] = [#(#links),*];
+                /// The passive joints of the description.
+                pub const NOMINAL_PASSIVE_JOINTS: [::flatarm::PassiveJoint; #p_lit] = [#(#passive),*];
+                #(#law_derivs)*
+
+                /// The robot with the description's parameters.
+                pub fn nominal() -> Result<Self, ::flatarm::params::ParamError> {
+                    Self::new(Self::NOMINAL_LINKS, Self::NOMINAL_PASSIVE_JOINTS)
+                }
+
+                /// A robot with these parameters, if they are physical and keep the arm
+                /// differentially flat (the tail balanced within [`Self::BALANCE_TOLERANCE`]).
+                /// Balanced static moments are taken as exactly zero, as in the paper.
+                pub fn new(
+                    links: [::flatarm::Link; #n_lit],
+                    passive_joints: [::flatarm::PassiveJoint; #p_lit],
+                ) -> Result<Self, ::flatarm::params::ParamError> {
+                    let props = ::flatarm::params::check(&links, &passive_joints, Self::GRAVITY, Self::BALANCE_TOLERANCE)?;
+                    Ok(Self {
+                        static_moments: props.static_moment,
+                        tail_inertias: [#(#tail_sums),*],
+                        #(#fields: #values,)*
+                        links,
+                        passive_joints,
+                    })
+                }
+
+                /// The links.
+                pub fn links(&self) -> &[::flatarm::Link; #n_lit] {
+                    &self.links
+                }
+
+                /// The passive joints.
+                pub fn passive_joints(&self) -> &[::flatarm::PassiveJoint; #p_lit] {
+                    &self.passive_joints
+                }
+
+                /// Static moments `S_k`, kg m, as given (the tail's are within tolerance).
+                pub fn static_moments(&self) -> &[f64; #n_lit] {
+                    &self.static_moments
+                }
+
+                /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links, kg m^2.
+                pub fn tail_inertias(&self) -> &[f64; #np1] {
+                    &self.tail_inertias
+                }
+
+                #freq
+                #(#fns)*
+            }
+
+            impl ::flatarm::FlatRobot for #ty_name {
+                fn spec(&self) -> ::flatarm::Spec<'_> {
+                    ::flatarm::Spec { name: #name, links: &self.links, passive: &self.passive_joints, gravity: Self::GRAVITY }
+                }
+                fn mass_matrix(&self, q: &[f64], m: &mut [f64]) {
+                    ::flatarm::math::copy_into(m, self.mass_matrix(&::flatarm::math::array(q)).as_flattened());
+                }
+                fn coriolis(&self, q: &[f64], qd: &[f64], b: &mut [f64]) {
+                    ::flatarm::math::copy_into(b, &self.coriolis(&::flatarm::math::array(q), &::flatarm::math::array(qd)));
+                }
+                fn gravity(&self, q: &[f64], g: &mut [f64]) {
+                    ::flatarm::math::copy_into(g, &self.gravity(&::flatarm::math::array(q)));
+                }
+                fn tip(&self, q: &[f64]) -> [f64; 2] {
+                    self.tip(&::flatarm::math::array(q))
+                }
+                fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]) {
+                    let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
+                    ::flatarm::math::copy_into(tau, &self.proximal_torques(&prox, tail_torque, tail_angle));
+                }
+            }
+        };
+    }
     quote! {
         #type_doc
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -48,8 +48,27 @@ pub struct Symbol {
     pub value: f64,
     /// What it is, for doc comments and reports (formula and units).
     pub doc: String,
-    /// Its definition in terms of earlier symbols, if it is derived.
-    pub definition: Option<Id>,
+    /// What the constant stands for, so that a parametric robot can compute it at run time.
+    pub role: Role,
+}
+
+/// The physical meaning of a named constant (0-based link and passive-joint indices).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// `J_k`: inertia of link k about its joint with the distal mass lumped at its far joint.
+    Inertia(usize),
+    /// `h_ij = a_i S_j`.
+    Coupling(usize, usize),
+    /// `g S_k`.
+    GravityMoment(usize),
+    /// `a_k`.
+    Length(usize),
+    /// `k_j` of passive joint j.
+    Stiffness(usize),
+    /// `c_j` of passive joint j.
+    Damping(usize),
+    /// Anything else (tests).
+    Other,
 }
 
 /// An input variable.
@@ -173,10 +192,10 @@ impl Graph {
         self.num(1.0)
     }
 
-    /// A named constant with its value; `definition` (if any) expresses it in earlier symbols.
-    pub fn symbol(&mut self, name: &str, value: f64, doc: &str, definition: Option<Id>) -> Id {
+    /// A named constant with its value and meaning.
+    pub fn symbol(&mut self, name: &str, value: f64, doc: &str, role: Role) -> Id {
         let i = self.symbols.len() as u32;
-        self.symbols.push(Symbol { name: name.into(), value, doc: doc.into(), definition });
+        self.symbols.push(Symbol { name: name.into(), value, doc: doc.into(), role });
         self.intern(Node::Sym(i))
     }
 
@@ -498,7 +517,7 @@ mod tests {
         let mut g = Graph::new();
         let x = g.var("x");
         let y = g.var("y");
-        let k = g.symbol("K", 2.5, "a constant", None);
+        let k = g.symbol("K", 2.5, "a constant", Role::Other);
         let s = g.sin(x);
         let c = g.cos(y);
         let p = g.mul(&[k, s, c]);
@@ -514,8 +533,8 @@ mod tests {
     fn constant_operands_come_first() {
         let mut g = Graph::new();
         let x = g.var("x");
-        let k = g.symbol("K", 2.0, "", None);
-        let j = g.symbol("J", 3.0, "", None);
+        let k = g.symbol("K", 2.0, "", Role::Other);
+        let j = g.symbol("J", 3.0, "", Role::Other);
         let e = g.add(&[x, k, j]);
         match g.node(e) {
             Node::Add(ts) => {

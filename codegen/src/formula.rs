@@ -82,7 +82,7 @@ mod tests {
         let mut g = Graph::new();
         let x = g.var("x");
         let y = g.var("y");
-        let k = g.symbol("K", 2.0, "", None);
+        let k = g.symbol("K", 2.0, "", crate::expr::Role::Other);
         let s = g.add(&[x, y]);
         let e = g.mul(&[k, s]);
         assert_eq!(formula(&g, e), "K (x + y)");

@@ -33,6 +33,20 @@ pub fn load(path: &Path, display: &str) -> Result<Model, Error> {
     derive(&robot)
 }
 
+/// Choices made at the call site rather than in the YAML file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// Emit a parametric robot even if the file does not ask for one.
+    pub parametric: bool,
+}
+
+/// [`load`] with call-site options (`flat_robot!("robot.yaml", parametric)`).
+pub fn load_with(path: &Path, display: &str, options: Options) -> Result<Model, Error> {
+    let mut robot = model::load(path, display)?;
+    robot.parametric |= options.parametric;
+    derive(&robot)
+}
+
 /// Parses, validates, checks and derives a robot from YAML text.
 pub fn from_yaml(text: &str, display: &str) -> Result<Model, Error> {
     let robot = model::parse(text, display)?;

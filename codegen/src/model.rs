@@ -33,6 +33,8 @@ struct RobotFile {
     gravity: Option<f64>,
     #[serde(default)]
     balance_tolerance: Option<f64>,
+    #[serde(default)]
+    parametric: bool,
     links: Vec<LinkFile>,
     passive_joints: Vec<PassiveFile>,
 }
@@ -114,6 +116,9 @@ pub struct Robot {
     pub links: Vec<Link>,
     /// The passive joints, the last `p` joints in order.
     pub passive: Vec<Passive>,
+    /// Emit a parametric robot: geometry and masses are run-time values (the YAML's are the
+    /// nominal ones), and the balance conditions are checked when the robot is built.
+    pub parametric: bool,
 }
 
 impl Robot {
@@ -297,5 +302,6 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         tolerance,
         links,
         passive,
+        parametric: raw.parametric,
     })
 }

@@ -7,6 +7,36 @@
 use proc_macro::TokenStream;
 use quote::quote;
 use syn::LitStr;
+use syn::parse::{Parse, ParseStream};
+
+/// `"path/to/robot.yaml"` optionally followed by `, parametric`.
+struct Args {
+    path: LitStr,
+    options: flatarm_codegen::Options,
+}
+
+impl Parse for Args {
+    fn parse(input: ParseStream<'_>) -> syn::Result<Self> {
+        let path: LitStr = input.parse()?;
+        let mut options = flatarm_codegen::Options::default();
+        while input.parse::<Option<syn::Token![,]>>()?.is_some() {
+            if input.is_empty() {
+                break;
+            }
+            let word: syn::Ident = input.parse()?;
+            match word.to_string().as_str() {
+                "parametric" => options.parametric = true,
+                other => {
+                    return Err(syn::Error::new(
+                        word.span(),
+                        format!("unknown option `{other}`; the only option is `parametric`"),
+                    ));
+                }
+            }
+        }
+        Ok(Args { path, options })
+    }
+}
 
 /// Expands a robot YAML file into a flat robot type with straight-line dynamics.
 ///
@@ -15,23 +45,26 @@ use syn::LitStr;
 /// let m = Paper4dof::mass_matrix(&[0.1, 0.2, 0.3, 0.0]);
 /// ```
 ///
+/// `flat_robot!("robots/4dof.yaml", parametric)` makes the geometry and masses run-time
+/// parameters (`Paper4dof::new(links, passive_joints)` checks the balance and returns a `Result`).
+///
 /// The path is relative to the crate's manifest directory, or, when it starts with `./` or
 /// `../`, to the source file that invokes the macro (as for `include_str!`). An unbalanced design, an invalid
 /// field or an unreadable file fails the build with a message naming the file, the field and what
 /// would be valid. Editing the YAML file makes cargo expand the macro again.
 #[proc_macro]
 pub fn flat_robot(input: TokenStream) -> TokenStream {
-    let lit = match syn::parse::<LitStr>(input) {
-        Ok(lit) => lit,
+    let (lit, options) = match syn::parse::<Args>(input) {
+        Ok(Args { path, options }) => (path, options),
         Err(e) => {
             let msg = format!("{e}; flat_robot! takes the path of a robot YAML file, e.g. flat_robot!(\"robots/4dof.yaml\")");
             return syn::Error::new(e.span(), msg).to_compile_error().into();
         }
     };
-    expand(&lit).unwrap_or_else(|e| e.to_compile_error()).into()
+    expand(&lit, options).unwrap_or_else(|e| e.to_compile_error()).into()
 }
 
-fn expand(lit: &LitStr) -> Result<proc_macro2::TokenStream, syn::Error> {
+fn expand(lit: &LitStr, options: flatarm_codegen::Options) -> Result<proc_macro2::TokenStream, syn::Error> {
     let rel = lit.value();
     // Like askama, a plain path is relative to the crate's manifest directory; like
     // `include_str!`, a path starting with `./` or `../` is relative to the invoking source file.
@@ -45,7 +78,7 @@ fn expand(lit: &LitStr) -> Result<proc_macro2::TokenStream, syn::Error> {
         std::path::PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default())
     };
     let path = base.join(&rel);
-    let model = flatarm_codegen::load(&path, &rel).map_err(|err| {
+    let model = flatarm_codegen::load_with(&path, &rel, options).map_err(|err| {
         let text = err.to_string();
         let mut errors = text.lines().map(|line| syn::Error::new(lit.span(), line));
         let mut first = errors.next().unwrap_or_else(|| syn::Error::new(lit.span(), "invalid robot description"));
