@@ -103,15 +103,11 @@ impl Paper4dof {
         use ::flatarm::math::cos;
         let [_, q2, _, _] = *q;
         let c2 = cos(q2);
-        let t1 = Self::J_2 + Self::J_3 + Self::J_4 + Self::H_1_2 * c2;
+        let t1 = Self::H_1_2 * c2;
+        let t2 = t1 + (Self::J_2 + Self::J_3 + Self::J_4);
         [
-            [
-                Self::J_1 + Self::J_2 + Self::J_3 + Self::J_4 + 2.0 * Self::H_1_2 * c2,
-                t1,
-                Self::J_3 + Self::J_4,
-                Self::J_4,
-            ],
-            [t1, Self::J_2 + Self::J_3 + Self::J_4, Self::J_3 + Self::J_4, Self::J_4],
+            [(Self::J_1 + t1) + t2, t2, Self::J_3 + Self::J_4, Self::J_4],
+            [t2, Self::J_2 + Self::J_3 + Self::J_4, Self::J_3 + Self::J_4, Self::J_4],
             [
                 Self::J_3 + Self::J_4,
                 Self::J_3 + Self::J_4,

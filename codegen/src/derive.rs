@@ -249,6 +249,24 @@ impl Series {
     }
 }
 
+/// `a + b`: a flat sum when both are constant (so the compiler folds it and the reader sees one
+/// sum of named constants), else a kept two-term sum, so that a recursion computes each partial
+/// sum once.
+fn sum2(g: &mut Graph, a: Id, b: Id) -> Id {
+    if g.is_constant(a) && g.is_constant(b) { g.add(&[a, b]) } else { g.chain(a, b) }
+}
+
+/// `out_i = rows_i + out_(i+1)`: the sums from the tip inward, each computed once.
+fn suffix_sums(g: &mut Graph, rows: &[Id]) -> Vec<Id> {
+    let mut out = vec![g.zero(); rows.len()];
+    let mut acc = g.zero();
+    for i in (0..rows.len()).rev() {
+        acc = sum2(g, rows[i], acc);
+        out[i] = acc;
+    }
+    out
+}
+
 /// Checks `robot` (balance, law feasibility) and derives its model.
 pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let props = balance::check(robot)?;
@@ -386,16 +404,21 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             g.mul(&[h[k][l], c])
         }
     };
+    // M_ij = sum_{k >= i} sum_{l >= j} H_kl, computed in O(n^2) through suffix sums:
+    // R_kj = H_kj + R_k(j+1) along each row, then M_ij = R_ij + M_(i+1)j down each column.
+    let mut r = vec![vec![zero; n + 1]; n + 1];
+    for k in (0..n).rev() {
+        for jj in (0..n).rev() {
+            let hkj = hq(&mut g, k, jj);
+            r[k][jj] = sum2(&mut g, hkj, r[k][jj + 1]);
+        }
+    }
+    // Upper triangle only: M_(i+1)i = M_i(i+1) by symmetry, so M_ii = R_ii + M_i(i+1).
     let mut mm = vec![zero; n * n];
-    for i in 0..n {
-        for jj in i..n {
-            let mut terms = Vec::new();
-            for k in i..n {
-                for l in jj..n {
-                    terms.push(hq(&mut g, k, l));
-                }
-            }
-            let e = g.add(&terms);
+    for i in (0..n).rev() {
+        for jj in (i..n).rev() {
+            let below = if i + 1 == n { zero } else if jj == i { mm[i * n + i + 1] } else { mm[(i + 1) * n + jj] };
+            let e = sum2(&mut g, r[i][jj], below);
             mm[i * n + jj] = e;
             mm[jj * n + i] = e;
         }
@@ -424,7 +447,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             g.add(&terms)
         })
         .collect();
-    let b: Vec<Id> = (0..n).map(|i| g.add(&rows_b[i..])).collect();
+    let b = suffix_sums(&mut g, &rows_b);
     functions.push(Function {
         name: "coriolis".into(),
         doc: "Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): \
@@ -444,7 +467,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             }
         })
         .collect();
-    let gv: Vec<Id> = (0..n).map(|i| g.add(&rows_g[i..])).collect();
+    let gv = suffix_sums(&mut g, &rows_g);
     functions.push(Function {
         name: "gravity".into(),
         doc: "Gravity vector `g(q)` in relative joint angles (paper eq. 1): `g_i = sum_{k >= i} g S_k \
@@ -519,7 +542,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         out[m0] = g.add(&[tail, grav]);
         g.name_hint(out[m0], &format!("tau{}", m0 + 1));
         for k in (0..m0).rev() {
-            out[k] = g.chain(rows_p[k], out[k + 1]);
+            out[k] = sum2(g, rows_p[k], out[k + 1]);
             g.name_hint(out[k], &format!("tau{}", k + 1));
         }
         out
