@@ -22,6 +22,8 @@ pub use robot::{FlatRobot, Link, PassiveJoint, Spec};
 #[cfg(feature = "cli")]
 pub mod dynamic;
 #[cfg(feature = "std")]
+pub mod job;
+#[cfg(feature = "std")]
 pub mod laws;
 #[cfg(feature = "std")]
 pub mod metrics;
