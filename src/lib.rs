@@ -20,6 +20,8 @@ mod robot;
 pub use robot::{FlatRobot, Link, PassiveJoint, Spec};
 
 #[cfg(feature = "cli")]
+pub mod cli;
+#[cfg(feature = "cli")]
 pub mod dynamic;
 #[cfg(feature = "std")]
 pub mod job;

@@ -135,7 +135,7 @@ impl fmt::Display for PlanError {
                 f,
                 "passive joint {joint} is at {angle} rad at the {end} of the motion: the passive \
                  joints must be at rest (q = 0, spring unloaded) at both ends of a rest-to-rest \
-                 motion (|q| <= {REST_TOLERANCE})"
+                 motion (|q| <= {REST_TOLERANCE:e} rad)"
             ),
             PlanError::Singular { degree } => write!(
                 f,

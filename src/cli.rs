@@ -1,0 +1,140 @@
+//! The pieces of the `flatarm` command line that are worth testing on their own: torque-law
+//! names, CSV torque profiles, and the metrics as a table or JSON.
+
+use crate::job::Metrics;
+use crate::laws::Law;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Parses `frictionless`, `first-order`, `order:M` or `exact`.
+pub fn parse_law(s: &str) -> Result<Law, String> {
+    match s {
+        "frictionless" => Ok(Law::Frictionless),
+        "first-order" => Ok(Law::FirstOrder),
+        "exact" => Ok(Law::Exact),
+        _ => match s.strip_prefix("order:").map(str::parse::<usize>) {
+            Some(Ok(m)) if m <= 12 => Ok(Law::Order(m)),
+            Some(_) => Err(format!("invalid law `{s}`: order:M takes M from 0 to 12")),
+            None => Err(format!("invalid law `{s}`; valid: frictionless, first-order, order:M (M = 0..12), exact")),
+        },
+    }
+}
+
+/// Writes a torque profile as CSV with the header `t,tau_1,...,tau_m` (s, N m).
+pub fn write_profile(path: &Path, t: &[f64], tau: &[Vec<f64>]) -> Result<(), String> {
+    let err = |e: csv::Error| format!("cannot write {}: {e}", path.display());
+    let mut w = csv::Writer::from_path(path).map_err(err)?;
+    let m = tau.first().map_or(0, Vec::len);
+    let header: Vec<String> = std::iter::once("t".to_string()).chain((1..=m).map(|i| format!("tau_{i}"))).collect();
+    w.write_record(&header).map_err(err)?;
+    for (ti, row) in t.iter().zip(tau) {
+        let rec: Vec<String> = std::iter::once(format!("{ti:?}")).chain(row.iter().map(|v| format!("{v:?}"))).collect();
+        w.write_record(&rec).map_err(err)?;
+    }
+    w.flush().map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// A torque profile read from CSV: a uniform step and one row of motor torques per sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvProfile {
+    /// The time step, s.
+    pub dt: f64,
+    /// Torques per sample.
+    pub tau: Vec<Vec<f64>>,
+}
+
+/// Reads a profile written by [`write_profile`] (or by hand) for a robot with `motors` motors:
+/// the header must be `t,tau_1,...,tau_m`, times must start at 0 with a uniform step, and every
+/// value must be finite. Errors name the file and the line.
+pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, String> {
+    let name = path.display();
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let header = r.headers().map_err(|e| format!("{name}: {e}"))?.clone();
+    let want: Vec<String> = std::iter::once("t".to_string()).chain((1..=motors).map(|i| format!("tau_{i}"))).collect();
+    if header.iter().map(str::trim).ne(want.iter().map(String::as_str)) {
+        return Err(format!(
+            "{name}:1: the header must be `{}` for a robot with {motors} motor(s); got `{}`",
+            want.join(","),
+            header.iter().collect::<Vec<_>>().join(",")
+        ));
+    }
+    let mut t = Vec::new();
+    let mut tau = Vec::new();
+    for (i, rec) in r.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.map_err(|e| format!("{name}:{line}: {e}"))?;
+        let vals: Vec<f64> = rec
+            .iter()
+            .map(|v| v.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(|| format!("{name}:{line}: every value must be a finite number"))?;
+        t.push(vals[0]);
+        tau.push(vals[1..].to_vec());
+    }
+    if t.len() < 2 {
+        return Err(format!("{name}: a profile needs at least 2 samples (got {})", t.len()));
+    }
+    let dt = t[1] - t[0];
+    if t[0].abs() > 1e-12 || dt <= 0.0 {
+        return Err(format!("{name}:2: times must start at 0 and increase (got {} then {})", t[0], t[1]));
+    }
+    for (i, w) in t.windows(2).enumerate() {
+        if ((w[1] - w[0]) - dt).abs() > 1e-9 * dt.max(1.0) {
+            return Err(format!("{name}:{}: the time step must be uniform ({} s, got {} s)", i + 3, dt, w[1] - w[0]));
+        }
+    }
+    Ok(CsvProfile { dt, tau })
+}
+
+/// The metrics as the table `simulate` prints.
+pub fn metrics_table(name: &str, m: &Metrics, t_end: f64) -> String {
+    let mut s = String::new();
+    let degree = if m.degree > 0 { format!(", y1 degree {}", m.degree) } else { String::new() };
+    let _ = writeln!(s, "{name}: {} law{degree}, t_f = {} s, simulated to {:.3} s", m.law, m.tf, t_end);
+    for p in &m.passive {
+        let freq = p.frequency_hz.map_or("no oscillation".to_string(), |f| format!("{f:.4} Hz"));
+        let _ = writeln!(
+            s,
+            "  passive joint {}: residual {:.4} deg max, {:.4} deg peak-to-peak, {freq}",
+            p.joint,
+            p.max_deviation.to_degrees(),
+            p.peak_to_peak.to_degrees()
+        );
+    }
+    let settle = m.settle_time.map_or(format!("not within {} mm in the window", m.band_mm), |t| {
+        format!("within {} mm {:.4} s after t_f", m.band_mm, t)
+    });
+    let _ = writeln!(
+        s,
+        "  end effector: error at t_f {:.4} mm, residual {:.4} mm max ({:.4} mm peak-to-peak), {settle}",
+        m.tip_error_mm, m.tip_residual_mm, m.tip_residual_pp_mm
+    );
+    for (i, (pk, rms)) in m.peak_torque.iter().zip(&m.rms_torque).enumerate() {
+        let _ = writeln!(s, "  motor {}: peak {:.5} N m, RMS {:.5} N m", i + 1, pk, rms);
+    }
+    s
+}
+
+/// The metrics as JSON.
+pub fn metrics_json(name: &str, m: &Metrics) -> serde_json::Value {
+    serde_json::json!({
+        "robot": name,
+        "law": m.law.to_string(),
+        "degree": m.degree,
+        "tf_s": m.tf,
+        "torque_end_s": m.torque_end,
+        "passive": m.passive.iter().map(|p| serde_json::json!({
+            "joint": p.joint,
+            "residual_max_rad": p.max_deviation,
+            "residual_peak_to_peak_rad": p.peak_to_peak,
+            "frequency_hz": p.frequency_hz,
+        })).collect::<Vec<_>>(),
+        "tip_error_at_tf_mm": m.tip_error_mm,
+        "tip_residual_max_mm": m.tip_residual_mm,
+        "tip_residual_peak_to_peak_mm": m.tip_residual_pp_mm,
+        "settle_time_s": m.settle_time,
+        "band_mm": m.band_mm,
+        "peak_torque_nm": m.peak_torque,
+        "rms_torque_nm": m.rms_torque,
+    })
+}
