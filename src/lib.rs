@@ -37,3 +37,7 @@ pub mod reference;
 pub mod report;
 #[cfg(feature = "std")]
 pub mod simulate;
+#[cfg(feature = "cli")]
+pub mod datasheet;
+#[cfg(feature = "cli")]
+pub mod plot;

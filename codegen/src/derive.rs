@@ -138,6 +138,8 @@ pub struct Model {
     pub tail_inertias: Vec<f64>,
     /// Natural frequency of the tail (paper eq. 19), rad/s; `p = 1` only.
     pub natural_frequency: Option<f64>,
+    /// Things that build but look wrong (units off by 1000, an absurd natural frequency).
+    pub warnings: Vec<String>,
 }
 
 impl Model {
@@ -263,6 +265,45 @@ fn suffix_sums(g: &mut Graph, rows: &[Id]) -> Vec<Id> {
     for i in (0..rows.len()).rev() {
         acc = sum2(g, rows[i], acc);
         out[i] = acc;
+    }
+    out
+}
+
+/// Natural frequencies outside this band (Hz) are reported as implausible.
+pub const PLAUSIBLE_FREQUENCY_HZ: (f64, f64) = (0.01, 1000.0);
+
+/// Warnings for a design that builds but looks wrong: the usual cause is units off by 1000
+/// (mm for m, g for kg, N mm for N m).
+fn plausibility(robot: &Robot, props: &MassProperties, natural_frequency: Option<f64>) -> Vec<String> {
+    let mut out = Vec::new();
+    let units = "flatarm expects SI units (kg, m, kg m^2, N m/rad, N m s/rad): are some values in g, mm or N mm?";
+    let (lo, hi) = PLAUSIBLE_FREQUENCY_HZ;
+    let n = robot.dof();
+    let mut frequencies: Vec<(String, f64)> = Vec::new();
+    if let Some(w) = natural_frequency {
+        frequencies.push(("the tail's natural frequency (eq. 19)".into(), w));
+    }
+    for pj in &robot.passive {
+        let j = props.inertia[pj.joint - 1];
+        frequencies.push((format!("passive joint {}'s frequency with the motors locked", pj.joint), (pj.stiffness / j).sqrt()));
+    }
+    for (what, w) in frequencies {
+        let hz = w / std::f64::consts::TAU;
+        if !(lo..=hi).contains(&hz) {
+            out.push(format!(
+                "{}: {what} is {} Hz, outside the plausible {lo} to {hi} Hz; {units}",
+                robot.file,
+                balance::fmt_num(hz)
+            ));
+        }
+    }
+    for (k, l) in robot.links.iter().enumerate().take(n) {
+        if l.length > 10.0 {
+            out.push(format!("{}: links[{k}].length is {} m; {units}", robot.file, balance::fmt_num(l.length)));
+        }
+        if l.mass > 1000.0 {
+            out.push(format!("{}: links[{k}].mass is {} kg; {units}", robot.file, balance::fmt_num(l.mass)));
+        }
     }
     out
 }
@@ -679,5 +720,6 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         (robot.passive[0].stiffness * i1 / (i2 * (i1 - i2))).sqrt()
     });
 
-    Ok(Model { robot: robot.clone(), props, balance, graph: g, tail, functions, tail_inertias, natural_frequency })
+    let warnings = plausibility(robot, &props, natural_frequency);
+    Ok(Model { robot: robot.clone(), props, balance, graph: g, tail, functions, tail_inertias, natural_frequency, warnings })
 }

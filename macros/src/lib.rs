@@ -88,6 +88,20 @@ fn expand(lit: &LitStr, options: flatarm_codegen::Options) -> Result<proc_macro2
         first
     })?;
     let items = flatarm_codegen::generate(&model);
+    // Stable proc macros cannot emit warnings directly; the use of a deprecated item makes rustc
+    // print the message as a warning at the path literal, and the build goes on.
+    let warnings = model.warnings.iter().enumerate().map(|(i, w)| {
+        let name = quote::format_ident!("FLATARM_WARNING_{}", i, span = lit.span());
+        let note = format!("flatarm: {w}");
+        quote::quote_spanned! {lit.span()=>
+            const _: () = {
+                #[deprecated(note = #note)]
+                #[allow(non_upper_case_globals)]
+                const #name: () = ();
+                #name
+            };
+        }
+    });
     // Cargo re-expands the macro when the YAML file changes because the expansion reads it with
     // `include_str!`. The path is either source-relative (as written) or built from the crate's
     // manifest dir at compile time, so no absolute path of this machine is baked into the output.
@@ -99,6 +113,7 @@ fn expand(lit: &LitStr, options: flatarm_codegen::Options) -> Result<proc_macro2
     };
     Ok(quote! {
         const _: &str = #track;
+        #(#warnings)*
         #items
     })
 }
