@@ -16,3 +16,7 @@ links:
   - { mass: 0.02, inertia: 4.0e-5, length: 0.1, com: 0.0 }
 passive_joints:
   - { joint: 3, stiffness: 0.01, damping: 5.0e-5 }
+motion:                # from hanging down to raised, t_f = 0.8 s (for reports)
+  from: [-90, 0, 0]
+  to: [30, 40, 0]
+  time: 0.8

@@ -37,6 +37,16 @@ struct RobotFile {
     parametric: bool,
     links: Vec<LinkFile>,
     passive_joints: Vec<PassiveFile>,
+    #[serde(default)]
+    motion: Option<MotionFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MotionFile {
+    from: Vec<f64>,
+    to: Vec<f64>,
+    time: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -95,6 +105,17 @@ pub struct Passive {
     pub damping: f64,
 }
 
+/// A reference rest-to-rest motion (the `motion` section), used by reports and the main job.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefMotion {
+    /// Start joint angles, degrees (passive joints 0).
+    pub from_deg: Vec<f64>,
+    /// End joint angles, degrees (passive joints 0).
+    pub to_deg: Vec<f64>,
+    /// Motion time, s.
+    pub time: f64,
+}
+
 /// A validated robot description.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Robot {
@@ -116,6 +137,8 @@ pub struct Robot {
     pub links: Vec<Link>,
     /// The passive joints, the last `p` joints in order.
     pub passive: Vec<Passive>,
+    /// The reference point-to-point motion for reports, if the file gives one.
+    pub motion: Option<RefMotion>,
     /// Emit a parametric robot: geometry and masses are run-time values (the YAML's are the
     /// nominal ones), and the balance conditions are checked when the robot is built.
     pub parametric: bool,
@@ -291,6 +314,24 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
             }
         }
     }
+    if let Some(m) = &raw.motion {
+        check(&mut c, "motion.time", m.time, m.time > 0.0, "> 0 s");
+        for (what, v) in [("from", &m.from), ("to", &m.to)] {
+            if v.len() != n {
+                c.push(format!("motion.{what}"), format!("needs {n} joint angles in degrees, one per joint (got {})", v.len()));
+                continue;
+            }
+            for (j, a) in v.iter().enumerate() {
+                let passive_joint = j + p >= n;
+                let f = format!("motion.{what}[{j}]");
+                if passive_joint {
+                    check(&mut c, &f, *a, *a == 0.0, "0: a passive joint is at rest (spring unloaded) at both ends of the motion");
+                } else {
+                    check(&mut c, &f, *a, true, "in degrees");
+                }
+            }
+        }
+    }
     c.finish(file)?;
     Ok(Robot {
         file: file.to_string(),
@@ -303,5 +344,6 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         links,
         passive,
         parametric: raw.parametric,
+        motion: raw.motion.map(|m| RefMotion { from_deg: m.from, to_deg: m.to, time: m.time }),
     })
 }
