@@ -22,7 +22,11 @@ pub use robot::{FlatRobot, Link, PassiveJoint, Spec};
 #[cfg(feature = "cli")]
 pub mod cli;
 #[cfg(feature = "cli")]
+pub mod datasheet;
+#[cfg(feature = "cli")]
 pub mod dynamic;
+#[cfg(feature = "cli")]
+pub mod figures;
 #[cfg(feature = "std")]
 pub mod job;
 #[cfg(feature = "std")]
@@ -31,13 +35,11 @@ pub mod laws;
 pub mod metrics;
 #[cfg(feature = "std")]
 pub mod plan;
+#[cfg(feature = "cli")]
+pub mod plot;
 #[cfg(feature = "std")]
 pub mod reference;
 #[cfg(feature = "cli")]
 pub mod report;
 #[cfg(feature = "std")]
 pub mod simulate;
-#[cfg(feature = "cli")]
-pub mod datasheet;
-#[cfg(feature = "cli")]
-pub mod plot;

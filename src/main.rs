@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use flatarm::FlatRobot;
 use flatarm::dynamic::DynamicRobot;
+use flatarm::figures::{self, MotionSpec};
 use flatarm::job::{self, Job};
 use flatarm::laws::{Law, Motion};
 use flatarm::plan::Plan;
@@ -67,15 +68,46 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Plan and simulate a motion under every torque law and write SVG plots and an HTML
+    /// datasheet to OUT/<robot>/ (the motion defaults to the one in the YAML's `motion` section).
+    Report {
+        /// The robot description (YAML).
+        robot: PathBuf,
+        /// Start joint angles, degrees, comma-separated (passive joints 0).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        from: Option<Vec<f64>>,
+        /// End joint angles, degrees, comma-separated (passive joints 0).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        to: Option<Vec<f64>>,
+        /// Motion time t_f, s.
+        #[arg(long, allow_hyphen_values = true)]
+        time: Option<f64>,
+        /// How long to watch after t_f, s.
+        #[arg(long, default_value_t = 2.0)]
+        window: f64,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
 }
 
 #[derive(Args)]
 struct MotionArgs {
     /// Start joint angles, degrees, comma-separated (passive joints 0).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     from: Vec<f64>,
     /// End joint angles, degrees, comma-separated (passive joints 0).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     to: Vec<f64>,
     /// Motion time t_f, s.
     #[arg(long, allow_hyphen_values = true)]
@@ -93,7 +125,11 @@ impl MotionArgs {
         let n = robot.spec().dof();
         for (what, v) in [("--from", &self.from), ("--to", &self.to)] {
             if v.len() != n {
-                return Err(format!("{what} needs {n} joint angles in degrees for {} (got {})", robot.spec().name, v.len()));
+                return Err(format!(
+                    "{what} needs {n} joint angles in degrees for {} (got {})",
+                    robot.spec().name,
+                    v.len()
+                ));
             }
         }
         let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
@@ -108,10 +144,37 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => main_job(),
         Some(Command::Check { robot }) => check(&robot),
-        Some(Command::Plan { robot, motion, rate, csv }) => plan(&robot, &motion, rate, &csv),
-        Some(Command::Simulate { robot, motion, profile, hold, window, band, json }) => {
-            simulate(&robot, &motion, profile.as_deref(), hold, window, band, json)
-        }
+        Some(Command::Plan {
+            robot,
+            motion,
+            rate,
+            csv,
+        }) => plan(&robot, &motion, rate, &csv),
+        Some(Command::Simulate {
+            robot,
+            motion,
+            profile,
+            hold,
+            window,
+            band,
+            json,
+        }) => simulate(
+            &robot,
+            &motion,
+            profile.as_deref(),
+            hold,
+            window,
+            band,
+            json,
+        ),
+        Some(Command::Report {
+            robot,
+            from,
+            to,
+            time,
+            window,
+            out: dir,
+        }) => report(&robot, from, to, time, window, &dir),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -126,7 +189,9 @@ fn main() -> ExitCode {
 fn out(text: &str) -> Result<(), String> {
     use std::io::Write;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("cannot write the output: {e}")),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(format!("cannot write the output: {e}"))
+        }
         _ => Ok(()),
     }
 }
@@ -144,8 +209,18 @@ fn plan(path: &Path, args: &MotionArgs, rate: f64, csv: &Path) -> Result<(), Str
     let robot = load(path)?;
     let job = args.job(&robot)?;
     let p = robot.spec().passive_count();
-    let degree = job.degree.unwrap_or_else(|| job::default_degree(job.law, p));
-    let plan = Plan::with_degrees(&job.start, &job.end, p, job.time, degree, job.proximal_degree).map_err(|e| e.to_string())?;
+    let degree = job
+        .degree
+        .unwrap_or_else(|| job::default_degree(job.law, p));
+    let plan = Plan::with_degrees(
+        &job.start,
+        &job.end,
+        p,
+        job.time,
+        degree,
+        job.proximal_degree,
+    )
+    .map_err(|e| e.to_string())?;
     let motion = Motion::new(&robot, plan, job.law).map_err(|e| e.to_string())?;
     let profile = motion.sample(rate).map_err(|e| e.to_string())?;
     flatarm::cli::write_profile(csv, &profile.t, &profile.tau)?;
@@ -177,7 +252,8 @@ fn simulate(
         Some(csv) => {
             let p = flatarm::cli::read_profile(csv, robot.spec().motors())?;
             let after = if hold { AfterEnd::Hold } else { AfterEnd::Zero };
-            let input = SampledProfile::from_samples(p.dt, &p.tau, after).map_err(|e| format!("{}: {e}", csv.display()))?;
+            let input = SampledProfile::from_samples(p.dt, &p.tau, after)
+                .map_err(|e| format!("{}: {e}", csv.display()))?;
             let end = input.end_time();
             job.degree = None;
             job::run_input(&robot, &input, end, &job).map_err(|e| e.to_string())?
@@ -186,31 +262,114 @@ fn simulate(
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);
     let name = &robot.model().robot.name;
     if json {
-        let text = serde_json::to_string_pretty(&flatarm::cli::metrics_json(name, &result.metrics)).map_err(|e| e.to_string())?;
+        let text = serde_json::to_string_pretty(&flatarm::cli::metrics_json(name, &result.metrics))
+            .map_err(|e| e.to_string())?;
         out(&(text + "\n"))
     } else {
         out(&flatarm::cli::metrics_table(name, &result.metrics, t_end))
     }
 }
 
-/// The main job: check every robot in robots/ and print each one's report.
+/// The motion to report on: the command line's, else the YAML's `motion` section.
+fn motion_of(
+    robot: &DynamicRobot,
+    from: Option<Vec<f64>>,
+    to: Option<Vec<f64>>,
+    time: Option<f64>,
+    window: f64,
+) -> Result<MotionSpec, String> {
+    let r = &robot.model().robot;
+    let given = r.motion.as_ref();
+    let missing = |what: &str| {
+        format!(
+            "{}: give --{what} (or a `motion` section in the YAML, see docs/robot-format.md)",
+            r.file
+        )
+    };
+    Ok(MotionSpec {
+        from_deg: from
+            .or_else(|| given.map(|m| m.from_deg.clone()))
+            .ok_or_else(|| missing("from"))?,
+        to_deg: to
+            .or_else(|| given.map(|m| m.to_deg.clone()))
+            .ok_or_else(|| missing("to"))?,
+        time: time
+            .or_else(|| given.map(|m| m.time))
+            .ok_or_else(|| missing("time"))?,
+        window,
+    })
+}
+
+fn report(
+    path: &Path,
+    from: Option<Vec<f64>>,
+    to: Option<Vec<f64>>,
+    time: Option<f64>,
+    window: f64,
+    dir: &Path,
+) -> Result<(), String> {
+    let robot = load(path)?;
+    let motion = motion_of(&robot, from, to, time, window)?;
+    let scenarios = figures::default_scenarios(robot.spec().passive_count());
+    let rep = figures::report(&robot, &motion, &scenarios, dir)?;
+    out(&format!(
+        "{}\nwrote {} and {} SVG plots\n",
+        figures::summary(std::slice::from_ref(&rep)),
+        rep.html.display(),
+        rep.svgs.len()
+    ))
+}
+
+/// The main job: check every robot in robots/ and print its report; then plan and simulate each
+/// robot's reference motion under every torque law, write the paper's figures and a datasheet per
+/// robot to out/, and print the summary table.
 fn main_job() -> Result<(), String> {
     let dir = Path::new("robots");
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("cannot read {}: {e} (run from the repository root)", dir.display()))?
+        .map_err(|e| {
+            format!(
+                "cannot read {}: {e} (run from the repository root)",
+                dir.display()
+            )
+        })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     files.sort();
     let mut failures = 0;
+    let mut reports = Vec::new();
     for f in &files {
         match load(f) {
-            Ok(robot) => out(&(flatarm::report::check_report(robot.model()) + "\n"))?,
+            Ok(robot) => {
+                out(&(flatarm::report::check_report(robot.model()) + "\n"))?;
+                if robot.model().robot.motion.is_some() {
+                    let motion = motion_of(&robot, None, None, None, 2.0)?;
+                    let scenarios = figures::default_scenarios(robot.spec().passive_count());
+                    reports.push(figures::report(
+                        &robot,
+                        &motion,
+                        &scenarios,
+                        Path::new("out"),
+                    )?);
+                }
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 failures += 1;
             }
         }
     }
-    if failures > 0 { Err(format!("{failures} robot(s) failed their checks")) } else { Ok(()) }
+    out(&figures::summary(&reports))?;
+    for r in &reports {
+        out(&format!(
+            "wrote {} and {} SVG plots\n",
+            r.html.display(),
+            r.svgs.len()
+        ))?;
+    }
+    if failures > 0 {
+        Err(format!("{failures} robot(s) failed their checks"))
+    } else {
+        Ok(())
+    }
 }
