@@ -15,7 +15,9 @@ pub fn parse_law(s: &str) -> Result<Law, String> {
         _ => match s.strip_prefix("order:").map(str::parse::<usize>) {
             Some(Ok(m)) if m <= 12 => Ok(Law::Order(m)),
             Some(_) => Err(format!("invalid law `{s}`: order:M takes M from 0 to 12")),
-            None => Err(format!("invalid law `{s}`; valid: frictionless, first-order, order:M (M = 0..12), exact")),
+            None => Err(format!(
+                "invalid law `{s}`; valid: frictionless, first-order, order:M (M = 0..12), exact"
+            )),
         },
     }
 }
@@ -25,13 +27,18 @@ pub fn write_profile(path: &Path, t: &[f64], tau: &[Vec<f64>]) -> Result<(), Str
     let err = |e: csv::Error| format!("cannot write {}: {e}", path.display());
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     let m = tau.first().map_or(0, Vec::len);
-    let header: Vec<String> = std::iter::once("t".to_string()).chain((1..=m).map(|i| format!("tau_{i}"))).collect();
+    let header: Vec<String> = std::iter::once("t".to_string())
+        .chain((1..=m).map(|i| format!("tau_{i}")))
+        .collect();
     w.write_record(&header).map_err(err)?;
     for (ti, row) in t.iter().zip(tau) {
-        let rec: Vec<String> = std::iter::once(format!("{ti:?}")).chain(row.iter().map(|v| format!("{v:?}"))).collect();
+        let rec: Vec<String> = std::iter::once(format!("{ti:?}"))
+            .chain(row.iter().map(|v| format!("{v:?}")))
+            .collect();
         w.write_record(&rec).map_err(err)?;
     }
-    w.flush().map_err(|e| format!("cannot write {}: {e}", path.display()))
+    w.flush()
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// A torque profile read from CSV: a uniform step and one row of motor torques per sample.
@@ -50,8 +57,14 @@ pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, String> {
     let name = path.display();
     let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {name}: {e}"))?;
     let header = r.headers().map_err(|e| format!("{name}: {e}"))?.clone();
-    let want: Vec<String> = std::iter::once("t".to_string()).chain((1..=motors).map(|i| format!("tau_{i}"))).collect();
-    if header.iter().map(str::trim).ne(want.iter().map(String::as_str)) {
+    let want: Vec<String> = std::iter::once("t".to_string())
+        .chain((1..=motors).map(|i| format!("tau_{i}")))
+        .collect();
+    if header
+        .iter()
+        .map(str::trim)
+        .ne(want.iter().map(String::as_str))
+    {
         return Err(format!(
             "{name}:1: the header must be `{}` for a robot with {motors} motor(s); got `{}`",
             want.join(","),
@@ -72,15 +85,26 @@ pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, String> {
         tau.push(vals[1..].to_vec());
     }
     if t.len() < 2 {
-        return Err(format!("{name}: a profile needs at least 2 samples (got {})", t.len()));
+        return Err(format!(
+            "{name}: a profile needs at least 2 samples (got {})",
+            t.len()
+        ));
     }
     let dt = t[1] - t[0];
     if t[0].abs() > 1e-12 || dt <= 0.0 {
-        return Err(format!("{name}:2: times must start at 0 and increase (got {} then {})", t[0], t[1]));
+        return Err(format!(
+            "{name}:2: times must start at 0 and increase (got {} then {})",
+            t[0], t[1]
+        ));
     }
     for (i, w) in t.windows(2).enumerate() {
         if ((w[1] - w[0]) - dt).abs() > 1e-9 * dt.max(1.0) {
-            return Err(format!("{name}:{}: the time step must be uniform ({} s, got {} s)", i + 3, dt, w[1] - w[0]));
+            return Err(format!(
+                "{name}:{}: the time step must be uniform ({} s, got {} s)",
+                i + 3,
+                dt,
+                w[1] - w[0]
+            ));
         }
     }
     Ok(CsvProfile { dt, tau })
@@ -89,10 +113,20 @@ pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, String> {
 /// The metrics as the table `simulate` prints.
 pub fn metrics_table(name: &str, m: &Metrics, t_end: f64) -> String {
     let mut s = String::new();
-    let degree = if m.degree > 0 { format!(", y1 degree {}", m.degree) } else { String::new() };
-    let _ = writeln!(s, "{name}: {} law{degree}, t_f = {} s, simulated to {:.3} s", m.law, m.tf, t_end);
+    let degree = if m.degree > 0 {
+        format!(", y1 degree {}", m.degree)
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        s,
+        "{name}: {} law{degree}, t_f = {} s, simulated to {:.3} s",
+        m.law, m.tf, t_end
+    );
     for p in &m.passive {
-        let freq = p.frequency_hz.map_or("no oscillation".to_string(), |f| format!("{f:.4} Hz"));
+        let freq = p
+            .frequency_hz
+            .map_or("no oscillation".to_string(), |f| format!("{f:.4} Hz"));
         let _ = writeln!(
             s,
             "  passive joint {}: residual {:.4} deg max, {:.4} deg peak-to-peak, {freq}",
@@ -101,16 +135,24 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64) -> String {
             p.peak_to_peak.to_degrees()
         );
     }
-    let settle = m.settle_time.map_or(format!("not within {} mm in the window", m.band_mm), |t| {
-        format!("within {} mm {:.4} s after t_f", m.band_mm, t)
-    });
+    let settle = m
+        .settle_time
+        .map_or(format!("not within {} mm in the window", m.band_mm), |t| {
+            format!("within {} mm {:.4} s after t_f", m.band_mm, t)
+        });
     let _ = writeln!(
         s,
         "  end effector: error at t_f {:.4} mm, residual {:.4} mm max ({:.4} mm peak-to-peak), {settle}",
         m.tip_error_mm, m.tip_residual_mm, m.tip_residual_pp_mm
     );
     for (i, (pk, rms)) in m.peak_torque.iter().zip(&m.rms_torque).enumerate() {
-        let _ = writeln!(s, "  motor {}: peak {:.5} N m, RMS {:.5} N m", i + 1, pk, rms);
+        let _ = writeln!(
+            s,
+            "  motor {}: peak {:.5} N m, RMS {:.5} N m",
+            i + 1,
+            pk,
+            rms
+        );
     }
     s
 }

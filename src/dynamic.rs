@@ -32,7 +32,10 @@ impl Compiled {
                     .collect()
             })
             .collect();
-        Compiled { tape: Tape::compile(&model.graph, &f.outputs), slots }
+        Compiled {
+            tape: Tape::compile(&model.graph, &f.outputs),
+            slots,
+        }
     }
 }
 
@@ -71,13 +74,27 @@ impl DynamicRobot {
                 counterweight_distance: l.counterweight_distance,
             })
             .collect();
-        let passive = r.passive.iter().map(|p| PassiveJoint { stiffness: p.stiffness, damping: p.damping }).collect();
+        let passive = r
+            .passive
+            .iter()
+            .map(|p| PassiveJoint {
+                stiffness: p.stiffness,
+                damping: p.damping,
+            })
+            .collect();
         let compile = |name: &str| {
-            let f = model.function(name).unwrap_or_else(|| unreachable!("the generator always derives `{name}`"));
+            let f = model
+                .function(name)
+                .unwrap_or_else(|| unreachable!("the generator always derives `{name}`"));
             Compiled::new(&model, f)
         };
-        let (mass_matrix, coriolis, gravity, tip, proximal_torques) =
-            (compile("mass_matrix"), compile("coriolis"), compile("gravity"), compile("tip"), compile("proximal_torques"));
+        let (mass_matrix, coriolis, gravity, tip, proximal_torques) = (
+            compile("mass_matrix"),
+            compile("coriolis"),
+            compile("gravity"),
+            compile("tip"),
+            compile("proximal_torques"),
+        );
         let nvars = model.graph.vars().len();
         DynamicRobot {
             model,
@@ -113,7 +130,12 @@ impl DynamicRobot {
 
 impl FlatRobot for DynamicRobot {
     fn spec(&self) -> Spec<'_> {
-        Spec { name: &self.model.robot.name, links: &self.links, passive: &self.passive, gravity: self.model.robot.gravity }
+        Spec {
+            name: &self.model.robot.name,
+            links: &self.links,
+            passive: &self.passive,
+            gravity: self.model.robot.gravity,
+        }
     }
 
     fn mass_matrix(&self, q: &[f64], m: &mut [f64]) {
@@ -134,8 +156,18 @@ impl FlatRobot for DynamicRobot {
         out
     }
 
-    fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]) {
+    fn motor_torques(
+        &self,
+        proximal: &[[f64; 3]],
+        tail_torque: f64,
+        tail_angle: f64,
+        tau: &mut [f64],
+    ) {
         let flat = proximal.as_flattened();
-        self.run(&self.proximal_torques, &[flat, &[tail_torque], &[tail_angle]], tau);
+        self.run(
+            &self.proximal_torques,
+            &[flat, &[tail_torque], &[tail_angle]],
+            tau,
+        );
     }
 }

@@ -36,7 +36,17 @@ impl Job {
     /// A job with the paper's defaults: proximal degree 5, 2 s watched after `t_f`, 0.1 mm band,
     /// 1 ms output step.
     pub fn new(start: Vec<f64>, end: Vec<f64>, time: f64, law: Law) -> Self {
-        Job { start, end, time, law, degree: None, proximal_degree: 5, window: 2.0, band_mm: 0.1, output_dt: 1e-3 }
+        Job {
+            start,
+            end,
+            time,
+            law,
+            degree: None,
+            proximal_degree: 5,
+            window: 2.0,
+            band_mm: 0.1,
+            output_dt: 1e-3,
+        }
     }
 }
 
@@ -154,9 +164,25 @@ pub struct Outcome {
 pub fn run<R: FlatRobot + ?Sized>(robot: &R, job: &Job) -> Result<Outcome, JobError> {
     let p = robot.spec().passive_count();
     let degree = job.degree.unwrap_or_else(|| default_degree(job.law, p));
-    let plan = Plan::with_degrees(&job.start, &job.end, p, job.time, degree, job.proximal_degree)?;
+    let plan = Plan::with_degrees(
+        &job.start,
+        &job.end,
+        p,
+        job.time,
+        degree,
+        job.proximal_degree,
+    )?;
     let motion = Motion::new(robot, plan, job.law)?;
-    measure(robot, &motion, &job.start, &job.end, job.time, motion.end_time(), degree, job)
+    measure(
+        robot,
+        &motion,
+        &job.start,
+        &job.end,
+        job.time,
+        motion.end_time(),
+        degree,
+        job,
+    )
 }
 
 /// Simulates an arbitrary torque input (e.g. a sampled profile from a CSV file) from rest at
@@ -167,7 +193,16 @@ pub fn run_input<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     torque_end: f64,
     job: &Job,
 ) -> Result<Outcome, JobError> {
-    measure(robot, input, &job.start, &job.end, job.time, torque_end, job.degree.unwrap_or(0), job)
+    measure(
+        robot,
+        input,
+        &job.start,
+        &job.end,
+        job.time,
+        torque_end,
+        job.degree.unwrap_or(0),
+        job,
+    )
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -182,16 +217,25 @@ fn measure<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     job: &Job,
 ) -> Result<Outcome, JobError> {
     if !(job.window.is_finite() && job.window > 0.0) {
-        return Err(JobError::Invalid(format!("the watch window after t_f must be > 0 s (got {})", job.window)));
+        return Err(JobError::Invalid(format!(
+            "the watch window after t_f must be > 0 s (got {})",
+            job.window
+        )));
     }
     if !(job.band_mm.is_finite() && job.band_mm > 0.0) {
-        return Err(JobError::Invalid(format!("the settling band must be > 0 mm (got {})", job.band_mm)));
+        return Err(JobError::Invalid(format!(
+            "the settling band must be > 0 mm (got {})",
+            job.band_mm
+        )));
     }
     let spec = robot.spec();
     let n = spec.dof();
     let motors = spec.motors();
     let t_end = tf.max(torque_end) + job.window;
-    let options = SimOptions { output_dt: job.output_dt, ..SimOptions::default() };
+    let options = SimOptions {
+        output_dt: job.output_dt,
+        ..SimOptions::default()
+    };
     let qd0 = vec![0.0; n];
     let trajectory = simulate::simulate(robot, input, start, &qd0, t_end, &options)?;
     let t: Vec<f64> = trajectory.samples.iter().map(|s| s.t).collect();
@@ -212,7 +256,10 @@ fn measure<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
         })
         .collect::<Result<Vec<_>, MetricsError>>()?;
     let err = metrics::distances_mm(&tip, target);
-    let at_tf = t.iter().position(|&ti| ti >= tf - 1e-12).unwrap_or(t.len() - 1);
+    let at_tf = t
+        .iter()
+        .position(|&ti| ti >= tf - 1e-12)
+        .unwrap_or(t.len() - 1);
     let tip_residual = metrics::residual_vibration(&t, &err, 0.0, tf, after)?;
     // Already within the band at t_f counts as settled at once.
     let settle_time = metrics::settling_time(&t, &err, 0.0, job.band_mm, tf)?.map(|s| s.max(0.0));
@@ -237,5 +284,8 @@ fn measure<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
         peak_torque,
         rms_torque,
     };
-    Ok(Outcome { trajectory, metrics })
+    Ok(Outcome {
+        trajectory,
+        metrics,
+    })
 }

@@ -51,10 +51,24 @@ pub enum ParamError {
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ParamError::Invalid { index, field, value, valid } => {
-                write!(f, "link/joint {}: {field} must be {valid} (got {value})", index + 1)
+            ParamError::Invalid {
+                index,
+                field,
+                value,
+                valid,
+            } => {
+                write!(
+                    f,
+                    "link/joint {}: {field} must be {valid} (got {value})",
+                    index + 1
+                )
             }
-            ParamError::Unbalanced { link, offset, tolerance, counterweight } => {
+            ParamError::Unbalanced {
+                link,
+                offset,
+                tolerance,
+                counterweight,
+            } => {
                 write!(
                     f,
                     "link {}: the centre of mass of links {}.. is {:.4} mm off joint {} (tolerance {:.4} mm)",
@@ -65,11 +79,16 @@ impl fmt::Display for ParamError {
                     tolerance * 1e3
                 )?;
                 if let Some(m) = counterweight {
-                    write!(f, "; a counterweight of {m:.6} kg at its distance would balance it")?;
+                    write!(
+                        f,
+                        "; a counterweight of {m:.6} kg at its distance would balance it"
+                    )?;
                 }
                 Ok(())
             }
-            ParamError::NoTailInertia => write!(f, "the last link has no rotational inertia about its joint"),
+            ParamError::NoTailInertia => {
+                write!(f, "the last link has no rotational inertia about its joint")
+            }
         }
     }
 }
@@ -77,19 +96,41 @@ impl fmt::Display for ParamError {
 #[cfg(feature = "std")]
 impl std::error::Error for ParamError {}
 
-fn require(ok: bool, index: usize, field: &'static str, value: f64, valid: &'static str) -> Result<(), ParamError> {
-    if ok && value.is_finite() { Ok(()) } else { Err(ParamError::Invalid { index, field, value, valid }) }
+fn require(
+    ok: bool,
+    index: usize,
+    field: &'static str,
+    value: f64,
+    valid: &'static str,
+) -> Result<(), ParamError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            index,
+            field,
+            value,
+            valid,
+        })
+    }
 }
 
 /// The mass properties of a chain.
 pub fn mass_properties<const N: usize>(links: &[Link; N]) -> MassProperties<N> {
-    let mut p = MassProperties { distal_mass: [0.0; N], static_moment: [0.0; N], inertia: [0.0; N], assembly_mass: [0.0; N] };
+    let mut p = MassProperties {
+        distal_mass: [0.0; N],
+        static_moment: [0.0; N],
+        inertia: [0.0; N],
+        assembly_mass: [0.0; N],
+    };
     for k in (0..N.saturating_sub(1)).rev() {
-        p.distal_mass[k] = p.distal_mass[k + 1] + links[k + 1].mass + links[k + 1].counterweight_mass;
+        p.distal_mass[k] =
+            p.distal_mass[k + 1] + links[k + 1].mass + links[k + 1].counterweight_mass;
     }
     for (k, l) in links.iter().enumerate() {
         let d = p.distal_mass[k];
-        p.static_moment[k] = l.mass * l.com - l.counterweight_mass * l.counterweight_distance + d * l.length;
+        p.static_moment[k] =
+            l.mass * l.com - l.counterweight_mass * l.counterweight_distance + d * l.length;
         p.inertia[k] = l.inertia
             + l.mass * l.com * l.com
             + l.counterweight_mass * l.counterweight_distance * l.counterweight_distance
@@ -113,12 +154,36 @@ pub fn check<const N: usize, const P: usize>(
         require(l.inertia >= 0.0, i, "inertia", l.inertia, ">= 0 kg m^2")?;
         require(l.length > 0.0, i, "length", l.length, "> 0 m")?;
         require(l.com >= 0.0, i, "com", l.com, ">= 0 m")?;
-        require(l.counterweight_mass >= 0.0, i, "counterweight_mass", l.counterweight_mass, ">= 0 kg")?;
-        require(l.counterweight_distance >= 0.0, i, "counterweight_distance", l.counterweight_distance, ">= 0 m")?;
+        require(
+            l.counterweight_mass >= 0.0,
+            i,
+            "counterweight_mass",
+            l.counterweight_mass,
+            ">= 0 kg",
+        )?;
+        require(
+            l.counterweight_distance >= 0.0,
+            i,
+            "counterweight_distance",
+            l.counterweight_distance,
+            ">= 0 m",
+        )?;
     }
     for (i, pj) in passive.iter().enumerate() {
-        require(pj.stiffness > 0.0, i, "stiffness", pj.stiffness, "> 0 N m/rad")?;
-        require(pj.damping >= 0.0, i, "damping", pj.damping, ">= 0 N m s/rad")?;
+        require(
+            pj.stiffness > 0.0,
+            i,
+            "stiffness",
+            pj.stiffness,
+            "> 0 N m/rad",
+        )?;
+        require(
+            pj.damping >= 0.0,
+            i,
+            "damping",
+            pj.damping,
+            ">= 0 N m s/rad",
+        )?;
     }
     require(gravity >= 0.0, 0, "gravity", gravity, ">= 0 m/s^2")?;
     let props = mass_properties(links);
@@ -127,9 +192,15 @@ pub fn check<const N: usize, const P: usize>(
         let offset = props.static_moment[k] / props.assembly_mass[k];
         if offset.abs() > tolerance || !offset.is_finite() {
             let l = &links[k];
-            let counterweight = (l.counterweight_distance > 0.0)
-                .then(|| (l.mass * l.com + props.distal_mass[k] * l.length) / l.counterweight_distance);
-            return Err(ParamError::Unbalanced { link: k, offset, tolerance, counterweight });
+            let counterweight = (l.counterweight_distance > 0.0).then(|| {
+                (l.mass * l.com + props.distal_mass[k] * l.length) / l.counterweight_distance
+            });
+            return Err(ParamError::Unbalanced {
+                link: k,
+                offset,
+                tolerance,
+                counterweight,
+            });
         }
     }
     if props.inertia[N - 1] <= 0.0 {

@@ -13,11 +13,26 @@ pub fn check_report(model: &Model) -> String {
     let mut s = String::new();
     let plane = match r.plane {
         flatarm_codegen::model::Plane::Horizontal => "horizontal plane".to_string(),
-        flatarm_codegen::model::Plane::Vertical => format!("vertical plane, g = {} m/s^2", fmt_num(r.gravity)),
+        flatarm_codegen::model::Plane::Vertical => {
+            format!("vertical plane, g = {} m/s^2", fmt_num(r.gravity))
+        }
     };
-    let _ = writeln!(s, "{} ({}): {n} links, {} motor(s), {p} passive joint(s), {plane}", r.name, r.file, r.motors());
-    let _ = writeln!(s, "  balance (tolerance {} mm):", fmt_num(r.tolerance * 1e3));
-    let _ = writeln!(s, "    link  S_k [kg m]      CoM offset [mm]  J_k [kg m^2]   check");
+    let _ = writeln!(
+        s,
+        "{} ({}): {n} links, {} motor(s), {p} passive joint(s), {plane}",
+        r.name,
+        r.file,
+        r.motors()
+    );
+    let _ = writeln!(
+        s,
+        "  balance (tolerance {} mm):",
+        fmt_num(r.tolerance * 1e3)
+    );
+    let _ = writeln!(
+        s,
+        "    link  S_k [kg m]      CoM offset [mm]  J_k [kg m^2]   check"
+    );
     for b in &model.balance {
         let k = b.link;
         let status = match (b.required, b.balanced) {
@@ -36,8 +51,12 @@ pub fn check_report(model: &Model) -> String {
         );
     }
     let m0 = r.motors();
-    let stars: Vec<String> =
-        model.tail_inertias.iter().enumerate().map(|(i, v)| format!("I*_{} = {:.6e}", m0 + i, v)).collect();
+    let stars: Vec<String> = model
+        .tail_inertias
+        .iter()
+        .enumerate()
+        .map(|(i, v)| format!("I*_{} = {:.6e}", m0 + i, v))
+        .collect();
     let _ = writeln!(s, "  tail inertias (kg m^2): {}", stars.join(", "));
     if let Some(w) = model.natural_frequency {
         let _ = writeln!(
@@ -66,12 +85,16 @@ pub fn formulas(model: &Model) -> Vec<(String, String)> {
     let n = model.robot.dof();
     for f in &model.functions {
         let label = |i: usize| match f.result {
-            flatarm_codegen::derive::Shape::Matrix(_, c) => format!("{}[{}][{}]", f.name, i / c + 1, i % c + 1),
+            flatarm_codegen::derive::Shape::Matrix(_, c) => {
+                format!("{}[{}][{}]", f.name, i / c + 1, i % c + 1)
+            }
             flatarm_codegen::derive::Shape::Vector(_) => format!("{}[{}]", f.name, i + 1),
             flatarm_codegen::derive::Shape::Scalar => f.name.clone(),
         };
-        if !matches!(f.name.as_str(), "mass_matrix" | "coriolis" | "gravity" | "tip")
-            && !f.name.starts_with("tail_torque")
+        if !matches!(
+            f.name.as_str(),
+            "mass_matrix" | "coriolis" | "gravity" | "tip"
+        ) && !f.name.starts_with("tail_torque")
         {
             continue;
         }

@@ -94,5 +94,11 @@ pub trait FlatRobot {
     /// as a torque law computes it from `y1`; `tail_angle` is the absolute angle `th_{n-p}`
     /// (used only by the gravity term `g S_(n-p) cos(th_(n-p))` of an unbalanced link 1 when
     /// `n-p = 1`, which implementations add to every motor torque).
-    fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]);
+    fn motor_torques(
+        &self,
+        proximal: &[[f64; 3]],
+        tail_torque: f64,
+        tail_angle: f64,
+        tau: &mut [f64],
+    );
 }

@@ -13,7 +13,10 @@ fn flatarm(args: &[&str]) -> Output {
 }
 
 fn text(o: &Output) -> (String, String) {
-    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -27,41 +30,96 @@ fn check_prints_the_balance_report() {
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
     assert!(out.contains("balanced (required)"), "{out}");
-    assert!(out.contains("1.4169 Hz"), "natural frequency of the 4-DOF tail: {out}");
+    assert!(
+        out.contains("1.4169 Hz"),
+        "natural frequency of the 4-DOF tail: {out}"
+    );
 }
 
 #[test]
 fn plan_writes_a_uniform_csv_that_simulate_replays() {
     let csv = tmp("plan_2dof.csv");
     let csv_s = csv.to_str().unwrap();
-    let o = flatarm(&["plan", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--law", "first-order", "--rate", "500", "--csv", csv_s]);
+    let o = flatarm(&[
+        "plan",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "180,0",
+        "--time",
+        "0.6",
+        "--law",
+        "first-order",
+        "--rate",
+        "500",
+        "--csv",
+        csv_s,
+    ]);
     assert!(o.status.success(), "{}", text(&o).1);
     let body = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = body.lines().collect();
     assert_eq!(lines[0], "t,tau_1");
     assert_eq!(lines.len(), 1 + 301, "0.6 s at 500 Hz, both ends included");
-    let times: Vec<f64> = lines[1..].iter().map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    let times: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
     for w in times.windows(2) {
         assert!((w[1] - w[0] - 0.002).abs() < 1e-12, "uniform step");
     }
     // Replaying the profile gives nearly the metrics of the continuous law.
-    let base = ["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--json"];
+    let base = [
+        "simulate",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "180,0",
+        "--time",
+        "0.6",
+        "--json",
+    ];
     let law = flatarm(&[&base[..], &["--law", "first-order"]].concat());
     let replay = flatarm(&[&base[..], &["--profile", csv_s]].concat());
-    assert!(law.status.success() && replay.status.success(), "{} {}", text(&law).1, text(&replay).1);
+    assert!(
+        law.status.success() && replay.status.success(),
+        "{} {}",
+        text(&law).1,
+        text(&replay).1
+    );
     let a: serde_json::Value = serde_json::from_slice(&law.stdout).unwrap();
     let b: serde_json::Value = serde_json::from_slice(&replay.stdout).unwrap();
     let res = |v: &serde_json::Value| v["passive"][0]["residual_max_rad"].as_f64().unwrap();
-    assert!((res(&a) / res(&b) - 1.0).abs() < 0.02, "continuous {} vs 500 Hz replay {}", res(&a), res(&b));
+    assert!(
+        (res(&a) / res(&b) - 1.0).abs() < 0.02,
+        "continuous {} vs 500 Hz replay {}",
+        res(&a),
+        res(&b)
+    );
 }
 
 #[test]
 fn simulate_prints_a_table_for_every_law() {
     for law in ["frictionless", "first-order", "order:3", "exact"] {
-        let o = flatarm(&["simulate", "robots/3dof_vertical.yaml", "--from", "-90,0,0", "--to", "30,40,0", "--time", "0.8", "--law", law]);
+        let o = flatarm(&[
+            "simulate",
+            "robots/3dof_vertical.yaml",
+            "--from",
+            "-90,0,0",
+            "--to",
+            "30,40,0",
+            "--time",
+            "0.8",
+            "--law",
+            law,
+        ]);
         let (out, err) = text(&o);
         assert!(o.status.success(), "{law}: {err}");
-        assert!(out.contains("passive joint 3") && out.contains("motor 2: peak"), "{out}");
+        assert!(
+            out.contains("passive joint 3") && out.contains("motor 2: peak"),
+            "{out}"
+        );
     }
 }
 
@@ -70,20 +128,176 @@ fn simulate_prints_a_table_for_every_law() {
 #[test]
 fn bad_commands_are_refused_with_a_clear_message() {
     let cases: &[(&[&str], &str)] = &[
-        (&["check", "no/such.yaml"], "cannot read the robot description"),
+        (
+            &["check", "no/such.yaml"],
+            "cannot read the robot description",
+        ),
         (&["check", "README.md"], "README.md"),
-        (&["check", "tests/ui/paper_table_3_literal.yaml"], "counterweight of 0.3119 kg"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0", "--to", "180,0", "--time", "0.6"], "--from needs 2 joint angles"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,10", "--to", "180,0", "--time", "0.6"], "passive joints must be at rest"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0"], "must be a finite number greater than 0"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "-0.5"], "must be a finite number greater than 0"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--law", "first-order", "--degree", "9"], "needs degree 11 or more"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--law", "frictionless", "--degree", "8"], "degree"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--law", "warp"], "valid: frictionless, first-order"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--window", "0"], "window"),
-        (&["plan", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--rate", "0", "--csv", "/tmp/flatarm-never.csv"], "rate"),
-        (&["plan", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6"], "--csv"),
-        (&["simulate", "robots/2dof.yaml", "--from", "0,0", "--to", "180,0", "--time", "0.6", "--profile", "README.md"], "header must be `t,tau_1`"),
+        (
+            &["check", "tests/ui/paper_table_3_literal.yaml"],
+            "counterweight of 0.3119 kg",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+            ],
+            "--from needs 2 joint angles",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,10",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+            ],
+            "passive joints must be at rest",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0",
+            ],
+            "must be a finite number greater than 0",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "-0.5",
+            ],
+            "must be a finite number greater than 0",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--law",
+                "first-order",
+                "--degree",
+                "9",
+            ],
+            "needs degree 11 or more",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--law",
+                "frictionless",
+                "--degree",
+                "8",
+            ],
+            "degree",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--law",
+                "warp",
+            ],
+            "valid: frictionless, first-order",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--window",
+                "0",
+            ],
+            "window",
+        ),
+        (
+            &[
+                "plan",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--rate",
+                "0",
+                "--csv",
+                "/tmp/flatarm-never.csv",
+            ],
+            "rate",
+        ),
+        (
+            &[
+                "plan",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+            ],
+            "--csv",
+        ),
+        (
+            &[
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--profile",
+                "README.md",
+            ],
+            "header must be `t,tau_1`",
+        ),
         (&["frobnicate"], "unrecognized subcommand"),
     ];
     for (args, want) in cases {

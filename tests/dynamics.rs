@@ -42,7 +42,15 @@ fn compare(robot: &dyn FlatRobot, states: usize, seed: u64) -> f64 {
         reference::mass_matrix(&spec, &q, &mut m_ref);
         for i in 0..n * n {
             let e = rel(m[i], m_ref[i], j_scale);
-            assert!(e < TOL, "{}: M[{}][{}] {} vs reference {} ({e:e})", spec.name, i / n, i % n, m[i], m_ref[i]);
+            assert!(
+                e < TOL,
+                "{}: M[{}][{}] {} vs reference {} ({e:e})",
+                spec.name,
+                i / n,
+                i % n,
+                m[i],
+                m_ref[i]
+            );
             worst = worst.max(e);
         }
         for i in 0..n {
@@ -54,14 +62,26 @@ fn compare(robot: &dyn FlatRobot, states: usize, seed: u64) -> f64 {
         reference::coriolis(&spec, &q, &qd, &mut v_ref);
         for i in 0..n {
             let e = rel(v[i], v_ref[i], 64.0 * j_scale);
-            assert!(e < TOL, "{}: b[{i}] {} vs reference {} ({e:e})", spec.name, v[i], v_ref[i]);
+            assert!(
+                e < TOL,
+                "{}: b[{i}] {} vs reference {} ({e:e})",
+                spec.name,
+                v[i],
+                v_ref[i]
+            );
             worst = worst.max(e);
         }
         robot.gravity(&q, &mut v);
         reference::gravity(&spec, &q, &mut v_ref);
         for i in 0..n {
             let e = rel(v[i], v_ref[i], g_scale);
-            assert!(e < TOL, "{}: g[{i}] {} vs reference {} ({e:e})", spec.name, v[i], v_ref[i]);
+            assert!(
+                e < TOL,
+                "{}: g[{i}] {} vs reference {} ({e:e})",
+                spec.name,
+                v[i],
+                v_ref[i]
+            );
             worst = worst.max(e);
         }
         let tip = robot.tip(&q);
@@ -71,7 +91,15 @@ fn compare(robot: &dyn FlatRobot, states: usize, seed: u64) -> f64 {
         }
         // The recursion from the tip against full inverse dynamics: a tail at rest except for
         // its torque, so the motor torques are RNE torques + the tail torque on every joint.
-        let prox: Vec<[f64; 3]> = (0..m0 - 1).map(|_| [rng.range(-3.0, 3.0), rng.range(-5.0, 5.0), rng.range(-20.0, 20.0)]).collect();
+        let prox: Vec<[f64; 3]> = (0..m0 - 1)
+            .map(|_| {
+                [
+                    rng.range(-3.0, 3.0),
+                    rng.range(-5.0, 5.0),
+                    rng.range(-20.0, 20.0),
+                ]
+            })
+            .collect();
         let tail_torque = rng.range(-0.1, 0.1);
         let tail_angle = rng.range(-3.0, 3.0);
         let mut tau = vec![0.0; m0];
@@ -80,7 +108,13 @@ fn compare(robot: &dyn FlatRobot, states: usize, seed: u64) -> f64 {
         reference::motor_torques(&spec, &prox, tail_torque, tail_angle, &mut tau_ref);
         for i in 0..m0 {
             let e = rel(tau[i], tau_ref[i], g_scale.max(1e-3));
-            assert!(e < TOL, "{}: tau[{i}] {} vs reference {} ({e:e})", spec.name, tau[i], tau_ref[i]);
+            assert!(
+                e < TOL,
+                "{}: tau[{i}] {} vs reference {} ({e:e})",
+                spec.name,
+                tau[i],
+                tau_ref[i]
+            );
             worst = worst.max(e);
         }
     }
@@ -115,8 +149,13 @@ fn generated_robots_match_newton_euler() {
 
 #[test]
 fn run_time_models_match_newton_euler() {
-    for file in ["robots/2dof.yaml", "robots/4dof.yaml", "robots/3dof_vertical.yaml"] {
-        let robot = DynamicRobot::load(&common::root().join(file), file).unwrap_or_else(|e| panic!("{e}"));
+    for file in [
+        "robots/2dof.yaml",
+        "robots/4dof.yaml",
+        "robots/3dof_vertical.yaml",
+    ] {
+        let robot =
+            DynamicRobot::load(&common::root().join(file), file).unwrap_or_else(|e| panic!("{e}"));
         compare(&robot, 500, 4);
     }
 }
@@ -129,7 +168,12 @@ fn the_reference_is_not_the_generator() {
     let spec = robot.spec();
     let mut links = spec.links.to_vec();
     links[1].mass *= 1.01;
-    let other = ReferenceRobot { name: "perturbed".into(), links, passive: spec.passive.to_vec(), gravity: 0.0 };
+    let other = ReferenceRobot {
+        name: "perturbed".into(),
+        links,
+        passive: spec.passive.to_vec(),
+        gravity: 0.0,
+    };
     let q = [0.3, 0.7, -0.2, 0.1];
     let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
     robot.mass_matrix(&q, &mut a);
@@ -146,7 +190,8 @@ fn random_balanced_arms_match_newton_euler() {
         let p = p.min(n - 1);
         let vertical = case % 3 == 0;
         let yaml = common::random_arm(&mut rng, n, p, vertical, 1.0);
-        let model = flatarm_codegen::from_yaml(&yaml, "random.yaml").unwrap_or_else(|e| panic!("{e}\n{yaml}"));
+        let model = flatarm_codegen::from_yaml(&yaml, "random.yaml")
+            .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
         let robot = DynamicRobot::new(model);
         compare(&robot, 100, case as u64);
         assert_positive_definite(&robot, case as u64);

@@ -39,7 +39,10 @@ fn generated_files_are_up_to_date() {
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     robots.sort();
-    assert!(robots.len() >= 3, "robots/ should hold the paper's robots and more");
+    assert!(
+        robots.len() >= 3,
+        "robots/ should hold the paper's robots and more"
+    );
     for path in robots {
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
         let display = format!("robots/{stem}.yaml");
@@ -51,7 +54,10 @@ fn generated_files_are_up_to_date() {
             let diff = similar::TextDiff::from_lines(&have, &want)
                 .unified_diff()
                 .context_radius(3)
-                .header(&format!("generated/{stem}.rs (checked in)"), "generator output")
+                .header(
+                    &format!("generated/{stem}.rs (checked in)"),
+                    "generator output",
+                )
                 .to_string();
             stale.push(format!("generated/{stem}.rs was not up to date:\n{diff}"));
         }
@@ -67,8 +73,12 @@ fn generated_files_are_up_to_date() {
 #[test]
 fn generation_is_deterministic() {
     let path = root().join("robots/4dof.yaml");
-    let a = flatarm_codegen::generate_file(&flatarm_codegen::load(&path, "robots/4dof.yaml").unwrap()).unwrap();
-    let b = flatarm_codegen::generate_file(&flatarm_codegen::load(&path, "robots/4dof.yaml").unwrap()).unwrap();
+    let a =
+        flatarm_codegen::generate_file(&flatarm_codegen::load(&path, "robots/4dof.yaml").unwrap())
+            .unwrap();
+    let b =
+        flatarm_codegen::generate_file(&flatarm_codegen::load(&path, "robots/4dof.yaml").unwrap())
+            .unwrap();
     assert_eq!(a, b);
 }
 
@@ -91,17 +101,50 @@ macro_rules! identical {
                 let y0: [f64; $d0 + 1] = rng.array(-10.0, 10.0);
                 let y1: [f64; $d1 + 1] = rng.array(-10.0, 10.0);
                 let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(C::mass_matrix(&q).as_flattened()), bits(E::mass_matrix(&q).as_flattened()));
+                assert_eq!(
+                    bits(C::mass_matrix(&q).as_flattened()),
+                    bits(E::mass_matrix(&q).as_flattened())
+                );
                 assert_eq!(bits(&C::coriolis(&q, &qd)), bits(&E::coriolis(&q, &qd)));
                 assert_eq!(bits(&C::gravity(&q)), bits(&E::gravity(&q)));
                 assert_eq!(bits(&C::tip(&q)), bits(&E::tip(&q)));
-                assert_eq!(bits(&C::motor_torques_frictionless(&y0, &prox)), bits(&E::motor_torques_frictionless(&y0, &prox)));
-                assert_eq!(bits(&C::motor_torques_first_order(&y1, &prox)), bits(&E::motor_torques_first_order(&y1, &prox)));
+                assert_eq!(
+                    bits(&C::motor_torques_frictionless(&y0, &prox)),
+                    bits(&E::motor_torques_frictionless(&y0, &prox))
+                );
+                assert_eq!(
+                    bits(&C::motor_torques_first_order(&y1, &prox)),
+                    bits(&E::motor_torques_first_order(&y1, &prox))
+                );
             }
         }
     };
 }
 
-identical!(paper_2dof_macro_equals_file, paper_2dof, Paper2dof, 2, 1, 4, 5);
-identical!(paper_4dof_macro_equals_file, paper_4dof, Paper4dof, 4, 3, 4, 5);
-identical!(vertical_3dof_macro_equals_file, vertical_3dof, Vertical3dof, 3, 2, 4, 5);
+identical!(
+    paper_2dof_macro_equals_file,
+    paper_2dof,
+    Paper2dof,
+    2,
+    1,
+    4,
+    5
+);
+identical!(
+    paper_4dof_macro_equals_file,
+    paper_4dof,
+    Paper4dof,
+    4,
+    3,
+    4,
+    5
+);
+identical!(
+    vertical_3dof_macro_equals_file,
+    vertical_3dof,
+    Vertical3dof,
+    3,
+    2,
+    4,
+    5
+);

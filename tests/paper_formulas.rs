@@ -55,7 +55,10 @@ impl Appendix {
             + i2
             + i3
             + i4
-            + (sq(a1) * a3 / ac3 + sq(a2) * a3 / ac3 + sq(a1) * a3 * ag4 / (ac3 * ac4) + sq(a2) * a3 * ag4 / (ac3 * ac4)
+            + (sq(a1) * a3 / ac3
+                + sq(a2) * a3 / ac3
+                + sq(a1) * a3 * ag4 / (ac3 * ac4)
+                + sq(a2) * a3 * ag4 / (ac3 * ac4)
                 + sq(a1)
                 + sq(a2)
                 + sq(a3)
@@ -67,24 +70,45 @@ impl Appendix {
                 + sq(ag4)
                 + ac4 * ag4)
                 * m4
-            + (sq(a1) + sq(a2) + sq(a1) * ag3 / ac3 + sq(a2) * ag3 / ac3 + sq(ag3) + sq(ac3) * ag3 / ac3) * m3
+            + (sq(a1)
+                + sq(a2)
+                + sq(a1) * ag3 / ac3
+                + sq(a2) * ag3 / ac3
+                + sq(ag3)
+                + sq(ac3) * ag3 / ac3)
+                * m3
             + (sq(a1) + sq(ag2)) * m2
             + sq(ag1) * m1
             + 2.0 * q2.cos() * self.coupling();
         let i22 = i2
             + i3
             + i4
-            + (sq(a2) + sq(a3) + sq(ag4) + a3 * ac3 + ac4 * ag4 + sq(a2) * a3 / ac3 + sq(a2) * ag4 / ac4 + sq(a3) * ag4 / ac4
+            + (sq(a2)
+                + sq(a3)
+                + sq(ag4)
+                + a3 * ac3
+                + ac4 * ag4
+                + sq(a2) * a3 / ac3
+                + sq(a2) * ag4 / ac4
+                + sq(a3) * ag4 / ac4
                 + a3 * ac3 * ag4 / ac4
                 + sq(a2) * a3 * ag4 / (ac3 * ac4))
                 * m4
             + (sq(a2) + sq(ag3) + ac3 * ag3 + sq(a2) * ag3 / ac3) * m3
             + sq(ag2) * m2;
         let i12 = i22 + q2.cos() * self.coupling();
-        let i3s = i3 + i4 + (sq(a3) + sq(a3) * ag4 / ac4 + sq(ag4) + ac4 * ag4 + a3 * ac3 + a3 * ac3 * ag4 / ac4) * m4
+        let i3s = i3
+            + i4
+            + (sq(a3) + sq(a3) * ag4 / ac4 + sq(ag4) + ac4 * ag4 + a3 * ac3 + a3 * ac3 * ag4 / ac4)
+                * m4
             + (sq(ag3) + ac3 * ag3) * m3;
         let i4s = sq(ag4) * m4 + ac4 * ag4 * m4 + i4;
-        [[i11, i12, i3s, i4s], [i12, i22, i3s, i4s], [i3s, i3s, i3s, i4s], [i4s, i4s, i4s, i4s]]
+        [
+            [i11, i12, i3s, i4s],
+            [i12, i22, i3s, i4s],
+            [i3s, i3s, i3s, i4s],
+            [i4s, i4s, i4s, i4s],
+        ]
     }
 
     /// Eq. 42 as printed.
@@ -154,7 +178,12 @@ fn mass_matrix_of_robots_4dof_matches_appendix_eqs_37_to_41() {
         for r in 0..4 {
             for c in 0..4 {
                 let e = rel(got[r][c], want[r][c], 1e-6);
-                assert!(e < 1e-12, "M[{r}][{c}] at q = {q:?}: generated {} vs appendix {} ({e:e})", got[r][c], want[r][c]);
+                assert!(
+                    e < 1e-12,
+                    "M[{r}][{c}] at q = {q:?}: generated {} vs appendix {} ({e:e})",
+                    got[r][c],
+                    want[r][c]
+                );
             }
         }
     }
@@ -163,13 +192,18 @@ fn mass_matrix_of_robots_4dof_matches_appendix_eqs_37_to_41() {
 #[test]
 fn mass_matrix_of_an_offset_design_matches_every_appendix_term() {
     let paper = offset_4dof();
-    let model = flatarm_codegen::from_yaml(&paper.yaml(), "appendix.yaml").unwrap_or_else(|e| panic!("{e}"));
+    let model = flatarm_codegen::from_yaml(&paper.yaml(), "appendix.yaml")
+        .unwrap_or_else(|e| panic!("{e}"));
     let f = model.function("mass_matrix").expect("derived");
     let tape = flatarm_codegen::expr::Tape::compile(&model.graph, &f.outputs);
-    let q_index: Vec<usize> = f.args[0].vars.iter().map(|v| match model.graph.node(*v) {
-        flatarm_codegen::expr::Node::Var(i) => *i as usize,
-        _ => unreachable!("arguments are variables"),
-    }).collect();
+    let q_index: Vec<usize> = f.args[0]
+        .vars
+        .iter()
+        .map(|v| match model.graph.node(*v) {
+            flatarm_codegen::expr::Node::Var(i) => *i as usize,
+            _ => unreachable!("arguments are variables"),
+        })
+        .collect();
     let mut rng = Rng::new(12);
     let mut scratch = Vec::new();
     for _ in 0..200 {
@@ -184,7 +218,12 @@ fn mass_matrix_of_an_offset_design_matches_every_appendix_term() {
         for r in 0..4 {
             for c in 0..4 {
                 let e = rel(got[r * 4 + c], want[r][c], 1e-6);
-                assert!(e < 1e-12, "M[{r}][{c}]: derived {} vs appendix {} ({e:e})", got[r * 4 + c], want[r][c]);
+                assert!(
+                    e < 1e-12,
+                    "M[{r}][{c}]: derived {} vs appendix {} ({e:e})",
+                    got[r * 4 + c],
+                    want[r][c]
+                );
             }
         }
     }
@@ -202,8 +241,14 @@ fn coriolis_matches_eq_42_and_eq_43_has_its_sign_misprinted() {
         let qd: [f64; 4] = rng.array(-6.0, 6.0);
         let b = Paper4dof::coriolis(&q, &qd);
         let scale = 1e-4;
-        assert!(rel(b[0], paper.b1(q[1], qd[0], qd[1]), scale) < 1e-12, "b1 vs eq. 42");
-        assert!(rel(b[1], -paper.b2_printed(q[1], qd[0]), scale) < 1e-12, "b2 vs minus eq. 43");
+        assert!(
+            rel(b[0], paper.b1(q[1], qd[0], qd[1]), scale) < 1e-12,
+            "b1 vs eq. 42"
+        );
+        assert!(
+            rel(b[1], -paper.b2_printed(q[1], qd[0]), scale) < 1e-12,
+            "b2 vs minus eq. 43"
+        );
         assert_eq!(b[2], 0.0, "the balanced tail has no Coriolis terms");
         assert_eq!(b[3], 0.0, "the balanced tail has no Coriolis terms");
     }
@@ -226,9 +271,18 @@ fn two_dof_natural_frequency_is_the_measured_1_4_hz() {
     let eq19 = (k2 * i1 / (i2 * (i1 - i2))).sqrt();
     assert!(rel(Paper2dof::NATURAL_FREQUENCY, eq19, 0.0) < 1e-14);
     let hz = Paper2dof::NATURAL_FREQUENCY / std::f64::consts::TAU;
-    assert!((1.38..1.46).contains(&hz), "2-DOF natural frequency {hz} Hz, measured 1.4 Hz");
-    assert_eq!(Paper2dof::TAIL_INERTIAS, [Paper2dof::J_1 + Paper2dof::J_2, Paper2dof::J_2]);
-    assert!(rel(Paper2dof::TAIL_INERTIAS[0], i1, 0.0) < 1e-14 && rel(Paper2dof::TAIL_INERTIAS[1], i2, 0.0) < 1e-14);
+    assert!(
+        (1.38..1.46).contains(&hz),
+        "2-DOF natural frequency {hz} Hz, measured 1.4 Hz"
+    );
+    assert_eq!(
+        Paper2dof::TAIL_INERTIAS,
+        [Paper2dof::J_1 + Paper2dof::J_2, Paper2dof::J_2]
+    );
+    assert!(
+        rel(Paper2dof::TAIL_INERTIAS[0], i1, 0.0) < 1e-14
+            && rel(Paper2dof::TAIL_INERTIAS[1], i2, 0.0) < 1e-14
+    );
 }
 
 #[test]
@@ -242,8 +296,16 @@ fn two_dof_torques_are_eq_27_and_eq_28() {
         let eq28 = eq27 - c2 * i2 * (i1 - i2) / (k2 * k2) * y[5];
         let t0 = Paper2dof::motor_torques_frictionless(&[y[0], y[1], y[2], y[3], y[4]], &[]);
         let t1 = Paper2dof::motor_torques_first_order(&y, &[]);
-        assert!(rel(t0[0], eq27, 1e-6) < 1e-12, "eq. 27: {} vs {eq27}", t0[0]);
-        assert!(rel(t1[0], eq28, 1e-6) < 1e-12, "eq. 28: {} vs {eq28}", t1[0]);
+        assert!(
+            rel(t0[0], eq27, 1e-6) < 1e-12,
+            "eq. 27: {} vs {eq27}",
+            t0[0]
+        );
+        assert!(
+            rel(t1[0], eq28, 1e-6) < 1e-12,
+            "eq. 28: {} vs {eq28}",
+            t1[0]
+        );
     }
 }
 
@@ -251,7 +313,10 @@ fn two_dof_torques_are_eq_27_and_eq_28() {
 fn four_dof_motor_three_torques_are_eq_34_and_eq_35() {
     let (i3, i4) = (Paper4dof::TAIL_INERTIAS[0], Paper4dof::TAIL_INERTIAS[1]);
     let paper = paper_4dof();
-    assert!(rel(i3, paper.mass_matrix(0.0)[2][2], 0.0) < 1e-14 && rel(i4, paper.mass_matrix(0.0)[3][3], 0.0) < 1e-14);
+    assert!(
+        rel(i3, paper.mass_matrix(0.0)[2][2], 0.0) < 1e-14
+            && rel(i4, paper.mass_matrix(0.0)[3][3], 0.0) < 1e-14
+    );
     let (k4, c4) = (2.6e-3, 1.87e-5);
     let mut rng = Rng::new(15);
     for _ in 0..500 {
@@ -272,7 +337,15 @@ fn four_dof_motor_three_torques_are_eq_34_and_eq_35() {
         let b2 = -paper.b2_printed(q2, qd1);
         let tau2 = (m[1][0] - i3) * qdd1 + (m[1][1] - i3) * qdd2 + b2 + tau3;
         let tau1 = (m[0][0] - m[1][0]) * qdd1 + (m[0][1] - m[1][1]) * qdd2 + (b1 - b2) + tau2;
-        assert!(rel(t[1], tau2, 1e-6) < 1e-11, "tau2 {} vs eq. 34 {tau2}", t[1]);
-        assert!(rel(t[0], tau1, 1e-6) < 1e-11, "tau1 {} vs eq. 34 {tau1}", t[0]);
+        assert!(
+            rel(t[1], tau2, 1e-6) < 1e-11,
+            "tau2 {} vs eq. 34 {tau2}",
+            t[1]
+        );
+        assert!(
+            rel(t[0], tau1, 1e-6) < 1e-11,
+            "tau1 {} vs eq. 34 {tau1}",
+            t[0]
+        );
     }
 }

@@ -27,7 +27,12 @@ fn two_dof(law: Law, degree: usize) -> Metrics {
 }
 
 fn four_dof(law: Law, degree: usize) -> Metrics {
-    let mut j = Job::new(deg(&[-20.0, -20.0, -20.0, 0.0]), deg(&[185.0, 35.0, 20.0, 0.0]), 0.5, law);
+    let mut j = Job::new(
+        deg(&[-20.0, -20.0, -20.0, 0.0]),
+        deg(&[185.0, 35.0, 20.0, 0.0]),
+        0.5,
+        law,
+    );
     j.degree = Some(degree);
     j.window = 2.5;
     let out = job::run(&Paper4dof, &j).unwrap_or_else(|e| panic!("{law}: {e}"));
@@ -48,20 +53,54 @@ fn two_dof_section_4() {
     // within 0.1 % of it for this damping ratio).
     let fn_hz = Paper2dof::NATURAL_FREQUENCY / std::f64::consts::TAU;
     for m in [&f9, &f11] {
-        assert!(amp(m) > 0.05, "frictionless torques leave a clear residual (got {} rad)", amp(m));
+        assert!(
+            amp(m) > 0.05,
+            "frictionless torques leave a clear residual (got {} rad)",
+            amp(m)
+        );
         let f = m.passive[0].frequency_hz.expect("it oscillates");
-        assert!((f / fn_hz - 1.0).abs() < 2e-3, "residual at {f} Hz vs eq. 19 {fn_hz} Hz");
-        assert!(m.tip_residual_mm > 5.0, "the end effector overshoots and rings");
+        assert!(
+            (f / fn_hz - 1.0).abs() < 2e-3,
+            "residual at {f} Hz vs eq. 19 {fn_hz} Hz"
+        );
+        assert!(
+            m.tip_residual_mm > 5.0,
+            "the end effector overshoots and rings"
+        );
     }
     // 9 vs 11: a small difference, as the paper reports.
-    assert!((amp(&f9) / amp(&f11) - 1.0).abs() < 0.3, "degree 9 {} vs 11 {}", amp(&f9), amp(&f11));
+    assert!(
+        (amp(&f9) / amp(&f11) - 1.0).abs() < 0.3,
+        "degree 9 {} vs 11 {}",
+        amp(&f9),
+        amp(&f11)
+    );
     // Friction compensation: at least 10 times smaller; the exact law smaller still.
-    assert!(amp(&c11) * 10.0 < amp(&f11), "first order {} vs frictionless {}", amp(&c11), amp(&f11));
-    assert!(amp(&exact) * 10.0 < amp(&c11), "exact {} vs first order {}", amp(&exact), amp(&c11));
+    assert!(
+        amp(&c11) * 10.0 < amp(&f11),
+        "first order {} vs frictionless {}",
+        amp(&c11),
+        amp(&f11)
+    );
+    assert!(
+        amp(&exact) * 10.0 < amp(&c11),
+        "exact {} vs first order {}",
+        amp(&exact),
+        amp(&c11)
+    );
     assert!(c11.tip_residual_mm * 10.0 < f11.tip_residual_mm);
-    assert!(exact.tip_residual_mm < 0.1, "exact: {} mm", exact.tip_residual_mm);
+    assert!(
+        exact.tip_residual_mm < 0.1,
+        "exact: {} mm",
+        exact.tip_residual_mm
+    );
     // The links are (nearly) aligned at t_f with the compensation.
-    assert!(c11.tip_error_mm * 5.0 < f11.tip_error_mm, "tip error at t_f {} vs {}", c11.tip_error_mm, f11.tip_error_mm);
+    assert!(
+        c11.tip_error_mm * 5.0 < f11.tip_error_mm,
+        "tip error at t_f {} vs {}",
+        c11.tip_error_mm,
+        f11.tip_error_mm
+    );
     assert!(exact.tip_error_mm * 10.0 < c11.tip_error_mm);
 }
 
@@ -73,10 +112,33 @@ fn four_dof_section_5() {
     let e = four_dof(Law::Exact, 13);
     let amp = |m: &Metrics| m.passive[0].max_deviation;
     let fn_hz = Paper4dof::NATURAL_FREQUENCY / std::f64::consts::TAU;
-    let fr = f.passive[0].frequency_hz.expect("frictionless torques leave q4 ringing");
-    assert!((fr / fn_hz - 1.0).abs() < 2e-3, "q4 rings at {fr} Hz vs eq. 19 {fn_hz} Hz");
-    assert!(amp(&c) * 10.0 < amp(&f), "first order {} vs frictionless {}", amp(&c), amp(&f));
-    assert!(amp(&e) * 10.0 < amp(&c), "exact {} vs first order {}", amp(&e), amp(&c));
-    assert!(e.passive[0].frequency_hz.is_none(), "the exact law leaves no oscillation");
-    assert!(c.tip_residual_mm * 10.0 < f.tip_residual_mm, "tip {} vs {}", c.tip_residual_mm, f.tip_residual_mm);
+    let fr = f.passive[0]
+        .frequency_hz
+        .expect("frictionless torques leave q4 ringing");
+    assert!(
+        (fr / fn_hz - 1.0).abs() < 2e-3,
+        "q4 rings at {fr} Hz vs eq. 19 {fn_hz} Hz"
+    );
+    assert!(
+        amp(&c) * 10.0 < amp(&f),
+        "first order {} vs frictionless {}",
+        amp(&c),
+        amp(&f)
+    );
+    assert!(
+        amp(&e) * 10.0 < amp(&c),
+        "exact {} vs first order {}",
+        amp(&e),
+        amp(&c)
+    );
+    assert!(
+        e.passive[0].frequency_hz.is_none(),
+        "the exact law leaves no oscillation"
+    );
+    assert!(
+        c.tip_residual_mm * 10.0 < f.tip_residual_mm,
+        "tip {} vs {}",
+        c.tip_residual_mm,
+        f.tip_residual_mm
+    );
 }

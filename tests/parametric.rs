@@ -35,12 +35,21 @@ fn nominal_parametric_robot_equals_the_concrete_one() {
         for i in 0..4 {
             assert!(rel(a[i], b[i], 1e-9) < 1e-14);
         }
-        let (a, b) = (p.motor_torques_first_order(&y, &prox), concrete::Paper4dof::motor_torques_first_order(&y, &prox));
+        let (a, b) = (
+            p.motor_torques_first_order(&y, &prox),
+            concrete::Paper4dof::motor_torques_first_order(&y, &prox),
+        );
         for i in 0..3 {
             assert!(rel(a[i], b[i], 1e-9) < 1e-13);
         }
     }
-    assert!(rel(p.natural_frequency(), concrete::Paper4dof::NATURAL_FREQUENCY, 0.0) < 1e-14);
+    assert!(
+        rel(
+            p.natural_frequency(),
+            concrete::Paper4dof::NATURAL_FREQUENCY,
+            0.0
+        ) < 1e-14
+    );
 }
 
 #[test]
@@ -78,7 +87,10 @@ fn perturbed_parameters_match_newton_euler() {
         }
     }
     let nominal = parametric::Vertical3dof::nominal().unwrap();
-    assert!(robot.natural_frequency() > nominal.natural_frequency(), "a stiffer spring rings faster");
+    assert!(
+        robot.natural_frequency() > nominal.natural_frequency(),
+        "a stiffer spring rings faster"
+    );
 }
 
 #[test]
@@ -86,7 +98,12 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
     let mut links = parametric::Paper4dof::NOMINAL_LINKS;
     links[2].counterweight_mass = 0.38; // Table III's literal value
     match parametric::Paper4dof::new(links, parametric::Paper4dof::NOMINAL_PASSIVE_JOINTS) {
-        Err(ParamError::Unbalanced { link, offset, counterweight, .. }) => {
+        Err(ParamError::Unbalanced {
+            link,
+            offset,
+            counterweight,
+            ..
+        }) => {
             assert_eq!(link, 2);
             assert!((offset * 1e3 - 1.058).abs() < 1e-3, "offset {offset}");
             assert!(rel(counterweight.unwrap(), 0.425, 0.0) < 1e-12);
@@ -97,18 +114,24 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
     links[1].mass = f64::NAN;
     assert!(matches!(
         parametric::Paper4dof::new(links, parametric::Paper4dof::NOMINAL_PASSIVE_JOINTS),
-        Err(ParamError::Invalid { index: 1, field: "mass", .. })
+        Err(ParamError::Invalid {
+            index: 1,
+            field: "mass",
+            ..
+        })
     ));
     let mut passive = parametric::Paper4dof::NOMINAL_PASSIVE_JOINTS;
     passive[0].stiffness = 0.0;
-    let err = parametric::Paper4dof::new(parametric::Paper4dof::NOMINAL_LINKS, passive).unwrap_err();
+    let err =
+        parametric::Paper4dof::new(parametric::Paper4dof::NOMINAL_LINKS, passive).unwrap_err();
     assert!(err.to_string().contains("stiffness must be > 0"), "{err}");
 }
 
 #[test]
 fn runtime_mass_properties_agree_with_the_generator() {
     let robot = parametric::Paper4dof::nominal().unwrap();
-    let model = flatarm_codegen::load(&common::root().join("robots/4dof.yaml"), "robots/4dof.yaml").unwrap();
+    let model = flatarm_codegen::load(&common::root().join("robots/4dof.yaml"), "robots/4dof.yaml")
+        .unwrap();
     let props = flatarm::params::mass_properties(robot.links());
     for k in 0..4 {
         assert!(rel(props.inertia[k], model.props.inertia[k], 0.0) < 1e-15);

@@ -16,7 +16,8 @@ use proptest::prelude::*;
 
 fn arm(n: usize, p: usize, vertical: bool, damping: f64, seed: u64) -> DynamicRobot {
     let yaml = random_arm(&mut Rng::new(seed), n, p, vertical, damping);
-    let model = flatarm_codegen::from_yaml(&yaml, "random.yaml").unwrap_or_else(|e| panic!("{e}\n{yaml}"));
+    let model =
+        flatarm_codegen::from_yaml(&yaml, "random.yaml").unwrap_or_else(|e| panic!("{e}\n{yaml}"));
     DynamicRobot::new(model)
 }
 
@@ -29,7 +30,17 @@ fn arm(n: usize, p: usize, vertical: bool, damping: f64, seed: u64) -> DynamicRo
 fn ends(robot: &DynamicRobot, seed: u64, reach: f64) -> (Vec<f64>, Vec<f64>) {
     let spec = robot.spec();
     let mut rng = Rng::new(seed ^ 0x5eed);
-    let mut pick = || (0..spec.dof()).map(|j| if j < spec.motors() { rng.range(-reach, reach) } else { 0.0 }).collect::<Vec<_>>();
+    let mut pick = || {
+        (0..spec.dof())
+            .map(|j| {
+                if j < spec.motors() {
+                    rng.range(-reach, reach)
+                } else {
+                    0.0
+                }
+            })
+            .collect::<Vec<_>>()
+    };
     (pick(), pick())
 }
 

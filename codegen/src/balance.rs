@@ -31,14 +31,20 @@ impl MassProperties {
         let mut j = vec![0.0; n];
         let mut total = vec![0.0; n];
         for (k, l) in robot.links.iter().enumerate() {
-            s[k] = l.mass * l.com - l.counterweight_mass * l.counterweight_distance + distal[k] * l.length;
+            s[k] = l.mass * l.com - l.counterweight_mass * l.counterweight_distance
+                + distal[k] * l.length;
             j[k] = l.inertia
                 + l.mass * l.com * l.com
                 + l.counterweight_mass * l.counterweight_distance * l.counterweight_distance
                 + distal[k] * l.length * l.length;
             total[k] = l.mass + l.counterweight_mass + distal[k];
         }
-        MassProperties { distal_mass: distal, static_moment: s, inertia: j, assembly_mass: total }
+        MassProperties {
+            distal_mass: distal,
+            static_moment: s,
+            inertia: j,
+            assembly_mass: total,
+        }
     }
 
     /// Offset of the centre of mass of links k..n from joint k along link k, m.
@@ -109,7 +115,11 @@ pub fn check(robot: &Robot) -> Result<MassProperties, Error> {
             continue;
         }
         let moment = l.mass * l.com + distal * l.length; // what the counterweight must cancel
-        let assumption = if changed_beyond { ", once the links beyond are balanced as suggested" } else { "" };
+        let assumption = if changed_beyond {
+            ", once the links beyond are balanced as suggested"
+        } else {
+            ""
+        };
         let fix = if l.has_counterweight {
             let mc = moment / l.counterweight_distance;
             suggested[k] = mc;
@@ -152,7 +162,10 @@ pub fn check(robot: &Robot) -> Result<MassProperties, Error> {
         Ok(props)
     } else {
         diagnostics.reverse();
-        Err(Error { file: robot.file.clone(), diagnostics })
+        Err(Error {
+            file: robot.file.clone(),
+            diagnostics,
+        })
     }
 }
 
@@ -165,7 +178,11 @@ pub fn fmt_num(x: f64) -> String {
     if (1e-3..1e4).contains(&a) {
         let digits = (3 - a.log10().floor() as i32).max(0) as usize;
         let s = format!("{x:.digits$}");
-        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     } else {
         format!("{x:.3e}")
     }

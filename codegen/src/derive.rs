@@ -151,7 +151,10 @@ impl Model {
     /// The tail law `law`.
     pub fn tail_law(&self, law: Law) -> &TailLaw {
         // `derive` builds every law in `Law::ALL`.
-        self.tail.iter().find(|t| t.law == law).unwrap_or(&self.tail[0])
+        self.tail
+            .iter()
+            .find(|t| t.law == law)
+            .unwrap_or(&self.tail[0])
     }
 }
 
@@ -164,7 +167,9 @@ struct Series {
 
 impl Series {
     fn zero(order: usize) -> Self {
-        Series { c: vec![Vec::new(); order + 1] }
+        Series {
+            c: vec![Vec::new(); order + 1],
+        }
     }
 
     fn one(g: &mut Graph, order: usize) -> Self {
@@ -192,7 +197,11 @@ impl Series {
     }
 
     fn scale(&self, k: Id, g: &mut Graph) -> Series {
-        let c = self.c.iter().map(|row| row.iter().map(|&x| g.mul(&[k, x])).collect()).collect();
+        let c = self
+            .c
+            .iter()
+            .map(|row| row.iter().map(|&x| g.mul(&[k, x])).collect())
+            .collect();
         Series { c }
     }
 
@@ -202,7 +211,13 @@ impl Series {
         let c = self
             .c
             .iter()
-            .map(|row| if row.is_empty() { Vec::new() } else { [vec![z, z], row.clone()].concat() })
+            .map(|row| {
+                if row.is_empty() {
+                    Vec::new()
+                } else {
+                    [vec![z, z], row.clone()].concat()
+                }
+            })
             .collect();
         Series { c }
     }
@@ -255,7 +270,11 @@ impl Series {
 /// sum of named constants), else a kept two-term sum, so that a recursion computes each partial
 /// sum once.
 fn sum2(g: &mut Graph, a: Id, b: Id) -> Id {
-    if g.is_constant(a) && g.is_constant(b) { g.add(&[a, b]) } else { g.chain(a, b) }
+    if g.is_constant(a) && g.is_constant(b) {
+        g.add(&[a, b])
+    } else {
+        g.chain(a, b)
+    }
 }
 
 /// `out_i = rows_i + out_(i+1)`: the sums from the tip inward, each computed once.
@@ -274,7 +293,11 @@ pub const PLAUSIBLE_FREQUENCY_HZ: (f64, f64) = (0.01, 1000.0);
 
 /// Warnings for a design that builds but looks wrong: the usual cause is units off by 1000
 /// (mm for m, g for kg, N mm for N m).
-fn plausibility(robot: &Robot, props: &MassProperties, natural_frequency: Option<f64>) -> Vec<String> {
+fn plausibility(
+    robot: &Robot,
+    props: &MassProperties,
+    natural_frequency: Option<f64>,
+) -> Vec<String> {
     let mut out = Vec::new();
     let units = "flatarm expects SI units (kg, m, kg m^2, N m/rad, N m s/rad): are some values in g, mm or N mm?";
     let (lo, hi) = PLAUSIBLE_FREQUENCY_HZ;
@@ -285,7 +308,13 @@ fn plausibility(robot: &Robot, props: &MassProperties, natural_frequency: Option
     }
     for pj in &robot.passive {
         let j = props.inertia[pj.joint - 1];
-        frequencies.push((format!("passive joint {}'s frequency with the motors locked", pj.joint), (pj.stiffness / j).sqrt()));
+        frequencies.push((
+            format!(
+                "passive joint {}'s frequency with the motors locked",
+                pj.joint
+            ),
+            (pj.stiffness / j).sqrt(),
+        ));
     }
     for (what, w) in frequencies {
         let hz = w / std::f64::consts::TAU;
@@ -299,10 +328,18 @@ fn plausibility(robot: &Robot, props: &MassProperties, natural_frequency: Option
     }
     for (k, l) in robot.links.iter().enumerate().take(n) {
         if l.length > 10.0 {
-            out.push(format!("{}: links[{k}].length is {} m; {units}", robot.file, balance::fmt_num(l.length)));
+            out.push(format!(
+                "{}: links[{k}].length is {} m; {units}",
+                robot.file,
+                balance::fmt_num(l.length)
+            ));
         }
         if l.mass > 1000.0 {
-            out.push(format!("{}: links[{k}].mass is {} kg; {units}", robot.file, balance::fmt_num(l.mass)));
+            out.push(format!(
+                "{}: links[{k}].mass is {} kg; {units}",
+                robot.file,
+                balance::fmt_num(l.mass)
+            ));
         }
     }
     out
@@ -331,8 +368,15 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     // Named constants. A static moment that the balance check accepted is taken as exactly zero
     // (the paper's ideal design), so the terms it multiplies are not emitted.
     let zero = g.zero();
-    let s_eff: Vec<f64> =
-        (0..n).map(|k| if balance[k].required { 0.0 } else { props.static_moment[k] }).collect();
+    let s_eff: Vec<f64> = (0..n)
+        .map(|k| {
+            if balance[k].required {
+                0.0
+            } else {
+                props.static_moment[k]
+            }
+        })
+        .collect();
     let j: Vec<Id> = (0..n)
         .map(|k| {
             g.symbol(
@@ -379,7 +423,10 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
                 g.symbol(
                     &format!("G_S_{}", k + 1),
                     v,
-                    &format!("`g S_{0}`: gravity moment of links {0}..{n} about joint {0}, N m.", k + 1),
+                    &format!(
+                        "`g S_{0}`: gravity moment of links {0}..{n} about joint {0}, N m.",
+                        k + 1
+                    ),
                     Role::GravityMoment(k),
                 )
             }
@@ -387,14 +434,29 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         .collect();
     let a: Vec<Id> = (0..n)
         .map(|k| {
-            g.symbol(&format!("A_{}", k + 1), robot.links[k].length, &format!("`a_{}`: length of link {}, m.", k + 1, k + 1), Role::Length(k))
+            g.symbol(
+                &format!("A_{}", k + 1),
+                robot.links[k].length,
+                &format!("`a_{}`: length of link {}, m.", k + 1, k + 1),
+                Role::Length(k),
+            )
         })
         .collect();
     let stiff: Vec<Id> = robot
         .passive
         .iter()
         .enumerate()
-        .map(|(i, pj)| g.symbol(&format!("K_{}", pj.joint), pj.stiffness, &format!("`k_{}`: stiffness of passive joint {}, N m/rad.", pj.joint, pj.joint), Role::Stiffness(i)))
+        .map(|(i, pj)| {
+            g.symbol(
+                &format!("K_{}", pj.joint),
+                pj.stiffness,
+                &format!(
+                    "`k_{}`: stiffness of passive joint {}, N m/rad.",
+                    pj.joint, pj.joint
+                ),
+                Role::Stiffness(i),
+            )
+        })
         .collect();
     let damp: Vec<Option<Id>> = robot
         .passive
@@ -405,7 +467,10 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
                 g.symbol(
                     &format!("C_{}", pj.joint),
                     pj.damping,
-                    &format!("`c_{}`: viscous damping of passive joint {}, N m s/rad.", pj.joint, pj.joint),
+                    &format!(
+                        "`c_{}`: viscous damping of passive joint {}, N m s/rad.",
+                        pj.joint, pj.joint
+                    ),
                     Role::Damping(i),
                 )
             })
@@ -433,8 +498,18 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     };
 
     let mut functions = Vec::new();
-    let qv = Arg { name: "q".into(), shape: Shape::Vector(n), vars: q.clone(), doc: "joint angles, rad".into() };
-    let qdv = Arg { name: "qd".into(), shape: Shape::Vector(n), vars: qd.clone(), doc: "joint velocities, rad/s".into() };
+    let qv = Arg {
+        name: "q".into(),
+        shape: Shape::Vector(n),
+        vars: q.clone(),
+        doc: "joint angles, rad".into(),
+    };
+    let qdv = Arg {
+        name: "qd".into(),
+        shape: Shape::Vector(n),
+        vars: qd.clone(),
+        doc: "joint velocities, rad/s".into(),
+    };
 
     // Mass matrix.
     let hq = |g: &mut Graph, k: usize, l: usize| -> Id {
@@ -458,7 +533,13 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let mut mm = vec![zero; n * n];
     for i in (0..n).rev() {
         for jj in (i..n).rev() {
-            let below = if i + 1 == n { zero } else if jj == i { mm[i * n + i + 1] } else { mm[(i + 1) * n + jj] };
+            let below = if i + 1 == n {
+                zero
+            } else if jj == i {
+                mm[i * n + i + 1]
+            } else {
+                mm[(i + 1) * n + jj]
+            };
             let e = sum2(&mut g, r[i][jj], below);
             mm[i * n + jj] = e;
             mm[jj * n + i] = e;
@@ -625,7 +706,9 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             if k > m0 {
                 let pi = k - m0 - 1; // passive joint k+1 (1-based)
                 let neg = g.num(-1.0);
-                let qk = tau_k.over_spring(stiff[pi], damp[pi], &mut g).scale(neg, &mut g);
+                let qk = tau_k
+                    .over_spring(stiff[pi], damp[pi], &mut g)
+                    .scale(neg, &mut g);
                 th_k = th_k.add(&qk.scale(neg, &mut g), &mut g); // TH_{k-1} = TH_k - Q_k
                 tau_next = tau_k;
             } else {
@@ -634,7 +717,12 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         }
         let torque = torque.collapse(&mut g);
         let derivatives = torque.len().saturating_sub(1);
-        tail.push(TailLaw { law, torque, angles, derivatives });
+        tail.push(TailLaw {
+            law,
+            torque,
+            angles,
+            derivatives,
+        });
     }
 
     for tl in &tail {
@@ -644,11 +732,17 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             name: "y1".into(),
             shape: Shape::Vector(d + 1),
             vars: y1.clone(),
-            doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
         };
         let apply = |g: &mut Graph, poly: &[Id], shift: usize| -> Id {
-            let terms: Vec<Id> =
-                poly.iter().enumerate().filter(|(i, _)| i + shift <= d).map(|(i, &c)| g.mul(&[c, y1[i + shift]])).collect();
+            let terms: Vec<Id> = poly
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i + shift <= d)
+                .map(|(i, &c)| g.mul(&[c, y1[i + shift]]))
+                .collect();
             g.add(&terms)
         };
         let torque = apply(&mut g, &tl.torque, 0);
@@ -721,5 +815,15 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     });
 
     let warnings = plausibility(robot, &props, natural_frequency);
-    Ok(Model { robot: robot.clone(), props, balance, graph: g, tail, functions, tail_inertias, natural_frequency, warnings })
+    Ok(Model {
+        robot: robot.clone(),
+        props,
+        balance,
+        graph: g,
+        tail,
+        functions,
+        tail_inertias,
+        natural_frequency,
+        warnings,
+    })
 }

@@ -21,13 +21,25 @@ enum Prec {
 /// A float literal that parses back to exactly `x` (Rust's shortest round-trip form).
 pub fn float_lit(x: f64) -> TokenStream {
     let text = format!("{:?}", x.abs());
-    let lit: Literal = text.parse().unwrap_or_else(|_| Literal::f64_unsuffixed(x.abs()));
-    if x.is_sign_negative() { quote!(-#lit) } else { quote!(#lit) }
+    let lit: Literal = text
+        .parse()
+        .unwrap_or_else(|_| Literal::f64_unsuffixed(x.abs()));
+    if x.is_sign_negative() {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
 }
 
 /// `#[doc = ...]` attributes, one per line, so that they print as `///` comments.
 fn doc_attrs(doc: &str) -> TokenStream {
-    let lines = doc.lines().map(|l| if l.is_empty() { String::new() } else { format!(" {l}") });
+    let lines = doc.lines().map(|l| {
+        if l.is_empty() {
+            String::new()
+        } else {
+            format!(" {l}")
+        }
+    });
     quote!(#(#[doc = #lines])*)
 }
 
@@ -51,7 +63,13 @@ fn angle_label(g: &Graph, id: Id, wide: bool) -> Option<String> {
     let mut nums = Vec::new();
     for t in parts {
         match g.node(t) {
-            Node::Var(v) => nums.push(g.vars()[*v as usize].name.strip_prefix('q')?.parse::<usize>().ok()?),
+            Node::Var(v) => nums.push(
+                g.vars()[*v as usize]
+                    .name
+                    .strip_prefix('q')?
+                    .parse::<usize>()
+                    .ok()?,
+            ),
             _ => return None,
         }
     }
@@ -60,11 +78,15 @@ fn angle_label(g: &Graph, id: Id, wide: bool) -> Option<String> {
 }
 
 fn velocity_label(g: &Graph, id: Id, wide: bool) -> Option<(String, String)> {
-    let Node::Add(ts) = g.node(id) else { return None };
+    let Node::Add(ts) = g.node(id) else {
+        return None;
+    };
     let mut nums = Vec::new();
     let mut prefix = None;
     for t in ts {
-        let Node::Var(v) = g.node(*t) else { return None };
+        let Node::Var(v) = g.node(*t) else {
+            return None;
+        };
         let name = &g.vars()[*v as usize].name;
         let (p, num) = if let Some(r) = name.strip_prefix("qdd") {
             ("wd", r)
@@ -79,7 +101,10 @@ fn velocity_label(g: &Graph, id: Id, wide: bool) -> Option<(String, String)> {
         prefix = Some(p);
         nums.push(num.to_string());
     }
-    Some((prefix?.to_string(), if wide { nums.join("_") } else { nums.concat() }))
+    Some((
+        prefix?.to_string(),
+        if wide { nums.join("_") } else { nums.concat() },
+    ))
 }
 
 /// Prints the body of one function.
@@ -133,7 +158,11 @@ impl Printer<'_> {
             }
             Node::Mul(_) => {
                 let (neg, body) = self.product(id);
-                if neg { (quote!(-#body), Prec::Unary.min(Prec::Product)) } else { (body, Prec::Product) }
+                if neg {
+                    (quote!(-#body), Prec::Unary.min(Prec::Product))
+                } else {
+                    (body, Prec::Product)
+                }
             }
             Node::Add(ts) => {
                 let mut out = TokenStream::new();
@@ -175,7 +204,9 @@ impl Printer<'_> {
     /// A product as (is negative, magnitude): coefficient, then factors left to right, with
     /// reciprocals printed as divisions.
     fn product(&self, id: Id) -> (bool, TokenStream) {
-        let Node::Mul(fs) = self.g.node(id) else { return (false, self.operand(id, Prec::Product)) };
+        let Node::Mul(fs) = self.g.node(id) else {
+            return (false, self.operand(id, Prec::Product));
+        };
         let mut neg = false;
         let mut out = TokenStream::new();
         let mut first = true;
@@ -229,7 +260,11 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
         *uses.entry(o).or_default() += 1;
     }
     let wide = n >= 10;
-    let mut p = Printer { g, bound: HashMap::new(), parametric };
+    let mut p = Printer {
+        g,
+        bound: HashMap::new(),
+        parametric,
+    };
     let mut lets = TokenStream::new();
     let mut temp = 0;
     let mut taken = std::collections::HashSet::new();
@@ -252,7 +287,11 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
         let mut name = match node {
             _ if g.hint(id).is_some() => g.hint(id).unwrap_or_default().to_string(),
             Node::Sin(x) | Node::Cos(x) => {
-                let s = if matches!(node, Node::Sin(_)) { "s" } else { "c" };
+                let s = if matches!(node, Node::Sin(_)) {
+                    "s"
+                } else {
+                    "c"
+                };
                 match angle_label(g, *x, wide) {
                     Some(l) => format!("{s}{l}"),
                     None => match g.node(*x) {
@@ -261,7 +300,9 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
                     },
                 }
             }
-            Node::Add(_) => velocity_label(g, id, wide).map(|(p, l)| format!("{p}{l}")).unwrap_or_default(),
+            Node::Add(_) => velocity_label(g, id, wide)
+                .map(|(p, l)| format!("{p}{l}"))
+                .unwrap_or_default(),
             _ => String::new(),
         };
         if name.is_empty() || !taken.insert(name.clone()) {
@@ -284,9 +325,15 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
         }
     };
     let trig_use = match uses_trig {
-        (true, true) => quote!(use ::flatarm::math::{cos, sin};),
-        (true, false) => quote!(use ::flatarm::math::sin;),
-        (false, true) => quote!(use ::flatarm::math::cos;),
+        (true, true) => quote!(
+            use ::flatarm::math::{cos, sin};
+        ),
+        (true, false) => quote!(
+            use ::flatarm::math::sin;
+        ),
+        (false, true) => quote!(
+            use ::flatarm::math::cos;
+        ),
         (false, false) => quote!(),
     };
     // Destructure the arguments, naming only the entries that are used.
@@ -296,7 +343,9 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
         let name = ident(&a.name);
         let pat = |v: &Id| {
             if used.contains(v) {
-                let Node::Var(i) = g.node(*v) else { return quote!(_) };
+                let Node::Var(i) = g.node(*v) else {
+                    return quote!(_);
+                };
                 let nm = ident(&g.vars()[*i as usize].name);
                 quote!(#nm)
             } else {
@@ -344,7 +393,11 @@ fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream 
     let reach: std::collections::HashSet<Id> = g.reachable(&f.outputs).into_iter().collect();
     let params = f.args.iter().map(|a| {
         let used = a.vars.iter().any(|v| reach.contains(v));
-        let pname = if used { ident(&a.name) } else { format_ident!("_{}", a.name) };
+        let pname = if used {
+            ident(&a.name)
+        } else {
+            format_ident!("_{}", a.name)
+        };
         match a.shape {
             Shape::Scalar => quote!(#pname: f64),
             s => {
@@ -383,7 +436,9 @@ pub fn items(model: &Model) -> TokenStream {
     let name = &r.name;
     let plane = match r.plane {
         crate::model::Plane::Horizontal => "a horizontal plane".to_string(),
-        crate::model::Plane::Vertical => format!("a vertical plane (g = {} m/s^2)", fmt_num(r.gravity)),
+        crate::model::Plane::Vertical => {
+            format!("a vertical plane (g = {} m/s^2)", fmt_num(r.gravity))
+        }
     };
     let mut type_doc = format!(
         "`{name}`: a planar arm of {n} links with {motors} motor(s) and {p} passive joint(s), moving in {plane}.\n\n\
@@ -412,7 +467,8 @@ pub fn items(model: &Model) -> TokenStream {
     let s_vals = model.props.static_moment.iter().map(|&x| float_lit(x));
     let tail_inertias = model.tail_inertias.iter().map(|&x| float_lit(x));
     let type_doc = doc_attrs(&type_doc);
-    let (n_lit, p_lit, motors_lit, m0_lit, np1) = (int(n), int(p), int(motors), int(m0), int(p + 1));
+    let (n_lit, p_lit, motors_lit, m0_lit, np1) =
+        (int(n), int(p), int(motors), int(m0), int(p + 1));
     let symbols = g.symbols().iter().map(|s| {
         let nm = ident(&s.name);
         let v = float_lit(s.value);
@@ -430,18 +486,29 @@ pub fn items(model: &Model) -> TokenStream {
         let doc = doc_attrs(&doc);
         quote!(#doc pub const NATURAL_FREQUENCY: f64 = #v;)
     });
-    let fns: Vec<TokenStream> = model.functions.iter().map(|f| function(g, f, n, r.parametric)).collect();
+    let fns: Vec<TokenStream> = model
+        .functions
+        .iter()
+        .map(|f| function(g, f, n, r.parametric))
+        .collect();
     let law_derivs = model.tail.iter().map(|t| {
         let c = format_ident!("{}_DERIVATIVES", t.law.snake().to_uppercase());
         let d = int(t.derivatives);
-        let doc = doc_attrs(&format!("Highest derivative of y1 that the {} law needs.", t.law.snake().replace('_', "-")));
+        let doc = doc_attrs(&format!(
+            "Highest derivative of y1 that the {} law needs.",
+            t.law.snake().replace('_', "-")
+        ));
         quote!(#doc pub const #c: usize = #d;)
     });
     if r.parametric {
         let links: Vec<TokenStream> = links.collect();
         let passive: Vec<TokenStream> = passive.collect();
         let tol = float_lit(r.tolerance);
-        let fields: Vec<Ident> = g.symbols().iter().map(|s| ident(&s.name.to_lowercase())).collect();
+        let fields: Vec<Ident> = g
+            .symbols()
+            .iter()
+            .map(|s| ident(&s.name.to_lowercase()))
+            .collect();
         let field_docs = g.symbols().iter().map(|s| doc_attrs(&s.doc));
         let values = g.symbols().iter().map(|s| match s.role {
             Role::Inertia(k) => quote!(props.inertia[#k]),

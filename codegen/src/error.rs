@@ -25,10 +25,19 @@ pub struct Error {
 
 impl Error {
     /// An error with a single diagnostic.
-    pub fn single(file: &str, field: &str, location: Option<(usize, usize)>, message: String) -> Self {
+    pub fn single(
+        file: &str,
+        field: &str,
+        location: Option<(usize, usize)>,
+        message: String,
+    ) -> Self {
         Error {
             file: file.to_string(),
-            diagnostics: vec![Diagnostic { field: field.to_string(), location, message }],
+            diagnostics: vec![Diagnostic {
+                field: field.to_string(),
+                location,
+                message,
+            }],
         }
     }
 }
@@ -69,7 +78,11 @@ pub(crate) struct Collector {
 impl Collector {
     /// Records a problem with `field`.
     pub(crate) fn push(&mut self, field: impl Into<String>, message: impl Into<String>) {
-        self.diagnostics.push(Diagnostic { field: field.into(), location: None, message: message.into() });
+        self.diagnostics.push(Diagnostic {
+            field: field.into(),
+            location: None,
+            message: message.into(),
+        });
     }
 
     /// `Ok(())` if nothing was recorded, else every recorded problem.
@@ -77,7 +90,10 @@ impl Collector {
         if self.diagnostics.is_empty() {
             Ok(())
         } else {
-            Err(Error { file: file.to_string(), diagnostics: self.diagnostics })
+            Err(Error {
+                file: file.to_string(),
+                diagnostics: self.diagnostics,
+            })
         }
     }
 }

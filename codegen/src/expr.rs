@@ -195,7 +195,12 @@ impl Graph {
     /// A named constant with its value and meaning.
     pub fn symbol(&mut self, name: &str, value: f64, doc: &str, role: Role) -> Id {
         let i = self.symbols.len() as u32;
-        self.symbols.push(Symbol { name: name.into(), value, doc: doc.into(), role });
+        self.symbols.push(Symbol {
+            name: name.into(),
+            value,
+            doc: doc.into(),
+            role,
+        });
         self.intern(Node::Sym(i))
     }
 
@@ -216,7 +221,11 @@ impl Graph {
             Node::Mul(fs) => match self.const_value(fs[0]) {
                 Some(c) => {
                     let rest: Vec<Id> = fs[1..].to_vec();
-                    let base = if rest.len() == 1 { rest[0] } else { self.intern(Node::Mul(rest)) };
+                    let base = if rest.len() == 1 {
+                        rest[0]
+                    } else {
+                        self.intern(Node::Mul(rest))
+                    };
                     (c, Some(base))
                 }
                 None => (1.0, Some(id)),
@@ -228,7 +237,11 @@ impl Graph {
     /// Sorting key that puts constant-valued operands first (so that the compiler folds them
     /// when the printed expression is evaluated left to right), then by creation order.
     fn key(&self, id: Id) -> (bool, bool, Id) {
-        (!matches!(self.node(id), Node::Const(_)), !self.is_constant(id), id)
+        (
+            !matches!(self.node(id), Node::Const(_)),
+            !self.is_constant(id),
+            id,
+        )
     }
 
     /// Sum of `terms`, flattened, with numbers folded and like terms collected.
@@ -312,7 +325,11 @@ impl Graph {
         if number != 1.0 {
             rest.insert(0, self.num(number));
         }
-        if rest.len() == 1 { rest[0] } else { self.intern(Node::Mul(rest)) }
+        if rest.len() == 1 {
+            rest[0]
+        } else {
+            self.intern(Node::Mul(rest))
+        }
     }
 
     /// `a - b`.
@@ -370,7 +387,10 @@ impl Graph {
             }
             stack.extend(self.operands(id));
         }
-        (0..self.nodes.len()).filter(|&i| seen[i]).map(|i| Id(i as u32)).collect()
+        (0..self.nodes.len())
+            .filter(|&i| seen[i])
+            .map(|i| Id(i as u32))
+            .collect()
     }
 
     /// The operands of a node.
@@ -526,7 +546,10 @@ mod tests {
         let (xv, yv) = (0.3_f64, -1.7_f64);
         let want = 2.5 * xv.sin() * yv.cos() + 1.0 / yv + xv;
         let got = g.eval(e, &[xv, yv]);
-        assert!((got - want).abs() <= 1e-15 * want.abs().max(1.0), "{got} vs {want}");
+        assert!(
+            (got - want).abs() <= 1e-15 * want.abs().max(1.0),
+            "{got} vs {want}"
+        );
     }
 
     #[test]

@@ -45,7 +45,11 @@ fn text(g: &Graph, id: Id) -> (String, u8) {
                     }
                 }
             }
-            if neg { (format!("-{out}"), 1) } else { (out, 1) }
+            if neg {
+                (format!("-{out}"), 1)
+            } else {
+                (out, 1)
+            }
         }
         Node::Add(ts) => {
             let mut out = String::new();

@@ -162,7 +162,12 @@ impl Robot {
 /// Reads and validates a robot file. `display` is the name used in messages (keep it relative).
 pub fn load(path: &std::path::Path, display: &str) -> Result<Robot, Error> {
     let text = std::fs::read_to_string(path).map_err(|e| {
-        Error::single(display, "", None, format!("cannot read the robot description: {e}"))
+        Error::single(
+            display,
+            "",
+            None,
+            format!("cannot read the robot description: {e}"),
+        )
     })?;
     parse(&text, display)
 }
@@ -193,17 +198,30 @@ fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
         Some((f, m)) if !f.contains(' ') => (f.to_string(), m.to_string()),
         _ => (String::new(), msg),
     };
-    let message = if message.contains("expected") || message.contains("unknown") || message.contains("missing") {
+    let message = if message.contains("expected")
+        || message.contains("unknown")
+        || message.contains("missing")
+    {
         format!("{message} (see docs/robot-format.md for the schema)")
     } else {
         message
     };
-    Error { file: file.to_string(), diagnostics: vec![crate::error::Diagnostic { field, location, message }] }
+    Error {
+        file: file.to_string(),
+        diagnostics: vec![crate::error::Diagnostic {
+            field,
+            location,
+            message,
+        }],
+    }
 }
 
 fn check(c: &mut Collector, field: &str, value: f64, ok: bool, want: &str) {
     if !value.is_finite() {
-        c.push(field, format!("must be a finite number {want} (got {value})"));
+        c.push(
+            field,
+            format!("must be a finite number {want} (got {value})"),
+        );
     } else if !ok {
         c.push(field, format!("must be {want} (got {value})"));
     }
@@ -225,8 +243,15 @@ fn type_name(name: &str) -> String {
 
 fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
     let mut c = Collector::default();
-    let name_ok = raw.name.chars().next().is_some_and(|ch| ch.is_ascii_alphabetic())
-        && raw.name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
+    let name_ok = raw
+        .name
+        .chars()
+        .next()
+        .is_some_and(|ch| ch.is_ascii_alphabetic())
+        && raw
+            .name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
     if !name_ok {
         c.push(
             "name",
@@ -252,25 +277,61 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         }
     };
     let tolerance = raw.balance_tolerance.unwrap_or(DEFAULT_BALANCE_TOLERANCE);
-    check(&mut c, "balance_tolerance", tolerance, tolerance > 0.0, "> 0 m (a centre-of-mass offset)");
+    check(
+        &mut c,
+        "balance_tolerance",
+        tolerance,
+        tolerance > 0.0,
+        "> 0 m (a centre-of-mass offset)",
+    );
 
     let n = raw.links.len();
     if n < 2 {
-        c.push("links", format!("an under-actuated arm needs at least 2 links (got {n})"));
+        c.push(
+            "links",
+            format!("an under-actuated arm needs at least 2 links (got {n})"),
+        );
     } else if n > MAX_LINKS {
-        c.push("links", format!("at most {MAX_LINKS} links are supported (got {n})"));
+        c.push(
+            "links",
+            format!("at most {MAX_LINKS} links are supported (got {n})"),
+        );
     }
     let mut links = Vec::with_capacity(n.min(MAX_LINKS));
     for (i, l) in raw.links.iter().enumerate().take(MAX_LINKS) {
         let f = |s: &str| format!("links[{i}].{s}");
         check(&mut c, &f("mass"), l.mass, l.mass > 0.0, "> 0 kg");
-        check(&mut c, &f("inertia"), l.inertia, l.inertia >= 0.0, ">= 0 kg m^2");
+        check(
+            &mut c,
+            &f("inertia"),
+            l.inertia,
+            l.inertia >= 0.0,
+            ">= 0 kg m^2",
+        );
         check(&mut c, &f("length"), l.length, l.length > 0.0, "> 0 m");
-        check(&mut c, &f("com"), l.com, l.com >= 0.0, ">= 0 m (distance from the link's joint)");
+        check(
+            &mut c,
+            &f("com"),
+            l.com,
+            l.com >= 0.0,
+            ">= 0 m (distance from the link's joint)",
+        );
         let (cm, cd) = match &l.counterweight {
             Some(cw) => {
-                check(&mut c, &f("counterweight.mass"), cw.mass, cw.mass >= 0.0, ">= 0 kg");
-                check(&mut c, &f("counterweight.distance"), cw.distance, cw.distance > 0.0, "> 0 m (behind the joint)");
+                check(
+                    &mut c,
+                    &f("counterweight.mass"),
+                    cw.mass,
+                    cw.mass >= 0.0,
+                    ">= 0 kg",
+                );
+                check(
+                    &mut c,
+                    &f("counterweight.distance"),
+                    cw.distance,
+                    cw.distance > 0.0,
+                    "> 0 m (behind the joint)",
+                );
                 (cw.mass, cw.distance)
             }
             None => (0.0, 0.0),
@@ -293,13 +354,34 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
     }
     for (i, pj) in raw.passive_joints.iter().enumerate().take(MAX_LINKS) {
         let f = |s: &str| format!("passive_joints[{i}].{s}");
-        check(&mut c, &f("stiffness"), pj.stiffness, pj.stiffness > 0.0, "> 0 N m/rad");
-        check(&mut c, &f("damping"), pj.damping, pj.damping >= 0.0, ">= 0 N m s/rad");
-        passive.push(Passive { joint: pj.joint, stiffness: pj.stiffness, damping: pj.damping });
+        check(
+            &mut c,
+            &f("stiffness"),
+            pj.stiffness,
+            pj.stiffness > 0.0,
+            "> 0 N m/rad",
+        );
+        check(
+            &mut c,
+            &f("damping"),
+            pj.damping,
+            pj.damping >= 0.0,
+            ">= 0 N m s/rad",
+        );
+        passive.push(Passive {
+            joint: pj.joint,
+            stiffness: pj.stiffness,
+            damping: pj.damping,
+        });
     }
     if n >= 2 && p >= 1 && n <= MAX_LINKS {
         if p >= n {
-            c.push("passive_joints", format!("{p} passive joints leave no motor for {n} links; joint 1 must have a motor"));
+            c.push(
+                "passive_joints",
+                format!(
+                    "{p} passive joints leave no motor for {n} links; joint 1 must have a motor"
+                ),
+            );
         } else {
             let want: Vec<usize> = (n - p + 1..=n).collect();
             let got: Vec<usize> = passive.iter().map(|pj| pj.joint).collect();
@@ -318,14 +400,26 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         check(&mut c, "motion.time", m.time, m.time > 0.0, "> 0 s");
         for (what, v) in [("from", &m.from), ("to", &m.to)] {
             if v.len() != n {
-                c.push(format!("motion.{what}"), format!("needs {n} joint angles in degrees, one per joint (got {})", v.len()));
+                c.push(
+                    format!("motion.{what}"),
+                    format!(
+                        "needs {n} joint angles in degrees, one per joint (got {})",
+                        v.len()
+                    ),
+                );
                 continue;
             }
             for (j, a) in v.iter().enumerate() {
                 let passive_joint = j + p >= n;
                 let f = format!("motion.{what}[{j}]");
                 if passive_joint {
-                    check(&mut c, &f, *a, *a == 0.0, "0: a passive joint is at rest (spring unloaded) at both ends of the motion");
+                    check(
+                        &mut c,
+                        &f,
+                        *a,
+                        *a == 0.0,
+                        "0: a passive joint is at rest (spring unloaded) at both ends of the motion",
+                    );
                 } else {
                     check(&mut c, &f, *a, true, "in degrees");
                 }
@@ -344,6 +438,10 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         links,
         passive,
         parametric: raw.parametric,
-        motion: raw.motion.map(|m| RefMotion { from_deg: m.from, to_deg: m.to, time: m.time }),
+        motion: raw.motion.map(|m| RefMotion {
+            from_deg: m.from,
+            to_deg: m.to,
+            time: m.time,
+        }),
     })
 }

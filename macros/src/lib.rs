@@ -57,14 +57,21 @@ pub fn flat_robot(input: TokenStream) -> TokenStream {
     let (lit, options) = match syn::parse::<Args>(input) {
         Ok(Args { path, options }) => (path, options),
         Err(e) => {
-            let msg = format!("{e}; flat_robot! takes the path of a robot YAML file, e.g. flat_robot!(\"robots/4dof.yaml\")");
+            let msg = format!(
+                "{e}; flat_robot! takes the path of a robot YAML file, e.g. flat_robot!(\"robots/4dof.yaml\")"
+            );
             return syn::Error::new(e.span(), msg).to_compile_error().into();
         }
     };
-    expand(&lit, options).unwrap_or_else(|e| e.to_compile_error()).into()
+    expand(&lit, options)
+        .unwrap_or_else(|e| e.to_compile_error())
+        .into()
 }
 
-fn expand(lit: &LitStr, options: flatarm_codegen::Options) -> Result<proc_macro2::TokenStream, syn::Error> {
+fn expand(
+    lit: &LitStr,
+    options: flatarm_codegen::Options,
+) -> Result<proc_macro2::TokenStream, syn::Error> {
     let rel = lit.value();
     // Like askama, a plain path is relative to the crate's manifest directory; like
     // `include_str!`, a path starting with `./` or `../` is relative to the invoking source file.
@@ -81,7 +88,9 @@ fn expand(lit: &LitStr, options: flatarm_codegen::Options) -> Result<proc_macro2
     let model = flatarm_codegen::load_with(&path, &rel, options).map_err(|err| {
         let text = err.to_string();
         let mut errors = text.lines().map(|line| syn::Error::new(lit.span(), line));
-        let mut first = errors.next().unwrap_or_else(|| syn::Error::new(lit.span(), "invalid robot description"));
+        let mut first = errors
+            .next()
+            .unwrap_or_else(|| syn::Error::new(lit.span(), "invalid robot description"));
         for e in errors {
             first.combine(e);
         }

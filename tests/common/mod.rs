@@ -66,13 +66,21 @@ pub fn random_arm(rng: &mut Rng, n: usize, p: usize, vertical: bool, damping_sca
                 (com, None)
             }
         };
-        let cw_text = cw.map(|(m, d)| format!(", counterweight: {{ mass: {m:e}, distance: {d:e} }}")).unwrap_or_default();
+        let cw_text = cw
+            .map(|(m, d)| format!(", counterweight: {{ mass: {m:e}, distance: {d:e} }}"))
+            .unwrap_or_default();
         links.push(format!("  - {{ mass: {mass:e}, inertia: {inertia:e}, length: {length:e}, com: {com:e}{cw_text} }}"));
         distal += mass + cw.map_or(0.0, |c| c.0);
     }
     links.reverse();
     let passive: Vec<String> = (m0 + 1..=n)
-        .map(|j| format!("  - {{ joint: {j}, stiffness: {:e}, damping: {:e} }}", 10f64.powf(rng.range(-3.0, -1.0)), damping_scale * 10f64.powf(rng.range(-6.0, -4.0))))
+        .map(|j| {
+            format!(
+                "  - {{ joint: {j}, stiffness: {:e}, damping: {:e} }}",
+                10f64.powf(rng.range(-3.0, -1.0)),
+                damping_scale * 10f64.powf(rng.range(-6.0, -4.0))
+            )
+        })
         .collect();
     format!(
         "name: random_arm\nplane: {}\nlinks:\n{}\npassive_joints:\n{}\n",
@@ -81,4 +89,3 @@ pub fn random_arm(rng: &mut Rng, n: usize, p: usize, vertical: bool, damping_sca
         passive.join("\n")
     )
 }
-

@@ -9,7 +9,10 @@ fn main() -> ExitCode {
     let root = workspace_root();
     let robots = root.join("robots");
     let mut entries: Vec<PathBuf> = match std::fs::read_dir(&robots) {
-        Ok(rd) => rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "yaml")).collect(),
+        Ok(rd) => rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+            .collect(),
         Err(e) => {
             eprintln!("error: cannot read {}: {e}", robots.display());
             return ExitCode::FAILURE;
@@ -18,10 +21,15 @@ fn main() -> ExitCode {
     entries.sort();
     let mut failed = false;
     for path in entries {
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let display = format!("robots/{stem}.yaml");
         let out = root.join("generated").join(format!("{stem}.rs"));
-        let text = match flatarm_codegen::load(&path, &display).and_then(|m| flatarm_codegen::generate_file(&m)) {
+        let text = match flatarm_codegen::load(&path, &display)
+            .and_then(|m| flatarm_codegen::generate_file(&m))
+        {
             Ok(t) => t,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -33,7 +41,10 @@ fn main() -> ExitCode {
         if current == text {
             println!("up to date  generated/{stem}.rs");
         } else if check {
-            eprintln!("stale       generated/{stem}.rs (run `{}`)", flatarm_codegen::REFRESH_COMMAND);
+            eprintln!(
+                "stale       generated/{stem}.rs (run `{}`)",
+                flatarm_codegen::REFRESH_COMMAND
+            );
             failed = true;
         } else if let Err(e) = std::fs::write(&out, &text) {
             eprintln!("error: cannot write {}: {e}", out.display());
@@ -42,7 +53,11 @@ fn main() -> ExitCode {
             println!("wrote       generated/{stem}.rs");
         }
     }
-    if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 /// The workspace root: the parent of this crate's manifest directory.
