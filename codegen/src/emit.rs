@@ -570,7 +570,7 @@ pub fn items(model: &Model) -> TokenStream {
                 #(#law_derivs)*
 
                 /// The robot with the description's parameters.
-                pub fn nominal() -> Result<Self, ::flatarm::params::ParamError> {
+                pub fn nominal() -> ::core::result::Result<Self, ::flatarm::params::ParamError> {
                     Self::new(Self::NOMINAL_LINKS, Self::NOMINAL_PASSIVE_JOINTS)
                 }
 
@@ -580,7 +580,7 @@ pub fn items(model: &Model) -> TokenStream {
                 pub fn new(
                     links: [::flatarm::Link; #n_lit],
                     passive_joints: [::flatarm::PassiveJoint; #p_lit],
-                ) -> Result<Self, ::flatarm::params::ParamError> {
+                ) -> ::core::result::Result<Self, ::flatarm::params::ParamError> {
                     let props = ::flatarm::params::check(&links, &passive_joints, Self::GRAVITY, Self::BALANCE_TOLERANCE)?;
                     Ok(Self {
                         static_moments: props.static_moment,

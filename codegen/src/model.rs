@@ -252,6 +252,20 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
             .name
             .chars()
             .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
+    // The type name must not be a keyword (`self` would give `Self`) nor shadow a type that
+    // generated code or its users name unqualified.
+    const RESERVED: [&str; 8] = ["Self", "Option", "Result", "Vec", "String", "Box", "Some", "None"];
+    if name_ok && RESERVED.contains(&type_name(&raw.name).as_str()) {
+        c.push(
+            "name",
+            format!(
+                "{:?} would name the generated type `{}`, which is reserved in Rust; choose another name, e.g. \"{}_arm\"",
+                raw.name,
+                type_name(&raw.name),
+                raw.name
+            ),
+        );
+    }
     if !name_ok {
         c.push(
             "name",
