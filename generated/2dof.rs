@@ -102,11 +102,11 @@ impl Paper2dof {
     pub fn tip(q: &[f64; 2]) -> [f64; 2] {
         use ::flatarm::math::{cos, sin};
         let [q1, q2] = *q;
-        let t1 = q1 + q2;
+        let th2 = q1 + q2;
         let c1 = cos(q1);
-        let c12 = cos(t1);
+        let c12 = cos(th2);
         let s1 = sin(q1);
-        let s12 = sin(t1);
+        let s12 = sin(th2);
         [Self::A_1 * c1 + Self::A_2 * c12, Self::A_1 * s1 + Self::A_2 * s12]
     }
     /// Motor torques `tau_1..=tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1).

@@ -123,14 +123,14 @@ impl Vertical3dof {
     pub fn tip(q: &[f64; 3]) -> [f64; 2] {
         use ::flatarm::math::{cos, sin};
         let [q1, q2, q3] = *q;
-        let t1 = q1 + q2;
-        let t2 = q1 + q2 + q3;
+        let th2 = q1 + q2;
+        let th3 = th2 + q3;
         let c1 = cos(q1);
-        let c12 = cos(t1);
-        let c123 = cos(t2);
+        let c12 = cos(th2);
+        let c123 = cos(th3);
         let s1 = sin(q1);
-        let s12 = sin(t1);
-        let s123 = sin(t2);
+        let s12 = sin(th2);
+        let s123 = sin(th3);
         [
             Self::A_1 * c1 + Self::A_2 * c12 + Self::A_3 * c123,
             Self::A_1 * s1 + Self::A_2 * s12 + Self::A_3 * s123,

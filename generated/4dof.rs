@@ -128,10 +128,10 @@ impl Paper4dof {
         use ::flatarm::math::sin;
         let [_, q2, _, _] = *q;
         let [qd1, qd2, _, _] = *qd;
-        let w12 = qd1 + qd2;
+        let w2 = qd1 + qd2;
         let s2 = sin(q2);
         let t1 = Self::H_1_2 * qd1 * qd1 * s2;
-        [-Self::H_1_2 * w12 * w12 * s2 + t1, t1, 0.0, 0.0]
+        [-Self::H_1_2 * w2 * w2 * s2 + t1, t1, 0.0, 0.0]
     }
     /// Gravity vector `g(q)` in relative joint angles (paper eq. 1): `g_i = sum_{k >= i} g S_k cos(th_k)`, gravity along -y; zero in a horizontal plane and in the balanced tail.
     ///
@@ -149,17 +149,17 @@ impl Paper4dof {
     pub fn tip(q: &[f64; 4]) -> [f64; 2] {
         use ::flatarm::math::{cos, sin};
         let [q1, q2, q3, q4] = *q;
-        let t1 = q1 + q2;
-        let t2 = q1 + q2 + q3;
-        let t3 = q1 + q2 + q3 + q4;
+        let th2 = q1 + q2;
+        let th3 = th2 + q3;
+        let th4 = th3 + q4;
         let c1 = cos(q1);
-        let c12 = cos(t1);
-        let c123 = cos(t2);
-        let c1234 = cos(t3);
+        let c12 = cos(th2);
+        let c123 = cos(th3);
+        let c1234 = cos(th4);
         let s1 = sin(q1);
-        let s12 = sin(t1);
-        let s123 = sin(t2);
-        let s1234 = sin(t3);
+        let s12 = sin(th2);
+        let s123 = sin(th3);
+        let s1234 = sin(th4);
         [
             Self::A_1 * c1 + Self::A_2 * c12 + Self::A_3 * c123 + Self::A_4 * c1234,
             Self::A_1 * s1 + Self::A_2 * s12 + Self::A_3 * s123 + Self::A_4 * s1234,
@@ -181,14 +181,14 @@ impl Paper4dof {
     ) -> [f64; 3] {
         use ::flatarm::math::{cos, sin};
         let [[_, qd1, qdd1], [q2, qd2, qdd2]] = *proximal;
-        let w12 = qd1 + qd2;
-        let wd12 = qdd1 + qdd2;
+        let w2 = qd1 + qd2;
+        let wd2 = qdd1 + qdd2;
         let c2 = cos(q2);
         let s2 = sin(q2);
-        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd12
+        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd2
             + Self::H_1_2 * qdd1 * c2) + tail_torque;
         [
-            (-Self::H_1_2 * w12 * w12 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd12 * c2)
+            (-Self::H_1_2 * w2 * w2 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd2 * c2)
                 + tau2,
             tau2,
             tail_torque,
@@ -217,16 +217,16 @@ impl Paper4dof {
         use ::flatarm::math::{cos, sin};
         let [_, _, y1_2, _, y1_4] = *y1;
         let [[_, qd1, qdd1], [q2, qd2, qdd2]] = *proximal;
-        let w12 = qd1 + qd2;
-        let wd12 = qdd1 + qdd2;
+        let w2 = qd1 + qd2;
+        let wd2 = qdd1 + qdd2;
         let c2 = cos(q2);
         let s2 = sin(q2);
         let tau3 = (Self::J_3 + Self::J_4) * y1_2
             + Self::J_3 * Self::J_4 / Self::K_4 * y1_4;
-        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd12
+        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd2
             + Self::H_1_2 * qdd1 * c2) + tau3;
         [
-            (-Self::H_1_2 * w12 * w12 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd12 * c2)
+            (-Self::H_1_2 * w2 * w2 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd2 * c2)
                 + tau2,
             tau2,
             tau3,
@@ -284,17 +284,17 @@ impl Paper4dof {
         use ::flatarm::math::{cos, sin};
         let [_, _, y1_2, _, y1_4, y1_5] = *y1;
         let [[_, qd1, qdd1], [q2, qd2, qdd2]] = *proximal;
-        let w12 = qd1 + qd2;
-        let wd12 = qdd1 + qdd2;
+        let w2 = qd1 + qd2;
+        let wd2 = qdd1 + qdd2;
         let c2 = cos(q2);
         let s2 = sin(q2);
         let tau3 = (Self::J_3 + Self::J_4) * y1_2
             + Self::J_3 * Self::J_4 / Self::K_4 * y1_4
             - Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * y1_5;
-        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd12
+        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd2
             + Self::H_1_2 * qdd1 * c2) + tau3;
         [
-            (-Self::H_1_2 * w12 * w12 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd12 * c2)
+            (-Self::H_1_2 * w2 * w2 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd2 * c2)
                 + tau2,
             tau2,
             tau3,

@@ -482,19 +482,58 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let qd: Vec<Id> = (0..n).map(|k| g.var(&format!("qd{}", k + 1))).collect();
     let qdd: Vec<Id> = (0..n).map(|k| g.var(&format!("qdd{}", k + 1))).collect();
     // Absolute angles and angular velocities; angle(k, l) = th_l - th_k for k < l.
-    let th: Vec<Id> = (0..n).map(|k| g.add(&q[..=k])).collect();
-    let w: Vec<Id> = (0..n).map(|k| g.add(&qd[..=k])).collect();
-    let wd: Vec<Id> = (0..n).map(|k| g.add(&qdd[..=k])).collect();
+    // Prefix sums th_k = th_(k-1) + q_k (and the same for velocities and accelerations): one
+    // addition each, bound as `th3`, `w3`, `wd3` where they are used twice.
+    let prefix = |g: &mut Graph, xs: &[Id], name: &str| -> Vec<Id> {
+        let mut out: Vec<Id> = Vec::with_capacity(xs.len());
+        for (k, &x) in xs.iter().enumerate() {
+            let v = if k == 0 { x } else { g.chain(out[k - 1], x) };
+            if k > 0 {
+                g.name_hint(v, &format!("{name}{}", k + 1));
+            }
+            out.push(v);
+        }
+        out
+    };
+    let th = prefix(&mut g, &q, "th");
+    let w = prefix(&mut g, &qd, "w");
+    let wd = prefix(&mut g, &qdd, "wd");
     let rel = |g: &mut Graph, k: usize, l: usize| -> Id { g.add(&q[k.min(l) + 1..=k.max(l)]) };
-    // cos(th_k - th_l) and sin(th_k - th_l).
+    // cos(th_k - th_l) and sin(th_k - th_l). With few coupled pairs each is one call on the
+    // relative angle (`cos(q2)`, as the paper writes it); with more pairs than coupled links
+    // (a long unbalanced proximal chain) they come from the links' absolute angles, so that the
+    // code makes one sin and one cos per link instead of one per pair:
+    // cos(th_k - th_l) = c_k c_l + s_k s_l, sin(th_k - th_l) = s_k c_l - c_k s_l.
+    let pairs: Vec<(usize, usize)> =
+        (0..n).flat_map(|k| (k + 1..n).map(move |l| (k, l))).filter(|&(k, l)| h[k][l] != zero).collect();
+    let coupled = {
+        let mut links: Vec<usize> = pairs.iter().flat_map(|&(k, l)| [k, l]).collect();
+        links.sort_unstable();
+        links.dedup();
+        links.len()
+    };
+    let by_identity = pairs.len() > coupled;
+    let abs_sc = |g: &mut Graph, k: usize| -> (Id, Id) { (g.sin(th[k]), g.cos(th[k])) };
     let cos_kl = |g: &mut Graph, k: usize, l: usize| {
-        let r = rel(g, k, l);
-        g.cos(r)
+        if by_identity {
+            let ((sk, ck), (sl, cl)) = (abs_sc(g, k), abs_sc(g, l));
+            let (a, b) = (g.mul(&[ck, cl]), g.mul(&[sk, sl]));
+            g.add(&[a, b])
+        } else {
+            let r = rel(g, k, l);
+            g.cos(r)
+        }
     };
     let sin_kl = |g: &mut Graph, k: usize, l: usize| {
-        let r = rel(g, k, l);
-        let s = g.sin(r);
-        if k > l { s } else { g.neg(s) }
+        if by_identity {
+            let ((sk, ck), (sl, cl)) = (abs_sc(g, k), abs_sc(g, l));
+            let (a, b) = (g.mul(&[sk, cl]), g.mul(&[ck, sl]));
+            g.sub(a, b)
+        } else {
+            let r = rel(g, k, l);
+            let s = g.sin(r);
+            if k > l { s } else { g.neg(s) }
+        }
     };
 
     let mut functions = Vec::new();

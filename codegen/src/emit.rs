@@ -55,23 +55,23 @@ fn ident(name: &str) -> Ident {
 /// Joint numbers in an angle sum `q_a + ... + q_b`, e.g. `"23"` (with `_` between numbers when
 /// the arm has 10 or more joints).
 fn angle_label(g: &Graph, id: Id, wide: bool) -> Option<String> {
-    let parts: Vec<Id> = match g.node(id) {
-        Node::Add(ts) => ts.clone(),
-        Node::Var(_) => vec![id],
-        _ => return None,
-    };
-    let mut nums = Vec::new();
-    for t in parts {
-        match g.node(t) {
-            Node::Var(v) => nums.push(
-                g.vars()[*v as usize]
-                    .name
-                    .strip_prefix('q')?
-                    .parse::<usize>()
-                    .ok()?,
-            ),
-            _ => return None,
+    // The joint numbers of a (possibly nested) sum of joint angles.
+    fn joints(g: &Graph, id: Id, out: &mut Vec<usize>) -> Option<()> {
+        match g.node(id) {
+            Node::Add(ts) => ts.iter().try_for_each(|&t| joints(g, t, out)),
+            Node::Var(v) => {
+                out.push(g.vars()[*v as usize].name.strip_prefix('q')?.parse::<usize>().ok()?);
+                Some(())
+            }
+            _ => None,
         }
+    }
+    let mut nums = Vec::new();
+    joints(g, id, &mut nums)?;
+    nums.sort_unstable();
+    // An absolute angle q1 + ... + qk of a long arm is `th{k}`; otherwise the joint numbers.
+    if wide && nums.len() > 1 && nums.iter().enumerate().all(|(i, &j)| j == i + 1) {
+        return Some(format!("_th{}", nums.len()));
     }
     let strs: Vec<String> = nums.iter().map(usize::to_string).collect();
     Some(if wide { strs.join("_") } else { strs.concat() })

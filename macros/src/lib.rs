@@ -114,7 +114,7 @@ fn expand(
     // Cargo re-expands the macro when the YAML file changes because the expansion reads it with
     // `include_str!`. The path is either source-relative (as written) or built from the crate's
     // manifest dir at compile time, so no absolute path of this machine is baked into the output.
-    let track = if source_relative {
+    let track = if source_relative || std::path::Path::new(&rel).is_absolute() {
         quote!(include_str!(#rel))
     } else {
         let rooted = format!("/{rel}");

@@ -1,0 +1,8 @@
+# Merge keys (YAML 1.1) are not part of YAML 1.2: `<<` is an unknown field.
+name: anchored
+plane: horizontal
+links:
+  - &base { mass: 2.55e-2, inertia: 4.5e-5, length: 0.13, com: 7.1e-2 }
+  - { <<: *base, mass: 1.74e-2, inertia: 3.5e-5, length: 0.08, com: 0.0 }
+passive_joints:
+  - &spring { joint: 2, stiffness: 2.6e-3, damping: 1.87e-5 }

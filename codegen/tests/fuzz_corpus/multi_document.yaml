@@ -1,0 +1,8 @@
+name: first
+plane: horizontal
+links: []
+passive_joints: []
+---
+name: second
+plane: horizontal
+...

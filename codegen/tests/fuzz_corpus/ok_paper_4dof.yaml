@@ -1,0 +1,24 @@
+# The simulated 4-DOF robot of Tonan et al. (Robotica 2024), section 5 and Table III, as a
+# balanced design.
+#
+# Link 4 is the balanced assembly of the 2-DOF's link 2 (8.7 g + 8.7 g, centre of mass on joint 4,
+# I_G 3.5e-5). Table III's 0.38 kg counterweight on link 3 leaves the centre of mass of links 3-4
+# 1.06 mm ahead of joint 3; the paper's appendix eliminates the counterweights through the balance
+# conditions, so here link 3's counterweight keeps Table III's distance (0.01 m) and has the mass
+# that balances links 3-4 on joint 3: (m3 a_G3 + (m4 + m_c4) a3) / a_c3
+# = (0.028 * 0.071 + 0.0174 * 0.13) / 0.01 = 0.425 kg.
+# The literal table is tests/ui/paper_table_3_literal.yaml, which must fail to build.
+name: paper_4dof
+description: "Tonan et al. 2024, section 5: three motors, one passive joint."
+plane: horizontal
+links:
+  - { mass: 2.8e-2, inertia: 3.9e-5, length: 0.13, com: 7.1e-2 }
+  - { mass: 2.8e-2, inertia: 3.9e-5, length: 0.13, com: 7.1e-2 }
+  - mass: 2.8e-2
+    inertia: 4.5e-5
+    length: 0.13
+    com: 7.1e-2
+    counterweight: { mass: 0.425, distance: 1.0e-2 }
+  - { mass: 1.74e-2, inertia: 3.5e-5, length: 0.08, com: 0.0 }
+passive_joints:
+  - { joint: 4, stiffness: 2.6e-3, damping: 1.87e-5 }
