@@ -288,6 +288,50 @@ fn suffix_sums(g: &mut Graph, rows: &[Id]) -> Vec<Id> {
     out
 }
 
+/// Every named constant, tail coefficient and tail inertia must be a finite number: values that
+/// pass validation one by one can still overflow (`com: 1e200` makes `J_1` infinite) or underflow
+/// (masses of 1e-308 kg make `J_k` zero) when combined, and then no law can be emitted.
+fn finite(robot: &Robot, g: &Graph, tail: &[TailLaw], tail_inertias: &[f64]) -> Result<(), Error> {
+    let fail = |what: String| {
+        Err(Error::single(
+            &robot.file,
+            "",
+            None,
+            format!(
+                "{what}: the description's numbers overflow or underflow double precision when combined; \
+                 flatarm expects SI units (kg, m, kg m^2, N m/rad, N m s/rad) of a physical arm"
+            ),
+        ))
+    };
+    for s in g.symbols() {
+        if !s.value.is_finite() {
+            return fail(format!("the derived constant {} is {}", s.name, s.value));
+        }
+    }
+    for t in tail {
+        for (d, &c) in t.torque.iter().enumerate() {
+            let v = g.eval(c, &[]);
+            if !v.is_finite() {
+                return fail(format!("the {} law's coefficient of y1^({d}) is {v}", t.law.snake()));
+            }
+        }
+    }
+    for (i, w) in tail_inertias.windows(2).enumerate() {
+        if !(w[0].is_finite() && w[0] - w[1] > 0.0 && w[1] > 0.0) {
+            return fail(format!(
+                "the tail inertias I*_{} = {:e} and I*_{} = {:e} must be finite with I*_{} > I*_{} > 0 (eq. 19)",
+                robot.motors() + i,
+                w[0],
+                robot.motors() + i + 1,
+                w[1],
+                robot.motors() + i,
+                robot.motors() + i + 1
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Natural frequencies outside this band (Hz) are reported as implausible.
 pub const PLAUSIBLE_FREQUENCY_HZ: (f64, f64) = (0.01, 1000.0);
 
@@ -848,6 +892,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     }
 
     let tail_inertias: Vec<f64> = (m0..n).map(|k| props.inertia[k..].iter().sum()).collect();
+    finite(robot, &g, &tail, &tail_inertias)?;
     let natural_frequency = (p == 1).then(|| {
         let (i1, i2) = (tail_inertias[0], tail_inertias[1]);
         (robot.passive[0].stiffness * i1 / (i2 * (i1 - i2))).sqrt()

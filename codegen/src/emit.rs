@@ -20,6 +20,12 @@ enum Prec {
 
 /// A float literal that parses back to exactly `x` (Rust's shortest round-trip form).
 pub fn float_lit(x: f64) -> TokenStream {
+    // `derive` rejects non-finite constants; this keeps emission total all the same.
+    if x.is_nan() {
+        return quote!(f64::NAN);
+    } else if x.is_infinite() {
+        return if x > 0.0 { quote!(f64::INFINITY) } else { quote!(f64::NEG_INFINITY) };
+    }
     let text = format!("{:?}", x.abs());
     let lit: Literal = text
         .parse()
@@ -33,6 +39,8 @@ pub fn float_lit(x: f64) -> TokenStream {
 
 /// `#[doc = ...]` attributes, one per line, so that they print as `///` comments.
 fn doc_attrs(doc: &str) -> TokenStream {
+    // A bare carriage return (or any other control character) is not allowed in a doc comment.
+    let doc: String = doc.chars().map(|c| if c.is_control() && c != '\n' { ' ' } else { c }).collect();
     let lines = doc.lines().map(|l| {
         if l.is_empty() {
             String::new()
@@ -247,6 +255,9 @@ impl Printer<'_> {
     }
 }
 
+/// Constant expressions of at most this many leaves are printed inline at every use.
+const SMALL_CONSTANT: usize = 6;
+
 /// The `let` bindings and result expression of one function.
 fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
     let reach = g.reachable(&f.outputs);
@@ -269,6 +280,7 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
     let mut temp = 0;
     let mut taken = std::collections::HashSet::new();
     let mut uses_trig = (false, false);
+    let mut size: HashMap<Id, usize> = HashMap::new();
     for &id in &reach {
         let node = g.node(id);
         if matches!(node, Node::Sin(_)) {
@@ -277,11 +289,24 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
         if matches!(node, Node::Cos(_)) {
             uses_trig.1 = true;
         }
-        if g.is_constant(id) || matches!(node, Node::Var(_)) {
-            continue; // constants fold at compile time; variables are already named
+        // Printed size (leaves) of the node inline, bound operands counting one.
+        let own: usize = match node {
+            Node::Const(_) | Node::Sym(_) | Node::Var(_) => 1,
+            _ => g.operands(id).iter().map(|o| if p.bound.contains_key(o) { 1 } else { size[o] }).sum(),
+        };
+        size.insert(id, own);
+        if matches!(node, Node::Const(_) | Node::Sym(_) | Node::Var(_)) {
+            continue; // already named
+        }
+        let used = uses.get(&id).copied().unwrap_or(0);
+        // A small constant expression stays inline, so the reader sees the formula and the
+        // compiler folds it; a large one used twice is bound once, or printing it at every use
+        // would grow the code exponentially (the tail's coefficients for several passive joints).
+        if g.is_constant(id) && !(used >= 2 && own > SMALL_CONSTANT) {
+            continue;
         }
         let trig = matches!(node, Node::Sin(_) | Node::Cos(_));
-        if !trig && uses.get(&id).copied().unwrap_or(0) < 2 {
+        if !trig && used < 2 {
             continue;
         }
         let mut name = match node {

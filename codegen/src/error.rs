@@ -42,12 +42,17 @@ impl Error {
     }
 }
 
+/// One diagnostic is one line: line breaks quoted from the input are shown escaped.
+fn one_line(s: &str) -> String {
+    s.replace('\r', "\\r").replace('\n', "\\n")
+}
+
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.field.is_empty() {
-            write!(f, "{}", self.message)
+            write!(f, "{}", one_line(&self.message))
         } else {
-            write!(f, "{}: {}", self.field, self.message)
+            write!(f, "{}: {}", one_line(&self.field), one_line(&self.message))
         }
     }
 }
@@ -59,8 +64,8 @@ impl fmt::Display for Error {
                 writeln!(f)?;
             }
             match d.location {
-                Some((line, column)) => write!(f, "{}:{}:{}: {}", self.file, line, column, d)?,
-                None => write!(f, "{}: {}", self.file, d)?,
+                Some((line, column)) => write!(f, "{}:{}:{}: {}", one_line(&self.file), line, column, d)?,
+                None => write!(f, "{}: {}", one_line(&self.file), d)?,
             }
         }
         Ok(())

@@ -182,8 +182,51 @@ pub fn parse(text: &str, file: &str) -> Result<Robot, Error> {
             "the file is empty: a robot needs `name`, `plane`, `links` and `passive_joints`".into(),
         ));
     }
+    if let Some(line) = too_deep(text) {
+        return Err(Error::single(
+            file,
+            "",
+            Some((line, 1)),
+            format!("nesting deeper than {MAX_NESTING} levels: a robot description needs at most 4"),
+        ));
+    }
     let raw: RobotFile = serde_yaml::from_str(text).map_err(|e| yaml_error(file, &e))?;
     validate(raw, file)
+}
+
+/// Deeper flow nesting than this is rejected before parsing: the YAML parser's time grows faster
+/// than quadratically with the depth, and no valid description comes near it.
+pub const MAX_NESTING: usize = 64;
+
+/// The 1-based line where `[`/`{` flow nesting (outside quotes and comments) first exceeds
+/// [`MAX_NESTING`], if it does.
+fn too_deep(text: &str) -> Option<usize> {
+    let mut depth = 0usize;
+    let mut line = 1;
+    let mut quote: Option<char> = None;
+    let mut comment = false;
+    for c in text.chars() {
+        match (quote, c) {
+            (_, '\n') => {
+                line += 1;
+                comment = false;
+            }
+            _ if comment => {}
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(c),
+            (None, '#') => comment = true,
+            (None, '[' | '{') => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(line);
+                }
+            }
+            (None, ']' | '}') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
 }
 
 fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
