@@ -1,0 +1,538 @@
+//! Generated straight-line code against the generic numeric Newton-Euler reference.
+//!
+//!     CARGO_TARGET_DIR=/work/target-c cargo bench --bench dynamics
+//!
+//! Groups (criterion 0.8, `default-features = false`):
+//! - `motor_torques`: `Robot::motor_torques_first_order(&y1, &proximal)` against the generic path
+//!   that computes the same motor torques from the same flat outputs: the joint states from
+//!   `Robot::joints_from_flat_first_order`, then `reference::inverse_dynamics` (its first `n - p`
+//!   torques), for n = 2, 4, 8, 16 (the targets are for the 4-DOF, `Paper4dof`).
+//!   `generic_rne_only` times the inverse dynamics alone on precomputed joint states.
+//! - `mass_matrix`, `coriolis`, `gravity`: generated `M(q)`, `b(q, qd)`, `g(q)` against
+//!   `reference::mass_matrix`, `coriolis`, `gravity` for n = 2, 4, 8, 16 (all horizontal, so the
+//!   generated `g` is a constant zero), plus gravity for the vertical 3-DOF, where it is not.
+//!
+//! Every iteration evaluates a batch of [`BATCH`] different states (a smooth flat trajectory for
+//! the torques, random states for M, b, g), so criterion's times are per batch; the tables printed
+//! at the end divide by the batch and give nanoseconds per sample, the ratio generated/generic
+//! and the growth exponent in n, once with criterion's slope estimate and once with the fastest
+//! sample. Before timing, every generated result is checked against the generic one on the same
+//! states (like with like).
+//!
+//! Times are this thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: the machine's two
+//! cores are shared with other builds, and wall time then counts the slices spent descheduled
+//! (run-to-run differences of 2.5x were seen). `FLATARM_BENCH_WALL=1` switches to wall time.
+
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput, measurement::WallTime};
+use flatarm::{FlatRobot, reference};
+
+flatarm::flat_robot!("robots/2dof.yaml");
+flatarm::flat_robot!("robots/4dof.yaml");
+flatarm::flat_robot!("robots/3dof_vertical.yaml");
+flatarm::flat_robot!("benches/robots/8dof.yaml");
+flatarm::flat_robot!("benches/robots/16dof.yaml");
+
+/// States per iteration.
+const BATCH: usize = 64;
+/// Criterion samples per benchmark (the table uses exactly the last this many timings).
+const SAMPLES: usize = 50;
+
+// ---------------------------------------------------------------------------------------------
+// Recording: every benchmark goes through `iter_custom`, which also stores (iters, elapsed). The
+// measurement phase is the last SAMPLES calls; the estimate is criterion's own slope estimator,
+// the least-squares line through the origin, sum(x y) / sum(x^2).
+
+static TIMINGS: Mutex<BTreeMap<String, Vec<(u64, Duration)>>> = Mutex::new(BTreeMap::new());
+
+fn record(key: &str, iters: u64, d: Duration) {
+    TIMINGS
+        .lock()
+        .expect("timings")
+        .entry(key.to_string())
+        .or_default()
+        .push((iters, d));
+}
+
+/// How the table estimates a time from the measurement samples.
+#[derive(Clone, Copy, PartialEq)]
+enum Estimator {
+    /// Criterion's slope: least squares through the origin over the samples.
+    Slope,
+    /// The fastest sample (its time / its iterations): on a machine shared with other builds
+    /// this is the least disturbed estimate, and the one docs/performance.md reports.
+    Best,
+}
+
+static ESTIMATOR: Mutex<Estimator> = Mutex::new(Estimator::Best);
+
+/// Nanoseconds per sample (per state of the batch) for `key`, if it ran.
+fn ns_per_sample(key: &str) -> Option<f64> {
+    let estimator = *ESTIMATOR.lock().expect("estimator");
+    let t = TIMINGS.lock().expect("timings");
+    let v = t.get(key)?;
+    let last = &v[v.len().saturating_sub(SAMPLES)..];
+    let per_batch = match estimator {
+        Estimator::Slope => {
+            let (sxy, sxx) = last.iter().fold((0.0, 0.0), |(sxy, sxx), &(x, y)| {
+                let x = x as f64;
+                (sxy + x * y.as_secs_f64() * 1e9, sxx + x * x)
+            });
+            (sxx > 0.0).then(|| sxy / sxx)?
+        }
+        Estimator::Best => last
+            .iter()
+            .filter(|(x, _)| *x > 0)
+            .map(|&(x, y)| y.as_secs_f64() * 1e9 / x as f64)
+            .reduce(f64::min)?,
+    };
+    Some(per_batch / BATCH as f64)
+}
+
+/// The clock the benchmarks read: this thread's CPU time on Linux (so that time spent
+/// descheduled while other builds share the two cores is not counted), wall time elsewhere or
+/// with `FLATARM_BENCH_WALL=1`.
+enum Clock {
+    Wall(Instant),
+    #[cfg(target_os = "linux")]
+    Cpu(Duration),
+}
+
+#[cfg(target_os = "linux")]
+mod cpu_clock {
+    use std::time::Duration;
+
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+
+    /// CPU time consumed by the calling thread.
+    pub fn thread_cpu_time() -> Duration {
+        let mut ts = Timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: `ts` is a valid, writable timespec; the call writes only into it.
+        let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+        assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+        Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+    }
+}
+
+fn use_wall_clock() -> bool {
+    cfg!(not(target_os = "linux"))
+        || std::env::var_os("FLATARM_BENCH_WALL").is_some_and(|v| v == "1")
+}
+
+impl Clock {
+    fn now() -> Self {
+        #[cfg(target_os = "linux")]
+        if !use_wall_clock() {
+            return Clock::Cpu(cpu_clock::thread_cpu_time());
+        }
+        Clock::Wall(Instant::now())
+    }
+
+    fn elapsed(&self) -> Duration {
+        match self {
+            Clock::Wall(t) => t.elapsed(),
+            #[cfg(target_os = "linux")]
+            Clock::Cpu(t) => cpu_clock::thread_cpu_time().saturating_sub(*t),
+        }
+    }
+}
+
+/// A criterion group that remembers its name for the recorded keys.
+struct Group<'a> {
+    name: String,
+    inner: BenchmarkGroup<'a, WallTime>,
+}
+
+fn group<'a>(c: &'a mut Criterion, name: &str) -> Group<'a> {
+    let mut inner = c.benchmark_group(name);
+    inner.throughput(Throughput::Elements(BATCH as u64));
+    Group {
+        name: name.to_string(),
+        inner,
+    }
+}
+
+/// Benchmarks `f` (one batch per call) as `group/name/param`, recorded under the same key.
+fn bench(group: &mut Group<'_>, name: &str, param: &str, mut f: impl FnMut()) {
+    let key = format!("{}/{name}/{param}", group.name);
+    group
+        .inner
+        .bench_function(BenchmarkId::new(name, param), |b| {
+            b.iter_custom(|iters| {
+                let clock = Clock::now();
+                for _ in 0..iters {
+                    f();
+                }
+                let d = clock.elapsed();
+                record(&key, iters, d);
+                d
+            })
+        });
+}
+
+// ---------------------------------------------------------------------------------------------
+// States.
+
+/// SplitMix64, for reproducible states.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn array<const N: usize>(&mut self, lo: f64, hi: f64) -> [f64; N] {
+        std::array::from_fn(|_| lo + (hi - lo) * self.unit())
+    }
+}
+
+/// Flat outputs along a smooth motion, sampled at BATCH instants in 0.5 s: y1 = A sin(w t) + B t^2
+/// with its derivatives 0..=5, and the P proximal outputs (with their first two derivatives)
+/// sinusoids of different amplitudes, frequencies and phases.
+fn flat_states<const P: usize>() -> Vec<([f64; 6], [[f64; 3]; P])> {
+    (0..BATCH)
+        .map(|i| {
+            let t = 0.5 * i as f64 / BATCH as f64;
+            let (a, w, b) = (1.2, 6.0, 3.0);
+            let (s, c) = (w * t).sin_cos();
+            let y1 = [
+                a * s + b * t * t,
+                a * w * c + 2.0 * b * t,
+                -a * w.powi(2) * s + 2.0 * b,
+                -a * w.powi(3) * c,
+                a * w.powi(4) * s,
+                a * w.powi(5) * c,
+            ];
+            let proximal = std::array::from_fn(|j| {
+                let (amp, nu, phase) =
+                    (0.8 - 0.05 * j as f64, 5.0 + j as f64, 0.3 + 0.7 * j as f64);
+                let (s, c) = (nu * t + phase).sin_cos();
+                [amp * s, amp * nu * c, -amp * nu * nu * s]
+            });
+            (y1, proximal)
+        })
+        .collect()
+}
+
+/// Random joint states (q in [-pi, pi), qd in [-3, 3) rad/s).
+fn joint_states<const N: usize>(seed: u64) -> Vec<([f64; N], [f64; N])> {
+    let mut rng = Rng(seed);
+    let pi = std::f64::consts::PI;
+    (0..BATCH)
+        .map(|_| (rng.array(-pi, pi), rng.array(-3.0, 3.0)))
+        .collect()
+}
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(scale)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Benchmarks.
+
+/// Checks, then benchmarks, the first-order motor torques of one generated robot type against
+/// the generic path: joint states from the flat outputs, then the reference inverse dynamics.
+macro_rules! motor_torques_for {
+    ($c:expr, $ty:ident, $n:literal) => {{
+        const N: usize = $n;
+        const P: usize = $ty::MOTORS - 1;
+        let spec = $ty.spec();
+        let flat = flat_states::<P>();
+        let joints: Vec<([f64; N], [f64; N], [f64; N])> = flat
+            .iter()
+            .map(|(y1, prox)| {
+                let j = $ty::joints_from_flat_first_order(y1, prox);
+                (j.map(|r| r[0]), j.map(|r| r[1]), j.map(|r| r[2]))
+            })
+            .collect();
+
+        // Like with like: the generic path gives the same motor torques.
+        for ((y1, prox), (q, qd, qdd)) in flat.iter().zip(&joints) {
+            let gen_tau = $ty::motor_torques_first_order(y1, prox);
+            let mut tau = [0.0; N];
+            reference::inverse_dynamics(&spec, q, qd, qdd, &mut tau);
+            let scale = tau.iter().fold(1e-6_f64, |m, x| m.max(x.abs()));
+            for i in 0..$ty::MOTORS {
+                assert!(
+                    close(gen_tau[i], tau[i], scale),
+                    "{} tau_{}: generated {} vs generic {}",
+                    stringify!($ty),
+                    i + 1,
+                    gen_tau[i],
+                    tau[i]
+                );
+            }
+        }
+
+        let param = format!("{}", N);
+        let mut g = group($c, "motor_torques");
+        bench(&mut g, "generated", &param, || {
+            for (y1, prox) in black_box(&flat[..]) {
+                black_box($ty::motor_torques_first_order(y1, prox));
+            }
+        });
+        bench(&mut g, "generic", &param, || {
+            let spec = black_box(&spec);
+            for (y1, prox) in black_box(&flat[..]) {
+                let j = $ty::joints_from_flat_first_order(y1, prox);
+                let (q, qd, qdd) = (j.map(|r| r[0]), j.map(|r| r[1]), j.map(|r| r[2]));
+                let mut tau = [0.0; N];
+                reference::inverse_dynamics(spec, &q, &qd, &qdd, &mut tau);
+                black_box(&tau[..$ty::MOTORS]);
+            }
+        });
+        bench(&mut g, "generic_rne_only", &param, || {
+            let spec = black_box(&spec);
+            for (q, qd, qdd) in black_box(&joints[..]) {
+                let mut tau = [0.0; N];
+                reference::inverse_dynamics(spec, q, qd, qdd, &mut tau);
+                black_box(&tau[..$ty::MOTORS]);
+            }
+        });
+        g.inner.finish();
+    }};
+}
+
+fn motor_torques(c: &mut Criterion) {
+    motor_torques_for!(c, Paper2dof, 2);
+    motor_torques_for!(c, Paper4dof, 4);
+    motor_torques_for!(c, Bench8dof, 8);
+    motor_torques_for!(c, Bench16dof, 16);
+}
+
+/// Checks, then benchmarks, M, b and g of one generated robot type against the reference.
+macro_rules! dynamics_for {
+    ($c:expr, $ty:ident, $n:literal, $what:expr) => {{
+        let spec = $ty.spec();
+        let states = joint_states::<$n>(0x5eed + $n);
+        let what: &[&str] = $what;
+        let mut m = vec![0.0; $n * $n];
+        let mut v = vec![0.0; $n];
+        for (q, qd) in &states {
+            let gm = $ty::mass_matrix(q);
+            reference::mass_matrix(&spec, q, &mut m);
+            let scale = m.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
+            for i in 0..$n * $n {
+                assert!(
+                    close(gm.as_flattened()[i], m[i], scale),
+                    "{} M[{i}]",
+                    stringify!($ty)
+                );
+            }
+            let gb = $ty::coriolis(q, qd);
+            reference::coriolis(&spec, q, qd, &mut v);
+            let scale = v.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
+            for i in 0..$n {
+                assert!(
+                    close(gb[i], v[i], scale),
+                    "{} b[{i}]: generated {} generic {} at q {q:?} qd {qd:?}",
+                    stringify!($ty),
+                    gb[i],
+                    v[i]
+                );
+            }
+            let gg = $ty::gravity(q);
+            reference::gravity(&spec, q, &mut v);
+            let scale = v.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
+            for i in 0..$n {
+                assert!(close(gg[i], v[i], scale), "{} g[{i}]", stringify!($ty));
+            }
+        }
+        let param = if $ty::GRAVITY == 0.0 {
+            format!("{}", $n)
+        } else {
+            format!("{}v", $n)
+        };
+        if what.contains(&"mass_matrix") {
+            let mut g = group($c, "mass_matrix");
+            bench(&mut g, "generated", &param, || {
+                for (q, _) in black_box(&states[..]) {
+                    black_box($ty::mass_matrix(q));
+                }
+            });
+            bench(&mut g, "generic", &param, || {
+                let spec = black_box(&spec);
+                for (q, _) in black_box(&states[..]) {
+                    reference::mass_matrix(spec, q, &mut m);
+                    black_box(&mut m);
+                }
+            });
+            g.inner.finish();
+        }
+        if what.contains(&"coriolis") {
+            let mut g = group($c, "coriolis");
+            bench(&mut g, "generated", &param, || {
+                for (q, qd) in black_box(&states[..]) {
+                    black_box($ty::coriolis(q, qd));
+                }
+            });
+            bench(&mut g, "generic", &param, || {
+                let spec = black_box(&spec);
+                for (q, qd) in black_box(&states[..]) {
+                    reference::coriolis(spec, q, qd, &mut v);
+                    black_box(&mut v);
+                }
+            });
+            g.inner.finish();
+        }
+        if what.contains(&"gravity") {
+            let mut g = group($c, "gravity");
+            bench(&mut g, "generated", &param, || {
+                for (q, _) in black_box(&states[..]) {
+                    black_box($ty::gravity(q));
+                }
+            });
+            bench(&mut g, "generic", &param, || {
+                let spec = black_box(&spec);
+                for (q, _) in black_box(&states[..]) {
+                    reference::gravity(spec, q, &mut v);
+                    black_box(&mut v);
+                }
+            });
+            g.inner.finish();
+        }
+    }};
+}
+
+const ALL: &[&str] = &["mass_matrix", "coriolis", "gravity"];
+
+fn dynamics(c: &mut Criterion) {
+    dynamics_for!(c, Paper2dof, 2, ALL);
+    dynamics_for!(c, Paper4dof, 4, ALL);
+    dynamics_for!(c, Bench8dof, 8, ALL);
+    dynamics_for!(c, Bench16dof, 16, ALL);
+    dynamics_for!(c, Vertical3dof, 3, &["gravity"]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The table.
+
+fn fmt_ns(x: Option<f64>) -> String {
+    match x {
+        Some(x) if x < 10.0 => format!("{x:.2}"),
+        Some(x) if x < 1000.0 => format!("{x:.1}"),
+        Some(x) => format!("{x:.0}"),
+        None => "-".to_string(),
+    }
+}
+
+fn summary(estimator: Estimator) {
+    *ESTIMATOR.lock().expect("estimator") = estimator;
+    println!();
+    match estimator {
+        Estimator::Best => {
+            println!("Fastest of the {SAMPLES} samples (the least disturbed by other load):")
+        }
+        Estimator::Slope => println!("Criterion's slope estimate over the {SAMPLES} samples:"),
+    }
+    println!(
+        "per sample (one state), ns of {}; ratio = generated / generic (smaller is better).",
+        if use_wall_clock() {
+            "wall time"
+        } else {
+            "thread CPU time"
+        }
+    );
+    println!();
+    let gen_t = ns_per_sample("motor_torques/generated/4");
+    let ratio = gen_t
+        .zip(ns_per_sample("motor_torques/generic/4"))
+        .map(|(a, b)| a / b);
+    if let (Some(t), Some(r)) = (gen_t, ratio) {
+        println!(
+            "4-DOF motor torques, targets: >= 3x faster: {} ({:.1}x); < 30 ns per sample: {} ({t:.1} ns)",
+            if 1.0 / r >= 3.0 { "met" } else { "MISSED" },
+            1.0 / r,
+            if t < 30.0 { "met" } else { "MISSED" }
+        );
+    }
+    for f in ["motor_torques", "mass_matrix", "coriolis", "gravity"] {
+        println!();
+        println!("| {f} | n = 2 | n = 4 | n = 8 | n = 16 | growth 4 -> 16 | growth 8 -> 16 |");
+        println!("|---|---:|---:|---:|---:|---:|---:|");
+        let ns = [2, 4, 8, 16];
+        let row = |who: &str| ns.map(|n| ns_per_sample(&format!("{f}/{who}/{n}")));
+        let (generated, generic) = (row("generated"), row("generic"));
+        let growth = |v: &[Option<f64>; 4], i: usize, j: usize| match (v[i], v[j]) {
+            (Some(a), Some(b)) if a > 0.0 => {
+                format!("n^{:.2}", (b / a).ln() / (ns[j] as f64 / ns[i] as f64).ln())
+            }
+            _ => "-".into(),
+        };
+        let line = |label: &str, v: &[Option<f64>; 4]| {
+            println!(
+                "| {label} | {} | {} | {} | {} | {} | {} |",
+                fmt_ns(v[0]),
+                fmt_ns(v[1]),
+                fmt_ns(v[2]),
+                fmt_ns(v[3]),
+                growth(v, 1, 3),
+                growth(v, 2, 3)
+            )
+        };
+        line("generated", &generated);
+        line("generic", &generic);
+        if f == "motor_torques" {
+            line("generic (RNE only)", &row("generic_rne_only"));
+        }
+        let ratios: Vec<String> = (0..4)
+            .map(|i| match (generated[i], generic[i]) {
+                (Some(a), Some(b)) => format!("{:.3}", a / b),
+                _ => "-".into(),
+            })
+            .collect();
+        println!(
+            "| ratio | {} | {} | {} | {} | | |",
+            ratios[0], ratios[1], ratios[2], ratios[3]
+        );
+        if f == "gravity" {
+            let (a, b) = (
+                ns_per_sample("gravity/generated/3v"),
+                ns_per_sample("gravity/generic/3v"),
+            );
+            println!(
+                "| vertical 3-DOF: generated {} generic {} ratio {} | | | | | | |",
+                fmt_ns(a),
+                fmt_ns(b),
+                a.zip(b)
+                    .map_or("-".into(), |(a, b)| format!("{:.3}", a / b))
+            );
+        }
+    }
+}
+
+fn main() {
+    let mut c = Criterion::default()
+        .sample_size(SAMPLES)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_millis(1500))
+        .nresamples(20_000)
+        .configure_from_args();
+    motor_torques(&mut c);
+    dynamics(&mut c);
+    c.final_summary();
+    summary(Estimator::Slope);
+    summary(Estimator::Best);
+}

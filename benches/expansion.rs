@@ -1,0 +1,170 @@
+//! What `flat_robot!` costs at build time, measured on the generator library directly.
+//!
+//! For each robot (n = 2, 4, 8, 16) this times what the proc macro does, `flatarm_codegen::load`
+//! (read the YAML, validate, balance check, derive the expression graph) and then
+//! `flatarm_codegen::generate` (emit the token stream), and reports the size of the code it emits
+//! (`flatarm_codegen::generate_file`, the prettyplease-formatted text that `generated/` holds).
+//!
+//!     CARGO_TARGET_DIR=/work/target-c cargo bench --bench expansion
+//!     CARGO_TARGET_DIR=/work/target-c cargo bench --bench expansion --profile dev   # unoptimised
+//!
+//! The second form is the closer one to a user's build: cargo compiles proc macros and their
+//! dependencies without optimisation (`build-override` opt-level 0) in both the dev and the
+//! release profile, unless the user's workspace says otherwise. `--write DIR` also writes each
+//! robot's formatted code to `DIR/<stem>.rs` for inspection.
+//!
+//! Targets (issue 5): the 4-DOF under 50 ms, the 16-DOF under 1 s.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The robots, smallest first: (stem, path relative to the workspace root, target).
+const ROBOTS: [(&str, &str, Option<Duration>); 4] = [
+    ("2dof", "robots/2dof.yaml", None),
+    ("4dof", "robots/4dof.yaml", Some(Duration::from_millis(50))),
+    ("8dof", "benches/robots/8dof.yaml", None),
+    (
+        "16dof",
+        "benches/robots/16dof.yaml",
+        Some(Duration::from_secs(1)),
+    ),
+];
+
+struct Row {
+    stem: &'static str,
+    n: usize,
+    runs: usize,
+    load: Duration,
+    emit: Duration,
+    total_min: Duration,
+    total_median: Duration,
+    tokens: usize,
+    bytes: usize,
+    lines: usize,
+    target: Option<Duration>,
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    // `cargo bench` passes `--bench`; ignore it and anything else we do not know.
+    let write_dir = args
+        .iter()
+        .position(|a| a == "--write")
+        .and_then(|i| args.get(i + 1))
+        .map(PathBuf::from);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let profile = if cfg!(debug_assertions) {
+        "unoptimised (debug assertions on)"
+    } else {
+        "optimised"
+    };
+    println!("flat_robot! expansion, generator library called directly ({profile} build)");
+
+    let mut rows = Vec::new();
+    for (stem, rel, target) in ROBOTS {
+        let path = root.join(rel);
+        // One untimed run so that the file is in the page cache and allocator pools are warm.
+        let model = flatarm_codegen::load(&path, rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let n = model.robot.dof();
+        let text = flatarm_codegen::generate_file(&model).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        // The unformatted token text (what `TokenStream`'s Display gives), for scale.
+        let tokens = flatarm_codegen::generate(&model).to_string().len();
+        if let Some(dir) = &write_dir {
+            std::fs::create_dir_all(dir).expect("create --write dir");
+            std::fs::write(dir.join(format!("{stem}.rs")), &text).expect("write generated code");
+        }
+
+        // Repeat for at least 2 s of work or 50 runs, at least 5 runs.
+        let mut loads = Vec::new();
+        let mut emits = Vec::new();
+        let mut totals = Vec::new();
+        let start = Instant::now();
+        while (totals.len() < 50 && start.elapsed() < Duration::from_secs(2)) || totals.len() < 5 {
+            let t0 = Instant::now();
+            let model = flatarm_codegen::load(black_box(&path), rel).expect("loads");
+            let t1 = Instant::now();
+            let items = flatarm_codegen::generate(black_box(&model));
+            let t2 = Instant::now();
+            black_box(items);
+            loads.push(t1 - t0);
+            emits.push(t2 - t1);
+            totals.push(t2 - t0);
+        }
+        let runs = totals.len();
+        rows.push(Row {
+            stem,
+            n,
+            runs,
+            load: median(&mut loads),
+            emit: median(&mut emits),
+            total_min: *totals.iter().min().expect("runs"),
+            total_median: median(&mut totals),
+            tokens,
+            bytes: text.len(),
+            lines: text.lines().count(),
+            target,
+        });
+    }
+
+    println!();
+    println!(
+        "| robot | n | runs | load+derive (median) | emit (median) | total (median) | total (min) | target | token text (bytes) | formatted (bytes) | formatted (lines) |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|");
+    for r in &rows {
+        let target = match r.target {
+            Some(t) if r.total_median <= t => format!("< {} ok", ms(t)),
+            Some(t) => format!(
+                "< {} MISSED x{:.1}",
+                ms(t),
+                r.total_median.as_secs_f64() / t.as_secs_f64()
+            ),
+            None => "-".to_string(),
+        };
+        println!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.stem,
+            r.n,
+            r.runs,
+            ms(r.load),
+            ms(r.emit),
+            ms(r.total_median),
+            ms(r.total_min),
+            target,
+            r.tokens,
+            r.bytes,
+            r.lines
+        );
+    }
+    println!();
+    // Growth between consecutive sizes: exponent e in cost ~ n^e.
+    println!("growth exponents (log ratio / log 2 between consecutive n): time, bytes");
+    for w in rows.windows(2) {
+        let e = |a: f64, b: f64| (b / a).ln() / (w[1].n as f64 / w[0].n as f64).ln();
+        println!(
+            "  n {:>2} -> {:>2}: time n^{:.2}, code n^{:.2}",
+            w[0].n,
+            w[1].n,
+            e(
+                w[0].total_median.as_secs_f64(),
+                w[1].total_median.as_secs_f64()
+            ),
+            e(w[0].bytes as f64, w[1].bytes as f64)
+        );
+    }
+}
+
+fn median(v: &mut [Duration]) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn ms(d: Duration) -> String {
+    let x = d.as_secs_f64() * 1e3;
+    if x < 10.0 {
+        format!("{x:.2} ms")
+    } else {
+        format!("{x:.0} ms")
+    }
+}
