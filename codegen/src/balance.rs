@@ -111,10 +111,18 @@ pub fn check(robot: &Robot) -> Result<MassProperties, Error> {
             .zip(&suggested[k + 1..])
             .map(|(l, mc)| l.mass + mc)
             .sum();
-        if !row.required || row.balanced {
+        if !row.required {
             continue;
         }
+        // Balanced as described, and still balanced once the links beyond take the suggested
+        // counterweights? (A suggestion for link k+1 changes link k's distal mass.)
         let moment = l.mass * l.com + distal * l.length; // what the counterweight must cancel
+        let s_after = moment - suggested[k] * l.counterweight_distance;
+        let mass_after = l.mass + suggested[k] + distal;
+        let balanced_after = (s_after / mass_after).abs() <= robot.tolerance;
+        if row.balanced && (!changed_beyond || balanced_after) {
+            continue;
+        }
         let assumption = if changed_beyond {
             ", once the links beyond are balanced as suggested"
         } else {
@@ -140,20 +148,25 @@ pub fn check(robot: &Robot) -> Result<MassProperties, Error> {
                 k + 1
             )
         };
+        let (offset, s_now, state) = if row.balanced {
+            (s_after / mass_after, s_after, "will not be balanced once the links beyond are fixed")
+        } else {
+            (row.offset, row.static_moment, "not balanced")
+        };
         changed_beyond = true;
         diagnostics.push(Diagnostic {
             field: format!("links[{k}]"),
             location: None,
             message: format!(
-                "not balanced: the centre of mass of links {}..{} is {} mm {} joint {} (S_{} = {} kg m; \
+                "{state}: the centre of mass of links {}..{} is {} mm {} joint {} (S_{} = {} kg m; \
                  tolerance {} mm). Differential flatness needs it on the joint axis; {fix}",
                 k + 1,
                 n,
-                fmt_num(row.offset.abs() * 1e3),
-                if row.offset >= 0.0 { "ahead of" } else { "behind" },
+                fmt_num(offset.abs() * 1e3),
+                if offset >= 0.0 { "ahead of" } else { "behind" },
                 k + 1,
                 k + 1,
-                fmt_num(row.static_moment),
+                fmt_num(s_now),
                 fmt_num(robot.tolerance * 1e3),
             ),
         });

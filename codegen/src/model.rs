@@ -241,6 +241,17 @@ fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
         Some((f, m)) if !f.contains(' ') => (f.to_string(), m.to_string()),
         _ => (String::new(), msg),
     };
+    // Say it in the user's terms: no internal type names, no Rust jargon, no long quotes.
+    let message = message
+        .replace("expected struct RobotFile", "expected a robot description: a YAML mapping with `name`, `plane`, `links` and `passive_joints`")
+        .replace("expected struct LinkFile", "expected a link: a mapping with `mass`, `inertia`, `length`, `com` and optionally `counterweight`")
+        .replace("expected struct CounterweightFile", "expected a counterweight: a mapping with `mass` and `distance`")
+        .replace("expected struct PassiveFile", "expected a passive joint: a mapping with `joint`, `stiffness` and `damping`")
+        .replace("expected struct MotionFile", "expected a motion: a mapping with `from`, `to` and `time`")
+        .replace("expected f64", "expected a number")
+        .replace("expected usize", "expected a joint number (a positive integer)")
+        .replace("unknown field `<<`", "unknown field `<<` (YAML merge keys are not supported: write the fields out)");
+    let message = shorten_quotes(&message);
     let message = if message.contains("expected")
         || message.contains("unknown")
         || message.contains("missing")
@@ -257,6 +268,36 @@ fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
             message,
         }],
     }
+}
+
+/// Cuts quoted input longer than 60 characters in a parser message (`"..."` and `` `...` ``).
+fn shorten_quotes(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(400));
+    let mut quoted: Option<(char, String)> = None;
+    for c in msg.chars() {
+        match &mut quoted {
+            None if c == '"' || c == '`' => {
+                out.push(c);
+                quoted = Some((c, String::new()));
+            }
+            None => out.push(c),
+            Some((q, body)) if c == *q => {
+                if body.chars().count() > 60 {
+                    out.extend(body.chars().take(57));
+                    out.push_str("...");
+                } else {
+                    out.push_str(body);
+                }
+                out.push(c);
+                quoted = None;
+            }
+            Some((_, body)) => body.push(c),
+        }
+    }
+    if let Some((_, body)) = quoted {
+        out.extend(body.chars().take(60));
+    }
+    out
 }
 
 fn check(c: &mut Collector, field: &str, value: f64, ok: bool, want: &str) {
@@ -323,7 +364,7 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         (Plane::Horizontal, None) => 0.0,
         (Plane::Horizontal, Some(g)) => {
             if g != 0.0 {
-                c.push("gravity", format!("gravity does not act in a horizontal plane; remove `gravity` or set `plane: vertical` (got {g})"));
+                c.push("gravity", format!("does not act in a horizontal plane; remove it or set `plane: vertical` (got {g})"));
             }
             0.0
         }
@@ -442,14 +483,25 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         } else {
             let want: Vec<usize> = (n - p + 1..=n).collect();
             let got: Vec<usize> = passive.iter().map(|pj| pj.joint).collect();
-            if got != want {
+            let mut sorted = got.clone();
+            sorted.sort_unstable();
+            let duplicate = sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
+            let joints = if p == 1 { "joint".to_string() } else { format!("{p} joints") };
+            if let Some(j) = duplicate {
+                c.push("passive_joints", format!("joint {j} is listed twice; list each passive joint once"));
+            } else if let Some(&j) = got.iter().find(|&&j| j < 1 || j > n) {
+                c.push("passive_joints", format!("joint {j} does not exist: the arm has joints 1..={n}"));
+            } else if sorted != want {
+                let bad = sorted.iter().find(|j| !want.contains(j)).copied().unwrap_or(0);
                 c.push(
                     "passive_joints",
                     format!(
-                        "the passive joints must be the last {p} joints of the chain, listed in order \
-                         ({want:?} for {n} links); got joints {got:?}"
+                        "joint {bad} of {n} cannot be passive while a later joint has a motor: the passive \
+                         joints must end the chain (with {p} passive {joints}: {want:?})"
                     ),
                 );
+            } else if got != want {
+                c.push("passive_joints", format!("list the passive joints in order along the chain: {want:?} (got {got:?})"));
             }
         }
     }
