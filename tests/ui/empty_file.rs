@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./empty_file.yaml");
+
+fn main() {}

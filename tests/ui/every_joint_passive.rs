@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./every_joint_passive.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./gravity_in_horizontal_plane.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./infinite_length.yaml");
+
+fn main() {}

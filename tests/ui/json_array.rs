@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./json_array.yaml");
+
+fn main() {}

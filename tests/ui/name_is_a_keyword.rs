@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./name_is_a_keyword.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./nan_mass.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./negative_inertia.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./no_passive_joint.yaml");
+
+fn main() {}

@@ -1,0 +1,6 @@
+name: fully_actuated
+plane: horizontal
+links:
+  - { mass: 0.0255, inertia: 4.5e-5, length: 0.13, com: 0.071 }
+  - { mass: 0.0174, inertia: 3.5e-5, length: 0.08, com: 0.0 }
+passive_joints: []

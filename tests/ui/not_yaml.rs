@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./not_yaml.yaml");
+
+fn main() {}

@@ -1,0 +1,1 @@
+This file holds no robot, only a sentence; YAML reads it as one plain string.

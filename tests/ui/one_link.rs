@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./one_link.yaml");
+
+fn main() {}

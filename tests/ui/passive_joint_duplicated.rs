@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./passive_joint_duplicated.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./too_many_links.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./unbalanced_both_tail_links.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./unbalanced_middle_passive_link.yaml");
+
+fn main() {}

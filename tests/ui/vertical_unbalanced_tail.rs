@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./vertical_unbalanced_tail.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./zero_length.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./zero_mass.yaml");
+
+fn main() {}
