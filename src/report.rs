@@ -66,6 +66,9 @@ pub fn check_report(model: &Model) -> String {
             w / std::f64::consts::TAU
         );
     }
+    for w in &model.warnings {
+        let _ = writeln!(s, "  warning: {w}");
+    }
     for t in &model.tail {
         let _ = writeln!(
             s,

@@ -911,3 +911,31 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         warnings,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::from_yaml;
+
+    const TWO_DOF: &str = "name: t\nplane: horizontal\nlinks:\n  - { mass: 0.0255, inertia: 4.5e-5, length: 0.13, com: 0.071 }\n  - { mass: 0.0174, inertia: 3.5e-5, length: 0.08, com: 0.0 }\npassive_joints:\n  - { joint: 2, stiffness: 2.6e-3, damping: 1.87e-5 }\n";
+
+    #[test]
+    fn a_plausible_design_has_no_warning() {
+        assert!(from_yaml(TWO_DOF, "t.yaml").unwrap().warnings.is_empty());
+    }
+
+    #[test]
+    fn lengths_in_millimetres_get_a_units_warning() {
+        // Every length in mm (the inertias left in kg m^2): the lengths give it away.
+        let mm = TWO_DOF.replace("length: 0.13, com: 0.071", "length: 130, com: 71").replace("length: 0.08", "length: 80");
+        let w = from_yaml(&mm, "t.yaml").unwrap().warnings;
+        assert!(w.iter().any(|w| w.contains("links[0].length is 130 m")), "{w:?}");
+        assert!(w.iter().all(|w| w.contains("SI units")), "{w:?}");
+    }
+
+    #[test]
+    fn stiffness_in_n_mm_gets_a_frequency_warning() {
+        let stiff = TWO_DOF.replace("stiffness: 2.6e-3", "stiffness: 2.6e4");
+        let w = from_yaml(&stiff, "t.yaml").unwrap().warnings;
+        assert!(w.iter().any(|w| w.contains("outside the plausible")), "{w:?}");
+    }
+}
