@@ -94,6 +94,18 @@ impl Paper2dof {
     pub fn gravity(_q: &[f64; 2]) -> [f64; 2] {
         [0.0, 0.0]
     }
+    /// Torques of the passive joints' springs and dampers on their links, `tau_j = -k_j q_j - c_j qd_j` (paper eq. 1's `-K q - C qd`), N m.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    #[inline]
+    #[must_use]
+    pub fn passive_torques(q: &[f64; 2], qd: &[f64; 2]) -> [f64; 1] {
+        let [_, q2] = *q;
+        let [_, qd2] = *qd;
+        [-Self::K_2 * q2 - Self::C_2 * qd2]
+    }
     /// End-effector position `[x, y]` (tip of the last link) in the base frame, m: `x = sum_k a_k cos(th_k)`, `y = sum_k a_k sin(th_k)`.
     ///
     /// `q`: joint angles, rad.

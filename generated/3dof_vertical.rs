@@ -115,6 +115,18 @@ impl Vertical3dof {
         let c1 = cos(q1);
         [Self::G_S_1 * c1, 0.0, 0.0]
     }
+    /// Torques of the passive joints' springs and dampers on their links, `tau_j = -k_j q_j - c_j qd_j` (paper eq. 1's `-K q - C qd`), N m.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    #[inline]
+    #[must_use]
+    pub fn passive_torques(q: &[f64; 3], qd: &[f64; 3]) -> [f64; 1] {
+        let [_, _, q3] = *q;
+        let [_, _, qd3] = *qd;
+        [-Self::K_3 * q3 - Self::C_3 * qd3]
+    }
     /// End-effector position `[x, y]` (tip of the last link) in the base frame, m: `x = sum_k a_k cos(th_k)`, `y = sum_k a_k sin(th_k)`.
     ///
     /// `q`: joint angles, rad.

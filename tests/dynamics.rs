@@ -197,3 +197,16 @@ fn random_balanced_arms_match_newton_euler() {
         assert_positive_definite(&robot, case as u64);
     }
 }
+
+#[test]
+fn passive_torques_are_the_spring_and_damper() {
+    let mut rng = Rng::new(21);
+    let spec = robots::Paper4dof.spec();
+    let (k, c) = (spec.passive[0].stiffness, spec.passive[0].damping);
+    for _ in 0..100 {
+        let q: [f64; 4] = rng.array(-1.0, 1.0);
+        let qd: [f64; 4] = rng.array(-5.0, 5.0);
+        let tau = robots::Paper4dof::passive_torques(&q, &qd);
+        assert!(rel(tau[0], -k * q[3] - c * qd[3], 1e-9) < 1e-15);
+    }
+}

@@ -683,6 +683,34 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         outputs: gv,
     });
 
+    // The passive joints' torques on their links.
+    let spring_damper: Vec<Id> = robot
+        .passive
+        .iter()
+        .enumerate()
+        .map(|(i, pj)| {
+            let j = pj.joint - 1;
+            let ks = g.mul(&[stiff[i], q[j]]);
+            let spring = g.neg(ks);
+            match damp[i] {
+                Some(c) => {
+                    let cd = g.mul(&[c, qd[j]]);
+                    g.sub(spring, cd)
+                }
+                None => spring,
+            }
+        })
+        .collect();
+    functions.push(Function {
+        name: "passive_torques".into(),
+        doc: "Torques of the passive joints' springs and dampers on their links, \
+              `tau_j = -k_j q_j - c_j qd_j` (paper eq. 1's `-K q - C qd`), N m."
+            .into(),
+        args: vec![qv.clone(), qdv.clone()],
+        result: Shape::Vector(p),
+        outputs: spring_damper,
+    });
+
     // Forward kinematics of the tip.
     let xs: Vec<Id> = (0..n)
         .map(|k| {

@@ -717,3 +717,22 @@ pub fn items(model: &Model) -> TokenStream {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::float_lit;
+
+    #[test]
+    fn float_literals_round_trip_exactly() {
+        let mut x = 0.1_f64;
+        for v in [0.0, 1.0, 0.1, 1.0 / 3.0, 3.5e-5, 1.87e-5, 6.02214076e23, 5e-324, f64::MAX, f64::MIN_POSITIVE, -2.5] {
+            let text = float_lit(v).to_string().replace(' ', "");
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{v} printed as {text}");
+        }
+        for _ in 0..10_000 {
+            x = (x * 1.618_033_988_749_895 + 0.5).fract() * 10f64.powi((x * 40.0) as i32 - 20);
+            let text = float_lit(x).to_string();
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x} printed as {text}");
+        }
+    }
+}
