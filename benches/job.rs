@@ -17,13 +17,17 @@ fn deg(v: [f64; 4]) -> [f64; 4] {
 
 /// Plan, sample, simulate; returns the final passive angle (so nothing is optimised away).
 fn job(sampled: bool) -> f64 {
-    let (start, end) = (deg([-20.0, -20.0, -20.0, 0.0]), deg([185.0, 35.0, 20.0, 0.0]));
+    let (start, end) = (
+        deg([-20.0, -20.0, -20.0, 0.0]),
+        deg([185.0, 35.0, 20.0, 0.0]),
+    );
     let plan = Plan::new(&start, &end, 1, 0.5, 11).expect("valid plan");
     let motion = Motion::new(&Paper4dof, plan, Law::FirstOrder).expect("valid law");
     let options = SimOptions::default();
     let traj = if sampled {
         let profile = motion.sample(1000.0).expect("valid rate");
-        let input = SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Zero).expect("valid profile");
+        let input = SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Zero)
+            .expect("valid profile");
         simulate(&Paper4dof, &input, &start, &[0.0; 4], 3.0, &options)
     } else {
         simulate(&Paper4dof, &motion, &start, &[0.0; 4], 3.0, &options)
@@ -41,12 +45,28 @@ fn time(label: &str, runs: usize, f: impl Fn() -> f64) {
         })
         .collect();
     ms.sort_by(f64::total_cmp);
-    println!("{label}: median {:.2} ms, fastest {:.2} ms ({runs} runs)", ms[runs / 2], ms[0]);
+    println!(
+        "{label}: median {:.2} ms, fastest {:.2} ms ({runs} runs)",
+        ms[runs / 2],
+        ms[0]
+    );
 }
 
 fn main() {
     // `cargo test` runs bench targets with `--bench`-less arguments only when asked; be quick then.
-    let runs = if std::env::args().any(|a| a == "--bench") { 30 } else { 1 };
-    time("4-DOF job: plan + 1 kHz first-order profile + 3 s simulation of the sampled profile", runs, || job(true));
-    time("4-DOF job: plan + 3 s simulation under the continuous law", runs, || job(false));
+    let runs = if std::env::args().any(|a| a == "--bench") {
+        30
+    } else {
+        1
+    };
+    time(
+        "4-DOF job: plan + 1 kHz first-order profile + 3 s simulation of the sampled profile",
+        runs,
+        || job(true),
+    );
+    time(
+        "4-DOF job: plan + 3 s simulation under the continuous law",
+        runs,
+        || job(false),
+    );
 }

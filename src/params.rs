@@ -188,10 +188,10 @@ pub fn check<const N: usize, const P: usize>(
     require(gravity >= 0.0, 0, "gravity", gravity, ">= 0 m/s^2")?;
     let props = mass_properties(links);
     let motors = N.saturating_sub(P);
-    for k in motors.saturating_sub(1).max(1)..N {
+    let first = motors.saturating_sub(1).max(1);
+    for (k, l) in links.iter().enumerate().skip(first) {
         let offset = props.static_moment[k] / props.assembly_mass[k];
         if offset.abs() > tolerance || !offset.is_finite() {
-            let l = &links[k];
             let counterweight = (l.counterweight_distance > 0.0).then(|| {
                 (l.mass * l.com + props.distal_mass[k] * l.length) / l.counterweight_distance
             });

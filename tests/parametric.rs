@@ -154,8 +154,20 @@ fn ten_percent_error_in_k_or_c() {
         let plan = Plan::new(&start, &end, 1, 0.6, degree).unwrap();
         let motion = Motion::new(&nominal, plan, law).unwrap();
         let t_end = motion.end_time() + 2.0;
-        let traj = simulate(plant, &motion, &start, &[0.0, 0.0], t_end, &SimOptions::default()).unwrap();
-        traj.samples.iter().filter(|s| s.t >= 0.6).map(|s| s.q[1].abs()).fold(0.0, f64::max)
+        let traj = simulate(
+            plant,
+            &motion,
+            &start,
+            &[0.0, 0.0],
+            t_end,
+            &SimOptions::default(),
+        )
+        .unwrap();
+        traj.samples
+            .iter()
+            .filter(|s| s.t >= 0.6)
+            .map(|s| s.q[1].abs())
+            .fold(0.0, f64::max)
     };
     let with = |dk: f64, dc: f64| {
         let mut p = parametric::Paper2dof::NOMINAL_PASSIVE_JOINTS;
@@ -164,22 +176,40 @@ fn ten_percent_error_in_k_or_c() {
         parametric::Paper2dof::new(parametric::Paper2dof::NOMINAL_LINKS, p).unwrap()
     };
     let mut table = Vec::new();
-    for (law, degree) in [(Law::Frictionless, 9), (Law::FirstOrder, 11), (Law::Exact, 13)] {
+    for (law, degree) in [
+        (Law::Frictionless, 9),
+        (Law::FirstOrder, 11),
+        (Law::Exact, 13),
+    ] {
         let exact_plant = residual(&nominal, law, degree);
         let k_off = residual(&with(1.1, 1.0), law, degree);
         let c_off = residual(&with(1.0, 1.1), law, degree);
         table.push((law, exact_plant, k_off, c_off));
-        eprintln!("{law}: residual {:.5} deg nominal, {:.5} deg with k +10 %, {:.5} deg with c +10 %", exact_plant.to_degrees(), k_off.to_degrees(), c_off.to_degrees());
+        eprintln!(
+            "{law}: residual {:.5} deg nominal, {:.5} deg with k +10 %, {:.5} deg with c +10 %",
+            exact_plant.to_degrees(),
+            k_off.to_degrees(),
+            c_off.to_degrees()
+        );
     }
     let (_, f_nom, f_k, _) = table[0];
     let (_, e_nom, e_k, e_c) = table[2];
     // The cancellation at t_f rests on the spring: with k 10 % off every law leaves about the
     // same large residual (the friction compensation no longer matters).
-    assert!(e_k > 100.0 * e_nom, "a stiffness error spoils the exact law ({e_k} vs {e_nom})");
-    assert!((e_k / f_k - 1.0).abs() < 0.15, "with k off, exact {e_k} ~ frictionless {f_k}");
+    assert!(
+        e_k > 100.0 * e_nom,
+        "a stiffness error spoils the exact law ({e_k} vs {e_nom})"
+    );
+    assert!(
+        (e_k / f_k - 1.0).abs() < 0.15,
+        "with k off, exact {e_k} ~ frictionless {f_k}"
+    );
     // A damping error leaves a residual proportional to it: 10 % of what ignoring the damper
     // altogether leaves (the frictionless law on the damped plant).
     let ratio = e_c / f_nom;
-    assert!((0.05..0.2).contains(&ratio), "a 10 % damping error leaves {ratio} of the friction effect");
+    assert!(
+        (0.05..0.2).contains(&ratio),
+        "a 10 % damping error leaves {ratio} of the friction effect"
+    );
     assert!(e_c < e_k, "a damper error matters less than a spring error");
 }

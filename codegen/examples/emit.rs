@@ -5,7 +5,9 @@ fn main() {
         eprintln!("usage: emit ROBOT.yaml");
         std::process::exit(2);
     };
-    match flatarm_codegen::load(std::path::Path::new(&path), &path).and_then(|m| flatarm_codegen::generate_file(&m)) {
+    match flatarm_codegen::load(std::path::Path::new(&path), &path)
+        .and_then(|m| flatarm_codegen::generate_file(&m))
+    {
         Ok(text) => print!("{text}"),
         Err(e) => {
             eprintln!("error: {e}");

@@ -149,7 +149,11 @@ pub fn check(robot: &Robot) -> Result<MassProperties, Error> {
             )
         };
         let (offset, s_now, state) = if row.balanced {
-            (s_after / mass_after, s_after, "will not be balanced once the links beyond are fixed")
+            (
+                s_after / mass_after,
+                s_after,
+                "will not be balanced once the links beyond are fixed",
+            )
         } else {
             (row.offset, row.static_moment, "not balanced")
         };

@@ -312,7 +312,10 @@ fn finite(robot: &Robot, g: &Graph, tail: &[TailLaw], tail_inertias: &[f64]) -> 
         for (d, &c) in t.torque.iter().enumerate() {
             let v = g.eval(c, &[]);
             if !v.is_finite() {
-                return fail(format!("the {} law's coefficient of y1^({d}) is {v}", t.law.snake()));
+                return fail(format!(
+                    "the {} law's coefficient of y1^({d}) is {v}",
+                    t.law.snake()
+                ));
             }
         }
     }
@@ -548,8 +551,10 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     // (a long unbalanced proximal chain) they come from the links' absolute angles, so that the
     // code makes one sin and one cos per link instead of one per pair:
     // cos(th_k - th_l) = c_k c_l + s_k s_l, sin(th_k - th_l) = s_k c_l - c_k s_l.
-    let pairs: Vec<(usize, usize)> =
-        (0..n).flat_map(|k| (k + 1..n).map(move |l| (k, l))).filter(|&(k, l)| h[k][l] != zero).collect();
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|k| (k + 1..n).map(move |l| (k, l)))
+        .filter(|&(k, l)| h[k][l] != zero)
+        .collect();
     let coupled = {
         let mut links: Vec<usize> = pairs.iter().flat_map(|&(k, l)| [k, l]).collect();
         links.sort_unstable();
@@ -954,9 +959,14 @@ mod tests {
     #[test]
     fn lengths_in_millimetres_get_a_units_warning() {
         // Every length in mm (the inertias left in kg m^2): the lengths give it away.
-        let mm = TWO_DOF.replace("length: 0.13, com: 0.071", "length: 130, com: 71").replace("length: 0.08", "length: 80");
+        let mm = TWO_DOF
+            .replace("length: 0.13, com: 0.071", "length: 130, com: 71")
+            .replace("length: 0.08", "length: 80");
         let w = from_yaml(&mm, "t.yaml").unwrap().warnings;
-        assert!(w.iter().any(|w| w.contains("links[0].length is 130 m")), "{w:?}");
+        assert!(
+            w.iter().any(|w| w.contains("links[0].length is 130 m")),
+            "{w:?}"
+        );
         assert!(w.iter().all(|w| w.contains("SI units")), "{w:?}");
     }
 
@@ -964,6 +974,9 @@ mod tests {
     fn stiffness_in_n_mm_gets_a_frequency_warning() {
         let stiff = TWO_DOF.replace("stiffness: 2.6e-3", "stiffness: 2.6e4");
         let w = from_yaml(&stiff, "t.yaml").unwrap().warnings;
-        assert!(w.iter().any(|w| w.contains("outside the plausible")), "{w:?}");
+        assert!(
+            w.iter().any(|w| w.contains("outside the plausible")),
+            "{w:?}"
+        );
     }
 }

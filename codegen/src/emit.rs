@@ -24,7 +24,11 @@ pub fn float_lit(x: f64) -> TokenStream {
     if x.is_nan() {
         return quote!(f64::NAN);
     } else if x.is_infinite() {
-        return if x > 0.0 { quote!(f64::INFINITY) } else { quote!(f64::NEG_INFINITY) };
+        return if x > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        };
     }
     let text = format!("{:?}", x.abs());
     let lit: Literal = text
@@ -40,7 +44,10 @@ pub fn float_lit(x: f64) -> TokenStream {
 /// `#[doc = ...]` attributes, one per line, so that they print as `///` comments.
 fn doc_attrs(doc: &str) -> TokenStream {
     // A bare carriage return (or any other control character) is not allowed in a doc comment.
-    let doc: String = doc.chars().map(|c| if c.is_control() && c != '\n' { ' ' } else { c }).collect();
+    let doc: String = doc
+        .chars()
+        .map(|c| if c.is_control() && c != '\n' { ' ' } else { c })
+        .collect();
     let lines = doc.lines().map(|l| {
         if l.is_empty() {
             String::new()
@@ -68,7 +75,13 @@ fn angle_label(g: &Graph, id: Id, wide: bool) -> Option<String> {
         match g.node(id) {
             Node::Add(ts) => ts.iter().try_for_each(|&t| joints(g, t, out)),
             Node::Var(v) => {
-                out.push(g.vars()[*v as usize].name.strip_prefix('q')?.parse::<usize>().ok()?);
+                out.push(
+                    g.vars()[*v as usize]
+                        .name
+                        .strip_prefix('q')?
+                        .parse::<usize>()
+                        .ok()?,
+                );
                 Some(())
             }
             _ => None,
@@ -292,7 +305,11 @@ fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
         // Printed size (leaves) of the node inline, bound operands counting one.
         let own: usize = match node {
             Node::Const(_) | Node::Sym(_) | Node::Var(_) => 1,
-            _ => g.operands(id).iter().map(|o| if p.bound.contains_key(o) { 1 } else { size[o] }).sum(),
+            _ => g
+                .operands(id)
+                .iter()
+                .map(|o| if p.bound.contains_key(o) { 1 } else { size[o] })
+                .sum(),
         };
         size.insert(id, own);
         if matches!(node, Node::Const(_) | Node::Sym(_) | Node::Var(_)) {
@@ -725,14 +742,34 @@ mod tests {
     #[test]
     fn float_literals_round_trip_exactly() {
         let mut x = 0.1_f64;
-        for v in [0.0, 1.0, 0.1, 1.0 / 3.0, 3.5e-5, 1.87e-5, 6.02214076e23, 5e-324, f64::MAX, f64::MIN_POSITIVE, -2.5] {
+        for v in [
+            0.0,
+            1.0,
+            0.1,
+            1.0 / 3.0,
+            3.5e-5,
+            1.87e-5,
+            6.02214076e23,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            -2.5,
+        ] {
             let text = float_lit(v).to_string().replace(' ', "");
-            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{v} printed as {text}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{v} printed as {text}"
+            );
         }
         for _ in 0..10_000 {
             x = (x * 1.618_033_988_749_895 + 0.5).fract() * 10f64.powi((x * 40.0) as i32 - 20);
             let text = float_lit(x).to_string();
-            assert_eq!(text.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x} printed as {text}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{x} printed as {text}"
+            );
         }
     }
 }

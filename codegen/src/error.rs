@@ -64,7 +64,9 @@ impl fmt::Display for Error {
                 writeln!(f)?;
             }
             match d.location {
-                Some((line, column)) => write!(f, "{}:{}:{}: {}", one_line(&self.file), line, column, d)?,
+                Some((line, column)) => {
+                    write!(f, "{}:{}:{}: {}", one_line(&self.file), line, column, d)?
+                }
                 None => write!(f, "{}: {}", one_line(&self.file), d)?,
             }
         }

@@ -187,7 +187,9 @@ pub fn parse(text: &str, file: &str) -> Result<Robot, Error> {
             file,
             "",
             Some((line, 1)),
-            format!("nesting deeper than {MAX_NESTING} levels: a robot description needs at most 4"),
+            format!(
+                "nesting deeper than {MAX_NESTING} levels: a robot description needs at most 4"
+            ),
         ));
     }
     let raw: RobotFile = serde_yaml::from_str(text).map_err(|e| yaml_error(file, &e))?;
@@ -338,7 +340,9 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
             .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
     // The type name must not be a keyword (`self` would give `Self`) nor shadow a type that
     // generated code or its users name unqualified.
-    const RESERVED: [&str; 8] = ["Self", "Option", "Result", "Vec", "String", "Box", "Some", "None"];
+    const RESERVED: [&str; 8] = [
+        "Self", "Option", "Result", "Vec", "String", "Box", "Some", "None",
+    ];
     if name_ok && RESERVED.contains(&type_name(&raw.name).as_str()) {
         c.push(
             "name",
@@ -486,13 +490,27 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
             let mut sorted = got.clone();
             sorted.sort_unstable();
             let duplicate = sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
-            let joints = if p == 1 { "joint".to_string() } else { format!("{p} joints") };
+            let joints = if p == 1 {
+                "joint".to_string()
+            } else {
+                format!("{p} joints")
+            };
             if let Some(j) = duplicate {
-                c.push("passive_joints", format!("joint {j} is listed twice; list each passive joint once"));
+                c.push(
+                    "passive_joints",
+                    format!("joint {j} is listed twice; list each passive joint once"),
+                );
             } else if let Some(&j) = got.iter().find(|&&j| j < 1 || j > n) {
-                c.push("passive_joints", format!("joint {j} does not exist: the arm has joints 1..={n}"));
+                c.push(
+                    "passive_joints",
+                    format!("joint {j} does not exist: the arm has joints 1..={n}"),
+                );
             } else if sorted != want {
-                let bad = sorted.iter().find(|j| !want.contains(j)).copied().unwrap_or(0);
+                let bad = sorted
+                    .iter()
+                    .find(|j| !want.contains(j))
+                    .copied()
+                    .unwrap_or(0);
                 c.push(
                     "passive_joints",
                     format!(
@@ -501,7 +519,12 @@ fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
                     ),
                 );
             } else if got != want {
-                c.push("passive_joints", format!("list the passive joints in order along the chain: {want:?} (got {got:?})"));
+                c.push(
+                    "passive_joints",
+                    format!(
+                        "list the passive joints in order along the chain: {want:?} (got {got:?})"
+                    ),
+                );
             }
         }
     }
