@@ -162,11 +162,7 @@ pub fn report(
         "y (m)",
     )
     .with_equal_aspect();
-    path = path.with_series(Series::new(
-        "rigid reference (passive joints locked)",
-        rigid.iter().map(|p| p[0]).collect(),
-        rigid.iter().map(|p| p[1]).collect(),
-    ));
+    // The laws first, so that each keeps its colour in every plot; the reference last.
     for (s, o) in &runs {
         let tp = tips(o);
         path = path.with_series(Series::new(
@@ -175,6 +171,11 @@ pub fn report(
             tp.iter().map(|p| p[1]).collect(),
         ));
     }
+    path = path.with_series(Series::new(
+        "rigid reference (passive joints locked)",
+        rigid.iter().map(|p| p[0]).collect(),
+        rigid.iter().map(|p| p[1]).collect(),
+    ));
     figures.push(("tip_path".into(), figure(&path, "The end-effector path of each law from rest to rest, and the path of the same motion with the passive joints locked (the paper's Figs. 3 to 5 and 8).")?));
     // Zoom on the end of the motion.
     let target = robot.tip(&end);
