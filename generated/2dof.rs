@@ -155,10 +155,9 @@ impl Paper2dof {
     #[must_use]
     pub fn motor_torques_frictionless(
         y1: &[f64; 5],
-        _proximal: &[[f64; 3]; 0],
+        proximal: &[[f64; 3]; 0],
     ) -> [f64; 1] {
-        let [_, _, y1_2, _, y1_4] = *y1;
-        [(Self::J_1 + Self::J_2) * y1_2 + Self::J_1 * Self::J_2 / Self::K_2 * y1_4]
+        Self::proximal_torques(proximal, Self::tail_torque_frictionless(y1), 0.0)
     }
     /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the frictionless law: the proximal joints are the flat outputs y_2..=y_1, the tail follows from y1 (paper eq. 4 and its damped form).
     ///
@@ -204,13 +203,9 @@ impl Paper2dof {
     #[must_use]
     pub fn motor_torques_first_order(
         y1: &[f64; 6],
-        _proximal: &[[f64; 3]; 0],
+        proximal: &[[f64; 3]; 0],
     ) -> [f64; 1] {
-        let [_, _, y1_2, _, y1_4, y1_5] = *y1;
-        [
-            (Self::J_1 + Self::J_2) * y1_2 + Self::J_1 * Self::J_2 / Self::K_2 * y1_4
-                - Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * y1_5,
-        ]
+        Self::proximal_torques(proximal, Self::tail_torque_first_order(y1), 0.0)
     }
     /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the first-order law: the proximal joints are the flat outputs y_2..=y_1, the tail follows from y1 (paper eq. 4 and its damped form).
     ///

@@ -187,13 +187,7 @@ impl Vertical3dof {
         y1: &[f64; 5],
         proximal: &[[f64; 3]; 1],
     ) -> [f64; 2] {
-        use ::flatarm::math::cos;
-        let [_, _, y1_2, _, y1_4] = *y1;
-        let [[q1, _, qdd1]] = *proximal;
-        let c1 = cos(q1);
-        let tau2 = (Self::J_2 + Self::J_3) * y1_2
-            + Self::J_2 * Self::J_3 / Self::K_3 * y1_4;
-        [(Self::G_S_1 * c1 + Self::J_1 * qdd1) + tau2, tau2]
+        Self::proximal_torques(proximal, Self::tail_torque_frictionless(y1), 0.0)
     }
     /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the frictionless law: the proximal joints are the flat outputs y_2..=y_2, the tail follows from y1 (paper eq. 4 and its damped form).
     ///
@@ -243,14 +237,7 @@ impl Vertical3dof {
         y1: &[f64; 6],
         proximal: &[[f64; 3]; 1],
     ) -> [f64; 2] {
-        use ::flatarm::math::cos;
-        let [_, _, y1_2, _, y1_4, y1_5] = *y1;
-        let [[q1, _, qdd1]] = *proximal;
-        let c1 = cos(q1);
-        let tau2 = (Self::J_2 + Self::J_3) * y1_2
-            + Self::J_2 * Self::J_3 / Self::K_3 * y1_4
-            - Self::J_2 * Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_5;
-        [(Self::G_S_1 * c1 + Self::J_1 * qdd1) + tau2, tau2]
+        Self::proximal_torques(proximal, Self::tail_torque_first_order(y1), 0.0)
     }
     /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the first-order law: the proximal joints are the flat outputs y_2..=y_2, the tail follows from y1 (paper eq. 4 and its damped form).
     ///

@@ -226,23 +226,7 @@ impl Paper4dof {
         y1: &[f64; 5],
         proximal: &[[f64; 3]; 2],
     ) -> [f64; 3] {
-        use ::flatarm::math::{cos, sin};
-        let [_, _, y1_2, _, y1_4] = *y1;
-        let [[_, qd1, qdd1], [q2, qd2, qdd2]] = *proximal;
-        let w2 = qd1 + qd2;
-        let wd2 = qdd1 + qdd2;
-        let c2 = cos(q2);
-        let s2 = sin(q2);
-        let tau3 = (Self::J_3 + Self::J_4) * y1_2
-            + Self::J_3 * Self::J_4 / Self::K_4 * y1_4;
-        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd2
-            + Self::H_1_2 * qdd1 * c2) + tau3;
-        [
-            (-Self::H_1_2 * w2 * w2 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd2 * c2)
-                + tau2,
-            tau2,
-            tau3,
-        ]
+        Self::proximal_torques(proximal, Self::tail_torque_frictionless(y1), 0.0)
     }
     /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the frictionless law: the proximal joints are the flat outputs y_2..=y_3, the tail follows from y1 (paper eq. 4 and its damped form).
     ///
@@ -293,24 +277,7 @@ impl Paper4dof {
         y1: &[f64; 6],
         proximal: &[[f64; 3]; 2],
     ) -> [f64; 3] {
-        use ::flatarm::math::{cos, sin};
-        let [_, _, y1_2, _, y1_4, y1_5] = *y1;
-        let [[_, qd1, qdd1], [q2, qd2, qdd2]] = *proximal;
-        let w2 = qd1 + qd2;
-        let wd2 = qdd1 + qdd2;
-        let c2 = cos(q2);
-        let s2 = sin(q2);
-        let tau3 = (Self::J_3 + Self::J_4) * y1_2
-            + Self::J_3 * Self::J_4 / Self::K_4 * y1_4
-            - Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * y1_5;
-        let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd2
-            + Self::H_1_2 * qdd1 * c2) + tau3;
-        [
-            (-Self::H_1_2 * w2 * w2 * s2 + Self::J_1 * qdd1 + Self::H_1_2 * wd2 * c2)
-                + tau2,
-            tau2,
-            tau3,
-        ]
+        Self::proximal_torques(proximal, Self::tail_torque_first_order(y1), 0.0)
     }
     /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the first-order law: the proximal joints are the flat outputs y_2..=y_3, the tail follows from y1 (paper eq. 4 and its damped form).
     ///

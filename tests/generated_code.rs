@@ -15,6 +15,9 @@ mod checked_in {
     pub mod vertical_3dof {
         include!("../generated/3dof_vertical.rs");
     }
+    pub mod vertical_2dof {
+        include!("../generated/2dof_vertical.rs");
+    }
 }
 
 /// The same robots through the proc macro.
@@ -27,6 +30,9 @@ mod expanded {
     }
     pub mod vertical_3dof {
         flatarm::flat_robot!("robots/3dof_vertical.yaml");
+    }
+    pub mod vertical_2dof {
+        flatarm::flat_robot!("robots/2dof_vertical.yaml");
     }
 }
 
@@ -145,6 +151,15 @@ identical!(
     Vertical3dof,
     3,
     2,
+    4,
+    5
+);
+identical!(
+    vertical_2dof_macro_equals_file,
+    vertical_2dof,
+    Paper2dofVertical,
+    2,
+    1,
     4,
     5
 );

@@ -8,6 +8,7 @@ use common::{Rng, rel};
 
 mod robots {
     flatarm::flat_robot!("robots/2dof.yaml");
+    flatarm::flat_robot!("robots/2dof_vertical.yaml");
     flatarm::flat_robot!("robots/4dof.yaml");
 }
 use robots::{Paper2dof, Paper4dof};
@@ -347,5 +348,25 @@ fn four_dof_motor_three_torques_are_eq_34_and_eq_35() {
             "tau1 {} vs eq. 34 {tau1}",
             t[0]
         );
+    }
+}
+
+#[test]
+fn vertical_two_dof_adds_the_gravity_of_link_1() {
+    // physics.md: with one motor, link 1 need not be balanced; in a vertical plane its static
+    // moment adds g S_1 cos(th_1) to eq. 27, with th_1 = y1 - q_2 and q_2 = -(I*_2 / k_2) y1''.
+    use robots::Paper2dofVertical as V;
+    let (i1, i2) = paper_2dof_inertias();
+    let k2 = 2.6e-3;
+    let s1 = 2.55e-2 * 7.1e-2 + 1.74e-2 * 0.13; // m_1 a_G1 + D_1 a_1
+    let mut rng = Rng::new(16);
+    for _ in 0..500 {
+        let y: [f64; 5] = rng.array(-20.0, 20.0);
+        let th1 = y[0] + i2 / k2 * y[2];
+        let want = i1 * y[2] + i2 * (i1 - i2) / k2 * y[4] + 9.81 * s1 * th1.cos();
+        let got = V::motor_torques_frictionless(&y, &[])[0];
+        assert!(rel(got, want, 1e-3) < 1e-12, "{got} vs {want}");
+        let q = V::joints_from_flat_frictionless(&y, &[]);
+        assert!(rel(q[0][0], th1, 1.0) < 1e-13, "q1 = th_1");
     }
 }

@@ -103,6 +103,18 @@ pub struct Function {
     pub result: Shape,
     /// Result entries, row-major.
     pub outputs: Vec<Id>,
+    /// Emit the function as a call of others (same value as `outputs`): `Some` for the motor
+    /// torques of a law, which are `proximal_torques(proximal, tail_torque_<law>(y1), th_m0)`.
+    pub composed: Option<Composed>,
+}
+
+/// A function emitted as `Self::proximal_torques(proximal, Self::<tail>(y1), tail_angle)`.
+#[derive(Clone, Debug)]
+pub struct Composed {
+    /// The tail-torque function of the law.
+    pub tail: String,
+    /// The tail's absolute angle from y1 under the law, where gravity needs it.
+    pub tail_angle: Option<Id>,
 }
 
 /// The tail's transfer functions for one law, as polynomials in `s` acting on `y1`:
@@ -642,6 +654,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         args: vec![qv.clone()],
         result: Shape::Matrix(n, n),
         outputs: mm,
+        composed: None,
     });
 
     // Coriolis and centrifugal vector, and gravity.
@@ -666,6 +679,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         args: vec![qv.clone(), qdv.clone()],
         result: Shape::Vector(n),
         outputs: b,
+        composed: None,
     });
     let rows_g: Vec<Id> = (0..n)
         .map(|k| {
@@ -686,6 +700,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         args: vec![qv.clone()],
         result: Shape::Vector(n),
         outputs: gv,
+        composed: None,
     });
 
     // The passive joints' torques on their links.
@@ -714,6 +729,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         args: vec![qv.clone(), qdv.clone()],
         result: Shape::Vector(p),
         outputs: spring_damper,
+        composed: None,
     });
 
     // Forward kinematics of the tip.
@@ -738,6 +754,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         args: vec![qv.clone()],
         result: Shape::Vector(2),
         outputs: tip,
+        composed: None,
     });
 
     // Proximal rows k < m0 of the absolute-angle equations, which do not involve the tail.
@@ -805,6 +822,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         ],
         result: Shape::Vector(m0 + 1),
         outputs,
+        composed: None,
     });
 
     // The tail, from the tip inward (physics.md, "The tail").
@@ -876,6 +894,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             args: vec![y1_arg.clone()],
             result: Shape::Scalar,
             outputs: vec![torque],
+            composed: None,
         });
         let outputs = motor_torques(&mut g, torque, tail_angle);
         functions.push(Function {
@@ -890,6 +909,10 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             args: vec![y1_arg.clone(), prox_arg.clone()],
             result: Shape::Vector(m0 + 1),
             outputs,
+            composed: Some(Composed {
+                tail: format!("tail_torque_{name}"),
+                tail_angle: (gs[m0] != zero).then_some(tail_angle),
+            }),
         });
         // Joint states from the flat outputs: proximal joints are y_2.., the tail from y1.
         let mut states = Vec::with_capacity(3 * n);
@@ -921,6 +944,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             args: vec![y1_arg, prox_arg.clone()],
             result: Shape::Matrix(n, 3),
             outputs: states,
+            composed: None,
         });
     }
 

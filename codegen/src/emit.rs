@@ -3,7 +3,7 @@
 //! float literals that round-trip exactly.
 
 use crate::balance::fmt_num;
-use crate::derive::{Function, Model, Shape};
+use crate::derive::{Composed, Function, Model, Shape};
 use crate::expr::{Graph, Id, Node, Role};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -430,11 +430,54 @@ fn ty(shape: Shape) -> TokenStream {
     }
 }
 
+/// `proximal_torques(proximal, tail_torque_<law>(y1), th_m0)`: the recursion written once, in
+/// `proximal_torques`, and the law's tail torque in its own function, both inlined by the compiler.
+fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -> TokenStream {
+    let tail = ident(&c.tail);
+    let recv = if parametric {
+        quote!(self)
+    } else {
+        quote!(Self)
+    };
+    let call = |name: TokenStream, args: TokenStream| {
+        if parametric {
+            quote!(#recv.#name(#args))
+        } else {
+            quote!(#recv::#name(#args))
+        }
+    };
+    let tail_call = call(quote!(#tail), quote!(y1));
+    let angle = match c.tail_angle {
+        Some(id) => {
+            // The tail angle from y1 alone, in a block of its own bindings.
+            let y1_only = Function {
+                name: String::new(),
+                doc: String::new(),
+                args: f.args.iter().filter(|a| a.name == "y1").cloned().collect(),
+                result: Shape::Scalar,
+                outputs: vec![id],
+                composed: None,
+            };
+            let b = body(g, &y1_only, n, parametric);
+            quote!({ #b })
+        }
+        None => return call(quote!(proximal_torques), quote!(proximal, #tail_call, 0.0)),
+    };
+    let prox = call(
+        quote!(proximal_torques),
+        quote!(proximal, #tail_call, tail_angle),
+    );
+    quote! {
+        let tail_angle = #angle;
+        #prox
+    }
+}
+
 fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
     let name = ident(&f.name);
     let reach: std::collections::HashSet<Id> = g.reachable(&f.outputs).into_iter().collect();
     let params = f.args.iter().map(|a| {
-        let used = a.vars.iter().any(|v| reach.contains(v));
+        let used = f.composed.is_some() || a.vars.iter().any(|v| reach.contains(v));
         let pname = if used {
             ident(&a.name)
         } else {
@@ -453,7 +496,10 @@ fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream 
     for a in &f.args {
         doc.push_str(&format!("\n\n`{}`: {}.", a.name, a.doc));
     }
-    let body = body(g, f, n, parametric);
+    let body = match &f.composed {
+        None => body(g, f, n, parametric),
+        Some(c) => composed(g, f, c, n, parametric),
+    };
     let receiver = if parametric { quote!(&self,) } else { quote!() };
     let doc = doc_attrs(&doc);
     quote! {
