@@ -7,7 +7,7 @@
 //!    problems with file, field path and line);
 //! 2. [`balance`]: the static moments `S_k` and inertias `J_k`, and the flatness check, which
 //!    says what counterweight would balance an unbalanced link;
-//! 3. [`derive`]: the dynamics on an expression graph ([`expr`]) with constant folding and shared
+//! 3. [`derive`](mod@derive): the dynamics on an expression graph ([`expr`]) with constant folding and shared
 //!    subexpressions: mass matrix, Coriolis and gravity terms, kinematics, tail torque laws,
 //!    motor-torque recursion;
 //! 4. [`emit`]: straight-line Rust; [`formula`]: the same expressions as text for reports.
