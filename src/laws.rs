@@ -387,38 +387,23 @@ impl TailParams {
             });
         }
         let m0 = n - p;
-        let check = |what: String, value: f64, non_negative: bool| {
-            if !value.is_finite() {
-                Err(LawError::NonFinite { what, value })
-            } else if non_negative && value < 0.0 {
-                Err(LawError::Negative { what, value })
+        spec.check_parameters(m0 - 1).map_err(|b| {
+            if b.not_finite {
+                LawError::NonFinite {
+                    what: b.what(),
+                    value: b.value,
+                }
             } else {
-                Ok(())
+                LawError::Negative {
+                    what: b.what(),
+                    value: b.value,
+                }
             }
-        };
-        for (i, l) in spec.links.iter().enumerate().skip(m0 - 1) {
-            let k = i + 1;
-            check(format!("link {k} mass"), l.mass, true)?;
-            check(format!("link {k} inertia"), l.inertia, true)?;
-            check(format!("link {k} length"), l.length, true)?;
-            check(format!("link {k} com"), l.com, false)?;
-            check(
-                format!("link {k} counterweight mass"),
-                l.counterweight_mass,
-                true,
-            )?;
-            check(
-                format!("link {k} counterweight distance"),
-                l.counterweight_distance,
-                true,
-            )?;
-        }
+        })?;
         let mut k_s = Vec::with_capacity(p);
         let mut c_s = Vec::with_capacity(p);
         for (i, pj) in spec.passive.iter().enumerate() {
             let joint = m0 + 1 + i;
-            check(format!("joint {joint} stiffness"), pj.stiffness, false)?;
-            check(format!("joint {joint} damping"), pj.damping, true)?;
             if pj.stiffness <= 0.0 {
                 return Err(LawError::NonPositiveStiffness {
                     joint,

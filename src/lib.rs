@@ -17,7 +17,7 @@ pub mod math;
 pub mod params;
 mod robot;
 
-pub use robot::{FlatRobot, Link, PassiveJoint, Spec};
+pub use robot::{BadParameter, FlatRobot, Link, PassiveJoint, Spec};
 
 #[cfg(feature = "cli")]
 pub mod cli;

@@ -108,39 +108,25 @@ pub fn validate(spec: &Spec) -> Result<(), ReferenceError> {
             links: spec.links.len(),
         });
     }
-    let check = |what: String, value: f64, non_negative: bool| {
-        if !value.is_finite() {
-            Err(ReferenceError::NotFinite { what, value })
-        } else if non_negative && value < 0.0 {
-            Err(ReferenceError::Negative { what, value })
+    if !spec.gravity.is_finite() {
+        return Err(ReferenceError::NotFinite {
+            what: "gravity".into(),
+            value: spec.gravity,
+        });
+    }
+    spec.check_parameters(0).map_err(|b| {
+        if b.not_finite {
+            ReferenceError::NotFinite {
+                what: b.what(),
+                value: b.value,
+            }
         } else {
-            Ok(())
+            ReferenceError::Negative {
+                what: b.what(),
+                value: b.value,
+            }
         }
-    };
-    check("gravity".to_string(), spec.gravity, false)?;
-    for (i, l) in spec.links.iter().enumerate() {
-        let k = i + 1;
-        check(format!("link {k} mass"), l.mass, true)?;
-        check(format!("link {k} inertia"), l.inertia, true)?;
-        check(format!("link {k} length"), l.length, true)?;
-        check(format!("link {k} com"), l.com, false)?;
-        check(
-            format!("link {k} counterweight_mass"),
-            l.counterweight_mass,
-            true,
-        )?;
-        check(
-            format!("link {k} counterweight_distance"),
-            l.counterweight_distance,
-            true,
-        )?;
-    }
-    let first = spec.links.len() - spec.passive.len();
-    for (i, pj) in spec.passive.iter().enumerate() {
-        let j = first + i + 1;
-        check(format!("joint {j} stiffness"), pj.stiffness, true)?;
-        check(format!("joint {j} damping"), pj.damping, true)?;
-    }
+    })?;
     Ok(())
 }
 

@@ -102,3 +102,75 @@ pub trait FlatRobot {
         tau: &mut [f64],
     );
 }
+
+/// A parameter of a [`Spec`] that no physical arm has: not finite, or negative where only
+/// values `>= 0` make sense.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BadParameter {
+    /// 1-based number of the link (or, for `stiffness` and `damping`, of the joint).
+    pub index: usize,
+    /// The field: `mass`, `inertia`, `length`, `com`, `counterweight mass`, `counterweight
+    /// distance`, `stiffness`, `damping`.
+    pub field: &'static str,
+    /// The value.
+    pub value: f64,
+    /// `true`: not finite; `false`: negative.
+    pub not_finite: bool,
+}
+
+impl Spec<'_> {
+    /// Checks that every parameter of links `first_link..` (0-based) and of every passive joint
+    /// is finite, and that masses, inertias, lengths, counterweights, stiffnesses and dampings
+    /// are not negative (`com` may have either sign). The one shared check behind the reference
+    /// model, the torque laws and the simulator.
+    pub fn check_parameters(&self, first_link: usize) -> Result<(), BadParameter> {
+        let check = |index: usize, field: &'static str, value: f64, non_negative: bool| {
+            if !value.is_finite() {
+                Err(BadParameter {
+                    index,
+                    field,
+                    value,
+                    not_finite: true,
+                })
+            } else if non_negative && value < 0.0 {
+                Err(BadParameter {
+                    index,
+                    field,
+                    value,
+                    not_finite: false,
+                })
+            } else {
+                Ok(())
+            }
+        };
+        for (i, l) in self.links.iter().enumerate().skip(first_link) {
+            let k = i + 1;
+            check(k, "mass", l.mass, true)?;
+            check(k, "inertia", l.inertia, true)?;
+            check(k, "length", l.length, true)?;
+            check(k, "com", l.com, false)?;
+            check(k, "counterweight mass", l.counterweight_mass, true)?;
+            check(k, "counterweight distance", l.counterweight_distance, true)?;
+        }
+        let first_passive = self.motors();
+        for (i, pj) in self.passive.iter().enumerate() {
+            let j = first_passive + i + 1;
+            check(j, "stiffness", pj.stiffness, true)?;
+            check(j, "damping", pj.damping, true)?;
+        }
+        Ok(())
+    }
+}
+
+impl BadParameter {
+    /// `link 3 mass` or `joint 4 stiffness`, as error messages name it.
+    #[cfg(feature = "std")]
+    pub fn what(&self) -> String {
+        let item = if matches!(self.field, "stiffness" | "damping") {
+            "joint"
+        } else {
+            "link"
+        };
+        format!("{item} {} {}", self.index, self.field)
+    }
+}
