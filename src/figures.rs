@@ -398,7 +398,7 @@ fn sheet(
         file: r.file.clone(),
         description: r.description.clone(),
         plane,
-        links: r
+        links: spec
             .links
             .iter()
             .enumerate()

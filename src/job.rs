@@ -160,19 +160,36 @@ pub struct Outcome {
     pub metrics: Metrics,
 }
 
+impl Job {
+    /// The `y1` degree this job uses: the one given, else [`default_degree`].
+    pub fn y1_degree(&self, passive: usize) -> usize {
+        self.degree
+            .unwrap_or_else(|| default_degree(self.law, passive))
+    }
+
+    /// The planned motion of `robot` under the job's law: the flat outputs' polynomials and the
+    /// torque law, ready to sample or to drive a simulation.
+    pub fn motion<'r, R: FlatRobot + ?Sized>(
+        &self,
+        robot: &'r R,
+    ) -> Result<Motion<'r, R>, JobError> {
+        let p = robot.spec().passive_count();
+        let plan = Plan::with_degrees(
+            &self.start,
+            &self.end,
+            p,
+            self.time,
+            self.y1_degree(p),
+            self.proximal_degree,
+        )?;
+        Ok(Motion::new(robot, plan, self.law)?)
+    }
+}
+
 /// Plans, simulates and measures `job` on `robot`.
 pub fn run<R: FlatRobot + ?Sized>(robot: &R, job: &Job) -> Result<Outcome, JobError> {
-    let p = robot.spec().passive_count();
-    let degree = job.degree.unwrap_or_else(|| default_degree(job.law, p));
-    let plan = Plan::with_degrees(
-        &job.start,
-        &job.end,
-        p,
-        job.time,
-        degree,
-        job.proximal_degree,
-    )?;
-    let motion = Motion::new(robot, plan, job.law)?;
+    let motion = job.motion(robot)?;
+    let degree = job.y1_degree(robot.spec().passive_count());
     measure(
         robot,
         &motion,

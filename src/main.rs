@@ -6,8 +6,7 @@ use flatarm::FlatRobot;
 use flatarm::dynamic::DynamicRobot;
 use flatarm::figures::{self, MotionSpec};
 use flatarm::job::{self, Job};
-use flatarm::laws::{Law, Motion};
-use flatarm::plan::Plan;
+use flatarm::laws::Law;
 use flatarm::simulate::{AfterEnd, SampledProfile};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -208,20 +207,8 @@ fn check(path: &Path) -> Result<(), String> {
 fn plan(path: &Path, args: &MotionArgs, rate: f64, csv: &Path) -> Result<(), String> {
     let robot = load(path)?;
     let job = args.job(&robot)?;
-    let p = robot.spec().passive_count();
-    let degree = job
-        .degree
-        .unwrap_or_else(|| job::default_degree(job.law, p));
-    let plan = Plan::with_degrees(
-        &job.start,
-        &job.end,
-        p,
-        job.time,
-        degree,
-        job.proximal_degree,
-    )
-    .map_err(|e| e.to_string())?;
-    let motion = Motion::new(&robot, plan, job.law).map_err(|e| e.to_string())?;
+    let degree = job.y1_degree(robot.spec().passive_count());
+    let motion = job.motion(&robot).map_err(|e| e.to_string())?;
     let profile = motion.sample(rate).map_err(|e| e.to_string())?;
     flatarm::cli::write_profile(csv, &profile.t, &profile.tau)?;
     out(&format!(
