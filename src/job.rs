@@ -3,7 +3,7 @@
 //! after the motion (residual vibration, end-effector error, settling, torques).
 
 use crate::FlatRobot;
-use crate::laws::{self, Law, LawError, Motion};
+use crate::laws::{Law, LawError, Motion};
 use crate::metrics::{self, MetricsError};
 use crate::plan::{Plan, PlanError};
 use crate::simulate::{self, SimError, SimOptions, TorqueInput, Trajectory};
@@ -50,12 +50,14 @@ impl Job {
     }
 }
 
-/// The least `y1` degree for a law with `p` passive joints, except for the exact law, for which
-/// it is at least 13: its inversion starts from rest with a fast transient that shrinks with the
-/// degree (see [`laws::ExactTail`]).
+/// The planned polynomial's degree when none is given: the least the law accepts for the paper's
+/// laws (the paper's own choices, 9 and 11), two more for the laws on the damped flat output, so
+/// that the torque's first derivative also starts and ends at zero and a sampled profile replays
+/// without exciting the tail (motions.md §1: 0.0017 deg at degree 9 against 6e-9 deg at 11 for a
+/// 2 kHz profile of the paper's 2-DOF).
 pub fn default_degree(law: Law, passive: usize) -> usize {
-    let min = laws::min_degree(law, passive);
-    if law == Law::Exact { min.max(13) } else { min }
+    let min = law.min_degree(passive);
+    if law.plans_y1() { min } else { min + 2 }
 }
 
 /// Why a job could not run.

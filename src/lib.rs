@@ -6,27 +6,32 @@
 //! `flat_robot!("robots/4dof.yaml")` reads a YAML description at compile time, checks that the
 //! design is balanced (differentially flat), and emits a type with its mass matrix, Coriolis and
 //! gravity terms, kinematics and motor-torque recursion as straight-line Rust. This crate holds
-//! the runtime those types implement ([`FlatRobot`]) and, with the `std` feature, planning,
-//! simulation and the numeric reference models that check them.
+//! the runtime those types implement ([`FlatRobot`]) and, with the `std` feature, planning
+//! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, and the
+//! numeric reference model that checks them ([`reference`]). The rules (parameter ranges, mass
+//! properties, balance, the laws' derivation) are `flatarm-core`'s, re-exported here.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
 pub use flatarm_macros::flat_robot;
 
+#[doc(hidden)]
 pub mod math;
-pub mod params;
 mod robot;
 
-pub use robot::{BadParameter, FlatRobot, Link, PassiveJoint, Spec};
+pub use robot::FlatRobot;
 
-#[cfg(feature = "cli")]
-pub mod cli;
-#[cfg(feature = "cli")]
-pub mod datasheet;
-#[cfg(feature = "cli")]
-pub mod dynamic;
-#[cfg(feature = "cli")]
-pub mod figures;
+// The one copy of the description types and the rules (the `flatarm-core` crate), re-exported so
+// that generated code and users name them through `flatarm`.
+#[doc(inline)]
+pub use flatarm_core::{balance, law, mass, rules, spec};
+pub use flatarm_core::{
+    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, ParamError, PassiveJoint, Spec, check,
+};
+#[cfg(feature = "std")]
+#[doc(inline)]
+pub use flatarm_core::tail;
+
 #[cfg(feature = "std")]
 pub mod job;
 #[cfg(feature = "std")]
@@ -35,11 +40,7 @@ pub mod laws;
 pub mod metrics;
 #[cfg(feature = "std")]
 pub mod plan;
-#[cfg(feature = "cli")]
-pub mod plot;
 #[cfg(feature = "std")]
 pub mod reference;
-#[cfg(feature = "cli")]
-pub mod report;
 #[cfg(feature = "std")]
 pub mod simulate;

@@ -1,3 +1,5 @@
+//! Not part of the public API: generated code calls these.
+//!
 //! The few elementary functions generated code calls, so that it builds with and without `std`.
 //!
 //! With the `std` feature these are the platform's `f64` methods; without it, `libm`'s.
@@ -75,4 +77,12 @@ pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
         *o = *s;
     }
     out
+}
+
+/// Copies rows of `[q, qd, qdd]` into `dst` as far as both reach.
+#[inline(always)]
+pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        *d = *s;
+    }
 }

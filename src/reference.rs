@@ -45,21 +45,8 @@ pub enum ReferenceError {
         /// Number of links (joints) in the spec.
         links: usize,
     },
-    /// A parameter is NaN or infinite.
-    NotFinite {
-        /// Which parameter, e.g. `"link 2 mass"` (1-based link and joint numbers).
-        what: String,
-        /// Its value.
-        value: f64,
-    },
-    /// A parameter that must be non-negative (mass, inertia, length, stiffness, damping,
-    /// counterweight distance) is negative.
-    Negative {
-        /// Which parameter, e.g. `"joint 3 stiffness"` (1-based).
-        what: String,
-        /// Its value.
-        value: f64,
-    },
+    /// A parameter breaks one of flatarm's rules ([`flatarm_core::rules`]).
+    Param(flatarm_core::ParamError),
     /// A slice has the wrong length.
     Length {
         /// Which argument, e.g. `"q"`.
@@ -80,10 +67,7 @@ impl fmt::Display for ReferenceError {
                 "{passive} passive joints but only {links} joints: the passive joints are the last \
                  p joints of the chain, so p must not exceed n"
             ),
-            Self::NotFinite { what, value } => write!(f, "{what} is not finite ({value})"),
-            Self::Negative { what, value } => {
-                write!(f, "{what} must not be negative (got {value})")
-            }
+            Self::Param(e) => write!(f, "{e}"),
             Self::Length {
                 what,
                 expected,
@@ -95,9 +79,9 @@ impl fmt::Display for ReferenceError {
 
 impl std::error::Error for ReferenceError {}
 
-/// Checks that `spec` describes a physical arm: at least one link, `p <= n`, every parameter
-/// finite, and masses, inertias, lengths, counterweight distances, stiffnesses and dampings
-/// non-negative. (It does not check balancing: the reference model is valid for any design.)
+/// Checks that `spec` describes a physical arm: at least one link, `p <= n`, and every value
+/// within the ranges of [`flatarm_core::rules`]. (It does not check balancing: the reference model
+/// is valid for any design.)
 pub fn validate(spec: &Spec) -> Result<(), ReferenceError> {
     if spec.links.is_empty() {
         return Err(ReferenceError::NoLinks);
@@ -108,25 +92,11 @@ pub fn validate(spec: &Spec) -> Result<(), ReferenceError> {
             links: spec.links.len(),
         });
     }
-    if !spec.gravity.is_finite() {
-        return Err(ReferenceError::NotFinite {
-            what: "gravity".into(),
-            value: spec.gravity,
-        });
+    // The value rules every model shares; not the structure or the balance, which the
+    // reference model does not need.
+    if let Some(e) = flatarm_core::rules::violations(spec).next() {
+        return Err(ReferenceError::Param(e));
     }
-    spec.check_parameters(0).map_err(|b| {
-        if b.not_finite {
-            ReferenceError::NotFinite {
-                what: b.what(),
-                value: b.value,
-            }
-        } else {
-            ReferenceError::Negative {
-                what: b.what(),
-                value: b.value,
-            }
-        }
-    })?;
     Ok(())
 }
 
@@ -438,6 +408,8 @@ pub struct ReferenceRobot {
     pub passive: Vec<PassiveJoint>,
     /// Gravitational acceleration along -y, m/s^2.
     pub gravity: f64,
+    /// Balance tolerance, m (the reference model does not need balance; laws planned on it do).
+    pub balance_tolerance: f64,
 }
 
 impl ReferenceRobot {
@@ -449,6 +421,7 @@ impl ReferenceRobot {
             links: spec.links.to_vec(),
             passive: spec.passive.to_vec(),
             gravity: spec.gravity,
+            balance_tolerance: spec.balance_tolerance,
         })
     }
 }
@@ -469,6 +442,7 @@ impl FlatRobot for ReferenceRobot {
             links: &self.links,
             passive: &self.passive,
             gravity: self.gravity,
+            balance_tolerance: self.balance_tolerance,
         }
     }
 
@@ -577,6 +551,7 @@ mod tests {
             links,
             passive,
             gravity,
+            balance_tolerance: crate::DEFAULT_BALANCE_TOLERANCE,
         }
     }
 
@@ -1145,13 +1120,13 @@ mod tests {
         let mut bad = good;
         bad.mass = -1.0;
         let e = ReferenceRobot::new(&spec(&[good, bad], &[], G)).unwrap_err();
-        assert!(matches!(e, ReferenceError::Negative { .. }));
-        assert!(e.to_string().contains("link 2 mass"), "{e}");
+        assert!(matches!(e, ReferenceError::Param(_)));
+        assert_eq!(e.to_string(), "link 2 mass: must be > 0 kg (got -1)");
         bad = good;
         bad.inertia = f64::NAN;
         assert!(matches!(
             validate(&spec(&[bad], &[], G)),
-            Err(ReferenceError::NotFinite { .. })
+            Err(ReferenceError::Param(_))
         ));
         let neg_k = PassiveJoint {
             stiffness: -1.0,
@@ -1161,7 +1136,7 @@ mod tests {
         assert!(e.to_string().contains("joint 2 stiffness"), "{e}");
         assert!(matches!(
             validate(&spec(&[good], &[], f64::INFINITY)),
-            Err(ReferenceError::NotFinite { .. })
+            Err(ReferenceError::Param(_))
         ));
         let two = [good, good];
         let s = spec(&two, &[], G);

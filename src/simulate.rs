@@ -1203,6 +1203,7 @@ mod tests {
             links,
             passive,
             gravity,
+            balance_tolerance: crate::DEFAULT_BALANCE_TOLERANCE,
         })
         .unwrap()
     }
@@ -1695,6 +1696,7 @@ mod tests {
                 links: &self.1,
                 passive: &[],
                 gravity: 0.0,
+                balance_tolerance: crate::DEFAULT_BALANCE_TOLERANCE,
             }
         }
         fn mass_matrix(&self, _q: &[f64], m: &mut [f64]) {

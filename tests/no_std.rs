@@ -79,7 +79,8 @@ fn builds_without_std_and_tripwire_fires() {
 }
 
 /// What is compiled for the target (normal edges, proc macros and their host-only dependencies
-/// left out): exactly this crate, flatarm with no features, and libm.
+/// left out): exactly this crate, flatarm with no features, flatarm-core, libm and thiserror's
+/// no_std runtime part.
 #[test]
 fn dependency_tree_is_no_std() {
     let out = cargo(&[
@@ -105,7 +106,7 @@ fn dependency_tree_is_no_std() {
     names.dedup();
     assert_eq!(
         names,
-        ["flatarm", "flatarm-nostd-check", "libm"],
+        ["flatarm", "flatarm-core", "flatarm-nostd-check", "libm", "thiserror"],
         "unexpected target-side dependencies:\n{tree}"
     );
     let flatarm = tree

@@ -4,7 +4,9 @@
 mod common;
 use common::{Rng, rel};
 use flatarm::FlatRobot;
-use flatarm::params::ParamError;
+use flatarm::rules::{Field, Item};
+use flatarm::ParamError;
+use flatarm::balance::Fix;
 use flatarm::reference;
 
 mod concrete {
@@ -99,15 +101,13 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
     let mut links = parametric::Paper4dof::NOMINAL_LINKS;
     links[2].counterweight_mass = 0.38; // Table III's literal value
     match parametric::Paper4dof::new(links, parametric::Paper4dof::NOMINAL_PASSIVE_JOINTS) {
-        Err(ParamError::Unbalanced {
-            link,
-            offset,
-            counterweight,
-            ..
-        }) => {
-            assert_eq!(link, 2);
-            assert!((offset * 1e3 - 1.058).abs() < 1e-3, "offset {offset}");
-            assert!(rel(counterweight.unwrap(), 0.425, 0.0) < 1e-12);
+        Err(ParamError::Unbalanced(u)) => {
+            assert_eq!(u.link, 3);
+            assert!((u.offset * 1e3 - 1.058).abs() < 1e-3, "offset {}", u.offset);
+            let Fix::AtItsDistance { mass, .. } = u.fix else {
+                panic!("{:?}", u.fix)
+            };
+            assert!(rel(mass, 0.425, 0.0) < 1e-12);
         }
         other => panic!("expected an imbalance of link 3, got {other:?}"),
     }
@@ -116,8 +116,8 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
     assert!(matches!(
         parametric::Paper4dof::new(links, parametric::Paper4dof::NOMINAL_PASSIVE_JOINTS),
         Err(ParamError::Invalid {
-            index: 1,
-            field: "mass",
+            item: Item::Link(2),
+            field: Field::Mass,
             ..
         })
     ));
@@ -125,19 +125,16 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
     passive[0].stiffness = 0.0;
     let err =
         parametric::Paper4dof::new(parametric::Paper4dof::NOMINAL_LINKS, passive).unwrap_err();
-    assert!(err.to_string().contains("stiffness must be > 0"), "{err}");
+    assert_eq!(err.to_string(), "joint 4 stiffness: must be > 0 N m/rad (got 0)");
 }
 
+/// The parametric robot's run-time constants are the fixed robot's: one derivation, two
+/// emissions.
 #[test]
-fn runtime_mass_properties_agree_with_the_generator() {
+fn parametric_constants_equal_the_fixed_robots() {
     let robot = parametric::Paper4dof::nominal().unwrap();
-    let model = flatarm_codegen::load(&common::root().join("robots/4dof.yaml"), "robots/4dof.yaml")
-        .unwrap();
-    let props = flatarm::params::mass_properties(robot.links());
-    for k in 0..4 {
-        assert!(rel(props.inertia[k], model.props.inertia[k], 0.0) < 1e-15);
-        assert!(rel(props.static_moment[k], model.props.static_moment[k], 1e-9) < 1e-15);
-    }
+    assert_eq!(robot.tail_inertias(), &concrete::Paper4dof::TAIL_INERTIAS);
+    assert_eq!(robot.natural_frequency(), concrete::Paper4dof::NATURAL_FREQUENCY);
 }
 
 /// Sensitivity study (issue 5): torques planned with the nominal parameters, applied to an arm

@@ -493,6 +493,31 @@ impl Tape {
     }
 }
 
+/// The graph as an algebra, so that `flatarm-core`'s derivations run on expressions: every
+/// operation builds (or finds) a node, with the graph's folding and collection.
+impl flatarm_core::algebra::Algebra for Graph {
+    type E = Id;
+
+    fn num(&mut self, x: f64) -> Id {
+        Graph::num(self, x)
+    }
+    fn add(&mut self, a: Id, b: Id) -> Id {
+        Graph::add(self, &[a, b])
+    }
+    fn mul(&mut self, a: Id, b: Id) -> Id {
+        Graph::mul(self, &[a, b])
+    }
+    fn recip(&mut self, a: Id) -> Id {
+        Graph::recip(self, a)
+    }
+    fn is_zero(&self, a: Id) -> bool {
+        self.const_value(a) == Some(0.0)
+    }
+    fn neg(&mut self, a: Id) -> Id {
+        Graph::neg(self, a)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,11 +5,13 @@
 //!
 //! 1. [`model`]: read the YAML description and validate every field ([`error`] collects all
 //!    problems with file, field path and line);
-//! 2. [`balance`]: the static moments `S_k` and inertias `J_k`, and the flatness check, which
-//!    says what counterweight would balance an unbalanced link;
-//! 3. [`derive`](mod@derive): the dynamics on an expression graph ([`expr`]) with constant folding and shared
-//!    subexpressions: mass matrix, Coriolis and gravity terms, kinematics, tail torque laws,
-//!    motor-torque recursion;
+//! 2. [`balance`]: the flatness check of `flatarm-core` (which holds the one copy of the mass
+//!    properties `S_k`, `J_k` and of the balance rule), reported at the YAML fields, with the
+//!    counterweight that would balance an unbalanced link;
+//! 3. [`derive`](mod@derive): the dynamics on an expression graph ([`expr`]) with constant
+//!    folding and shared subexpressions: mass matrix, Coriolis and gravity terms, kinematics, the
+//!    motor-torque recursion, and every torque law through `flatarm-core`'s one derivation of the
+//!    tail;
 //! 4. [`emit`]: straight-line Rust; [`formula`]: the same expressions as text for reports.
 
 pub mod balance;

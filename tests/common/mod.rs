@@ -37,9 +37,15 @@ pub fn rel(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(scale)
 }
 
-/// The workspace root.
+/// The workspace root (these helpers serve the root crate's tests and, through `#[path]`, the
+/// CLI crate's).
 pub fn root() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    if dir.join("robots").is_dir() {
+        dir
+    } else {
+        dir.parent().map(std::path::Path::to_path_buf).unwrap_or(dir)
+    }
 }
 
 /// A random balanced arm: n links, p passive joints at the end, the tail links balanced by
@@ -89,3 +95,127 @@ pub fn random_arm(rng: &mut Rng, n: usize, p: usize, vertical: bool, damping_sca
         passive.join("\n")
     )
 }
+
+use flatarm::FlatRobot;
+use flatarm::reference;
+
+/// Agreement asked of the generated dynamics with the Newton-Euler reference.
+pub const TOL: f64 = 1e-12;
+
+/// Compares M, b, g, the tip and the motor-torque recursion of `robot` with the reference at
+/// `states` random states; returns the worst relative error seen.
+pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64) -> f64 {
+    let spec = robot.spec();
+    let n = spec.dof();
+    let m0 = spec.motors();
+    let mut rng = Rng::new(seed);
+    let mut worst: f64 = 0.0;
+    let (mut m, mut m_ref) = (vec![0.0; n * n], vec![0.0; n * n]);
+    let (mut v, mut v_ref) = (vec![0.0; n], vec![0.0; n]);
+    // Scales: the largest inertia, Coriolis and gravity magnitudes, so that entries that are
+    // zero by symmetry compare absolutely.
+    let j_scale: f64 = {
+        let q = vec![0.0; n];
+        reference::mass_matrix(&spec, &q, &mut m_ref);
+        m_ref.iter().fold(0.0, |a: f64, x| a.max(x.abs()))
+    };
+    let g_scale = spec.gravity.max(1.0) * j_scale;
+    for _ in 0..states {
+        let q: Vec<f64> = (0..n).map(|_| rng.range(-3.2, 3.2)).collect();
+        let qd: Vec<f64> = (0..n).map(|_| rng.range(-8.0, 8.0)).collect();
+        robot.mass_matrix(&q, &mut m);
+        reference::mass_matrix(&spec, &q, &mut m_ref);
+        for i in 0..n * n {
+            let e = rel(m[i], m_ref[i], j_scale);
+            assert!(
+                e < TOL,
+                "{}: M[{}][{}] {} vs reference {} ({e:e})",
+                spec.name,
+                i / n,
+                i % n,
+                m[i],
+                m_ref[i]
+            );
+            worst = worst.max(e);
+        }
+        for i in 0..n {
+            for j in 0..n {
+                assert_eq!(m[i * n + j], m[j * n + i], "M symmetric");
+            }
+        }
+        robot.coriolis(&q, &qd, &mut v);
+        reference::coriolis(&spec, &q, &qd, &mut v_ref);
+        for i in 0..n {
+            let e = rel(v[i], v_ref[i], 64.0 * j_scale);
+            assert!(
+                e < TOL,
+                "{}: b[{i}] {} vs reference {} ({e:e})",
+                spec.name,
+                v[i],
+                v_ref[i]
+            );
+            worst = worst.max(e);
+        }
+        robot.gravity(&q, &mut v);
+        reference::gravity(&spec, &q, &mut v_ref);
+        for i in 0..n {
+            let e = rel(v[i], v_ref[i], g_scale);
+            assert!(
+                e < TOL,
+                "{}: g[{i}] {} vs reference {} ({e:e})",
+                spec.name,
+                v[i],
+                v_ref[i]
+            );
+            worst = worst.max(e);
+        }
+        let tip = robot.tip(&q);
+        let tip_ref = reference::tip(&spec, &q);
+        for i in 0..2 {
+            assert!((tip[i] - tip_ref[i]).abs() < 1e-15 * 8.0, "tip");
+        }
+        // The recursion from the tip against full inverse dynamics: a tail at rest except for
+        // its torque, so the motor torques are RNE torques + the tail torque on every joint.
+        let prox: Vec<[f64; 3]> = (0..m0 - 1)
+            .map(|_| {
+                [
+                    rng.range(-3.0, 3.0),
+                    rng.range(-5.0, 5.0),
+                    rng.range(-20.0, 20.0),
+                ]
+            })
+            .collect();
+        let tail_torque = rng.range(-0.1, 0.1);
+        let tail_angle = rng.range(-3.0, 3.0);
+        let mut tau = vec![0.0; m0];
+        let mut tau_ref = vec![0.0; m0];
+        robot.motor_torques(&prox, tail_torque, tail_angle, &mut tau);
+        reference::motor_torques(&spec, &prox, tail_torque, tail_angle, &mut tau_ref);
+        for i in 0..m0 {
+            let e = rel(tau[i], tau_ref[i], g_scale.max(1e-3));
+            assert!(
+                e < TOL,
+                "{}: tau[{i}] {} vs reference {} ({e:e})",
+                spec.name,
+                tau[i],
+                tau_ref[i]
+            );
+            worst = worst.max(e);
+        }
+    }
+    worst
+}
+
+/// Cholesky succeeds: M is positive definite.
+pub fn assert_positive_definite(robot: &dyn FlatRobot, seed: u64) {
+    let n = robot.spec().dof();
+    let mut rng = Rng::new(seed);
+    let mut m = vec![0.0; n * n];
+    for _ in 0..200 {
+        let q: Vec<f64> = (0..n).map(|_| rng.range(-3.2, 3.2)).collect();
+        robot.mass_matrix(&q, &mut m);
+        let mm = nalgebra::DMatrix::from_row_slice(n, n, &m);
+        assert!(mm.cholesky().is_some(), "M not positive definite at {q:?}");
+    }
+}
+

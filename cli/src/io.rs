@@ -1,8 +1,8 @@
 //! The pieces of the `flatarm` command line that are worth testing on their own: torque-law
 //! names, CSV torque profiles, and the metrics as a table or JSON.
 
-use crate::job::Metrics;
-use crate::laws::Law;
+use flatarm::job::Metrics;
+use flatarm::laws::Law;
 use std::fmt::Write as _;
 use std::path::Path;
 

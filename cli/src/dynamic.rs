@@ -2,7 +2,7 @@
 //! emits as Rust, evaluated through compiled expression tapes, so the command line needs no
 //! recompilation.
 
-use crate::{FlatRobot, Link, PassiveJoint, Spec};
+use flatarm::{FlatRobot, Law, Spec};
 use flatarm_codegen::derive::Function;
 use flatarm_codegen::expr::{Node, Tape};
 use flatarm_codegen::{Error, Model};
@@ -43,13 +43,15 @@ impl Compiled {
 #[derive(Debug)]
 pub struct DynamicRobot {
     model: Model,
-    links: Vec<Link>,
-    passive: Vec<PassiveJoint>,
     mass_matrix: Compiled,
     coriolis: Compiled,
     gravity: Compiled,
     tip: Compiled,
     proximal_torques: Compiled,
+    /// The emitted laws, with their `motor_torques_<law>` and `joints_from_flat_<law>`.
+    laws: Vec<Law>,
+    law_torques: Vec<Compiled>,
+    law_joints: Vec<Compiled>,
     work: RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
@@ -61,51 +63,33 @@ impl DynamicRobot {
 
     /// Wraps a derived model.
     pub fn new(model: Model) -> Self {
-        let r = &model.robot;
-        let links = r
-            .links
-            .iter()
-            .map(|l| Link {
-                mass: l.mass,
-                inertia: l.inertia,
-                length: l.length,
-                com: l.com,
-                counterweight_mass: l.counterweight_mass,
-                counterweight_distance: l.counterweight_distance,
-            })
-            .collect();
-        let passive = r
-            .passive
-            .iter()
-            .map(|p| PassiveJoint {
-                stiffness: p.stiffness,
-                damping: p.damping,
-            })
-            .collect();
         let compile = |name: &str| {
             let f = model
                 .function(name)
                 .unwrap_or_else(|| unreachable!("the generator always derives `{name}`"));
             Compiled::new(&model, f)
         };
-        let (mass_matrix, coriolis, gravity, tip, proximal_torques) = (
-            compile("mass_matrix"),
-            compile("coriolis"),
-            compile("gravity"),
-            compile("tip"),
-            compile("proximal_torques"),
-        );
+        let laws: Vec<Law> = model.laws().collect();
+        let law_torques = laws
+            .iter()
+            .map(|l| compile(&format!("motor_torques_{}", l.suffix())))
+            .collect();
+        let law_joints = laws
+            .iter()
+            .map(|l| compile(&format!("joints_from_flat_{}", l.suffix())))
+            .collect();
         let nvars = model.graph.vars().len();
         DynamicRobot {
-            model,
-            links,
-            passive,
-            mass_matrix,
-            coriolis,
-            gravity,
-            tip,
-            proximal_torques,
+            mass_matrix: compile("mass_matrix"),
+            coriolis: compile("coriolis"),
+            gravity: compile("gravity"),
+            tip: compile("tip"),
+            proximal_torques: compile("proximal_torques"),
+            laws,
+            law_torques,
+            law_joints,
             work: RefCell::new((vec![0.0; nvars], Vec::new())),
+            model,
         }
     }
 
@@ -126,16 +110,16 @@ impl DynamicRobot {
         }
         f.tape.eval(vars, scratch, out);
     }
+
+    fn law_index(&self, law: Law) -> Option<usize> {
+        let law = law.normalized();
+        self.laws.iter().position(|l| *l == law)
+    }
 }
 
 impl FlatRobot for DynamicRobot {
     fn spec(&self) -> Spec<'_> {
-        Spec {
-            name: &self.model.robot.name,
-            links: &self.links,
-            passive: &self.passive,
-            gravity: self.model.robot.gravity,
-        }
+        self.model.robot.spec()
     }
 
     fn mass_matrix(&self, q: &[f64], m: &mut [f64]) {
@@ -169,5 +153,41 @@ impl FlatRobot for DynamicRobot {
             &[flat, &[tail_torque], &[tail_angle]],
             tau,
         );
+    }
+
+    fn emitted_laws(&self) -> &[Law] {
+        &self.laws
+    }
+
+    fn law_motor_torques(
+        &self,
+        law: Law,
+        z: &[f64],
+        proximal: &[[f64; 3]],
+        tau: &mut [f64],
+    ) -> bool {
+        let Some(i) = self.law_index(law) else {
+            return false;
+        };
+        self.run(&self.law_torques[i], &[z, proximal.as_flattened()], tau);
+        true
+    }
+
+    fn law_joints(
+        &self,
+        law: Law,
+        z: &[f64],
+        proximal: &[[f64; 3]],
+        joints: &mut [[f64; 3]],
+    ) -> bool {
+        let Some(i) = self.law_index(law) else {
+            return false;
+        };
+        self.run(
+            &self.law_joints[i],
+            &[z, proximal.as_flattened()],
+            joints.as_flattened_mut(),
+        );
+        true
     }
 }

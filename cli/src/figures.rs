@@ -3,14 +3,14 @@
 //! the end of the motion, joint rotations, motor torques, the passive joint's residual
 //! oscillation), and a self-contained HTML datasheet.
 
-use crate::FlatRobot;
+use flatarm::FlatRobot;
 use crate::datasheet::{
     self, BalanceRow, Constant, Datasheet, Equation, Figure, LinkRow, PassiveRow, VibrationRow,
 };
 use crate::dynamic::DynamicRobot;
-use crate::job::{self, Job, Metrics, Outcome};
-use crate::laws::{self, Law};
-use crate::plan::Plan;
+use flatarm::job::{self, Job, Metrics, Outcome};
+use flatarm::laws::{self, Law};
+use flatarm::plan::Plan;
 use crate::plot::{self, Plot, Series};
 use std::path::{Path, PathBuf};
 
@@ -33,7 +33,7 @@ impl Scenario {
 /// The paper's scenarios for a robot with `p` passive joints: frictionless at the least degree
 /// and two more, first-order friction compensation, and the exact law.
 pub fn default_scenarios(p: usize) -> Vec<Scenario> {
-    let f = laws::min_degree(Law::Frictionless, p);
+    let f = Law::Frictionless.min_degree(p);
     vec![
         Scenario {
             law: Law::Frictionless,
@@ -45,7 +45,7 @@ pub fn default_scenarios(p: usize) -> Vec<Scenario> {
         },
         Scenario {
             law: Law::FirstOrder,
-            degree: laws::min_degree(Law::FirstOrder, p),
+            degree: Law::FirstOrder.min_degree(p),
         },
         Scenario {
             law: Law::Exact,
@@ -357,10 +357,10 @@ fn sheet(
             });
         }
     }
-    for (k, j) in model.props.inertia.iter().enumerate() {
+    for (k, j) in model.props.iter().map(|p| p.inertia).enumerate() {
         constants.push(Constant {
             name: format!("J_{}", k + 1),
-            value: *j,
+            value: j,
             unit: "kg m^2".into(),
             note: "link inertia about its joint, distal mass lumped".into(),
         });
@@ -415,8 +415,9 @@ fn sheet(
         passive: r
             .passive
             .iter()
-            .map(|p| PassiveRow {
-                joint: p.joint,
+            .enumerate()
+            .map(|(i, p)| PassiveRow {
+                joint: r.passive_joint(i),
                 stiffness: p.stiffness,
                 damping: p.damping,
             })

@@ -1,6 +1,7 @@
 //! The text report of a derived model: the balance check with every link's residual, the derived
 //! constants and the laws' smoothness needs, as the `check` command and the main job print it.
 
+use flatarm::laws::{self, Mode};
 use flatarm_codegen::Model;
 use flatarm_codegen::balance::fmt_num;
 use std::fmt::Write;
@@ -47,7 +48,7 @@ pub fn check_report(model: &Model) -> String {
             k + 1,
             format!("{:.4e}", b.static_moment),
             format!("{:+.4}", b.offset * 1e3),
-            format!("{:.4e}", model.props.inertia[k]),
+            format!("{:.4e}", model.props[k].inertia),
         );
     }
     let m0 = r.motors();
@@ -69,11 +70,24 @@ pub fn check_report(model: &Model) -> String {
     for w in &model.warnings {
         let _ = writeln!(s, "  warning: {w}");
     }
+    for mode in [Mode::Torque, Mode::Position] {
+        let polynomial = match mode {
+            Mode::Torque => "D_T, the motors apply the planned torques",
+            Mode::Position => "D_P, the motors hold the planned angles",
+        };
+        if let Ok(modes) = laws::modes(&model.robot.spec(), mode) {
+            let list: Vec<String> = modes
+                .iter()
+                .map(|m| format!("{:.4} Hz (zeta {:.3e})", m.natural_hz(), m.damping_ratio))
+                .collect();
+            let _ = writeln!(s, "  {mode}-mode modes ({polynomial}): {}", list.join(", "));
+        }
+    }
     for t in &model.tail {
         let _ = writeln!(
             s,
-            "  {} law: needs y1 up to derivative {} (rest-to-rest degree >= {})",
-            t.law.snake().replace('_', "-"),
+            "  emitted law `{}`: planned flat output up to derivative {} (rest-to-rest degree >= {})",
+            t.law.suffix(),
             t.derivatives,
             2 * t.derivatives + 1
         );

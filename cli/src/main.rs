@@ -3,8 +3,8 @@
 
 use clap::{Args, Parser, Subcommand};
 use flatarm::FlatRobot;
-use flatarm::dynamic::DynamicRobot;
-use flatarm::figures::{self, MotionSpec};
+use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::figures::{self, MotionSpec};
 use flatarm::job::{self, Job};
 use flatarm::laws::Law;
 use flatarm::simulate::{AfterEnd, SampledProfile};
@@ -112,7 +112,7 @@ struct MotionArgs {
     #[arg(long, allow_hyphen_values = true)]
     time: f64,
     /// Torque law: frictionless, first-order, order:M or exact.
-    #[arg(long, default_value = "first-order", value_parser = flatarm::cli::parse_law)]
+    #[arg(long, default_value = "first-order", value_parser = flatarm_cli::io::parse_law)]
     law: Law,
     /// Degree of the y1 polynomial (default: the least the law accepts; 13 for exact).
     #[arg(long)]
@@ -201,7 +201,7 @@ fn load(path: &Path) -> Result<DynamicRobot, String> {
 
 fn check(path: &Path) -> Result<(), String> {
     let robot = load(path)?;
-    out(&flatarm::report::check_report(robot.model()))
+    out(&flatarm_cli::report::check_report(robot.model()))
 }
 
 fn plan(path: &Path, args: &MotionArgs, rate: f64, csv: &Path) -> Result<(), String> {
@@ -210,7 +210,7 @@ fn plan(path: &Path, args: &MotionArgs, rate: f64, csv: &Path) -> Result<(), Str
     let degree = job.y1_degree(robot.spec().passive_count());
     let motion = job.motion(&robot).map_err(|e| e.to_string())?;
     let profile = motion.sample(rate).map_err(|e| e.to_string())?;
-    flatarm::cli::write_profile(csv, &profile.t, &profile.tau)?;
+    flatarm_cli::io::write_profile(csv, &profile.t, &profile.tau)?;
     out(&format!(
         "wrote {}: {} samples at {} Hz, {} law, y1 degree {degree}, {:.4} s\n",
         csv.display(),
@@ -237,7 +237,7 @@ fn simulate(
     let result = match profile {
         None => job::run(&robot, &job).map_err(|e| e.to_string())?,
         Some(csv) => {
-            let p = flatarm::cli::read_profile(csv, robot.spec().motors())?;
+            let p = flatarm_cli::io::read_profile(csv, robot.spec().motors())?;
             let after = if hold { AfterEnd::Hold } else { AfterEnd::Zero };
             let input = SampledProfile::from_samples(p.dt, &p.tau, after)
                 .map_err(|e| format!("{}: {e}", csv.display()))?;
@@ -249,11 +249,11 @@ fn simulate(
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);
     let name = &robot.model().robot.name;
     if json {
-        let text = serde_json::to_string_pretty(&flatarm::cli::metrics_json(name, &result.metrics))
+        let text = serde_json::to_string_pretty(&flatarm_cli::io::metrics_json(name, &result.metrics))
             .map_err(|e| e.to_string())?;
         out(&(text + "\n"))
     } else {
-        out(&flatarm::cli::metrics_table(name, &result.metrics, t_end))
+        out(&flatarm_cli::io::metrics_table(name, &result.metrics, t_end))
     }
 }
 
@@ -328,7 +328,7 @@ fn main_job() -> Result<(), String> {
     for f in &files {
         match load(f) {
             Ok(robot) => {
-                out(&(flatarm::report::check_report(robot.model()) + "\n"))?;
+                out(&(flatarm_cli::report::check_report(robot.model()) + "\n"))?;
                 if robot.model().robot.motion.is_some() {
                     let motion = motion_of(&robot, None, None, None, 2.0)?;
                     let scenarios = figures::default_scenarios(robot.spec().passive_count());

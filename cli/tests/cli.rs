@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 fn flatarm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_flatarm"))
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(workspace())
         .output()
         .expect("the binary runs")
 }
@@ -307,4 +307,9 @@ fn bad_commands_are_refused_with_a_clear_message() {
         assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
         assert!(err.contains(want), "{args:?}: expected {want:?} in:\n{err}");
     }
+}
+
+/// The workspace root, where robots/ is.
+fn workspace() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }

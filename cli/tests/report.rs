@@ -1,9 +1,9 @@
 //! Reports (issue 4): the files are produced, the plots contain the data they claim, the HTML has
 //! every section and embeds every plot, and the datasheet's numbers are the simulation's.
 
-use flatarm::datasheet::fmt_sig;
-use flatarm::dynamic::DynamicRobot;
-use flatarm::figures::{self, MotionSpec};
+use flatarm_cli::datasheet::fmt_sig;
+use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::figures::{self, MotionSpec};
 use flatarm::job::{self, Job};
 use std::path::PathBuf;
 
@@ -19,7 +19,7 @@ fn lines_in(svg: &str) -> usize {
 
 #[test]
 fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = workspace();
     let robot = DynamicRobot::load(&root.join("robots/4dof.yaml"), "robots/4dof.yaml").unwrap();
     let motion = MotionSpec {
         from_deg: vec![-20.0, -20.0, -20.0, 0.0],
@@ -128,7 +128,7 @@ fn the_cli_report_and_main_job_write_their_files() {
     let dir = out_dir("report_cli");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_flatarm"))
         .args(["report", "robots/2dof.yaml", "--out", dir.to_str().unwrap()])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(workspace())
         .output()
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
@@ -139,4 +139,9 @@ fn the_cli_report_and_main_job_write_their_files() {
     );
     assert!(dir.join("paper_2dof/datasheet.html").exists());
     assert!(dir.join("paper_2dof/residual_q2.svg").exists());
+}
+
+/// The workspace root, where robots/ is.
+fn workspace() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }

@@ -3,10 +3,11 @@
 //! positive definite and agrees with the numeric Newton-Euler reference, a planned motion's
 //! torques bring the model to rest at its target, and the simulator's energy balance holds.
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 use common::{Rng, random_arm, rel};
 use flatarm::FlatRobot;
-use flatarm::dynamic::DynamicRobot;
+use flatarm_cli::dynamic::DynamicRobot;
 use flatarm::job::{self, Job};
 use flatarm::laws::{Law, Motion};
 use flatarm::plan::Plan;
@@ -127,7 +128,7 @@ proptest! {
         let p = p.min(n - 1);
         let robot = arm(n, p, vertical, 1.0, seed);
         let (start, end) = ends(&robot, seed, 1.5);
-        let plan = Plan::new(&start, &end, p, 0.8, flatarm::laws::min_degree(Law::FirstOrder, p)).unwrap();
+        let plan = Plan::new(&start, &end, p, 0.8, Law::FirstOrder.min_degree(p)).unwrap();
         let motion = Motion::new(&robot, plan, Law::FirstOrder).unwrap();
         let qd0 = vec![0.0; n];
         let traj = simulate::simulate(&robot, &motion, &start, &qd0, 2.0, &SimOptions::default()).unwrap();

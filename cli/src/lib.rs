@@ -1,0 +1,14 @@
+//! # flatarm-cli
+//!
+//! The `flatarm` command line and what it shows a user: run-time models of any robot YAML
+//! ([`dynamic`]), the check report ([`report`]), SVG plots ([`plot`]), the paper's figures and
+//! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]) and the CSV files the
+//! commands read and write ([`io`]).
+#![warn(missing_docs)]
+
+pub mod datasheet;
+pub mod dynamic;
+pub mod figures;
+pub mod io;
+pub mod plot;
+pub mod report;

@@ -1,0 +1,186 @@
+//! The emitted torque laws: `flatarm-core`'s one derivation of each law ([`flatarm_core::tail`])
+//! run on the expression graph, then for each law its tail torque, its motor torques (the tail
+//! torque through the recursion) and the joint states from the flat outputs.
+
+use flatarm_core::tail::{TailLaw, TailSymbols, tail_law};
+
+use super::dynamics::Joints;
+use super::recursion::Recursion;
+use super::symbols::Symbols;
+use super::{Arg, Composed, Function, Law, Shape, emitted_laws};
+use crate::expr::{Graph, Id};
+use crate::model::Robot;
+
+/// The tails of every law emitted for `robot`.
+pub(crate) fn tails(g: &mut Graph, robot: &Robot, syms: &Symbols) -> Vec<TailLaw<Id>> {
+    let m0 = robot.motors() - 1;
+    let sym = TailSymbols {
+        j: syms.j[m0..].to_vec(),
+        k: syms.stiffness.clone(),
+        c: syms.damping.clone(),
+    };
+    emitted_laws(robot)
+        .into_iter()
+        .map(|law| tail_law(g, &sym, law))
+        .collect()
+}
+
+/// What a law plans, and where it comes from, for doc comments.
+struct LawText {
+    /// The argument's name: `y1` or `z`.
+    arg: &'static str,
+    /// The argument's doc.
+    arg_doc: String,
+    /// The law, with its source.
+    source: String,
+}
+
+fn law_text(law: Law, robot: &Robot) -> LawText {
+    let n = robot.dof();
+    let d = law.derivatives(robot.passive_count());
+    let joints: Vec<String> = (0..robot.passive_count())
+        .map(|i| robot.passive_joint(i).to_string())
+        .collect();
+    let factors: Vec<String> = joints.iter().map(|j| format!("(k_{j} + c_{j} s)")).collect();
+    let stiffnesses: Vec<String> = joints.iter().map(|j| format!("k_{j}")).collect();
+    let damped = format!(
+        "`[z, z', ..., z^({d})]`: the planned flat output `z = {} W`, where `W` is the damped flat \
+         output, `TH_{n} = {} W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does",
+        stiffnesses.join(" "),
+        factors.join(" ")
+    );
+    match law.normalized() {
+        Law::Frictionless => LawText {
+            arg: "y1",
+            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            source: "the frictionless law (paper eqs. 4, 5 and 6)".into(),
+        },
+        Law::FirstOrder => LawText {
+            arg: "y1",
+            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            source: "the first-order law (paper eqs. 14 and 15)".into(),
+        },
+        Law::Order(m) => LawText {
+            arg: "y1",
+            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            source: format!("the paper's damping series kept to order {m}"),
+        },
+        Law::Exact => LawText {
+            arg: "z",
+            arg_doc: damped,
+            source: "the exact law: no truncation, for any damping (motions.md §1)".into(),
+        },
+        Law::Robust { order, mode } => LawText {
+            arg: "z",
+            arg_doc: format!("{damped}; here `W = (D(s) / D(0))^{} V` and `z` plans `V`", order - 1),
+            source: format!(
+                "the law robust of order {order} in {mode} mode: zeros of multiplicity {order} at the \
+                 roots of the mode polynomial `D_{}` (motions.md §2)",
+                if matches!(mode, flatarm_core::Mode::Torque) { "T" } else { "P" }
+            ),
+        },
+    }
+}
+
+/// `sum_i poly[i] z^(i + shift)` for the flat-output variables `z`.
+fn apply(g: &mut Graph, poly: &[Id], z: &[Id], shift: usize) -> Id {
+    let terms: Vec<Id> = poly
+        .iter()
+        .zip(z.iter().skip(shift))
+        .map(|(&c, &v)| g.mul(&[c, v]))
+        .collect();
+    g.add(&terms)
+}
+
+/// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>`.
+pub(crate) fn functions(
+    g: &mut Graph,
+    robot: &Robot,
+    syms: &Symbols,
+    v: &Joints,
+    rec: &Recursion,
+    tl: &TailLaw<Id>,
+) -> Vec<Function> {
+    let n = robot.dof();
+    let m0 = rec.m0();
+    let d = tl.derivatives;
+    let text = law_text(tl.law, robot);
+    let z: Vec<Id> = (0..=d).map(|i| g.var(&format!("{}_{i}", text.arg))).collect();
+    let z_arg = Arg {
+        name: text.arg.into(),
+        shape: Shape::Vector(d + 1),
+        vars: z.clone(),
+        doc: text.arg_doc.clone(),
+    };
+    let torque = apply(g, &tl.torque, &z, 0);
+    let tail_angle = apply(g, &tl.angles[0], &z, 0);
+    let name = tl.law.suffix().to_string();
+    let tail = Function {
+        name: format!("tail_torque_{name}"),
+        doc: format!(
+            "Torque motor {} passes to the balanced tail under {}, as a linear function of the \
+             derivatives of `{}`.",
+            m0 + 1,
+            text.source,
+            text.arg
+        ),
+        args: vec![z_arg.clone()],
+        result: Shape::Scalar,
+        outputs: vec![torque],
+        composed: None,
+    };
+    let outputs = rec.torques(g, torque, tail_angle);
+    let motors = Function {
+        name: format!("motor_torques_{name}"),
+        doc: format!(
+            "Open-loop {} from the flat outputs under {}: the tail torque, then the recursion \
+             from the tip.",
+            super::motor_torques_text(m0 + 1),
+            text.source
+        ),
+        args: vec![z_arg.clone(), rec.proximal.clone()],
+        result: Shape::Vector(m0 + 1),
+        outputs,
+        composed: Some(Composed {
+            tail: tail.name.clone(),
+            flat: text.arg.into(),
+            tail_angle: rec.needs_tail_angle().then_some(tail_angle),
+        }),
+    };
+    // Joint states: the proximal joints are y_2.., the tail follows from the law's angles.
+    let zero = syms.zero;
+    let mut states = Vec::with_capacity(3 * n);
+    let mut th_prev = [zero; 3];
+    for k in 0..m0 {
+        let entry = [v.q[k], v.qd[k], v.qdd[k]];
+        states.extend(entry);
+        for (o, x) in entry.into_iter().enumerate() {
+            th_prev[o] = g.add(&[th_prev[o], x]);
+        }
+    }
+    for angle in &tl.angles {
+        for (o, prev) in th_prev.iter_mut().enumerate() {
+            let thk = apply(g, angle, &z, o);
+            states.push(g.sub(thk, *prev));
+            *prev = thk;
+        }
+    }
+    let proximal_joints = if m0 == 0 {
+        "there are no proximal joints".to_string()
+    } else {
+        format!("the proximal joints 1..={m0} are the flat outputs y_2..=y_{}", m0 + 1)
+    };
+    let joints = Function {
+        name: format!("joints_from_flat_{name}"),
+        doc: format!(
+            "Joint states `[q, qd, qdd]` of every joint from the flat outputs under {}: {proximal_joints}, \
+             the tail follows from `{}`.",
+            text.source, text.arg
+        ),
+        args: vec![z_arg, rec.proximal.clone()],
+        result: Shape::Matrix(n, 3),
+        outputs: states,
+        composed: None,
+    };
+    vec![tail, motors, joints]
+}

@@ -1,0 +1,222 @@
+//! The derivation: from a checked robot to expressions for its mass matrix, Coriolis and gravity
+//! vectors, kinematics, the balanced tail's torque laws and the motor-torque recursion.
+//!
+//! It follows physics.md: in absolute angles `th_k = q_1 + ... + q_k`, row k of the equations of
+//! motion is `sum_j h_kj cos(th_k - th_j) thdd_j + sum_j h_kj sin(th_k - th_j) thd_j^2 + g S_k
+//! cos(th_k) = tau_k - tau_{k+1}`, with `h_kk = J_k` and `h_ij = a_i S_j` (i < j). In relative
+//! angles `M = T^T H T`, so `M_ij = sum_{k >= i, l >= j} H_kl`, and the joint torques come from the
+//! tip inward, `tau_k = tau_{k+1} + row_k` (the paper's Newton-Euler recursion, eqs. 6 and 15).
+//!
+//! The steps, one file each: [`symbols`] (the named constants), [`dynamics`] (M, b, g, the
+//! passive torques, the tip), [`recursion`] (the motor torques from the tip inward), [`laws`]
+//! (every torque law, derived by `flatarm-core`'s `tail` on this crate's expression graph) and
+//! [`checks`] (values that overflow, designs that look wrong).
+
+mod checks;
+mod dynamics;
+mod laws;
+mod recursion;
+mod symbols;
+
+pub use checks::PLAUSIBLE_FREQUENCY_HZ;
+pub use flatarm_core::law::{Law, Mode};
+use flatarm_core::mass::LinkMass;
+use flatarm_core::tail::TailLaw;
+
+use crate::balance::{self, LinkBalance};
+use crate::error::Error;
+use crate::expr::{Graph, Id};
+use crate::model::Robot;
+
+/// Shape of a function argument or result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// A scalar.
+    Scalar,
+    /// `[f64; n]`.
+    Vector(usize),
+    /// `[[f64; c]; r]`.
+    Matrix(usize, usize),
+}
+
+impl Shape {
+    /// Number of scalars.
+    pub fn len(self) -> usize {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Vector(n) => n,
+            Shape::Matrix(r, c) => r * c,
+        }
+    }
+
+    /// Whether it holds no scalar.
+    pub fn is_empty(self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A function argument: its name, shape and the graph variables of its entries (row-major).
+#[derive(Clone, Debug)]
+pub struct Arg {
+    /// Rust parameter name.
+    pub name: String,
+    /// Its shape.
+    pub shape: Shape,
+    /// Variables, row-major.
+    pub vars: Vec<Id>,
+    /// What it is.
+    pub doc: String,
+}
+
+/// One derived function.
+#[derive(Clone, Debug)]
+pub struct Function {
+    /// Rust function name.
+    pub name: String,
+    /// Doc comment: what it computes, in which convention, which equation of the paper.
+    pub doc: String,
+    /// Arguments.
+    pub args: Vec<Arg>,
+    /// Result shape.
+    pub result: Shape,
+    /// Result entries, row-major.
+    pub outputs: Vec<Id>,
+    /// Emit the function as a call of others (same value as `outputs`): `Some` for the motor
+    /// torques of a law, which are `proximal_torques(proximal, tail_torque_<law>(z), th_m0)`.
+    pub composed: Option<Composed>,
+}
+
+/// A function emitted as `Self::proximal_torques(proximal, Self::<tail>(z), tail_angle)`.
+#[derive(Clone, Debug)]
+pub struct Composed {
+    /// The tail-torque function of the law.
+    pub tail: String,
+    /// The name of the argument holding the planned flat output's derivatives.
+    pub flat: String,
+    /// The tail's absolute angle from the flat output under the law, where gravity needs it.
+    pub tail_angle: Option<Id>,
+}
+
+/// The derived model of one robot.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The validated description.
+    pub robot: Robot,
+    /// Mass properties `D_k`, `S_k`, `J_k` of every link (index 0 is link 1).
+    pub props: Vec<LinkMass>,
+    /// Balance of every link.
+    pub balance: Vec<LinkBalance>,
+    /// The expression graph (symbols are the named constants).
+    pub graph: Graph,
+    /// The emitted laws' tails, as polynomials in `s` of graph nodes.
+    pub tail: Vec<TailLaw<Id>>,
+    /// The functions to emit or evaluate, in order.
+    pub functions: Vec<Function>,
+    /// Tail inertias `I*_k = J_k + ... + J_n` for `k = m0 ..= n` (paper eq. 2).
+    pub tail_inertias: Vec<f64>,
+    /// Natural frequency of the tail (paper eq. 19), rad/s; `p = 1` only.
+    pub natural_frequency: Option<f64>,
+    /// Things that build but look wrong (units off by 1000, an absurd natural frequency).
+    pub warnings: Vec<String>,
+}
+
+impl Model {
+    /// The function called `name`.
+    pub fn function(&self, name: &str) -> Option<&Function> {
+        self.functions.iter().find(|f| f.name == name)
+    }
+
+    /// The emitted laws, in emission order.
+    pub fn laws(&self) -> impl Iterator<Item = Law> + '_ {
+        self.tail.iter().map(|t| t.law)
+    }
+
+    /// The tail of `law`, if the model emits it.
+    pub fn tail_law(&self, law: Law) -> Option<&TailLaw<Id>> {
+        let law = law.normalized();
+        self.tail.iter().find(|t| t.law == law)
+    }
+}
+
+/// The laws emitted for `robot`: the paper's two, the exact law, and the robust laws of the
+/// orders its file lists, in both actuation modes.
+pub fn emitted_laws(robot: &Robot) -> Vec<Law> {
+    let mut laws = vec![Law::Frictionless, Law::FirstOrder, Law::Exact];
+    for &order in &robot.robust_orders {
+        for mode in [Mode::Torque, Mode::Position] {
+            laws.push(Law::Robust { order, mode });
+        }
+    }
+    laws
+}
+
+/// `motor torques tau_1..=tau_m`, or `the motor torque tau_1` for one motor.
+pub(crate) fn motor_torques_text(motors: usize) -> String {
+    if motors == 1 {
+        "the motor torque `tau_1`".into()
+    } else {
+        format!("motor torques `tau_1..=tau_{motors}`")
+    }
+}
+
+/// `a + b`: a flat sum when both are constant (so the compiler folds it and the reader sees one
+/// sum of named constants), else a kept two-term sum, so that a recursion computes each partial
+/// sum once.
+pub(crate) fn sum2(g: &mut Graph, a: Id, b: Id) -> Id {
+    if g.is_constant(a) && g.is_constant(b) {
+        g.add(&[a, b])
+    } else {
+        g.chain(a, b)
+    }
+}
+
+/// `out_i = rows_i + out_(i+1)`: the sums from the tip inward, each computed once.
+pub(crate) fn suffix_sums(g: &mut Graph, rows: &[Id]) -> Vec<Id> {
+    let mut out = vec![g.zero(); rows.len()];
+    let mut acc = g.zero();
+    for i in (0..rows.len()).rev() {
+        acc = sum2(g, rows[i], acc);
+        out[i] = acc;
+    }
+    out
+}
+
+/// Checks `robot` (balance, derived values) and derives its model.
+pub fn derive(robot: &Robot) -> Result<Model, Error> {
+    let props = balance::check(robot)?;
+    let balance = balance::report(robot, &props);
+    let mut g = Graph::new();
+    let syms = symbols::Symbols::new(&mut g, robot, &props);
+    let vars = dynamics::Joints::new(&mut g, robot.dof(), &syms);
+    let mut functions = dynamics::functions(&mut g, robot, &syms, &vars);
+    let recursion = recursion::Recursion::new(&mut g, robot, &syms, &vars);
+    functions.push(recursion.function(&mut g));
+    let tail = laws::tails(&mut g, robot, &syms);
+    for t in &tail {
+        functions.extend(laws::functions(&mut g, robot, &syms, &vars, &recursion, t));
+    }
+    let m0 = robot.motors() - 1;
+    let tail_inertias: Vec<f64> = (m0..robot.dof())
+        .map(|k| props[k..].iter().map(|p| p.inertia).sum())
+        .collect();
+    checks::finite(robot, &g, &tail, &tail_inertias)?;
+    let natural_frequency = (robot.passive_count() == 1).then(|| {
+        let (i1, i2) = (tail_inertias[0], tail_inertias[1]);
+        (robot.passive[0].stiffness * i1 / (i2 * (i1 - i2))).sqrt()
+    });
+    let warnings = checks::plausibility(robot, &props, natural_frequency);
+    Ok(Model {
+        robot: robot.clone(),
+        props,
+        balance,
+        graph: g,
+        tail,
+        functions,
+        tail_inertias,
+        natural_frequency,
+        warnings,
+    })
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,441 @@
+//! Emission: the derived model as Rust items. [`printer`] turns expressions into token trees,
+//! [`function`](mod@function) makes each derived function a `fn`, and this module assembles the
+//! robot's type, its constants and its `FlatRobot` impl, for a fixed robot (every parameter an
+//! associated constant) or a parametric one (run-time parameters checked by `new`).
+
+mod function;
+mod printer;
+
+pub use printer::float_lit;
+
+use crate::balance::fmt_num;
+use crate::derive::{Law, Mode, Model};
+use crate::expr::Role;
+use flatarm_core::balance::model_static_moment;
+use printer::{doc_attrs, ident, int};
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+/// What the fixed and the parametric robot share.
+struct Parts {
+    ty: proc_macro2::Ident,
+    links: Vec<TokenStream>,
+    passive: Vec<TokenStream>,
+    /// `DOF`, `MOTORS`, `PASSIVE`, `GRAVITY`, `BALANCE_TOLERANCE`, `LAWS` and the laws'
+    /// derivative counts.
+    consts: TokenStream,
+    fns: Vec<TokenStream>,
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    if n == 1 {
+        format!("{n} {one}")
+    } else {
+        format!("{n} {many}")
+    }
+}
+
+/// `::flatarm::Law::...` for a law.
+fn law_path(law: Law) -> TokenStream {
+    match law.normalized() {
+        Law::Frictionless => quote!(::flatarm::Law::Frictionless),
+        Law::FirstOrder => quote!(::flatarm::Law::FirstOrder),
+        Law::Order(m) => {
+            let m = int(m);
+            quote!(::flatarm::Law::Order(#m))
+        }
+        Law::Exact => quote!(::flatarm::Law::Exact),
+        Law::Robust { order, mode } => {
+            let order = int(order);
+            let mode = match mode {
+                Mode::Torque => quote!(::flatarm::Mode::Torque),
+                Mode::Position => quote!(::flatarm::Mode::Position),
+            };
+            quote!(::flatarm::Law::Robust { order: #order, mode: #mode })
+        }
+    }
+}
+
+fn parts(model: &Model) -> Parts {
+    let r = &model.robot;
+    let (n, p, motors) = (r.dof(), r.passive_count(), r.motors());
+    let links = r
+        .links
+        .iter()
+        .map(|l| {
+            let (m, i, len, com, cm, cd) = (
+                float_lit(l.mass),
+                float_lit(l.inertia),
+                float_lit(l.length),
+                float_lit(l.com),
+                float_lit(l.counterweight_mass),
+                float_lit(l.counterweight_distance),
+            );
+            quote!(::flatarm::Link { mass: #m, inertia: #i, length: #len, com: #com, counterweight_mass: #cm, counterweight_distance: #cd })
+        })
+        .collect();
+    let passive = r
+        .passive
+        .iter()
+        .map(|pj| {
+            let (k, c) = (float_lit(pj.stiffness), float_lit(pj.damping));
+            quote!(::flatarm::PassiveJoint { stiffness: #k, damping: #c })
+        })
+        .collect();
+    let (n_lit, p_lit, motors_lit) = (int(n), int(p), int(motors));
+    let grav = float_lit(r.gravity);
+    let tol = float_lit(r.tolerance);
+    let laws: Vec<TokenStream> = model.laws().map(law_path).collect();
+    let law_count = int(laws.len());
+    let law_derivs = model.tail.iter().map(|t| {
+        let c = format_ident!("{}_DERIVATIVES", t.law.suffix().to_string().to_uppercase());
+        let d = int(t.derivatives);
+        let doc = doc_attrs(&format!(
+            "Highest derivative of the planned flat output that the law `{}` needs.",
+            t.law
+        ));
+        quote!(#doc pub const #c: usize = #d;)
+    });
+    let consts = quote! {
+        /// Number of joints `n`.
+        pub const DOF: usize = #n_lit;
+        /// Number of motors `n - p` (joints `1..=n-p`).
+        pub const MOTORS: usize = #motors_lit;
+        /// Number of passive joints `p` at the end of the chain.
+        pub const PASSIVE: usize = #p_lit;
+        /// Gravity along -y, m/s^2 (fixed by the plane of the description).
+        pub const GRAVITY: f64 = #grav;
+        /// How far (m) a balanced assembly's centre of mass may sit off its joint.
+        pub const BALANCE_TOLERANCE: f64 = #tol;
+        /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
+        /// `joints_from_flat_<law>`); others are evaluated by the runtime.
+        pub const LAWS: [::flatarm::Law; #law_count] = [#(#laws),*];
+        #(#law_derivs)*
+    };
+    let g = &model.graph;
+    let fns = model
+        .functions
+        .iter()
+        .map(|f| function::function(g, f, n, r.parametric))
+        .collect();
+    Parts {
+        ty: ident(&r.type_name),
+        links,
+        passive,
+        consts,
+        fns,
+    }
+}
+
+/// The `FlatRobot` impl: every method forwards to the generated functions (slices in, arrays
+/// out), and the emitted laws are dispatched by [`Law`].
+fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
+    let r = &model.robot;
+    let name = &r.name;
+    let parametric = r.parametric;
+    let m0_lit = int(r.motors() - 1);
+    let call = |f: &str| {
+        let f = ident(f);
+        if parametric {
+            quote!(self.#f)
+        } else {
+            quote!(Self::#f)
+        }
+    };
+    let (links, passive) = if parametric {
+        (quote!(&self.links), quote!(&self.passive_joints))
+    } else {
+        (quote!(&Self::LINKS), quote!(&Self::PASSIVE_JOINTS))
+    };
+    let (mass_matrix, coriolis, gravity, tip, proximal) = (
+        call("mass_matrix"),
+        call("coriolis"),
+        call("gravity"),
+        call("tip"),
+        call("proximal_torques"),
+    );
+    let torque_arms = model.laws().map(|law| {
+        let path = law_path(law);
+        let f = call(&format!("motor_torques_{}", law.suffix()));
+        quote!(#path => ::flatarm::math::copy_into(tau, &#f(&::flatarm::math::array(z), &prox)),)
+    });
+    let joint_arms = model.laws().map(|law| {
+        let path = law_path(law);
+        let f = call(&format!("joints_from_flat_{}", law.suffix()));
+        quote!(#path => ::flatarm::math::copy_rows(joints, &#f(&::flatarm::math::array(z), &prox)),)
+    });
+    quote! {
+        impl ::flatarm::FlatRobot for #ty {
+            fn spec(&self) -> ::flatarm::Spec<'_> {
+                ::flatarm::Spec { name: #name, links: #links, passive: #passive, gravity: Self::GRAVITY, balance_tolerance: Self::BALANCE_TOLERANCE }
+            }
+            fn mass_matrix(&self, q: &[f64], m: &mut [f64]) {
+                ::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened());
+            }
+            fn coriolis(&self, q: &[f64], qd: &[f64], b: &mut [f64]) {
+                ::flatarm::math::copy_into(b, &#coriolis(&::flatarm::math::array(q), &::flatarm::math::array(qd)));
+            }
+            fn gravity(&self, q: &[f64], g: &mut [f64]) {
+                ::flatarm::math::copy_into(g, &#gravity(&::flatarm::math::array(q)));
+            }
+            fn tip(&self, q: &[f64]) -> [f64; 2] {
+                #tip(&::flatarm::math::array(q))
+            }
+            fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]) {
+                let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
+                ::flatarm::math::copy_into(tau, &#proximal(&prox, tail_torque, tail_angle));
+            }
+            fn emitted_laws(&self) -> &[::flatarm::Law] {
+                &Self::LAWS
+            }
+            fn law_motor_torques(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], tau: &mut [f64]) -> bool {
+                let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
+                match law.normalized() {
+                    #(#torque_arms)*
+                    _ => return false,
+                }
+                true
+            }
+            fn law_joints(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], joints: &mut [[f64; 3]]) -> bool {
+                let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
+                match law.normalized() {
+                    #(#joint_arms)*
+                    _ => return false,
+                }
+                true
+            }
+        }
+    }
+}
+
+/// The type's doc comment.
+fn type_doc(model: &Model) -> String {
+    let r = &model.robot;
+    let plane = match r.plane {
+        crate::model::Plane::Horizontal => "a horizontal plane".to_string(),
+        crate::model::Plane::Vertical => {
+            format!("a vertical plane (g = {} m/s^2)", fmt_num(r.gravity))
+        }
+    };
+    let what = if r.parametric {
+        format!(
+            "`{}`, parametric: the geometry, masses, stiffnesses and damping are run-time values \
+             (the description's are [`Self::nominal`]); the balance conditions are checked by [`Self::new`].",
+            r.name
+        )
+    } else {
+        format!(
+            "`{}`: a planar arm of {} with {} and {}, moving in {plane}.",
+            r.name,
+            plural(r.dof(), "link", "links"),
+            plural(r.motors(), "motor", "motors"),
+            plural(r.passive_count(), "passive joint", "passive joints"),
+        )
+    };
+    let mut doc = format!(
+        "{what}\n\nGenerated by flatarm from `{}`; every number below comes from that file.",
+        r.file
+    );
+    if !r.description.is_empty() {
+        doc = format!("{}\n\n{doc}", r.description.trim());
+    }
+    doc
+}
+
+/// The items of a robot with every parameter an associated constant.
+fn fixed(model: &Model, parts: Parts) -> TokenStream {
+    let r = &model.robot;
+    let g = &model.graph;
+    let (n_lit, p_lit, np1) = (int(r.dof()), int(r.passive_count()), int(r.passive_count() + 1));
+    let Parts {
+        ty,
+        links,
+        passive,
+        consts,
+        fns,
+    } = parts;
+    let motors = r.motors();
+    let s_vals = model
+        .props
+        .iter()
+        .enumerate()
+        .map(|(k, p)| float_lit(model_static_moment(motors, k, p)));
+    let tail_inertias = model.tail_inertias.iter().map(|&x| float_lit(x));
+    let symbols = g.symbols().iter().map(|s| {
+        let nm = ident(&s.name);
+        let v = float_lit(s.value);
+        let doc = doc_attrs(&s.doc);
+        quote!(#doc pub const #nm: f64 = #v;)
+    });
+    let freq = model.natural_frequency.map(|w| {
+        let v = float_lit(w);
+        let doc = doc_attrs(&format!(
+            "Natural frequency of the tail with the last motor's torque zero (paper eq. 19), rad/s: \
+             `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))` = {} Hz.",
+            fmt_num(w / std::f64::consts::TAU)
+        ));
+        quote!(#doc pub const NATURAL_FREQUENCY: f64 = #v;)
+    });
+    let doc = doc_attrs(&type_doc(model));
+    let flat = flat_robot_impl(model, &ty);
+    quote! {
+        #doc
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct #ty;
+
+        #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+        impl #ty {
+            #consts
+            /// The links as described, from the base out.
+            pub const LINKS: [::flatarm::Link; #n_lit] = [#(#links),*];
+            /// The passive joints `n-p+1 ..= n`.
+            pub const PASSIVE_JOINTS: [::flatarm::PassiveJoint; #p_lit] = [#(#passive),*];
+            /// Static moments `S_k = m_k a_Gk - m_ck a_ck + D_k a_k`, kg m, as the model uses them:
+            /// as described for the links flatness leaves free, exactly 0 for the balanced tail
+            /// (its links are within the balance tolerance).
+            pub const STATIC_MOMENTS: [f64; #n_lit] = [#(#s_vals),*];
+            /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links (paper eq. 2:
+            /// `I*_(n-1)`, `I*_n` for one passive joint), kg m^2.
+            pub const TAIL_INERTIAS: [f64; #np1] = [#(#tail_inertias),*];
+            #freq
+            #(#symbols)*
+            #(#fns)*
+        }
+
+        #flat
+    }
+}
+
+/// The items of a parametric robot: the parameters are fields, checked by `new`.
+fn parametric(model: &Model, parts: Parts) -> TokenStream {
+    let r = &model.robot;
+    let g = &model.graph;
+    let (n, p) = (r.dof(), r.passive_count());
+    let m0 = r.motors() - 1;
+    let (n_lit, p_lit, np1) = (int(n), int(p), int(p + 1));
+    let name = &r.name;
+    let Parts {
+        ty,
+        links,
+        passive,
+        consts,
+        fns,
+    } = parts;
+    let fields: Vec<proc_macro2::Ident> = g
+        .symbols()
+        .iter()
+        .map(|s| ident(&s.name.to_lowercase()))
+        .collect();
+    let field_docs = g.symbols().iter().map(|s| doc_attrs(&s.doc));
+    let values = g.symbols().iter().map(|s| match s.role {
+        Role::Inertia(k) => quote!(props[#k].inertia),
+        Role::Coupling(i, j) => quote!(links[#i].length * props[#j].static_moment),
+        Role::GravityMoment(k) => quote!(Self::GRAVITY * props[#k].static_moment),
+        Role::Length(k) => quote!(links[#k].length),
+        Role::Stiffness(i) => quote!(passive_joints[#i].stiffness),
+        Role::Damping(i) => quote!(passive_joints[#i].damping),
+        Role::Other => quote!(0.0),
+    });
+    let tail_sums = (m0..n).map(|k| {
+        let terms = (k..n).map(|l| quote!(props[#l].inertia));
+        quote!(#(#terms)+*)
+    });
+    let freq = (p == 1).then(|| {
+        quote! {
+            /// Natural frequency of the tail with the last motor's torque zero (paper eq. 19),
+            /// rad/s: `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))`.
+            #[must_use]
+            pub fn natural_frequency(&self) -> f64 {
+                let [i1, i2] = self.tail_inertias;
+                ::flatarm::math::sqrt(self.passive_joints[0].stiffness * i1 / (i2 * (i1 - i2)))
+            }
+        }
+    });
+    let doc = doc_attrs(&type_doc(model));
+    let flat = flat_robot_impl(model, &ty);
+    quote! {
+        #doc
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct #ty {
+            links: [::flatarm::Link; #n_lit],
+            passive_joints: [::flatarm::PassiveJoint; #p_lit],
+            static_moments: [f64; #n_lit],
+            tail_inertias: [f64; #np1],
+            #(#field_docs #fields: f64,)*
+        }
+
+        #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+        impl #ty {
+            #consts
+            /// The links of the description.
+            pub const NOMINAL_LINKS: [::flatarm::Link; #n_lit] = [#(#links),*];
+            /// The passive joints of the description.
+            pub const NOMINAL_PASSIVE_JOINTS: [::flatarm::PassiveJoint; #p_lit] = [#(#passive),*];
+
+            /// The robot with the description's parameters.
+            pub fn nominal() -> ::core::result::Result<Self, ::flatarm::ParamError> {
+                Self::new(Self::NOMINAL_LINKS, Self::NOMINAL_PASSIVE_JOINTS)
+            }
+
+            /// A robot with these parameters, if they are physical and keep the arm
+            /// differentially flat (the tail balanced within [`Self::BALANCE_TOLERANCE`]): the
+            /// rules of `flatarm::check`. Balanced static moments are taken as exactly zero, as
+            /// in the paper.
+            pub fn new(
+                links: [::flatarm::Link; #n_lit],
+                passive_joints: [::flatarm::PassiveJoint; #p_lit],
+            ) -> ::core::result::Result<Self, ::flatarm::ParamError> {
+                ::flatarm::check(&::flatarm::Spec {
+                    name: #name,
+                    links: &links,
+                    passive: &passive_joints,
+                    gravity: Self::GRAVITY,
+                    balance_tolerance: Self::BALANCE_TOLERANCE,
+                })?;
+                let props = ::flatarm::mass::mass_properties_of(&links);
+                Ok(Self {
+                    static_moments: ::core::array::from_fn(|k| props[k].static_moment),
+                    tail_inertias: [#(#tail_sums),*],
+                    #(#fields: #values,)*
+                    links,
+                    passive_joints,
+                })
+            }
+
+            /// The links.
+            pub fn links(&self) -> &[::flatarm::Link; #n_lit] {
+                &self.links
+            }
+
+            /// The passive joints.
+            pub fn passive_joints(&self) -> &[::flatarm::PassiveJoint; #p_lit] {
+                &self.passive_joints
+            }
+
+            /// Static moments `S_k`, kg m, as given (the tail's are within tolerance).
+            pub fn static_moments(&self) -> &[f64; #n_lit] {
+                &self.static_moments
+            }
+
+            /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links, kg m^2.
+            pub fn tail_inertias(&self) -> &[f64; #np1] {
+                &self.tail_inertias
+            }
+
+            #freq
+            #(#fns)*
+        }
+
+        #flat
+    }
+}
+
+/// The items for one robot: the type, its constants and functions, and its `FlatRobot` impl.
+pub fn items(model: &Model) -> TokenStream {
+    let parts = parts(model);
+    if model.robot.parametric {
+        parametric(model, parts)
+    } else {
+        fixed(model, parts)
+    }
+}

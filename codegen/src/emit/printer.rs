@@ -1,0 +1,470 @@
+//! Printing the expression graph as Rust token trees (never as text): explicit parentheses by
+//! precedence, shared subexpressions bound once with `let`, and float literals that round-trip
+//! exactly.
+
+use crate::derive::{Function, Shape};
+use crate::expr::{Graph, Id, Node};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+use std::collections::HashMap;
+
+/// Operator precedence of a printed expression.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Unary,
+    Atom,
+}
+
+/// A float literal that parses back to exactly `x` (Rust's shortest round-trip form).
+pub fn float_lit(x: f64) -> TokenStream {
+    // `derive` rejects non-finite constants; this keeps emission total all the same.
+    if x.is_nan() {
+        return quote!(f64::NAN);
+    } else if x.is_infinite() {
+        return if x > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        };
+    }
+    let text = format!("{:?}", x.abs());
+    let lit: Literal = text
+        .parse()
+        .unwrap_or_else(|_| Literal::f64_unsuffixed(x.abs()));
+    if x.is_sign_negative() {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// `#[doc = ...]` attributes, one per line, so that they print as `///` comments.
+pub(crate) fn doc_attrs(doc: &str) -> TokenStream {
+    // A bare carriage return (or any other control character) is not allowed in a doc comment.
+    let doc: String = doc
+        .chars()
+        .map(|c| if c.is_control() && c != '\n' { ' ' } else { c })
+        .collect();
+    let lines = doc.lines().map(|l| {
+        if l.is_empty() {
+            String::new()
+        } else {
+            format!(" {l}")
+        }
+    });
+    quote!(#(#[doc = #lines])*)
+}
+
+/// An unsuffixed integer literal (`4`, not `4usize`).
+pub(crate) fn int(n: usize) -> Literal {
+    Literal::usize_unsuffixed(n)
+}
+
+pub(crate) fn ident(name: &str) -> Ident {
+    Ident::new(name, Span::call_site())
+}
+
+/// Joint numbers in an angle sum `q_a + ... + q_b`, e.g. `"23"` (with `_` between numbers when
+/// the arm has 10 or more joints).
+fn angle_label(g: &Graph, id: Id, wide: bool) -> Option<String> {
+    // The joint numbers of a (possibly nested) sum of joint angles.
+    fn joints(g: &Graph, id: Id, out: &mut Vec<usize>) -> Option<()> {
+        match g.node(id) {
+            Node::Add(ts) => ts.iter().try_for_each(|&t| joints(g, t, out)),
+            Node::Var(v) => {
+                out.push(
+                    g.vars()[*v as usize]
+                        .name
+                        .strip_prefix('q')?
+                        .parse::<usize>()
+                        .ok()?,
+                );
+                Some(())
+            }
+            _ => None,
+        }
+    }
+    let mut nums = Vec::new();
+    joints(g, id, &mut nums)?;
+    nums.sort_unstable();
+    // An absolute angle q1 + ... + qk of a long arm is `th{k}`; otherwise the joint numbers.
+    if wide && nums.len() > 1 && nums.iter().enumerate().all(|(i, &j)| j == i + 1) {
+        return Some(format!("_th{}", nums.len()));
+    }
+    let strs: Vec<String> = nums.iter().map(usize::to_string).collect();
+    Some(if wide { strs.join("_") } else { strs.concat() })
+}
+
+fn velocity_label(g: &Graph, id: Id, wide: bool) -> Option<(String, String)> {
+    let Node::Add(ts) = g.node(id) else {
+        return None;
+    };
+    let mut nums = Vec::new();
+    let mut prefix = None;
+    for t in ts {
+        let Node::Var(v) = g.node(*t) else {
+            return None;
+        };
+        let name = &g.vars()[*v as usize].name;
+        let (p, num) = if let Some(r) = name.strip_prefix("qdd") {
+            ("wd", r)
+        } else if let Some(r) = name.strip_prefix("qd") {
+            ("w", r)
+        } else {
+            return None;
+        };
+        if prefix.is_some_and(|x| x != p) {
+            return None;
+        }
+        prefix = Some(p);
+        nums.push(num.to_string());
+    }
+    Some((
+        prefix?.to_string(),
+        if wide { nums.join("_") } else { nums.concat() },
+    ))
+}
+
+/// Prints the body of one function.
+struct Printer<'a> {
+    g: &'a Graph,
+    bound: HashMap<Id, Ident>,
+    /// Named constants are fields of `self` (parametric robot) rather than associated consts.
+    parametric: bool,
+}
+
+impl Printer<'_> {
+    fn expr(&self, id: Id) -> (TokenStream, Prec) {
+        if let Some(name) = self.bound.get(&id) {
+            return (quote!(#name), Prec::Atom);
+        }
+        self.node(id)
+    }
+
+    fn node(&self, id: Id) -> (TokenStream, Prec) {
+        let g = self.g;
+        match g.node(id) {
+            Node::Const(b) => {
+                let x = f64::from_bits(*b);
+                (float_lit(x), if x < 0.0 { Prec::Unary } else { Prec::Atom })
+            }
+            Node::Sym(s) => {
+                let name = &g.symbols()[*s as usize].name;
+                if self.parametric {
+                    let field = ident(&name.to_lowercase());
+                    (quote!(self.#field), Prec::Atom)
+                } else {
+                    let name = ident(name);
+                    (quote!(Self::#name), Prec::Atom)
+                }
+            }
+            Node::Var(v) => {
+                let name = ident(&g.vars()[*v as usize].name);
+                (quote!(#name), Prec::Atom)
+            }
+            Node::Sin(x) => {
+                let (a, _) = self.expr(*x);
+                (quote!(sin(#a)), Prec::Atom)
+            }
+            Node::Cos(x) => {
+                let (a, _) = self.expr(*x);
+                (quote!(cos(#a)), Prec::Atom)
+            }
+            Node::Recip(x) => {
+                let b = self.operand(*x, Prec::Atom);
+                (quote!(1.0 / #b), Prec::Product)
+            }
+            Node::Mul(_) => {
+                let (neg, body) = self.product(id);
+                if neg {
+                    (quote!(-#body), Prec::Unary.min(Prec::Product))
+                } else {
+                    (body, Prec::Product)
+                }
+            }
+            Node::Add(ts) => {
+                let mut out = TokenStream::new();
+                for (i, &t) in ts.iter().enumerate() {
+                    let (neg, body) = self.signed_term(t);
+                    match (i, neg) {
+                        (0, false) => out.extend(body),
+                        (0, true) => out.extend(quote!(-#body)),
+                        (_, false) => out.extend(quote!(+ #body)),
+                        (_, true) => out.extend(quote!(- #body)),
+                    }
+                }
+                (out, Prec::Sum)
+            }
+        }
+    }
+
+    /// `x` parenthesised unless its precedence is at least `min`.
+    fn operand(&self, id: Id, min: Prec) -> TokenStream {
+        let (t, p) = self.expr(id);
+        if p >= min { t } else { quote!((#t)) }
+    }
+
+    /// A term of a sum as (is negative, magnitude).
+    fn signed_term(&self, id: Id) -> (bool, TokenStream) {
+        if self.bound.contains_key(&id) {
+            return (false, self.expr(id).0);
+        }
+        match self.g.node(id) {
+            Node::Const(b) => {
+                let x = f64::from_bits(*b);
+                (x < 0.0, float_lit(x.abs()))
+            }
+            Node::Mul(_) => self.product(id),
+            _ => (false, self.operand(id, Prec::Product)),
+        }
+    }
+
+    /// A product as (is negative, magnitude): coefficient, then factors left to right, with
+    /// reciprocals printed as divisions.
+    fn product(&self, id: Id) -> (bool, TokenStream) {
+        let Node::Mul(fs) = self.g.node(id) else {
+            return (false, self.operand(id, Prec::Product));
+        };
+        let mut neg = false;
+        let mut out = TokenStream::new();
+        let mut first = true;
+        for &f in fs {
+            if let Some(c) = self.g.const_value(f) {
+                neg = c < 0.0;
+                if c.abs() != 1.0 {
+                    out.extend(float_lit(c.abs()));
+                    first = false;
+                }
+                continue;
+            }
+            let recip = match self.g.node(f) {
+                Node::Recip(x) if !self.bound.contains_key(&f) => Some(*x),
+                _ => None,
+            };
+            match (recip, first) {
+                (Some(x), true) => {
+                    let b = self.operand(x, Prec::Atom);
+                    out.extend(quote!(1.0 / #b));
+                }
+                (Some(x), false) => {
+                    let b = self.operand(x, Prec::Atom);
+                    out.extend(quote!(/ #b));
+                }
+                (None, true) => out.extend(self.operand(f, Prec::Product)),
+                (None, false) => {
+                    let b = self.operand(f, Prec::Unary);
+                    out.extend(quote!(* #b));
+                }
+            }
+            first = false;
+        }
+        if first {
+            out.extend(quote!(1.0));
+        }
+        (neg, out)
+    }
+}
+
+/// Constant expressions of at most this many leaves are printed inline at every use.
+const SMALL_CONSTANT: usize = 6;
+
+/// The `let` bindings and result expression of one function.
+pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
+    let reach = g.reachable(&f.outputs);
+    let mut uses: HashMap<Id, usize> = HashMap::new();
+    for &id in &reach {
+        for o in g.operands(id) {
+            *uses.entry(o).or_default() += 1;
+        }
+    }
+    for &o in &f.outputs {
+        *uses.entry(o).or_default() += 1;
+    }
+    let wide = n >= 10;
+    let mut p = Printer {
+        g,
+        bound: HashMap::new(),
+        parametric,
+    };
+    let mut lets = TokenStream::new();
+    let mut temp = 0;
+    let mut taken = std::collections::HashSet::new();
+    let mut uses_trig = (false, false);
+    let mut size: HashMap<Id, usize> = HashMap::new();
+    for &id in &reach {
+        let node = g.node(id);
+        if matches!(node, Node::Sin(_)) {
+            uses_trig.0 = true;
+        }
+        if matches!(node, Node::Cos(_)) {
+            uses_trig.1 = true;
+        }
+        // Printed size (leaves) of the node inline, bound operands counting one.
+        let own: usize = match node {
+            Node::Const(_) | Node::Sym(_) | Node::Var(_) => 1,
+            _ => g
+                .operands(id)
+                .iter()
+                .map(|o| if p.bound.contains_key(o) { 1 } else { size[o] })
+                .sum(),
+        };
+        size.insert(id, own);
+        if matches!(node, Node::Const(_) | Node::Sym(_) | Node::Var(_)) {
+            continue; // already named
+        }
+        let used = uses.get(&id).copied().unwrap_or(0);
+        // A small constant expression stays inline, so the reader sees the formula and the
+        // compiler folds it; a large one used twice is bound once, or printing it at every use
+        // would grow the code exponentially (the tail's coefficients for several passive joints).
+        if g.is_constant(id) && !(used >= 2 && own > SMALL_CONSTANT) {
+            continue;
+        }
+        let trig = matches!(node, Node::Sin(_) | Node::Cos(_));
+        if !trig && used < 2 {
+            continue;
+        }
+        let mut name = match node {
+            _ if g.hint(id).is_some() => g.hint(id).unwrap_or_default().to_string(),
+            Node::Sin(x) | Node::Cos(x) => {
+                let s = if matches!(node, Node::Sin(_)) {
+                    "s"
+                } else {
+                    "c"
+                };
+                match angle_label(g, *x, wide) {
+                    Some(l) => format!("{s}{l}"),
+                    None => match g.node(*x) {
+                        Node::Var(v) => format!("{s}_{}", g.vars()[*v as usize].name),
+                        _ => String::new(),
+                    },
+                }
+            }
+            Node::Add(_) => velocity_label(g, id, wide)
+                .map(|(p, l)| format!("{p}{l}"))
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
+        if name.is_empty() || !taken.insert(name.clone()) {
+            temp += 1;
+            name = format!("t{temp}");
+            taken.insert(name.clone());
+        }
+        let (e, _) = p.node(id);
+        let nm = ident(&name);
+        lets.extend(quote!(let #nm = #e;));
+        p.bound.insert(id, nm);
+    }
+    let outs: Vec<TokenStream> = f.outputs.iter().map(|&o| p.expr(o).0).collect();
+    let result = match f.result {
+        Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
+        Shape::Vector(_) => quote!([#(#outs),*]),
+        Shape::Matrix(_, c) => {
+            let rows = outs.chunks(c.max(1)).map(|r| quote!([#(#r),*]));
+            quote!([#(#rows),*])
+        }
+    };
+    let trig_use = match uses_trig {
+        (true, true) => quote!(
+            use ::flatarm::math::{cos, sin};
+        ),
+        (true, false) => quote!(
+            use ::flatarm::math::sin;
+        ),
+        (false, true) => quote!(
+            use ::flatarm::math::cos;
+        ),
+        (false, false) => quote!(),
+    };
+    // Destructure the arguments, naming only the entries that are used.
+    let used: std::collections::HashSet<Id> = reach.iter().copied().collect();
+    let mut binds = TokenStream::new();
+    for a in &f.args {
+        let name = ident(&a.name);
+        let pat = |v: &Id| {
+            if used.contains(v) {
+                let Node::Var(i) = g.node(*v) else {
+                    return quote!(_);
+                };
+                let nm = ident(&g.vars()[*i as usize].name);
+                quote!(#nm)
+            } else {
+                quote!(_)
+            }
+        };
+        match a.shape {
+            Shape::Scalar => {}
+            Shape::Vector(_) => {
+                if a.vars.iter().any(|v| used.contains(v)) {
+                    let pats = a.vars.iter().map(pat);
+                    binds.extend(quote!(let [#(#pats),*] = *#name;));
+                }
+            }
+            Shape::Matrix(_, c) => {
+                if a.vars.iter().any(|v| used.contains(v)) {
+                    let rows = a.vars.chunks(c.max(1)).map(|r| {
+                        let pats = r.iter().map(pat);
+                        quote!([#(#pats),*])
+                    });
+                    binds.extend(quote!(let [#(#rows),*] = *#name;));
+                }
+            }
+        }
+    }
+    quote!(#trig_use #binds #lets #result)
+}
+
+pub(crate) fn ty(shape: Shape) -> TokenStream {
+    match shape {
+        Shape::Scalar => quote!(f64),
+        Shape::Vector(n) => {
+            let n = int(n);
+            quote!([f64; #n])
+        }
+        Shape::Matrix(r, c) => {
+            let (r, c) = (int(r), int(c));
+            quote!([[f64; #c]; #r])
+        }
+    }
+}
+
+
+#[cfg(test)]
+mod tests {
+    use super::float_lit;
+
+    #[test]
+    fn float_literals_round_trip_exactly() {
+        let mut x = 0.1_f64;
+        for v in [
+            0.0,
+            1.0,
+            0.1,
+            1.0 / 3.0,
+            3.5e-5,
+            1.87e-5,
+            6.02214076e23,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            -2.5,
+        ] {
+            let text = float_lit(v).to_string().replace(' ', "");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{v} printed as {text}"
+            );
+        }
+        for _ in 0..10_000 {
+            x = (x * 1.618_033_988_749_895 + 0.5).fract() * 10f64.powi((x * 40.0) as i32 - 20);
+            let text = float_lit(x).to_string();
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{x} printed as {text}"
+            );
+        }
+    }
+}

@@ -1,0 +1,278 @@
+//! From the parsed file to a [`Robot`]: the YAML-only rules (names, the plane, the list of
+//! passive joints, the motion section) here, every physical rule through `flatarm-core`, and
+//! every problem collected so that a user sees all of them at once.
+
+use flatarm_core::law::MAX_ROBUSTNESS;
+use flatarm_core::rules::{self, Field, ParamError};
+use flatarm_core::{Link, MAX_LINKS, PassiveJoint};
+
+use super::schema::{LinkFile, MotionFile, PassiveFile, RobotFile};
+use super::{DEFAULT_BALANCE_TOLERANCE, Plane, RefMotion, Robot, STANDARD_GRAVITY};
+use crate::error::{Collector, Error};
+
+/// Type names that would be a keyword (`self` gives `Self`) or shadow a type that generated code
+/// or its users name unqualified.
+const RESERVED: [&str; 8] = [
+    "Self", "Option", "Result", "Vec", "String", "Box", "Some", "None",
+];
+
+/// UpperCamelCase from snake/kebab case: `paper_4dof` -> `Paper4dof`.
+pub(crate) fn type_name(name: &str) -> String {
+    name.split(['_', '-'])
+        .filter(|w| !w.is_empty())
+        .map(|w| {
+            let mut cs = w.chars();
+            match cs.next() {
+                Some(f) => f.to_ascii_uppercase().to_string() + cs.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect()
+}
+
+/// A value checked by one of `flatarm-core`'s rules, reported at the YAML field `path`.
+fn check(c: &mut Collector, path: &str, field: Field, value: f64) {
+    if let Err(e) = field.check(flatarm_core::Item::Arm, value)
+        && let Some(r) = e.requirement()
+    {
+        c.push(path, r.to_string());
+    }
+}
+
+fn check_name(c: &mut Collector, name: &str) {
+    let name_ok = name.chars().next().is_some_and(|ch| ch.is_ascii_alphabetic())
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
+    if !name_ok {
+        c.push(
+            "name",
+            format!(
+                "must start with a letter and contain only letters, digits, '_' or '-' (it names the \
+                 generated Rust type); got {name:?}"
+            ),
+        );
+    } else if RESERVED.contains(&type_name(name).as_str()) {
+        c.push(
+            "name",
+            format!(
+                "{name:?} would name the generated type `{}`, which is reserved in Rust; choose another name, e.g. \"{name}_arm\"",
+                type_name(name),
+            ),
+        );
+    }
+}
+
+/// Gravity from the plane: none in a horizontal plane, [`STANDARD_GRAVITY`] by default in a
+/// vertical one.
+fn gravity(c: &mut Collector, plane: Plane, given: Option<f64>) -> f64 {
+    match (plane, given) {
+        (Plane::Horizontal, None) => 0.0,
+        (Plane::Horizontal, Some(g)) => {
+            if g != 0.0 {
+                c.push(
+                    "gravity",
+                    format!("does not act in a horizontal plane; remove it or set `plane: vertical` (got {g})"),
+                );
+            }
+            0.0
+        }
+        (Plane::Vertical, g) => {
+            let g = g.unwrap_or(STANDARD_GRAVITY);
+            check(c, "gravity", Field::Gravity, g);
+            if g == 0.0 {
+                c.push(
+                    "gravity",
+                    "must be > 0 in a vertical plane; for an arm without gravity set `plane: horizontal`",
+                );
+            }
+            g
+        }
+    }
+}
+
+fn links(c: &mut Collector, raw: &[LinkFile]) -> Vec<Link> {
+    let n = raw.len();
+    if n < 2 {
+        c.push("links", ParamError::TooFewLinks { links: n }.to_string());
+    } else if n > MAX_LINKS {
+        c.push("links", ParamError::TooManyLinks { links: n }.to_string());
+    }
+    let links: Vec<Link> = raw
+        .iter()
+        .take(MAX_LINKS)
+        .map(|l| {
+            let (cm, cd) = l.counterweight.as_ref().map_or((0.0, 0.0), |cw| (cw.mass, cw.distance));
+            Link {
+                mass: l.mass,
+                inertia: l.inertia,
+                length: l.length,
+                com: l.com,
+                counterweight_mass: cm,
+                counterweight_distance: cd,
+            }
+        })
+        .collect();
+    for (i, l) in links.iter().enumerate() {
+        for e in rules::link_violations(i + 1, l) {
+            if let ParamError::Invalid { field, .. } = e
+                && let Some(r) = e.requirement()
+            {
+                c.push(format!("links[{i}].{}", field.key()), r.to_string());
+            }
+        }
+    }
+    links
+}
+
+fn passive_joints(c: &mut Collector, raw: &[PassiveFile], n: usize) -> Vec<PassiveJoint> {
+    let p = raw.len();
+    if p == 0 {
+        c.push("passive_joints", ParamError::NoPassiveJoint.to_string());
+    }
+    let passive: Vec<PassiveJoint> = raw
+        .iter()
+        .take(MAX_LINKS)
+        .map(|pj| PassiveJoint {
+            stiffness: pj.stiffness,
+            damping: pj.damping,
+        })
+        .collect();
+    for (i, pj) in passive.iter().enumerate() {
+        for e in rules::passive_violations(i + 1, pj) {
+            if let ParamError::Invalid { field, .. } = e
+                && let Some(r) = e.requirement()
+            {
+                c.push(format!("passive_joints[{i}].{}", field.key()), r.to_string());
+            }
+        }
+    }
+    if (2..=MAX_LINKS).contains(&n) && p >= 1 {
+        let joints: Vec<usize> = raw.iter().take(MAX_LINKS).map(|pj| pj.joint).collect();
+        joint_order(c, &joints, n);
+    }
+    passive
+}
+
+/// The passive joints must be the last `p` joints, each listed once, in order.
+fn joint_order(c: &mut Collector, got: &[usize], n: usize) {
+    let p = got.len();
+    if p >= n {
+        c.push(
+            "passive_joints",
+            ParamError::NoMotor {
+                links: n,
+                passive: p,
+            }
+            .to_string(),
+        );
+        return;
+    }
+    let want: Vec<usize> = (n - p + 1..=n).collect();
+    let mut sorted = got.to_vec();
+    sorted.sort_unstable();
+    let duplicate = sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
+    let joints = if p == 1 {
+        "joint".to_string()
+    } else {
+        format!("{p} joints")
+    };
+    let message = if let Some(j) = duplicate {
+        format!("joint {j} is listed twice; list each passive joint once")
+    } else if let Some(&j) = got.iter().find(|&&j| j < 1 || j > n) {
+        format!("joint {j} does not exist: the arm has joints 1..={n}")
+    } else if sorted != want {
+        let bad = sorted.iter().find(|j| !want.contains(j)).copied().unwrap_or(0);
+        format!(
+            "joint {bad} of {n} cannot be passive while a later joint has a motor: the passive \
+             joints must end the chain (with {p} passive {joints}: {want:?})"
+        )
+    } else if got != want {
+        format!("list the passive joints in order along the chain: {want:?} (got {got:?})")
+    } else {
+        return;
+    };
+    c.push("passive_joints", message);
+}
+
+fn motion(c: &mut Collector, m: &MotionFile, n: usize, p: usize) {
+    if !(m.time.is_finite() && m.time > 0.0) {
+        let finite = if m.time.is_finite() { "" } else { "a finite number " };
+        c.push("motion.time", format!("must be {finite}> 0 s (got {})", m.time));
+    }
+    for (what, v) in [("from", &m.from), ("to", &m.to)] {
+        if v.len() != n {
+            c.push(
+                format!("motion.{what}"),
+                format!("needs {n} joint angles in degrees, one per joint (got {})", v.len()),
+            );
+            continue;
+        }
+        for (j, a) in v.iter().enumerate() {
+            let f = format!("motion.{what}[{j}]");
+            if !a.is_finite() {
+                c.push(f, format!("must be a finite number in degrees (got {a})"));
+            } else if j + p >= n && *a != 0.0 {
+                c.push(
+                    f,
+                    format!(
+                        "must be 0: a passive joint is at rest (spring unloaded) at both ends of the motion (got {a})"
+                    ),
+                );
+            }
+        }
+    }
+}
+
+fn robust_orders(c: &mut Collector, orders: &[usize]) {
+    for (i, &r) in orders.iter().enumerate() {
+        if !(2..=MAX_ROBUSTNESS).contains(&r) {
+            c.push(
+                format!("robust_orders[{i}]"),
+                format!(
+                    "must be a robustness order from 2 to {MAX_ROBUSTNESS} (R = 1 is the exact law, \
+                     always emitted; got {r})"
+                ),
+            );
+        }
+    }
+    let mut sorted = orders.to_vec();
+    sorted.sort_unstable();
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        c.push("robust_orders", format!("order {} is listed twice", w[0]));
+    }
+}
+
+/// Validates a parsed robot file: every problem is collected before any is reported.
+pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
+    let mut c = Collector::default();
+    check_name(&mut c, &raw.name);
+    let gravity = gravity(&mut c, raw.plane, raw.gravity);
+    let tolerance = raw.balance_tolerance.unwrap_or(DEFAULT_BALANCE_TOLERANCE);
+    check(&mut c, "balance_tolerance", Field::BalanceTolerance, tolerance);
+    let links = links(&mut c, &raw.links);
+    let passive = passive_joints(&mut c, &raw.passive_joints, raw.links.len());
+    if let Some(m) = &raw.motion {
+        motion(&mut c, m, raw.links.len(), raw.passive_joints.len());
+    }
+    robust_orders(&mut c, &raw.robust_orders);
+    c.finish(file)?;
+    Ok(Robot {
+        file: file.to_string(),
+        type_name: type_name(&raw.name),
+        name: raw.name,
+        description: raw.description.unwrap_or_default(),
+        plane: raw.plane,
+        gravity,
+        tolerance,
+        links,
+        passive,
+        parametric: raw.parametric,
+        robust_orders: raw.robust_orders,
+        motion: raw.motion.map(|m| RefMotion {
+            from_deg: m.from,
+            to_deg: m.to,
+            time: m.time,
+        }),
+    })
+}

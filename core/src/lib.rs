@@ -1,0 +1,40 @@
+//! # flatarm-core
+//!
+//! The one copy of flatarm's rules, shared by the generator (and so by the code it emits), the
+//! parametric robots, the runtime and the command line:
+//!
+//! - [`spec`]: the robot description types ([`Link`], [`PassiveJoint`], [`Spec`]);
+//! - [`rules`]: what values a physical arm can have, and the one error type, [`ParamError`];
+//! - [`mass`]: the mass properties `D_k`, `S_k`, `J_k` (physics.md, "Two numbers per link");
+//! - [`balance`]: the flatness (balance) check and the counterweight that would fix a link;
+//! - [`law`]: the torque laws by name, their derivative counts and least degrees;
+//! - with the `alloc` feature, [`tail`]: every law's derivation, written once over an
+//!   [`algebra::Algebra`] so that the runtime evaluates it on numbers and the generator emits it
+//!   from its expression graph ([`poly`] holds the polynomial arithmetic).
+//!
+//! Everything here is `no_std`; only [`tail`], [`poly`] and [`algebra`] need an allocator.
+#![no_std]
+#![warn(missing_docs)]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
+pub mod balance;
+pub mod fmt;
+pub mod law;
+pub mod mass;
+pub mod rules;
+pub mod spec;
+
+#[cfg(feature = "alloc")]
+pub mod algebra;
+#[cfg(feature = "alloc")]
+pub mod poly;
+#[cfg(feature = "alloc")]
+pub mod tail;
+
+pub use balance::{Fix, Unbalanced};
+pub use law::{Law, LawChoiceError, Mode};
+pub use mass::LinkMass;
+pub use rules::{Field, Item, ParamError, check};
+pub use spec::{DEFAULT_BALANCE_TOLERANCE, Link, MAX_LINKS, PassiveJoint, STANDARD_GRAVITY, Spec};

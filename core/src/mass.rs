@@ -1,0 +1,99 @@
+//! The two numbers per link that decide flatness, and the inertias the tail laws use
+//! (physics.md, "Two numbers per link"). The one copy of these formulas in flatarm.
+
+use crate::rules::{Derived, ParamError};
+use crate::spec::Link;
+
+/// Mass properties of link `k` with everything beyond it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LinkMass {
+    /// `D_k = sum over l > k of (m_l + m_cl)`: mass beyond link k, kg.
+    pub distal_mass: f64,
+    /// `S_k = m_k a_Gk - m_ck a_ck + D_k a_k`: static moment about joint k of links k..n along
+    /// link k, kg m. The centre of mass of links k..n is on joint k exactly when `S_k = 0`.
+    pub static_moment: f64,
+    /// `J_k = I_Gk + m_k a_Gk^2 + m_ck a_ck^2 + D_k a_k^2`: inertia of link k about joint k with
+    /// the distal mass lumped at joint k+1, kg m^2.
+    pub inertia: f64,
+    /// `m_k + m_ck + D_k`: mass of links k..n with their counterweights, kg.
+    pub assembly_mass: f64,
+}
+
+impl LinkMass {
+    /// Link `l`'s properties given the mass beyond it.
+    pub fn of(l: &Link, distal_mass: f64) -> Self {
+        LinkMass {
+            distal_mass,
+            static_moment: l.mass * l.com - l.counterweight_mass * l.counterweight_distance
+                + distal_mass * l.length,
+            inertia: l.inertia
+                + l.mass * l.com * l.com
+                + l.counterweight_mass * l.counterweight_distance * l.counterweight_distance
+                + distal_mass * l.length * l.length,
+            assembly_mass: l.mass + l.counterweight_mass + distal_mass,
+        }
+    }
+
+    /// `S_k / (m_k + m_ck + D_k)`: how far the centre of mass of links k..n sits ahead of joint
+    /// k along link k (negative: behind it), m.
+    pub fn offset(&self) -> f64 {
+        self.static_moment / self.assembly_mass
+    }
+
+    /// The static moment of the link's own mass and everything beyond, without its
+    /// counterweight: what a counterweight must cancel, kg m.
+    pub fn forward_moment(&self, l: &Link) -> f64 {
+        l.mass * l.com + self.distal_mass * l.length
+    }
+}
+
+/// The mass properties of every link, from the tip inward, into `out` (`out[k]` is link k+1;
+/// entries beyond `links.len()` are left alone).
+pub fn mass_properties(links: &[Link], out: &mut [LinkMass]) {
+    let mut distal = 0.0;
+    for (l, o) in links.iter().zip(out.iter_mut()).rev() {
+        *o = LinkMass::of(l, distal);
+        distal += l.mass + l.counterweight_mass;
+    }
+}
+
+/// [`mass_properties`] of a fixed-size chain, for no_std callers without an allocator.
+pub fn mass_properties_of<const N: usize>(links: &[Link; N]) -> [LinkMass; N] {
+    let mut out = [LinkMass::default(); N];
+    mass_properties(links, &mut out);
+    out
+}
+
+/// The derived-quantity rules: `D_k`, `S_k`, `J_k` finite for every link, and the last link's
+/// inertia about its joint `J_n > 0` (else its passive joint has no dynamics). Values that are
+/// valid one by one can still overflow (`com: 1e200`) or underflow when combined.
+pub fn check_derived(links: &[Link]) -> Result<(), ParamError> {
+    let mut distal = 0.0;
+    for (i, l) in links.iter().enumerate().rev() {
+        let p = LinkMass::of(l, distal);
+        for (quantity, value) in [
+            (Derived::DistalMass, p.distal_mass),
+            (Derived::StaticMoment, p.static_moment),
+            (Derived::Inertia, p.inertia),
+        ] {
+            if !value.is_finite() {
+                return Err(ParamError::NotFinite {
+                    quantity,
+                    link: i + 1,
+                    value,
+                });
+            }
+        }
+        if i + 1 == links.len() && p.inertia <= 0.0 {
+            return Err(ParamError::NoTailInertia { link: i + 1 });
+        }
+        distal += l.mass + l.counterweight_mass;
+    }
+    Ok(())
+}
+
+/// The tail inertias `I*_k = J_k + ... + J_n` for `k = m0 ..= n` (1-based `m0 = n - p`, the last
+/// motor's link; paper eq. 2: `I*_(n-1)`, `I*_n` for one passive joint), from `J_m0 ..= J_n`.
+pub fn tail_inertia(tail_j: &[f64], i: usize) -> f64 {
+    tail_j[i..].iter().sum()
+}

@@ -1,0 +1,356 @@
+//! The one set of parameter rules: what values a physical arm can have, and the error that says
+//! which value breaks which rule. The generator (for YAML fields), the parametric robots'
+//! `new()`, the runtime's laws and the command line all check through here.
+
+use core::fmt;
+
+use crate::balance::Unbalanced;
+use crate::fmt::Sig;
+use crate::spec::{Link, MAX_LINKS, PassiveJoint, Spec};
+
+/// What a parameter belongs to (1-based numbers, as a user counts links and joints).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Item {
+    /// Link `k`.
+    Link(usize),
+    /// Joint `j` (a passive joint's spring and damper, or a motor's limits).
+    Joint(usize),
+    /// The arm as a whole (gravity, balance tolerance).
+    Arm,
+}
+
+impl fmt::Display for Item {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Item::Link(k) => write!(f, "link {k}"),
+            Item::Joint(j) => write!(f, "joint {j}"),
+            Item::Arm => f.write_str("the arm's"),
+        }
+    }
+}
+
+/// A parameter with a physical range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    /// Link mass without counterweight, kg: `> 0`.
+    Mass,
+    /// Barycentric inertia, kg m^2: `>= 0`.
+    Inertia,
+    /// Joint-to-joint length, m: `> 0`.
+    Length,
+    /// Centre-of-mass distance from the link's joint along the link, m: `>= 0`.
+    Com,
+    /// Counterweight mass, kg: `>= 0`.
+    CounterweightMass,
+    /// Counterweight distance behind the joint, m: `>= 0`.
+    CounterweightDistance,
+    /// Passive-joint stiffness, N m/rad: `> 0` (a passive joint without a spring has no rest).
+    Stiffness,
+    /// Passive-joint viscous damping, N m s/rad: `>= 0`.
+    Damping,
+    /// Gravitational acceleration along -y, m/s^2: `>= 0`.
+    Gravity,
+    /// Balance tolerance, m: `> 0`.
+    BalanceTolerance,
+    /// A motor's torque limit, N m: `> 0`.
+    MaxTorque,
+    /// A motor's speed limit, rad/s: `> 0`.
+    MaxSpeed,
+}
+
+impl Field {
+    /// The field as messages name it: `mass`, `counterweight mass`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Field::Mass => "mass",
+            Field::Inertia => "inertia",
+            Field::Length => "length",
+            Field::Com => "com",
+            Field::CounterweightMass => "counterweight mass",
+            Field::CounterweightDistance => "counterweight distance",
+            Field::Stiffness => "stiffness",
+            Field::Damping => "damping",
+            Field::Gravity => "gravity",
+            Field::BalanceTolerance => "balance tolerance",
+            Field::MaxTorque => "max_torque",
+            Field::MaxSpeed => "max_speed",
+        }
+    }
+
+    /// The field's key in a robot YAML file, below its item: `mass`, `counterweight.mass`, ...
+    pub fn key(self) -> &'static str {
+        match self {
+            Field::CounterweightMass => "counterweight.mass",
+            Field::CounterweightDistance => "counterweight.distance",
+            Field::BalanceTolerance => "balance_tolerance",
+            other => other.name(),
+        }
+    }
+
+    /// What a valid value is, with its unit.
+    pub fn requirement(self) -> &'static str {
+        match self {
+            Field::Mass => "> 0 kg",
+            Field::Inertia => ">= 0 kg m^2",
+            Field::Length => "> 0 m",
+            Field::Com => ">= 0 m (distance from the link's joint)",
+            Field::CounterweightMass => ">= 0 kg",
+            Field::CounterweightDistance => ">= 0 m (behind the joint)",
+            Field::Stiffness => "> 0 N m/rad",
+            Field::Damping => ">= 0 N m s/rad",
+            Field::Gravity => ">= 0 m/s^2",
+            Field::BalanceTolerance => "> 0 m (a centre-of-mass offset)",
+            Field::MaxTorque => "> 0 N m",
+            Field::MaxSpeed => "> 0 rad/s",
+        }
+    }
+
+    /// Whether `value` is valid: finite and in the field's range.
+    pub fn accepts(self, value: f64) -> bool {
+        let strictly_positive = matches!(
+            self,
+            Field::Mass
+                | Field::Length
+                | Field::Stiffness
+                | Field::BalanceTolerance
+                | Field::MaxTorque
+                | Field::MaxSpeed
+        );
+        value.is_finite() && if strictly_positive { value > 0.0 } else { value >= 0.0 }
+    }
+
+    /// `Ok` if `value` is valid, else the error for `item`.
+    pub fn check(self, item: Item, value: f64) -> Result<(), ParamError> {
+        if self.accepts(value) {
+            Ok(())
+        } else {
+            Err(ParamError::Invalid {
+                item,
+                field: self,
+                value,
+            })
+        }
+    }
+}
+
+/// `must be > 0 kg (got -1)`: what a field's rule asks of a value, as every message says it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Requirement {
+    /// The field.
+    pub field: Field,
+    /// The value given.
+    pub value: f64,
+}
+
+impl fmt::Display for Requirement {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let finite = if self.value.is_finite() {
+            ""
+        } else {
+            "a finite number "
+        };
+        write!(
+            f,
+            "must be {finite}{} (got {})",
+            self.field.requirement(),
+            self.value
+        )
+    }
+}
+
+/// A derived quantity that must stay finite (and, for the last link's inertia, positive).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Derived {
+    /// `D_k`, kg.
+    DistalMass,
+    /// `S_k`, kg m.
+    StaticMoment,
+    /// `J_k`, kg m^2.
+    Inertia,
+}
+
+impl fmt::Display for Derived {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Derived::DistalMass => "D",
+            Derived::StaticMoment => "S",
+            Derived::Inertia => "J",
+        })
+    }
+}
+
+/// Why a set of parameters cannot make a flat arm. One type for every check of flatarm.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// A value is not finite or outside its physical range.
+    #[error("{item} {}: {}", field.name(), Requirement { field: *field, value: *value })]
+    Invalid {
+        /// Where the value is.
+        item: Item,
+        /// Which value.
+        field: Field,
+        /// The value given.
+        value: f64,
+    },
+    /// Fewer than two links.
+    #[error("an under-actuated arm needs at least 2 links (got {links})")]
+    TooFewLinks {
+        /// Links given.
+        links: usize,
+    },
+    /// More than [`MAX_LINKS`] links.
+    #[error("at most {MAX_LINKS} links are supported (got {links})")]
+    TooManyLinks {
+        /// Links given.
+        links: usize,
+    },
+    /// No passive joint: nothing to compensate.
+    #[error(
+        "at least one passive joint is needed (an arm with a motor on every joint is fully actuated)"
+    )]
+    NoPassiveJoint,
+    /// As many passive joints as links: no motor.
+    #[error("{passive} passive joints leave no motor for {links} links; joint 1 must have a motor")]
+    NoMotor {
+        /// Links.
+        links: usize,
+        /// Passive joints.
+        passive: usize,
+    },
+    /// A slice's length does not fit the arm (a parametric robot's or the runtime's input).
+    #[error("{what}: expected {expected} values, got {found}")]
+    WrongLength {
+        /// What was given.
+        what: &'static str,
+        /// The length the arm needs.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// The last link has no rotational inertia about its joint.
+    #[error(
+        "the last link has no rotational inertia about its joint (J_{link} = 0: inertia, com and \
+         counterweight are all zero), so its passive joint has no dynamics; give it inertia > 0"
+    )]
+    NoTailInertia {
+        /// The last link, 1-based.
+        link: usize,
+    },
+    /// Values that pass one by one overflow or underflow double precision when combined.
+    #[error(
+        "{quantity}_{link} = {value}: the description's numbers overflow or underflow double \
+         precision when combined; flatarm expects SI units (kg, m, kg m^2, N m/rad, N m s/rad) of \
+         a physical arm"
+    )]
+    NotFinite {
+        /// Which derived quantity.
+        quantity: Derived,
+        /// Its link, 1-based.
+        link: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A link that flatness needs balanced is not.
+    #[error("link {link}: {0}", link = .0.link)]
+    Unbalanced(Unbalanced),
+}
+
+impl ParamError {
+    /// What the rule asks, for an [`ParamError::Invalid`] value (`must be > 0 kg (got 0)`); the
+    /// generator puts it behind the YAML field's path.
+    pub fn requirement(&self) -> Option<Requirement> {
+        match *self {
+            ParamError::Invalid { field, value, .. } => Some(Requirement { field, value }),
+            _ => None,
+        }
+    }
+}
+
+/// The structural rules: 2 to [`MAX_LINKS`] links, at least one passive joint and at least one
+/// motor.
+pub fn check_structure(links: usize, passive: usize) -> Result<(), ParamError> {
+    if links < 2 {
+        return Err(ParamError::TooFewLinks { links });
+    }
+    if links > MAX_LINKS {
+        return Err(ParamError::TooManyLinks { links });
+    }
+    if passive == 0 {
+        return Err(ParamError::NoPassiveJoint);
+    }
+    if passive >= links {
+        return Err(ParamError::NoMotor { links, passive });
+    }
+    Ok(())
+}
+
+/// Every value rule broken by link `k` (1-based), in field order.
+pub fn link_violations(k: usize, l: &Link) -> impl Iterator<Item = ParamError> + '_ {
+    [
+        (Field::Mass, l.mass),
+        (Field::Inertia, l.inertia),
+        (Field::Length, l.length),
+        (Field::Com, l.com),
+        (Field::CounterweightMass, l.counterweight_mass),
+        (Field::CounterweightDistance, l.counterweight_distance),
+    ]
+    .into_iter()
+    .filter_map(move |(field, value)| field.check(Item::Link(k), value).err())
+}
+
+/// Every value rule broken by passive joint `j` (1-based joint number).
+pub fn passive_violations(j: usize, pj: &PassiveJoint) -> impl Iterator<Item = ParamError> + '_ {
+    [
+        (Field::Stiffness, pj.stiffness),
+        (Field::Damping, pj.damping),
+    ]
+    .into_iter()
+    .filter_map(move |(field, value)| field.check(Item::Joint(j), value).err())
+}
+
+/// Every value rule broken by `spec`: its links, its passive joints, gravity and the balance
+/// tolerance (at most [`MAX_LINKS`] links are looked at).
+pub fn violations<'a>(spec: &'a Spec<'a>) -> impl Iterator<Item = ParamError> + 'a {
+    let motors = spec.motors();
+    let links = spec
+        .links
+        .iter()
+        .take(MAX_LINKS)
+        .enumerate()
+        .flat_map(|(i, l)| link_violations(i + 1, l));
+    let passive = spec
+        .passive
+        .iter()
+        .take(MAX_LINKS)
+        .enumerate()
+        .flat_map(move |(i, pj)| passive_violations(motors + i + 1, pj));
+    let arm = [
+        (Field::Gravity, spec.gravity),
+        (Field::BalanceTolerance, spec.balance_tolerance),
+    ]
+    .into_iter()
+    .filter_map(|(field, value)| field.check(Item::Arm, value).err());
+    links.chain(passive).chain(arm)
+}
+
+/// Checks everything flatarm asks of an arm, and stops at the first problem: the structure, every
+/// value, the derived mass properties (finite; the last link's inertia about its joint `> 0`) and
+/// the balance of the tail ([`crate::balance::imbalances`]; the tip-most unbalanced link is
+/// reported, with the counterweight that balances it).
+pub fn check(spec: &Spec) -> Result<(), ParamError> {
+    check_structure(spec.dof(), spec.passive_count())?;
+    if let Some(e) = violations(spec).next() {
+        return Err(e);
+    }
+    crate::mass::check_derived(spec.links)?;
+    match crate::balance::imbalances(spec).next() {
+        Some(u) => Err(ParamError::Unbalanced(u)),
+        None => Ok(()),
+    }
+}
+
+/// `4` significant digits of a design value, as messages print them (re-exported for callers
+/// that format their own messages in the same style).
+pub fn sig(x: f64) -> Sig {
+    Sig(x)
+}

@@ -1,0 +1,300 @@
+//! A planned motion under a torque law: motor torques and joint states at any time, sampled
+//! profiles, and the simulator's input.
+
+use std::fmt;
+
+use flatarm_core::Law;
+use flatarm_core::tail::TailLaw;
+
+use super::LawError;
+use super::tail::{TailState, tail_law};
+use crate::FlatRobot;
+use crate::plan::Plan;
+
+/// Most samples [`Motion::sample`] produces.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// The state of every joint at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointState {
+    /// `q_1 ..= q_n`, rad.
+    pub q: Vec<f64>,
+    /// `qd_1 ..= qd_n`, rad/s.
+    pub qd: Vec<f64>,
+    /// `qdd_1 ..= qdd_n`, rad/s^2.
+    pub qdd: Vec<f64>,
+}
+
+/// Motor torques sampled at a uniform step from `t = 0` to the end of the motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Profile {
+    /// The sample step, s.
+    pub dt: f64,
+    /// Sample times `0, dt, 2 dt, ...` up to the first one at or after [`Motion::end_time`].
+    pub t: Vec<f64>,
+    /// `tau[i]` is the vector of the `n - p` motor torques at `t[i]`, N m.
+    pub tau: Vec<Vec<f64>>,
+}
+
+/// A planned motion of a robot under a torque law: motor torques and joint states at any time.
+///
+/// The plan's polynomial for `y1` is the law's planned flat output `z` ([`Law::plans_y1`]: `y1`
+/// itself for the paper's laws, the damped flat output scaled to `y1`'s rest values for the
+/// others). The torques come from the robot's generated code when it emits the law, else from
+/// the numeric derivation of the same law ([`Motion::numeric`] forces the latter).
+pub struct Motion<'r, R: FlatRobot + ?Sized> {
+    robot: &'r R,
+    plan: Plan,
+    tail: TailLaw<f64>,
+    generated: bool,
+    breakpoints: [f64; 1],
+}
+
+impl<R: FlatRobot + ?Sized> Clone for Motion<'_, R> {
+    fn clone(&self) -> Self {
+        Motion {
+            robot: self.robot,
+            plan: self.plan.clone(),
+            tail: self.tail.clone(),
+            generated: self.generated,
+            breakpoints: self.breakpoints,
+        }
+    }
+}
+
+impl<R: FlatRobot + ?Sized> fmt::Debug for Motion<'_, R> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Motion")
+            .field("robot", &self.robot.spec().name)
+            .field("plan", &self.plan)
+            .field("law", &self.tail.law)
+            .field("generated", &self.generated)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
+    /// The motion of `robot` along `plan` under `law`, through the robot's generated code if it
+    /// emits the law.
+    ///
+    /// # Errors
+    /// [`LawError::PlanMismatch`] if the plan is for another number of joints or passive joints,
+    /// [`LawError::DegreeTooLow`] if the plan's degree is below [`Law::min_degree`], and the
+    /// errors of [`super::tail_law`] (the robot's parameters, unbalanced tail, law choice).
+    pub fn new(robot: &'r R, plan: Plan, law: Law) -> Result<Self, LawError> {
+        let law = law.normalized();
+        let generated = robot.emitted_laws().contains(&law);
+        Self::build(robot, plan, law, generated)
+    }
+
+    /// As [`Motion::new`], but always through the numeric derivation, even for a law the robot
+    /// emits: the run-time path that tests compare the generated code with.
+    ///
+    /// # Errors
+    /// As [`Motion::new`].
+    pub fn numeric(robot: &'r R, plan: Plan, law: Law) -> Result<Self, LawError> {
+        Self::build(robot, plan, law.normalized(), false)
+    }
+
+    fn build(robot: &'r R, plan: Plan, law: Law, generated: bool) -> Result<Self, LawError> {
+        let spec = robot.spec();
+        if plan.dof() != spec.dof() || plan.passive_count() != spec.passive_count() {
+            return Err(LawError::PlanMismatch {
+                plan_joints: plan.dof(),
+                plan_passive: plan.passive_count(),
+                robot_joints: spec.dof(),
+                robot_passive: spec.passive_count(),
+            });
+        }
+        let tail = tail_law(&spec, law)?;
+        let minimum = law.min_degree(spec.passive_count());
+        let degree = plan.y1().degree();
+        if degree < minimum {
+            return Err(LawError::DegreeTooLow {
+                law,
+                degree,
+                minimum,
+            });
+        }
+        let breakpoints = [plan.duration()];
+        Ok(Motion {
+            robot,
+            plan,
+            tail,
+            generated,
+            breakpoints,
+        })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &'r R {
+        self.robot
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The torque law.
+    pub fn law(&self) -> Law {
+        self.tail.law
+    }
+
+    /// The law's tail polynomials (numeric).
+    pub fn tail_law(&self) -> &TailLaw<f64> {
+        &self.tail
+    }
+
+    /// Whether the torques and joint states come from the robot's generated code.
+    pub fn uses_generated_code(&self) -> bool {
+        self.generated
+    }
+
+    /// When the motor torques end: `t_f`, for every law (each is a polynomial in the planned
+    /// flat output's derivatives, which all vanish at rest).
+    pub fn end_time(&self) -> f64 {
+        self.plan.duration()
+    }
+
+    /// The planned flat output's derivatives `0 ..= law.derivatives(p)` at `t`.
+    fn z(&self, t: f64) -> Vec<f64> {
+        self.plan.y1_at(t, self.tail.derivatives)
+    }
+
+    /// The tail at time `t` (from the numeric derivation).
+    pub fn tail_state(&self, t: f64) -> TailState {
+        TailState::of(&self.tail, &self.z(t))
+    }
+
+    /// The motor torques `tau_1 ..= tau_{n-p}` at time `t` into `tau`: the law's tail torque,
+    /// then the proximal recursion.
+    ///
+    /// # Errors
+    /// [`LawError::WrongLength`] if `tau.len() != n - p`, [`LawError::BadTime`] if `t` is not
+    /// finite, [`LawError::NonFinite`] if a torque is not.
+    pub fn motor_torques(&self, t: f64, tau: &mut [f64]) -> Result<(), LawError> {
+        let motors = self.plan.motors();
+        if tau.len() != motors {
+            return Err(LawError::WrongLength {
+                what: "motor torque slice",
+                expected: motors,
+                found: tau.len(),
+            });
+        }
+        if !t.is_finite() {
+            return Err(LawError::BadTime { t });
+        }
+        let z = self.z(t);
+        let proximal = self.plan.proximal_at(t);
+        tau.fill(0.0);
+        if !(self.generated
+            && self
+                .robot
+                .law_motor_torques(self.tail.law, &z, &proximal, tau))
+        {
+            let tail = TailState::of(&self.tail, &z);
+            let angle = tail.theta.first().map_or(0.0, |th| th[0]);
+            self.robot
+                .motor_torques(&proximal, tail.torque, angle, tau);
+        }
+        if tau.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(LawError::NonFinite { t })
+        }
+    }
+
+    /// The motor torques at time `t` as a new vector (NaN where they cannot be computed).
+    pub fn torques(&self, t: f64) -> Vec<f64> {
+        let mut tau = vec![0.0; self.plan.motors()];
+        if self.motor_torques(t, &mut tau).is_err() {
+            tau.fill(f64::NAN);
+        }
+        tau
+    }
+
+    /// `q`, `qd`, `qdd` of every joint at time `t`: the proximal joints from the plan, the last
+    /// motor joint and the passive joints from the law's tail relations (for a truncated law the
+    /// truncated ones, which the passive joints follow only approximately when damped).
+    pub fn joint_state(&self, t: f64) -> JointState {
+        let n = self.plan.dof();
+        let z = self.z(t);
+        let proximal = self.plan.proximal_at(t);
+        let mut rows = vec![[0.0; 3]; n];
+        if !(self.generated
+            && self
+                .robot
+                .law_joints(self.tail.law, &z, &proximal, &mut rows))
+        {
+            let tail = TailState::of(&self.tail, &z);
+            let m0 = proximal.len();
+            let mut before = [0.0; 3];
+            for (row, pr) in rows.iter_mut().zip(&proximal) {
+                *row = *pr;
+                for (b, v) in before.iter_mut().zip(pr) {
+                    *b += v;
+                }
+            }
+            if let Some(th) = tail.theta.first() {
+                rows[m0] = [th[0] - before[0], th[1] - before[1], th[2] - before[2]];
+            }
+            for (i, q) in tail.passive.iter().enumerate() {
+                rows[m0 + 1 + i] = *q;
+            }
+        }
+        JointState {
+            q: rows.iter().map(|r| r[0]).collect(),
+            qd: rows.iter().map(|r| r[1]).collect(),
+            qdd: rows.iter().map(|r| r[2]).collect(),
+        }
+    }
+
+    /// The motor torques sampled at `rate_hz` from `t = 0` to the first sample at or after
+    /// [`Motion::end_time`].
+    ///
+    /// # Errors
+    /// [`LawError::BadRate`] if the rate is not positive and finite,
+    /// [`LawError::TooManySamples`] above [`MAX_SAMPLES`], [`LawError::NonFinite`] for torques
+    /// that are not finite.
+    pub fn sample(&self, rate_hz: f64) -> Result<Profile, LawError> {
+        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+            return Err(LawError::BadRate { rate: rate_hz });
+        }
+        let dt = 1.0 / rate_hz;
+        let steps = (self.end_time() * rate_hz - 1e-9).ceil().max(0.0);
+        if steps.is_nan() || steps >= MAX_SAMPLES as f64 {
+            return Err(LawError::TooManySamples {
+                samples: steps + 1.0,
+            });
+        }
+        let count = steps as usize + 1;
+        let t: Vec<f64> = (0..count).map(|i| i as f64 * dt).collect();
+        let mut tau = Vec::with_capacity(count);
+        for &ti in &t {
+            let mut row = vec![0.0; self.plan.motors()];
+            self.motor_torques(ti, &mut row)?;
+            tau.push(row);
+        }
+        Ok(Profile { dt, t, tau })
+    }
+}
+
+/// A motion drives the simulator directly; `t_f` is a breakpoint (the torque's higher
+/// derivatives jump there). On a slice of the wrong length the torques are NaN.
+impl<R: FlatRobot + ?Sized> crate::simulate::TorqueInput for Motion<'_, R> {
+    fn torques(&self, t: f64, tau: &mut [f64]) {
+        if self.motor_torques(t, tau).is_err() {
+            tau.fill(f64::NAN);
+        }
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        &self.breakpoints
+    }
+
+    fn motors(&self) -> Option<usize> {
+        Some(self.plan.motors())
+    }
+}
+
