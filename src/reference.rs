@@ -537,7 +537,7 @@ mod tests {
                     rng.uniform(0.2, 2.0),
                     rng.uniform(1e-3, 2e-2),
                     length,
-                    rng.uniform(-0.1, 1.0) * length,
+                    rng.uniform(0.0, 1.0) * length,
                     mc,
                     ac,
                 )

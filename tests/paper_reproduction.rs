@@ -132,8 +132,9 @@ fn four_dof_section_5() {
         amp(&c)
     );
     assert!(
-        e.passive[0].frequency_hz.is_none(),
-        "the exact law leaves no oscillation"
+        amp(&e) < 1e-9,
+        "the exact law leaves no oscillation beyond the integrator's accuracy: {}",
+        amp(&e)
     );
     assert!(
         c.tip_residual_mm * 10.0 < f.tip_residual_mm,

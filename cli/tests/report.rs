@@ -134,7 +134,7 @@ fn the_cli_report_and_main_job_write_their_files() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(
-        out.contains("paper_2dof") && out.contains("exact friction compensation"),
+        out.contains("paper_2dof") && out.contains("exact (damped flat output)"),
         "{out}"
     );
     assert!(dir.join("paper_2dof/datasheet.html").exists());
