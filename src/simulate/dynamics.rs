@@ -1,0 +1,202 @@
+//! Forward dynamics: `M qdd = tau - b - g - K q - C qd`, solved by Cholesky.
+
+use nalgebra::{Cholesky, DMatrix, DVector};
+
+use super::error::{MassMatrixProblem, SimError, check_len};
+use crate::robot::FlatRobot;
+
+/// Evaluation workspace for `M qdd = tau - b - g - K q - C qd`.
+pub(super) struct Model<'r, R: FlatRobot + ?Sized> {
+    pub(super) robot: &'r R,
+    pub(super) n: usize,
+    pub(super) motors: usize,
+    /// Stiffness per joint (0 for motor joints).
+    pub(super) k: Vec<f64>,
+    /// Damping per joint (0 for motor joints).
+    pub(super) c: Vec<f64>,
+    pub(super) m: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    /// Gravity vector of the last evaluation.
+    pub(super) g: Vec<f64>,
+}
+
+impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
+    pub(super) fn new(robot: &'r R) -> Result<Self, SimError> {
+        let spec = robot.spec();
+        let (n, p) = (spec.dof(), spec.passive_count());
+        if p > n {
+            return Err(SimError::TooManyPassive {
+                passive: p,
+                joints: n,
+            });
+        }
+        let mut k = vec![0.0; n];
+        let mut c = vec![0.0; n];
+        for (i, pj) in spec.passive.iter().enumerate() {
+            k[n - p + i] = pj.stiffness;
+            c[n - p + i] = pj.damping;
+        }
+        Ok(Self {
+            robot,
+            n,
+            motors: n - p,
+            k,
+            c,
+            m: vec![0.0; n * n],
+            b: vec![0.0; n],
+            g: vec![0.0; n],
+        })
+    }
+
+    /// Accelerations into `qdd`; leaves `g(q)` in `self.g`. Slices must have the right lengths.
+    pub(super) fn accel(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), MassMatrixProblem> {
+        let n = self.n;
+        self.robot.mass_matrix(q, &mut self.m);
+        self.robot.coriolis(q, qd, &mut self.b);
+        self.robot.gravity(q, &mut self.g);
+        let mut scale = 0.0_f64;
+        for x in &self.m {
+            if !x.is_finite() {
+                return Err(MassMatrixProblem::NotFinite);
+            }
+            scale = scale.max(x.abs());
+        }
+        for row in 0..n {
+            for col in row + 1..n {
+                if (self.m[row * n + col] - self.m[col * n + row]).abs() > 1e-9 * scale {
+                    return Err(MassMatrixProblem::NotSymmetric { row, col });
+                }
+            }
+        }
+        let mat = DMatrix::from_row_slice(n, n, &self.m);
+        let chol = Cholesky::new(mat).ok_or(MassMatrixProblem::NotPositiveDefinite)?;
+        {
+            let l = chol.l_dirty();
+            for j in 0..n {
+                let pivot = l[(j, j)];
+                if pivot.is_nan() || pivot * pivot <= 1e-12 * self.m[j * n + j] {
+                    return Err(MassMatrixProblem::NotPositiveDefinite);
+                }
+            }
+        }
+        let mut rhs = DVector::from_fn(n, |i, _| {
+            let t = if i < self.motors { tau[i] } else { 0.0 };
+            t - self.b[i] - self.g[i] - self.k[i] * q[i] - self.c[i] * qd[i]
+        });
+        chol.solve_mut(&mut rhs);
+        qdd.copy_from_slice(rhs.as_slice());
+        Ok(())
+    }
+}
+
+/// Joint accelerations `qdd` (length `n`) of `robot` at `(q, qd)` (length `n`) under the motor
+/// torques `tau_motor` (length `n - p`), from `M qdd = tau - b - g - K q - C qd`.
+pub fn forward_dynamics<R: FlatRobot + ?Sized>(
+    robot: &R,
+    q: &[f64],
+    qd: &[f64],
+    tau_motor: &[f64],
+    qdd: &mut [f64],
+) -> Result<(), SimError> {
+    let mut model = Model::new(robot)?;
+    check_len("q", model.n, q.len())?;
+    check_len("qd", model.n, qd.len())?;
+    check_len("tau_motor", model.motors, tau_motor.len())?;
+    check_len("qdd", model.n, qdd.len())?;
+    model
+        .accel(q, qd, tau_motor, qdd)
+        .map_err(|problem| SimError::MassMatrix { t: None, problem })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{Link, Spec};
+    use crate::simulate::test_util::link;
+    use crate::simulate::{ZeroTorque, simulate};
+
+    /// A robot whose mass matrix is whatever the test says.
+    struct Bad(Vec<f64>, Vec<Link>);
+    impl FlatRobot for Bad {
+        fn spec(&self) -> Spec<'_> {
+            Spec {
+                name: "bad",
+                links: &self.1,
+                passive: &[],
+                gravity: 0.0,
+            }
+        }
+        fn mass_matrix(&self, _q: &[f64], m: &mut [f64]) {
+            m.copy_from_slice(&self.0);
+        }
+        fn coriolis(&self, _q: &[f64], _qd: &[f64], b: &mut [f64]) {
+            b.fill(0.0);
+        }
+        fn gravity(&self, _q: &[f64], g: &mut [f64]) {
+            g.fill(0.0);
+        }
+        fn tip(&self, _q: &[f64]) -> [f64; 2] {
+            [0.0; 2]
+        }
+        fn motor_torques(&self, _p: &[[f64; 3]], _tt: f64, _ta: f64, _tau: &mut [f64]) {}
+    }
+
+    #[test]
+    fn unusable_mass_matrix_is_an_error() {
+        let links = vec![link(1.0, 0.1, 1.0, 0.5, 0.0, 0.0); 2];
+        let cases = [
+            (
+                vec![1.0, 2.0, 2.0, 1.0],
+                MassMatrixProblem::NotPositiveDefinite,
+            ),
+            (
+                vec![1.0, 0.0, 0.0, 0.0],
+                MassMatrixProblem::NotPositiveDefinite,
+            ),
+            (
+                vec![1.0, 1.0, 1.0, 1.0],
+                MassMatrixProblem::NotPositiveDefinite,
+            ),
+            (
+                vec![1.0, 0.5, 0.0, 1.0],
+                MassMatrixProblem::NotSymmetric { row: 0, col: 1 },
+            ),
+            (vec![f64::NAN, 0.0, 0.0, 1.0], MassMatrixProblem::NotFinite),
+        ];
+        for (m, problem) in cases {
+            let bad = Bad(m, links.clone());
+            let mut qdd = [0.0; 2];
+            assert_eq!(
+                forward_dynamics(&bad, &[0.0; 2], &[0.0; 2], &[0.0; 2], &mut qdd),
+                Err(SimError::MassMatrix { t: None, problem })
+            );
+            let e = simulate(
+                &bad,
+                &ZeroTorque,
+                &[0.0; 2],
+                &[0.0; 2],
+                1.0,
+                &Default::default(),
+            )
+            .unwrap_err();
+            assert_eq!(
+                e,
+                SimError::MassMatrix {
+                    t: Some(0.0),
+                    problem
+                }
+            );
+            assert!(!e.to_string().is_empty());
+        }
+        let good = Bad(vec![2.0, 1.0, 1.0, 2.0], links);
+        let mut qdd = [0.0; 2];
+        forward_dynamics(&good, &[0.0; 2], &[0.0; 2], &[3.0, 0.0], &mut qdd).unwrap();
+        assert!((qdd[0] - 2.0).abs() < 1e-15 && (qdd[1] + 1.0).abs() < 1e-15);
+    }
+}

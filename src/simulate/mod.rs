@@ -1,0 +1,59 @@
+//! Forward dynamics and simulation of the full nonlinear model of any [`FlatRobot`].
+//!
+//! The model is
+//!
+//! ```text
+//! M(q) qdd = tau - b(q, qd) - g(q) - K q - C qd
+//! ```
+//!
+//! with `tau` holding the motor torques in entries `0..n-p` and zero in the passive entries, and
+//! `K`, `C` diagonal with the stiffness and damping of the passive joints (the last `p` joints)
+//! and zero elsewhere. `M`, `b` and `g` come from the robot's own [`FlatRobot`] functions, so a
+//! simulation exercises exactly the code being checked; the passive joints come from
+//! [`FlatRobot::spec`]. The accelerations are solved with a Cholesky factorisation of `M`
+//! (`nalgebra`), never an inverse; an `M` that is not finite, not symmetric or not positive
+//! definite is an error ([`SimError::MassMatrix`]).
+//!
+//! [`integrate`] is an adaptive Dormand-Prince 5(4) integrator (the 5th-order solution is
+//! propagated, the embedded 4th-order one estimates the error) that lands exactly on every
+//! requested output time and never steps across a breakpoint of the input (it restarts there with
+//! a fresh derivative). [`simulate`] uses it on the state `[q, qd, W_motor, D_damper, W_gravity]`:
+//! the energy integrals are integrated as extra ODE states, so they are as accurate as the
+//! motion itself.
+//!
+//! # Energy ledger
+//! Along any solution of the model,
+//!
+//! ```text
+//! d/dt (T + V_el + V_g) = tau . qd - sum c_j qd_j^2        (T = 1/2 qd^T M qd)
+//! ```
+//!
+//! so `W_motor - D_damper = Δ(T + V_el + V_g)` with `W_motor = ∫ tau . qd dt` over the motors and
+//! `D_damper = ∫ sum c_j qd_j^2 dt` over the passive joints. [`Trajectory::energies`] evaluates
+//! `T` with the robot's own `M`, `V_el = 1/2 sum k_j q_j^2`, and `V_g` with
+//! [`reference::potential_energy`] computed from the [`Spec`] (the trait exposes `g = dV/dq`, not
+//! `V`). The integrated `W_gravity = ∫ qd . g(q) dt` uses the robot's `g` and must equal
+//! `ΔV_g`: [`EnergyBalance::gravity_mismatch`] flags a `g` that is not the gradient of the spec's
+//! potential. The balance as a whole holds only if `b` is consistent with `M` (`qd . b = 1/2
+//! qd^T Mdot qd`), so it is a check of the robot's dynamics as well as of the integrator.
+//!
+//! [`FlatRobot`]: crate::FlatRobot
+//! [`FlatRobot::spec`]: crate::FlatRobot::spec
+//! [`Spec`]: crate::Spec
+//! [`reference::potential_energy`]: crate::reference::potential_energy
+
+mod dynamics;
+mod energy;
+mod error;
+mod input;
+mod integrator;
+mod run;
+#[cfg(test)]
+mod test_util;
+
+pub use dynamics::forward_dynamics;
+pub use energy::{Energy, EnergyBalance, elastic_energy, kinetic_energy, potential_energy};
+pub use error::{MassMatrixProblem, SimError};
+pub use input::{AfterEnd, SampledProfile, TorqueInput, WithBreakpoints, ZeroTorque};
+pub use integrator::{IntegratorOptions, Stats, integrate};
+pub use run::{MAX_SAMPLES, Sample, SimOptions, Trajectory, simulate};

@@ -1,0 +1,109 @@
+//! Robots and helpers shared by the simulator's unit tests.
+
+use super::error::SimError;
+use super::integrator::{IntegratorOptions, Stats, integrate};
+use crate::reference::ReferenceRobot;
+use crate::robot::{Link, PassiveJoint, Spec};
+
+pub(super) fn link(mass: f64, inertia: f64, length: f64, com: f64, mc: f64, ac: f64) -> Link {
+    Link {
+        mass,
+        inertia,
+        length,
+        com,
+        counterweight_mass: mc,
+        counterweight_distance: ac,
+    }
+}
+
+pub(super) fn robot(links: &[Link], passive: &[PassiveJoint], gravity: f64) -> ReferenceRobot {
+    ReferenceRobot::new(&Spec {
+        name: "test",
+        links,
+        passive,
+        gravity,
+    })
+    .unwrap()
+}
+
+pub(super) type Samples = Vec<(f64, Vec<f64>)>;
+
+pub(super) fn run_ode(
+    rhs: impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+    y0: &[f64],
+    outputs: &[f64],
+    breakpoints: &[f64],
+    options: &IntegratorOptions,
+) -> Result<(Samples, Stats), SimError> {
+    let mut out = Vec::new();
+    let stats = integrate(rhs, 0.0, y0, outputs, breakpoints, options, |t, y| {
+        out.push((t, y.to_vec()))
+    })?;
+    Ok((out, stats))
+}
+
+/// Horizontal 2-link arm, link 2 balanced on its joint (com 0, no counterweight):
+/// constant M = [[J1+J2, J2], [J2, J2]], b = g = 0, so the system is linear.
+/// Returns the robot, J1, J2 and k.
+pub(super) fn linear_arm(damping: f64) -> (ReferenceRobot, f64, f64, f64) {
+    let (m1, i1, a1, ag1) = (0.4, 3e-3, 0.3, 0.12);
+    let (m2, i2) = (0.15, 2e-3);
+    let k = 0.8;
+    let r = robot(
+        &[
+            link(m1, i1, a1, ag1, 0.0, 0.0),
+            link(m2, i2, 0.2, 0.0, 0.0, 0.0),
+        ],
+        &[PassiveJoint {
+            stiffness: k,
+            damping,
+        }],
+        0.0,
+    );
+    let j1 = i1 + m1 * ag1 * ag1 + m2 * a1 * a1;
+    let j2 = i2;
+    (r, j1, j2, k)
+}
+
+/// Times where `x` crosses zero, from cubic Hermite interpolation between samples.
+pub(super) fn zero_crossings(t: &[f64], x: &[f64], xd: &[f64]) -> Vec<f64> {
+    let mut out = Vec::new();
+    for i in 0..t.len() - 1 {
+        if x[i] == 0.0 || x[i].signum() == x[i + 1].signum() {
+            continue;
+        }
+        let (t0, h) = (t[i], t[i + 1] - t[i]);
+        let herm = |s: f64| {
+            let (s2, s3) = (s * s, s * s * s);
+            (2.0 * s3 - 3.0 * s2 + 1.0) * x[i]
+                + (s3 - 2.0 * s2 + s) * h * xd[i]
+                + (-2.0 * s3 + 3.0 * s2) * x[i + 1]
+                + (s3 - s2) * h * xd[i + 1]
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if herm(mid).signum() == x[i].signum() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        out.push(t0 + 0.5 * (lo + hi) * h);
+    }
+    out
+}
+pub(super) fn three_link_vertical() -> ReferenceRobot {
+    robot(
+        &[
+            link(1.2, 0.02, 0.4, 0.18, 0.0, 0.0),
+            link(0.8, 0.01, 0.3, 0.12, 0.3, 0.05),
+            link(0.4, 0.004, 0.2, 0.07, 0.1, 0.03),
+        ],
+        &[PassiveJoint {
+            stiffness: 3.0,
+            damping: 0.02,
+        }],
+        9.81,
+    )
+}
