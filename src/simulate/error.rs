@@ -1,13 +1,17 @@
 //! Why a simulation fails, and what is wrong with a mass matrix.
 
-use std::fmt;
+use core::fmt;
 
 /// What is wrong with a mass matrix.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+///
+/// Its message completes "the mass matrix ..." (see [`SimError::MassMatrix`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum MassMatrixProblem {
     /// An entry is NaN or infinite.
+    #[error("has a non-finite entry")]
     NotFinite,
     /// `M[row][col]` and `M[col][row]` differ by more than `1e-9` of the largest entry.
+    #[error("is not symmetric (entries ({row}, {col}) and ({col}, {row}))")]
     NotSymmetric {
         /// Row of the offending entry (0-based).
         row: usize,
@@ -16,28 +20,15 @@ pub enum MassMatrixProblem {
     },
     /// The Cholesky factorisation failed: `M` is not (numerically) positive definite, i.e. a
     /// pivot is not positive or below `1e-12` of its diagonal entry.
+    #[error("is not positive definite")]
     NotPositiveDefinite,
 }
 
-impl fmt::Display for MassMatrixProblem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NotFinite => write!(f, "has a non-finite entry"),
-            Self::NotSymmetric { row, col } => {
-                write!(
-                    f,
-                    "is not symmetric (entries ({row}, {col}) and ({col}, {row}))"
-                )
-            }
-            Self::NotPositiveDefinite => write!(f, "is not positive definite"),
-        }
-    }
-}
-
 /// Why a simulation or integration failed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
     /// A slice has the wrong length.
+    #[error("`{what}` has length {got}, expected {expected}")]
     Length {
         /// Which argument, e.g. `"q0"`.
         what: &'static str,
@@ -47,6 +38,7 @@ pub enum SimError {
         got: usize,
     },
     /// The robot's spec has more passive joints than joints.
+    #[error("{passive} passive joints but only {joints} joints")]
     TooManyPassive {
         /// Number of passive joints.
         passive: usize,
@@ -54,6 +46,7 @@ pub enum SimError {
         joints: usize,
     },
     /// An argument or option is out of range.
+    #[error("invalid {what}: {value}")]
     InvalidArgument {
         /// Which argument and what it must be, e.g. `"rtol (finite, >= 0)"`.
         what: &'static str,
@@ -61,20 +54,29 @@ pub enum SimError {
         value: f64,
     },
     /// Output times are not finite, not sorted, or start before the initial time.
+    #[error("output times must be finite, sorted, and not before the initial time")]
     BadOutputTimes,
     /// The mass matrix is unusable.
+    #[error("the mass matrix{} {problem}", At(*.t))]
     MassMatrix {
-        /// Time at which it happened, when known (`None` from [`forward_dynamics`](super::forward_dynamics)).
+        /// Time at which it happened, when known (`None` from
+        /// [`forward_dynamics`](super::forward_dynamics)).
         t: Option<f64>,
         /// What is wrong with it.
         problem: MassMatrixProblem,
     },
     /// The state derivative (or the input) became NaN or infinite.
+    #[error("the state derivative is not finite at t = {t} s")]
     NonFinite {
         /// Time at which it happened.
         t: f64,
     },
-    /// More step attempts than [`IntegratorOptions::max_steps`](super::IntegratorOptions::max_steps).
+    /// More step attempts than
+    /// [`IntegratorOptions::max_steps`](super::IntegratorOptions::max_steps).
+    #[error(
+        "gave up after {steps} step attempts at t = {t} s (raise max_steps or loosen the \
+         tolerances)"
+    )]
     MaxSteps {
         /// Time reached.
         t: f64,
@@ -83,6 +85,7 @@ pub enum SimError {
     },
     /// The step size fell below what floating point can resolve at `t` (a singularity or an
     /// unattainable tolerance).
+    #[error("step size {h} s too small at t = {t} s (singularity or unattainable tolerance)")]
     StepTooSmall {
         /// Time reached.
         t: f64,
@@ -90,47 +93,6 @@ pub enum SimError {
         h: f64,
     },
 }
-
-impl fmt::Display for SimError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Length {
-                what,
-                expected,
-                got,
-            } => write!(f, "`{what}` has length {got}, expected {expected}"),
-            Self::TooManyPassive { passive, joints } => {
-                write!(f, "{passive} passive joints but only {joints} joints")
-            }
-            Self::InvalidArgument { what, value } => write!(f, "invalid {what}: {value}"),
-            Self::BadOutputTimes => write!(
-                f,
-                "output times must be finite, sorted, and not before the initial time"
-            ),
-            Self::MassMatrix {
-                t: Some(t),
-                problem,
-            } => {
-                write!(f, "the mass matrix at t = {t} s {problem}")
-            }
-            Self::MassMatrix { t: None, problem } => write!(f, "the mass matrix {problem}"),
-            Self::NonFinite { t } => {
-                write!(f, "the state derivative is not finite at t = {t} s")
-            }
-            Self::MaxSteps { t, steps } => write!(
-                f,
-                "gave up after {steps} step attempts at t = {t} s (raise max_steps or loosen the \
-                 tolerances)"
-            ),
-            Self::StepTooSmall { t, h } => write!(
-                f,
-                "step size {h} s too small at t = {t} s (singularity or unattainable tolerance)"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for SimError {}
 
 pub(super) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), SimError> {
     if expected == got {
@@ -141,5 +103,95 @@ pub(super) fn check_len(what: &'static str, expected: usize, got: usize) -> Resu
             expected,
             got,
         })
+    }
+}
+
+/// " at t = ... s" when the time is known, nothing otherwise.
+struct At(Option<f64>);
+
+impl fmt::Display for At {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(t) => write!(f, " at t = {t} s"),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The messages are part of the interface (users and the command line read them).
+    #[test]
+    fn messages_read_as_before() {
+        let cases = [
+            (
+                SimError::Length {
+                    what: "q0",
+                    expected: 3,
+                    got: 2,
+                },
+                "`q0` has length 2, expected 3",
+            ),
+            (
+                SimError::TooManyPassive {
+                    passive: 3,
+                    joints: 2,
+                },
+                "3 passive joints but only 2 joints",
+            ),
+            (
+                SimError::InvalidArgument {
+                    what: "rtol (finite, >= 0)",
+                    value: -1.0,
+                },
+                "invalid rtol (finite, >= 0): -1",
+            ),
+            (
+                SimError::BadOutputTimes,
+                "output times must be finite, sorted, and not before the initial time",
+            ),
+            (
+                SimError::MassMatrix {
+                    t: Some(0.5),
+                    problem: MassMatrixProblem::NotSymmetric { row: 0, col: 1 },
+                },
+                "the mass matrix at t = 0.5 s is not symmetric (entries (0, 1) and (1, 0))",
+            ),
+            (
+                SimError::MassMatrix {
+                    t: None,
+                    problem: MassMatrixProblem::NotFinite,
+                },
+                "the mass matrix has a non-finite entry",
+            ),
+            (
+                SimError::MassMatrix {
+                    t: None,
+                    problem: MassMatrixProblem::NotPositiveDefinite,
+                },
+                "the mass matrix is not positive definite",
+            ),
+            (
+                SimError::NonFinite { t: 2.0 },
+                "the state derivative is not finite at t = 2 s",
+            ),
+            (
+                SimError::MaxSteps { t: 1.5, steps: 10 },
+                "gave up after 10 step attempts at t = 1.5 s (raise max_steps or loosen the \
+                 tolerances)",
+            ),
+            (
+                SimError::StepTooSmall { t: 1.0, h: 1e-20 },
+                "step size 0.00000000000000000001 s too small at t = 1 s (singularity or \
+                 unattainable tolerance)",
+            ),
+        ];
+        for (e, want) in cases {
+            assert_eq!(e.to_string(), want);
+        }
+        let boxed: Box<dyn std::error::Error> = Box::new(SimError::BadOutputTimes);
+        assert!(boxed.source().is_none());
     }
 }
