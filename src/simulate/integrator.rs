@@ -113,19 +113,37 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// Coefficients of the dense output: the 4th-order continuous extension of Dormand-Prince 5(4)
+/// (Hairer, Norsett, Wanner, Solving ODEs I, II.6; `dopri5.f`, `contd5`), weights of `k_1..k_7`.
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
 const SAFETY: f64 = 0.9;
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 
 /// Integrates `y' = rhs(t, y)` from `(t0, y0)` and calls `observer(t, y)` at each of the sorted
-/// `outputs` (times `>= t0`; integration ends at the last one), landing on each exactly.
+/// `outputs` (times `>= t0`); the integration ends exactly at the last one.
+///
+/// The step size follows the error control alone, not the output spacing: an output inside a
+/// step is interpolated with the 4th-order dense output of Dormand-Prince (Hairer's `contd5`),
+/// whose error is of the order of the step's local error, so many outputs cost no extra steps.
+/// An output that coincides with the end of a step that stopped at a breakpoint or at the last
+/// output is the computed state there, not an interpolation.
 ///
 /// The step never crosses a time in `breakpoints` (any order; those outside `(t0, t_last)` are
 /// ignored): the integrator stops there and restarts with a fresh derivative, and on each interval
-/// between stops it evaluates `rhs` only at times strictly inside (see [`TorqueInput`](super::TorqueInput)), so a
-/// right-hand side that jumps at a breakpoint is integrated as two smooth pieces. Errors from
-/// `rhs` are passed through; a step whose error estimate is not finite is rejected and retried
-/// with a smaller step.
+/// between stops it evaluates `rhs` only at times strictly inside (see
+/// [`TorqueInput`](super::TorqueInput)), so a right-hand side that jumps at a breakpoint is
+/// integrated as two smooth pieces. Errors from `rhs` are passed through; a step whose error
+/// estimate is not finite is rejected and retried with a smaller step.
 pub fn integrate<F, O>(
     mut rhs: F,
     t0: f64,
@@ -140,6 +158,29 @@ where
     O: FnMut(f64, &[f64]),
 {
     options.validate()?;
+    check_times(t0, outputs)?;
+    let Some(&t_final) = outputs.last() else {
+        return Ok(Stats::default());
+    };
+    let mut dp = Dopri::new(t0, y0, options);
+    let mut out = Outputs {
+        times: outputs,
+        next: 0,
+    };
+    // Outputs at the initial time (the checks above exclude earlier ones).
+    while out.next < outputs.len() && outputs[out.next] <= t0 {
+        observer(t0, &dp.y);
+        out.next += 1;
+    }
+    if out.next < outputs.len() {
+        for tb in hard_stops(t0, t_final, breakpoints) {
+            dp.segment(&mut rhs, tb, &mut out, &mut observer)?;
+        }
+    }
+    Ok(dp.stats)
+}
+
+fn check_times(t0: f64, outputs: &[f64]) -> Result<(), SimError> {
     if !t0.is_finite() {
         return Err(SimError::InvalidArgument {
             what: "initial time (finite)",
@@ -152,22 +193,12 @@ where
     {
         return Err(SimError::BadOutputTimes);
     }
-    let mut stats = Stats::default();
-    let Some(&t_final) = outputs.last() else {
-        return Ok(stats);
-    };
-    let dim = y0.len();
-    let mut y = y0.to_vec();
-    let mut oi = 0;
-    while oi < outputs.len() && outputs[oi] <= t0 {
-        observer(t0, &y);
-        oi += 1;
-    }
-    if oi == outputs.len() {
-        return Ok(stats);
-    }
+    Ok(())
+}
 
-    // Hard stops: breakpoints strictly inside (t0, t_final), then t_final.
+/// Where the integration must stop and restart: the breakpoints strictly inside
+/// `(t0, t_final)`, sorted, then `t_final`.
+fn hard_stops(t0: f64, t_final: f64, breakpoints: &[f64]) -> Vec<f64> {
     let mut stops: Vec<f64> = breakpoints
         .iter()
         .copied()
@@ -180,105 +211,125 @@ where
     if let Some(last) = stops.last_mut() {
         *last = t_final;
     }
+    stops
+}
 
-    let mut k: [Vec<f64>; 7] = std::array::from_fn(|_| vec![0.0; dim]);
-    let mut ynew = vec![0.0; dim];
-    let mut ystage = vec![0.0; dim];
-    let mut h = options.initial_step;
-    let mut t = t0;
-    let mut attempts = 0usize;
-    let mut last_rejected = false;
+/// The requested output times and the first one not yet delivered.
+struct Outputs<'a> {
+    times: &'a [f64],
+    next: usize,
+}
 
-    for &tb in &stops {
+/// The interval `[lo, hi]` of times at which `rhs` may be evaluated on the current segment.
+#[derive(Clone, Copy)]
+struct Window {
+    lo: f64,
+    hi: f64,
+}
+
+impl Window {
+    fn clamp(self, t: f64) -> f64 {
+        t.clamp(self.lo, self.hi)
+    }
+}
+
+/// The state of a Dormand-Prince integration between steps.
+struct Dopri<'o> {
+    options: &'o IntegratorOptions,
+    t0: f64,
+    t: f64,
+    y: Vec<f64>,
+    /// Stage derivatives; `k[0]` is `f(t, y)` (first same as last: `k[6]` of the previous step).
+    k: [Vec<f64>; 7],
+    ynew: Vec<f64>,
+    ystage: Vec<f64>,
+    /// Dense-output coefficients `r_2..r_5` of the last accepted step (`r_1` is `y`).
+    dense: [Vec<f64>; 4],
+    /// Proposed size of the next step (`None`: not chosen yet).
+    h: Option<f64>,
+    attempts: usize,
+    last_rejected: bool,
+    stats: Stats,
+}
+
+impl<'o> Dopri<'o> {
+    fn new(t0: f64, y0: &[f64], options: &'o IntegratorOptions) -> Self {
+        let dim = y0.len();
+        Self {
+            options,
+            t0,
+            t: t0,
+            y: y0.to_vec(),
+            k: std::array::from_fn(|_| vec![0.0; dim]),
+            ynew: vec![0.0; dim],
+            ystage: vec![0.0; dim],
+            dense: std::array::from_fn(|_| vec![0.0; dim]),
+            h: options.initial_step,
+            attempts: 0,
+            last_rejected: false,
+            stats: Stats::default(),
+        }
+    }
+
+    /// Integrates from the current time to the stop `tb`, delivering the outputs on the way.
+    fn segment<F, O>(
+        &mut self,
+        rhs: &mut F,
+        tb: f64,
+        out: &mut Outputs<'_>,
+        observer: &mut O,
+    ) -> Result<(), SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+        O: FnMut(f64, &[f64]),
+    {
         // Evaluate only inside (ta, tb): nudge by one ulp off each breakpoint.
-        let lo = if t == t0 { t0 } else { t.next_up() };
-        let hi = tb.next_down().max(lo);
-        let clamp = |s: f64| s.clamp(lo, hi);
-        rhs(clamp(t), &y, &mut k[0])?;
-        stats.evaluations += 1;
-        let mut hprop = match h {
-            Some(h) => h,
-            None => {
-                stats.evaluations += 1;
-                initial_step(&mut rhs, t, tb, clamp, &y, &k[0], options, &mut ystage)?
-            }
+        let lo = if self.t == self.t0 {
+            self.t0
+        } else {
+            self.t.next_up()
         };
-        while t < tb {
-            let target = tb.min(outputs[oi]);
-            let remaining = target - t;
-            let mut hs = hprop.min(options.max_step);
+        let win = Window {
+            lo,
+            hi: tb.next_down().max(lo),
+        };
+        rhs(win.clamp(self.t), &self.y, &mut self.k[0])?;
+        self.stats.evaluations += 1;
+        let mut hprop = match self.h {
+            Some(h) => h,
+            None => self.initial_step(rhs, tb, win)?,
+        };
+        while self.t < tb {
+            let remaining = tb - self.t;
+            let mut hs = hprop.min(self.options.max_step);
             let landing = hs * 1.01 >= remaining;
             if landing {
                 hs = remaining;
             }
-            attempts += 1;
-            if attempts > options.max_steps {
+            self.attempts += 1;
+            if self.attempts > self.options.max_steps {
                 return Err(SimError::MaxSteps {
-                    t,
-                    steps: attempts - 1,
+                    t: self.t,
+                    steps: self.attempts - 1,
                 });
             }
             // A step shortened to land on a stop may be as short as it likes.
+            let t = self.t;
             if !landing
                 && (hs <= 4.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE) || t + hs == t)
             {
                 return Err(SimError::StepTooSmall { t, h: hs });
             }
-            // Stages 2..7.
-            for s in 1..7 {
-                for i in 0..dim {
-                    let mut acc = 0.0;
-                    for (j, kj) in k.iter().enumerate().take(s) {
-                        acc += A[s][j] * kj[i];
-                    }
-                    ystage[i] = y[i] + hs * acc;
-                }
-                if s == 6 {
-                    ynew.copy_from_slice(&ystage);
-                }
-                rhs(clamp(t + C[s] * hs), &ystage, &mut k[s])?;
-                stats.evaluations += 1;
-            }
-            let mut sum = 0.0;
-            for i in 0..dim {
-                let mut e = 0.0;
-                for (ej, kj) in E.iter().zip(&k) {
-                    e += ej * kj[i];
-                }
-                let sc = options.atol + options.rtol * y[i].abs().max(ynew[i].abs());
-                // (An exactly zero error estimate is zero even where the scale is 0.)
-                let r = if e == 0.0 { 0.0 } else { hs * e / sc };
-                sum += r * r;
-            }
-            let err = if dim == 0 {
-                0.0
-            } else {
-                (sum / dim as f64).sqrt()
-            };
+            let err = self.attempt(rhs, hs, win)?;
             if err.is_finite() && err <= 1.0 {
-                stats.accepted += 1;
-                let mut fac = if err == 0.0 {
-                    FAC_MAX
-                } else {
-                    (SAFETY * err.powf(-0.2)).clamp(FAC_MIN, FAC_MAX)
-                };
-                if last_rejected {
-                    fac = fac.min(1.0);
-                }
-                last_rejected = false;
-                let hnext = hs * fac;
+                let hnext = hs * self.grow(err);
                 // A step shortened to land on a stop says little about the right step size.
                 hprop = if landing { hnext.max(hprop) } else { hnext };
-                t = if landing { target } else { t + hs };
-                std::mem::swap(&mut y, &mut ynew);
-                k.swap(0, 6);
-                while oi < outputs.len() && outputs[oi] <= t {
-                    observer(t, &y);
-                    oi += 1;
-                }
+                let t_new = if landing { tb } else { t + hs };
+                self.accept(t_new, hs, out, observer);
             } else {
-                stats.rejected += 1;
-                last_rejected = true;
+                self.stats.rejected += 1;
+                self.last_rejected = true;
                 let fac = if err.is_finite() {
                     (SAFETY * err.powf(-0.2)).clamp(FAC_MIN, 1.0)
                 } else {
@@ -287,59 +338,173 @@ where
                 hprop = hs * fac;
             }
         }
-        h = Some(hprop);
+        self.h = Some(hprop);
+        Ok(())
     }
-    Ok(stats)
-}
 
-/// Hairer's initial step heuristic (Hairer, Norsett, Wanner, Solving ODEs I, II.4).
-#[allow(clippy::too_many_arguments)]
-fn initial_step<F>(
-    rhs: &mut F,
-    t: f64,
-    tb: f64,
-    clamp: impl Fn(f64) -> f64,
-    y: &[f64],
-    f0: &[f64],
-    options: &IntegratorOptions,
-    work: &mut [f64],
-) -> Result<f64, SimError>
-where
-    F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
-{
-    let dim = y.len();
-    if dim == 0 {
-        return Ok((tb - t).min(options.max_step));
+    /// Stages 2..7 of a step of size `hs` from `(t, y)`: the 5th-order solution into `ynew`, and
+    /// the RMS of the scaled error estimate.
+    fn attempt<F>(&mut self, rhs: &mut F, hs: f64, win: Window) -> Result<f64, SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+    {
+        let dim = self.y.len();
+        for s in 1..7 {
+            for i in 0..dim {
+                let mut acc = 0.0;
+                for (j, kj) in self.k.iter().enumerate().take(s) {
+                    acc += A[s][j] * kj[i];
+                }
+                self.ystage[i] = self.y[i] + hs * acc;
+            }
+            if s == 6 {
+                self.ynew.copy_from_slice(&self.ystage);
+            }
+            rhs(win.clamp(self.t + C[s] * hs), &self.ystage, &mut self.k[s])?;
+            self.stats.evaluations += 1;
+        }
+        let (atol, rtol) = (self.options.atol, self.options.rtol);
+        let mut sum = 0.0;
+        for i in 0..dim {
+            let mut e = 0.0;
+            for (ej, kj) in E.iter().zip(&self.k) {
+                e += ej * kj[i];
+            }
+            let sc = atol + rtol * self.y[i].abs().max(self.ynew[i].abs());
+            // (An exactly zero error estimate is zero even where the scale is 0.)
+            let r = if e == 0.0 { 0.0 } else { hs * e / sc };
+            sum += r * r;
+        }
+        Ok(if dim == 0 {
+            0.0
+        } else {
+            (sum / dim as f64).sqrt()
+        })
     }
-    let sc: Vec<f64> = y
-        .iter()
-        .map(|v| options.atol + options.rtol * v.abs())
-        .collect();
-    let rms = |v: &mut dyn Iterator<Item = f64>| {
-        let s: f64 = v.map(|x| x * x).sum();
-        (s / dim as f64).sqrt()
-    };
-    let d0 = rms(&mut y.iter().zip(&sc).map(|(a, s)| a / s));
-    let d1 = rms(&mut f0.iter().zip(&sc).map(|(a, s)| a / s));
-    let mut h0 = if d0 < 1e-5 || d1 < 1e-5 || !d1.is_finite() {
-        1e-6
-    } else {
-        0.01 * d0 / d1
-    };
-    h0 = h0.min(tb - t).min(options.max_step);
-    for i in 0..dim {
-        work[i] = y[i] + h0 * f0[i];
+
+    /// Step-size factor after an accepted step with error `err`.
+    fn grow(&mut self, err: f64) -> f64 {
+        let fac = if err == 0.0 {
+            FAC_MAX
+        } else {
+            (SAFETY * err.powf(-0.2)).clamp(FAC_MIN, FAC_MAX)
+        };
+        // No growth right after a rejection.
+        let fac = if self.last_rejected {
+            fac.min(1.0)
+        } else {
+            fac
+        };
+        self.last_rejected = false;
+        fac
     }
-    let mut f1 = vec![0.0; dim];
-    rhs(clamp(t + h0), work, &mut f1)?;
-    let d2 = rms(&mut f1.iter().zip(f0).zip(&sc).map(|((a, b), s)| (a - b) / s)) / h0;
-    let dm = d1.max(d2);
-    let h1 = if !dm.is_finite() || dm <= 1e-15 {
-        (h0 * 1e-3).max(1e-6)
-    } else {
-        (0.01 / dm).powf(0.2)
-    };
-    Ok((100.0 * h0).min(h1).min(options.max_step))
+
+    /// Takes the attempted step of size `hs` to `t_new`: delivers the outputs in `(t, t_new]`,
+    /// then moves the state on.
+    fn accept<O: FnMut(f64, &[f64])>(
+        &mut self,
+        t_new: f64,
+        hs: f64,
+        out: &mut Outputs<'_>,
+        observer: &mut O,
+    ) {
+        self.stats.accepted += 1;
+        let before = out.next;
+        while out.next < out.times.len() && out.times[out.next] < t_new {
+            if out.next == before {
+                self.prepare_dense(hs);
+            }
+            let t_out = out.times[out.next];
+            self.interpolate((t_out - self.t) / hs);
+            observer(t_out, &self.ystage);
+            out.next += 1;
+        }
+        // Exactly at the end of the step: the computed state itself.
+        while out.next < out.times.len() && out.times[out.next] <= t_new {
+            observer(out.times[out.next], &self.ynew);
+            out.next += 1;
+        }
+        self.t = t_new;
+        std::mem::swap(&mut self.y, &mut self.ynew);
+        self.k.swap(0, 6);
+    }
+
+    /// The coefficients `r_2..r_5` of the dense output of the step of size `hs` from `y` to
+    /// `ynew` (`k` holding its stages).
+    fn prepare_dense(&mut self, hs: f64) {
+        let [r2, r3, r4, r5] = &mut self.dense;
+        for i in 0..self.y.len() {
+            let dy = self.ynew[i] - self.y[i];
+            let bspl = hs * self.k[0][i] - dy;
+            r2[i] = dy;
+            r3[i] = bspl;
+            r4[i] = dy - hs * self.k[6][i] - bspl;
+            let mut acc = 0.0;
+            for (dj, kj) in D.iter().zip(&self.k) {
+                acc += dj * kj[i];
+            }
+            r5[i] = hs * acc;
+        }
+    }
+
+    /// The dense output at `theta` (0 at `t`, 1 at the end of the step) into `ystage`.
+    fn interpolate(&mut self, theta: f64) {
+        let theta1 = 1.0 - theta;
+        let [r2, r3, r4, r5] = &self.dense;
+        for i in 0..self.y.len() {
+            self.ystage[i] =
+                self.y[i] + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
+        }
+    }
+
+    /// Hairer's initial step heuristic (Hairer, Norsett, Wanner, Solving ODEs I, II.4), for a
+    /// first step towards `tb`; `k[0]` holds `f(t, y)`.
+    fn initial_step<F>(&mut self, rhs: &mut F, tb: f64, win: Window) -> Result<f64, SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+    {
+        let options = self.options;
+        let (t, y, f0) = (self.t, &self.y, &self.k[0]);
+        let dim = y.len();
+        if dim == 0 {
+            return Ok((tb - t).min(options.max_step));
+        }
+        let sc: Vec<f64> = y
+            .iter()
+            .map(|v| options.atol + options.rtol * v.abs())
+            .collect();
+        let rms = |v: &mut dyn Iterator<Item = f64>| {
+            let s: f64 = v.map(|x| x * x).sum();
+            (s / dim as f64).sqrt()
+        };
+        let d0 = rms(&mut y.iter().zip(&sc).map(|(a, s)| a / s));
+        let d1 = rms(&mut f0.iter().zip(&sc).map(|(a, s)| a / s));
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 || !d1.is_finite() {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(tb - t).min(options.max_step);
+        for i in 0..dim {
+            self.ystage[i] = y[i] + h0 * f0[i];
+        }
+        // k[1] is free until the first step's stages overwrite it.
+        rhs(win.clamp(t + h0), &self.ystage, &mut self.k[1])?;
+        self.stats.evaluations += 1;
+        let d2 = rms(&mut self.k[1]
+            .iter()
+            .zip(&self.k[0])
+            .zip(&sc)
+            .map(|((a, b), s)| (a - b) / s))
+            / h0;
+        let dm = d1.max(d2);
+        let h1 = if !dm.is_finite() || dm <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dm).powf(0.2)
+        };
+        Ok((100.0 * h0).min(h1).min(options.max_step))
+    }
 }
 
 #[cfg(test)]
@@ -500,5 +665,159 @@ mod tests {
         // No outputs: nothing to do.
         let (out, stats) = run_ode(osc, &[1.0, 0.0], &[], &[], &Default::default()).unwrap();
         assert!(out.is_empty() && stats.evaluations == 0);
+    }
+
+    /// `y'' + 2 sigma y' + w0^2 y = 0`, `y(0) = 1`, `y'(0) = 0`, as `[y, y']`.
+    fn damped(w0: f64, sigma: f64) -> impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError> {
+        move |_, y, dy| {
+            dy[0] = y[1];
+            dy[1] = -w0 * w0 * y[0] - 2.0 * sigma * y[1];
+            Ok(())
+        }
+    }
+
+    /// Its closed form, `[y, y']` at `t`.
+    fn damped_exact(w0: f64, sigma: f64, t: f64) -> [f64; 2] {
+        let wd = (w0 * w0 - sigma * sigma).sqrt();
+        let e = (-sigma * t).exp();
+        [
+            e * ((wd * t).cos() + sigma / wd * (wd * t).sin()),
+            -e * w0 * w0 / wd * (wd * t).sin(),
+        ]
+    }
+
+    #[test]
+    fn dense_output_follows_the_closed_form_between_steps() {
+        let (w0, sigma) = (2.0 * std::f64::consts::PI, 0.3);
+        let outputs: Vec<f64> = (0..=100_000).map(|i| i as f64 * 1e-4).collect();
+        for rtol in [1e-6, 1e-8, 1e-10] {
+            let options = IntegratorOptions {
+                rtol,
+                atol: 1e-2 * rtol,
+                ..Default::default()
+            };
+            let (out, stats) =
+                run_ode(damped(w0, sigma), &[1.0, 0.0], &outputs, &[], &options).unwrap();
+            assert_eq!(out.len(), outputs.len());
+            // Far fewer steps than outputs: nearly all outputs are interpolated.
+            assert!(stats.accepted * 20 < outputs.len(), "{stats:?}");
+            let mut worst = 0.0_f64;
+            for ((t, y), want_t) in out.iter().zip(&outputs) {
+                assert_eq!(t, want_t);
+                let [x, v] = damped_exact(w0, sigma, *t);
+                worst = worst.max((y[0] - x).abs()).max((y[1] - v).abs() / w0);
+            }
+            // The interpolant is as good as the steps (amplitude 1, so rtol is the error
+            // scale); linear interpolation at this step size would be off by h^2 w0^2 / 8,
+            // about 1e-3 at rtol = 1e-6.
+            assert!(worst < 5.0 * rtol, "rtol {rtol:e}: worst error {worst:e}");
+        }
+    }
+
+    #[test]
+    fn dense_output_is_exact_for_quartics_and_fourth_order() {
+        // One step over [0, 2]: the error estimate of a quadrature with a cubic integrand is 0.
+        let one_step = IntegratorOptions {
+            initial_step: Some(2.0),
+            ..Default::default()
+        };
+        let outputs: Vec<f64> = (0..=200).map(|i| i as f64 * 0.01).collect();
+        let (out, stats) = run_ode(
+            |t, _, dy| {
+                dy[0] = 4.0 * t * t * t - 3.0 * t * t + 1.0;
+                Ok(())
+            },
+            &[0.0],
+            &outputs,
+            &[],
+            &one_step,
+        )
+        .unwrap();
+        assert_eq!(stats.accepted, 1);
+        for (t, y) in &out {
+            let exact = t.powi(4) - t.powi(3) + t;
+            assert!((y[0] - exact).abs() < 1e-14, "t {t}: {} vs {exact}", y[0]);
+        }
+        // y' = 5 t^4: the step (5th order) is still exact, the interpolant (4th order) is
+        // not, and its error scales as h^5.
+        let mid_error = |h: f64| {
+            let options = IntegratorOptions {
+                initial_step: Some(h),
+                max_step: h,
+                rtol: 1.0,
+                atol: 1.0,
+                ..Default::default()
+            };
+            let (out, stats) = run_ode(
+                |t, _, dy| {
+                    dy[0] = 5.0 * t.powi(4);
+                    Ok(())
+                },
+                &[0.0],
+                &[0.5 * h, h],
+                &[],
+                &options,
+            )
+            .unwrap();
+            assert_eq!(stats.accepted, 1);
+            assert!((out[1].1[0] - h.powi(5)).abs() < 1e-15 * h.powi(5));
+            (out[0].1[0] - (0.5 * h).powi(5)).abs()
+        };
+        let (e1, e2) = (mid_error(1.0), mid_error(0.5));
+        assert!(e1 > 1e-4, "the interpolant is genuinely 4th order: {e1:e}");
+        assert!((e1 / e2 - 32.0).abs() < 1e-6, "{e1:e} / {e2:e}");
+    }
+
+    #[test]
+    fn output_spacing_does_not_change_the_steps() {
+        let (w0, sigma) = (2.0 * std::f64::consts::PI, 0.3);
+        let coarse: Vec<f64> = (0..=10_000).map(|i| i as f64 * 1e-3).collect();
+        let fine: Vec<f64> = (0..=1_000_000).map(|i| i as f64 * 1e-5).collect();
+        let opts = IntegratorOptions::default();
+        let (out_c, s_c) = run_ode(damped(w0, sigma), &[1.0, 0.0], &coarse, &[], &opts).unwrap();
+        let (out_f, s_f) = run_ode(damped(w0, sigma), &[1.0, 0.0], &fine, &[], &opts).unwrap();
+        assert_eq!(s_c, s_f);
+        // Same steps, same interpolant: the common output times agree to rounding.
+        for (i, (t, y)) in out_c.iter().enumerate() {
+            let (tf, yf) = &out_f[100 * i];
+            assert!((t - tf).abs() < 1e-12);
+            assert!((y[0] - yf[0]).abs() < 1e-14 && (y[1] - yf[1]).abs() < 1e-13);
+        }
+        let [x, _] = damped_exact(w0, sigma, 10.0);
+        let end = &out_f.last().unwrap().1;
+        assert!((end[0] - x).abs() < 1e-9);
+    }
+
+    #[test]
+    fn outputs_at_stops_are_the_computed_states() {
+        // Nonlinear, with an input that switches at t = 0.5.
+        let f = |t: f64, y: &[f64], dy: &mut [f64]| {
+            let u = if t < 0.5 { 1.0 } else { -2.0 };
+            dy[0] = y[1];
+            dy[1] = -y[0].sin() + u;
+            Ok(())
+        };
+        let opts = IntegratorOptions::default();
+        let all: Vec<f64> = (0..=40).map(|i| i as f64 * 0.025).collect();
+        let (out, _) = run_ode(f, &[0.3, 0.0], &all, &[0.5], &opts).unwrap();
+        // Integrating to the breakpoint as the final time takes the same steps to it and ends
+        // with the computed state; an output at the breakpoint must be that state, bit for bit.
+        let (to_bp, _) = run_ode(f, &[0.3, 0.0], &[0.5], &[0.5], &opts).unwrap();
+        let at_bp = out.iter().find(|(t, _)| *t == 0.5).unwrap();
+        assert_eq!(at_bp.1, to_bp[0].1);
+        let last = out.last().unwrap();
+        assert_eq!(last.0, 1.0, "the final time is reached exactly");
+        // And the breakpoint is honoured: compare with two integrations joined at 0.5.
+        let (second, _) = run_ode(
+            |t, y, dy| f(t + 0.5, y, dy),
+            &to_bp[0].1,
+            &[0.5],
+            &[],
+            &opts,
+        )
+        .unwrap();
+        for (a, b) in last.1.iter().zip(&second[0].1) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
     }
 }

@@ -15,11 +15,12 @@
 //! definite is an error ([`SimError::MassMatrix`]).
 //!
 //! [`integrate`] is an adaptive Dormand-Prince 5(4) integrator (the 5th-order solution is
-//! propagated, the embedded 4th-order one estimates the error) that lands exactly on every
-//! requested output time and never steps across a breakpoint of the input (it restarts there with
-//! a fresh derivative). [`simulate`] uses it on the state `[q, qd, W_motor, D_damper, W_gravity]`:
-//! the energy integrals are integrated as extra ODE states, so they are as accurate as the
-//! motion itself.
+//! propagated, the embedded 4th-order one estimates the error) whose step follows the error
+//! control alone: output times between steps are filled in by its 4th-order dense output, so
+//! finer output costs no extra steps. It never steps across a breakpoint of the input (it stops
+//! there exactly and restarts with a fresh derivative) and ends exactly at the last output time.
+//! [`simulate`] uses it on the state `[q, qd, W_motor, D_damper, W_gravity]`: the energy
+//! integrals are integrated as extra ODE states, so they are as accurate as the motion itself.
 //!
 //! # Energy ledger
 //! Along any solution of the model,

@@ -364,4 +364,36 @@ mod tests {
         assert_eq!(traj.samples.len(), 41);
         assert!(traj.energy_balance(robot).relative() < 1e-9);
     }
+
+    #[test]
+    fn fine_output_costs_no_extra_steps() {
+        // The damped linear arm against its closed form, sampled at 1 ms and at 10 us.
+        let c = 4e-3;
+        let (r, j1, j2, k) = linear_arm(c);
+        let mu = j1 * j2 / (j1 + j2);
+        let sigma = c / (2.0 * mu);
+        let wd = (k / mu - sigma * sigma).sqrt();
+        let run = |output_dt| {
+            let opts = SimOptions {
+                output_dt,
+                ..Default::default()
+            };
+            simulate(&r, &ZeroTorque, &[0.0, 0.1], &[0.0, 0.0], 2.0, &opts).unwrap()
+        };
+        let (coarse, fine) = (run(1e-3), run(1e-5));
+        assert_eq!(coarse.stats, fine.stats);
+        assert_eq!(fine.samples.len(), 200_001);
+        assert!(fine.stats.accepted * 100 < fine.samples.len());
+        let mut worst = 0.0_f64;
+        for s in &fine.samples {
+            let e = 0.1 * (-sigma * s.t).exp();
+            let q2 = e * ((wd * s.t).cos() + sigma / wd * (wd * s.t).sin());
+            let qd2 = -e * (wd + sigma * sigma / wd) * (wd * s.t).sin();
+            worst = worst
+                .max((s.q[1] - q2).abs())
+                .max((s.qd[1] - qd2).abs() / wd);
+        }
+        assert!(worst < 1e-10, "worst error {worst:e}");
+        assert!(fine.energy_balance(&r).relative() < 1e-9);
+    }
 }
