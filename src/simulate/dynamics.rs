@@ -1,6 +1,8 @@
 //! Forward dynamics: `M qdd = tau - b - g - K q - C qd`, solved by Cholesky.
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use std::ops::Range;
+
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
 use super::error::{MassMatrixProblem, SimError, check_len};
 use crate::robot::FlatRobot;
@@ -48,14 +50,8 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
         })
     }
 
-    /// Accelerations into `qdd`; leaves `g(q)` in `self.g`. Slices must have the right lengths.
-    pub(super) fn accel(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-        qdd: &mut [f64],
-    ) -> Result<(), MassMatrixProblem> {
+    /// Evaluates `M`, `b` and `g` at `(q, qd)` and checks that `M` is finite and symmetric.
+    fn evaluate(&mut self, q: &[f64], qd: &[f64]) -> Result<(), MassMatrixProblem> {
         let n = self.n;
         self.robot.mass_matrix(q, &mut self.m);
         self.robot.coriolis(q, qd, &mut self.b);
@@ -74,23 +70,79 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
                 }
             }
         }
-        let mat = DMatrix::from_row_slice(n, n, &self.m);
+        Ok(())
+    }
+
+    /// Cholesky factorisation of the diagonal block `rows x rows` of the last `M`, with every
+    /// pivot required to be clearly positive.
+    fn factor(&self, rows: Range<usize>) -> Result<Cholesky<f64, Dyn>, MassMatrixProblem> {
+        let (n, first, size) = (self.n, rows.start, rows.len());
+        let mat = DMatrix::from_fn(size, size, |r, c| self.m[(first + r) * n + first + c]);
         let chol = Cholesky::new(mat).ok_or(MassMatrixProblem::NotPositiveDefinite)?;
-        {
-            let l = chol.l_dirty();
-            for j in 0..n {
-                let pivot = l[(j, j)];
-                if pivot.is_nan() || pivot * pivot <= 1e-12 * self.m[j * n + j] {
-                    return Err(MassMatrixProblem::NotPositiveDefinite);
-                }
+        let l = chol.l_dirty();
+        for j in 0..size {
+            let pivot = l[(j, j)];
+            if pivot.is_nan() || pivot * pivot <= 1e-12 * self.m[(first + j) * (n + 1)] {
+                return Err(MassMatrixProblem::NotPositiveDefinite);
             }
         }
-        let mut rhs = DVector::from_fn(n, |i, _| {
+        Ok(chol)
+    }
+
+    /// Generalised force on joint `i` from gravity, Coriolis, spring and damper, moved to the
+    /// right-hand side: `-b_i - g_i - k_i q_i - c_i qd_i`.
+    fn passive_force(&self, i: usize, q: &[f64], qd: &[f64]) -> f64 {
+        -self.b[i] - self.g[i] - self.k[i] * q[i] - self.c[i] * qd[i]
+    }
+
+    /// Accelerations into `qdd`; leaves `g(q)` in `self.g`. Slices must have the right lengths.
+    pub(super) fn accel(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), MassMatrixProblem> {
+        self.evaluate(q, qd)?;
+        let chol = self.factor(0..self.n)?;
+        let mut rhs = DVector::from_fn(self.n, |i, _| {
             let t = if i < self.motors { tau[i] } else { 0.0 };
-            t - self.b[i] - self.g[i] - self.k[i] * q[i] - self.c[i] * qd[i]
+            t + self.passive_force(i, q, qd)
         });
         chol.solve_mut(&mut rhs);
         qdd.copy_from_slice(rhs.as_slice());
+        Ok(())
+    }
+
+    /// Hybrid dynamics: with the motor accelerations in `qdd[..n-p]`, the passive ones into
+    /// `qdd[n-p..]` and the motor torques that realise them into `tau`; leaves `g(q)` in
+    /// `self.g`. Slices must have the right lengths.
+    pub(super) fn accel_prescribed(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &mut [f64],
+        tau: &mut [f64],
+    ) -> Result<(), MassMatrixProblem> {
+        self.evaluate(q, qd)?;
+        let (n, m) = (self.n, self.motors);
+        let row = |i: usize| &self.m[i * n..(i + 1) * n];
+        if m < n {
+            // M_pp qdd_p = -b_p - g_p - K q_p - C qd_p - M_pm qdd_m
+            let chol = self.factor(m..n)?;
+            let mut rhs = DVector::from_fn(n - m, |r, _| {
+                let i = m + r;
+                let coupling: f64 = row(i)[..m].iter().zip(&qdd[..m]).map(|(a, b)| a * b).sum();
+                self.passive_force(i, q, qd) - coupling
+            });
+            chol.solve_mut(&mut rhs);
+            qdd[m..].copy_from_slice(rhs.as_slice());
+        }
+        // tau_m = M_mm qdd_m + M_mp qdd_p + b_m + g_m
+        for (i, t) in tau.iter_mut().enumerate().take(m) {
+            let inertial: f64 = row(i).iter().zip(&*qdd).map(|(a, b)| a * b).sum();
+            *t = inertial + self.b[i] + self.g[i];
+        }
         Ok(())
     }
 }
@@ -111,6 +163,31 @@ pub fn forward_dynamics<R: FlatRobot + ?Sized>(
     check_len("qdd", model.n, qdd.len())?;
     model
         .accel(q, qd, tau_motor, qdd)
+        .map_err(|problem| SimError::MassMatrix { t: None, problem })
+}
+
+/// Hybrid dynamics of a prescribed motor motion: given the joint state `(q, qd)` (length `n`)
+/// and the motor accelerations in `qdd[..n-p]`, writes the passive accelerations into
+/// `qdd[n-p..]` and the motor torques that realise the motion into `tau_motor` (length `n - p`).
+///
+/// With `M` partitioned into motor (`m`) and passive (`p`) blocks, the passive rows of the model
+/// give `M_pp qdd_p = -b_p - g_p - K q_p - C qd_p - M_pm qdd_m`, solved by Cholesky of `M_pp`,
+/// and the motor rows `tau_m = M_mm qdd_m + M_mp qdd_p + b_m + g_m`. `M` must be finite and
+/// symmetric and `M_pp` positive definite ([`SimError::MassMatrix`]).
+pub fn hybrid_dynamics<R: FlatRobot + ?Sized>(
+    robot: &R,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &mut [f64],
+    tau_motor: &mut [f64],
+) -> Result<(), SimError> {
+    let mut model = Model::new(robot)?;
+    check_len("q", model.n, q.len())?;
+    check_len("qd", model.n, qd.len())?;
+    check_len("qdd", model.n, qdd.len())?;
+    check_len("tau_motor", model.motors, tau_motor.len())?;
+    model
+        .accel_prescribed(q, qd, qdd, tau_motor)
         .map_err(|problem| SimError::MassMatrix { t: None, problem })
 }
 

@@ -53,6 +53,16 @@ pub enum SimError {
         /// Its value.
         value: f64,
     },
+    /// A gain of a [`Servo`](super::Servo) is not finite or is negative.
+    #[error("servo gain {gain} of joint {joint} is {value}; it must be finite and >= 0")]
+    ServoGain {
+        /// `"KP"` or `"KD"`.
+        gain: &'static str,
+        /// 1-based number of the motor joint.
+        joint: usize,
+        /// The gain.
+        value: f64,
+    },
     /// Output times are not finite, not sorted, or start before the initial time.
     #[error("output times must be finite, sorted, and not before the initial time")]
     BadOutputTimes,
@@ -147,6 +157,14 @@ mod tests {
                     value: -1.0,
                 },
                 "invalid rtol (finite, >= 0): -1",
+            ),
+            (
+                SimError::ServoGain {
+                    gain: "KD",
+                    joint: 2,
+                    value: -0.5,
+                },
+                "servo gain KD of joint 2 is -0.5; it must be finite and >= 0",
             ),
             (
                 SimError::BadOutputTimes,

@@ -1,17 +1,28 @@
-//! Motor torques as a function of time: the [`TorqueInput`] trait and the inputs it ships with.
+//! What drives a simulation: motor torques ([`TorqueInput`] and the inputs it ships with), or a
+//! prescribed motion of the motor joints ([`MotorReference`]).
 
 use super::error::{SimError, check_len};
 
-/// Motor torques as a function of time.
+/// Motor torques as a function of time, and optionally of the state (feedback).
 ///
-/// Closures `Fn(f64, &mut [f64])` implement it with no breakpoints. The integrator evaluates
-/// [`TorqueInput::torques`] on each interval between consecutive breakpoints only at times
+/// Closures `Fn(f64, &mut [f64])` implement it with no breakpoints. The simulator asks for the
+/// torques through [`TorqueInput::torques_with_state`], which by default ignores the state and
+/// calls [`TorqueInput::torques`]; a feedback law such as [`Servo`](super::Servo) overrides it.
+/// The integrator evaluates the input on each interval between consecutive breakpoints only at times
 /// strictly inside it (a time within one ulp of a breakpoint is moved inside), so an input may
 /// jump at a breakpoint and the value it returns exactly there does not matter to the
 /// integration; it only appears in the recorded samples.
 pub trait TorqueInput {
     /// Writes the motor torques at time `t` into `tau` (length `n - p`; it arrives zeroed).
     fn torques(&self, t: f64, tau: &mut [f64]);
+
+    /// Writes the motor torques at time `t` and joint state `(q, qd)` (each of length `n`, all
+    /// joints) into `tau` (length `n - p`; it arrives zeroed). This is what the simulator calls.
+    /// Default: [`TorqueInput::torques`], independent of the state.
+    fn torques_with_state(&self, t: f64, q: &[f64], qd: &[f64], tau: &mut [f64]) {
+        let _ = (q, qd);
+        self.torques(t, tau);
+    }
 
     /// Sorted times at which the torques may be discontinuous or have a kink (for example the
     /// end of the motion `t_f`, or the knots of a sampled profile); the integrator restarts at
@@ -20,8 +31,8 @@ pub trait TorqueInput {
         &[]
     }
 
-    /// Number of torques the input provides, if it knows; [`simulate`](super::simulate) then checks it against
-    /// the robot's number of motors. Default: `None`.
+    /// Number of torques the input provides, if it knows; [`simulate`](super::simulate) then
+    /// checks it against the robot's number of motors. Default: `None`.
     fn motors(&self) -> Option<usize> {
         None
     }
@@ -53,15 +64,7 @@ pub struct WithBreakpoints<I> {
 impl<I: TorqueInput> WithBreakpoints<I> {
     /// `input` with `extra` breakpoints added to its own (non-finite ones are dropped).
     pub fn new(input: I, extra: &[f64]) -> Self {
-        let mut breakpoints: Vec<f64> = input
-            .breakpoints()
-            .iter()
-            .chain(extra)
-            .copied()
-            .filter(|t| t.is_finite())
-            .collect();
-        breakpoints.sort_by(f64::total_cmp);
-        breakpoints.dedup();
+        let breakpoints = merge_breakpoints(input.breakpoints(), extra);
         Self { input, breakpoints }
     }
 
@@ -76,12 +79,61 @@ impl<I: TorqueInput> TorqueInput for WithBreakpoints<I> {
         self.input.torques(t, tau);
     }
 
+    fn torques_with_state(&self, t: f64, q: &[f64], qd: &[f64], tau: &mut [f64]) {
+        self.input.torques_with_state(t, q, qd, tau);
+    }
+
     fn breakpoints(&self) -> &[f64] {
         &self.breakpoints
     }
 
     fn motors(&self) -> Option<usize> {
         self.input.motors()
+    }
+}
+
+/// The finite times of `a` and `b`, sorted, without duplicates.
+pub(super) fn merge_breakpoints(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = a
+        .iter()
+        .chain(b)
+        .copied()
+        .filter(|t| t.is_finite())
+        .collect();
+    out.sort_by(f64::total_cmp);
+    out.dedup();
+    out
+}
+
+/// A prescribed motion of the motor joints `1..=n-p`: their angles, velocities and
+/// accelerations as functions of time.
+///
+/// It is the reference of a [`Servo`](super::Servo) (which reads `q` and `qd`) and the motion
+/// that [`simulate_prescribed`](super::simulate_prescribed) imposes exactly (which also reads
+/// `qdd`). Closures `Fn(f64, &mut [f64], &mut [f64], &mut [f64])` (`t, q, qd, qdd`) implement
+/// it with no breakpoints. Breakpoints have the meaning they have for a [`TorqueInput`]: the
+/// integrator stops there, so `qdd` may jump at one.
+pub trait MotorReference {
+    /// Writes `q`, `qd` and `qdd` of the motor joints at time `t` (each of length `n - p`; they
+    /// arrive zeroed).
+    fn motor_state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]);
+
+    /// Sorted times at which the motion may be non-smooth (for example where `qdd` jumps).
+    /// Default: none.
+    fn breakpoints(&self) -> &[f64] {
+        &[]
+    }
+
+    /// Number of motor joints the motion describes, if it knows; it is checked against the
+    /// robot. Default: `None`.
+    fn motors(&self) -> Option<usize> {
+        None
+    }
+}
+
+impl<F: Fn(f64, &mut [f64], &mut [f64], &mut [f64])> MotorReference for F {
+    fn motor_state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        self(t, q, qd, qdd)
     }
 }
 

@@ -22,6 +22,16 @@
 //! [`simulate`] uses it on the state `[q, qd, W_motor, D_damper, W_gravity]`: the energy
 //! integrals are integrated as extra ODE states, so they are as accurate as the motion itself.
 //!
+//! # Feedback and prescribed motion
+//! An input may depend on the state: the simulator asks for torques through
+//! [`TorqueInput::torques_with_state`]. [`Servo`] is such an input, a PD loop on the motor joints
+//! around a feedforward torque that follows a [`MotorReference`] (`q`, `qd`, `qdd` of the motor
+//! joints as functions of time). [`simulate_prescribed`] is the limit of an infinitely stiff
+//! servo, ideal position control: the motor joints follow the reference exactly, the passive
+//! joints are solved from the passive rows of the model ([`hybrid_dynamics`]), and the motor
+//! torques that realise the motion are recorded in the same [`Trajectory`] as a simulation under
+//! torques, so everything that reads trajectories works on both.
+//!
 //! # Energy ledger
 //! Along any solution of the model,
 //!
@@ -48,13 +58,19 @@ mod energy;
 mod error;
 mod input;
 mod integrator;
+mod prescribed;
 mod run;
+mod servo;
 #[cfg(test)]
 mod test_util;
 
-pub use dynamics::forward_dynamics;
+pub use dynamics::{forward_dynamics, hybrid_dynamics};
 pub use energy::{Energy, EnergyBalance, elastic_energy, kinetic_energy, potential_energy};
 pub use error::{MassMatrixProblem, SimError};
-pub use input::{AfterEnd, SampledProfile, TorqueInput, WithBreakpoints, ZeroTorque};
+pub use input::{
+    AfterEnd, MotorReference, SampledProfile, TorqueInput, WithBreakpoints, ZeroTorque,
+};
 pub use integrator::{IntegratorOptions, Stats, integrate};
+pub use prescribed::simulate_prescribed;
 pub use run::{MAX_SAMPLES, Sample, SimOptions, Trajectory, simulate};
+pub use servo::Servo;

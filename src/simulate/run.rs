@@ -1,12 +1,13 @@
-//! [`simulate`]: the model integrated from an initial state under a [`TorqueInput`].
+//! [`simulate`]: the model integrated from an initial state under a [`TorqueInput`]; the options,
+//! output grid and samples it shares with [`simulate_prescribed`](super::simulate_prescribed).
 
 use super::dynamics::Model;
-use super::error::{SimError, check_len};
+use super::error::{MassMatrixProblem, SimError, check_len};
 use super::input::TorqueInput;
 use super::integrator::{IntegratorOptions, Stats, integrate};
 use crate::robot::FlatRobot;
 
-/// Options of [`simulate`].
+/// Options of [`simulate`] and [`simulate_prescribed`](super::simulate_prescribed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimOptions {
     /// Integrator tolerances and limits.
@@ -25,7 +26,7 @@ impl Default for SimOptions {
     }
 }
 
-/// The most output samples [`simulate`] will produce.
+/// The most output samples a simulation will produce.
 pub const MAX_SAMPLES: usize = 100_000_000;
 
 /// One output sample of a simulation.
@@ -37,7 +38,8 @@ pub struct Sample {
     pub q: Vec<f64>,
     /// Joint velocities (length `n`), rad/s.
     pub qd: Vec<f64>,
-    /// Motor torques at `t` (length `n - p`), N m, as the input gives them at `t`.
+    /// Motor torques at `t` (length `n - p`), N m, as the input gives them at `t` and the
+    /// sample's state (for a prescribed motion: the torques that realise it).
     pub tau: Vec<f64>,
     /// Motor work `∫ tau . qd_motor dt` from the start, J.
     pub motor_work: f64,
@@ -47,7 +49,8 @@ pub struct Sample {
     /// energy as the robot's `g` implies it.
     pub gravity_work: f64,
 }
-/// The result of [`simulate`].
+
+/// The result of [`simulate`] or [`simulate_prescribed`](super::simulate_prescribed).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
     /// Output samples at the requested times.
@@ -71,8 +74,8 @@ impl Trajectory {
     }
 }
 
-/// The output times of [`simulate`]: `i * dt` for `i = 0, 1, ...` up to `t_end`, and `t_end`.
-fn output_times(t_end: f64, dt: f64) -> Result<Vec<f64>, SimError> {
+/// The output times of a simulation: `i * dt` for `i = 0, 1, ...` up to `t_end`, and `t_end`.
+pub(super) fn output_times(t_end: f64, dt: f64) -> Result<Vec<f64>, SimError> {
     if !(t_end.is_finite() && t_end >= 0.0) {
         return Err(SimError::InvalidArgument {
             what: "t_end (finite, >= 0)",
@@ -103,12 +106,45 @@ fn output_times(t_end: f64, dt: f64) -> Result<Vec<f64>, SimError> {
     Ok(times)
 }
 
+/// The initial ODE state: the parts (positions, velocities) followed by the three ledger
+/// integrals at zero; every value must be finite.
+pub(super) fn initial_state(parts: &[&[f64]]) -> Result<Vec<f64>, SimError> {
+    let mut y0: Vec<f64> = parts.iter().flat_map(|p| p.iter().copied()).collect();
+    if let Some(bad) = y0.iter().find(|v| !v.is_finite()) {
+        return Err(SimError::InvalidArgument {
+            what: "initial state (finite)",
+            value: *bad,
+        });
+    }
+    y0.extend_from_slice(&[0.0; 3]);
+    Ok(y0)
+}
+
+/// Rates of the ledger integrals `[W_motor, D_damper, W_gravity]`: `tau . qd_motor`,
+/// `sum c_j qd_j^2` and `g . qd` (`qd` and `damping`, `gravity` over all joints).
+pub(super) fn ledger_rates(tau: &[f64], qd: &[f64], damping: &[f64], gravity: &[f64]) -> [f64; 3] {
+    [
+        tau.iter().zip(qd).map(|(a, b)| a * b).sum(),
+        damping.iter().zip(qd).map(|(c, v)| c * v * v).sum(),
+        gravity.iter().zip(qd).map(|(g, v)| g * v).sum(),
+    ]
+}
+
+/// The error for an unusable mass matrix at time `t`.
+pub(super) fn mass_matrix_at(t: f64) -> impl Fn(MassMatrixProblem) -> SimError {
+    move |problem| SimError::MassMatrix {
+        t: Some(t),
+        problem,
+    }
+}
+
 /// Simulates `robot` from `(q0, qd0)` at `t = 0` to `t_end` under the motor torques of `input`,
 /// with samples every `options.output_dt` (and at `t_end`).
 ///
 /// `q0` and `qd0` have length `n`; the input provides `n - p` torques (checked when it reports
-/// [`TorqueInput::motors`]). See the [module documentation](crate::simulate) for the model and the energy
-/// ledger.
+/// [`TorqueInput::motors`]) and is evaluated with the state
+/// ([`TorqueInput::torques_with_state`]), so feedback laws work. See the
+/// [module documentation](crate::simulate) for the model and the energy ledger.
 pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     robot: &R,
     input: &I,
@@ -125,35 +161,17 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
         check_len("input torques", motors, m)?;
     }
     let times = output_times(t_end, options.output_dt)?;
-    let mut y0 = Vec::with_capacity(2 * n + 3);
-    y0.extend_from_slice(q0);
-    y0.extend_from_slice(qd0);
-    y0.extend_from_slice(&[0.0; 3]);
-    if let Some(bad) = y0.iter().find(|v| !v.is_finite()) {
-        return Err(SimError::InvalidArgument {
-            what: "initial state (finite)",
-            value: *bad,
-        });
-    }
-    let damping = model.c.clone();
+    let y0 = initial_state(&[q0, qd0])?;
     let mut tau = vec![0.0; motors];
     let rhs = |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), SimError> {
-        let (q, rest) = y.split_at(n);
-        let qd = &rest[..n];
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
         tau.fill(0.0);
-        input.torques(t, &mut tau);
+        input.torques_with_state(t, q, qd, &mut tau);
         let (dq, rest) = dy.split_at_mut(n);
         let (dqd, ledger) = rest.split_at_mut(n);
-        model
-            .accel(q, qd, &tau, dqd)
-            .map_err(|problem| SimError::MassMatrix {
-                t: Some(t),
-                problem,
-            })?;
+        model.accel(q, qd, &tau, dqd).map_err(mass_matrix_at(t))?;
         dq.copy_from_slice(qd);
-        ledger[0] = tau.iter().zip(qd).map(|(a, b)| a * b).sum();
-        ledger[1] = damping.iter().zip(qd).map(|(c, v)| c * v * v).sum();
-        ledger[2] = model.g.iter().zip(qd).map(|(g, v)| g * v).sum();
+        ledger.copy_from_slice(&ledger_rates(&tau, qd, &model.c, &model.g));
         if dy.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
@@ -162,12 +180,13 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     };
     let mut samples = Vec::with_capacity(times.len());
     let observer = |t: f64, y: &[f64]| {
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
         let mut tau = vec![0.0; motors];
-        input.torques(t, &mut tau);
+        input.torques_with_state(t, q, qd, &mut tau);
         samples.push(Sample {
             t,
-            q: y[..n].to_vec(),
-            qd: y[n..2 * n].to_vec(),
+            q: q.to_vec(),
+            qd: qd.to_vec(),
             tau,
             motor_work: y[2 * n],
             damper_dissipation: y[2 * n + 1],

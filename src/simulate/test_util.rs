@@ -107,3 +107,92 @@ pub(super) fn three_link_vertical() -> ReferenceRobot {
         9.81,
     )
 }
+
+/// Rest-to-rest cubic motion of the motor joints from `start` to `end` over `[0, tf]`, then
+/// held: `qdd` jumps at `tf` (its one breakpoint).
+pub(super) struct Cubic {
+    pub(super) start: Vec<f64>,
+    pub(super) end: Vec<f64>,
+    pub(super) tf: [f64; 1],
+}
+
+impl Cubic {
+    pub(super) fn new(start: &[f64], end: &[f64], tf: f64) -> Self {
+        Self {
+            start: start.to_vec(),
+            end: end.to_vec(),
+            tf: [tf],
+        }
+    }
+
+    /// `[q, qd, qdd]` of motor `j` at `t` (at `tf` itself: the end of the cubic piece).
+    pub(super) fn joint(&self, j: usize, t: f64) -> [f64; 3] {
+        let tf = self.tf[0];
+        let d = self.end[j] - self.start[j];
+        if t > tf {
+            return [self.end[j], 0.0, 0.0];
+        }
+        let s = t.max(0.0) / tf;
+        [
+            self.start[j] + d * (3.0 * s * s - 2.0 * s * s * s),
+            d * (6.0 * s - 6.0 * s * s) / tf,
+            d * (6.0 - 12.0 * s) / (tf * tf),
+        ]
+    }
+}
+
+impl super::MotorReference for Cubic {
+    fn motor_state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        for j in 0..self.start.len() {
+            [q[j], qd[j], qdd[j]] = self.joint(j, t);
+        }
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        &self.tf
+    }
+
+    fn motors(&self) -> Option<usize> {
+        Some(self.start.len())
+    }
+}
+
+/// Classical fixed-step Runge-Kutta 4 from `t0` over `steps` steps of `h`: an integrator
+/// independent of the one under test. Returns the state after every step (index 0: `y0`).
+pub(super) fn rk4(
+    f: impl Fn(f64, &[f64], &mut [f64]),
+    t0: f64,
+    y0: &[f64],
+    h: f64,
+    steps: usize,
+) -> Vec<Vec<f64>> {
+    let n = y0.len();
+    let mut out = vec![y0.to_vec()];
+    let mut y = y0.to_vec();
+    let (mut k1, mut k2, mut k3, mut k4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut tmp = vec![0.0; n];
+    for i in 0..steps {
+        let t = t0 + i as f64 * h;
+        f(t, &y, &mut k1);
+        tmp.iter_mut()
+            .zip(&y)
+            .zip(&k1)
+            .for_each(|((x, y), k)| *x = y + 0.5 * h * k);
+        f(t + 0.5 * h, &tmp, &mut k2);
+        tmp.iter_mut()
+            .zip(&y)
+            .zip(&k2)
+            .for_each(|((x, y), k)| *x = y + 0.5 * h * k);
+        f(t + 0.5 * h, &tmp, &mut k3);
+        tmp.iter_mut()
+            .zip(&y)
+            .zip(&k3)
+            .for_each(|((x, y), k)| *x = y + h * k);
+        f(t + h, &tmp, &mut k4);
+        for j in 0..n {
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        out.push(y.clone());
+    }
+    out
+}
