@@ -194,8 +194,9 @@ pub fn hybrid_dynamics<R: FlatRobot + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{Link, Spec};
-    use crate::simulate::test_util::link;
+    use crate::reference;
+    use crate::robot::{Link, PassiveJoint, Spec};
+    use crate::simulate::test_util::{link, robot};
     use crate::simulate::{ZeroTorque, simulate};
 
     /// A robot whose mass matrix is whatever the test says.
@@ -275,5 +276,76 @@ mod tests {
         let mut qdd = [0.0; 2];
         forward_dynamics(&good, &[0.0; 2], &[0.0; 2], &[3.0, 0.0], &mut qdd).unwrap();
         assert!((qdd[0] - 2.0).abs() < 1e-15 && (qdd[1] + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn hybrid_dynamics_agrees_with_newton_euler() {
+        let links = [
+            link(1.2, 0.02, 0.4, 0.18, 0.0, 0.0),
+            link(0.8, 0.01, 0.3, 0.12, 0.3, 0.05),
+            link(0.4, 0.004, 0.2, 0.07, 0.1, 0.03),
+        ];
+        let (k, c) = ([3.0, 1.5], [0.02, 0.05]);
+        let springs = [
+            PassiveJoint {
+                stiffness: k[0],
+                damping: c[0],
+            },
+            PassiveJoint {
+                stiffness: k[1],
+                damping: c[1],
+            },
+        ];
+        let (q, qd) = ([0.3, -0.7, 0.4], [1.1, -0.4, 2.0]);
+        // p = 0, 1, 2: fully actuated, one and two passive joints.
+        for p in 0..=2 {
+            let r = robot(&links, &springs[..p], 9.81);
+            let m = 3 - p;
+            let mut qdd = [2.5, -1.5, 0.7];
+            let mut tau = vec![0.0; m];
+            hybrid_dynamics(&r, &q, &qd, &mut qdd, &mut tau).unwrap();
+            assert_eq!(
+                &qdd[..m],
+                &[2.5, -1.5, 0.7][..m],
+                "motor accelerations are inputs"
+            );
+            // Newton-Euler at the completed accelerations: the motor torques, and on each
+            // passive joint exactly the spring and damper torque.
+            let id = reference::inverse_dynamics_checked(&r.spec(), &q, &qd, &qdd).unwrap();
+            for i in 0..3 {
+                let want = if i < m {
+                    tau[i]
+                } else {
+                    -k[i - m] * q[i] - c[i - m] * qd[i]
+                };
+                assert!(
+                    (id[i] - want).abs() < 1e-12 * (1.0 + want.abs()),
+                    "p {p} joint {i}"
+                );
+            }
+            // The forward dynamics under those torques gives the same accelerations.
+            let mut back = [0.0; 3];
+            forward_dynamics(&r, &q, &qd, &tau, &mut back).unwrap();
+            for (a, b) in back.iter().zip(&qdd) {
+                assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "p {p}");
+            }
+        }
+        let r = robot(&links, &springs[..1], 9.81);
+        let (mut qdd, mut tau) = ([0.0; 3], [0.0; 2]);
+        assert!(matches!(
+            hybrid_dynamics(&r, &q, &qd, &mut qdd, &mut tau[..1]),
+            Err(SimError::Length {
+                what: "tau_motor",
+                ..
+            })
+        ));
+        let bad = Bad(vec![1.0, 0.5, 0.0, 1.0], vec![links[0]; 2]);
+        assert_eq!(
+            hybrid_dynamics(&bad, &[0.0; 2], &[0.0; 2], &mut [0.0; 2], &mut [0.0; 2]),
+            Err(SimError::MassMatrix {
+                t: None,
+                problem: MassMatrixProblem::NotSymmetric { row: 0, col: 1 }
+            })
+        );
     }
 }
