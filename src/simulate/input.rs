@@ -8,10 +8,11 @@ use super::error::{SimError, check_len};
 /// Closures `Fn(f64, &mut [f64])` implement it with no breakpoints. The simulator asks for the
 /// torques through [`TorqueInput::torques_with_state`], which by default ignores the state and
 /// calls [`TorqueInput::torques`]; a feedback law such as [`Servo`](super::Servo) overrides it.
-/// The integrator evaluates the input on each interval between consecutive breakpoints only at times
-/// strictly inside it (a time within one ulp of a breakpoint is moved inside), so an input may
-/// jump at a breakpoint and the value it returns exactly there does not matter to the
-/// integration; it only appears in the recorded samples.
+/// The integrator evaluates the input on each interval between consecutive breakpoints only at
+/// times strictly inside it (a time within one ulp of a breakpoint is moved inside), so an input
+/// may jump at a breakpoint and the value it returns exactly there does not matter to the
+/// integration; it only appears in the recorded samples. Between breakpoints the torques should
+/// be smooth in time and state: the integrator's accuracy rests on it.
 pub trait TorqueInput {
     /// Writes the motor torques at time `t` into `tau` (length `n - p`; it arrives zeroed).
     fn torques(&self, t: f64, tau: &mut [f64]);
