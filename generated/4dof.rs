@@ -22,10 +22,26 @@ impl Paper4dof {
     pub const BALANCE_TOLERANCE: f64 = 0.0001;
     /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
     /// `joints_from_flat_<law>`); others are evaluated by the runtime.
-    pub const LAWS: [::flatarm::Law; 3] = [
+    pub const LAWS: [::flatarm::Law; 7] = [
         ::flatarm::Law::Frictionless,
         ::flatarm::Law::FirstOrder,
         ::flatarm::Law::Exact,
+        ::flatarm::Law::Robust {
+            order: 2,
+            mode: ::flatarm::Mode::Torque,
+        },
+        ::flatarm::Law::Robust {
+            order: 2,
+            mode: ::flatarm::Mode::Position,
+        },
+        ::flatarm::Law::Robust {
+            order: 3,
+            mode: ::flatarm::Mode::Torque,
+        },
+        ::flatarm::Law::Robust {
+            order: 3,
+            mode: ::flatarm::Mode::Position,
+        },
     ];
     /// Highest derivative of the planned flat output that the law `frictionless` needs.
     pub const FRICTIONLESS_DERIVATIVES: usize = 4;
@@ -33,6 +49,14 @@ impl Paper4dof {
     pub const FIRST_ORDER_DERIVATIVES: usize = 5;
     /// Highest derivative of the planned flat output that the law `exact (damped flat output)` needs.
     pub const EXACT_DERIVATIVES: usize = 4;
+    /// Highest derivative of the planned flat output that the law `robust R = 2 (torque mode)` needs.
+    pub const ROBUST2_TORQUE_DERIVATIVES: usize = 6;
+    /// Highest derivative of the planned flat output that the law `robust R = 2 (position mode)` needs.
+    pub const ROBUST2_POSITION_DERIVATIVES: usize = 6;
+    /// Highest derivative of the planned flat output that the law `robust R = 3 (torque mode)` needs.
+    pub const ROBUST3_TORQUE_DERIVATIVES: usize = 8;
+    /// Highest derivative of the planned flat output that the law `robust R = 3 (position mode)` needs.
+    pub const ROBUST3_POSITION_DERIVATIVES: usize = 8;
     /// The links as described, from the base out.
     pub const LINKS: [::flatarm::Link; 4] = [
         ::flatarm::Link {
@@ -377,6 +401,406 @@ impl Paper4dof {
             ],
         ]
     }
+    /// Torque motor 3 passes to the balanced tail under the law robust of order 2 in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (motions.md §2), as a linear function of the derivatives of `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
+    #[inline]
+    #[must_use]
+    pub fn tail_torque_robust2_torque(z: &[f64; 7]) -> f64 {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
+            [
+                z_0
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_1
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_2,
+                z_1
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_2
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_3,
+                z_2
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_3
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_4,
+                z_3
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_4
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5,
+                z_4
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_5
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6,
+            ]
+        };
+        Self::tail_torque_exact(&w)
+    }
+    /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order 2 in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (motions.md §2): the tail torque, then the recursion from the tip.
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn motor_torques_robust2_torque(
+        z: &[f64; 7],
+        proximal: &[[f64; 3]; 2],
+    ) -> [f64; 3] {
+        Self::proximal_torques(proximal, Self::tail_torque_robust2_torque(z), 0.0)
+    }
+    /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the law robust of order 2 in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (motions.md §2): the proximal joints 1..=2 are the flat outputs y_2..=y_3, the tail follows from `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn joints_from_flat_robust2_torque(
+        z: &[f64; 7],
+        proximal: &[[f64; 3]; 2],
+    ) -> [[f64; 3]; 4] {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
+            [
+                z_0
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_1
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_2,
+                z_1
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_2
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_3,
+                z_2
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_3
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_4,
+                z_3
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_4
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5,
+                z_4
+                    + (Self::J_4 * Self::C_4 / Self::K_4
+                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
+                        * z_5
+                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6,
+            ]
+        };
+        Self::joints_from_flat_exact(&w, proximal)
+    }
+    /// Torque motor 3 passes to the balanced tail under the law robust of order 2 in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (motions.md §2), as a linear function of the derivatives of `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
+    #[inline]
+    #[must_use]
+    pub fn tail_torque_robust2_position(z: &[f64; 7]) -> f64 {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
+            [
+                z_0 + Self::C_4 / Self::K_4 * z_1 + Self::J_4 / Self::K_4 * z_2,
+                z_1 + Self::C_4 / Self::K_4 * z_2 + Self::J_4 / Self::K_4 * z_3,
+                z_2 + Self::C_4 / Self::K_4 * z_3 + Self::J_4 / Self::K_4 * z_4,
+                z_3 + Self::C_4 / Self::K_4 * z_4 + Self::J_4 / Self::K_4 * z_5,
+                z_4 + Self::C_4 / Self::K_4 * z_5 + Self::J_4 / Self::K_4 * z_6,
+            ]
+        };
+        Self::tail_torque_exact(&w)
+    }
+    /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order 2 in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (motions.md §2): the tail torque, then the recursion from the tip.
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn motor_torques_robust2_position(
+        z: &[f64; 7],
+        proximal: &[[f64; 3]; 2],
+    ) -> [f64; 3] {
+        Self::proximal_torques(proximal, Self::tail_torque_robust2_position(z), 0.0)
+    }
+    /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the law robust of order 2 in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (motions.md §2): the proximal joints 1..=2 are the flat outputs y_2..=y_3, the tail follows from `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn joints_from_flat_robust2_position(
+        z: &[f64; 7],
+        proximal: &[[f64; 3]; 2],
+    ) -> [[f64; 3]; 4] {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
+            [
+                z_0 + Self::C_4 / Self::K_4 * z_1 + Self::J_4 / Self::K_4 * z_2,
+                z_1 + Self::C_4 / Self::K_4 * z_2 + Self::J_4 / Self::K_4 * z_3,
+                z_2 + Self::C_4 / Self::K_4 * z_3 + Self::J_4 / Self::K_4 * z_4,
+                z_3 + Self::C_4 / Self::K_4 * z_4 + Self::J_4 / Self::K_4 * z_5,
+                z_4 + Self::C_4 / Self::K_4 * z_5 + Self::J_4 / Self::K_4 * z_6,
+            ]
+        };
+        Self::joints_from_flat_exact(&w, proximal)
+    }
+    /// Torque motor 3 passes to the balanced tail under the law robust of order 3 in torque mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_T` (motions.md §2), as a linear function of the derivatives of `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2 z`.
+    #[inline]
+    #[must_use]
+    pub fn tail_torque_robust3_torque(z: &[f64; 9]) -> f64 {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
+            let t1 = (Self::J_4 * Self::C_4 / Self::K_4
+                + Self::J_3 * Self::C_4 / Self::K_4)
+                * (Self::J_4 * Self::C_4 / Self::K_4 + Self::J_3 * Self::C_4 / Self::K_4)
+                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                + 2.0 * Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4);
+            [
+                z_0
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_1 + t1 * z_2
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_3
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_4,
+                z_1
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_2 + t1 * z_3
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_4
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_5,
+                z_2
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_3 + t1 * z_4
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_5
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_6,
+                z_3
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_4 + t1 * z_5
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_6
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_7,
+                z_4
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_5 + t1 * z_6
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_7
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_8,
+            ]
+        };
+        Self::tail_torque_exact(&w)
+    }
+    /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order 3 in torque mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_T` (motions.md §2): the tail torque, then the recursion from the tip.
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn motor_torques_robust3_torque(
+        z: &[f64; 9],
+        proximal: &[[f64; 3]; 2],
+    ) -> [f64; 3] {
+        Self::proximal_torques(proximal, Self::tail_torque_robust3_torque(z), 0.0)
+    }
+    /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the law robust of order 3 in torque mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_T` (motions.md §2): the proximal joints 1..=2 are the flat outputs y_2..=y_3, the tail follows from `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn joints_from_flat_robust3_torque(
+        z: &[f64; 9],
+        proximal: &[[f64; 3]; 2],
+    ) -> [[f64; 3]; 4] {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
+            let t1 = (Self::J_4 * Self::C_4 / Self::K_4
+                + Self::J_3 * Self::C_4 / Self::K_4)
+                * (Self::J_4 * Self::C_4 / Self::K_4 + Self::J_3 * Self::C_4 / Self::K_4)
+                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                + 2.0 * Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4);
+            [
+                z_0
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_1 + t1 * z_2
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_3
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_4,
+                z_1
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_2 + t1 * z_3
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_4
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_5,
+                z_2
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_3 + t1 * z_4
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_5
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_6,
+                z_3
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_4 + t1 * z_5
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_6
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_7,
+                z_4
+                    + 2.0
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) * z_5 + t1 * z_6
+                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
+                        * (Self::J_4 * Self::C_4 / Self::K_4
+                            + Self::J_3 * Self::C_4 / Self::K_4)
+                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_7
+                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
+                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
+                        * z_8,
+            ]
+        };
+        Self::joints_from_flat_exact(&w, proximal)
+    }
+    /// Torque motor 3 passes to the balanced tail under the law robust of order 3 in position mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_P` (motions.md §2), as a linear function of the derivatives of `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2 z`.
+    #[inline]
+    #[must_use]
+    pub fn tail_torque_robust3_position(z: &[f64; 9]) -> f64 {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
+            let t1 = Self::C_4 * Self::C_4 / Self::K_4 / Self::K_4
+                + 2.0 * Self::J_4 / Self::K_4;
+            [
+                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 * z_2
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_4,
+                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 * z_3
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_5,
+                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 * z_4
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_6,
+                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 * z_5
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_7,
+                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 * z_6
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_8,
+            ]
+        };
+        Self::tail_torque_exact(&w)
+    }
+    /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order 3 in position mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_P` (motions.md §2): the tail torque, then the recursion from the tip.
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn motor_torques_robust3_position(
+        z: &[f64; 9],
+        proximal: &[[f64; 3]; 2],
+    ) -> [f64; 3] {
+        Self::proximal_torques(proximal, Self::tail_torque_robust3_position(z), 0.0)
+    }
+    /// Joint states `[q, qd, qdd]` of every joint from the flat outputs under the law robust of order 3 in position mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_P` (motions.md §2): the proximal joints 1..=2 are the flat outputs y_2..=y_3, the tail follows from `z`.
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped flat output, `TH_4 = (k_4 + c_4 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2 z`.
+    ///
+    /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
+    #[inline]
+    #[must_use]
+    pub fn joints_from_flat_robust3_position(
+        z: &[f64; 9],
+        proximal: &[[f64; 3]; 2],
+    ) -> [[f64; 3]; 4] {
+        let w = {
+            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
+            let t1 = Self::C_4 * Self::C_4 / Self::K_4 / Self::K_4
+                + 2.0 * Self::J_4 / Self::K_4;
+            [
+                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 * z_2
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_4,
+                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 * z_3
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_5,
+                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 * z_4
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_6,
+                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 * z_5
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_7,
+                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 * z_6
+                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
+                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_8,
+            ]
+        };
+        Self::joints_from_flat_exact(&w, proximal)
+    }
 }
 impl ::flatarm::FlatRobot for Paper4dof {
     fn spec(&self) -> ::flatarm::Spec<'_> {
@@ -449,6 +873,42 @@ impl ::flatarm::FlatRobot for Paper4dof {
                     &Self::motor_torques_exact(&::flatarm::math::array(z), &prox),
                 )
             }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
+                ::flatarm::math::copy_into(
+                    tau,
+                    &Self::motor_torques_robust2_torque(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
+                ::flatarm::math::copy_into(
+                    tau,
+                    &Self::motor_torques_robust2_position(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Torque } => {
+                ::flatarm::math::copy_into(
+                    tau,
+                    &Self::motor_torques_robust3_torque(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Position } => {
+                ::flatarm::math::copy_into(
+                    tau,
+                    &Self::motor_torques_robust3_position(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
             _ => return false,
         }
         true
@@ -484,6 +944,42 @@ impl ::flatarm::FlatRobot for Paper4dof {
                 ::flatarm::math::copy_rows(
                     joints,
                     &Self::joints_from_flat_exact(&::flatarm::math::array(z), &prox),
+                )
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
+                ::flatarm::math::copy_rows(
+                    joints,
+                    &Self::joints_from_flat_robust2_torque(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
+                ::flatarm::math::copy_rows(
+                    joints,
+                    &Self::joints_from_flat_robust2_position(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Torque } => {
+                ::flatarm::math::copy_rows(
+                    joints,
+                    &Self::joints_from_flat_robust3_torque(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Position } => {
+                ::flatarm::math::copy_rows(
+                    joints,
+                    &Self::joints_from_flat_robust3_position(
+                        &::flatarm::math::array(z),
+                        &prox,
+                    ),
                 )
             }
             _ => return false,

@@ -22,6 +22,8 @@ passive_joints:
   - joint: 2
     stiffness: 2.6e-3  # N m/rad (Table II)
     damping: 1.87e-5   # N m s/rad (Table II)
+# Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
+robust_orders: [2, 3]
 motion:                # Table II: q1 0 -> 180 deg, q2 0 -> 0, t_f = 0.6 s (for reports)
   from: [0, 0]
   to: [180, 0]

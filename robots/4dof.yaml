@@ -22,6 +22,8 @@ links:
   - { mass: 1.74e-2, inertia: 3.5e-5, length: 0.08, com: 0.0 }
 passive_joints:
   - { joint: 4, stiffness: 2.6e-3, damping: 1.87e-5 }
+# Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
+robust_orders: [2, 3]
 motion:                # section 5: t_f = 0.5 s (for reports)
   from: [-20, -20, -20, 0]
   to: [185, 35, 20, 0]

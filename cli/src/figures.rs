@@ -3,15 +3,16 @@
 //! the end of the motion, joint rotations, motor torques, the passive joint's residual
 //! oscillation), and a self-contained HTML datasheet.
 
-use flatarm::FlatRobot;
 use crate::datasheet::{
     self, BalanceRow, Constant, Datasheet, Equation, Figure, LinkRow, PassiveRow, VibrationRow,
 };
-use crate::dynamic::DynamicRobot;
+use crate::plot::{self, Plot, Series};
+use flatarm::FlatRobot;
 use flatarm::job::{self, Job, Metrics, Outcome};
 use flatarm::laws::{self, Law};
 use flatarm::plan::Plan;
-use crate::plot::{self, Plot, Series};
+use flatarm_codegen::Model;
+use flatarm_codegen::model::Robot;
 use std::path::{Path, PathBuf};
 
 /// One torque law at one `y1` degree.
@@ -67,6 +68,36 @@ pub struct MotionSpec {
     pub window: f64,
 }
 
+/// The motion to report on: the one given, else the description's `motion` section, each of
+/// `from`, `to` and `time` on its own.
+pub fn motion_of(
+    r: &Robot,
+    from: Option<Vec<f64>>,
+    to: Option<Vec<f64>>,
+    time: Option<f64>,
+    window: f64,
+) -> Result<MotionSpec, String> {
+    let given = r.motion.as_ref();
+    let missing = |what: &str| {
+        format!(
+            "{}: give --{what} (or a `motion` section in the YAML, see docs/robot-format.md)",
+            r.file
+        )
+    };
+    Ok(MotionSpec {
+        from_deg: from
+            .or_else(|| given.map(|m| m.from_deg.clone()))
+            .ok_or_else(|| missing("from"))?,
+        to_deg: to
+            .or_else(|| given.map(|m| m.to_deg.clone()))
+            .ok_or_else(|| missing("to"))?,
+        time: time
+            .or_else(|| given.map(|m| m.time))
+            .ok_or_else(|| missing("time"))?,
+        window,
+    })
+}
+
 /// What a report produced.
 #[derive(Debug)]
 pub struct Report {
@@ -86,13 +117,13 @@ fn deg(v: &[f64]) -> Vec<f64> {
 
 /// Plans and simulates every scenario and writes `out/<name>/` (SVGs and `datasheet.html`).
 pub fn report(
-    robot: &DynamicRobot,
+    robot: &dyn FlatRobot,
+    model: &Model,
     motion: &MotionSpec,
     scenarios: &[Scenario],
     out: &Path,
 ) -> Result<Report, String> {
     let spec = robot.spec();
-    let model = robot.model();
     let name = model.robot.name.clone();
     let (n, m) = (spec.dof(), spec.motors());
     for (what, v) in [("from", &motion.from_deg), ("to", &motion.to_deg)] {
@@ -292,6 +323,7 @@ pub fn report(
     }
     let sheet = sheet(
         robot,
+        model,
         motion,
         &runs,
         figures.into_iter().map(|(_, f)| f).collect(),
@@ -319,12 +351,12 @@ fn figure(p: &Plot, caption: &str) -> Result<Figure, String> {
 }
 
 fn sheet(
-    robot: &DynamicRobot,
+    robot: &dyn FlatRobot,
+    model: &Model,
     motion: &MotionSpec,
     runs: &[(Scenario, Outcome)],
     plots: Vec<Figure>,
 ) -> Result<Datasheet, String> {
-    let model = robot.model();
     let r = &model.robot;
     let spec = robot.spec();
     let m0 = spec.motors();

@@ -6,6 +6,17 @@ use flatarm::laws::Law;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// A CSV file that cannot be read or written, with the file and line in the message.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct CsvError(pub String);
+
+impl From<String> for CsvError {
+    fn from(s: String) -> Self {
+        CsvError(s)
+    }
+}
+
 /// Parses `frictionless`, `first-order`, `order:M` or `exact`.
 pub fn parse_law(s: &str) -> Result<Law, String> {
     match s {
@@ -23,8 +34,8 @@ pub fn parse_law(s: &str) -> Result<Law, String> {
 }
 
 /// Writes a torque profile as CSV with the header `t,tau_1,...,tau_m` (s, N m).
-pub fn write_profile(path: &Path, t: &[f64], tau: &[Vec<f64>]) -> Result<(), String> {
-    let err = |e: csv::Error| format!("cannot write {}: {e}", path.display());
+pub fn write_profile(path: &Path, t: &[f64], tau: &[Vec<f64>]) -> Result<(), CsvError> {
+    let err = |e: csv::Error| CsvError(format!("cannot write {}: {e}", path.display()));
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     let m = tau.first().map_or(0, Vec::len);
     let header: Vec<String> = std::iter::once("t".to_string())
@@ -38,7 +49,7 @@ pub fn write_profile(path: &Path, t: &[f64], tau: &[Vec<f64>]) -> Result<(), Str
         w.write_record(&rec).map_err(err)?;
     }
     w.flush()
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(|e| CsvError(format!("cannot write {}: {e}", path.display())))
 }
 
 /// A torque profile read from CSV: a uniform step and one row of motor torques per sample.
@@ -53,7 +64,11 @@ pub struct CsvProfile {
 /// Reads a profile written by [`write_profile`] (or by hand) for a robot with `motors` motors:
 /// the header must be `t,tau_1,...,tau_m`, times must start at 0 with a uniform step, and every
 /// value must be finite. Errors name the file and the line.
-pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, String> {
+pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, CsvError> {
+    read_profile_text(path, motors).map_err(CsvError)
+}
+
+fn read_profile_text(path: &Path, motors: usize) -> Result<CsvProfile, String> {
     let name = path.display();
     let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {name}: {e}"))?;
     let header = r.headers().map_err(|e| format!("{name}: {e}"))?.clone();
@@ -110,18 +125,25 @@ pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, String> {
     Ok(CsvProfile { dt, tau })
 }
 
-/// The metrics as the table `simulate` prints.
-pub fn metrics_table(name: &str, m: &Metrics, t_end: f64) -> String {
+/// What drove a run, for titles: the CSV profile replayed, or the law and its degree.
+fn driver(m: &Metrics, profile: Option<&str>) -> String {
+    match profile {
+        Some(file) => format!("torque profile {file}"),
+        None if m.degree > 0 => format!("{} law, degree {}", m.law, m.degree),
+        None => format!("{} law", m.law),
+    }
+}
+
+/// The metrics as the table `simulate` prints; `profile` names the CSV profile that was replayed,
+/// if one was.
+pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>) -> String {
     let mut s = String::new();
-    let degree = if m.degree > 0 {
-        format!(", y1 degree {}", m.degree)
-    } else {
-        String::new()
-    };
     let _ = writeln!(
         s,
-        "{name}: {} law{degree}, t_f = {} s, simulated to {:.3} s",
-        m.law, m.tf, t_end
+        "{name}: {}, t_f = {} s, simulated to {:.3} s",
+        driver(m, profile),
+        m.tf,
+        t_end
     );
     for p in &m.passive {
         let freq = p
@@ -157,12 +179,17 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64) -> String {
     s
 }
 
-/// The metrics as JSON.
-pub fn metrics_json(name: &str, m: &Metrics) -> serde_json::Value {
+/// The metrics as JSON; `law` and `degree` are null for a replayed CSV `profile`.
+pub fn metrics_json(name: &str, m: &Metrics, profile: Option<&str>) -> serde_json::Value {
+    let (law, degree) = match profile {
+        Some(_) => (None, None),
+        None => (Some(m.law.to_string()), Some(m.degree)),
+    };
     serde_json::json!({
         "robot": name,
-        "law": m.law.to_string(),
-        "degree": m.degree,
+        "profile": profile,
+        "law": law,
+        "degree": degree,
         "tf_s": m.tf,
         "torque_end_s": m.torque_end,
         "passive": m.passive.iter().map(|p| serde_json::json!({

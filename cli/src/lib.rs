@@ -2,8 +2,9 @@
 //!
 //! The `flatarm` command line and what it shows a user: run-time models of any robot YAML
 //! ([`dynamic`]), the check report ([`report`]), SVG plots ([`plot`]), the paper's figures and
-//! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]) and the CSV files the
-//! commands read and write ([`io`]).
+//! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]), the CSV files the
+//! commands read and write ([`io`]), and the robots of `robots/` compiled in through
+//! `flat_robot!` ([`robots`]), which the main job runs.
 #![warn(missing_docs)]
 
 pub mod datasheet;
@@ -12,3 +13,4 @@ pub mod figures;
 pub mod io;
 pub mod plot;
 pub mod report;
+pub mod robots;

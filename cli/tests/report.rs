@@ -1,10 +1,10 @@
 //! Reports (issue 4): the files are produced, the plots contain the data they claim, the HTML has
 //! every section and embeds every plot, and the datasheet's numbers are the simulation's.
 
+use flatarm::job::{self, Job};
 use flatarm_cli::datasheet::fmt_sig;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
-use flatarm::job::{self, Job};
 use std::path::PathBuf;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -29,7 +29,8 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     };
     let scenarios = figures::default_scenarios(1);
     let dir = out_dir("report_4dof");
-    let rep = figures::report(&robot, &motion, &scenarios, &dir).unwrap_or_else(|e| panic!("{e}"));
+    let rep = figures::report(&robot, robot.model(), &motion, &scenarios, &dir)
+        .unwrap_or_else(|e| panic!("{e}"));
     let html = std::fs::read_to_string(&rep.html).unwrap();
 
     // Files: the path, its zoom, one plot per joint, per motor, and per passive joint.

@@ -310,6 +310,24 @@ impl Graph {
         if number == 0.0 {
             return self.zero();
         }
+        // x * (1 / x) = 1: the derivation divides only by validated nonzero quantities
+        // (stiffnesses, sums of positive inertias), so the pair cancels.
+        let mut i = 0;
+        while i < rest.len() {
+            let cancel = match self.node(rest[i]) {
+                Node::Recip(x) => rest.iter().position(|f| f == x),
+                _ => None,
+            };
+            match cancel {
+                Some(j) => {
+                    let (hi, lo) = (i.max(j), i.min(j));
+                    rest.remove(hi);
+                    rest.remove(lo);
+                    i = 0;
+                }
+                None => i += 1,
+            }
+        }
         if rest.is_empty() {
             return self.num(number);
         }

@@ -187,6 +187,25 @@ fn mode_at_zero<A: Algebra>(a: &mut A, sym: &TailSymbols<A::E>, mode: Mode) -> A
     }
 }
 
+/// The robust law's pre-filter `(D(s) / D(0))^(r-1)` in `mode` (1 for `r <= 1`): the robust law
+/// of order `r` is the exact law applied to `w = (D(s) / D(0))^(r-1) z`, where `z` is the
+/// planned signal (motions.md §2).
+pub fn robust_prefilter<A: Algebra>(
+    a: &mut A,
+    sym: &TailSymbols<A::E>,
+    r: usize,
+    mode: Mode,
+) -> Poly<A::E> {
+    if r <= 1 {
+        return vec![a.one()];
+    }
+    let d = mode_polynomial(a, sym, mode);
+    let d0 = mode_at_zero(a, sym, mode);
+    let rd0 = a.recip(d0);
+    let normalised = poly::scale(a, &d, rd0);
+    poly::pow(a, &normalised, r - 1)
+}
+
 /// The laws on the damped flat output: exact (`r = 1`) and robust of order `r` in `mode`.
 fn damped<A: Algebra>(
     a: &mut A,
@@ -195,16 +214,7 @@ fn damped<A: Algebra>(
     mode: Mode,
 ) -> (Poly<A::E>, Vec<Poly<A::E>>) {
     let chain = damped_chain(a, sym);
-    let factor = if r > 1 {
-        // W = (D / D(0))^(r-1) V.
-        let d = mode_of(&chain, mode);
-        let d0 = mode_at_zero(a, sym, mode);
-        let rd0 = a.recip(d0);
-        let normalised = poly::scale(a, &d, rd0);
-        poly::pow(a, &normalised, r - 1)
-    } else {
-        vec![a.one()]
-    };
+    let factor = robust_prefilter(a, sym, r, mode);
     let torque = poly::mul(a, &chain.t_m0, &factor);
     let angles = chain
         .th
@@ -267,7 +277,11 @@ mod tests {
         // T_m0 = J_m0 thdd_m0 + J_n thdd_n.
         let want_t = [0.0, 0.0, (j1 + j2), (j1 + j2) * c / k, j1 * j2 / k];
         for (g, w) in e.torque.iter().zip(want_t) {
-            assert!((g - w).abs() <= 1e-15 * w.abs().max(1e-12), "{:?}", e.torque);
+            assert!(
+                (g - w).abs() <= 1e-15 * w.abs().max(1e-12),
+                "{:?}",
+                e.torque
+            );
         }
         assert_eq!(e.derivatives, 4);
     }
@@ -313,7 +327,8 @@ mod tests {
                 let law = tail_law(&mut Numeric, &s, Law::robust(r, mode).unwrap());
                 let d = mode_polynomial(&mut Numeric, &s, mode);
                 // With c = 0 every polynomial is even: evaluate in u = s^2.
-                let even = |p: &[f64]| -> std::vec::Vec<f64> { p.iter().step_by(2).copied().collect() };
+                let even =
+                    |p: &[f64]| -> std::vec::Vec<f64> { p.iter().step_by(2).copied().collect() };
                 let target = match mode {
                     Mode::Torque => law.torque[2..].to_vec(),
                     Mode::Position => law.angles[0].clone(),
@@ -323,11 +338,21 @@ mod tests {
                 let at = |p: &[f64], u: f64| p.iter().rev().fold(0.0, |acc, c| acc * u + c);
                 let scale = q.iter().fold(0.0f64, |m, c| m.max(c.abs())) * w2.powi(q.len() as i32);
                 for order in 0..r {
-                    assert!(at(&q, -w2).abs() < 1e-9 * scale, "R = {r}, {mode}: derivative {order}");
+                    assert!(
+                        at(&q, -w2).abs() < 1e-9 * scale,
+                        "R = {r}, {mode}: derivative {order}"
+                    );
                     // derivative in u
-                    q = q.iter().enumerate().skip(1).map(|(i, c)| c * i as f64).collect();
+                    q = q
+                        .iter()
+                        .enumerate()
+                        .skip(1)
+                        .map(|(i, c)| c * i as f64)
+                        .collect();
                 }
-                assert!(at(&dd, -w2).abs() < 1e-9 * dd.iter().fold(0.0f64, |m, c| m.max(c.abs())) * w2);
+                assert!(
+                    at(&dd, -w2).abs() < 1e-9 * dd.iter().fold(0.0f64, |m, c| m.max(c.abs())) * w2
+                );
             }
         }
     }

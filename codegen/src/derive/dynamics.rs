@@ -2,7 +2,7 @@
 //! and gravity vectors, the passive joints' spring and damper torques and the tip position.
 
 use super::symbols::Symbols;
-use super::{Arg, Function, Shape, sum2, suffix_sums};
+use super::{Arg, Function, Shape, suffix_sums, sum2};
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
 

@@ -2,7 +2,7 @@
 //! run on the expression graph, then for each law its tail torque, its motor torques (the tail
 //! torque through the recursion) and the joint states from the flat outputs.
 
-use flatarm_core::tail::{TailLaw, TailSymbols, tail_law};
+use flatarm_core::tail::{TailLaw, TailSymbols, robust_prefilter, tail_law};
 
 use super::dynamics::Joints;
 use super::recursion::Recursion;
@@ -11,14 +11,19 @@ use super::{Arg, Composed, Function, Law, Shape, emitted_laws};
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
 
-/// The tails of every law emitted for `robot`.
-pub(crate) fn tails(g: &mut Graph, robot: &Robot, syms: &Symbols) -> Vec<TailLaw<Id>> {
+/// The tail's named constants `J_m0 ..= J_n`, `K_j`, `C_j`.
+fn tail_symbols(robot: &Robot, syms: &Symbols) -> TailSymbols<Id> {
     let m0 = robot.motors() - 1;
-    let sym = TailSymbols {
+    TailSymbols {
         j: syms.j[m0..].to_vec(),
         k: syms.stiffness.clone(),
         c: syms.damping.clone(),
-    };
+    }
+}
+
+/// The tails of every law emitted for `robot`.
+pub(crate) fn tails(g: &mut Graph, robot: &Robot, syms: &Symbols) -> Vec<TailLaw<Id>> {
+    let sym = tail_symbols(robot, syms);
     emitted_laws(robot)
         .into_iter()
         .map(|law| tail_law(g, &sym, law))
@@ -41,7 +46,10 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
     let joints: Vec<String> = (0..robot.passive_count())
         .map(|i| robot.passive_joint(i).to_string())
         .collect();
-    let factors: Vec<String> = joints.iter().map(|j| format!("(k_{j} + c_{j} s)")).collect();
+    let factors: Vec<String> = joints
+        .iter()
+        .map(|j| format!("(k_{j} + c_{j} s)"))
+        .collect();
     let stiffnesses: Vec<String> = joints.iter().map(|j| format!("k_{j}")).collect();
     let damped = format!(
         "`[z, z', ..., z^({d})]`: the planned flat output `z = {} W`, where `W` is the damped flat \
@@ -52,17 +60,23 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
     match law.normalized() {
         Law::Frictionless => LawText {
             arg: "y1",
-            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            arg_doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
             source: "the frictionless law (paper eqs. 4, 5 and 6)".into(),
         },
         Law::FirstOrder => LawText {
             arg: "y1",
-            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            arg_doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
             source: "the first-order law (paper eqs. 14 and 15)".into(),
         },
         Law::Order(m) => LawText {
             arg: "y1",
-            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            arg_doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
             source: format!("the paper's damping series kept to order {m}"),
         },
         Law::Exact => LawText {
@@ -72,11 +86,20 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
         },
         Law::Robust { order, mode } => LawText {
             arg: "z",
-            arg_doc: format!("{damped}; here `W = (D(s) / D(0))^{} V` and `z` plans `V`", order - 1),
+            arg_doc: format!(
+                "{damped}; for this law `W = (D(s) / D(0))^{} V` and `z` plans `V`, so the exact \
+                 law's functions run on the filtered `w = (D(s) / D(0))^{} z`",
+                order - 1,
+                order - 1
+            ),
             source: format!(
                 "the law robust of order {order} in {mode} mode: zeros of multiplicity {order} at the \
                  roots of the mode polynomial `D_{}` (motions.md §2)",
-                if matches!(mode, flatarm_core::Mode::Torque) { "T" } else { "P" }
+                if matches!(mode, flatarm_core::Mode::Torque) {
+                    "T"
+                } else {
+                    "P"
+                }
             ),
         },
     }
@@ -92,6 +115,23 @@ fn apply(g: &mut Graph, poly: &[Id], z: &[Id], shift: usize) -> Id {
     g.add(&terms)
 }
 
+/// For a robust law, the exact law's input `w = (D(s) / D(0))^(R-1) z`: its derivatives
+/// `0 ..= Law::Exact.derivatives(p)` as expressions of the planned `z`.
+fn filtered_signal(
+    g: &mut Graph,
+    robot: &Robot,
+    syms: &Symbols,
+    tl: &TailLaw<Id>,
+    z: &[Id],
+) -> Option<Vec<Id>> {
+    let Law::Robust { order, mode } = tl.law else {
+        return None;
+    };
+    let filter = robust_prefilter(g, &tail_symbols(robot, syms), order, mode);
+    let d = Law::Exact.derivatives(robot.passive_count());
+    Some((0..=d).map(|i| apply(g, &filter, z, i)).collect())
+}
+
 /// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>`.
 pub(crate) fn functions(
     g: &mut Graph,
@@ -105,7 +145,9 @@ pub(crate) fn functions(
     let m0 = rec.m0();
     let d = tl.derivatives;
     let text = law_text(tl.law, robot);
-    let z: Vec<Id> = (0..=d).map(|i| g.var(&format!("{}_{i}", text.arg))).collect();
+    let z: Vec<Id> = (0..=d)
+        .map(|i| g.var(&format!("{}_{i}", text.arg)))
+        .collect();
     let z_arg = Arg {
         name: text.arg.into(),
         shape: Shape::Vector(d + 1),
@@ -115,6 +157,14 @@ pub(crate) fn functions(
     let torque = apply(g, &tl.torque, &z, 0);
     let tail_angle = apply(g, &tl.angles[0], &z, 0);
     let name = tl.law.suffix().to_string();
+    let filtered = filtered_signal(g, robot, syms, tl, &z);
+    let filter_call = |callee: &str, with_proximal: bool| {
+        filtered.as_ref().map(|w| Composed::Filtered {
+            callee: callee.into(),
+            w: w.clone(),
+            with_proximal,
+        })
+    };
     let tail = Function {
         name: format!("tail_torque_{name}"),
         doc: format!(
@@ -127,7 +177,7 @@ pub(crate) fn functions(
         args: vec![z_arg.clone()],
         result: Shape::Scalar,
         outputs: vec![torque],
-        composed: None,
+        composed: filter_call("tail_torque_exact", false),
     };
     let outputs = rec.torques(g, torque, tail_angle);
     let motors = Function {
@@ -141,7 +191,7 @@ pub(crate) fn functions(
         args: vec![z_arg.clone(), rec.proximal.clone()],
         result: Shape::Vector(m0 + 1),
         outputs,
-        composed: Some(Composed {
+        composed: Some(Composed::Recursion {
             tail: tail.name.clone(),
             flat: text.arg.into(),
             tail_angle: rec.needs_tail_angle().then_some(tail_angle),
@@ -168,7 +218,10 @@ pub(crate) fn functions(
     let proximal_joints = if m0 == 0 {
         "there are no proximal joints".to_string()
     } else {
-        format!("the proximal joints 1..={m0} are the flat outputs y_2..=y_{}", m0 + 1)
+        format!(
+            "the proximal joints 1..={m0} are the flat outputs y_2..=y_{}",
+            m0 + 1
+        )
     };
     let joints = Function {
         name: format!("joints_from_flat_{name}"),
@@ -180,7 +233,7 @@ pub(crate) fn functions(
         args: vec![z_arg, rec.proximal.clone()],
         result: Shape::Matrix(n, 3),
         outputs: states,
-        composed: None,
+        composed: filter_call("joints_from_flat_exact", true),
     };
     vec![tail, motors, joints]
 }

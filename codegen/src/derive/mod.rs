@@ -81,20 +81,34 @@ pub struct Function {
     pub result: Shape,
     /// Result entries, row-major.
     pub outputs: Vec<Id>,
-    /// Emit the function as a call of others (same value as `outputs`): `Some` for the motor
-    /// torques of a law, which are `proximal_torques(proximal, tail_torque_<law>(z), th_m0)`.
+    /// Emit the function as a call of others (same value as `outputs`).
     pub composed: Option<Composed>,
 }
 
-/// A function emitted as `Self::proximal_torques(proximal, Self::<tail>(z), tail_angle)`.
+/// A function emitted as calls of others, so that each rule is written once in the output too.
 #[derive(Clone, Debug)]
-pub struct Composed {
-    /// The tail-torque function of the law.
-    pub tail: String,
-    /// The name of the argument holding the planned flat output's derivatives.
-    pub flat: String,
-    /// The tail's absolute angle from the flat output under the law, where gravity needs it.
-    pub tail_angle: Option<Id>,
+pub enum Composed {
+    /// A law's motor torques:
+    /// `Self::proximal_torques(proximal, Self::<tail>(<flat>), tail_angle)`.
+    Recursion {
+        /// The tail-torque function of the law.
+        tail: String,
+        /// The name of the argument holding the planned flat output's derivatives.
+        flat: String,
+        /// The tail's absolute angle from the flat output under the law, where gravity needs it.
+        tail_angle: Option<Id>,
+    },
+    /// A robust law's tail torque or joint states: the exact law's function applied to the
+    /// planned signal filtered by `(D(s) / D(0))^(R-1)`,
+    /// `let w = [...]; Self::<callee>(&w[, proximal])`.
+    Filtered {
+        /// The exact law's function.
+        callee: String,
+        /// The filtered signal's derivatives `w_0 ..=` as expressions of the planned `z`.
+        w: Vec<Id>,
+        /// Whether the callee takes `proximal` too.
+        with_proximal: bool,
+    },
 }
 
 /// The derived model of one robot.

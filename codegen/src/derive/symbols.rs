@@ -127,7 +127,9 @@ impl Symbols {
                     g.symbol(
                         &format!("C_{joint}"),
                         pj.damping,
-                        &format!("`c_{joint}`: viscous damping of passive joint {joint}, N m s/rad."),
+                        &format!(
+                            "`c_{joint}`: viscous damping of passive joint {joint}, N m s/rad."
+                        ),
                         Role::Damping(i),
                     )
                 })

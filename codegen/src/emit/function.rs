@@ -10,28 +10,38 @@ use quote::{format_ident, quote};
 /// `proximal_torques(proximal, tail_torque_<law>(z), th_m0)`: the recursion written once, in
 /// `proximal_torques`, and the law's tail torque in its own function, both inlined by the compiler.
 fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -> TokenStream {
-    let tail = ident(&c.tail);
-    let recv = if parametric {
-        quote!(self)
-    } else {
-        quote!(Self)
-    };
     let call = |name: TokenStream, args: TokenStream| {
         if parametric {
-            quote!(#recv.#name(#args))
+            quote!(self.#name(#args))
         } else {
-            quote!(#recv::#name(#args))
+            quote!(Self::#name(#args))
         }
     };
-    let flat = ident(&c.flat);
+    let (tail, flat, tail_angle) = match c {
+        Composed::Recursion {
+            tail,
+            flat,
+            tail_angle,
+        } => (ident(tail), ident(flat), *tail_angle),
+        Composed::Filtered {
+            callee,
+            w,
+            with_proximal,
+        } => return filtered(g, f, call, ident(callee), w, *with_proximal, n, parametric),
+    };
     let tail_call = call(quote!(#tail), quote!(#flat));
-    let angle = match c.tail_angle {
+    let angle = match tail_angle {
         Some(id) => {
             // The tail angle from the flat output alone, in a block of its own bindings.
             let flat_only = Function {
                 name: String::new(),
                 doc: String::new(),
-                args: f.args.iter().filter(|a| a.name == c.flat).cloned().collect(),
+                args: f
+                    .args
+                    .iter()
+                    .filter(|a| a.name == flat.to_string())
+                    .cloned()
+                    .collect(),
                 result: Shape::Scalar,
                 outputs: vec![id],
                 composed: None,
@@ -48,6 +58,41 @@ fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -
     quote! {
         let tail_angle = #angle;
         #prox
+    }
+}
+
+/// `let w = [...]; Self::<callee>(&w[, proximal])`: a robust law as the exact law on the planned
+/// signal filtered by the law's polynomial.
+#[allow(clippy::too_many_arguments)]
+fn filtered(
+    g: &Graph,
+    f: &Function,
+    call: impl Fn(TokenStream, TokenStream) -> TokenStream,
+    callee: proc_macro2::Ident,
+    w: &[Id],
+    with_proximal: bool,
+    n: usize,
+    parametric: bool,
+) -> TokenStream {
+    let flat_only = Function {
+        name: String::new(),
+        doc: String::new(),
+        args: f.args.iter().take(1).cloned().collect(),
+        result: Shape::Vector(w.len()),
+        outputs: w.to_vec(),
+        composed: None,
+    };
+    let b = body(g, &flat_only, n, parametric);
+    let args = if with_proximal {
+        quote!(&w, proximal)
+    } else {
+        quote!(&w)
+    };
+    let c = call(quote!(#callee), args);
+    quote! {
+        // w = (D(s) / D(0))^(R-1) z, the exact law's input.
+        let w = { #b };
+        #c
     }
 }
 
@@ -89,4 +134,3 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         }
     }
 }
-

@@ -246,7 +246,11 @@ fn type_doc(model: &Model) -> String {
 fn fixed(model: &Model, parts: Parts) -> TokenStream {
     let r = &model.robot;
     let g = &model.graph;
-    let (n_lit, p_lit, np1) = (int(r.dof()), int(r.passive_count()), int(r.passive_count() + 1));
+    let (n_lit, p_lit, np1) = (
+        int(r.dof()),
+        int(r.passive_count()),
+        int(r.passive_count() + 1),
+    );
     let Parts {
         ty,
         links,

@@ -429,7 +429,6 @@ pub(crate) fn ty(shape: Shape) -> TokenStream {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::float_lit;

@@ -1,0 +1,74 @@
+//! The main job (`flatarm` without a command, `cargo run --release`): for every robot in
+//! `robots/`, the check report, then its reference motion planned and simulated under every law,
+//! the figures and a datasheet in `out/<robot>/`, and the summary table. The robots run through
+//! the code `flat_robot!` generated for them ([`flatarm_cli::robots`]); a YAML file that is not
+//! compiled in (added after the build) runs through its run-time model, and says so.
+
+use super::{load, out};
+use anyhow::{Context, Result, anyhow, bail};
+use flatarm::FlatRobot;
+use flatarm_cli::figures;
+use std::path::{Path, PathBuf};
+
+/// Runs the main job from the repository root.
+pub fn run() -> Result<()> {
+    let dir = Path::new("robots");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| {
+            format!(
+                "cannot read {} (run from the repository root)",
+                dir.display()
+            )
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    let mut failures = 0;
+    let mut reports = Vec::new();
+    for f in &files {
+        let dynamic = match load(f) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                failures += 1;
+                continue;
+            }
+        };
+        let model = dynamic.model();
+        out(&(flatarm_cli::report::check_report(model) + "\n"))?;
+        let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        let compiled = flatarm_cli::robots::compiled(name);
+        let robot: &dyn FlatRobot = match compiled {
+            Some(r) => r,
+            None => {
+                out(&format!(
+                    "note: {} is not compiled into this binary; its run-time model is used\n",
+                    f.display()
+                ))?;
+                &dynamic
+            }
+        };
+        if model.robot.motion.is_some() {
+            let motion =
+                figures::motion_of(&model.robot, None, None, None, 2.0).map_err(|e| anyhow!(e))?;
+            let scenarios = figures::default_scenarios(robot.spec().passive_count());
+            reports.push(
+                figures::report(robot, model, &motion, &scenarios, Path::new("out"))
+                    .map_err(|e| anyhow!(e))?,
+            );
+        }
+    }
+    out(&figures::summary(&reports))?;
+    for r in &reports {
+        out(&format!(
+            "wrote {} and {} SVG plots\n",
+            r.html.display(),
+            r.svgs.len()
+        ))?;
+    }
+    if failures > 0 {
+        bail!("{failures} robot(s) failed their checks");
+    }
+    Ok(())
+}
