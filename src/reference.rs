@@ -29,16 +29,19 @@
 //! reads as `0`, extra entries are ignored, and outputs are written as far as both the output
 //! slice and `n` (or `n x n`) reach.
 
-use std::fmt;
-
 use crate::robot::{FlatRobot, Link, PassiveJoint, Spec};
 
 /// Why a [`Spec`] or a state was rejected.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ReferenceError {
     /// The chain has no links.
+    #[error("the arm has no links")]
     NoLinks,
     /// More passive joints than joints.
+    #[error(
+        "{passive} passive joints but only {links} joints: the passive joints are the last p \
+         joints of the chain, so p must not exceed n"
+    )]
     TooManyPassive {
         /// Number of passive joints in the spec.
         passive: usize,
@@ -46,8 +49,10 @@ pub enum ReferenceError {
         links: usize,
     },
     /// A parameter breaks one of flatarm's rules ([`flatarm_core::rules`]).
+    #[error("{0}")]
     Param(flatarm_core::ParamError),
     /// A slice has the wrong length.
+    #[error("`{what}` has length {got}, expected {expected}")]
     Length {
         /// Which argument, e.g. `"q"`.
         what: &'static str,
@@ -57,27 +62,6 @@ pub enum ReferenceError {
         got: usize,
     },
 }
-
-impl fmt::Display for ReferenceError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NoLinks => write!(f, "the arm has no links"),
-            Self::TooManyPassive { passive, links } => write!(
-                f,
-                "{passive} passive joints but only {links} joints: the passive joints are the last \
-                 p joints of the chain, so p must not exceed n"
-            ),
-            Self::Param(e) => write!(f, "{e}"),
-            Self::Length {
-                what,
-                expected,
-                got,
-            } => write!(f, "`{what}` has length {got}, expected {expected}"),
-        }
-    }
-}
-
-impl std::error::Error for ReferenceError {}
 
 /// Checks that `spec` describes a physical arm: at least one link, `p <= n`, and every value
 /// within the ranges of [`flatarm_core::rules`]. (It does not check balancing: the reference model

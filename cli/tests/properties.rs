@@ -46,14 +46,12 @@ fn ends(robot: &DynamicRobot, seed: u64, reach: f64) -> (Vec<f64>, Vec<f64>) {
 }
 
 proptest! {
-    // A fixed seed: CI must be deterministic. With random seeds about one run in six draws, among
-    // its 48 arms, one so uneven that open-loop tracking drifts past the 1e-3 rad checked below
-    // (seen: 9e-3 rad at joint 1 of a 6-link arm); that is the arm's sensitivity, not a wrong
-    // torque (its passive joints still end at rest). `PROPTEST_RNG_SEED` does not override this.
+    // Random seeds (set PROPTEST_RNG_SEED to replay a run): each property holds for every arm,
+    // the open-loop drift of the proximal links included, which is bounded by the sensitivity
+    // the simulation itself measures (see `frictionless_torques_bring_a_frictionless_arm_to_rest`).
     #![proptest_config(ProptestConfig {
         cases: 48,
         failure_persistence: None,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_f1a7),
         ..ProptestConfig::default()
     })]
 
@@ -102,24 +100,43 @@ proptest! {
         // rad at the end in the worst arms seen, and shrinks with a tighter tolerance), so the end
         // state is checked to 1e-3 rad.
         if !vertical {
-            let reach: f64 = robot.spec().links.iter().map(|l| l.length).sum();
-            prop_assert!(out.metrics.tip_residual_mm < 1e-3 * reach * 1e3, "tip {} mm", out.metrics.tip_residual_mm);
+            // The end state is the target up to the integrator's error, which an open-loop motion
+            // of an uneven arm amplifies (centrifugal coupling): when the end is off by more
+            // than 1e-6 rad, the same simulation 100 times more accurate must account for the
+            // difference, so that the drift is the integration's, not a wrong torque's (which
+            // would stay whatever the tolerance). (The finer run need not end closer: for the
+            // most uneven arms the open-loop motion is chaotic, and both end far off.)
             let last = out.trajectory.samples.last().unwrap();
-            for (k, (q, want)) in last.q.iter().zip(&end).enumerate() {
-                prop_assert!((q - want).abs() < 1e-3, "joint {} at {} not {}", k + 1, q, want);
+            let drift = |q: &[f64]| q.iter().zip(&end).map(|(q, want)| (q - want).abs()).fold(0.0, f64::max);
+            let coarse = drift(&last.q);
+            if coarse > 1e-6 {
+                let motion = j.motion(&robot).unwrap();
+                let mut options = SimOptions::default();
+                options.integrator.rtol *= 1e-2;
+                options.integrator.atol *= 1e-2;
+                let fine = simulate::simulate(&robot, &motion, &j.start, &vec![0.0; n], 1.5 + j.window, &options).unwrap();
+                let fine_last = fine.samples.last().unwrap();
+                let integration = last.q.iter().zip(&fine_last.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                prop_assert!(
+                    coarse < 1e-6 + 2.0 * integration,
+                    "drift {coarse:e} rad from the target, of which the integrator accounts for {integration:e} rad"
+                );
             }
         }
     }
 
     #[test]
-    fn exact_law_brings_a_damped_arm_to_rest(n in 2usize..=5, seed: u64) {
-        let robot = arm(n, 1, false, 1.0, seed);
+    fn exact_law_brings_a_damped_arm_to_rest(n in 2usize..=5, p in 1usize..=2, seed: u64) {
+        let p = p.min(n - 1);
+        let robot = arm(n, p, false, 1.0, seed);
         let (start, end) = ends(&robot, seed, 0.5);
         let mut j = Job::new(start, end, 1.5, Law::Exact);
         j.window = 1.0;
         let out = job::run(&robot, &j).unwrap_or_else(|e| panic!("{e}"));
-        let r = &out.metrics.passive[0];
-        prop_assert!(r.frequency_hz.is_none() || r.max_deviation < 1e-6, "exact law leaves {} rad ringing", r.max_deviation);
+        // The exact law on the damped flat output inverts the damped tail exactly.
+        for r in &out.metrics.passive {
+            prop_assert!(r.max_deviation < 1e-6, "exact law leaves {} rad ringing at joint {}", r.max_deviation, r.joint);
+        }
     }
 
     #[test]

@@ -2,9 +2,9 @@
 //! the flatness conditions with the counterweight that would fix each unbalanced link), reported
 //! as diagnostics at the YAML fields.
 
+use flatarm_core::ParamError;
 use flatarm_core::balance::{self as rule, must_balance};
 use flatarm_core::mass::{self, LinkMass};
-use flatarm_core::{Item, ParamError};
 
 use crate::error::{Diagnostic, Error};
 use crate::model::Robot;
@@ -79,15 +79,6 @@ pub fn check(robot: &Robot) -> Result<Vec<LinkMass>, Error> {
             file: robot.file.clone(),
             diagnostics,
         })
-    }
-}
-
-/// The item a core rule names, as a YAML field path of `robot`'s file.
-pub fn field_path(item: Item, robot: &Robot) -> String {
-    match item {
-        Item::Link(k) => format!("links[{}]", k - 1),
-        Item::Joint(j) => format!("passive_joints[{}]", j.saturating_sub(robot.motors() + 1)),
-        Item::Arm => String::new(),
     }
 }
 

@@ -474,7 +474,9 @@ fn laws_are_consistent_with_inverse_dynamics() {
     let three = three_dof_links();
     let p2 = [pj(0.01, 3e-5), pj(0.003, 1e-5)];
     let d = std::f64::consts::PI / 180.0;
-    let cases: [(&[Link], &[PassiveJoint], Vec<f64>, Vec<f64>, f64); 2] = [
+    /// Links, passive joints, start and end angles (rad), motion time (s).
+    type Case<'a> = (&'a [Link], &'a [PassiveJoint], Vec<f64>, Vec<f64>, f64);
+    let cases: [Case; 2] = [
         (
             &four,
             &p1,

@@ -51,11 +51,15 @@ pub fn root() -> std::path::PathBuf {
 }
 
 /// A random balanced arm: n links, p passive joints at the end, the tail links balanced by
-/// counterweights (or by a centred last link), parameters over a decade or two; the passive
-/// joints' damping is `damping_scale` times a value in 1e-6..1e-4 N m s/rad.
+/// counterweights (or by a centred last link), parameters over a decade or two; each passive
+/// joint's spring gives its link a natural frequency of 0.3 to 10 Hz about the joint (a spring
+/// picked in N m/rad instead gives stiff joints on light links, whose kHz modes no physical arm
+/// has and an explicit integrator crawls through); its damping is `damping_scale` times a value
+/// in 1e-6..1e-4 N m s/rad.
 pub fn random_arm(rng: &mut Rng, n: usize, p: usize, vertical: bool, damping_scale: f64) -> String {
     let m0 = n - p; // 1-based last motor joint
     let mut links = Vec::new();
+    let mut inertia_about_joint = vec![0.0; n + 1];
     // Build from the tip so that each balancing counterweight knows the distal mass.
     let mut distal = 0.0;
     for k in (1..=n).rev() {
@@ -74,18 +78,22 @@ pub fn random_arm(rng: &mut Rng, n: usize, p: usize, vertical: bool, damping_sca
                 (com, None)
             }
         };
+        let (cm, cd) = cw.unwrap_or((0.0, 0.0));
+        inertia_about_joint[k] =
+            inertia + mass * com * com + cm * cd * cd + distal * length * length;
         let cw_text = cw
             .map(|(m, d)| format!(", counterweight: {{ mass: {m:e}, distance: {d:e} }}"))
             .unwrap_or_default();
         links.push(format!("  - {{ mass: {mass:e}, inertia: {inertia:e}, length: {length:e}, com: {com:e}{cw_text} }}"));
-        distal += mass + cw.map_or(0.0, |c| c.0);
+        distal += mass + cm;
     }
     links.reverse();
     let passive: Vec<String> = (m0 + 1..=n)
         .map(|j| {
+            let w = std::f64::consts::TAU * 10f64.powf(rng.range(-0.5, 1.0));
             format!(
                 "  - {{ joint: {j}, stiffness: {:e}, damping: {:e} }}",
-                10f64.powf(rng.range(-3.0, -1.0)),
+                inertia_about_joint[j] * w * w,
                 damping_scale * 10f64.powf(rng.range(-6.0, -4.0))
             )
         })

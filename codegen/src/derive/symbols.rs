@@ -32,117 +32,147 @@ impl Symbols {
     /// exactly zero (the paper's ideal design), so the terms it multiplies are not emitted; a
     /// parametric robot keeps every coupling the balance conditions do not force to zero.
     pub(crate) fn new(g: &mut Graph, robot: &Robot, props: &[LinkMass]) -> Self {
-        let n = robot.dof();
         let motors = robot.motors();
-        let zero = g.zero();
-        let s_eff: Vec<f64> = (0..n)
+        let s_eff: Vec<f64> = (0..robot.dof())
             .map(|k| model_static_moment(motors, k, &props[k]))
             .collect();
-        let required = |k: usize| flatarm_core::balance::must_balance(motors, k);
-        let j: Vec<Id> = (0..n)
-            .map(|k| {
-                g.symbol(
-                    &format!("J_{}", k + 1),
-                    props[k].inertia,
-                    &format!(
-                        "`J_{0} = I_G{0} + m_{0} a_G{0}^2 + m_c{0} a_c{0}^2 + D_{0} a_{0}^2`: inertia of link {0} about joint {0} \
-                         with the distal mass lumped at its far joint, kg m^2.",
-                        k + 1
-                    ),
-                    Role::Inertia(k),
-                )
-            })
-            .collect();
-        let mut h = vec![vec![zero; n]; n];
-        for i in 0..n {
-            h[i][i] = j[i];
-            for l in i + 1..n {
-                let v = robot.links[i].length * s_eff[l];
-                if v != 0.0 || (robot.parametric && !required(l)) {
-                    let id = g.symbol(
-                        &format!("H_{}_{}", i + 1, l + 1),
-                        v,
-                        &format!(
-                            "`h_{0}{1} = a_{0} S_{1}`: coupling of links {0} and {1} (S_{1} = {2} kg m), kg m^2.",
-                            i + 1,
-                            l + 1,
-                            fmt_num(s_eff[l])
-                        ),
-                        Role::Coupling(i, l),
-                    );
-                    h[i][l] = id;
-                    h[l][i] = id;
-                }
-            }
-        }
-        let gs: Vec<Id> = (0..n)
-            .map(|k| {
-                let v = robot.gravity * s_eff[k];
-                if v == 0.0 && !(robot.parametric && robot.gravity != 0.0 && !required(k)) {
-                    zero
-                } else {
-                    g.symbol(
-                        &format!("G_S_{}", k + 1),
-                        v,
-                        &format!(
-                            "`g S_{0}`: gravity moment of links {0}..{n} about joint {0}, N m.",
-                            k + 1
-                        ),
-                        Role::GravityMoment(k),
-                    )
-                }
-            })
-            .collect();
-        let a: Vec<Id> = (0..n)
-            .map(|k| {
-                g.symbol(
-                    &format!("A_{}", k + 1),
-                    robot.links[k].length,
-                    &format!("`a_{}`: length of link {}, m.", k + 1, k + 1),
-                    Role::Length(k),
-                )
-            })
-            .collect();
-        let stiffness: Vec<Id> = robot
-            .passive
-            .iter()
-            .enumerate()
-            .map(|(i, pj)| {
-                let joint = robot.passive_joint(i);
-                g.symbol(
-                    &format!("K_{joint}"),
-                    pj.stiffness,
-                    &format!("`k_{joint}`: stiffness of passive joint {joint}, N m/rad."),
-                    Role::Stiffness(i),
-                )
-            })
-            .collect();
-        let damping: Vec<Option<Id>> = robot
-            .passive
-            .iter()
-            .enumerate()
-            .map(|(i, pj)| {
-                let joint = robot.passive_joint(i);
-                (pj.damping != 0.0 || robot.parametric).then(|| {
-                    g.symbol(
-                        &format!("C_{joint}"),
-                        pj.damping,
-                        &format!(
-                            "`c_{joint}`: viscous damping of passive joint {joint}, N m s/rad."
-                        ),
-                        Role::Damping(i),
-                    )
-                })
-            })
-            .collect();
+        let j = inertias(g, props);
+        let h = couplings(g, robot, &s_eff, &j);
         Symbols {
+            gs: gravity_moments(g, robot, &s_eff),
+            a: lengths(g, robot),
+            stiffness: stiffnesses(g, robot),
+            damping: dampings(g, robot),
+            zero: g.zero(),
             j,
             h,
-            gs,
-            a,
-            stiffness,
-            damping,
-            zero,
         }
     }
+}
+
+/// `J_k` of every link.
+fn inertias(g: &mut Graph, props: &[LinkMass]) -> Vec<Id> {
+    props
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            g.symbol(
+                &format!("J_{}", k + 1),
+                p.inertia,
+                &format!(
+                    "`J_{0} = I_G{0} + m_{0} a_G{0}^2 + m_c{0} a_c{0}^2 + D_{0} a_{0}^2`: inertia of link {0} about joint {0} \
+                     with the distal mass lumped at its far joint, kg m^2.",
+                    k + 1
+                ),
+                Role::Inertia(k),
+            )
+        })
+        .collect()
+}
+
+/// `h_kl`: `J_k` on the diagonal, `H_k_l = a_k S_l` above it where `S_l` is not zero, mirrored.
+fn couplings(g: &mut Graph, robot: &Robot, s_eff: &[f64], j: &[Id]) -> Vec<Vec<Id>> {
+    let n = robot.dof();
+    let zero = g.zero();
+    let required = |k: usize| flatarm_core::balance::must_balance(robot.motors(), k);
+    let mut h = vec![vec![zero; n]; n];
+    for i in 0..n {
+        h[i][i] = j[i];
+        for l in i + 1..n {
+            let v = robot.links[i].length * s_eff[l];
+            if v != 0.0 || (robot.parametric && !required(l)) {
+                let id = g.symbol(
+                    &format!("H_{}_{}", i + 1, l + 1),
+                    v,
+                    &format!(
+                        "`h_{0}{1} = a_{0} S_{1}`: coupling of links {0} and {1} (S_{1} = {2} kg m), kg m^2.",
+                        i + 1,
+                        l + 1,
+                        fmt_num(s_eff[l])
+                    ),
+                    Role::Coupling(i, l),
+                );
+                h[i][l] = id;
+                h[l][i] = id;
+            }
+        }
+    }
+    h
+}
+
+/// `G_S_k = g S_k`, where gravity and the static moment are not zero.
+fn gravity_moments(g: &mut Graph, robot: &Robot, s_eff: &[f64]) -> Vec<Id> {
+    let n = robot.dof();
+    let zero = g.zero();
+    let required = |k: usize| flatarm_core::balance::must_balance(robot.motors(), k);
+    (0..n)
+        .map(|k| {
+            let v = robot.gravity * s_eff[k];
+            if v == 0.0 && !(robot.parametric && robot.gravity != 0.0 && !required(k)) {
+                zero
+            } else {
+                g.symbol(
+                    &format!("G_S_{}", k + 1),
+                    v,
+                    &format!(
+                        "`g S_{0}`: gravity moment of links {0}..{n} about joint {0}, N m.",
+                        k + 1
+                    ),
+                    Role::GravityMoment(k),
+                )
+            }
+        })
+        .collect()
+}
+
+/// `A_k`, the link lengths.
+fn lengths(g: &mut Graph, robot: &Robot) -> Vec<Id> {
+    (0..robot.dof())
+        .map(|k| {
+            g.symbol(
+                &format!("A_{}", k + 1),
+                robot.links[k].length,
+                &format!("`a_{}`: length of link {}, m.", k + 1, k + 1),
+                Role::Length(k),
+            )
+        })
+        .collect()
+}
+
+/// `K_j` of the passive joints.
+fn stiffnesses(g: &mut Graph, robot: &Robot) -> Vec<Id> {
+    robot
+        .passive
+        .iter()
+        .enumerate()
+        .map(|(i, pj)| {
+            let joint = robot.passive_joint(i);
+            g.symbol(
+                &format!("K_{joint}"),
+                pj.stiffness,
+                &format!("`k_{joint}`: stiffness of passive joint {joint}, N m/rad."),
+                Role::Stiffness(i),
+            )
+        })
+        .collect()
+}
+
+/// `C_j` of the passive joints, where not zero (always in a parametric robot).
+fn dampings(g: &mut Graph, robot: &Robot) -> Vec<Option<Id>> {
+    robot
+        .passive
+        .iter()
+        .enumerate()
+        .map(|(i, pj)| {
+            let joint = robot.passive_joint(i);
+            (pj.damping != 0.0 || robot.parametric).then(|| {
+                g.symbol(
+                    &format!("C_{joint}"),
+                    pj.damping,
+                    &format!("`c_{joint}`: viscous damping of passive joint {joint}, N m s/rad."),
+                    Role::Damping(i),
+                )
+            })
+        })
+        .collect()
 }

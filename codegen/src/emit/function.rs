@@ -36,12 +36,7 @@ fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -
             let flat_only = Function {
                 name: String::new(),
                 doc: String::new(),
-                args: f
-                    .args
-                    .iter()
-                    .filter(|a| a.name == flat.to_string())
-                    .cloned()
-                    .collect(),
+                args: f.args.iter().filter(|a| flat == a.name).cloned().collect(),
                 result: Shape::Scalar,
                 outputs: vec![id],
                 composed: None,

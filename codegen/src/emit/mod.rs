@@ -310,27 +310,16 @@ fn fixed(model: &Model, parts: Parts) -> TokenStream {
     }
 }
 
-/// The items of a parametric robot: the parameters are fields, checked by `new`.
-fn parametric(model: &Model, parts: Parts) -> TokenStream {
+/// A parametric robot's constructor: `new` checks the parameters by `flatarm::check` and computes
+/// every named constant from them (by its [`Role`]).
+fn parametric_new(model: &Model) -> TokenStream {
     let r = &model.robot;
     let g = &model.graph;
     let (n, p) = (r.dof(), r.passive_count());
     let m0 = r.motors() - 1;
-    let (n_lit, p_lit, np1) = (int(n), int(p), int(p + 1));
+    let (n_lit, p_lit) = (int(n), int(p));
     let name = &r.name;
-    let Parts {
-        ty,
-        links,
-        passive,
-        consts,
-        fns,
-    } = parts;
-    let fields: Vec<proc_macro2::Ident> = g
-        .symbols()
-        .iter()
-        .map(|s| ident(&s.name.to_lowercase()))
-        .collect();
-    let field_docs = g.symbols().iter().map(|s| doc_attrs(&s.doc));
+    let fields = g.symbols().iter().map(|s| ident(&s.name.to_lowercase()));
     let values = g.symbols().iter().map(|s| match s.role {
         Role::Inertia(k) => quote!(props[#k].inertia),
         Role::Coupling(i, j) => quote!(links[#i].length * props[#j].static_moment),
@@ -344,7 +333,58 @@ fn parametric(model: &Model, parts: Parts) -> TokenStream {
         let terms = (k..n).map(|l| quote!(props[#l].inertia));
         quote!(#(#terms)+*)
     });
-    let freq = (p == 1).then(|| {
+    quote! {
+        /// The robot with the description's parameters.
+        pub fn nominal() -> ::core::result::Result<Self, ::flatarm::ParamError> {
+            Self::new(Self::NOMINAL_LINKS, Self::NOMINAL_PASSIVE_JOINTS)
+        }
+
+        /// A robot with these parameters, if they are physical and keep the arm
+        /// differentially flat (the tail balanced within [`Self::BALANCE_TOLERANCE`]): the
+        /// rules of `flatarm::check`. Balanced static moments are taken as exactly zero, as
+        /// in the paper.
+        pub fn new(
+            links: [::flatarm::Link; #n_lit],
+            passive_joints: [::flatarm::PassiveJoint; #p_lit],
+        ) -> ::core::result::Result<Self, ::flatarm::ParamError> {
+            ::flatarm::check(&::flatarm::Spec {
+                name: #name,
+                links: &links,
+                passive: &passive_joints,
+                gravity: Self::GRAVITY,
+                balance_tolerance: Self::BALANCE_TOLERANCE,
+            })?;
+            let props = ::flatarm::mass::mass_properties_of(&links);
+            Ok(Self {
+                static_moments: ::core::array::from_fn(|k| props[k].static_moment),
+                tail_inertias: [#(#tail_sums),*],
+                #(#fields: #values,)*
+                links,
+                passive_joints,
+            })
+        }
+    }
+}
+
+/// The items of a parametric robot: the parameters are fields, checked by `new`.
+fn parametric(model: &Model, parts: Parts) -> TokenStream {
+    let r = &model.robot;
+    let g = &model.graph;
+    let (n_lit, p_lit, np1) = (
+        int(r.dof()),
+        int(r.passive_count()),
+        int(r.passive_count() + 1),
+    );
+    let Parts {
+        ty,
+        links,
+        passive,
+        consts,
+        fns,
+    } = parts;
+    let fields = g.symbols().iter().map(|s| ident(&s.name.to_lowercase()));
+    let field_docs = g.symbols().iter().map(|s| doc_attrs(&s.doc));
+    let freq = (r.passive_count() == 1).then(|| {
         quote! {
             /// Natural frequency of the tail with the last motor's torque zero (paper eq. 19),
             /// rad/s: `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))`.
@@ -356,6 +396,7 @@ fn parametric(model: &Model, parts: Parts) -> TokenStream {
         }
     });
     let doc = doc_attrs(&type_doc(model));
+    let new = parametric_new(model);
     let flat = flat_robot_impl(model, &ty);
     quote! {
         #doc
@@ -376,35 +417,7 @@ fn parametric(model: &Model, parts: Parts) -> TokenStream {
             /// The passive joints of the description.
             pub const NOMINAL_PASSIVE_JOINTS: [::flatarm::PassiveJoint; #p_lit] = [#(#passive),*];
 
-            /// The robot with the description's parameters.
-            pub fn nominal() -> ::core::result::Result<Self, ::flatarm::ParamError> {
-                Self::new(Self::NOMINAL_LINKS, Self::NOMINAL_PASSIVE_JOINTS)
-            }
-
-            /// A robot with these parameters, if they are physical and keep the arm
-            /// differentially flat (the tail balanced within [`Self::BALANCE_TOLERANCE`]): the
-            /// rules of `flatarm::check`. Balanced static moments are taken as exactly zero, as
-            /// in the paper.
-            pub fn new(
-                links: [::flatarm::Link; #n_lit],
-                passive_joints: [::flatarm::PassiveJoint; #p_lit],
-            ) -> ::core::result::Result<Self, ::flatarm::ParamError> {
-                ::flatarm::check(&::flatarm::Spec {
-                    name: #name,
-                    links: &links,
-                    passive: &passive_joints,
-                    gravity: Self::GRAVITY,
-                    balance_tolerance: Self::BALANCE_TOLERANCE,
-                })?;
-                let props = ::flatarm::mass::mass_properties_of(&links);
-                Ok(Self {
-                    static_moments: ::core::array::from_fn(|k| props[k].static_moment),
-                    tail_inertias: [#(#tail_sums),*],
-                    #(#fields: #values,)*
-                    links,
-                    passive_joints,
-                })
-            }
+            #new
 
             /// The links.
             pub fn links(&self) -> &[::flatarm::Link; #n_lit] {
