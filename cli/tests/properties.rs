@@ -150,6 +150,9 @@ proptest! {
         let qd0 = vec![0.0; n];
         let traj = simulate::simulate(&robot, &motion, &start, &qd0, 2.0, &SimOptions::default()).unwrap();
         let balance = traj.energy_balance(&robot);
-        prop_assert!(balance.relative() < 1e-7, "energy residual {:e} of {:e} J", balance.max_residual, balance.scale);
+        // The ledger closes to the integrator's accuracy: about 1e-12 relative on calm motions,
+        // up to ~1e-7 on a vertical arm that topples from its start and whips through 1e5 J
+        // (seen with random seeds); a wrong b or M leaves 1e-3 and more.
+        prop_assert!(balance.relative() < 1e-6, "energy residual {:e} of {:e} J", balance.max_residual, balance.scale);
     }
 }
