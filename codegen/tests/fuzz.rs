@@ -1034,8 +1034,9 @@ pub fn valid_arm() -> BoxedStrategy<Arm> {
         .prop_map(
             |(name, description, vertical, gravity, tolerance, links, passive, distances, flow)| {
                 let mut arm = Arm {
-                    name: if name == "self" {
-                        "arm_self".into()
+                    // A valid arm's name is not one the generator rightly rejects (`self`, `box`).
+                    name: if flatarm_codegen::model::is_reserved_name(&name) {
+                        format!("arm_{name}")
                     } else {
                         name
                     },

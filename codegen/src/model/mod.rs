@@ -12,6 +12,7 @@ use crate::error::Error;
 
 pub use flatarm_core::{DEFAULT_BALANCE_TOLERANCE, MAX_LINKS, STANDARD_GRAVITY};
 pub use schema::MAX_NESTING;
+pub use validate::is_reserved_name;
 
 /// The plane the arm moves in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]

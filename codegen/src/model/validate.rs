@@ -16,6 +16,12 @@ const RESERVED: [&str; 8] = [
     "Self", "Option", "Result", "Vec", "String", "Box", "Some", "None",
 ];
 
+/// Whether `name` would name a generated type that is reserved in Rust (`self`, `box`,
+/// `option`, ...), which validation rejects.
+pub fn is_reserved_name(name: &str) -> bool {
+    RESERVED.contains(&type_name(name).as_str())
+}
+
 /// UpperCamelCase from snake/kebab case: `paper_4dof` -> `Paper4dof`.
 pub(crate) fn type_name(name: &str) -> String {
     name.split(['_', '-'])
@@ -55,7 +61,7 @@ fn check_name(c: &mut Collector, name: &str) {
                  generated Rust type); got {name:?}"
             ),
         );
-    } else if RESERVED.contains(&type_name(name).as_str()) {
+    } else if is_reserved_name(name) {
         c.push(
             "name",
             format!(
