@@ -138,7 +138,7 @@ impl Paper2dofVertical {
         let s12 = sin(th2);
         [Self::A_1 * c1 + Self::A_2 * c12, Self::A_1 * s1 + Self::A_2 * s12]
     }
-    /// The motor torque `tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1).
+    /// Motor torque `tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1).
     ///
     /// `proximal`: none: every motor but the last drives a proximal joint, and this arm has one motor.
     ///
@@ -165,7 +165,7 @@ impl Paper2dofVertical {
         let [_, _, y1_2, _, y1_4] = *y1;
         (Self::J_1 + Self::J_2) * y1_2 + Self::J_1 * Self::J_2 / Self::K_2 * y1_4
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the frictionless law (paper eqs. 4, 5 and 6): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the frictionless law (paper eqs. 4, 5 and 6): the tail torque, then the recursion from the tip.
     ///
     /// `y1`: `[y1, y1', ..., y1^(4)]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives.
     ///
@@ -217,7 +217,7 @@ impl Paper2dofVertical {
         (Self::J_1 + Self::J_2) * y1_2 + Self::J_1 * Self::J_2 / Self::K_2 * y1_4
             - Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * y1_5
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the first-order law (paper eqs. 14 and 15): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the first-order law (paper eqs. 14 and 15): the tail torque, then the recursion from the tip.
     ///
     /// `y1`: `[y1, y1', ..., y1^(5)]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives.
     ///
@@ -277,7 +277,7 @@ impl Paper2dofVertical {
             + (Self::J_2 * Self::C_2 / Self::K_2 + Self::J_1 * Self::C_2 / Self::K_2)
                 * z_3 + Self::J_1 * Self::J_2 / Self::K_2 * z_4
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
     ///
     /// `z`: `[z, z', ..., z^(4)]`: the planned flat output `z = k_2 W`, where `W` is the damped flat output, `TH_2 = (k_2 + c_2 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does.
     ///

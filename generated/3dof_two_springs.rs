@@ -173,7 +173,7 @@ impl TwoSprings3dof {
             Self::A_1 * s1 + Self::A_2 * s12 + Self::A_3 * s123,
         ]
     }
-    /// The motor torque `tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1).
+    /// Motor torque `tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1).
     ///
     /// `proximal`: none: every motor but the last drives a proximal joint, and this arm has one motor.
     ///
@@ -202,7 +202,7 @@ impl TwoSprings3dof {
                     * (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2))
                 * y1_4 + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the frictionless law (paper eqs. 4, 5 and 6): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the frictionless law (paper eqs. 4, 5 and 6): the tail torque, then the recursion from the tip.
     ///
     /// `y1`: `[y1, y1', ..., y1^(6)]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives.
     ///
@@ -279,7 +279,7 @@ impl TwoSprings3dof {
                     - Self::J_2 * Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
                         / Self::K_2) * y1_7
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the first-order law (paper eqs. 14 and 15): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the first-order law (paper eqs. 14 and 15): the tail torque, then the recursion from the tip.
     ///
     /// `y1`: `[y1, y1', ..., y1^(7)]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives.
     ///
@@ -376,7 +376,7 @@ impl TwoSprings3dof {
                                 + Self::J_2 * Self::C_3 / Self::K_3))) * z_5
             + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
     ///
     /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_2 k_3 W`, where `W` is the damped flat output, `TH_3 = (k_2 + c_2 s) (k_3 + c_3 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does.
     ///
@@ -508,7 +508,7 @@ impl TwoSprings3dof {
         };
         Self::tail_torque_exact(&w)
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the law robust of order 2 in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (motions.md §2): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the law robust of order 2 in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (motions.md §2): the tail torque, then the recursion from the tip.
     ///
     /// `z`: `[z, z', ..., z^(10)]`: the planned flat output `z = k_2 k_3 W`, where `W` is the damped flat output, `TH_3 = (k_2 + c_2 s) (k_3 + c_3 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
     ///
@@ -624,7 +624,7 @@ impl TwoSprings3dof {
         };
         Self::tail_torque_exact(&w)
     }
-    /// Open-loop the motor torque `tau_1` from the flat outputs under the law robust of order 2 in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (motions.md §2): the tail torque, then the recursion from the tip.
+    /// Open-loop motor torque `tau_1` from the flat outputs under the law robust of order 2 in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (motions.md §2): the tail torque, then the recursion from the tip.
     ///
     /// `z`: `[z, z', ..., z^(10)]`: the planned flat output `z = k_2 k_3 W`, where `W` is the damped flat output, `TH_3 = (k_2 + c_2 s) (k_3 + c_3 s) W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1 z`.
     ///

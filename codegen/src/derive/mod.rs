@@ -164,10 +164,10 @@ pub fn emitted_laws(robot: &Robot) -> Vec<Law> {
     laws
 }
 
-/// `motor torques tau_1..=tau_m`, or `the motor torque tau_1` for one motor.
+/// `motor torques tau_1..=tau_m`, or `motor torque tau_1` for one motor.
 pub(crate) fn motor_torques_text(motors: usize) -> String {
     if motors == 1 {
-        "the motor torque `tau_1`".into()
+        "motor torque `tau_1`".into()
     } else {
         format!("motor torques `tau_1..=tau_{motors}`")
     }
