@@ -19,6 +19,10 @@ use quote::{format_ident, quote};
 /// What the fixed and the parametric robot share.
 struct Parts {
     ty: proc_macro2::Ident,
+    /// `n`, `p` and `p + 1` as literals (array lengths).
+    n: proc_macro2::Literal,
+    p: proc_macro2::Literal,
+    p1: proc_macro2::Literal,
     links: Vec<TokenStream>,
     passive: Vec<TokenStream>,
     /// `DOF`, `MOTORS`, `PASSIVE`, `GRAVITY`, `BALANCE_TOLERANCE`, `LAWS` and the laws'
@@ -120,6 +124,9 @@ fn parts(model: &Model) -> Parts {
         .collect();
     Parts {
         ty: ident(&r.type_name),
+        n: int(n),
+        p: int(p),
+        p1: int(p + 1),
         links,
         passive,
         consts,
@@ -246,13 +253,11 @@ fn type_doc(model: &Model) -> String {
 fn fixed(model: &Model, parts: Parts) -> TokenStream {
     let r = &model.robot;
     let g = &model.graph;
-    let (n_lit, p_lit, np1) = (
-        int(r.dof()),
-        int(r.passive_count()),
-        int(r.passive_count() + 1),
-    );
     let Parts {
         ty,
+        n: n_lit,
+        p: p_lit,
+        p1: np1,
         links,
         passive,
         consts,
@@ -370,13 +375,11 @@ fn parametric_new(model: &Model) -> TokenStream {
 fn parametric(model: &Model, parts: Parts) -> TokenStream {
     let r = &model.robot;
     let g = &model.graph;
-    let (n_lit, p_lit, np1) = (
-        int(r.dof()),
-        int(r.passive_count()),
-        int(r.passive_count() + 1),
-    );
     let Parts {
         ty,
+        n: n_lit,
+        p: p_lit,
+        p1: np1,
         links,
         passive,
         consts,
