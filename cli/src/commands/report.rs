@@ -3,7 +3,7 @@
 use super::{load, out};
 use anyhow::{Result, anyhow};
 use flatarm::FlatRobot;
-use flatarm_cli::figures::{self, MotionSpec};
+use flatarm_cli::figures;
 use std::path::Path;
 
 /// Writes `dir/<robot>/` and prints the summary.
