@@ -120,58 +120,107 @@ fn record(
     true
 }
 
-fn main() {
+/// The command line: `CASES [SEED] [--minutes M] [--large]`, or `--arm N P`.
+struct Args {
+    cases: u64,
+    seed: u64,
+    minutes: Option<f64>,
+    large: bool,
+    arm: Option<(usize, usize)>,
+}
+
+fn parse_args() -> Args {
     let mut args = std::env::args().skip(1);
-    let mut cases: u64 = 10_000;
-    let mut seed: u64 = 1;
-    let mut minutes: Option<f64> = None;
-    let mut large = false;
+    let mut out = Args {
+        cases: 10_000,
+        seed: 1,
+        minutes: None,
+        large: false,
+        arm: None,
+    };
     let mut positional = 0;
     while let Some(a) = args.next() {
-        if a == "--arm" {
-            // The cost of one balanced arm of N links and P passive joints (fuzz::big_arm).
-            let n: usize = args.next().and_then(|v| v.parse().ok()).unwrap_or(64);
-            let p: usize = args.next().and_then(|v| v.parse().ok()).unwrap_or(1);
-            let text = fuzz::big_arm(n, p);
-            let t = Instant::now();
-            let model = flatarm_codegen::from_yaml(&text, fuzz::FILE);
-            let derived = t.elapsed();
-            let size = model
-                .as_ref()
-                .map(|m| flatarm_codegen::generate(m).to_string().len());
-            println!(
-                "arm n = {n}, p = {p}: derive {:.2} s, {} nodes; emit: {:.2} s in all, {:?} bytes of tokens",
-                derived.as_secs_f64(),
-                model.as_ref().map(|m| m.graph.len()).unwrap_or(0),
-                t.elapsed().as_secs_f64(),
-                size.as_ref().map_err(ToString::to_string)
-            );
-            println!(
-                "fuzz rules: {:?}",
-                fuzz::try_exercise(&text).map(|(o, c)| (o, c.time, c.peak >> 20))
-            );
-            return;
-        }
-        if a == "--large" {
-            large = true;
-            continue;
-        }
-        if a == "--minutes" {
-            minutes = args.next().and_then(|m| m.parse().ok());
-        } else if let Ok(v) = a.parse::<u64>() {
-            if positional == 0 {
-                cases = v;
-            } else {
-                seed = v;
+        match a.as_str() {
+            "--arm" => {
+                let n = args.next().and_then(|v| v.parse().ok()).unwrap_or(64);
+                let p = args.next().and_then(|v| v.parse().ok()).unwrap_or(1);
+                out.arm = Some((n, p));
             }
-            positional += 1;
-        } else {
-            eprintln!("usage: fuzz_long CASES [SEED] [--minutes M] [--large] | --arm N P");
-            std::process::exit(2);
+            "--large" => out.large = true,
+            "--minutes" => out.minutes = args.next().and_then(|m| m.parse().ok()),
+            _ => match a.parse::<u64>() {
+                Ok(v) if positional == 0 => {
+                    out.cases = v;
+                    positional += 1;
+                }
+                Ok(v) => {
+                    out.seed = v;
+                    positional += 1;
+                }
+                Err(_) => {
+                    eprintln!("usage: fuzz_long CASES [SEED] [--minutes M] [--large] | --arm N P");
+                    std::process::exit(2);
+                }
+            },
         }
     }
-    let deadline = minutes.map(|m| Instant::now() + Duration::from_secs_f64(m * 60.0));
+    out
+}
 
+/// The cost of one balanced arm of `n` links and `p` passive joints (`fuzz::big_arm`).
+fn arm_cost(n: usize, p: usize) {
+    let text = fuzz::big_arm(n, p);
+    let t = Instant::now();
+    let model = flatarm_codegen::from_yaml(&text, fuzz::FILE);
+    let derived = t.elapsed();
+    let size = model
+        .as_ref()
+        .map(|m| flatarm_codegen::generate(m).to_string().len());
+    println!(
+        "arm n = {n}, p = {p}: derive {:.2} s, {} nodes; emit: {:.2} s in all, {:?} bytes of tokens",
+        derived.as_secs_f64(),
+        model.as_ref().map(|m| m.graph.len()).unwrap_or(0),
+        t.elapsed().as_secs_f64(),
+        size.as_ref().map_err(ToString::to_string)
+    );
+    println!(
+        "fuzz rules: {:?}",
+        fuzz::try_exercise(&text).map(|(o, c)| (o, c.time, c.peak >> 20))
+    );
+}
+
+/// The fixed inputs (corpus, named attacks, optionally the large arms, the robots), each with
+/// whether it must be accepted.
+fn fixed_inputs(large: bool) -> Vec<(String, String, bool)> {
+    let mut fixed: Vec<(String, String, bool)> = Vec::new();
+    for (name, text) in fuzz::corpus() {
+        let ok = name.starts_with("ok_");
+        fixed.push((format!("corpus/{name}"), text, ok));
+    }
+    for (name, text) in fuzz::named_attacks() {
+        fixed.push((format!("attack/{name}"), text, false));
+    }
+    if large {
+        for (name, text) in fuzz::large_arms() {
+            fixed.push((format!("large/{name}"), text, false));
+        }
+    }
+    for (name, text) in fuzz::robots() {
+        fixed.push((format!("robot/{name}"), text, true));
+    }
+    fixed
+}
+
+/// Up to `cases` generated inputs, round robin over the generators, until the deadline.
+fn run_generated(
+    args: &Args,
+    tallies: &mut BTreeMap<String, Tally>,
+    failures: &mut BTreeMap<String, Failure>,
+    start: Instant,
+) -> u64 {
+    let deadline = args
+        .minutes
+        .map(|m| Instant::now() + Duration::from_secs_f64(m * 60.0));
     let generators: Vec<(&str, BoxedStrategy<String>, bool)> = vec![
         ("arbitrary_text", fuzz::arbitrary_text(), false),
         ("mutated_robot", fuzz::mutated_robot(), false),
@@ -185,53 +234,14 @@ fn main() {
         ("extreme_arm", fuzz::extreme_arm(66, 6), false),
     ];
     let mut seed_bytes = [0u8; 32];
-    seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    seed_bytes[..8].copy_from_slice(&args.seed.to_le_bytes());
     let mut runner = TestRunner::new_with_rng(
         fuzz::short_config(1),
         TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes),
     );
-
-    let mut failures: BTreeMap<String, Failure> = BTreeMap::new();
-    let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
-    let start = Instant::now();
     let mut last_report = Instant::now();
-
-    let mut fixed: Vec<(String, String, bool)> = Vec::new();
-    for (name, text) in fuzz::corpus() {
-        let ok = name.starts_with("ok_");
-        fixed.push((format!("corpus/{name}"), text, ok));
-    }
-    for (name, text) in fuzz::named_attacks() {
-        fixed.push((format!("attack/{name}"), text, false));
-    }
-    for (name, text) in fuzz::large_arms() {
-        if large {
-            fixed.push((format!("large/{name}"), text, false));
-        }
-    }
-    for (name, text) in fuzz::robots() {
-        fixed.push((format!("robot/{name}"), text, true));
-    }
-    let mut stopped = false;
-    for (name, text, ok) in &fixed {
-        if !record(
-            name.split('/').next().unwrap_or("fixed"),
-            text,
-            *ok,
-            &mut tallies,
-            &mut failures,
-        ) {
-            eprintln!("{name}: hang; stopping");
-            stopped = true;
-            break;
-        }
-    }
-
     let mut generated: u64 = 0;
-    while !stopped && generated < cases {
-        if deadline.is_some_and(|d| Instant::now() >= d) {
-            break;
-        }
+    while generated < args.cases && !deadline.is_some_and(|d| Instant::now() >= d) {
         let (name, strategy, must_accept) =
             &generators[(generated % generators.len() as u64) as usize];
         let input = match strategy.new_tree(&mut runner) {
@@ -242,7 +252,7 @@ fn main() {
             }
         };
         generated += 1;
-        if !record(name, &input, *must_accept, &mut tallies, &mut failures) {
+        if !record(name, &input, *must_accept, tallies, failures) {
             eprintln!("{name}: hang; stopping");
             break;
         }
@@ -256,14 +266,26 @@ fn main() {
             );
         }
     }
+    generated
+}
 
+/// The tallies per generator and every kind of failure with its shortest input; `false` if any
+/// input broke a rule.
+fn summary(
+    args: &Args,
+    tallies: &BTreeMap<String, Tally>,
+    failures: &BTreeMap<String, Failure>,
+    generated: u64,
+    start: Instant,
+) -> bool {
     let total: u64 = tallies.values().map(|t| t.runs).sum();
     println!(
-        "fuzz_long: seed {seed}: {total} inputs run ({generated} generated, {} fixed) in {:.1} s",
+        "fuzz_long: seed {}: {total} inputs run ({generated} generated, {} fixed) in {:.1} s",
+        args.seed,
         total - generated,
         start.elapsed().as_secs_f64()
     );
-    for (g, t) in &tallies {
+    for (g, t) in tallies {
         println!(
             "  {g:<16} {:>9} runs  {:>9} accepted  {:>9} rejected  slowest {:>8.1} ms  peak {:>7.1} MiB",
             t.runs,
@@ -275,11 +297,11 @@ fn main() {
     }
     if failures.is_empty() {
         println!("no input broke a rule");
-        return;
+        return true;
     }
     let failed: u64 = failures.values().map(|f| f.count).sum();
     println!("{failed} inputs broke a rule, {} kinds:", failures.len());
-    for (k, f) in &failures {
+    for (k, f) in failures {
         println!(
             "\n== {} x {k}\n   from {}: {}\n   shortest input: {}",
             f.count,
@@ -288,5 +310,33 @@ fn main() {
             fuzz::excerpt(&f.input)
         );
     }
-    std::process::exit(1);
+    false
+}
+
+fn main() {
+    let args = parse_args();
+    if let Some((n, p)) = args.arm {
+        arm_cost(n, p);
+        return;
+    }
+    let mut failures: BTreeMap<String, Failure> = BTreeMap::new();
+    let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
+    let start = Instant::now();
+    let mut stopped = false;
+    for (name, text, ok) in &fixed_inputs(args.large) {
+        let generator = name.split('/').next().unwrap_or("fixed");
+        if !record(generator, text, *ok, &mut tallies, &mut failures) {
+            eprintln!("{name}: hang; stopping");
+            stopped = true;
+            break;
+        }
+    }
+    let generated = if stopped {
+        0
+    } else {
+        run_generated(&args, &mut tallies, &mut failures, start)
+    };
+    if !summary(&args, &tallies, &failures, generated, start) {
+        std::process::exit(1);
+    }
 }

@@ -16,8 +16,8 @@ pub fn run(
     dir: &Path,
 ) -> Result<()> {
     let robot = load(path)?;
-    let motion = figures::motion_of(&robot.model().robot, from, to, time, window)
-        .map_err(|e| anyhow!(e))?;
+    let motion =
+        figures::motion_of(&robot.model().robot, from, to, time, window).map_err(|e| anyhow!(e))?;
     let scenarios = figures::default_scenarios(robot.spec().passive_count());
     let rep =
         figures::report(&robot, robot.model(), &motion, &scenarios, dir).map_err(|e| anyhow!(e))?;
