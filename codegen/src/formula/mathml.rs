@@ -204,7 +204,10 @@ fn subscripted(base: &str, indices: &[&str]) -> String {
     }
     let sub = if indices.len() == 1 {
         token(indices[0])
-    } else if indices.iter().all(|i| i.len() == 1 && i.chars().all(|c| c.is_ascii_digit())) {
+    } else if indices
+        .iter()
+        .all(|i| i.len() == 1 && i.chars().all(|c| c.is_ascii_digit()))
+    {
         token(&indices.concat())
     } else {
         let parts: Vec<String> = indices.iter().map(|i| token(i)).collect();
@@ -217,7 +220,10 @@ fn subscripted(base: &str, indices: &[&str]) -> String {
 fn symbol(name: &str) -> String {
     let parts: Vec<&str> = name.split('_').collect();
     match parts.as_slice() {
-        ["G", "S", rest @ ..] => format!("<mrow><mi>g</mi>{TIMES}{}</mrow>", subscripted(&token("S"), rest)),
+        ["G", "S", rest @ ..] => format!(
+            "<mrow><mi>g</mi>{TIMES}{}</mrow>",
+            subscripted(&token("S"), rest)
+        ),
         [base @ ("H" | "A" | "K" | "C"), rest @ ..] if !rest.is_empty() => {
             subscripted(&token(&base.to_ascii_lowercase()), rest)
         }
@@ -246,7 +252,11 @@ pub(super) fn variable(name: &str) -> String {
         return token(name);
     }
     let base = token(letter);
-    let indices: Vec<&str> = if index.is_empty() { vec![] } else { vec![index] };
+    let indices: Vec<&str> = if index.is_empty() {
+        vec![]
+    } else {
+        vec![index]
+    };
     match dots {
         0 => subscripted(&base, &indices),
         1 | 2 => {

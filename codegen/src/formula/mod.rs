@@ -192,7 +192,13 @@ fn powers(factors: Vec<Formula>) -> Vec<Formula> {
     }
     counted
         .into_iter()
-        .map(|(f, k)| if k == 1 { f } else { Formula::Pow(Box::new(f), k) })
+        .map(|(f, k)| {
+            if k == 1 {
+                f
+            } else {
+                Formula::Pow(Box::new(f), k)
+            }
+        })
         .collect()
 }
 

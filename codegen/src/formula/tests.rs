@@ -13,7 +13,13 @@ fn value(f: &Formula, names: &HashMap<String, f64>) -> f64 {
         Formula::Pow(x, k) => value(x, names).powi(*k as i32),
         Formula::Sum(ts) => ts
             .iter()
-            .map(|(neg, t)| if *neg { -value(t, names) } else { value(t, names) })
+            .map(|(neg, t)| {
+                if *neg {
+                    -value(t, names)
+                } else {
+                    value(t, names)
+                }
+            })
             .sum(),
         Formula::Product {
             coefficient,
@@ -143,18 +149,33 @@ fn well_formed(xml: &str) -> Vec<String> {
 fn names_in_the_papers_notation() {
     let cases = [
         ("J_1", "<msub><mi>J</mi><mn>1</mn></msub>"),
-        ("H_10_12", "<msub><mi>h</mi><mrow><mn>10</mn><mo>,</mo><mn>12</mn></mrow></msub>"),
-        ("G_S_2", "<mrow><mi>g</mi><mo>&#x2062;</mo><msub><mi>S</mi><mn>2</mn></msub></mrow>"),
+        (
+            "H_10_12",
+            "<msub><mi>h</mi><mrow><mn>10</mn><mo>,</mo><mn>12</mn></mrow></msub>",
+        ),
+        (
+            "G_S_2",
+            "<mrow><mi>g</mi><mo>&#x2062;</mo><msub><mi>S</mi><mn>2</mn></msub></mrow>",
+        ),
         ("M", "<mi>M</mi>"),
     ];
     for (name, want) in cases {
         let got = name_mathml(name);
-        assert_eq!(got, format!("<math xmlns=\"http://www.w3.org/1998/Math/MathML\">{want}</math>"));
+        assert_eq!(
+            got,
+            format!("<math xmlns=\"http://www.w3.org/1998/Math/MathML\">{want}</math>")
+        );
         well_formed(&got);
     }
-    assert_eq!(mathml::variable("qdd3"), "<msub><mover accent=\"true\"><mi>q</mi><mo>&#xA8;</mo></mover><mn>3</mn></msub>");
+    assert_eq!(
+        mathml::variable("qdd3"),
+        "<msub><mover accent=\"true\"><mi>q</mi><mo>&#xA8;</mo></mover><mn>3</mn></msub>"
+    );
     assert_eq!(mathml::variable("z_0"), "<mi>z</mi>");
-    assert_eq!(mathml::variable("z_5"), "<msup><mi>z</mi><mrow><mo>(</mo><mn>5</mn><mo>)</mo></mrow></msup>");
+    assert_eq!(
+        mathml::variable("z_5"),
+        "<msup><mi>z</mi><mrow><mo>(</mo><mn>5</mn><mo>)</mo></mrow></msup>"
+    );
     assert_eq!(mathml::variable("tail_torque"), "<mi>tail_torque</mi>");
     assert_eq!(mathml::variable("a<b"), "<mi>a&lt;b</mi>");
 }
@@ -180,7 +201,7 @@ fn long_sums_break_into_lines() {
     // Each term counts as `J_i cos(qi)` and its sign, 14 or 16 characters: two a line.
     assert_eq!(rows, 6, "{lines}");
     assert_eq!(
-        elements.iter().filter(|n| *n == "mi" ).count(),
+        elements.iter().filter(|n| *n == "mi").count(),
         one.matches("<mi>").count(),
         "the same terms"
     );
