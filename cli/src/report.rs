@@ -1,9 +1,12 @@
 //! The text report of a derived model: the balance check with every link's residual, the derived
 //! constants and the laws' smoothness needs, as the `check` command and the main job print it.
 
+use crate::datasheet::Equation;
 use flatarm::laws::{self, Mode};
 use flatarm_codegen::Model;
 use flatarm_codegen::balance::fmt_num;
+use flatarm_codegen::derive::Shape;
+use flatarm_codegen::formula::{Formula, name_mathml};
 use std::fmt::Write;
 
 /// The balance report and derived constants of `model`, as plain text.
@@ -95,32 +98,68 @@ pub fn check_report(model: &Model) -> String {
     s
 }
 
-/// The derived expressions as formulas: M, b, g, tip and the tail torques.
-pub fn formulas(model: &Model) -> Vec<(String, String)> {
+/// Characters of plain text per line of a long formula in the datasheet.
+const LINE_WIDTH: usize = 90;
+
+/// The derived expressions as equations, in plain text and in MathML: the mass matrix (upper
+/// triangle), `b`, `g`, the end effector's position and each emitted law's tail torque, every
+/// sum's like terms collected.
+pub fn equations(model: &Model) -> Vec<Equation> {
     let g = &model.graph;
-    let mut out = Vec::new();
     let n = model.robot.dof();
+    let m0 = model.robot.motors();
+    let mut out = Vec::new();
     for f in &model.functions {
-        let label = |i: usize| match f.result {
-            flatarm_codegen::derive::Shape::Matrix(_, c) => {
-                format!("{}[{}][{}]", f.name, i / c + 1, i % c + 1)
-            }
-            flatarm_codegen::derive::Shape::Vector(_) => format!("{}[{}]", f.name, i + 1),
-            flatarm_codegen::derive::Shape::Scalar => f.name.clone(),
-        };
-        if !matches!(
+        let law = f.name.strip_prefix("tail_torque_");
+        let shown = matches!(
             f.name.as_str(),
             "mass_matrix" | "coriolis" | "gravity" | "tip"
-        ) && !f.name.starts_with("tail_torque")
-        {
+        ) || law.is_some();
+        if !shown {
             continue;
         }
         for (i, &o) in f.outputs.iter().enumerate() {
+            let (row, col) = match f.result {
+                Shape::Matrix(_, c) => (i / c + 1, i % c + 1),
+                _ => (i + 1, 0),
+            };
             if f.name == "mass_matrix" && i % n < i / n {
                 continue; // symmetric: the upper triangle says it all
             }
-            out.push((label(i), flatarm_codegen::formula::formula(g, o)));
+            let lhs = match f.result {
+                Shape::Matrix(..) => format!("{}[{row}][{col}]", f.name),
+                Shape::Vector(_) => format!("{}[{row}]", f.name),
+                Shape::Scalar => f.name.clone(),
+            };
+            let (name, note) = match (f.name.as_str(), law) {
+                ("mass_matrix", _) => (format!("M_{row}_{col}"), "mass matrix".to_string()),
+                ("coriolis", _) => (format!("b_{row}"), "Coriolis and centrifugal".into()),
+                ("gravity", _) => (format!("g_{row}"), "gravity".into()),
+                ("tip", _) => (
+                    format!("{}_tip", if row == 1 { "x" } else { "y" }),
+                    "end effector".into(),
+                ),
+                (_, Some(l)) => (format!("T_{m0}"), format!("torque into the tail, law {l}")),
+                _ => (f.name.clone(), String::new()),
+            };
+            let rhs = Formula::of(g, o);
+            out.push(Equation {
+                lhs,
+                rhs: rhs.to_string(),
+                note,
+                lhs_mathml: name_mathml(&name),
+                rhs_mathml: rhs.mathml_lines(LINE_WIDTH),
+            });
         }
     }
     out
+}
+
+/// The derived expressions as plain-text formulas `(lhs, rhs)`: [`equations`] without the
+/// MathML.
+pub fn formulas(model: &Model) -> Vec<(String, String)> {
+    equations(model)
+        .into_iter()
+        .map(|e| (e.lhs, e.rhs))
+        .collect()
 }

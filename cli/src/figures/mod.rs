@@ -1,0 +1,318 @@
+//! Reports: for one robot and one rest-to-rest motion, every torque law planned and simulated,
+//! the paper's kinds of figures as SVG (end-effector paths with the rigid reference and a zoom on
+//! the end of the motion, joint rotations, motor torques, the passive joint's residual
+//! oscillation), the sensitivity of the residual to errors in the springs and dampers (curves
+//! and a heat map), and a self-contained HTML datasheet.
+//!
+//! The steps have a file each: [`runs`] plans and simulates the scenarios, [`paper`] draws the
+//! paper's figures, [`sensitivity`] the sensitivity figures, and [`sheet`] assembles the
+//! datasheet. Every law keeps its colour (its scenario's index) in every plot.
+
+mod paper;
+mod perturbed;
+mod runs;
+pub mod sensitivity;
+mod sheet;
+
+pub use perturbed::Perturbed;
+pub use sensitivity::SensitivityOptions;
+
+use crate::datasheet::{self, DatasheetError, Figure};
+use crate::plot::{self, Plot, PlotError};
+use flatarm::FlatRobot;
+use flatarm::job::{self, JobError, Metrics};
+use flatarm::laws::{Law, Mode};
+use flatarm::plan::{MAX_DEGREE, PlanError};
+use flatarm_codegen::Model;
+use flatarm_codegen::model::Robot;
+use std::path::{Path, PathBuf};
+
+/// Why a report could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum FiguresError {
+    /// The motion is not given on the command line nor in the description.
+    #[error("{file}: give --{what} (or a `motion` section in the YAML, see docs/robot-format.md)")]
+    MissingMotion {
+        /// The description file.
+        file: String,
+        /// `from`, `to` or `time`.
+        what: &'static str,
+    },
+    /// A start or end configuration has the wrong number of angles.
+    #[error("--{what} needs {expected} joint angles in degrees for {robot} (got {got})")]
+    AngleCount {
+        /// `from` or `to`.
+        what: &'static str,
+        /// The robot's name.
+        robot: String,
+        /// Its number of joints.
+        expected: usize,
+        /// The number of angles given.
+        got: usize,
+    },
+    /// A scenario's job failed.
+    #[error("{robot}, {scenario}: {source}")]
+    Job {
+        /// The robot's name.
+        robot: String,
+        /// The scenario's label.
+        scenario: String,
+        /// Why.
+        source: JobError,
+    },
+    /// The rigid reference motion cannot be planned.
+    #[error("{robot}: the rigid reference motion: {source}")]
+    Plan {
+        /// The robot's name.
+        robot: String,
+        /// Why.
+        source: PlanError,
+    },
+    /// A figure cannot be drawn.
+    #[error("{title}: {source}")]
+    Plot {
+        /// The figure's title.
+        title: String,
+        /// Why.
+        source: PlotError,
+    },
+    /// The datasheet cannot be rendered.
+    #[error(transparent)]
+    Datasheet(#[from] DatasheetError),
+    /// A file or folder cannot be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// One torque law at one `y1` degree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// The law.
+    pub law: Law,
+    /// Degree of `y1`.
+    pub degree: usize,
+}
+
+impl Scenario {
+    /// A legend label, e.g. `first-order friction compensation, y1 degree 11`.
+    pub fn label(&self) -> String {
+        format!("{}, y1 degree {}", self.law, self.degree)
+    }
+}
+
+/// The scenarios of a report for a robot with `p` passive joints: the paper's (frictionless at
+/// its least degree and two more, first-order friction compensation), the exact law on the
+/// damped flat output (the default law) and the robust laws of order 2 and 3 in torque mode
+/// where their polynomial fits the planner ([`MAX_DEGREE`]), each of these three at
+/// [`job::default_degree`].
+pub fn default_scenarios(p: usize) -> Vec<Scenario> {
+    let f = Law::Frictionless.min_degree(p);
+    let mut out = vec![
+        Scenario {
+            law: Law::Frictionless,
+            degree: f,
+        },
+        Scenario {
+            law: Law::Frictionless,
+            degree: f + 2,
+        },
+        Scenario {
+            law: Law::FirstOrder,
+            degree: Law::FirstOrder.min_degree(p),
+        },
+    ];
+    let robust = [2, 3].map(|order| Law::Robust {
+        order,
+        mode: Mode::Torque,
+    });
+    for law in std::iter::once(Law::Exact).chain(robust) {
+        if law.min_degree(p) + 2 <= MAX_DEGREE {
+            out.push(Scenario {
+                law,
+                degree: job::default_degree(law, p),
+            });
+        }
+    }
+    out
+}
+
+/// A motion to report on, in degrees and seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionSpec {
+    /// Start joint angles, degrees.
+    pub from_deg: Vec<f64>,
+    /// End joint angles, degrees.
+    pub to_deg: Vec<f64>,
+    /// Motion time, s.
+    pub time: f64,
+    /// How long to watch after `t_f`, s.
+    pub window: f64,
+}
+
+/// The motion to report on: the one given, else the description's `motion` section, each of
+/// `from`, `to` and `time` on its own.
+pub fn motion_of(
+    r: &Robot,
+    from: Option<Vec<f64>>,
+    to: Option<Vec<f64>>,
+    time: Option<f64>,
+    window: f64,
+) -> Result<MotionSpec, FiguresError> {
+    let given = r.motion.as_ref();
+    let missing = |what: &'static str| FiguresError::MissingMotion {
+        file: r.file.clone(),
+        what,
+    };
+    Ok(MotionSpec {
+        from_deg: from
+            .or_else(|| given.map(|m| m.from_deg.clone()))
+            .ok_or_else(|| missing("from"))?,
+        to_deg: to
+            .or_else(|| given.map(|m| m.to_deg.clone()))
+            .ok_or_else(|| missing("to"))?,
+        time: time
+            .or_else(|| given.map(|m| m.time))
+            .ok_or_else(|| missing("time"))?,
+        window,
+    })
+}
+
+/// What goes into a report besides the scenarios.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReportOptions {
+    /// The sensitivity figures; `None` leaves them out.
+    pub sensitivity: Option<SensitivityOptions>,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        ReportOptions {
+            sensitivity: Some(SensitivityOptions::default()),
+        }
+    }
+}
+
+/// What a report produced.
+#[derive(Debug)]
+pub struct Report {
+    /// The robot's name.
+    pub name: String,
+    /// Each scenario with its metrics.
+    pub rows: Vec<(Scenario, Metrics)>,
+    /// The datasheet.
+    pub html: PathBuf,
+    /// The SVG files (also inlined in the datasheet).
+    pub svgs: Vec<PathBuf>,
+}
+
+/// Plans and simulates every scenario and writes `out/<name>/` (SVGs and `datasheet.html`),
+/// with the default [`ReportOptions`].
+pub fn report(
+    robot: &dyn FlatRobot,
+    model: &Model,
+    motion: &MotionSpec,
+    scenarios: &[Scenario],
+    out: &Path,
+) -> Result<Report, FiguresError> {
+    report_with(
+        robot,
+        model,
+        motion,
+        scenarios,
+        &ReportOptions::default(),
+        out,
+    )
+}
+
+/// [`report`] with the given options.
+pub fn report_with(
+    robot: &dyn FlatRobot,
+    model: &Model,
+    motion: &MotionSpec,
+    scenarios: &[Scenario],
+    options: &ReportOptions,
+    out: &Path,
+) -> Result<Report, FiguresError> {
+    let name = model.robot.name.clone();
+    let runs = runs::run(robot, &name, motion, scenarios)?;
+    let mut figures = paper::figures(robot, &name, motion, &runs)?;
+    let mut sensitivity = None;
+    if let Some(opts) = &options.sensitivity {
+        let s = sensitivity::Sensitivity::compute(robot, &name, motion, &runs, opts)?;
+        figures.extend(sensitivity::figures(&name, motion, &s)?);
+        sensitivity = Some(s);
+    }
+    let dir = out.join(&name);
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| FiguresError::Io { path, source }
+    };
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let mut svgs = Vec::new();
+    for (file, f) in &figures {
+        let p = dir.join(format!("{file}.svg"));
+        std::fs::write(&p, &f.svg).map_err(io(&p))?;
+        svgs.push(p);
+    }
+    let plots = figures.into_iter().map(|(_, f)| f).collect();
+    let sheet = sheet::sheet(robot, model, motion, &runs, sensitivity.as_ref(), plots);
+    let html = dir.join("datasheet.html");
+    let text = datasheet::render(&sheet)?;
+    std::fs::write(&html, text).map_err(io(&html))?;
+    let rows = runs.into_iter().map(|(s, o)| (s, o.metrics)).collect();
+    Ok(Report {
+        name,
+        rows,
+        html,
+        svgs,
+    })
+}
+
+/// A plot as a datasheet figure with its caption.
+fn figure(p: &Plot, caption: &str) -> Result<Figure, FiguresError> {
+    let svg = plot::to_svg(p, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT).map_err(|source| {
+        FiguresError::Plot {
+            title: p.title.clone(),
+            source,
+        }
+    })?;
+    Ok(Figure {
+        title: p.title.clone(),
+        caption: caption.to_string(),
+        svg,
+    })
+}
+
+/// The summary table the main job prints: per robot and law, the passive joint's residual, the
+/// end effector's residual and the peak torque.
+pub fn summary(reports: &[Report]) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<16} {:<54} {:>14} {:>11} {:>13} {:>12}",
+        "robot", "law", "passive (deg)", "freq (Hz)", "tip res. (mm)", "peak (N m)"
+    );
+    for r in reports {
+        for (sc, m) in &r.rows {
+            let p = m.passive.first();
+            let _ = writeln!(
+                s,
+                "{:<16} {:<54} {:>14.5} {:>11} {:>13.4} {:>12.5}",
+                r.name,
+                sc.label(),
+                p.map_or(0.0, |p| p.max_deviation.to_degrees()),
+                p.and_then(|p| p.frequency_hz)
+                    .map_or("-".to_string(), |f| format!("{f:.4}")),
+                m.tip_residual_mm,
+                m.peak_torque.iter().copied().fold(0.0, f64::max)
+            );
+        }
+    }
+    s
+}

@@ -1,0 +1,58 @@
+//! Every scenario of a report planned and simulated: one job per scenario, run as the `simulate`
+//! command would run it.
+
+use super::{FiguresError, MotionSpec, Scenario};
+use flatarm::FlatRobot;
+use flatarm::job::{self, Job, Outcome};
+
+/// A scenario and what its job gave.
+pub(super) type Run = (Scenario, Outcome);
+
+/// Degrees to radians.
+pub(super) fn radians(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|d| d.to_radians()).collect()
+}
+
+/// The job of `scenario` for `motion`.
+pub(super) fn job_of(motion: &MotionSpec, scenario: &Scenario) -> Job {
+    let mut j = Job::new(
+        radians(&motion.from_deg),
+        radians(&motion.to_deg),
+        motion.time,
+        scenario.law,
+    );
+    j.degree = Some(scenario.degree);
+    j.window = motion.window;
+    j
+}
+
+/// Checks the motion against the robot and runs every scenario.
+pub(super) fn run(
+    robot: &dyn FlatRobot,
+    name: &str,
+    motion: &MotionSpec,
+    scenarios: &[Scenario],
+) -> Result<Vec<Run>, FiguresError> {
+    let n = robot.spec().dof();
+    for (what, v) in [("from", &motion.from_deg), ("to", &motion.to_deg)] {
+        if v.len() != n {
+            return Err(FiguresError::AngleCount {
+                what,
+                robot: name.to_string(),
+                expected: n,
+                got: v.len(),
+            });
+        }
+    }
+    scenarios
+        .iter()
+        .map(|s| {
+            let o = job::run(robot, &job_of(motion, s)).map_err(|source| FiguresError::Job {
+                robot: name.to_string(),
+                scenario: s.label(),
+                source,
+            })?;
+            Ok((s.clone(), o))
+        })
+        .collect()
+}

@@ -1,0 +1,305 @@
+//! How the residual vibration grows when the real springs and dampers differ from the model's:
+//! curves of the residual against a relative error in every stiffness `k` and, apart, in every
+//! damping coefficient `c`, for each law on the damped flat output, and a heat map over both
+//! errors for one law. Each point simulates the true arm ([`Perturbed`]) under the torques
+//! planned on the nominal one.
+
+use super::paper::Named;
+use super::runs::{Run, job_of};
+use super::{FiguresError, MotionSpec, Perturbed, figure};
+use crate::datasheet::Figure;
+use crate::plot::{self, HeatMap, Plot, Series};
+use flatarm::FlatRobot;
+use flatarm::job::{self, Job, JobError};
+use flatarm::laws::Law;
+
+/// The grids of the sensitivity figures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensitivityOptions {
+    /// The relative errors of the curves (`-0.3` is 30 % too low), in increasing order.
+    pub curve_errors: Vec<f64>,
+    /// The relative errors along each axis of the heat map, in increasing order.
+    pub map_errors: Vec<f64>,
+    /// The law of the heat map; `None`: the exact law if a scenario has it, else the first.
+    pub law: Option<Law>,
+    /// A residual a user may accept, deg: the datasheet gives the range of stiffness errors that
+    /// keeps each law below it.
+    pub tolerance_deg: f64,
+}
+
+impl Default for SensitivityOptions {
+    /// -30 % to +30 %: in steps of 5 % for the curves, 10 % for the map; 0.1 deg accepted.
+    fn default() -> Self {
+        SensitivityOptions {
+            curve_errors: (-6..=6).map(|i| i as f64 * 0.05).collect(),
+            map_errors: (-3..=3).map(|i| i as f64 * 0.1).collect(),
+            law: None,
+            tolerance_deg: 0.1,
+        }
+    }
+}
+
+/// The residual of one law against the stiffness and the damping errors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// The index of the law's scenario (its colour).
+    pub scenario: usize,
+    /// The scenario's label.
+    pub label: String,
+    /// The largest passive-joint residual after `t_f` (deg) at each curve error in `k`.
+    pub k: Vec<f64>,
+    /// The same at each curve error in `c`.
+    pub c: Vec<f64>,
+    /// The largest `e` such that every stiffness error in `-e..=e` leaves at most the accepted
+    /// residual (linear between grid points); `None` when not even the nominal arm does.
+    pub k_tolerance: Option<f64>,
+}
+
+/// The computed sensitivity of a report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sensitivity {
+    /// The options it was computed with.
+    pub options: SensitivityOptions,
+    /// One curve per law on the damped flat output (or the heat map's law alone).
+    pub curves: Vec<Curve>,
+    /// The index of the heat map's scenario.
+    pub map_scenario: usize,
+    /// The heat map's law, as its scenario's label.
+    pub map_label: String,
+    /// The residual (deg) at each `(k error, c error)`: row `r` is `c` error `r`, column `j` the
+    /// `k` error `j`.
+    pub map: Vec<f64>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// SEAM: `flatarm::sweep`. Another branch adds this computation to the runtime (with rayon). Until
+// it is merged into main, `residuals` computes it here, with the same meaning: the true arm with
+// every `k` and `c` scaled, driven by the nominal plan's open-loop torques, and the largest
+// passive-joint residual after `t_f`. Switching is one line: the body of `residuals`.
+// ---------------------------------------------------------------------------------------------
+
+/// The largest passive-joint residual after `t_f` (deg) of `job` when the real stiffnesses and
+/// damping coefficients are the model's times each `(k_scale, c_scale)`.
+fn residuals(
+    robot: &dyn FlatRobot,
+    job: &Job,
+    scales: &[(f64, f64)],
+) -> Result<Vec<f64>, JobError> {
+    let motion = job.motion(robot)?;
+    scales
+        .iter()
+        .map(|&(k, c)| {
+            let arm = Perturbed::new(robot, k, c);
+            let o = job::run_input(&arm, &motion, motion.end_time(), job)?;
+            let worst = o
+                .metrics
+                .passive
+                .iter()
+                .map(|p| p.max_deviation)
+                .fold(0.0, f64::max);
+            Ok(worst.to_degrees())
+        })
+        .collect()
+}
+
+impl Sensitivity {
+    /// Simulates every point of the curves and the heat map.
+    pub(super) fn compute(
+        robot: &dyn FlatRobot,
+        name: &str,
+        motion: &MotionSpec,
+        runs: &[Run],
+        options: &SensitivityOptions,
+    ) -> Result<Sensitivity, FiguresError> {
+        let map_scenario = options
+            .law
+            .or(Some(Law::Exact))
+            .and_then(|l| runs.iter().position(|(s, _)| s.law == l))
+            .unwrap_or(0);
+        let mut on_w: Vec<usize> = (0..runs.len())
+            .filter(|&i| runs[i].0.law.robustness().is_some())
+            .collect();
+        if on_w.is_empty() {
+            on_w.push(map_scenario);
+        }
+        let fail = |i: usize| {
+            let scenario = format!(
+                "sensitivity of {}",
+                runs.get(i).map(|r| r.0.label()).unwrap_or_default()
+            );
+            let robot = name.to_string();
+            move |source| FiguresError::Job {
+                robot,
+                scenario,
+                source,
+            }
+        };
+        let mut curves = Vec::new();
+        for i in on_w {
+            let job = job_of(motion, &runs[i].0);
+            let ks: Vec<(f64, f64)> = options
+                .curve_errors
+                .iter()
+                .map(|e| (1.0 + e, 1.0))
+                .collect();
+            let cs: Vec<(f64, f64)> = options
+                .curve_errors
+                .iter()
+                .map(|e| (1.0, 1.0 + e))
+                .collect();
+            let k = residuals(robot, &job, &ks).map_err(fail(i))?;
+            let c = residuals(robot, &job, &cs).map_err(fail(i))?;
+            let k_tolerance = tolerance(&options.curve_errors, &k, options.tolerance_deg);
+            curves.push(Curve {
+                scenario: i,
+                label: runs[i].0.label(),
+                k,
+                c,
+                k_tolerance,
+            });
+        }
+        let (map_label, map) = match runs.get(map_scenario) {
+            Some((s, _)) => {
+                let grid: Vec<(f64, f64)> = options
+                    .map_errors
+                    .iter()
+                    .flat_map(|ec| {
+                        options
+                            .map_errors
+                            .iter()
+                            .map(move |ek| (1.0 + ek, 1.0 + ec))
+                    })
+                    .collect();
+                let job = job_of(motion, s);
+                (
+                    s.label(),
+                    residuals(robot, &job, &grid).map_err(fail(map_scenario))?,
+                )
+            }
+            None => (String::new(), Vec::new()),
+        };
+        Ok(Sensitivity {
+            options: options.clone(),
+            curves,
+            map_scenario,
+            map_label,
+            map,
+        })
+    }
+}
+
+/// The largest `e` with `values <= limit` over `-e..=e`, linear between the grid's points, from
+/// the point nearest to 0 outward; `None` when that point is already above `limit`.
+pub fn tolerance(errors: &[f64], values: &[f64], limit: f64) -> Option<f64> {
+    let centre = (0..errors.len()).min_by(|&a, &b| errors[a].abs().total_cmp(&errors[b].abs()))?;
+    if !(values[centre] <= limit) {
+        return None;
+    }
+    // Where the curve first crosses `limit` walking from the centre towards `step`.
+    let reach = |step: isize| {
+        let mut i = centre;
+        loop {
+            let j = i as isize + step;
+            if j < 0 || j as usize >= errors.len() {
+                return errors[i].abs();
+            }
+            let j = j as usize;
+            if !(values[j] <= limit) {
+                let f = if values[j].is_finite() {
+                    (limit - values[i]) / (values[j] - values[i])
+                } else {
+                    0.0
+                };
+                return (errors[i] + f * (errors[j] - errors[i])).abs();
+            }
+            i = j;
+        }
+    };
+    Some(reach(-1).min(reach(1)))
+}
+
+/// The sensitivity figures: the curves in `k` and in `c`, and the heat map.
+pub(super) fn figures(
+    name: &str,
+    motion: &MotionSpec,
+    s: &Sensitivity,
+) -> Result<Vec<Named>, FiguresError> {
+    let percent: Vec<f64> = s.options.curve_errors.iter().map(|e| 100.0 * e).collect();
+    let tf = motion.time;
+    let mut out = Vec::new();
+    for (what, symbol, file) in [
+        ("stiffness", "k", "sensitivity_k"),
+        ("damping", "c", "sensitivity_c"),
+    ] {
+        let mut pl = Plot::new(
+            format!("{name}: residual against an error in the {what} {symbol}"),
+            format!("error in {symbol} (%)"),
+            "largest passive residual (deg)",
+        );
+        for c in &s.curves {
+            let v = if symbol == "k" { &c.k } else { &c.c };
+            pl = pl.with_series(
+                Series::new(c.label.clone(), percent.clone(), v.clone()).with_style(c.scenario),
+            );
+        }
+        let caption = format!(
+            "The largest rotation of a passive joint after t_f = {tf} s when every real {what} is \
+             the model's times (1 + error), under torques planned on the model; one line per law on \
+             the damped flat output, in its colour of the other plots."
+        );
+        out.push((file.to_string(), figure(&pl, &caption)?));
+    }
+    out.push(("sensitivity_map".into(), heat_map(name, tf, s)?));
+    Ok(out)
+}
+
+fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError> {
+    let percent: Vec<f64> = s.options.map_errors.iter().map(|e| 100.0 * e).collect();
+    let map = HeatMap {
+        title: format!("{name}: residual over the errors in k and c"),
+        x_label: "error in k (%)".into(),
+        y_label: "error in c (%)".into(),
+        value_label: "residual (deg)".into(),
+        x: percent.clone(),
+        y: percent,
+        values: s.map.clone(),
+        log: true,
+    };
+    let svg =
+        plot::heatmap_svg(&map, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT).map_err(|source| {
+            FiguresError::Plot {
+                title: map.title.clone(),
+                source,
+            }
+        })?;
+    Ok(Figure {
+        title: map.title,
+        caption: format!(
+            "{}: the largest passive-joint residual after t_f = {tf} s (deg, logarithmic colours, \
+             written in each cell) for every pair of relative errors in the stiffnesses and the \
+             damping coefficients.",
+            s.map_label
+        ),
+        svg,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tolerance;
+
+    #[test]
+    fn tolerance_interpolates_from_the_centre_outward() {
+        let e = [-0.2, -0.1, 0.0, 0.1, 0.2];
+        // 0.3 reached a quarter of the way from 0.1 to 0.2 on the right, never on the left.
+        let t = tolerance(&e, &[0.2, 0.1, 0.0, 0.2, 0.6], 0.3).unwrap();
+        assert!((t - 0.125).abs() < 1e-12, "{t}");
+        assert_eq!(tolerance(&e, &[0.0; 5], 0.3), Some(0.2), "the whole grid");
+        assert_eq!(tolerance(&e, &[0.0, 0.0, 0.5, 0.0, 0.0], 0.3), None);
+        assert_eq!(
+            tolerance(&e, &[f64::NAN, 0.0, 0.0, 0.0, 0.0], 0.3),
+            Some(0.1)
+        );
+        assert_eq!(tolerance(&[], &[], 0.3), None);
+    }
+}
