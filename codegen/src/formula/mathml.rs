@@ -39,7 +39,7 @@ impl Formula {
     /// The formula as MathML presentation markup (one `<mrow>`, no `<math>` around it).
     pub fn mathml(&self) -> String {
         let mut out = String::new();
-        markup(self, &mut out);
+        markup(self, 0, &mut out);
         out
     }
 
@@ -69,7 +69,7 @@ impl Formula {
             let mut row = String::from("<mrow>");
             for (j, (negative, t)) in line.iter().enumerate() {
                 sign(*negative, i == 0 && j == 0, &mut row);
-                paren(t, 1, &mut row);
+                paren(t, 1, 0, &mut row);
             }
             row.push_str("</mrow>");
             let _ = write!(rows, "<mtr><mtd>{row}</mtd></mtr>");
@@ -87,7 +87,9 @@ fn sign(negative: bool, first: bool, out: &mut String) {
     }
 }
 
-fn markup(f: &Formula, out: &mut String) {
+/// Writes `f`; `depth` counts the fraction bars above or below it: a fraction inside a fraction
+/// is written with a slash, so that it keeps a readable size.
+fn markup(f: &Formula, depth: usize, out: &mut String) {
     match f {
         Formula::Num(x) => number(*x, out),
         Formula::Sym(s) => out.push_str(&symbol(s)),
@@ -99,19 +101,30 @@ fn markup(f: &Formula, out: &mut String) {
                 "cos"
             };
             let _ = write!(out, "<mrow><mi>{name}</mi>{APPLY}<mrow><mo>(</mo>");
-            markup(x, out);
+            markup(x, depth, out);
             out.push_str("<mo>)</mo></mrow></mrow>");
         }
         Formula::Pow(x, k) => {
-            out.push_str("<msup>");
-            paren(x, 3, out);
-            let _ = write!(out, "<mn>{k}</mn></msup>");
+            let mut base = String::new();
+            paren(x, 3, depth, &mut base);
+            // A subscripted base takes its exponent beside the subscript: q₁², not (q₁)².
+            match base
+                .strip_prefix("<msub>")
+                .and_then(|b| b.strip_suffix("</msub>"))
+            {
+                Some(inner) => {
+                    let _ = write!(out, "<msubsup>{inner}<mn>{k}</mn></msubsup>");
+                }
+                None => {
+                    let _ = write!(out, "<msup>{base}<mn>{k}</mn></msup>");
+                }
+            }
         }
         Formula::Sum(ts) => {
             out.push_str("<mrow>");
             for (i, (negative, t)) in ts.iter().enumerate() {
                 sign(*negative, i == 0, out);
-                paren(t, 1, out);
+                paren(t, 1, depth, out);
             }
             out.push_str("</mrow>");
         }
@@ -119,42 +132,64 @@ fn markup(f: &Formula, out: &mut String) {
             coefficient,
             numerator,
             denominator,
-        } => {
-            let mut top = String::from("<mrow>");
-            if *coefficient != 1.0 || numerator.is_empty() {
-                number(*coefficient, &mut top);
-            }
-            for (i, x) in numerator.iter().enumerate() {
-                if i > 0 || *coefficient != 1.0 {
-                    top.push_str(TIMES);
-                }
-                paren(x, 2, &mut top);
-            }
-            top.push_str("</mrow>");
-            if denominator.is_empty() {
-                out.push_str(&top);
-            } else {
-                let mut bottom = String::from("<mrow>");
-                for (i, x) in denominator.iter().enumerate() {
-                    if i > 0 {
-                        bottom.push_str(TIMES);
-                    }
-                    paren(x, 2, &mut bottom);
-                }
-                bottom.push_str("</mrow>");
-                let _ = write!(out, "<mfrac>{top}{bottom}</mfrac>");
-            }
+        } => product(*coefficient, numerator, denominator, depth, out),
+    }
+}
+
+/// `coefficient * numerator / denominator`: a fraction bar at the top level, a slash inside
+/// another fraction.
+fn product(
+    coefficient: f64,
+    numerator: &[Formula],
+    denominator: &[Formula],
+    depth: usize,
+    out: &mut String,
+) {
+    let inner = depth + usize::from(!denominator.is_empty());
+    let mut top = String::from("<mrow>");
+    if coefficient != 1.0 || numerator.is_empty() {
+        number(coefficient, &mut top);
+    }
+    for (i, x) in numerator.iter().enumerate() {
+        if i > 0 || coefficient != 1.0 {
+            top.push_str(TIMES);
         }
+        paren(x, 2, inner, &mut top);
+    }
+    top.push_str("</mrow>");
+    if denominator.is_empty() {
+        out.push_str(&top);
+        return;
+    }
+    let mut bottom = String::from("<mrow>");
+    for (i, x) in denominator.iter().enumerate() {
+        if i > 0 {
+            bottom.push_str(TIMES);
+        }
+        paren(x, 2, inner, &mut bottom);
+    }
+    bottom.push_str("</mrow>");
+    if depth == 0 {
+        let _ = write!(out, "<mfrac>{top}{bottom}</mfrac>");
+    } else {
+        // `a b/(c d)`: the denominator in parentheses when it has more than one factor.
+        let many = denominator.len() > 1;
+        let (open, close) = if many {
+            ("<mo>(</mo>", "<mo>)</mo>")
+        } else {
+            ("", "")
+        };
+        let _ = write!(out, "<mrow>{top}<mo>/</mo>{open}{bottom}{close}</mrow>");
     }
 }
 
 /// `f`, in parentheses unless it binds at least as tightly as `min`.
-fn paren(f: &Formula, min: u8, out: &mut String) {
+fn paren(f: &Formula, min: u8, depth: usize, out: &mut String) {
     if precedence(f) >= min {
-        markup(f, out);
+        markup(f, depth, out);
     } else {
         out.push_str("<mrow><mo>(</mo>");
-        markup(f, out);
+        markup(f, depth, out);
         out.push_str("<mo>)</mo></mrow>");
     }
 }

@@ -247,3 +247,36 @@ fn robots_formulas_have_no_repeated_terms_and_keep_their_value() {
     }
     assert!(checked > 50, "{checked} formulas");
 }
+
+#[test]
+fn fractions_in_fractions_take_a_slash_and_subscripts_their_powers() {
+    let mut g = Graph::new();
+    let j1 = g.symbol("J_1", 2.0, "", Role::Inertia(0));
+    let j2 = g.symbol("J_2", 3.0, "", Role::Inertia(1));
+    let c = g.symbol("C_2", 0.1, "", Role::Damping(0));
+    let k = g.symbol("K_2", 3.0, "", Role::Stiffness(0));
+    let ck = g.div(c, k);
+    let den = g.add(&[j2, ck]);
+    let e = g.div(j1, den);
+    assert_eq!(formula(&g, e), "J_1/(J_2 + C_2/K_2)");
+    let m = mathml(&g, e);
+    well_formed(&m);
+    assert_eq!(m.matches("<mfrac>").count(), 1, "{m}");
+    assert!(
+        m.contains(concat!(
+            "<mrow><mrow><msub><mi>c</mi><mn>2</mn></msub></mrow><mo>/</mo>",
+            "<mrow><msub><mi>k</mi><mn>2</mn></msub></mrow></mrow>"
+        )),
+        "{m}"
+    );
+    let qd1 = g.var("qd1");
+    let sq = g.mul(&[qd1, qd1]);
+    assert_eq!(formula(&g, sq), "qd1^2");
+    assert_eq!(
+        mathml(&g, sq),
+        concat!(
+            "<math xmlns=\"http://www.w3.org/1998/Math/MathML\"><msubsup><mover accent=\"true\">",
+            "<mi>q</mi><mo>&#x2D9;</mo></mover><mn>1</mn><mn>2</mn></msubsup></math>"
+        )
+    );
+}
