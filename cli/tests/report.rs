@@ -4,7 +4,7 @@
 use flatarm::job::{self, Job};
 use flatarm_cli::datasheet::fmt_sig;
 use flatarm_cli::dynamic::DynamicRobot;
-use flatarm_cli::figures::{self, MotionSpec};
+use flatarm_cli::figures::{self, MotionSpec, ReportOptions, SensitivityOptions};
 use std::path::PathBuf;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -15,6 +15,28 @@ fn out_dir(name: &str) -> PathBuf {
 
 fn lines_in(svg: &str) -> usize {
     svg.matches("<polyline class=\"line ").count()
+}
+
+/// The number of series with at least one line.
+fn series_in(svg: &str) -> usize {
+    let mut seen: Vec<&str> = svg
+        .split("<polyline class=\"line ")
+        .skip(1)
+        .map(|t| &t[..t.find('"').unwrap()])
+        .collect();
+    seen.sort_unstable();
+    seen.dedup();
+    seen.len()
+}
+
+/// The stroke colour of series `i`'s first line.
+fn stroke(svg: &str, i: usize) -> String {
+    let line = svg
+        .split(&format!("class=\"line s{i}\""))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no line s{i}"));
+    let s = &line[line.find("stroke=\"").unwrap() + 8..];
+    s[..s.find('"').unwrap()].to_string()
 }
 
 #[test]
@@ -29,7 +51,15 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     };
     let scenarios = figures::default_scenarios(1);
     let dir = out_dir("report_4dof");
-    let rep = figures::report(&robot, robot.model(), &motion, &scenarios, &dir)
+    // Few sensitivity points: the report has every figure all the same.
+    let options = ReportOptions {
+        sensitivity: Some(SensitivityOptions {
+            curve_errors: vec![-0.1, 0.0, 0.1],
+            map_errors: vec![-0.1, 0.1],
+            ..SensitivityOptions::default()
+        }),
+    };
+    let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, &dir)
         .unwrap_or_else(|e| panic!("{e}"));
     let html = std::fs::read_to_string(&rep.html).unwrap();
 
@@ -47,18 +77,55 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
         "torque_1.svg",
         "torque_3.svg",
         "residual_q4.svg",
+        "sensitivity_k.svg",
+        "sensitivity_c.svg",
+        "sensitivity_map.svg",
     ] {
         assert!(
             names.iter().any(|n| n == want),
             "{want} missing from {names:?}"
         );
     }
-    assert_eq!(rep.svgs.len(), 2 + 4 + 3 + 1);
+    assert_eq!(rep.svgs.len(), 2 + 4 + 3 + 1 + 3);
+    // The paper's three scenarios, then the exact law and the robust ones (R = 2, 3).
+    assert_eq!(scenarios.len(), 6);
+    let on_w: Vec<usize> = (0..scenarios.len())
+        .filter(|&i| scenarios[i].law.robustness().is_some())
+        .collect();
+    assert_eq!(on_w, [3, 4, 5]);
+    let joint = std::fs::read_to_string(dir.join("paper_4dof/joint_q1.svg")).unwrap();
     for p in &rep.svgs {
         let svg = std::fs::read_to_string(p).unwrap();
-        // One line per scenario, plus the rigid reference on the path plot.
+        let file = p.file_name().unwrap().to_string_lossy();
+        if file == "sensitivity_map.svg" {
+            assert_eq!(svg.matches("class=\"cell\"").count(), 4, "a 2 x 2 map");
+            continue;
+        }
+        if file.starts_with("sensitivity_") {
+            // One line per law on W, each in the colour it has in every other plot.
+            assert_eq!(lines_in(&svg), on_w.len(), "{file}");
+            for &i in &on_w {
+                assert!(svg.contains(&scenarios[i].label()), "{file}: legend");
+                assert_eq!(
+                    stroke(&svg, i),
+                    stroke(&joint, i),
+                    "{file}: colour of law {i}"
+                );
+            }
+            continue;
+        }
+        // One line per scenario, plus the rigid reference on the path plot. The zoom clips the
+        // lines to its window: a law that leaves it and comes back is drawn in pieces.
         let want = scenarios.len() + usize::from(p.ends_with("tip_path.svg"));
-        assert_eq!(lines_in(&svg), want, "{}: one line per series", p.display());
+        assert_eq!(
+            series_in(&svg),
+            want,
+            "{}: one series per line",
+            p.display()
+        );
+        if file != "tip_zoom.svg" {
+            assert_eq!(lines_in(&svg), want, "{}: one line per series", p.display());
+        }
         for s in &scenarios {
             assert!(
                 svg.contains(&s.label()),
@@ -84,8 +151,10 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
         "parameters",
         "balance",
         "constants",
+        "modes",
         "equations",
         "vibration",
+        "sensitivity",
         "plots",
     ] {
         assert!(html.contains(&format!("id=\"{id}\"")), "section {id}");
@@ -122,6 +191,69 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
             s.label()
         );
     }
+}
+
+/// The sensitivity table's numbers are those of the true arm: a second description with every
+/// stiffness 10 % higher, driven by the torques planned on the first.
+#[test]
+fn the_sensitivity_is_the_residual_of_the_true_arm() {
+    let root = workspace();
+    let yaml = std::fs::read_to_string(root.join("robots/2dof.yaml")).unwrap();
+    assert!(yaml.contains("stiffness: 2.6e-3"));
+    let stiffer = yaml.replace("stiffness: 2.6e-3", "stiffness: 2.86e-3");
+    let dir = out_dir("report_sensitivity");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("stiffer.yaml");
+    std::fs::write(&path, stiffer).unwrap();
+    let nominal = DynamicRobot::load(&root.join("robots/2dof.yaml"), "robots/2dof.yaml").unwrap();
+    let truth = DynamicRobot::load(&path, "stiffer.yaml").unwrap();
+
+    let motion = figures::motion_of(&nominal.model().robot, None, None, None, 1.0).unwrap();
+    let exact = figures::Scenario {
+        law: flatarm::laws::Law::Exact,
+        degree: 11,
+    };
+    let options = ReportOptions {
+        sensitivity: Some(SensitivityOptions {
+            curve_errors: vec![-0.1, 0.0, 0.1],
+            map_errors: vec![0.0, 0.1],
+            ..SensitivityOptions::default()
+        }),
+    };
+    let rep = figures::report_with(
+        &nominal,
+        nominal.model(),
+        &motion,
+        std::slice::from_ref(&exact),
+        &options,
+        &dir,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let html = std::fs::read_to_string(&rep.html).unwrap();
+    let table = &html[html.find("<section id=\"sensitivity\">").unwrap()..];
+    let table = &table[..table.find("</section>").unwrap()];
+
+    let mut j = Job::new(
+        motion.from_deg.iter().map(|d| d.to_radians()).collect(),
+        motion.to_deg.iter().map(|d| d.to_radians()).collect(),
+        motion.time,
+        exact.law,
+    );
+    j.degree = Some(exact.degree);
+    j.window = motion.window;
+    let planned = j.motion(&nominal).unwrap();
+    let o = job::run_input(&truth, &planned, planned.end_time(), &j).unwrap();
+    let residual = o.metrics.passive[0].max_deviation.to_degrees();
+    // A 10 % stiffer spring leaves the exact law a residual of degrees (motions.md §2: 13 deg).
+    assert!(residual > 1.0, "{residual}");
+    let cell = format!("<td class=\"num\">{}</td>", fmt_sig(residual, 4));
+    assert!(table.contains(&cell), "{cell} in {table}");
+    // With the model's own parameters, the report's run.
+    let own = fmt_sig(rep.rows[0].1.passive[0].max_deviation.to_degrees(), 4);
+    assert!(
+        table.contains(&format!("<td class=\"num\">{own}</td>")),
+        "{own} in {table}"
+    );
 }
 
 #[test]

@@ -253,6 +253,15 @@ pub(super) fn figures(
     Ok(out)
 }
 
+/// Whether the positive values span more than a decade (then colours follow their logarithm).
+fn spans_decades(values: &[f64]) -> bool {
+    let positive = values.iter().copied().filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = positive.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    lo.is_finite() && hi > 10.0 * lo
+}
+
 fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError> {
     let percent: Vec<f64> = s.options.map_errors.iter().map(|e| 100.0 * e).collect();
     let map = HeatMap {
@@ -263,7 +272,7 @@ fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError
         x: percent.clone(),
         y: percent,
         values: s.map.clone(),
-        log: true,
+        log: spans_decades(&s.map),
     };
     let svg =
         plot::heatmap_svg(&map, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT).map_err(|source| {
@@ -275,10 +284,11 @@ fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError
     Ok(Figure {
         title: map.title,
         caption: format!(
-            "{}: the largest passive-joint residual after t_f = {tf} s (deg, logarithmic colours, \
-             written in each cell) for every pair of relative errors in the stiffnesses and the \
-             damping coefficients.",
-            s.map_label
+            "{}: the largest passive-joint residual after t_f = {tf} s (deg, written in each cell; \
+             {} colours) for every pair of relative errors in the stiffnesses and the damping \
+             coefficients.",
+            s.map_label,
+            if map.log { "logarithmic" } else { "linear" }
         ),
         svg,
     })

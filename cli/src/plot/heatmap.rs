@@ -290,7 +290,7 @@ fn draw_scale(area: &Area<'_>, scale: &Scale, label: &str) -> Result<(), PlotErr
         .into_font()
         .color(&BLACK)
         .pos(Pos::new(HPos::Left, VPos::Center));
-    for i in 0..=4 {
+    for (i, value) in scale_labels(scale).into_iter().enumerate() {
         let f = i as f64 / 4.0;
         let y = bottom - (f * span) as i32;
         let tick = PathElement::new(
@@ -298,11 +298,24 @@ fn draw_scale(area: &Area<'_>, scale: &Scale, label: &str) -> Result<(), PlotErr
             BLACK.stroke_width(K),
         );
         area.draw(&tick).map_err(draw_err)?;
-        let value = fmt_sig(scale.value(f), 2);
         area.draw(&Text::new(value, (x0 + bar + 8 * k, y), text.clone()))
             .map_err(draw_err)?;
     }
     Ok(())
+}
+
+/// The labels of the colour scale's five ticks, with the fewest significant digits (2 to 6)
+/// that tell them apart.
+fn scale_labels(scale: &Scale) -> Vec<String> {
+    let at = |d: usize| -> Vec<String> {
+        (0..=4)
+            .map(|i| fmt_sig(scale.value(i as f64 / 4.0), d))
+            .collect()
+    };
+    (2..=6)
+        .map(at)
+        .find(|l| l.windows(2).all(|w| w[0] != w[1]))
+        .unwrap_or_else(|| at(6))
 }
 
 /// Shows the canvas at `size` and gives the filled rectangles their class: the first `cells`
