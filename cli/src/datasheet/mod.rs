@@ -198,8 +198,6 @@ pub struct Figure {
 }
 
 /// Why a datasheet could not be rendered.
-
-/// Why a datasheet could not be rendered.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DatasheetError {
     /// A figure's `svg` is not an SVG document of the kind [`crate::plot::to_svg`] writes, so

@@ -58,7 +58,7 @@ pub enum FiguresError {
         /// The scenario's label.
         scenario: String,
         /// Why.
-        source: JobError,
+        source: Box<JobError>,
     },
     /// The rigid reference motion cannot be planned.
     #[error("{robot}: the rigid reference motion: {source}")]

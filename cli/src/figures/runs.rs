@@ -50,7 +50,7 @@ pub(super) fn run(
             let o = job::run(robot, &job_of(motion, s)).map_err(|source| FiguresError::Job {
                 robot: name.to_string(),
                 scenario: s.label(),
-                source,
+                source: Box::new(source),
             })?;
             Ok((s.clone(), o))
         })

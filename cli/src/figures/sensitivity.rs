@@ -131,7 +131,7 @@ impl Sensitivity {
             move |source| FiguresError::Job {
                 robot,
                 scenario,
-                source,
+                source: Box::new(source),
             }
         };
         let mut curves = Vec::new();
@@ -192,7 +192,8 @@ impl Sensitivity {
 /// the point nearest to 0 outward; `None` when that point is already above `limit`.
 pub fn tolerance(errors: &[f64], values: &[f64], limit: f64) -> Option<f64> {
     let centre = (0..errors.len()).min_by(|&a, &b| errors[a].abs().total_cmp(&errors[b].abs()))?;
-    if !(values[centre] <= limit) {
+    let within = |v: f64| v <= limit; // false for NaN
+    if !within(values[centre]) {
         return None;
     }
     // Where the curve first crosses `limit` walking from the centre towards `step`.
@@ -204,7 +205,7 @@ pub fn tolerance(errors: &[f64], values: &[f64], limit: f64) -> Option<f64> {
                 return errors[i].abs();
             }
             let j = j as usize;
-            if !(values[j] <= limit) {
+            if !within(values[j]) {
                 let f = if values[j].is_finite() {
                     (limit - values[i]) / (values[j] - values[i])
                 } else {
