@@ -60,6 +60,17 @@ pub enum FiguresError {
         /// Why.
         source: Box<JobError>,
     },
+    /// A grid of relative errors for the sensitivity figures is unusable.
+    #[error(
+        "the sensitivity's {grid} must be increasing relative errors above -1 (-100 %), at least \
+         one (got {errors:?})"
+    )]
+    Grid {
+        /// `curve_errors` or `map_errors`.
+        grid: &'static str,
+        /// The errors given.
+        errors: Vec<f64>,
+    },
     /// The rigid reference motion cannot be planned.
     #[error("{robot}: the rigid reference motion: {source}")]
     Plan {

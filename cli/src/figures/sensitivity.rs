@@ -111,6 +111,21 @@ impl Sensitivity {
         runs: &[Run],
         options: &SensitivityOptions,
     ) -> Result<Sensitivity, FiguresError> {
+        for (grid, errors) in [
+            ("curve_errors", &options.curve_errors),
+            ("map_errors", &options.map_errors),
+        ] {
+            let increasing = errors.windows(2).all(|w| w[0] < w[1]);
+            if errors.is_empty()
+                || !increasing
+                || errors.iter().any(|e| !(e.is_finite() && *e > -1.0))
+            {
+                return Err(FiguresError::Grid {
+                    grid,
+                    errors: errors.clone(),
+                });
+            }
+        }
         let map_scenario = options
             .law
             .or(Some(Law::Exact))
@@ -297,7 +312,39 @@ fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError
 
 #[cfg(test)]
 mod tests {
-    use super::tolerance;
+    use super::*;
+    use crate::dynamic::DynamicRobot;
+
+    #[test]
+    fn bad_grids_are_clear_errors() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/2dof.yaml");
+        let robot = DynamicRobot::load(&root, "robots/2dof.yaml").unwrap();
+        let motion = MotionSpec {
+            from_deg: vec![0.0, 0.0],
+            to_deg: vec![90.0, 0.0],
+            time: 1.0,
+            window: 0.5,
+        };
+        for (curve, map) in [
+            (vec![], vec![0.0]),
+            (vec![0.1, 0.0], vec![0.0]),
+            (vec![0.0], vec![-1.0, 0.0]),
+            (vec![0.0], vec![f64::NAN]),
+        ] {
+            let options = SensitivityOptions {
+                curve_errors: curve,
+                map_errors: map,
+                ..SensitivityOptions::default()
+            };
+            let e = Sensitivity::compute(&robot, "paper_2dof", &motion, &[], &options).unwrap_err();
+            assert!(matches!(e, FiguresError::Grid { .. }), "{e}");
+            assert!(
+                e.to_string()
+                    .contains("increasing relative errors above -1"),
+                "{e}"
+            );
+        }
+    }
 
     #[test]
     fn tolerance_interpolates_from_the_centre_outward() {
