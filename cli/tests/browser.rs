@@ -49,8 +49,10 @@ const SCRIPT: &str = r##"<script>
 })();
 </script>"##;
 
-/// The browser to run.
-fn chromium() -> PathBuf {
+/// The browser to run, if there is one. CI (`CI` set, as `.ci/run` runs) must have it: there
+/// `.ci/run` installs it, and a missing browser is a failure. Elsewhere (`cargo test --workspace`
+/// on a machine with only a Rust toolchain) the test says loudly that it did not run.
+fn chromium() -> Option<PathBuf> {
     let found = std::env::var_os("CHROMIUM")
         .map(PathBuf::from)
         .or_else(|| Some(PathBuf::from("/usr/bin/chromium")).filter(|p| p.exists()))
@@ -61,13 +63,19 @@ fn chromium() -> PathBuf {
         .stderr(Stdio::null())
         .status()
         .is_ok_and(|s| s.success());
-    assert!(
-        ok,
+    let missing = format!(
         "no Chromium at {}: install it (`apt-get install -y chromium`, as .ci/run does) or set \
          CHROMIUM to its path",
         found.display()
     );
-    found
+    if ok {
+        Some(found)
+    } else if std::env::var_os("CI").is_some() {
+        panic!("{missing}");
+    } else {
+        eprintln!("SKIPPED the browser test: {missing}");
+        None
+    }
 }
 
 /// Runs headless Chromium on `url` with `extra` arguments in a fresh profile, at most 60 s.
@@ -297,7 +305,9 @@ fn check_in_browser(browser: &Path, html: &Path, figures: usize, equations: usiz
 
 #[test]
 fn every_figure_and_equation_renders_in_chromium() {
-    let browser = chromium();
+    let Some(browser) = chromium() else {
+        return;
+    };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
     let _ = std::fs::remove_dir_all(&out);
