@@ -20,6 +20,14 @@ impl Paper2dof {
     pub const GRAVITY: f64 = 0.0;
     /// How far (m) a balanced assembly's centre of mass may sit off its joint.
     pub const BALANCE_TOLERANCE: f64 = 0.0001;
+    /// The limits of the motors of joints `1..=n-p` (the description's `motors`; `None`: no
+    /// limit): `max_torque` N m, `max_speed` rad/s of the joint.
+    pub const MOTOR_LIMITS: [::flatarm::MotorLimit; 1] = [
+        ::flatarm::MotorLimit {
+            max_torque: ::core::option::Option::Some(0.15),
+            max_speed: ::core::option::Option::Some(20.0),
+        },
+    ];
     /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
     /// `joints_from_flat_<law>`); others are evaluated by the runtime.
     pub const LAWS: [::flatarm::Law; 7] = [
@@ -761,6 +769,9 @@ impl ::flatarm::FlatRobot for Paper2dof {
             tau,
             &Self::proximal_torques(&prox, tail_torque, tail_angle),
         );
+    }
+    fn motor_limits(&self) -> &[::flatarm::MotorLimit] {
+        &Self::MOTOR_LIMITS
     }
     fn emitted_laws(&self) -> &[::flatarm::Law] {
         &Self::LAWS

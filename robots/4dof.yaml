@@ -22,6 +22,12 @@ links:
   - { mass: 1.74e-2, inertia: 3.5e-5, length: 0.08, com: 0.0 }
 passive_joints:
   - { joint: 4, stiffness: 2.6e-3, damping: 1.87e-5 }
+# Motor limits (N m, rad/s of each joint), from gearmotors sized for the section-5 motion, whose
+# exact-law peaks are 3.2, 1.7 and 0.43 N m.
+motors:
+  - { max_torque: 5.0, max_speed: 25.0 }
+  - { max_torque: 2.5, max_speed: 25.0 }
+  - { max_torque: 0.8, max_speed: 25.0 }
 # Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
 robust_orders: [2, 3]
 motion:                # section 5: t_f = 0.5 s (for reports)

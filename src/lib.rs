@@ -27,7 +27,7 @@ pub use robot::FlatRobot;
 #[doc(inline)]
 pub use flatarm_core::tail;
 pub use flatarm_core::{
-    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, ParamError, PassiveJoint, Spec, check,
+    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, MotorLimit, ParamError, PassiveJoint, Spec, check,
 };
 #[doc(inline)]
 pub use flatarm_core::{balance, law, mass, rules, spec};

@@ -1,7 +1,7 @@
 //! The trait that generated robots implement, so that planning and simulation are written once
 //! for all of them. The description types and conventions are `flatarm-core`'s ([`Spec`]).
 
-pub use flatarm_core::{Law, Link, PassiveJoint, Spec};
+pub use flatarm_core::{Law, Link, MotorLimit, PassiveJoint, Spec};
 
 /// A differentially flat arm whose dynamics flatarm can evaluate.
 ///
@@ -40,6 +40,12 @@ pub trait FlatRobot {
         tail_angle: f64,
         tau: &mut [f64],
     );
+
+    /// The limits of the motors of joints `1 ..= n-p`, as the description gives them (the YAML's
+    /// `motors`); empty when the type knows none, which means no limit.
+    fn motor_limits(&self) -> &[MotorLimit] {
+        &[]
+    }
 
     /// The torque laws this type evaluates with its own generated code. The runtime prefers them
     /// ([`FlatRobot::law_motor_torques`]) and derives any other law itself, from [`Spec`].

@@ -155,6 +155,10 @@ impl FlatRobot for DynamicRobot {
         );
     }
 
+    fn motor_limits(&self) -> &[flatarm::MotorLimit] {
+        &self.model.robot.motor_limits
+    }
+
     fn emitted_laws(&self) -> &[Law] {
         &self.laws
     }

@@ -3,7 +3,7 @@
 //! The one copy of flatarm's rules, shared by the generator (and so by the code it emits), the
 //! parametric robots, the runtime and the command line:
 //!
-//! - [`spec`]: the robot description types ([`Link`], [`PassiveJoint`], [`Spec`]);
+//! - [`spec`]: the robot description types ([`Link`], [`PassiveJoint`], [`MotorLimit`], [`Spec`]);
 //! - [`rules`]: what values a physical arm can have, and the one error type, [`ParamError`];
 //! - [`mass`]: the mass properties `D_k`, `S_k`, `J_k` (physics.md, "Two numbers per link");
 //! - [`balance`]: the flatness (balance) check and the counterweight that would fix a link;
@@ -37,4 +37,6 @@ pub use balance::{Fix, Unbalanced};
 pub use law::{Law, LawChoiceError, Mode};
 pub use mass::LinkMass;
 pub use rules::{Field, Item, ParamError, check};
-pub use spec::{DEFAULT_BALANCE_TOLERANCE, Link, MAX_LINKS, PassiveJoint, STANDARD_GRAVITY, Spec};
+pub use spec::{
+    DEFAULT_BALANCE_TOLERANCE, Link, MAX_LINKS, MotorLimit, PassiveJoint, STANDARD_GRAVITY, Spec,
+};

@@ -6,7 +6,7 @@ use core::fmt;
 
 use crate::balance::Unbalanced;
 use crate::fmt::Sig;
-use crate::spec::{Link, MAX_LINKS, PassiveJoint, Spec};
+use crate::spec::{Link, MAX_LINKS, MotorLimit, PassiveJoint, Spec};
 
 /// What a parameter belongs to (1-based numbers, as a user counts links and joints).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -311,6 +311,17 @@ pub fn passive_violations(j: usize, pj: &PassiveJoint) -> impl Iterator<Item = P
     ]
     .into_iter()
     .filter_map(move |(field, value)| field.check(Item::Joint(j), value).err())
+}
+
+/// Every value rule broken by the limits of the motor of joint `j` (1-based): each limit given
+/// must be `> 0` (a limit of 0 would forbid any motion).
+pub fn motor_violations(j: usize, limit: &MotorLimit) -> impl Iterator<Item = ParamError> + '_ {
+    [
+        (Field::MaxTorque, limit.max_torque),
+        (Field::MaxSpeed, limit.max_speed),
+    ]
+    .into_iter()
+    .filter_map(move |(field, value)| field.check(Item::Joint(j), value?).err())
 }
 
 /// Every value rule broken by `spec`: its links, its passive joints, gravity and the balance

@@ -51,6 +51,29 @@ pub struct PassiveJoint {
     pub damping: f64,
 }
 
+/// A motor's limits, as its datasheet gives them; `None` where the description gives none (no
+/// limit). The motor of joint `j` drives the relative angle `q_j`, so `max_speed` bounds `|qd_j|`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MotorLimit {
+    /// Largest `|tau|` the motor may deliver, N m.
+    pub max_torque: Option<f64>,
+    /// Largest `|qd|` of its joint, rad/s.
+    pub max_speed: Option<f64>,
+}
+
+impl MotorLimit {
+    /// No limit.
+    pub const NONE: MotorLimit = MotorLimit {
+        max_torque: None,
+        max_speed: None,
+    };
+
+    /// Whether the motor has at least one limit.
+    pub fn is_limited(&self) -> bool {
+        self.max_torque.is_some() || self.max_speed.is_some()
+    }
+}
+
 /// Everything physical about an arm: its links from the base out, its passive joints (the last
 /// `passive.len()` joints of the chain), gravity, and how exactly its tail must be balanced.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -47,7 +47,7 @@ pub struct Motion<'r, R: FlatRobot + ?Sized> {
     plan: Plan,
     tail: TailLaw<f64>,
     generated: bool,
-    breakpoints: [f64; 1],
+    breakpoints: Vec<f64>,
 }
 
 impl<R: FlatRobot + ?Sized> Clone for Motion<'_, R> {
@@ -57,7 +57,7 @@ impl<R: FlatRobot + ?Sized> Clone for Motion<'_, R> {
             plan: self.plan.clone(),
             tail: self.tail.clone(),
             generated: self.generated,
-            breakpoints: self.breakpoints,
+            breakpoints: self.breakpoints.clone(),
         }
     }
 }
@@ -116,7 +116,9 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
                 minimum,
             });
         }
-        let breakpoints = [plan.duration()];
+        // The via points, then t_f: where the torque's higher derivatives may jump.
+        let mut breakpoints = plan.y1().interior_knots().to_vec();
+        breakpoints.push(plan.duration());
         Ok(Motion {
             robot,
             plan,
@@ -279,8 +281,8 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
     }
 }
 
-/// A motion drives the simulator directly; `t_f` is a breakpoint (the torque's higher
-/// derivatives jump there). On a slice of the wrong length the torques are NaN.
+/// A motion drives the simulator directly; the via points and `t_f` are breakpoints (the
+/// torque's higher derivatives may jump there). On a slice of the wrong length the torques are NaN.
 impl<R: FlatRobot + ?Sized> crate::simulate::TorqueInput for Motion<'_, R> {
     fn torques(&self, t: f64, tau: &mut [f64]) {
         if self.motor_torques(t, tau).is_err() {

@@ -21,8 +21,8 @@ struct Parts {
     ty: proc_macro2::Ident,
     links: Vec<TokenStream>,
     passive: Vec<TokenStream>,
-    /// `DOF`, `MOTORS`, `PASSIVE`, `GRAVITY`, `BALANCE_TOLERANCE`, `LAWS` and the laws'
-    /// derivative counts.
+    /// `DOF`, `MOTORS`, `PASSIVE`, `GRAVITY`, `BALANCE_TOLERANCE`, `MOTOR_LIMITS`, `LAWS` and
+    /// the laws' derivative counts.
     consts: TokenStream,
     fns: Vec<TokenStream>,
 }
@@ -85,6 +85,17 @@ fn parts(model: &Model) -> Parts {
     let (n_lit, p_lit, motors_lit) = (int(n), int(p), int(motors));
     let grav = float_lit(r.gravity);
     let tol = float_lit(r.tolerance);
+    let limit = |v: Option<f64>| match v {
+        Some(x) => {
+            let x = float_lit(x);
+            quote!(::core::option::Option::Some(#x))
+        }
+        None => quote!(::core::option::Option::None),
+    };
+    let motor_limits = r.motor_limits.iter().map(|l| {
+        let (t, s) = (limit(l.max_torque), limit(l.max_speed));
+        quote!(::flatarm::MotorLimit { max_torque: #t, max_speed: #s })
+    });
     let laws: Vec<TokenStream> = model.laws().map(law_path).collect();
     let law_count = int(laws.len());
     let law_derivs = model.tail.iter().map(|t| {
@@ -107,6 +118,9 @@ fn parts(model: &Model) -> Parts {
         pub const GRAVITY: f64 = #grav;
         /// How far (m) a balanced assembly's centre of mass may sit off its joint.
         pub const BALANCE_TOLERANCE: f64 = #tol;
+        /// The limits of the motors of joints `1..=n-p` (the description's `motors`; `None`: no
+        /// limit): `max_torque` N m, `max_speed` rad/s of the joint.
+        pub const MOTOR_LIMITS: [::flatarm::MotorLimit; #motors_lit] = [#(#motor_limits),*];
         /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
         /// `joints_from_flat_<law>`); others are evaluated by the runtime.
         pub const LAWS: [::flatarm::Law; #law_count] = [#(#laws),*];
@@ -184,6 +198,9 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
             fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]) {
                 let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
                 ::flatarm::math::copy_into(tau, &#proximal(&prox, tail_torque, tail_angle));
+            }
+            fn motor_limits(&self) -> &[::flatarm::MotorLimit] {
+                &Self::MOTOR_LIMITS
             }
             fn emitted_laws(&self) -> &[::flatarm::Law] {
                 &Self::LAWS

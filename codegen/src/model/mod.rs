@@ -5,7 +5,7 @@
 mod schema;
 mod validate;
 
-use flatarm_core::{Link, PassiveJoint, Spec};
+use flatarm_core::{Link, MotorLimit, PassiveJoint, Spec};
 use serde::Deserialize;
 
 use crate::error::Error;
@@ -57,6 +57,9 @@ pub struct Robot {
     pub passive: Vec<PassiveJoint>,
     /// The reference point-to-point motion for reports, if the file gives one.
     pub motion: Option<RefMotion>,
+    /// The limits of the motors of joints `1 ..= n-p` (the `motors` section; [`MotorLimit::NONE`]
+    /// for every motor when the file has none).
+    pub motor_limits: Vec<MotorLimit>,
     /// Robustness orders `R >= 2` whose laws are emitted as straight-line code (both modes).
     pub robust_orders: Vec<usize>,
     /// Emit a parametric robot: geometry and masses are run-time values (the YAML's are the

@@ -25,6 +25,17 @@ pub(crate) struct RobotFile {
     pub(crate) motion: Option<MotionFile>,
     #[serde(default)]
     pub(crate) robust_orders: Vec<usize>,
+    #[serde(default)]
+    pub(crate) motors: Option<Vec<MotorFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct MotorFile {
+    #[serde(default)]
+    pub(crate) max_torque: Option<f64>,
+    #[serde(default)]
+    pub(crate) max_speed: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -114,6 +125,7 @@ pub(crate) fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
         .replace("expected struct LinkFile", "expected a link: a mapping with `mass`, `inertia`, `length`, `com` and optionally `counterweight`")
         .replace("expected struct CounterweightFile", "expected a counterweight: a mapping with `mass` and `distance`")
         .replace("expected struct PassiveFile", "expected a passive joint: a mapping with `joint`, `stiffness` and `damping`")
+        .replace("expected struct MotorFile", "expected a motor: a mapping with `max_torque` (N m) and/or `max_speed` (rad/s)")
         .replace("expected struct MotionFile", "expected a motion: a mapping with `from`, `to` and `time`")
         .replace("expected f64", "expected a number")
         .replace("expected usize", "expected a positive whole number")

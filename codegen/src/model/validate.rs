@@ -4,9 +4,9 @@
 
 use flatarm_core::law::MAX_ROBUSTNESS;
 use flatarm_core::rules::{self, Field, ParamError};
-use flatarm_core::{Link, MAX_LINKS, PassiveJoint};
+use flatarm_core::{Link, MAX_LINKS, MotorLimit, PassiveJoint};
 
-use super::schema::{LinkFile, MotionFile, PassiveFile, RobotFile};
+use super::schema::{LinkFile, MotionFile, MotorFile, PassiveFile, RobotFile};
 use super::{DEFAULT_BALANCE_TOLERANCE, Plane, RefMotion, Robot, STANDARD_GRAVITY};
 use crate::error::{Collector, Error};
 
@@ -247,6 +247,42 @@ fn motion(c: &mut Collector, m: &MotionFile, n: usize, p: usize) {
     }
 }
 
+/// The `motors` section: one entry per motor (joints `1 ..= n-p`), each limit `> 0` by the rules
+/// of `flatarm-core`. Without the section every motor is unlimited.
+fn motors(c: &mut Collector, raw: Option<&[MotorFile]>, motors: usize) -> Vec<MotorLimit> {
+    let Some(raw) = raw else {
+        return vec![MotorLimit::NONE; motors];
+    };
+    if raw.len() != motors {
+        c.push(
+            "motors",
+            format!(
+                "needs one entry per motor, {motors} for joints 1..={motors} (the passive joints \
+                 have no motor; got {})",
+                raw.len()
+            ),
+        );
+    }
+    let limits: Vec<MotorLimit> = raw
+        .iter()
+        .take(MAX_LINKS)
+        .map(|m| MotorLimit {
+            max_torque: m.max_torque,
+            max_speed: m.max_speed,
+        })
+        .collect();
+    for (i, l) in limits.iter().enumerate() {
+        for e in rules::motor_violations(i + 1, l) {
+            if let ParamError::Invalid { field, .. } = e
+                && let Some(r) = e.requirement()
+            {
+                c.push(format!("motors[{i}].{}", field.key()), r.to_string());
+            }
+        }
+    }
+    limits
+}
+
 fn robust_orders(c: &mut Collector, orders: &[usize]) {
     for (i, &r) in orders.iter().enumerate() {
         if !(2..=MAX_ROBUSTNESS).contains(&r) {
@@ -284,6 +320,8 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         motion(&mut c, m, raw.links.len(), raw.passive_joints.len());
     }
     robust_orders(&mut c, &raw.robust_orders);
+    let motor_count = raw.links.len().saturating_sub(raw.passive_joints.len());
+    let motor_limits = motors(&mut c, raw.motors.as_deref(), motor_count);
     c.finish(file)?;
     Ok(Robot {
         file: file.to_string(),
@@ -297,6 +335,7 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         passive,
         parametric: raw.parametric,
         robust_orders: raw.robust_orders,
+        motor_limits,
         motion: raw.motion.map(|m| RefMotion {
             from_deg: m.from,
             to_deg: m.to,

@@ -1,151 +1,9 @@
-//! Rest-to-rest polynomial trajectories for the flat outputs (paper section 4, eq. 31).
-//!
-//! A rest-to-rest polynomial of degree `2r + 1` goes from `y0` at `t = 0` to `yf` at `t = t_f`
-//! with derivatives `1 ..= r` zero at both ends. Its coefficients come from the linear system of
-//! the boundary conditions (the paper's eq. 31), set up and solved (LU, nalgebra) in normalised
-//! time `tau = t / t_f`, where the system stays well conditioned for degree 15, 21 and more; in
-//! seconds it is badly conditioned from degree 11 on. Derivatives with respect to `t` are the
-//! normalised ones times `t_f^-k`.
-//!
-//! A [`Plan`] holds the flat outputs of an arm with `p` passive joints (see `physics.md`,
-//! "Flat outputs"): `y1 = th_n = q_1 + ... + q_n` and `y_i = q_{i-1}` for `i = 2 ..= n-p`.
-
-use core::fmt;
+//! One rest-to-rest polynomial (paper eq. 31), solved in normalised time.
 
 use nalgebra::{DMatrix, DVector};
 
-/// Degree of the proximal flat outputs `y_2 ..= y_{n-p}` when none is given: quintic, so that
-/// `q`, `qd` and `qdd` of the proximal joints are continuous and at rest at both ends.
-pub const DEFAULT_PROXIMAL_DEGREE: usize = 5;
-
-/// Highest polynomial degree accepted. The condition number of the boundary-condition system
-/// grows about a thousandfold every 4 degrees (1.6e14 at degree 21, 1.3e17 at degree 25); with
-/// the compensated iterative refinement used here the coefficients are still correctly rounded
-/// at 25, beyond that `f64` cannot resolve the system.
-pub const MAX_DEGREE: usize = 25;
-
-/// A passive joint angle at either end larger than this (rad) is not "at rest".
-pub const REST_TOLERANCE: f64 = 1e-12;
-
-/// Which end of a motion a value belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum End {
-    /// The start, `t = 0`.
-    Start,
-    /// The end, `t = t_f`.
-    End,
-}
-
-impl fmt::Display for End {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            End::Start => "start",
-            End::End => "end",
-        })
-    }
-}
-
-/// Why a trajectory or a plan could not be built.
-#[derive(Clone, Debug, PartialEq)]
-pub enum PlanError {
-    /// The motion time is not a positive finite number.
-    BadDuration {
-        /// The motion time given, s.
-        tf: f64,
-    },
-    /// A boundary value is NaN or infinite.
-    NonFinite {
-        /// What the value is (for example "start angle of joint 2").
-        what: String,
-        /// The value given.
-        value: f64,
-    },
-    /// The polynomial degree is even, below 3 or above [`MAX_DEGREE`].
-    BadDegree {
-        /// Which polynomial (for example "y1").
-        what: &'static str,
-        /// The degree given.
-        degree: usize,
-    },
-    /// The arm has no motor: `p >= n`, or no joints at all.
-    NoMotor {
-        /// Number of joints `n`.
-        joints: usize,
-        /// Number of passive joints `p`.
-        passive: usize,
-    },
-    /// The start and end configurations do not have one angle per joint.
-    WrongLength {
-        /// Which configuration.
-        end: End,
-        /// The number of joints `n` expected.
-        expected: usize,
-        /// The length given.
-        found: usize,
-    },
-    /// A passive joint is not at rest (`q = 0`) at the start or at the end.
-    PassiveNotAtRest {
-        /// Which end of the motion.
-        end: End,
-        /// The joint, 1-based.
-        joint: usize,
-        /// Its angle given, rad.
-        angle: f64,
-    },
-    /// The boundary-condition system could not be solved (should not happen for valid degrees).
-    Singular {
-        /// The degree whose system failed.
-        degree: usize,
-    },
-}
-
-impl fmt::Display for PlanError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            PlanError::BadDuration { tf } => write!(
-                f,
-                "motion time t_f = {tf} s is not valid: it must be a finite number greater than 0"
-            ),
-            PlanError::NonFinite { what, value } => {
-                write!(
-                    f,
-                    "{what} is {value}: boundary values must be finite numbers"
-                )
-            }
-            PlanError::BadDegree { what, degree } => write!(
-                f,
-                "degree {degree} of the {what} polynomial is not valid: a rest-to-rest polynomial \
-                 has odd degree 2r+1 between 3 and {MAX_DEGREE} (3, 5, 7, 9, 11, ...)"
-            ),
-            PlanError::NoMotor { joints, passive } => write!(
-                f,
-                "an arm with {joints} joints and {passive} passive joints has no motor: the \
-                 number of passive joints must be less than the number of joints"
-            ),
-            PlanError::WrongLength {
-                end,
-                expected,
-                found,
-            } => write!(
-                f,
-                "the {end} configuration has {found} joint angles, but the arm has {expected} \
-                 joints: give one angle (rad) per joint"
-            ),
-            PlanError::PassiveNotAtRest { end, joint, angle } => write!(
-                f,
-                "passive joint {joint} is at {angle} rad at the {end} of the motion: the passive \
-                 joints must be at rest (q = 0, spring unloaded) at both ends of a rest-to-rest \
-                 motion (|q| <= {REST_TOLERANCE:e} rad)"
-            ),
-            PlanError::Singular { degree } => write!(
-                f,
-                "the boundary-condition system of the degree-{degree} polynomial is singular"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for PlanError {}
+use super::error::PlanError;
+use super::MAX_DEGREE;
 
 /// A rest-to-rest polynomial `y(t)` of odd degree `2r + 1`: `y(0) = y0`, `y(t_f) = yf`, and
 /// derivatives `1 ..= r` zero at both ends. Before `0` and after `t_f` it is at rest at `y0` and
@@ -175,16 +33,7 @@ impl RestToRest {
     /// [`PlanError::NonFinite`] if `y0` or `yf` is not finite, [`PlanError::BadDegree`] if the
     /// degree is even, below 3 or above [`MAX_DEGREE`].
     pub fn new(y0: f64, yf: f64, tf: f64, degree: usize) -> Result<Self, PlanError> {
-        Self::named(y0, yf, tf, degree, "trajectory")
-    }
-
-    fn named(
-        y0: f64,
-        yf: f64,
-        tf: f64,
-        degree: usize,
-        what: &'static str,
-    ) -> Result<Self, PlanError> {
+        let what = "trajectory";
         if !(tf.is_finite() && tf > 0.0) {
             return Err(PlanError::BadDuration { tf });
         }
@@ -196,10 +45,7 @@ impl RestToRest {
                 });
             }
         }
-        let coeffs = normalised_coefficients(degree).map_err(|e| match e {
-            PlanError::BadDegree { degree, .. } => PlanError::BadDegree { what, degree },
-            other => other,
-        })?;
+        let coeffs = normalised_coefficients(degree)?;
         let deriv = derivative_table(&coeffs);
         Ok(RestToRest {
             y0,
@@ -335,12 +181,12 @@ impl RestToRest {
     }
 }
 
-fn horner(c: &[f64], x: f64) -> f64 {
+pub(super) fn horner(c: &[f64], x: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
 }
 
 /// `deriv[k][i]` = coefficient of `tau^i` in the `k`-th derivative.
-fn derivative_table(c: &[f64]) -> Vec<Vec<f64>> {
+pub(super) fn derivative_table(c: &[f64]) -> Vec<Vec<f64>> {
     let mut table = vec![c.to_vec()];
     for _ in 1..c.len() {
         let prev = table.last().map_or(&[][..], |v| v.as_slice());
@@ -357,7 +203,7 @@ fn derivative_table(c: &[f64]) -> Vec<Vec<f64>> {
 
 /// `b - a . x` with about twice the working precision (Ogita, Rump and Oishi's `Dot2`: exact
 /// products through fused multiply-add, exact sums through TwoSum).
-fn compensated_residual(b: f64, a: &[f64], x: &[f64]) -> f64 {
+pub(super) fn compensated_residual(b: f64, a: &[f64], x: &[f64]) -> f64 {
     let mut sum = b;
     let mut err = 0.0;
     for (&ai, &xi) in a.iter().zip(x) {
@@ -429,172 +275,9 @@ fn normalised_coefficients(degree: usize) -> Result<Vec<f64>, PlanError> {
     Ok(c)
 }
 
-/// The flat outputs of a rest-to-rest motion of an arm with `n` joints, `p` of them passive:
-/// `y1 = th_n = q_1 + ... + q_n` (the absolute angle of the last link) and `y_i = q_{i-1}` for
-/// `i = 2 ..= n-p` (the proximal motor joints `1 ..= n-p-1`). The joint `n-p` (the last motor)
-/// and the passive joints follow from `y1` through a torque law (see [`crate::laws`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Plan {
-    joints: usize,
-    passive: usize,
-    tf: f64,
-    start: Vec<f64>,
-    end: Vec<f64>,
-    y1: RestToRest,
-    proximal: Vec<RestToRest>,
-}
-
-impl Plan {
-    /// A plan from `start` to `end` (joint angles `q_1 ..= q_n`, rad) in `tf` seconds for an arm
-    /// whose last `passive` joints are passive, with a degree-`y1_degree` polynomial for `y1`
-    /// and degree-[`DEFAULT_PROXIMAL_DEGREE`] polynomials for the proximal outputs.
-    ///
-    /// # Errors
-    /// As [`Plan::with_degrees`].
-    pub fn new(
-        start: &[f64],
-        end: &[f64],
-        passive: usize,
-        tf: f64,
-        y1_degree: usize,
-    ) -> Result<Self, PlanError> {
-        Self::with_degrees(start, end, passive, tf, y1_degree, DEFAULT_PROXIMAL_DEGREE)
-    }
-
-    /// A plan with an explicit degree for the proximal outputs `y_2 ..= y_{n-p}` too.
-    ///
-    /// # Errors
-    /// [`PlanError::NoMotor`] if `passive >= start.len()`, [`PlanError::WrongLength`] if `end`
-    /// has a different length, [`PlanError::NonFinite`] for a NaN or infinite angle,
-    /// [`PlanError::PassiveNotAtRest`] if a passive joint is not at 0 at either end,
-    /// [`PlanError::BadDuration`] and [`PlanError::BadDegree`] as [`RestToRest::new`].
-    pub fn with_degrees(
-        start: &[f64],
-        end: &[f64],
-        passive: usize,
-        tf: f64,
-        y1_degree: usize,
-        proximal_degree: usize,
-    ) -> Result<Self, PlanError> {
-        let joints = start.len();
-        if passive >= joints {
-            return Err(PlanError::NoMotor { joints, passive });
-        }
-        if end.len() != joints {
-            return Err(PlanError::WrongLength {
-                end: End::End,
-                expected: joints,
-                found: end.len(),
-            });
-        }
-        for (which, q) in [(End::Start, start), (End::End, end)] {
-            for (i, &angle) in q.iter().enumerate() {
-                if !angle.is_finite() {
-                    return Err(PlanError::NonFinite {
-                        what: format!("{which} angle of joint {}", i + 1),
-                        value: angle,
-                    });
-                }
-            }
-            for (i, &angle) in q.iter().enumerate().skip(joints - passive) {
-                if angle.abs() > REST_TOLERANCE {
-                    return Err(PlanError::PassiveNotAtRest {
-                        end: which,
-                        joint: i + 1,
-                        angle,
-                    });
-                }
-            }
-        }
-        let y1 = RestToRest::named(start.iter().sum(), end.iter().sum(), tf, y1_degree, "y1")?;
-        let proximal = (0..joints - passive - 1)
-            .map(|i| RestToRest::named(start[i], end[i], tf, proximal_degree, "proximal output"))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Plan {
-            joints,
-            passive,
-            tf,
-            start: start.to_vec(),
-            end: end.to_vec(),
-            y1,
-            proximal,
-        })
-    }
-
-    /// Number of joints `n`.
-    pub fn dof(&self) -> usize {
-        self.joints
-    }
-
-    /// Number of passive joints `p`.
-    pub fn passive_count(&self) -> usize {
-        self.passive
-    }
-
-    /// Number of motors `n - p`.
-    pub fn motors(&self) -> usize {
-        self.joints - self.passive
-    }
-
-    /// Planned motion time `t_f`, s.
-    pub fn duration(&self) -> f64 {
-        self.tf
-    }
-
-    /// Start configuration `q_1 ..= q_n`, rad.
-    pub fn start(&self) -> &[f64] {
-        &self.start
-    }
-
-    /// End configuration `q_1 ..= q_n`, rad.
-    pub fn end(&self) -> &[f64] {
-        &self.end
-    }
-
-    /// The trajectory of `y1 = th_n`.
-    pub fn y1(&self) -> &RestToRest {
-        &self.y1
-    }
-
-    /// The trajectories of the proximal joints `q_1 ..= q_{n-p-1}` (flat outputs
-    /// `y_2 ..= y_{n-p}`).
-    pub fn proximal(&self) -> &[RestToRest] {
-        &self.proximal
-    }
-
-    /// `y1^(k)(t)` into `out[k]` for `k = 0 .. out.len()`.
-    pub fn y1_derivatives(&self, t: f64, out: &mut [f64]) {
-        self.y1.eval(t, out);
-    }
-
-    /// `y1` and its derivatives `0 ..= max_order` at `t`.
-    pub fn y1_at(&self, t: f64, max_order: usize) -> Vec<f64> {
-        let mut out = vec![0.0; max_order + 1];
-        self.y1.eval(t, &mut out);
-        out
-    }
-
-    /// `[q, qd, qdd]` of the proximal joints `1 ..= n-p-1` at `t`, into `out` (as far as both
-    /// reach; `out.len()` should be `n - p - 1`).
-    pub fn proximal_into(&self, t: f64, out: &mut [[f64; 3]]) {
-        for (o, y) in out.iter_mut().zip(&self.proximal) {
-            y.eval(t, o);
-        }
-    }
-
-    /// `[q, qd, qdd]` of the proximal joints `1 ..= n-p-1` at `t`, the form
-    /// [`crate::FlatRobot::motor_torques`] takes.
-    pub fn proximal_at(&self, t: f64) -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]; self.proximal.len()];
-        self.proximal_into(t, &mut out);
-        out
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
     /// Closed form of the normalised rest-to-rest ("smoothstep") polynomial of degree 2r+1:
     /// `s(x) = sum_{j=0}^{r} (-1)^j C(r+j, j) C(2r+1, r-j) x^(r+1+j)`.
     fn smoothstep(r: usize) -> Vec<f64> {
@@ -762,87 +445,5 @@ mod tests {
                 "{msg}"
             );
         }
-    }
-
-    #[test]
-    fn plan_outputs() {
-        let d = core::f64::consts::PI / 180.0;
-        let start = [-20.0 * d, -20.0 * d, -20.0 * d, 0.0];
-        let end = [185.0 * d, 35.0 * d, 20.0 * d, 0.0];
-        let plan = Plan::new(&start, &end, 1, 0.5, 11).unwrap();
-        assert_eq!((plan.dof(), plan.passive_count(), plan.motors()), (4, 1, 3));
-        assert_eq!(plan.y1().degree(), 11);
-        assert_eq!(plan.proximal().len(), 2);
-        assert!(plan.proximal().iter().all(|p| p.degree() == 5));
-        let y = plan.y1_at(0.0, 3);
-        assert!((y[0] - (-60.0 * d)).abs() < 1e-15 && y[1] == 0.0);
-        let y = plan.y1_at(0.5, 3);
-        assert!((y[0] - 240.0 * d).abs() < 1e-14);
-        let prox = plan.proximal_at(0.5);
-        assert!((prox[0][0] - 185.0 * d).abs() < 1e-14 && (prox[1][0] - 35.0 * d).abs() < 1e-14);
-        let mid = plan.proximal_at(0.25);
-        assert!((mid[1][0] - 7.5 * d).abs() < 1e-14);
-        assert!(mid[0][1] > 0.0);
-        // 2-DOF: no proximal outputs.
-        let plan = Plan::with_degrees(&[0.0, 0.0], &[3.0, 0.0], 1, 0.6, 9, 7).unwrap();
-        assert!(plan.proximal_at(0.3).is_empty());
-    }
-
-    #[test]
-    fn plan_errors() {
-        let e = Plan::new(&[0.0, 0.1], &[1.0, 0.0], 1, 1.0, 9).unwrap_err();
-        assert_eq!(
-            e,
-            PlanError::PassiveNotAtRest {
-                end: End::Start,
-                joint: 2,
-                angle: 0.1
-            }
-        );
-        assert!(
-            e.to_string()
-                .contains("must be at rest (q = 0, spring unloaded)")
-        );
-        let e = Plan::new(&[0.0, 0.0, 0.0], &[1.0, 0.0, 1e-9], 2, 1.0, 9).unwrap_err();
-        assert!(matches!(
-            e,
-            PlanError::PassiveNotAtRest {
-                end: End::End,
-                joint: 3,
-                ..
-            }
-        ));
-        assert!(Plan::new(&[0.0, 0.0], &[1.0, 0.0], 1, 1.0, 9).is_ok());
-        assert!(Plan::new(&[0.0, 1e-13], &[1.0, 0.0], 1, 1.0, 9).is_ok());
-        assert!(matches!(
-            Plan::new(&[0.0, 0.0], &[1.0, 0.0, 0.0], 1, 1.0, 9),
-            Err(PlanError::WrongLength { found: 3, .. })
-        ));
-        assert!(matches!(
-            Plan::new(&[0.0, 0.0], &[1.0, 0.0], 2, 1.0, 9),
-            Err(PlanError::NoMotor { .. })
-        ));
-        assert!(matches!(
-            Plan::new(&[], &[], 0, 1.0, 9),
-            Err(PlanError::NoMotor { .. })
-        ));
-        assert!(matches!(
-            Plan::new(&[f64::NAN, 0.0], &[1.0, 0.0], 1, 1.0, 9),
-            Err(PlanError::NonFinite { .. })
-        ));
-        assert!(matches!(
-            Plan::new(&[0.0, 0.0], &[1.0, 0.0], 1, -1.0, 9),
-            Err(PlanError::BadDuration { .. })
-        ));
-        let e = Plan::new(&[0.0, 0.0], &[1.0, 0.0], 1, 1.0, 8).unwrap_err();
-        assert_eq!(
-            e,
-            PlanError::BadDegree {
-                what: "y1",
-                degree: 8
-            }
-        );
-        let e = Plan::with_degrees(&[0.0, 0.0, 0.0], &[1.0, 1.0, 0.0], 1, 1.0, 9, 4).unwrap_err();
-        assert!(e.to_string().contains("proximal output"));
     }
 }

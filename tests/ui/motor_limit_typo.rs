@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./motor_limit_typo.yaml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+flatarm::flat_robot!("./zero_max_torque.yaml");
+
+fn main() {}
