@@ -25,7 +25,7 @@ impl Paper2dof {
     pub const MOTOR_LIMITS: [::flatarm::MotorLimit; 1] = [
         ::flatarm::MotorLimit {
             max_torque: ::core::option::Option::Some(0.15),
-            max_speed: ::core::option::Option::Some(20.0),
+            max_speed: ::core::option::Option::Some(30.0),
         },
     ];
     /// The torque laws emitted as straight-line code (`motor_torques_<law>` and

@@ -25,15 +25,15 @@ impl Paper4dof {
     pub const MOTOR_LIMITS: [::flatarm::MotorLimit; 3] = [
         ::flatarm::MotorLimit {
             max_torque: ::core::option::Option::Some(5.0),
-            max_speed: ::core::option::Option::Some(25.0),
+            max_speed: ::core::option::Option::Some(30.0),
         },
         ::flatarm::MotorLimit {
             max_torque: ::core::option::Option::Some(2.5),
-            max_speed: ::core::option::Option::Some(25.0),
+            max_speed: ::core::option::Option::Some(30.0),
         },
         ::flatarm::MotorLimit {
             max_torque: ::core::option::Option::Some(0.8),
-            max_speed: ::core::option::Option::Some(25.0),
+            max_speed: ::core::option::Option::Some(60.0),
         },
     ];
     /// The torque laws emitted as straight-line code (`motor_torques_<law>` and

@@ -23,10 +23,10 @@ passive_joints:
     stiffness: 2.6e-3  # N m/rad (Table II)
     damping: 1.87e-5   # N m s/rad (Table II)
 # The motor's limits (N m, rad/s of joint 1), from a small gearmotor that fits this arm: the
-# paper's 0.6 s motion peaks at 0.098 N m and 14 rad/s under the exact law. `flatarm plan ...
+# paper's 0.6 s motion peaks at 0.098 N m and 15 rad/s under the exact law. `flatarm plan ...
 # --time min` finds the shortest motion within them.
 motors:
-  - { max_torque: 0.15, max_speed: 20.0 }
+  - { max_torque: 0.15, max_speed: 30.0 }
 # Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
 robust_orders: [2, 3]
 motion:                # Table II: q1 0 -> 180 deg, q2 0 -> 0, t_f = 0.6 s (for reports)

@@ -23,11 +23,12 @@ links:
 passive_joints:
   - { joint: 4, stiffness: 2.6e-3, damping: 1.87e-5 }
 # Motor limits (N m, rad/s of each joint), from gearmotors sized for the section-5 motion, whose
-# exact-law peaks are 3.2, 1.7 and 0.43 N m.
+# exact-law peaks are 3.2, 1.7 and 0.43 N m, and 14, 13 and 50 rad/s (joint 3 turns back and
+# forth to keep the last link on its degree-11 path while joints 1 and 2 follow quintics).
 motors:
-  - { max_torque: 5.0, max_speed: 25.0 }
-  - { max_torque: 2.5, max_speed: 25.0 }
-  - { max_torque: 0.8, max_speed: 25.0 }
+  - { max_torque: 5.0, max_speed: 30.0 }
+  - { max_torque: 2.5, max_speed: 30.0 }
+  - { max_torque: 0.8, max_speed: 60.0 }
 # Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
 robust_orders: [2, 3]
 motion:                # section 5: t_f = 0.5 s (for reports)

@@ -37,6 +37,8 @@ pub mod job;
 #[cfg(feature = "std")]
 pub mod laws;
 #[cfg(feature = "std")]
+pub mod limits;
+#[cfg(feature = "std")]
 pub mod metrics;
 #[cfg(feature = "std")]
 pub mod plan;

@@ -84,7 +84,12 @@ mod tests {
     fn horner_derivative(c: &[f64], x: f64, k: usize) -> f64 {
         let mut d = c.to_vec();
         for _ in 0..k {
-            d = d.iter().enumerate().skip(1).map(|(i, v)| v * i as f64).collect();
+            d = d
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(i, v)| v * i as f64)
+                .collect();
         }
         d.iter().rev().fold(0.0, |acc, &v| acc * x + v)
     }
@@ -117,7 +122,10 @@ mod tests {
                     let b = horner_derivative(&h.at1[j], 1.0 - u, 0);
                     // To the rounding of the larger expansion's terms.
                     let size: f64 = h.at0[j].iter().chain(&h.at1[j]).map(|c| c.abs()).sum();
-                    assert!((a - b).abs() < 1e-14 * size, "r {r} j {j} u {u}: {a} vs {b}");
+                    assert!(
+                        (a - b).abs() < 1e-14 * size,
+                        "r {r} j {j} u {u}: {a} vs {b}"
+                    );
                 }
             }
         }

@@ -269,7 +269,12 @@ impl Plan {
         Ok(())
     }
 
-    fn check_via(via: &[Waypoint], joints: usize, passive: usize, tf: f64) -> Result<(), PlanError> {
+    fn check_via(
+        via: &[Waypoint],
+        joints: usize,
+        passive: usize,
+        tf: f64,
+    ) -> Result<(), PlanError> {
         if via.len() > MAX_WAYPOINTS {
             return Err(PlanError::TooManyWaypoints { count: via.len() });
         }

@@ -180,7 +180,10 @@ fn check_knots(knots: &[f64], values: &[f64]) -> Result<(), PlanError> {
         );
     }
     if knots[0] != 0.0 {
-        return bad(0, format!("the first knot must be at t = 0 (got {})", knots[0]));
+        return bad(
+            0,
+            format!("the first knot must be at t = 0 (got {})", knots[0]),
+        );
     }
     for (m, (w, v)) in knots.windows(2).zip(&values[1..]).enumerate() {
         if !(w[1].is_finite() && w[1] > w[0]) {

@@ -2,8 +2,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::error::PlanError;
 use super::MAX_DEGREE;
+use super::error::PlanError;
 
 /// A rest-to-rest polynomial `y(t)` of odd degree `2r + 1`: `y(0) = y0`, `y(t_f) = yf`, and
 /// derivatives `1 ..= r` zero at both ends. Before `0` and after `t_f` it is at rest at `y0` and

@@ -139,12 +139,18 @@ fn bad_via_points_are_rejected() {
     let pt = ViaKind::PassThrough;
     let err = |v: &[Waypoint]| Plan::through(&s, v, &e, pt, 1, 1.0, (11, 5)).unwrap_err();
     let msg = err(&[via(&[0.5, 0.1], 0.5)]).to_string();
-    assert!(msg.contains("via point 1") && msg.contains("passive joint 2"), "{msg}");
+    assert!(
+        msg.contains("via point 1") && msg.contains("passive joint 2"),
+        "{msg}"
+    );
     let msg = err(&[via(&[0.5], 0.5)]).to_string();
     assert!(msg.contains("1 joint angles, but the arm has 2"), "{msg}");
     for t in [0.0, 1.0, 1.5, -0.2, f64::NAN, 0.9999] {
         let msg = err(&[via(&[0.5, 0.0], t)]).to_string();
-        assert!(msg.contains("must lie after 0 s and before 1 s"), "{t}: {msg}");
+        assert!(
+            msg.contains("must lie after 0 s and before 1 s"),
+            "{t}: {msg}"
+        );
     }
     let msg = err(&[via(&[0.5, 0.0], 0.6), via(&[0.7, 0.0], 0.4)]).to_string();
     assert!(msg.contains("before 0.4 s"), "{msg}");

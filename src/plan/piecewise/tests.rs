@@ -40,7 +40,10 @@ fn cubic_spline_matches_the_hand_solution() {
     // -6 + 4s = 12 - 4s, so the slope there is s = 9/4.
     let p = Piecewise::new(&[0.0, 1.0, 2.0], &[0.0, 1.0, 3.0], 3, ViaKind::PassThrough).unwrap();
     let d = derivs(&p, 1.0, 2);
-    assert!((d[0] - 1.0).abs() < 1e-15 && (d[1] - 2.25).abs() < 1e-14, "{d:?}");
+    assert!(
+        (d[0] - 1.0).abs() < 1e-15 && (d[1] - 2.25).abs() < 1e-14,
+        "{d:?}"
+    );
     assert!((d[2] - (12.0 - 9.0)).abs() < 1e-13, "{d:?}");
     let before = derivs(&p, 1.0 - 1e-12, 2);
     assert!((before[2] - d[2]).abs() < 1e-9, "{before:?} {d:?}");
@@ -91,7 +94,9 @@ fn global_solve(knots: &[f64], values: &[f64], r: usize) -> Vec<Vec<f64>> {
         b[i] = rhs;
     }
     let x = a.lu().solve(&b).unwrap();
-    (0..segs).map(|s| x.as_slice()[s * n..(s + 1) * n].to_vec()).collect()
+    (0..segs)
+        .map(|s| x.as_slice()[s * n..(s + 1) * n].to_vec())
+        .collect()
 }
 
 #[test]
@@ -107,7 +112,10 @@ fn pass_through_matches_a_global_monomial_solve() {
                 let x = t - knots[s];
                 let want = c.iter().rev().fold(0.0, |acc, v| acc * x + v);
                 let got = derivs(&p, t, 0)[0];
-                assert!((got - want).abs() < 1e-9, "r {r} seg {s} t {t}: {got} vs {want}");
+                assert!(
+                    (got - want).abs() < 1e-9,
+                    "r {r} seg {s} t {t}: {got} vs {want}"
+                );
             }
         }
     }
