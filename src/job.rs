@@ -2,11 +2,12 @@
 //! simulate the full nonlinear model with those open-loop torques, and measure what is left
 //! after the motion (residual vibration, end-effector error, settling, torques).
 
-use crate::FlatRobot;
 use crate::laws::{Law, LawError, Motion};
+use crate::limits::{self, LimitError, MinTime};
 use crate::metrics::{self, MetricsError};
-use crate::plan::{Plan, PlanError};
+use crate::plan::{Plan, PlanError, ViaKind, Waypoint};
 use crate::simulate::{self, SimError, SimOptions, TorqueInput, Trajectory};
+use crate::{FlatRobot, MotorLimit};
 use std::fmt;
 
 /// What to run.
@@ -18,6 +19,11 @@ pub struct Job {
     pub end: Vec<f64>,
     /// Motion time `t_f`, s.
     pub time: f64,
+    /// Via points between the start and the end (rad, s), in order; empty for a single
+    /// rest-to-rest motion.
+    pub via: Vec<Waypoint>,
+    /// How the via points are passed.
+    pub via_kind: ViaKind,
     /// The torque law.
     pub law: Law,
     /// Degree of the `y1` polynomial; `None`: the least the law accepts ([`default_degree`]).
@@ -40,6 +46,8 @@ impl Job {
             start,
             end,
             time,
+            via: Vec::new(),
+            via_kind: ViaKind::PassThrough,
             law,
             degree: None,
             proximal_degree: 5,
@@ -175,16 +183,51 @@ impl Job {
         &self,
         robot: &'r R,
     ) -> Result<Motion<'r, R>, JobError> {
+        Ok(self.law_motion(robot)?)
+    }
+
+    /// As [`Job::motion`], with the plan's errors as [`LawError::Plan`].
+    fn law_motion<'r, R: FlatRobot + ?Sized>(
+        &self,
+        robot: &'r R,
+    ) -> Result<Motion<'r, R>, LawError> {
         let p = robot.spec().passive_count();
-        let plan = Plan::with_degrees(
+        let plan = Plan::through(
             &self.start,
+            &self.via,
             &self.end,
+            self.via_kind,
             p,
             self.time,
-            self.y1_degree(p),
-            self.proximal_degree,
+            (self.y1_degree(p), self.proximal_degree),
         )?;
-        Ok(Motion::new(robot, plan, self.law)?)
+        crate::laws::through_via(robot, plan, self.law)
+    }
+
+    /// The shortest motion time for which this job's motion keeps every motor within `limits`
+    /// ([`limits::min_time`]); the via points' times scale with it, so the motion keeps its
+    /// timing's shape. The search starts at the job's time.
+    ///
+    /// # Errors
+    /// As [`limits::min_time`].
+    pub fn min_time<R: FlatRobot + ?Sized>(
+        &self,
+        robot: &R,
+        limits: &[MotorLimit],
+    ) -> Result<MinTime, LimitError> {
+        let nominal = self.time;
+        limits::min_time(
+            |tf| {
+                let mut job = self.clone();
+                job.time = tf;
+                for w in &mut job.via {
+                    w.time *= tf / nominal;
+                }
+                job.law_motion(robot)
+            },
+            limits,
+            nominal,
+        )
     }
 }
 

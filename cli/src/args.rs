@@ -4,7 +4,11 @@ use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use flatarm::job::Job;
 use flatarm::laws::{Law, Mode};
-use flatarm::{FlatRobot, Spec};
+use flatarm::limits::LimitError;
+use flatarm::plan::{ViaKind, Waypoint};
+use flatarm::rules::{Field, Item};
+use flatarm::{FlatRobot, MotorLimit, Spec};
+use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaDeg};
 use std::path::PathBuf;
 
 /// The actuation mode, as the command line spells it.
@@ -26,7 +30,8 @@ impl From<ModeArg> for Mode {
     }
 }
 
-/// A rest-to-rest motion and the law that drives it.
+/// A motion and the law that drives it: `--from`, `--to`, `--time` and optional `--via`, or a
+/// motion file (`--motion`).
 #[derive(Args)]
 pub struct MotionArgs {
     /// Start joint angles, degrees, comma-separated (passive joints 0).
@@ -34,20 +39,33 @@ pub struct MotionArgs {
         long,
         value_delimiter = ',',
         allow_hyphen_values = true,
-        required = true
+        required_unless_present = "motion"
     )]
-    pub from: Vec<f64>,
+    pub from: Option<Vec<f64>>,
     /// End joint angles, degrees, comma-separated (passive joints 0).
     #[arg(
         long,
         value_delimiter = ',',
         allow_hyphen_values = true,
-        required = true
+        required_unless_present = "motion"
     )]
-    pub to: Vec<f64>,
-    /// Motion time t_f, s.
-    #[arg(long, allow_hyphen_values = true)]
-    pub time: f64,
+    pub to: Option<Vec<f64>>,
+    /// Motion time t_f, s, or `min`: the shortest t_f that keeps every motor within its limits
+    /// (the robot file's `motors`, or --max-torque / --max-speed).
+    #[arg(long, allow_hyphen_values = true, value_parser = motion::parse_time, required_unless_present = "motion")]
+    pub time: Option<TimeArg>,
+    /// Via points `ANGLES@TIME;ANGLES@TIME`: degrees for every joint (passive ones 0), comma-
+    /// separated, and the time in s from the start, e.g. `90,0@0.3;150,0@0.5`.
+    #[arg(long, allow_hyphen_values = true, value_parser = motion::parse_via)]
+    pub via: Option<Vec<ViaDeg>>,
+    /// How the via points are passed: pass-through (smoothly, the passive joints at rest only at
+    /// the end) or stop-and-go (at rest at each).
+    #[arg(long, default_value = "pass-through", value_parser = motion::parse_kind)]
+    pub via_kind: ViaKind,
+    /// A motion file (YAML: from, to, time, kind, waypoints: [{angles, time}]) instead of
+    /// --from, --to, --time and --via.
+    #[arg(long, conflicts_with_all = ["from", "to", "time", "via"])]
+    pub motion: Option<PathBuf>,
     /// Torque law: exact (the damped flat output, for any damping), frictionless, first-order or
     /// order:M (the paper's laws).
     #[arg(long, default_value = "exact", value_parser = flatarm_cli::io::parse_law)]
@@ -63,6 +81,63 @@ pub struct MotionArgs {
     /// robust laws).
     #[arg(long)]
     pub degree: Option<usize>,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// Motor limits that override the robot file's `motors`.
+#[derive(Args)]
+pub struct LimitArgs {
+    /// Torque limit, N m: one value for every motor, or a comma list, one per motor.
+    #[arg(long)]
+    pub max_torque: Option<String>,
+    /// Speed limit of each motor's joint, rad/s: one value, or a comma list, one per motor.
+    #[arg(long)]
+    pub max_speed: Option<String>,
+}
+
+impl LimitArgs {
+    /// The robot's limits with the command line's overrides, checked by flatarm's rules.
+    pub fn resolve(&self, robot: &dyn FlatRobot) -> Result<Vec<MotorLimit>> {
+        let motors = robot.spec().motors();
+        let mut limits = robot.motor_limits().to_vec();
+        limits.resize(motors, MotorLimit::NONE);
+        for (flag, given, torque) in [
+            ("--max-torque", &self.max_torque, true),
+            ("--max-speed", &self.max_speed, false),
+        ] {
+            let Some(text) = given else { continue };
+            let values = motion::parse_limits(flag, text, motors).map_err(anyhow::Error::msg)?;
+            for (i, (l, v)) in limits.iter_mut().zip(values).enumerate() {
+                let field = if torque {
+                    Field::MaxTorque
+                } else {
+                    Field::MaxSpeed
+                };
+                if let Err(e) = field.check(Item::Joint(i + 1), v) {
+                    bail!(
+                        "{flag}: motor {}: {}",
+                        i + 1,
+                        e.requirement().map_or(e.to_string(), |r| r.to_string())
+                    );
+                }
+                if torque {
+                    l.max_torque = Some(v);
+                } else {
+                    l.max_speed = Some(v);
+                }
+            }
+        }
+        Ok(limits)
+    }
+}
+
+/// A job ready to run, and what the command line should tell about its time.
+pub struct Planned {
+    /// The job, with its final `t_f`.
+    pub job: Job,
+    /// The shortest time found (`--time min`), or the limit closest to binding.
+    pub note: Option<String>,
 }
 
 impl MotionArgs {
@@ -79,11 +154,28 @@ impl MotionArgs {
         }
     }
 
-    /// The job for `robot`, with angles in radians.
-    pub fn job(&self, robot: &dyn FlatRobot) -> Result<Job> {
+    /// The start, end, time, via points and kind, from the flags or the motion file (degrees).
+    fn given(&self) -> Result<MotionFile> {
+        if let Some(path) = &self.motion {
+            return motion::read_motion_file(path).map_err(anyhow::Error::msg);
+        }
+        let missing = |f: &str| anyhow::anyhow!("give {f} (or a motion file with --motion)");
+        Ok(MotionFile {
+            from: self.from.clone().ok_or_else(|| missing("--from"))?,
+            to: self.to.clone().ok_or_else(|| missing("--to"))?,
+            time: self.time.ok_or_else(|| missing("--time"))?,
+            kind: self.via_kind,
+            waypoints: self.via.clone().unwrap_or_default(),
+        })
+    }
+
+    /// The job for `robot`, with angles in radians and `--time min` resolved; a fixed time is
+    /// checked against the motor limits.
+    pub fn job(&self, robot: &dyn FlatRobot) -> Result<Planned> {
         let spec: Spec = robot.spec();
         let n = spec.dof();
-        for (what, v) in [("--from", &self.from), ("--to", &self.to)] {
+        let given = self.given()?;
+        for (what, v) in [("--from", &given.from), ("--to", &given.to)] {
             if v.len() != n {
                 bail!(
                     "{what} needs {n} joint angles in degrees for {} (got {})",
@@ -92,10 +184,88 @@ impl MotionArgs {
                 );
             }
         }
+        for (i, w) in given.waypoints.iter().enumerate() {
+            if w.angles.len() != n {
+                bail!(
+                    "via point {} has {} angles: give {n}, in degrees, one per joint (passive ones 0)",
+                    i + 1,
+                    w.angles.len()
+                );
+            }
+        }
         let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-        let mut job = Job::new(rad(&self.from), rad(&self.to), self.time, self.law()?);
+        let time = match given.time {
+            TimeArg::Fixed(t) => t,
+            TimeArg::Min => 1.0,
+        };
+        let mut job = Job::new(rad(&given.from), rad(&given.to), time, self.law()?);
+        job.via = given
+            .waypoints
+            .iter()
+            .map(|w| Waypoint {
+                angles: rad(&w.angles),
+                time: w.time,
+            })
+            .collect();
+        job.via_kind = given.kind;
         job.degree = self.degree;
-        Ok(job)
+        let limits = self.limits.resolve(robot)?;
+        let note = within_limits(robot, &mut job, &limits, given.time)?;
+        Ok(Planned { job, note })
+    }
+}
+
+/// Resolves `--time min` (the job gets the shortest time) or checks a fixed time against the
+/// limits; says which limit is active.
+pub fn within_limits(
+    robot: &dyn FlatRobot,
+    job: &mut Job,
+    limits: &[MotorLimit],
+    time: TimeArg,
+) -> Result<Option<String>> {
+    let limited = limits.iter().any(MotorLimit::is_limited);
+    match time {
+        TimeArg::Min => {
+            if !job.via.is_empty() {
+                bail!(
+                    "--time min plans a single rest-to-rest motion; with via points give the \
+                     motion time and the via points' times"
+                );
+            }
+            let best = job.min_time(robot, limits)?;
+            job.time = best.tf;
+            Ok(Some(format!(
+                "shortest t_f within the motor limits: {:.4} s (to {:.2} %); active limit: {}",
+                best.tf,
+                100.0 * flatarm::limits::TIME_TOLERANCE,
+                best.binding
+            )))
+        }
+        TimeArg::Fixed(_) if !limited => Ok(None),
+        TimeArg::Fixed(_) => {
+            let motion = job.motion(robot)?;
+            match flatarm::limits::check(&motion, limits) {
+                Ok((_, binding)) => Ok(binding.map(|b| {
+                    format!(
+                        "within the motor limits; closest: {b}, {:.1} % of it",
+                        100.0 * b.ratio()
+                    )
+                })),
+                Err(LimitError::Exceeded { binding, .. }) => {
+                    let shortest = if job.via.is_empty() {
+                        job.min_time(robot, limits).ok().map(|m| m.tf)
+                    } else {
+                        None
+                    };
+                    let e = LimitError::Exceeded { binding, shortest };
+                    match shortest {
+                        Some(_) => bail!("{e} (--time min)"),
+                        None => bail!("{e}"),
+                    }
+                }
+                Err(e) => Err(e.into()),
+            }
+        }
     }
 }
 

@@ -5,8 +5,9 @@
 mod args;
 mod commands;
 
-use args::{MotionArgs, SimulateArgs};
+use args::{LimitArgs, MotionArgs, SimulateArgs};
 use clap::{Parser, Subcommand};
+use flatarm_cli::motion::TimeArg;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,7 +34,8 @@ enum Command {
         /// The robot description (YAML).
         robot: PathBuf,
     },
-    /// Plan a rest-to-rest motion and write its motor torque profile as CSV.
+    /// Plan a motion (rest-to-rest, or through via points) and write its motor torque profile as
+    /// CSV.
     Plan {
         /// The robot description (YAML).
         robot: PathBuf,
@@ -45,6 +47,9 @@ enum Command {
         /// Output file: header `t,tau_1,...,tau_m` (s, N m), one row per sample, uniform step.
         #[arg(long)]
         csv: PathBuf,
+        /// Also write the planned end-effector path, with the via points marked, as SVG.
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
     /// Simulate the full nonlinear model under a planned motion's torques (or a CSV profile) and
     /// print what is left after the motion.
@@ -67,9 +72,11 @@ enum Command {
         /// End joint angles, degrees, comma-separated (passive joints 0).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         to: Option<Vec<f64>>,
-        /// Motion time t_f, s.
-        #[arg(long, allow_hyphen_values = true)]
-        time: Option<f64>,
+        /// Motion time t_f, s, or `min`: the shortest within the motor limits under the exact law.
+        #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_time)]
+        time: Option<TimeArg>,
+        #[command(flatten)]
+        limits: LimitArgs,
         /// How long to watch after t_f, s.
         #[arg(long, default_value_t = 2.0)]
         window: f64,
@@ -89,7 +96,8 @@ fn main() -> ExitCode {
             motion,
             rate,
             csv,
-        }) => commands::plan::run(&robot, &motion, rate, &csv),
+            svg,
+        }) => commands::plan::run(&robot, &motion, rate, &csv, svg.as_deref()),
         Some(Command::Simulate { robot, motion, sim }) => {
             commands::simulate::run(&robot, &motion, &sim)
         }
@@ -98,9 +106,10 @@ fn main() -> ExitCode {
             from,
             to,
             time,
+            limits,
             window,
             out,
-        }) => commands::report::run(&robot, from, to, time, window, &out),
+        }) => commands::report::run(&robot, from, to, (time, &limits), window, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,12 +13,14 @@
 mod modes;
 mod motion;
 mod tail;
+mod via;
 
 pub use flatarm_core::tail::TailLaw;
 pub use flatarm_core::{Law, LawChoiceError, Mode};
 pub use modes::{ModeInfo, modes, tail_natural_frequencies};
 pub use motion::{JointState, MAX_SAMPLES, Motion, Profile};
 pub use tail::{TailState, tail_inertias, tail_law, tail_symbols};
+pub use via::through_via;
 
 use crate::plan::PlanError;
 use flatarm_core::ParamError;

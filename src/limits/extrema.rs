@@ -177,7 +177,10 @@ mod tests {
         assert!((p[1].value - 3.0).abs() < 1e-15 && (p[1].t - 0.123_456).abs() < 1e-7);
         // At an end point.
         let p = peaks(
-            |t, o: &mut [f64]| Ok::<(), ()>(o[0] = t * t),
+            |t, o: &mut [f64]| {
+                o[0] = t * t;
+                Ok::<(), ()>(())
+            },
             1,
             (-1.0, 2.0),
             7,
@@ -196,7 +199,10 @@ mod tests {
         let want = roots.iter().map(|&t| f(t).abs()).fold(0.0, f64::max);
         assert!(want > f(0.15).abs() && want > f(0.95).abs());
         let p = peaks(
-            |t, o: &mut [f64]| Ok::<(), ()>(o[0] = f(t)),
+            |t, o: &mut [f64]| {
+                o[0] = f(t);
+                Ok::<(), ()>(())
+            },
             1,
             (0.15, 0.95),
             13,

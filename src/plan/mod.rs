@@ -306,6 +306,33 @@ impl Plan {
         Ok(())
     }
 
+    /// This plan with `y1`'s polynomial passing `values` (one per via point) at the via points'
+    /// times instead of the sum of their angles: for a law whose planned flat output is not `y1`
+    /// itself, the values that make `y1 = th_n` pass the via points ([`crate::laws::Motion`]'s
+    /// via-point correction).
+    ///
+    /// # Errors
+    /// [`PlanError::Waypoint`] if `values` has the wrong length or a value is not finite.
+    pub fn with_y1_via(&self, values: &[f64]) -> Result<Plan, PlanError> {
+        let Curve::Piecewise(y1) = &self.y1 else {
+            return Ok(self.clone());
+        };
+        if values.len() != self.via.len() {
+            return Err(PlanError::Waypoint {
+                index: values.len().min(self.via.len()) + 1,
+                reason: format!("{} values for {} via points", values.len(), self.via.len()),
+            });
+        }
+        let mut all = vec![y1.start()];
+        all.extend_from_slice(values);
+        all.push(y1.end());
+        let y1 = Piecewise::new(y1.knots(), &all, y1.degree(), y1.kind())?;
+        Ok(Plan {
+            y1: Curve::Piecewise(y1),
+            ..self.clone()
+        })
+    }
+
     /// Number of joints `n`.
     pub fn dof(&self) -> usize {
         self.joints

@@ -1,10 +1,14 @@
 //! `flatarm report`: every law's run, the figures and the datasheet for one robot.
 
 use super::{load, out};
+use crate::args::{LimitArgs, within_limits};
 use anyhow::{Result, anyhow};
 use flatarm::FlatRobot;
+use flatarm::job::Job;
+use flatarm::laws::Law;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
+use flatarm_cli::motion::TimeArg;
 use std::path::Path;
 
 /// The motion to report on: the command line's, else the YAML's `motion` section.
@@ -18,17 +22,49 @@ pub fn motion_of(
     figures::motion_of(&robot.model().robot, from, to, time, window).map_err(|e| anyhow!(e))
 }
 
+/// The report's motion time: `--time min` resolved under the exact law (the law a user would
+/// run), and any time checked against the motor limits; with a note to print.
+fn resolve_time(
+    robot: &DynamicRobot,
+    spec: &MotionSpec,
+    time: Option<TimeArg>,
+    limits: &LimitArgs,
+) -> Result<(f64, Option<String>)> {
+    let limits = limits.resolve(robot)?;
+    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
+    let mut job = Job::new(
+        rad(&spec.from_deg),
+        rad(&spec.to_deg),
+        spec.time,
+        Law::Exact,
+    );
+    let time = time.unwrap_or(TimeArg::Fixed(spec.time));
+    let note = within_limits(robot, &mut job, &limits, time)?;
+    Ok((job.time, note))
+}
+
 /// Writes `dir/<robot>/` and prints the summary.
 pub fn run(
     path: &Path,
     from: Option<Vec<f64>>,
     to: Option<Vec<f64>>,
-    time: Option<f64>,
+    (time, limits): (Option<TimeArg>, &LimitArgs),
     window: f64,
     dir: &Path,
 ) -> Result<()> {
     let robot = load(path)?;
-    let motion = motion_of(&robot, from, to, time, window)?;
+    let fixed = match time {
+        Some(TimeArg::Fixed(t)) => Some(t),
+        // A placeholder the search starts from: the YAML's time, else 1 s.
+        Some(TimeArg::Min) => Some(robot.model().robot.motion.as_ref().map_or(1.0, |m| m.time)),
+        None => None,
+    };
+    let mut motion = motion_of(&robot, from, to, fixed, window)?;
+    let (tf, note) = resolve_time(&robot, &motion, time, limits)?;
+    motion.time = tf;
+    if let Some(note) = note {
+        out(&format!("{note} (exact law)\n"))?;
+    }
     let scenarios = figures::default_scenarios(robot.spec().passive_count());
     let rep =
         figures::report(&robot, robot.model(), &motion, &scenarios, dir).map_err(|e| anyhow!(e))?;

@@ -12,7 +12,16 @@ use std::path::Path;
 /// Simulates and prints the metrics (a table, or JSON).
 pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     let robot = load(path)?;
-    let mut job = args.job(&robot)?;
+    if sim.profile.is_some() && args.time == Some(flatarm_cli::motion::TimeArg::Min) {
+        anyhow::bail!(
+            "--time min plans the law's torques; with --profile give the profile's motion time"
+        );
+    }
+    let planned = args.job(&robot)?;
+    if let Some(note) = &planned.note {
+        out(&format!("{note}\n"))?;
+    }
+    let mut job = planned.job;
     job.window = sim.window;
     job.band_mm = sim.band;
     let (result, source) = match &sim.profile {

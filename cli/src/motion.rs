@@ -1,0 +1,207 @@
+//! What a user writes to describe a motion on the command line or in a motion file, parsed into
+//! flatarm's terms: `--time 0.6` or `--time min`, `--via 'ANGLES@TIME;...'`, per-motor limits
+//! (`--max-torque 0.2` or `0.2,0.1`), and a motion file (`--motion FILE`, YAML):
+//!
+//! ```yaml
+//! from: [0, 0]                 # degrees, every joint (passive joints 0)
+//! to: [180, 0]
+//! time: 1.2                    # s, or `min`
+//! kind: pass-through           # or stop-and-go (default pass-through)
+//! waypoints:                   # in order of time; each time s from the start
+//!   - { angles: [90, 0], time: 0.5 }
+//! ```
+
+use flatarm::plan::ViaKind;
+use serde::Deserialize;
+use std::path::Path;
+
+/// The motion time: a number of seconds, or the shortest within the motor limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeArg {
+    /// `t_f`, s.
+    Fixed(f64),
+    /// `min`: the shortest `t_f` within the motor limits.
+    Min,
+}
+
+/// Parses `0.6` or `min`.
+pub fn parse_time(s: &str) -> Result<TimeArg, String> {
+    if s.trim() == "min" {
+        return Ok(TimeArg::Min);
+    }
+    s.trim().parse::<f64>().map(TimeArg::Fixed).map_err(|_| {
+        format!("invalid time `{s}`: give t_f in seconds (e.g. 0.6) or `min` (the shortest within the motor limits)")
+    })
+}
+
+/// A via point as given: angles in degrees, time in s.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViaDeg {
+    /// Every joint's angle, degrees (passive joints 0).
+    pub angles: Vec<f64>,
+    /// s from the start of the motion.
+    pub time: f64,
+}
+
+/// Parses `ANGLES@TIME;ANGLES@TIME` (angles in degrees, comma-separated, every joint; times in
+/// s from the start), e.g. `90,0@0.5;120,0@0.8`.
+pub fn parse_via(s: &str) -> Result<Vec<ViaDeg>, String> {
+    s.split(';')
+        .filter(|p| !p.trim().is_empty())
+        .enumerate()
+        .map(|(i, point)| {
+            let bad = |why: String| {
+                format!(
+                    "via point {} `{}`: {why}; write ANGLES@TIME, angles in degrees for every \
+                     joint (passive ones 0) and the time in s, points separated by `;`, e.g. \
+                     `90,0@0.5;120,0@0.8`",
+                    i + 1,
+                    point.trim()
+                )
+            };
+            let (angles, time) = point
+                .split_once('@')
+                .ok_or_else(|| bad("no `@TIME`".into()))?;
+            let time = time
+                .trim()
+                .parse::<f64>()
+                .map_err(|_| bad(format!("time `{}` is not a number", time.trim())))?;
+            let angles = angles
+                .split(',')
+                .map(|a| {
+                    a.trim()
+                        .parse::<f64>()
+                        .map_err(|_| bad(format!("angle `{}` is not a number", a.trim())))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(ViaDeg { angles, time })
+        })
+        .collect()
+}
+
+/// Parses `0.2` (every motor) or `0.2,0.1,0.05` (one per motor) for `motors` motors.
+pub fn parse_limits(flag: &str, s: &str, motors: usize) -> Result<Vec<f64>, String> {
+    let values = s
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{flag}: `{}` is not a number", v.trim()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    match values.len() {
+        1 => Ok(vec![values[0]; motors]),
+        n if n == motors => Ok(values),
+        n => Err(format!(
+            "{flag} takes one value for every motor or one per motor ({motors}), got {n}"
+        )),
+    }
+}
+
+/// The motion file's text, as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MotionFileText {
+    from: Vec<f64>,
+    to: Vec<f64>,
+    time: serde_yaml::Value,
+    #[serde(default)]
+    kind: Option<String>,
+    #[serde(default)]
+    waypoints: Vec<ViaDeg>,
+}
+
+/// A motion file, read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionFile {
+    /// Start angles, degrees.
+    pub from: Vec<f64>,
+    /// End angles, degrees.
+    pub to: Vec<f64>,
+    /// The motion time.
+    pub time: TimeArg,
+    /// How the via points are passed.
+    pub kind: ViaKind,
+    /// The via points.
+    pub waypoints: Vec<ViaDeg>,
+}
+
+/// Parses `pass-through` or `stop-and-go`.
+pub fn parse_kind(s: &str) -> Result<ViaKind, String> {
+    match s {
+        "pass-through" => Ok(ViaKind::PassThrough),
+        "stop-and-go" => Ok(ViaKind::StopAndGo),
+        _ => Err(format!(
+            "invalid via kind `{s}`: pass-through (the flat outputs pass the via points \
+             smoothly) or stop-and-go (the arm stops at each)"
+        )),
+    }
+}
+
+/// Reads a motion file (see the module docs).
+///
+/// # Errors
+/// A message naming the file (and the field, where the parser gives one).
+pub fn read_motion_file(path: &Path) -> Result<MotionFile, String> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let raw: MotionFileText = serde_yaml::from_str(&text).map_err(|e| {
+        format!(
+            "{name}: {e} (a motion file has `from`, `to`, `time` and optionally `kind` and \
+             `waypoints: [{{angles, time}}]`)"
+        )
+    })?;
+    let time = match &raw.time {
+        serde_yaml::Value::Number(n) => n.as_f64().map(TimeArg::Fixed),
+        serde_yaml::Value::String(s) => parse_time(s).ok(),
+        _ => None,
+    }
+    .ok_or_else(|| format!("{name}: time: give t_f in seconds or `min`"))?;
+    let kind = match raw.kind.as_deref() {
+        None => ViaKind::PassThrough,
+        Some(k) => parse_kind(k).map_err(|e| format!("{name}: kind: {e}"))?,
+    };
+    Ok(MotionFile {
+        from: raw.from,
+        to: raw.to,
+        time,
+        kind,
+        waypoints: raw.waypoints,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn via_strings() {
+        let v = parse_via("90,0@0.5; 120, 0 @ 0.8;").unwrap();
+        assert_eq!(v.len(), 2);
+        assert_eq!(
+            v[1],
+            ViaDeg {
+                angles: vec![120.0, 0.0],
+                time: 0.8
+            }
+        );
+        let e = parse_via("90,0@0.5;120,x@0.8").unwrap_err();
+        assert!(
+            e.starts_with("via point 2 `120,x@0.8`: angle `x` is not a number"),
+            "{e}"
+        );
+        assert!(parse_via("90,0").unwrap_err().contains("no `@TIME`"));
+    }
+
+    #[test]
+    fn times_and_limits() {
+        assert_eq!(parse_time("min"), Ok(TimeArg::Min));
+        assert_eq!(parse_time("0.6"), Ok(TimeArg::Fixed(0.6)));
+        assert!(parse_time("fast").unwrap_err().contains("`min`"));
+        assert_eq!(parse_limits("--max-torque", "0.2", 3), Ok(vec![0.2; 3]));
+        assert_eq!(parse_limits("--max-torque", "1,2", 2), Ok(vec![1.0, 2.0]));
+        let e = parse_limits("--max-speed", "1,2", 3).unwrap_err();
+        assert!(e.contains("one per motor (3), got 2"), "{e}");
+    }
+}
