@@ -8,7 +8,7 @@ use flatarm::limits::LimitError;
 use flatarm::plan::{ViaKind, Waypoint};
 use flatarm::rules::{Field, Item};
 use flatarm::{FlatRobot, MotorLimit, Spec};
-use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaDeg};
+use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaList};
 use std::path::PathBuf;
 
 /// The actuation mode, as the command line spells it.
@@ -57,7 +57,7 @@ pub struct MotionArgs {
     /// Via points `ANGLES@TIME;ANGLES@TIME`: degrees for every joint (passive ones 0), comma-
     /// separated, and the time in s from the start, e.g. `90,0@0.3;150,0@0.5`.
     #[arg(long, allow_hyphen_values = true, value_parser = motion::parse_via)]
-    pub via: Option<Vec<ViaDeg>>,
+    pub via: Option<ViaList>,
     /// How the via points are passed: pass-through (smoothly, the passive joints at rest only at
     /// the end) or stop-and-go (at rest at each).
     #[arg(long, default_value = "pass-through", value_parser = motion::parse_kind)]
@@ -165,7 +165,7 @@ impl MotionArgs {
             to: self.to.clone().ok_or_else(|| missing("--to"))?,
             time: self.time.ok_or_else(|| missing("--time"))?,
             kind: self.via_kind,
-            waypoints: self.via.clone().unwrap_or_default(),
+            waypoints: self.via.clone().map(|v| v.0).unwrap_or_default(),
         })
     }
 

@@ -44,9 +44,13 @@ pub struct ViaDeg {
     pub time: f64,
 }
 
+/// The via points of one `--via` argument.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViaList(pub Vec<ViaDeg>);
+
 /// Parses `ANGLES@TIME;ANGLES@TIME` (angles in degrees, comma-separated, every joint; times in
 /// s from the start), e.g. `90,0@0.5;120,0@0.8`.
-pub fn parse_via(s: &str) -> Result<Vec<ViaDeg>, String> {
+pub fn parse_via(s: &str) -> Result<ViaList, String> {
     s.split(';')
         .filter(|p| !p.trim().is_empty())
         .enumerate()
@@ -77,7 +81,8 @@ pub fn parse_via(s: &str) -> Result<Vec<ViaDeg>, String> {
                 .collect::<Result<Vec<_>, _>>()?;
             Ok(ViaDeg { angles, time })
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()
+        .map(ViaList)
 }
 
 /// Parses `0.2` (every motor) or `0.2,0.1,0.05` (one per motor) for `motors` motors.
@@ -177,7 +182,7 @@ mod tests {
 
     #[test]
     fn via_strings() {
-        let v = parse_via("90,0@0.5; 120, 0 @ 0.8;").unwrap();
+        let v = parse_via("90,0@0.5; 120, 0 @ 0.8;").unwrap().0;
         assert_eq!(v.len(), 2);
         assert_eq!(
             v[1],

@@ -309,6 +309,33 @@ fn bad_commands_are_refused_with_a_clear_message() {
     }
 }
 
+#[test]
+fn absurd_requests_are_refused_instead_of_writing_inf() {
+    let csv = tmp("absurd.csv");
+    let csv_s = csv.to_str().unwrap();
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["--to", "1e306,0", "--time", "0.6"],
+            "within +-628 rad (100 turns)",
+        ),
+        (&["--to", "180,0", "--time", "1e-9"], "at least 0.001 s"),
+        (
+            &["--to", "180,0", "--time", "inf"],
+            "must be a finite number",
+        ),
+    ];
+    for (extra, want) in cases {
+        let _ = std::fs::remove_file(&csv);
+        let mut args = vec!["plan", "robots/2dof.yaml", "--from", "0,0", "--csv", csv_s];
+        args.extend_from_slice(extra);
+        let o = flatarm(&args);
+        let (_, err) = text(&o);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(err.contains(want), "{args:?}: expected {want:?} in:\n{err}");
+        assert!(!csv.exists(), "{args:?} wrote a file");
+    }
+}
+
 /// The workspace root, where robots/ is.
 fn workspace() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

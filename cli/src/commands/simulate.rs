@@ -19,7 +19,12 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     }
     let planned = args.job(&robot)?;
     if let Some(note) = &planned.note {
-        out(&format!("{note}\n"))?;
+        // JSON output stays one document; the note then goes to stderr.
+        if sim.json {
+            eprintln!("{note}");
+        } else {
+            out(&format!("{note}\n"))?;
+        }
     }
     let mut job = planned.job;
     job.window = sim.window;
