@@ -61,6 +61,22 @@ enum Command {
         #[command(flatten)]
         sim: SimulateArgs,
     },
+    /// Estimate a passive joint's stiffness k and damping c from a free decay of its angle with
+    /// the motors held still (a damped-sinusoid fit; k = J w_n^2, c = 2 zeta w_n J).
+    Identify {
+        /// The robot description (YAML); J comes from it.
+        robot: PathBuf,
+        /// The decay: CSV with the header `t,q` (s, rad), uniform in time, at least 3 periods.
+        #[arg(long)]
+        decay: PathBuf,
+        /// The passive joint (default: the last joint). With several passive joints, the others
+        /// must be clamped during the decay.
+        #[arg(long)]
+        joint: Option<usize>,
+        /// Write k and c into the robot file in place (its comments and layout are kept).
+        #[arg(long)]
+        write: bool,
+    },
     /// Plan and simulate a motion under every torque law and write SVG plots and an HTML
     /// datasheet to OUT/<robot>/ (the motion defaults to the one in the YAML's `motion` section).
     Report {
@@ -91,6 +107,12 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => commands::main_job::run(),
         Some(Command::Check { robot }) => commands::check::run(&robot),
+        Some(Command::Identify {
+            robot,
+            decay,
+            joint,
+            write,
+        }) => commands::identify::run(&robot, &decay, joint, write),
         Some(Command::Plan {
             robot,
             motion,

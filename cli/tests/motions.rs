@@ -2,7 +2,7 @@
 //! limits it must respect (read back from the CSV it writes), limits from the file and from the
 //! flags, the error for a fixed time above a limit, via points and motion files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn flatarm(args: &[&str]) -> Output {
@@ -25,7 +25,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 /// The CSV's duration and each motor's largest |tau|.
-fn profile(path: &PathBuf) -> (f64, Vec<f64>) {
+fn profile(path: &Path) -> (f64, Vec<f64>) {
     let body = std::fs::read_to_string(path).unwrap();
     let rows: Vec<Vec<f64>> = body
         .lines()
@@ -39,7 +39,7 @@ fn profile(path: &PathBuf) -> (f64, Vec<f64>) {
     (rows.last().unwrap()[0], peaks)
 }
 
-fn plan(extra: &[&str], csv: &PathBuf) -> Output {
+fn plan(extra: &[&str], csv: &Path) -> Output {
     let mut args = vec!["plan", "robots/2dof.yaml", "--csv", csv.to_str().unwrap()];
     args.extend_from_slice(extra);
     flatarm(&args)
@@ -264,4 +264,86 @@ fn via_points_from_flags_and_from_a_motion_file() {
         !o.status.success() && err.contains("unknown field `waypoint`"),
         "{err}"
     );
+}
+
+#[test]
+fn identify_writes_k_and_c_back_into_the_robot_file() {
+    use flatarm::simulate::{SimOptions, simulate_prescribed};
+    // The truth: the full model of robots/2dof.yaml (k 2.6e-3, c 1.87e-5), motor held.
+    let robot = flatarm_cli::robots::compiled("2dof.yaml").unwrap();
+    let hold = |_t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]| {};
+    let options = SimOptions {
+        output_dt: 5e-3,
+        ..SimOptions::default()
+    };
+    let traj = simulate_prescribed(robot, &hold, &[0.15], &[0.0], 12.0, &options).unwrap();
+    let csv = tmp("decay.csv");
+    let mut body = String::from("t,q\n");
+    for s in &traj.samples {
+        body += &format!("{},{:e}\n", s.t, s.q[1]);
+    }
+    std::fs::write(&csv, body).unwrap();
+    // A copy of the file whose spring is 10 % off, as before identification.
+    let original = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/2dof.yaml"),
+    )
+    .unwrap();
+    let yaml = tmp("identify_2dof.yaml");
+    std::fs::write(
+        &yaml,
+        original.replace("stiffness: 2.6e-3", "stiffness: 2.86e-3"),
+    )
+    .unwrap();
+    let o = flatarm(&[
+        "identify",
+        yaml.to_str().unwrap(),
+        "--decay",
+        csv.to_str().unwrap(),
+        "--write",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("comments and layout kept"), "{out}");
+    let edited = std::fs::read_to_string(&yaml).unwrap();
+    let value = |key: &str| -> f64 {
+        let line = edited
+            .lines()
+            .find(|l| l.trim_start().starts_with(key))
+            .unwrap();
+        assert!(line.contains("# N m"), "comment lost: {line}");
+        line.split(':')
+            .nth(1)
+            .unwrap()
+            .split('#')
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap()
+    };
+    assert!((value("stiffness:") / 2.6e-3 - 1.0).abs() < 1e-3);
+    assert!((value("damping:") / 1.87e-5 - 1.0).abs() < 1e-2);
+    assert_eq!(edited.lines().count(), original.lines().count());
+
+    std::fs::write(&csv, "time,angle\n0,1\n").unwrap();
+    let o = flatarm(&[
+        "identify",
+        "robots/2dof.yaml",
+        "--decay",
+        csv.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert!(
+        !o.status.success() && err.contains("the columns `t,q`"),
+        "{err}"
+    );
+    let o = flatarm(&[
+        "identify",
+        "robots/2dof.yaml",
+        "--decay",
+        csv.to_str().unwrap(),
+        "--joint",
+        "1",
+    ]);
+    assert!(!o.status.success());
 }

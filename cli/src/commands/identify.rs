@@ -1,0 +1,67 @@
+//! `flatarm identify`: a passive joint's stiffness and damping from a free decay of its angle.
+
+use super::{load, out};
+use anyhow::{Context, Result};
+use flatarm::FlatRobot;
+use flatarm_cli::identify;
+use std::path::Path;
+
+/// Fits the decay in `csv`, prints `k` and `c` with their uncertainty, and writes them into the
+/// robot file (`write`) or prints the line to paste.
+pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool) -> Result<()> {
+    let robot = load(path)?;
+    let spec = robot.spec();
+    let joint = joint.unwrap_or(spec.dof());
+    let decay = identify::read_decay(csv)?;
+    let id = identify::identify(&spec, joint, &decay)?;
+    let fit = &id.fit;
+    let (k, sk) = id.stiffness;
+    let (c, sc) = id.damping;
+    let i = joint - spec.motors() - 1;
+    let was = spec.passive[i];
+    let held = if spec.passive_count() > 1 {
+        format!(
+            ", links {joint}..={} as one body: the other passive joints clamped",
+            spec.dof()
+        )
+    } else {
+        String::new()
+    };
+    let mut text = format!(
+        "{}, passive joint {joint} (J = {:.4e} kg m^2 with the motors held{held}):\n  \
+         fit of {} samples: {:.4} Hz damped, zeta = {:.4e}, {:.1} periods, amplitude {:.4} deg, \
+         residual RMS {:.2e} deg, drift {:.2e} deg/s\n  \
+         stiffness k = {k:.4e} N m/rad +- {sk:.2e} ({:.3} %; the file has {:.4e}, {:+.2} %)\n  \
+         damping   c = {c:.4e} N m s/rad +- {sc:.2e} ({:.2} %; the file has {:.4e}, {:+.2} %)\n",
+        spec.name,
+        id.inertia,
+        decay.t.len(),
+        fit.omega_d / std::f64::consts::TAU,
+        fit.zeta(),
+        fit.periods,
+        fit.amplitude.to_degrees(),
+        fit.residual_rms.to_degrees(),
+        fit.drift.to_degrees(),
+        100.0 * sk / k,
+        was.stiffness,
+        100.0 * (k / was.stiffness - 1.0),
+        100.0 * sc / c,
+        was.damping,
+        100.0 * (c / was.damping - 1.0),
+    );
+    if write {
+        let file = path.display().to_string();
+        let yaml = std::fs::read_to_string(path).with_context(|| format!("cannot read {file}"))?;
+        let edited = identify::set_passive_joint(&yaml, &file, joint, k, c)?;
+        std::fs::write(path, edited).with_context(|| format!("cannot write {file}"))?;
+        text += &format!(
+            "wrote {file}: stiffness and damping of joint {joint} (comments and layout kept)\n"
+        );
+    } else {
+        text += &format!(
+            "paste into passive_joints (or run again with --write):\n  - {{ joint: {joint}, \
+             stiffness: {k:.4e}, damping: {c:.4e} }}\n"
+        );
+    }
+    out(&text)
+}
