@@ -27,7 +27,7 @@ pub use robot::FlatRobot;
 #[doc(inline)]
 pub use flatarm_core::tail;
 pub use flatarm_core::{
-    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, ParamError, PassiveJoint, Spec, check,
+    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, MotorLimit, ParamError, PassiveJoint, Spec, check,
 };
 #[doc(inline)]
 pub use flatarm_core::{balance, law, mass, rules, spec};
@@ -36,6 +36,8 @@ pub use flatarm_core::{balance, law, mass, rules, spec};
 pub mod job;
 #[cfg(feature = "std")]
 pub mod laws;
+#[cfg(feature = "std")]
+pub mod limits;
 #[cfg(feature = "std")]
 pub mod metrics;
 #[cfg(feature = "std")]
