@@ -18,6 +18,9 @@ mod checked_in {
     pub mod vertical_2dof {
         include!("../generated/2dof_vertical.rs");
     }
+    pub mod two_springs_3dof {
+        include!("../generated/3dof_two_springs.rs");
+    }
 }
 
 /// The same robots through the proc macro.
@@ -33,6 +36,9 @@ mod expanded {
     }
     pub mod vertical_2dof {
         flatarm::flat_robot!("robots/2dof_vertical.yaml");
+    }
+    pub mod two_springs_3dof {
+        flatarm::flat_robot!("robots/3dof_two_springs.yaml");
     }
 }
 
@@ -163,3 +169,49 @@ identical!(
     4,
     5
 );
+
+/// The generated documentation reads as a reviewer expects: no empty ranges (`joints 1..=0`,
+/// `y_2..=y_1` for an arm with one motor), no rounding noise where a balanced static moment is
+/// zero by definition, and no sentence built for several motors on a one-motor arm.
+#[test]
+fn generated_docs_have_no_empty_ranges_or_noise() {
+    for entry in std::fs::read_dir(root().join("generated")).expect("generated/ exists") {
+        let path = entry.expect("readable entry").path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let name = path.display();
+        for line in text.lines().filter(|l| l.trim_start().starts_with("///")) {
+            for bad in [
+                "1..=0",
+                "y_2..=y_1",
+                "tau_1..=tau_1",
+                "motor(s)",
+                "joint(s)",
+            ] {
+                assert!(!line.contains(bad), "{name}: {bad:?} in {line}");
+            }
+            // A number like 4.336808689942018e-19 in a doc is rounding noise, not a design value.
+            assert!(
+                !line
+                    .split(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-'))
+                    .any(|w| w.contains("e-1")
+                        && w.parse::<f64>().is_ok_and(|x| x.abs() < 1e-12 && x != 0.0)),
+                "{name}: rounding noise in {line}"
+            );
+        }
+    }
+    // The balanced tail's static moments are exactly 0 in the model (links n-p..n, but link 1).
+    use checked_in::*;
+    let tails: [(&[f64], usize); 5] = [
+        (&paper_2dof::Paper2dof::STATIC_MOMENTS, 1),
+        (&paper_4dof::Paper4dof::STATIC_MOMENTS, 1),
+        (&vertical_3dof::Vertical3dof::STATIC_MOMENTS, 1),
+        (&vertical_2dof::Paper2dofVertical::STATIC_MOMENTS, 1),
+        (&two_springs_3dof::TwoSprings3dof::STATIC_MOMENTS, 2),
+    ];
+    for (s, p) in tails {
+        let n = s.len();
+        for (k, v) in s.iter().enumerate().skip((n - p - 1).max(1)) {
+            assert_eq!(*v, 0.0, "S_{} = {v} in {s:?}", k + 1);
+        }
+    }
+}
