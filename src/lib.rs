@@ -7,8 +7,9 @@
 //! design is balanced (differentially flat), and emits a type with its mass matrix, Coriolis and
 //! gravity terms, kinematics and motor-torque recursion as straight-line Rust. This crate holds
 //! the runtime those types implement ([`FlatRobot`]) and, with the `std` feature, planning
-//! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, and the
-//! numeric reference model that checks them ([`reference`]). The rules (parameter ranges, mass
+//! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, parallel
+//! sensitivity sweeps ([`sweep`]), and the numeric reference model that checks them
+//! ([`reference`]). The rules (parameter ranges, mass
 //! properties, balance, the laws' derivation) are `flatarm-core`'s, re-exported here.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
@@ -44,3 +45,5 @@ pub mod plan;
 pub mod reference;
 #[cfg(feature = "std")]
 pub mod simulate;
+#[cfg(feature = "std")]
+pub mod sweep;

@@ -12,15 +12,20 @@
 
 mod modes;
 mod motion;
+mod replay;
 mod tail;
 
 pub use flatarm_core::tail::TailLaw;
 pub use flatarm_core::{Law, LawChoiceError, Mode};
 pub use modes::{ModeInfo, modes, tail_natural_frequencies};
 pub use motion::{JointState, MAX_SAMPLES, Motion, Profile};
+pub use replay::{
+    REPLAY_THRESHOLD, RateChoice, STANDARD_RATES, default_rate, law_residual, replay_residual,
+};
 pub use tail::{TailState, tail_inertias, tail_law, tail_symbols};
 
 use crate::plan::PlanError;
+use crate::simulate::SimError;
 use flatarm_core::ParamError;
 
 /// Why a torque law could not be set up or evaluated.
@@ -93,6 +98,9 @@ pub enum LawError {
         /// The time, s.
         t: f64,
     },
+    /// The linear model of the tail (for a replay estimate) could not be integrated.
+    #[error("the linear model of the tail could not be integrated: {0}")]
+    Tail(SimError),
     /// An output slice has the wrong length.
     #[error("{what} has length {found}, but {expected} is needed")]
     WrongLength {

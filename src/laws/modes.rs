@@ -102,7 +102,7 @@ fn pair(mut roots: Vec<(f64, f64)>) -> Vec<ModeInfo> {
     modes
 }
 
-fn modes_of(sym: &TailSymbols<f64>, mode: Mode) -> Result<Vec<ModeInfo>, LawError> {
+pub(super) fn modes_of(sym: &TailSymbols<f64>, mode: Mode) -> Result<Vec<ModeInfo>, LawError> {
     let d = mode_polynomial(&mut Numeric, sym, mode);
     let r = roots(&d).ok_or(LawError::NonFinite { t: 0.0 })?;
     Ok(pair(r))

@@ -296,3 +296,26 @@ impl<R: FlatRobot + ?Sized> crate::simulate::TorqueInput for Motion<'_, R> {
         Some(self.plan.motors())
     }
 }
+
+/// A motion is also a servo reference: its motor joints `1..=n-p` at their planned angles,
+/// velocities and accelerations ([`Motion::joint_state`]), in either actuation mode. Ideal
+/// position control along it ([`crate::simulate::simulate_prescribed`]) is the position-mode
+/// counterpart of applying its torques. `t_f` is a breakpoint (the accelerations' higher
+/// derivatives jump there); after `t_f` the joints rest at the end of the plan.
+impl<R: FlatRobot + ?Sized> crate::simulate::MotorReference for Motion<'_, R> {
+    fn motor_state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        let js = self.joint_state(t);
+        let m = self.plan.motors();
+        crate::math::copy_into(q, &js.q[..m]);
+        crate::math::copy_into(qd, &js.qd[..m]);
+        crate::math::copy_into(qdd, &js.qdd[..m]);
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        &self.breakpoints
+    }
+
+    fn motors(&self) -> Option<usize> {
+        Some(self.plan.motors())
+    }
+}
