@@ -10,11 +10,12 @@
 //!
 //! A relative error `e` multiplies every passive joint's stiffness (or damping) by `1 + e`; the
 //! links are unchanged, so the true arm stays balanced and the command stays valid. The true arm
-//! is the numeric Newton-Euler model of the perturbed description
-//! ([`ReferenceRobot`](crate::reference::ReferenceRobot)), an independent truth. The residual of
-//! one run is the largest `|q_j|` over the passive joints from the end of the command to
+//! is the robot's own `M`, `b`, `g` (which do not depend on `k` and `c`; for a generated robot,
+//! its straight-line code) with the scaled springs and dampers. The residual of one run is the
+//! largest `|q_j|` over the passive joints from the end of the command to
 //! [`SweepOptions::window`] later (rad), with the end effector's largest distance from its target
-//! over the same window (mm).
+//! over the same window (mm). The robot must be shareable between threads (`Sync`): generated
+//! robots and [`ReferenceRobot`] are; for another robot, sweep its [`ReferenceRobot`].
 //!
 //! Results are identical whatever the number of threads: every run is independent and
 //! deterministic, and the results are collected in input order (no reduction depends on the
@@ -27,9 +28,12 @@ use rayon::prelude::*;
 
 use crate::laws::{LawError, Motion};
 use crate::metrics::{self, MetricsError};
-use crate::reference::{ReferenceError, ReferenceRobot};
+#[cfg(doc)]
+use crate::reference::ReferenceRobot;
+use crate::reference::{self, ReferenceError};
 use crate::simulate::{
-    self, AfterEnd, MotorReference, SampledProfile, SimError, SimOptions, TorqueInput,
+    self, AfterEnd, IntegratorOptions, MotorReference, SampledProfile, SimError, SimOptions,
+    TorqueInput,
 };
 use crate::{FlatRobot, Mode, PassiveJoint, Spec};
 
@@ -114,7 +118,10 @@ pub struct SweepOptions {
     /// `plan` CSV; `None` (default): the continuous law. Not used by [`Trial`]s.
     pub rate: Option<f64>,
     /// Integrator tolerances and output step of every simulation (the residual is the largest
-    /// of the output samples).
+    /// of the output samples). Default: rtol `1e-9`, atol `1e-11`, output every 2 ms, looser
+    /// than a single simulation's defaults because a map runs thousands: the residuals it
+    /// resolves are far above the integrator's error, and the largest of samples 2 ms apart is
+    /// within 0.1 % of the peak of a mode below 5 Hz.
     pub sim: SimOptions,
 }
 
@@ -123,7 +130,14 @@ impl Default for SweepOptions {
         Self {
             window: 2.0,
             rate: None,
-            sim: SimOptions::default(),
+            sim: SimOptions {
+                integrator: IntegratorOptions {
+                    rtol: 1e-9,
+                    atol: 1e-11,
+                    ..IntegratorOptions::default()
+                },
+                output_dt: 2e-3,
+            },
         }
     }
 }
@@ -149,10 +163,9 @@ impl fmt::Debug for Command<'_> {
 
 /// One motion to judge against parameter errors: the nominal arm, how it is commanded, where it
 /// starts and ends, and when its command ends.
-#[derive(Clone, Copy, Debug)]
-pub struct Trial<'a> {
-    /// The nominal arm (its passive joints' `k` and `c` are the ones the errors scale).
-    pub spec: Spec<'a>,
+pub struct Trial<'a, R: ?Sized> {
+    /// The nominal arm: its dynamics, and the passive joints' `k` and `c` that the errors scale.
+    pub robot: &'a R,
     /// The command.
     pub command: Command<'a>,
     /// Start configuration `q_1 ..= q_n`, rad, at rest (passive joints at 0).
@@ -237,14 +250,19 @@ fn check_error(parameter: Parameter, value: f64) -> Result<(), SweepError> {
 /// # Errors
 /// [`SweepError::BadError`] for an error out of range, [`SweepError::BadWindow`],
 /// [`SweepError::StartLength`], and the simulation's and metrics' errors.
-pub fn residual(trial: &Trial, k_error: f64, c_error: f64) -> Result<Residual, SweepError> {
+pub fn residual<R: FlatRobot + Sync + ?Sized>(
+    trial: &Trial<R>,
+    k_error: f64,
+    c_error: f64,
+) -> Result<Residual, SweepError> {
     check_error(Parameter::Stiffness, k_error)?;
     check_error(Parameter::Damping, c_error)?;
     let window = trial.options.window;
     if !(window.is_finite() && window > 0.0) {
         return Err(SweepError::BadWindow(window));
     }
-    let n = trial.spec.dof();
+    let nominal = trial.robot.spec();
+    let n = nominal.dof();
     for q in [trial.start, trial.target] {
         if q.len() != n {
             return Err(SweepError::StartLength {
@@ -253,8 +271,7 @@ pub fn residual(trial: &Trial, k_error: f64, c_error: f64) -> Result<Residual, S
             });
         }
     }
-    let passive: Vec<PassiveJoint> = trial
-        .spec
+    let passive: Vec<PassiveJoint> = nominal
         .passive
         .iter()
         .map(|pj| PassiveJoint {
@@ -262,10 +279,12 @@ pub fn residual(trial: &Trial, k_error: f64, c_error: f64) -> Result<Residual, S
             damping: pj.damping * (1.0 + c_error),
         })
         .collect();
-    let truth = ReferenceRobot::new(&Spec {
-        passive: &passive,
-        ..trial.spec
-    })?;
+    let truth = Perturbed {
+        robot: trial.robot,
+        passive,
+    };
+    reference::validate(&truth.spec())?;
+    let passive = &truth.passive;
     let t_end = trial.end_time + window;
     let sim = &trial.options.sim;
     let traj = match trial.command {
@@ -298,8 +317,8 @@ pub fn residual(trial: &Trial, k_error: f64, c_error: f64) -> Result<Residual, S
 /// # Errors
 /// As [`residual`]; every pair is checked before any simulation runs, and the first failing
 /// run in input order is reported.
-pub fn residuals(
-    trial: &Trial,
+pub fn residuals<R: FlatRobot + Sync + ?Sized>(
+    trial: &Trial<R>,
     errors: &[[f64; 2]],
     progress: Progress,
 ) -> Result<Vec<Residual>, SweepError> {
@@ -325,8 +344,8 @@ pub fn residuals(
 ///
 /// # Errors
 /// As [`residuals`].
-pub fn curve(
-    trial: &Trial,
+pub fn curve<R: FlatRobot + Sync + ?Sized>(
+    trial: &Trial<R>,
     parameter: Parameter,
     errors: &[f64],
     progress: Progress,
@@ -349,8 +368,8 @@ pub fn curve(
 ///
 /// # Errors
 /// As [`residuals`].
-pub fn map(
-    trial: &Trial,
+pub fn map<R: FlatRobot + Sync + ?Sized>(
+    trial: &Trial<R>,
     k_errors: &[f64],
     c_errors: &[f64],
     progress: Progress,
@@ -366,41 +385,32 @@ pub fn map(
     })
 }
 
-/// What a planned motion commands in `mode`: its torques (continuous, or sampled at
+/// Runs `f` on the trial of `motion` in `mode`: its torques (continuous, or sampled at
 /// `options.rate`), or its motor joints' states.
-enum LawCommand<'r> {
-    Torques(Motion<'r, ReferenceRobot>),
-    Sampled(SampledProfile),
-    Positions(Motion<'r, ReferenceRobot>),
-}
-
-/// Runs `f` on the trial of `motion` in `mode`, re-planned on the nominal reference model (so
-/// that the sweep needs nothing of `R`, which may not be shareable between threads).
-fn with_law_trial<R: FlatRobot + ?Sized, T>(
+fn with_law_trial<R: FlatRobot + Sync + ?Sized, T>(
     motion: &Motion<'_, R>,
     mode: Mode,
     options: &SweepOptions,
-    f: impl FnOnce(&Trial) -> Result<T, SweepError>,
+    f: impl FnOnce(&Trial<R>) -> Result<T, SweepError>,
 ) -> Result<T, SweepError> {
-    let spec = motion.robot().spec();
-    let nominal = ReferenceRobot::new(&spec)?;
-    let numeric = Motion::numeric(&nominal, motion.plan().clone(), motion.law())?;
-    let command = match (mode, options.rate) {
+    let sampled = match (mode, options.rate) {
         (Mode::Position, Some(rate)) => return Err(SweepError::RateInPositionMode(rate)),
-        (Mode::Position, None) => LawCommand::Positions(numeric),
-        (Mode::Torque, None) => LawCommand::Torques(numeric),
         (Mode::Torque, Some(rate)) => {
-            let p = numeric.sample(rate)?;
-            LawCommand::Sampled(SampledProfile::from_samples(p.dt, &p.tau, AfterEnd::Zero)?)
+            let p = motion.sample(rate)?;
+            Some(SampledProfile::from_samples(p.dt, &p.tau, AfterEnd::Zero)?)
         }
+        _ => None,
     };
-    let (command, end_time) = match &command {
-        LawCommand::Torques(m) => (Command::Torques(m), m.end_time()),
-        LawCommand::Positions(m) => (Command::Positions(m), m.end_time()),
-        LawCommand::Sampled(p) => (Command::Torques(p), p.end_time().max(motion.end_time())),
+    let (command, end_time) = match (&sampled, mode) {
+        (Some(p), _) => (
+            Command::Torques(p as &(dyn TorqueInput + Sync)),
+            p.end_time().max(motion.end_time()),
+        ),
+        (None, Mode::Torque) => (Command::Torques(motion), motion.end_time()),
+        (None, Mode::Position) => (Command::Positions(motion), motion.end_time()),
     };
     f(&Trial {
-        spec,
+        robot: motion.robot(),
         command,
         start: motion.plan().start(),
         target: motion.plan().end(),
@@ -409,17 +419,54 @@ fn with_law_trial<R: FlatRobot + ?Sized, T>(
     })
 }
 
+/// The nominal robot's dynamics with other passive joints.
+struct Perturbed<'r, R: ?Sized> {
+    robot: &'r R,
+    passive: Vec<PassiveJoint>,
+}
+
+/// `M`, `b`, `g` and the kinematics do not depend on the springs and dampers; the laws do, so
+/// none is forwarded.
+impl<R: FlatRobot + ?Sized> FlatRobot for Perturbed<'_, R> {
+    fn spec(&self) -> Spec<'_> {
+        Spec {
+            passive: &self.passive,
+            ..self.robot.spec()
+        }
+    }
+
+    fn mass_matrix(&self, q: &[f64], m: &mut [f64]) {
+        self.robot.mass_matrix(q, m);
+    }
+
+    fn coriolis(&self, q: &[f64], qd: &[f64], b: &mut [f64]) {
+        self.robot.coriolis(q, qd, b);
+    }
+
+    fn gravity(&self, q: &[f64], g: &mut [f64]) {
+        self.robot.gravity(q, g);
+    }
+
+    fn tip(&self, q: &[f64]) -> [f64; 2] {
+        self.robot.tip(q)
+    }
+
+    fn motor_torques(&self, proximal: &[[f64; 3]], tail: f64, angle: f64, tau: &mut [f64]) {
+        self.robot.motor_torques(proximal, tail, angle, tau);
+    }
+}
+
 /// The residual of a planned motion over the grid of relative errors `k_errors x c_errors` in
 /// the passive joints' stiffness and damping, with the motors driven in `mode`: the law's
 /// torques open loop (torque mode; sampled at [`SweepOptions::rate`] if given) or ideal position
 /// control along its motor joints' planned states (position mode).
 ///
-/// The law and plan are the motion's; the motion is re-derived numerically on the nominal
-/// description, so `R` need not be thread-safe.
+/// The true arms are `motion`'s robot with scaled springs and dampers (see the module's
+/// documentation).
 ///
 /// # Errors
 /// As [`residuals`], [`SweepError::RateInPositionMode`], and the law's errors when sampling.
-pub fn sensitivity<R: FlatRobot + ?Sized>(
+pub fn sensitivity<R: FlatRobot + Sync + ?Sized>(
     motion: &Motion<'_, R>,
     mode: Mode,
     k_errors: &[f64],
@@ -437,7 +484,7 @@ pub fn sensitivity<R: FlatRobot + ?Sized>(
 ///
 /// # Errors
 /// As [`sensitivity`].
-pub fn sensitivity_curve<R: FlatRobot + ?Sized>(
+pub fn sensitivity_curve<R: FlatRobot + Sync + ?Sized>(
     motion: &Motion<'_, R>,
     mode: Mode,
     parameter: Parameter,
@@ -469,6 +516,8 @@ mod tests {
     use crate::plan::Plan;
 
     /// The paper's 2-DOF (robots/2dof.yaml).
+    use crate::reference::ReferenceRobot;
+
     fn two_dof() -> ReferenceRobot {
         let link = |mass, inertia, length, com| Link {
             mass,
