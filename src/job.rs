@@ -1,13 +1,14 @@
 //! A whole point-to-point job, as a user runs it: plan the flat outputs, take a torque law,
-//! simulate the full nonlinear model with those open-loop torques, and measure what is left
-//! after the motion (residual vibration, end-effector error, settling, torques).
+//! simulate the full nonlinear model with the motors driven open loop by the law's torques,
+//! servoed to the planned joint angles around those torques, or held on them exactly (ideal
+//! position control), and measure what is left after the motion (residual vibration,
+//! end-effector error, settling, torques, tracking).
 
 use crate::FlatRobot;
 use crate::laws::{Law, LawError, Motion};
 use crate::metrics::{self, MetricsError};
 use crate::plan::{Plan, PlanError};
-use crate::simulate::{self, SimError, SimOptions, TorqueInput, Trajectory};
-use std::fmt;
+use crate::simulate::{self, MotorReference, Servo, SimError, SimOptions, TorqueInput, Trajectory};
 
 /// What to run.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,6 +31,37 @@ pub struct Job {
     pub band_mm: f64,
     /// Output step of the simulation, s.
     pub output_dt: f64,
+    /// How the motors are driven.
+    pub drive: Drive,
+}
+
+/// How the motors are driven in a job.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Drive {
+    /// The planned torques, open loop (torque mode).
+    #[default]
+    OpenLoop,
+    /// A PD loop on each motor joint around the planned torques as feedforward:
+    /// `tau = tau_ff + KP (q_ref - q) + KD (qd_ref - qd)` ([`Servo`]).
+    Servo {
+        /// Proportional gain per motor joint, N m/rad.
+        kp: Vec<f64>,
+        /// Derivative gain per motor joint, N m s/rad.
+        kd: Vec<f64>,
+    },
+    /// Ideal position control: the motor joints on the planned motion exactly (position mode;
+    /// [`simulate::simulate_prescribed`]).
+    Prescribed,
+}
+
+impl std::fmt::Display for Drive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Drive::OpenLoop => f.write_str("open-loop torques"),
+            Drive::Servo { kp, kd } => write!(f, "servo KP {kp:?}, KD {kd:?} + feedforward"),
+            Drive::Prescribed => f.write_str("ideal position control"),
+        }
+    }
 }
 
 impl Job {
@@ -46,6 +78,7 @@ impl Job {
             window: 2.0,
             band_mm: 0.1,
             output_dt: 1e-3,
+            drive: Drive::OpenLoop,
         }
     }
 }
@@ -61,53 +94,23 @@ pub fn default_degree(law: Law, passive: usize) -> usize {
 }
 
 /// Why a job could not run.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum JobError {
     /// The plan is invalid.
-    Plan(PlanError),
+    #[error("{0}")]
+    Plan(#[from] PlanError),
     /// The torque law cannot be set up.
-    Law(LawError),
+    #[error("{0}")]
+    Law(#[from] LawError),
     /// The simulation failed.
-    Sim(SimError),
+    #[error("simulation: {0}")]
+    Sim(#[from] SimError),
     /// A metric could not be computed.
-    Metrics(MetricsError),
+    #[error("metrics: {0}")]
+    Metrics(#[from] MetricsError),
     /// A parameter of the job itself is invalid.
+    #[error("{0}")]
     Invalid(String),
-}
-
-impl fmt::Display for JobError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            JobError::Plan(e) => write!(f, "{e}"),
-            JobError::Law(e) => write!(f, "{e}"),
-            JobError::Sim(e) => write!(f, "simulation: {e}"),
-            JobError::Metrics(e) => write!(f, "metrics: {e}"),
-            JobError::Invalid(s) => write!(f, "{s}"),
-        }
-    }
-}
-
-impl std::error::Error for JobError {}
-
-impl From<PlanError> for JobError {
-    fn from(e: PlanError) -> Self {
-        JobError::Plan(e)
-    }
-}
-impl From<LawError> for JobError {
-    fn from(e: LawError) -> Self {
-        JobError::Law(e)
-    }
-}
-impl From<SimError> for JobError {
-    fn from(e: SimError) -> Self {
-        JobError::Sim(e)
-    }
-}
-impl From<MetricsError> for JobError {
-    fn from(e: MetricsError) -> Self {
-        JobError::Metrics(e)
-    }
 }
 
 /// Residual motion of one passive joint after `t_f`.
@@ -132,14 +135,19 @@ pub struct Metrics {
     pub degree: usize,
     /// `t_f`, s.
     pub tf: f64,
-    /// When the torque profile ends (later than `t_f` for the exact law), s.
+    /// When the torque profile ends (`t_f` for a law, the last sample of a replayed profile),
+    /// s.
     pub torque_end: f64,
+    /// How the motors were driven.
+    pub drive: Drive,
     /// Per passive joint.
     pub passive: Vec<PassiveResidual>,
     /// End-effector distance from its target at `t_f`, mm.
     pub tip_error_mm: f64,
     /// Largest end-effector distance from its target after `t_f`, mm.
     pub tip_residual_mm: f64,
+    /// End-effector distance from its target at the end of the simulation, mm.
+    pub tip_final_mm: f64,
     /// Peak-to-peak of the end-effector's distance from its target after `t_f`, mm.
     pub tip_residual_pp_mm: f64,
     /// Time after `t_f` until the end effector stays within the band, s (`None`: not within the
@@ -151,6 +159,20 @@ pub struct Metrics {
     pub peak_torque: Vec<f64>,
     /// RMS torque per motor over the motion, N m.
     pub rms_torque: Vec<f64>,
+    /// How closely each motor joint followed its reference; empty when there was no reference
+    /// (a replayed torque profile alone).
+    pub tracking: Vec<Tracking>,
+}
+
+/// How closely one motor joint followed its reference `q_ref`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tracking {
+    /// 1-based joint number.
+    pub joint: usize,
+    /// `max |q_ref - q|` over the motion `[0, t_f]`, rad.
+    pub during: f64,
+    /// `max |q_ref - q|` after the motion, rad.
+    pub after: f64,
 }
 
 /// A job's result: the simulated trajectory and its metrics.
@@ -188,53 +210,104 @@ impl Job {
     }
 }
 
-/// Plans, simulates and measures `job` on `robot`.
+/// Plans, simulates and measures `job` on `robot`, with the motors driven as `job.drive`
+/// says; the planned motion is the reference of the servo, of ideal position control, and of
+/// the tracking errors.
 pub fn run<R: FlatRobot + ?Sized>(robot: &R, job: &Job) -> Result<Outcome, JobError> {
     let motion = job.motion(robot)?;
     let degree = job.y1_degree(robot.spec().passive_count());
-    measure(
-        robot,
-        &motion,
-        &job.start,
-        &job.end,
-        job.time,
-        motion.end_time(),
+    let commands = Commands {
+        torques: Some(&motion),
+        reference: Some(&motion),
+        torque_end: motion.end_time(),
         degree,
-        job,
-    )
+    };
+    run_commands(robot, &commands, job)
 }
 
 /// Simulates an arbitrary torque input (e.g. a sampled profile from a CSV file) from rest at
-/// `job.start` and measures it against `job.end`.
-pub fn run_input<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
+/// `job.start` and measures it against `job.end`, open loop.
+pub fn run_input<R: FlatRobot + ?Sized, I: TorqueInput>(
     robot: &R,
     input: &I,
     torque_end: f64,
     job: &Job,
 ) -> Result<Outcome, JobError> {
-    measure(
-        robot,
-        input,
-        &job.start,
-        &job.end,
-        job.time,
+    let commands = Commands {
+        torques: Some(input),
+        reference: None,
         torque_end,
-        job.degree.unwrap_or(0),
-        job,
-    )
+        degree: job.degree.unwrap_or(0),
+    };
+    let open = Job {
+        drive: Drive::OpenLoop,
+        ..job.clone()
+    };
+    run_commands(robot, &commands, &open)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn measure<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
+/// What drives a job's motors: feedforward torques, a reference for the motor joints, or both.
+#[derive(Clone, Copy)]
+pub struct Commands<'a> {
+    /// The planned torques (open loop, or the servo's feedforward).
+    pub torques: Option<&'a dyn TorqueInput>,
+    /// The planned motor joints (the servo's reference, the prescribed motion, the tracking).
+    pub reference: Option<&'a dyn MotorReference>,
+    /// When the torques end, s (at least `t_f`).
+    pub torque_end: f64,
+    /// The plan's `y1` degree, for the metrics (0: not from a plan).
+    pub degree: usize,
+}
+
+/// Simulates `commands` from rest at `job.start`, driven as `job.drive` says, and measures the
+/// result against `job.end`: open loop needs the torques, a servo the reference and (as
+/// feedforward, zero if absent) the torques, ideal position control the reference.
+pub fn run_commands<R: FlatRobot + ?Sized>(
     robot: &R,
-    input: &I,
-    start: &[f64],
-    end: &[f64],
-    tf: f64,
-    torque_end: f64,
-    degree: usize,
+    commands: &Commands,
     job: &Job,
 ) -> Result<Outcome, JobError> {
+    check_watch(job)?;
+    let spec = robot.spec();
+    let (n, p) = (spec.dof(), spec.passive_count());
+    let tf = job.time;
+    let t_end = tf.max(commands.torque_end) + job.window;
+    let options = SimOptions {
+        output_dt: job.output_dt,
+        ..SimOptions::default()
+    };
+    let missing = |what: &str| JobError::Invalid(format!("{} needs {what}", job.drive));
+    let rest = vec![0.0; n];
+    let trajectory = match &job.drive {
+        Drive::OpenLoop => {
+            let torques = commands.torques.ok_or_else(|| missing("torques"))?;
+            simulate::simulate(robot, torques, &job.start, &rest, t_end, &options)?
+        }
+        Drive::Servo { kp, kd } => {
+            let reference = commands
+                .reference
+                .ok_or_else(|| missing("a reference motion"))?;
+            let zero = simulate::ZeroTorque;
+            let feedforward: &dyn TorqueInput = commands.torques.unwrap_or(&zero);
+            let servo = Servo::new(kp, kd, reference, feedforward)?;
+            simulate::simulate(robot, &servo, &job.start, &rest, t_end, &options)?
+        }
+        Drive::Prescribed => {
+            let reference = commands
+                .reference
+                .ok_or_else(|| missing("a reference motion"))?;
+            let q0 = &rest[..p];
+            simulate::simulate_prescribed(robot, reference, q0, q0, t_end, &options)?
+        }
+    };
+    let metrics = measure(robot, &trajectory, commands, job, t_end)?;
+    Ok(Outcome {
+        trajectory,
+        metrics,
+    })
+}
+
+fn check_watch(job: &Job) -> Result<(), JobError> {
     if !(job.window.is_finite() && job.window > 0.0) {
         return Err(JobError::Invalid(format!(
             "the watch window after t_f must be > 0 s (got {})",
@@ -247,20 +320,55 @@ fn measure<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
             job.band_mm
         )));
     }
+    Ok(())
+}
+
+/// `max |q_ref - q|` of each motor joint during `[0, tf]` and after.
+fn tracking(
+    reference: &dyn MotorReference,
+    trajectory: &Trajectory,
+    motors: usize,
+    tf: f64,
+) -> Vec<Tracking> {
+    let mut out: Vec<Tracking> = (0..motors)
+        .map(|j| Tracking {
+            joint: j + 1,
+            during: 0.0,
+            after: 0.0,
+        })
+        .collect();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; motors], vec![0.0; motors], vec![0.0; motors]);
+    for s in &trajectory.samples {
+        for v in [&mut q, &mut qd, &mut qdd] {
+            v.fill(0.0);
+        }
+        reference.motor_state(s.t, &mut q, &mut qd, &mut qdd);
+        for (tr, (qr, qs)) in out.iter_mut().zip(q.iter().zip(&s.q)) {
+            let e = (qr - qs).abs();
+            let slot = if s.t <= tf {
+                &mut tr.during
+            } else {
+                &mut tr.after
+            };
+            *slot = slot.max(e);
+        }
+    }
+    out
+}
+
+fn measure<R: FlatRobot + ?Sized>(
+    robot: &R,
+    trajectory: &Trajectory,
+    commands: &Commands,
+    job: &Job,
+    after: f64,
+) -> Result<Metrics, JobError> {
     let spec = robot.spec();
-    let n = spec.dof();
-    let motors = spec.motors();
-    let t_end = tf.max(torque_end) + job.window;
-    let options = SimOptions {
-        output_dt: job.output_dt,
-        ..SimOptions::default()
-    };
-    let qd0 = vec![0.0; n];
-    let trajectory = simulate::simulate(robot, input, start, &qd0, t_end, &options)?;
+    let (n, motors) = (spec.dof(), spec.motors());
+    let (end, tf) = (&job.end, job.time);
     let t: Vec<f64> = trajectory.samples.iter().map(|s| s.t).collect();
     let target = robot.tip(end);
     let tip: Vec<[f64; 2]> = trajectory.samples.iter().map(|s| robot.tip(&s.q)).collect();
-    let after = t_end;
     let passive = (motors..n)
         .map(|j| {
             let x: Vec<f64> = trajectory.samples.iter().map(|s| s.q[j]).collect();
@@ -287,24 +395,27 @@ fn measure<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     for m in 0..motors {
         let x: Vec<f64> = trajectory.samples.iter().map(|s| s.tau[m]).collect();
         peak_torque[m] = metrics::peak_abs(&t, &x, 0.0, after)?;
-        rms_torque[m] = metrics::rms(&t, &x, 0.0, tf.max(torque_end))?;
+        rms_torque[m] = metrics::rms(&t, &x, 0.0, tf.max(commands.torque_end))?;
     }
-    let metrics = Metrics {
+    let tracking = commands
+        .reference
+        .map(|r| tracking(r, trajectory, motors, tf))
+        .unwrap_or_default();
+    Ok(Metrics {
         law: job.law,
-        degree,
+        degree: commands.degree,
         tf,
-        torque_end,
+        torque_end: commands.torque_end,
+        drive: job.drive.clone(),
         passive,
         tip_error_mm: err[at_tf],
         tip_residual_mm: tip_residual.max_deviation,
+        tip_final_mm: err.last().copied().unwrap_or(0.0),
         tip_residual_pp_mm: tip_residual.peak_to_peak,
         settle_time,
         band_mm: job.band_mm,
         peak_torque,
         rms_torque,
-    };
-    Ok(Outcome {
-        trajectory,
-        metrics,
+        tracking,
     })
 }

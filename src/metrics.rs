@@ -5,12 +5,11 @@
 //! increasing) and `x` (any unit) of the same length, so these do not depend on the simulator's
 //! types. Intervals `[from, to]` are closed and select the samples whose time lies in them.
 
-use core::fmt;
-
 /// Why a metric could not be computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MetricsError {
     /// `t` and `x` have different lengths.
+    #[error("the signal has {t} times but {x} values: give one value per sample time")]
     LengthMismatch {
         /// Length of `t`.
         t: usize,
@@ -18,8 +17,10 @@ pub enum MetricsError {
         x: usize,
     },
     /// The signal has no samples.
+    #[error("the signal has no samples: give at least one")]
     Empty,
     /// A time or a value is NaN or infinite.
+    #[error("sample {index} has {what} {value}: every time and value must be finite")]
     NonFinite {
         /// `"time"` or `"value"`.
         what: &'static str,
@@ -29,11 +30,16 @@ pub enum MetricsError {
         value: f64,
     },
     /// The times are not strictly increasing.
+    #[error(
+        "sample {index} is not later than sample {}: sample times must be strictly increasing",
+        .index.saturating_sub(1)
+    )]
     NotIncreasing {
         /// Index of the first sample whose time is not after the previous one.
         index: usize,
     },
     /// An interval bound is NaN, or `from > to`.
+    #[error("interval [{from}, {to}] s is not valid: the bounds must be numbers with from <= to")]
     BadInterval {
         /// Start of the interval, s.
         from: f64,
@@ -41,6 +47,7 @@ pub enum MetricsError {
         to: f64,
     },
     /// No sample lies in the interval.
+    #[error("no sample lies in [{from}, {to}] s: the signal covers [{first}, {last}] s")]
     EmptyInterval {
         /// Start of the interval, s.
         from: f64,
@@ -52,11 +59,13 @@ pub enum MetricsError {
         last: f64,
     },
     /// A settling band is not a positive finite number.
+    #[error("settling band {band} is not valid: it must be a finite number greater than 0")]
     BadBand {
         /// The band given.
         band: f64,
     },
     /// A target or reference value (such as `t_f`) is NaN or infinite.
+    #[error("{what} is {value}: it must be a finite number")]
     BadReference {
         /// Which value.
         what: &'static str,
@@ -64,51 +73,6 @@ pub enum MetricsError {
         value: f64,
     },
 }
-
-impl fmt::Display for MetricsError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            MetricsError::LengthMismatch { t, x } => write!(
-                f,
-                "the signal has {t} times but {x} values: give one value per sample time"
-            ),
-            MetricsError::Empty => f.write_str("the signal has no samples: give at least one"),
-            MetricsError::NonFinite { what, index, value } => write!(
-                f,
-                "sample {index} has {what} {value}: every time and value must be finite"
-            ),
-            MetricsError::NotIncreasing { index } => write!(
-                f,
-                "sample {index} is not later than sample {}: sample times must be strictly \
-                 increasing",
-                index - 1
-            ),
-            MetricsError::BadInterval { from, to } => write!(
-                f,
-                "interval [{from}, {to}] s is not valid: the bounds must be numbers with \
-                 from <= to"
-            ),
-            MetricsError::EmptyInterval {
-                from,
-                to,
-                first,
-                last,
-            } => write!(
-                f,
-                "no sample lies in [{from}, {to}] s: the signal covers [{first}, {last}] s"
-            ),
-            MetricsError::BadBand { band } => write!(
-                f,
-                "settling band {band} is not valid: it must be a finite number greater than 0"
-            ),
-            MetricsError::BadReference { what, value } => {
-                write!(f, "{what} is {value}: it must be a finite number")
-            }
-        }
-    }
-}
-
-impl std::error::Error for MetricsError {}
 
 /// Checks that `t` and `x` form a signal: same nonzero length, finite, `t` strictly increasing.
 ///

@@ -60,6 +60,7 @@ mod input;
 mod integrator;
 mod prescribed;
 mod run;
+mod sampled_reference;
 mod servo;
 #[cfg(test)]
 mod test_util;
@@ -73,4 +74,5 @@ pub use input::{
 pub use integrator::{IntegratorOptions, Stats, integrate};
 pub use prescribed::simulate_prescribed;
 pub use run::{MAX_SAMPLES, Sample, SimOptions, Trajectory, simulate};
+pub use sampled_reference::SampledReference;
 pub use servo::Servo;
