@@ -97,20 +97,34 @@ pub fn default_degree(law: Law, passive: usize) -> usize {
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
     /// The plan is invalid.
-    #[error("{0}")]
+    #[error(transparent)]
     Plan(#[from] PlanError),
     /// The torque law cannot be set up.
-    #[error("{0}")]
+    #[error(transparent)]
     Law(#[from] LawError),
     /// The simulation failed.
     #[error("simulation: {0}")]
-    Sim(#[from] SimError),
+    Sim(SimError),
     /// A metric could not be computed.
     #[error("metrics: {0}")]
-    Metrics(#[from] MetricsError),
+    Metrics(MetricsError),
     /// A parameter of the job itself is invalid.
     #[error("{0}")]
     Invalid(String),
+}
+
+// By hand rather than `#[from]`: the message already holds the cause, so it is not also the
+// error's source (which `anyhow`'s chain would print a second time).
+impl From<SimError> for JobError {
+    fn from(e: SimError) -> Self {
+        JobError::Sim(e)
+    }
+}
+
+impl From<MetricsError> for JobError {
+    fn from(e: MetricsError) -> Self {
+        JobError::Metrics(e)
+    }
 }
 
 /// Residual motion of one passive joint after `t_f`.

@@ -95,17 +95,31 @@ pub enum SweepError {
         found: usize,
     },
     /// The perturbed arm is not a valid description.
-    #[error("{0}")]
+    #[error(transparent)]
     Arm(#[from] ReferenceError),
     /// The law could not be evaluated or sampled.
-    #[error("{0}")]
+    #[error(transparent)]
     Law(#[from] LawError),
     /// A simulation failed.
     #[error("simulation: {0}")]
-    Sim(#[from] SimError),
+    Sim(SimError),
     /// A residual could not be measured.
     #[error("metrics: {0}")]
-    Metrics(#[from] MetricsError),
+    Metrics(MetricsError),
+}
+
+// By hand rather than `#[from]`: the message already holds the cause, so it is not also the
+// error's source (which `anyhow`'s chain would print a second time).
+impl From<SimError> for SweepError {
+    fn from(e: SimError) -> Self {
+        SweepError::Sim(e)
+    }
+}
+
+impl From<MetricsError> for SweepError {
+    fn from(e: MetricsError) -> Self {
+        SweepError::Metrics(e)
+    }
 }
 
 /// How long to watch after each motion, and how to simulate it.

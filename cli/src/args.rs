@@ -118,4 +118,86 @@ pub struct SimulateArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub servo: ServoArgs,
+}
+
+/// The servo of `simulate`: a PD loop on every motor joint around the planned torques.
+#[derive(Args)]
+pub struct ServoArgs {
+    /// Servo every motor joint with the same gains KP,KD (N m/rad, N m s/rad):
+    /// tau = tau_planned + KP (q_ref - q) + KD (qd_ref - qd). The planned torques are the law's
+    /// (or --profile's); the reference is the law's planned joint angles (or --references').
+    #[arg(
+        long,
+        value_name = "KP,KD",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        conflicts_with_all = ["kp", "kd"]
+    )]
+    pub servo: Option<Vec<f64>>,
+    /// Per-joint proportional gains, N m/rad, comma-separated: one per motor joint, or one for
+    /// all (with --kd).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        requires = "kd"
+    )]
+    pub kp: Option<Vec<f64>>,
+    /// Per-joint derivative gains, N m s/rad, comma-separated: one per motor joint, or one for
+    /// all (with --kp).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        requires = "kp"
+    )]
+    pub kd: Option<Vec<f64>>,
+    /// The servo's (or, with --mode position and no gains, ideal position control's) reference:
+    /// a CSV file as `plan --references` writes it, instead of the law's planned joints.
+    #[arg(long)]
+    pub references: Option<PathBuf>,
+}
+
+impl ServoArgs {
+    /// The gains `(KP, KD)` per motor joint, if a servo is asked for.
+    pub fn gains(&self, motors: usize) -> Result<Option<(Vec<f64>, Vec<f64>)>> {
+        let (kp, kd) = match (&self.servo, &self.kp, &self.kd) {
+            (Some(both), _, _) => match both[..] {
+                [kp, kd] => (vec![kp; motors], vec![kd; motors]),
+                _ => bail!(
+                    "--servo takes two numbers, KP,KD (got {}); for per-joint gains use --kp and --kd",
+                    both.len()
+                ),
+            },
+            (None, Some(kp), Some(kd)) => (
+                per_joint("--kp", kp, motors)?,
+                per_joint("--kd", kd, motors)?,
+            ),
+            _ => return Ok(None),
+        };
+        for (flag, gains) in [("KP", &kp), ("KD", &kd)] {
+            if let Some((j, g)) = gains
+                .iter()
+                .enumerate()
+                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
+            {
+                bail!(
+                    "servo gain {flag} of motor joint {} is {g}: gains must be finite numbers >= 0",
+                    j + 1
+                );
+            }
+        }
+        Ok(Some((kp, kd)))
+    }
+}
+
+/// `values` for every motor joint: one per joint, or one for all.
+fn per_joint(flag: &str, values: &[f64], motors: usize) -> Result<Vec<f64>> {
+    match values.len() {
+        1 => Ok(vec![values[0]; motors]),
+        n if n == motors => Ok(values.to_vec()),
+        n => bail!("{flag} needs 1 value or one per motor joint ({motors}), got {n}"),
+    }
 }

@@ -69,12 +69,23 @@ pub fn read_profile(path: &Path, motors: usize) -> Result<CsvProfile, CsvError> 
 }
 
 fn read_profile_text(path: &Path, motors: usize) -> Result<CsvProfile, String> {
-    let name = path.display();
-    let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {name}: {e}"))?;
-    let header = r.headers().map_err(|e| format!("{name}: {e}"))?.clone();
     let want: Vec<String> = std::iter::once("t".to_string())
         .chain((1..=motors).map(|i| format!("tau_{i}")))
         .collect();
+    let (dt, tau) = read_uniform(path, &want, motors).map_err(|e| e.0)?;
+    Ok(CsvProfile { dt, tau })
+}
+
+/// Reads a CSV file with the header `want` (its first column `t`): the uniform time step and the
+/// other columns of every row. `motors` is only for the message.
+fn read_uniform(
+    path: &Path,
+    want: &[String],
+    motors: usize,
+) -> Result<(f64, Vec<Vec<f64>>), CsvError> {
+    let name = path.display();
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let header = r.headers().map_err(|e| format!("{name}: {e}"))?.clone();
     if header
         .iter()
         .map(str::trim)
@@ -84,10 +95,11 @@ fn read_profile_text(path: &Path, motors: usize) -> Result<CsvProfile, String> {
             "{name}:1: the header must be `{}` for a robot with {motors} motor(s); got `{}`",
             want.join(","),
             header.iter().collect::<Vec<_>>().join(",")
-        ));
+        )
+        .into());
     }
     let mut t = Vec::new();
-    let mut tau = Vec::new();
+    let mut rows = Vec::new();
     for (i, rec) in r.records().enumerate() {
         let line = i + 2;
         let rec = rec.map_err(|e| format!("{name}:{line}: {e}"))?;
@@ -97,20 +109,22 @@ fn read_profile_text(path: &Path, motors: usize) -> Result<CsvProfile, String> {
             .collect::<Option<Vec<f64>>>()
             .ok_or_else(|| format!("{name}:{line}: every value must be a finite number"))?;
         t.push(vals[0]);
-        tau.push(vals[1..].to_vec());
+        rows.push(vals[1..].to_vec());
     }
     if t.len() < 2 {
         return Err(format!(
             "{name}: a profile needs at least 2 samples (got {})",
             t.len()
-        ));
+        )
+        .into());
     }
     let dt = t[1] - t[0];
     if t[0].abs() > 1e-12 || dt <= 0.0 {
         return Err(format!(
             "{name}:2: times must start at 0 and increase (got {} then {})",
             t[0], t[1]
-        ));
+        )
+        .into());
     }
     for (i, w) in t.windows(2).enumerate() {
         if ((w[1] - w[0]) - dt).abs() > 1e-9 * dt.max(1.0) {
@@ -119,10 +133,66 @@ fn read_profile_text(path: &Path, motors: usize) -> Result<CsvProfile, String> {
                 i + 3,
                 dt,
                 w[1] - w[0]
-            ));
+            )
+            .into());
         }
     }
-    Ok(CsvProfile { dt, tau })
+    Ok((dt, rows))
+}
+
+/// Writes motor references as CSV with the header `t,q_1,...,q_m,qd_1,...,qd_m,qdd_1,...,qdd_m`
+/// (s, rad, rad/s, rad/s^2): `rows[i] = [q, qd, qdd]` of the `m` motor joints at `t[i]`.
+pub fn write_references(path: &Path, t: &[f64], rows: &[[Vec<f64>; 3]]) -> Result<(), CsvError> {
+    let err = |e: csv::Error| CsvError(format!("cannot write {}: {e}", path.display()));
+    let mut w = csv::Writer::from_path(path).map_err(err)?;
+    let m = rows.first().map_or(0, |r| r[0].len());
+    w.write_record(reference_header(m)).map_err(err)?;
+    for (ti, row) in t.iter().zip(rows) {
+        let rec: Vec<String> = std::iter::once(format!("{ti:?}"))
+            .chain(row.iter().flatten().map(|v| format!("{v:?}")))
+            .collect();
+        w.write_record(&rec).map_err(err)?;
+    }
+    w.flush()
+        .map_err(|e| CsvError(format!("cannot write {}: {e}", path.display())))
+}
+
+fn reference_header(m: usize) -> Vec<String> {
+    std::iter::once("t".to_string())
+        .chain(
+            ["q", "qd", "qdd"]
+                .iter()
+                .flat_map(|what| (1..=m).map(move |i| format!("{what}_{i}"))),
+        )
+        .collect()
+}
+
+/// Motor references read from CSV: a uniform step and `[q, qd, qdd]` of the motor joints per
+/// sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvReferences {
+    /// The time step, s.
+    pub dt: f64,
+    /// `[q, qd, qdd]` per sample (each of length `m`).
+    pub rows: Vec<[Vec<f64>; 3]>,
+}
+
+/// Reads references written by [`write_references`] for a robot with `motors` motors: the header
+/// must be `t,q_1,...,q_m,qd_1,...,qd_m,qdd_1,...,qdd_m`, times must start at 0 with a uniform
+/// step, and every value must be finite. Errors name the file and the line.
+pub fn read_references(path: &Path, motors: usize) -> Result<CsvReferences, CsvError> {
+    let (dt, values) = read_uniform(path, &reference_header(motors), motors)?;
+    let rows = values
+        .into_iter()
+        .map(|v| {
+            [
+                v[..motors].to_vec(),
+                v[motors..2 * motors].to_vec(),
+                v[2 * motors..].to_vec(),
+            ]
+        })
+        .collect();
+    Ok(CsvReferences { dt, rows })
 }
 
 /// What drove a run, for titles: the CSV profile replayed, or the law and its degree.
@@ -140,8 +210,9 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{name}: {}, t_f = {} s, simulated to {:.3} s",
+        "{name}: {}, {}, t_f = {} s, simulated to {:.3} s",
         driver(m, profile),
+        m.drive,
         m.tf,
         t_end
     );
@@ -164,9 +235,18 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
         });
     let _ = writeln!(
         s,
-        "  end effector: error at t_f {:.4} mm, residual {:.4} mm max ({:.4} mm peak-to-peak), {settle}",
-        m.tip_error_mm, m.tip_residual_mm, m.tip_residual_pp_mm
+        "  end effector: error at t_f {:.4} mm, residual {:.4} mm max ({:.4} mm peak-to-peak), {settle}, {:.4} mm from the target at the end",
+        m.tip_error_mm, m.tip_residual_mm, m.tip_residual_pp_mm, m.tip_final_mm
     );
+    for tr in &m.tracking {
+        let _ = writeln!(
+            s,
+            "  motor joint {}: tracking error max {:.5} deg during the motion, {:.5} deg after",
+            tr.joint,
+            tr.during.to_degrees(),
+            tr.after.to_degrees()
+        );
+    }
     for (i, (pk, rms)) in m.peak_torque.iter().zip(&m.rms_torque).enumerate() {
         let _ = writeln!(
             s,
@@ -205,5 +285,12 @@ pub fn metrics_json(name: &str, m: &Metrics, profile: Option<&str>) -> serde_jso
         "band_mm": m.band_mm,
         "peak_torque_nm": m.peak_torque,
         "rms_torque_nm": m.rms_torque,
+        "drive": m.drive.to_string(),
+        "tip_final_mm": m.tip_final_mm,
+        "tracking": m.tracking.iter().map(|t| serde_json::json!({
+            "joint": t.joint,
+            "during_rad": t.during,
+            "after_rad": t.after,
+        })).collect::<Vec<_>>(),
     })
 }

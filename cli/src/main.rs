@@ -39,15 +39,24 @@ enum Command {
         robot: PathBuf,
         #[command(flatten)]
         motion: MotionArgs,
-        /// Sample rate of the profile, Hz.
-        #[arg(long, default_value_t = 1000.0)]
-        rate: f64,
+        /// Sample rate of the profile, Hz. Default: the lowest of 500, 1000, 2000, 5000, 10000,
+        /// 20000, 50000, 100000, 200000 Hz at which replaying the profile with linear
+        /// interpolation leaves less than 0.001 deg of residual vibration (estimated from the
+        /// torque's curvature).
+        #[arg(long, allow_hyphen_values = true)]
+        rate: Option<f64>,
         /// Output file: header `t,tau_1,...,tau_m` (s, N m), one row per sample, uniform step.
         #[arg(long)]
         csv: PathBuf,
+        /// Also write each motor joint's planned angle, velocity and acceleration at the same
+        /// times (the references of a servo): header `t,q_1,...,q_m,qd_1,...,qd_m,qdd_1,...,qdd_m`
+        /// (s, rad, rad/s, rad/s^2).
+        #[arg(long)]
+        references: Option<PathBuf>,
     },
-    /// Simulate the full nonlinear model under a planned motion's torques (or a CSV profile) and
-    /// print what is left after the motion.
+    /// Simulate the full nonlinear model under a planned motion's torques (or a CSV profile),
+    /// open loop, with a servo (--servo, --kp/--kd) or in ideal position control (--mode
+    /// position), and print what is left after the motion.
     Simulate {
         /// The robot description (YAML).
         robot: PathBuf,
@@ -89,7 +98,16 @@ fn main() -> ExitCode {
             motion,
             rate,
             csv,
-        }) => commands::plan::run(&robot, &motion, rate, &csv),
+            references,
+        }) => commands::plan::run(
+            &robot,
+            &motion,
+            &commands::plan::PlanOutput {
+                rate,
+                csv: &csv,
+                references: references.as_deref(),
+            },
+        ),
         Some(Command::Simulate { robot, motion, sim }) => {
             commands::simulate::run(&robot, &motion, &sim)
         }

@@ -123,6 +123,138 @@ fn simulate_prints_a_table_for_every_law() {
     }
 }
 
+#[test]
+fn plan_chooses_its_rate_prices_the_law_and_warns_about_coarse_sampling() {
+    let csv = tmp("plan_r3.csv");
+    let refs = tmp("plan_r3_refs.csv");
+    let base = [
+        "plan",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "180,0",
+        "--time",
+        "0.6",
+        "--robust",
+        "3",
+        "--degree",
+        "17",
+        "--csv",
+        csv.to_str().unwrap(),
+    ];
+    // At 2 kHz the sampling of R = 3 leaves 0.63 deg (tests/exact_law.rs): a warning.
+    let o = flatarm(&[&base[..], &["--rate", "2000"]].concat());
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("motor 1: peak 19.2"), "the price: {out}");
+    assert!(out.contains("RMS"), "{out}");
+    assert!(
+        err.contains("warning: at 2000 Hz the sampling alone leaves about 0.634 deg"),
+        "{err}"
+    );
+    assert!(err.contains("--rate 100000"), "{err}");
+    // By default the rate follows from the same estimate, and there is nothing to warn about.
+    let o = flatarm(&[&base[..], &["--references", refs.to_str().unwrap()]].concat());
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("at 100000 Hz (default rate)"), "{out}");
+    assert!(!err.contains("warning"), "{err}");
+    let body = std::fs::read_to_string(&refs).unwrap();
+    let lines: Vec<&str> = body.lines().collect();
+    assert_eq!(lines[0], "t,q_1,qd_1,qdd_1");
+    assert_eq!(lines.len(), 1 + 60_001);
+    // The references end at rest at the target.
+    let last: Vec<f64> = lines[60_001]
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        (last[1] - std::f64::consts::PI).abs() < 1e-9 && last[2].abs() < 1e-9,
+        "{last:?}"
+    );
+}
+
+#[test]
+fn simulate_servo_and_position_mode_report_tracking() {
+    let csv = tmp("servo_4dof.csv");
+    let refs = tmp("servo_4dof_refs.csv");
+    let motion = [
+        "robots/4dof.yaml",
+        "--from",
+        "-20,-20,-20,0",
+        "--to",
+        "185,35,20,0",
+        "--time",
+        "0.5",
+    ];
+    let o = flatarm(
+        &[
+            &["plan"][..],
+            &motion[..],
+            &["--rate", "2000", "--csv", csv.to_str().unwrap()],
+            &["--references", refs.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o).1);
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let o = flatarm(&[&["simulate"][..], &motion[..], &["--json"], extra].concat());
+        assert!(o.status.success(), "{extra:?}: {}", text(&o).1);
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let servo = json(&[
+        "--profile",
+        csv.to_str().unwrap(),
+        "--references",
+        refs.to_str().unwrap(),
+        "--kp",
+        "2,1,0.5",
+        "--kd",
+        "0.05",
+    ]);
+    assert!(
+        servo["drive"]
+            .as_str()
+            .unwrap()
+            .starts_with("servo KP [2.0, 1.0, 0.5], KD [0.05, 0.05, 0.05]")
+    );
+    let tracking = servo["tracking"].as_array().unwrap();
+    assert_eq!(tracking.len(), 3);
+    for t in tracking {
+        assert!(t["during_rad"].as_f64().unwrap() < 1e-3, "{t}");
+        assert!(t["after_rad"].as_f64().unwrap() < 1e-3, "{t}");
+    }
+    assert!(servo["tip_final_mm"].as_f64().unwrap() < 0.1, "{servo}");
+    // Ideal position control along the R = 2 position-mode law: at rest after t_f, and the
+    // motor torques that realise it are its price.
+    let held = json(&["--mode", "position", "--robust", "2"]);
+    assert_eq!(held["drive"], "ideal position control");
+    assert!(
+        held["passive"][0]["residual_max_rad"].as_f64().unwrap() < 1e-6,
+        "{held}"
+    );
+    assert!(held["peak_torque_nm"][0].as_f64().unwrap() > 1.0);
+    // The table says what drove the motors and how well they followed.
+    let o = flatarm(&[&["simulate"][..], &motion[..], &["--servo", "2,0.05"]].concat());
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("servo KP [2.0, 2.0, 2.0]"), "{out}");
+    assert!(out.contains("motor joint 3: tracking error max"), "{out}");
+}
+
+/// `simulate` of the paper's 2-DOF motion, for the bad requests to add to.
+const SIM2: [&str; 8] = [
+    "simulate",
+    "robots/2dof.yaml",
+    "--from",
+    "0,0",
+    "--to",
+    "180,0",
+    "--time",
+    "0.6",
+];
+
 /// Bad commands: each fails with exit code 1 or 2 (clap's usage errors), a message that says what
 /// is wrong, and no panic.
 #[test]
@@ -299,6 +431,81 @@ fn bad_commands_are_refused_with_a_clear_message() {
             "header must be `t,tau_1`",
         ),
         (&["frobnicate"], "unrecognized subcommand"),
+        (
+            &[&SIM2[..], &["--robust", "0"]].concat(),
+            "R must be at least 1",
+        ),
+        (
+            &[&SIM2[..], &["--robust", "3", "--degree", "15"]].concat(),
+            "needs degree 17 or more",
+        ),
+        (&[&SIM2[..], &["--robust", "9"]].concat(), "at most 5"),
+        (
+            &[&SIM2[..], &["--mode", "velocity"]].concat(),
+            "[possible values: torque, position]",
+        ),
+        (
+            &[&SIM2[..], &["--law", "first-order", "--robust", "2"]].concat(),
+            "--robust applies to the exact law",
+        ),
+        (
+            &[&SIM2[..], &["--servo", "2,-0.1"]].concat(),
+            "servo gain KD of motor joint 1 is -0.1: gains must be finite numbers >= 0",
+        ),
+        (
+            &[&SIM2[..], &["--servo", "nan,0.1"]].concat(),
+            "servo gain KP of motor joint 1 is NaN",
+        ),
+        (
+            &[&SIM2[..], &["--kp", "inf", "--kd", "0.1"]].concat(),
+            "servo gain KP of motor joint 1 is inf",
+        ),
+        (
+            &[&SIM2[..], &["--servo", "2"]].concat(),
+            "--servo takes two numbers",
+        ),
+        (
+            &[&SIM2[..], &["--kp", "1,2", "--kd", "0.1"]].concat(),
+            "--kp needs 1 value or one per motor joint (1), got 2",
+        ),
+        (&[&SIM2[..], &["--kp", "1"]].concat(), "--kd"),
+        (
+            &[&SIM2[..], &["--servo", "1,0.1", "--kp", "1", "--kd", "1"]].concat(),
+            "cannot be used with",
+        ),
+        (
+            &[&SIM2[..], &["--references", "README.md"]].concat(),
+            "--references is a servo reference",
+        ),
+        (
+            &[
+                &SIM2[..],
+                &["--servo", "1,0.1", "--references", "README.md"],
+            ]
+            .concat(),
+            "the header must be `t,q_1,qd_1,qdd_1`",
+        ),
+        (
+            &[&SIM2[..], &["--mode", "position", "--profile", "README.md"]].concat(),
+            "--profile gives torques",
+        ),
+        (
+            &[
+                "plan",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "180,0",
+                "--time",
+                "0.6",
+                "--csv",
+                "/tmp/flatarm-never.csv",
+                "--references",
+                "/no/such/dir/refs.csv",
+            ],
+            "cannot write /no/such/dir/refs.csv",
+        ),
     ];
     for (args, want) in cases {
         let o = flatarm(args);

@@ -32,10 +32,10 @@ use flatarm_core::ParamError;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LawError {
     /// The arm breaks one of flatarm's rules (structure, values, balance).
-    #[error("{0}")]
+    #[error(transparent)]
     Param(#[from] ParamError),
     /// The law cannot be chosen (a robustness order of 0 or too high).
-    #[error("{0}")]
+    #[error(transparent)]
     Choice(#[from] LawChoiceError),
     /// The plan is for another arm.
     #[error(
@@ -67,7 +67,7 @@ pub enum LawError {
         minimum: usize,
     },
     /// The plan could not be built.
-    #[error("{0}")]
+    #[error(transparent)]
     Plan(#[from] PlanError),
     /// The sampling rate is not a positive finite number.
     #[error("sampling rate {rate} Hz is not valid: it must be a finite number greater than 0")]

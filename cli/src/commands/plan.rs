@@ -1,24 +1,119 @@
-//! `flatarm plan`: the motor torque profile of a planned motion, as CSV.
+//! `flatarm plan`: the motor torque profile of a planned motion as CSV (and, on request, the
+//! motor joints' references), with its price and what replaying it at its rate costs.
 
 use super::{load, out};
 use crate::args::MotionArgs;
 use anyhow::Result;
+use flatarm::FlatRobot;
+use flatarm::laws::{self, Motion};
+use flatarm::metrics;
+use std::fmt::Write as _;
 use std::path::Path;
 
-/// Plans the motion and writes its torques sampled at `rate` Hz to `csv`.
-pub fn run(path: &Path, args: &MotionArgs, rate: f64, csv: &Path) -> Result<()> {
+/// Where `plan` writes and at what rate.
+pub struct PlanOutput<'a> {
+    /// Sample rate, Hz; `None`: [`laws::default_rate`].
+    pub rate: Option<f64>,
+    /// The torque profile.
+    pub csv: &'a Path,
+    /// The motor joints' references, if asked for.
+    pub references: Option<&'a Path>,
+}
+
+/// Plans the motion and writes its torques (and references) sampled at the rate to the files.
+pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     let robot = load(path)?;
     let job = args.job(&robot)?;
-    let degree = job.y1_degree(flatarm::FlatRobot::spec(&robot).passive_count());
+    let degree = job.y1_degree(robot.spec().passive_count());
     let motion = job.motion(&robot)?;
+    let (rate, chosen) = match output.rate {
+        Some(r) => (r, false),
+        None => (laws::default_rate(&motion)?.rate, true),
+    };
     let profile = motion.sample(rate)?;
-    flatarm_cli::io::write_profile(csv, &profile.t, &profile.tau)?;
-    out(&format!(
-        "wrote {}: {} samples at {} Hz, {} law, degree {degree}, {:.4} s\n",
-        csv.display(),
+    flatarm_cli::io::write_profile(output.csv, &profile.t, &profile.tau)?;
+    let mut s = format!(
+        "wrote {}: {} samples at {} Hz{}, {} law, degree {degree}, {:.4} s\n",
+        output.csv.display(),
         profile.t.len(),
         rate,
+        if chosen { " (default rate)" } else { "" },
         job.law,
         motion.end_time()
-    ))
+    );
+    if let Some(refs) = output.references {
+        let m = robot.spec().motors();
+        let rows: Vec<[Vec<f64>; 3]> = profile
+            .t
+            .iter()
+            .map(|&t| {
+                let js = motion.joint_state(t);
+                [
+                    js.q[..m].to_vec(),
+                    js.qd[..m].to_vec(),
+                    js.qdd[..m].to_vec(),
+                ]
+            })
+            .collect();
+        flatarm_cli::io::write_references(refs, &profile.t, &rows)?;
+        let _ = writeln!(
+            s,
+            "wrote {}: q, qd, qdd of the {m} motor joint(s) at the same times",
+            refs.display()
+        );
+    }
+    s += &price(&profile.t, &profile.tau, motion.end_time())?;
+    let (line, warning) = replay_note(&motion, rate)?;
+    s += &line;
+    out(&s)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
+}
+
+/// Peak and RMS torque of every motor over the profile (RMS over `[0, t_f]`).
+fn price(t: &[f64], tau: &[Vec<f64>], tf: f64) -> Result<String> {
+    let mut s = String::new();
+    let motors = tau.first().map_or(0, Vec::len);
+    for j in 0..motors {
+        let x: Vec<f64> = tau.iter().map(|row| row[j]).collect();
+        let peak = metrics::peak_abs(t, &x, 0.0, f64::INFINITY)?;
+        let rms = metrics::rms(t, &x, 0.0, tf)?;
+        let _ = writeln!(s, "  motor {}: peak {peak:.5} N m, RMS {rms:.5} N m", j + 1);
+    }
+    Ok(s)
+}
+
+/// The replay estimate at `rate`, and a warning when it exceeds both the law's own residual and
+/// [`laws::REPLAY_THRESHOLD`].
+fn replay_note<R: FlatRobot + ?Sized>(
+    motion: &Motion<'_, R>,
+    rate: f64,
+) -> Result<(String, Option<String>)> {
+    let replay = laws::replay_residual(motion, rate)?;
+    let own = laws::law_residual(motion)?;
+    let line = format!(
+        "  replayed with linear interpolation at {rate} Hz: about {:.2e} deg of residual vibration \
+         from the sampling (estimate), against {:.2e} deg from the law itself\n",
+        replay.to_degrees(),
+        own.to_degrees()
+    );
+    let warning = (replay > own.max(laws::REPLAY_THRESHOLD)).then(|| {
+        let better = laws::default_rate(motion).map_or(String::new(), |c| {
+            format!(
+                "; --rate {} brings it to about {:.2e} deg",
+                c.rate,
+                c.replay_residual.to_degrees()
+            )
+        });
+        format!(
+            "at {rate} Hz the sampling alone leaves about {:.3} deg of residual vibration, more \
+             than the law's own {:.2e} deg and than {} deg{better}",
+            replay.to_degrees(),
+            own.to_degrees(),
+            laws::REPLAY_THRESHOLD.to_degrees()
+        )
+    });
+    Ok((line, warning))
 }

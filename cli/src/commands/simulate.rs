@@ -1,24 +1,45 @@
-//! `flatarm simulate`: the full nonlinear model under a law's torques or a CSV profile, and what
-//! is left after the motion.
+//! `flatarm simulate`: the full nonlinear model with the motors driven open loop by a law's
+//! torques (or a CSV profile), servoed around them, or held on the planned joints (ideal
+//! position control), and what is left after the motion.
 
 use super::{load, out};
-use crate::args::{MotionArgs, SimulateArgs};
-use anyhow::{Context, Result};
+use crate::args::{ModeArg, MotionArgs, SimulateArgs};
+use anyhow::{Context, Result, bail};
 use flatarm::FlatRobot;
-use flatarm::job;
-use flatarm::simulate::{AfterEnd, SampledProfile};
+use flatarm::job::{self, Commands, Drive};
+use flatarm::simulate::{AfterEnd, MotorReference, SampledProfile, SampledReference, TorqueInput};
 use std::path::Path;
 
 /// Simulates and prints the metrics (a table, or JSON).
 pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     let robot = load(path)?;
+    let motors = robot.spec().motors();
     let mut job = args.job(&robot)?;
     job.window = sim.window;
     job.band_mm = sim.band;
-    let (result, source) = match &sim.profile {
-        None => (job::run(&robot, &job)?, None),
+    job.drive = match (sim.servo.gains(motors)?, args.mode) {
+        (Some((kp, kd)), _) => Drive::Servo { kp, kd },
+        (None, ModeArg::Position) => Drive::Prescribed,
+        (None, ModeArg::Torque) => Drive::OpenLoop,
+    };
+    if job.drive == Drive::Prescribed && sim.profile.is_some() {
+        bail!(
+            "--profile gives torques, but --mode position without servo gains holds the motors \
+             on their planned angles (ideal position control): drop --profile, or give \
+             --servo KP,KD to use it as the servo's feedforward"
+        );
+    }
+    if job.drive == Drive::OpenLoop && sim.servo.references.is_some() {
+        bail!(
+            "--references is a servo reference: give --servo KP,KD (or --kp and --kd), or \
+             --mode position for ideal position control"
+        );
+    }
+    let motion = job.motion(&robot)?;
+    let profile = match &sim.profile {
+        None => None,
         Some(csv) => {
-            let p = flatarm_cli::io::read_profile(csv, robot.spec().motors())?;
+            let p = flatarm_cli::io::read_profile(csv, motors)?;
             let after = if sim.hold {
                 AfterEnd::Hold
             } else {
@@ -26,14 +47,47 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
             };
             let input = SampledProfile::from_samples(p.dt, &p.tau, after)
                 .with_context(|| csv.display().to_string())?;
-            let end = input.end_time();
-            job.degree = None;
-            let r = job::run_input(&robot, &input, end, &job)?;
-            (r, Some(csv.display().to_string()))
+            Some(input)
         }
     };
+    let references = match &sim.servo.references {
+        None => None,
+        Some(csv) => {
+            let r = flatarm_cli::io::read_references(csv, motors)?;
+            let rows: Vec<[&[f64]; 3]> = r
+                .rows
+                .iter()
+                .map(|x| [&x[0][..], &x[1][..], &x[2][..]])
+                .collect();
+            Some(SampledReference::new(r.dt, &rows).with_context(|| csv.display().to_string())?)
+        }
+    };
+    let torques: &dyn TorqueInput = match &profile {
+        Some(p) => p,
+        None => &motion,
+    };
+    let reference: &dyn MotorReference = match &references {
+        Some(r) => r,
+        None => &motion,
+    };
+    let torque_end = profile
+        .as_ref()
+        .map_or(motion.end_time(), |p| p.end_time().max(motion.end_time()));
+    let degree = if profile.is_some() {
+        0
+    } else {
+        job.y1_degree(robot.spec().passive_count())
+    };
+    let commands = Commands {
+        torques: Some(torques),
+        reference: Some(reference),
+        torque_end,
+        degree,
+    };
+    let result = job::run_commands(&robot, &commands, &job)?;
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);
     let name = &robot.model().robot.name;
+    let source = sim.profile.as_ref().map(|p| p.display().to_string());
     if sim.json {
         let value = flatarm_cli::io::metrics_json(name, &result.metrics, source.as_deref());
         out(&(serde_json::to_string_pretty(&value)? + "\n"))
