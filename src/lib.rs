@@ -8,7 +8,8 @@
 //! gravity terms, kinematics and motor-torque recursion as straight-line Rust. This crate holds
 //! the runtime those types implement ([`FlatRobot`]) and, with the `std` feature, planning
 //! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, parallel
-//! sensitivity sweeps ([`sweep`]), and the numeric reference model that checks them
+//! sensitivity sweeps ([`sweep`]), input shaping ([`shaping`]) and the methods side by side
+//! ([`compare`]), and the numeric reference model that checks them
 //! ([`reference`]). The rules (parameter ranges, mass
 //! properties, balance, the laws' derivation) are `flatarm-core`'s, re-exported here.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -34,6 +35,8 @@ pub use flatarm_core::{
 pub use flatarm_core::{balance, law, mass, rules, spec};
 
 #[cfg(feature = "std")]
+pub mod compare;
+#[cfg(feature = "std")]
 pub mod job;
 #[cfg(feature = "std")]
 pub mod laws;
@@ -43,6 +46,8 @@ pub mod metrics;
 pub mod plan;
 #[cfg(feature = "std")]
 pub mod reference;
+#[cfg(feature = "std")]
+pub mod shaping;
 #[cfg(feature = "std")]
 pub mod simulate;
 #[cfg(feature = "std")]
