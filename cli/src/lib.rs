@@ -4,13 +4,16 @@
 //! ([`dynamic`]), the check report ([`report`]), SVG plots ([`plot`]), the paper's figures and
 //! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]), the CSV files the
 //! commands read and write ([`io`]), and the robots of `robots/` compiled in through
-//! `flat_robot!` ([`robots`]), which the main job runs.
+//! `flat_robot!` ([`robots`]), which the main job runs; the methods side by side of `compare`
+//! ([`comparison`]) and the progress bar of long sweeps ([`progress`]).
 #![warn(missing_docs)]
 
+pub mod comparison;
 pub mod datasheet;
 pub mod dynamic;
 pub mod figures;
 pub mod io;
 pub mod plot;
+pub mod progress;
 pub mod report;
 pub mod robots;

@@ -65,6 +65,16 @@ enum Command {
         #[command(flatten)]
         sim: SimulateArgs,
     },
+    /// Input shaping (ZV, ZVD, EI on the rigid motion) against the paper's laws, the exact law
+    /// and the robust ones, all in the same time on the full nonlinear model: residual against
+    /// the error in k and in c, and the price (peak torque, or peak acceleration of the last
+    /// motor link in position mode). Prints a table and writes two SVG plots.
+    Compare {
+        /// The robot description (YAML).
+        robot: PathBuf,
+        #[command(flatten)]
+        args: commands::compare::CompareArgs,
+    },
     /// Plan and simulate a motion under every torque law and write SVG plots and an HTML
     /// datasheet to OUT/<robot>/ (the motion defaults to the one in the YAML's `motion` section).
     Report {
@@ -111,6 +121,7 @@ fn main() -> ExitCode {
         Some(Command::Simulate { robot, motion, sim }) => {
             commands::simulate::run(&robot, &motion, &sim)
         }
+        Some(Command::Compare { robot, args }) => commands::compare::run(&robot, &args),
         Some(Command::Report {
             robot,
             from,

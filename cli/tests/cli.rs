@@ -243,9 +243,77 @@ fn simulate_servo_and_position_mode_report_tracking() {
     assert!(out.contains("motor joint 3: tracking error max"), "{out}");
 }
 
+#[test]
+fn compare_puts_the_shapers_beside_the_laws() {
+    let dir = tmp("compare");
+    let o = flatarm(&[
+        "compare",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "180,0",
+        "--time",
+        "0.6",
+        "--points",
+        "3",
+        "--span",
+        "0.1",
+        "--window",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("position mode, every method in 0.6 s"),
+        "{out}"
+    );
+    assert!(out.contains("peak thdd_m0 (rad/s^2)"), "{out}");
+    // ZVD takes one damped period of D_P, 0.73 s: reported, not stretched.
+    assert!(
+        out.contains("rigid, ZVD-shaped")
+            && out.contains("does not fit: the ZVD shaper takes 0.7293 s"),
+        "{out}"
+    );
+    for name in [
+        "rigid, ZV-shaped",
+        "exact (damped flat output)",
+        "robust R = 3 (position mode)",
+    ] {
+        assert!(out.contains(name), "{name}: {out}");
+    }
+    for which in ["k", "c"] {
+        let svg =
+            std::fs::read_to_string(dir.join(format!("paper_2dof/compare_position_{which}.svg")))
+                .unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("robust R = 2"),
+            "{which}"
+        );
+    }
+    assert!(
+        !err.contains("simulations"),
+        "no progress bar when stderr is not a terminal: {err}"
+    );
+}
+
 /// `simulate` of the paper's 2-DOF motion, for the bad requests to add to.
 const SIM2: [&str; 8] = [
     "simulate",
+    "robots/2dof.yaml",
+    "--from",
+    "0,0",
+    "--to",
+    "180,0",
+    "--time",
+    "0.6",
+];
+
+/// `compare` of the paper's 2-DOF motion, for the bad requests to add to.
+const CMP2: [&str; 8] = [
+    "compare",
     "robots/2dof.yaml",
     "--from",
     "0,0",
@@ -431,6 +499,19 @@ fn bad_commands_are_refused_with_a_clear_message() {
             "header must be `t,tau_1`",
         ),
         (&["frobnicate"], "unrecognized subcommand"),
+        (
+            &[&CMP2[..], &["--points", "4"]].concat(),
+            "--points must be odd and at least 3",
+        ),
+        (
+            &[&CMP2[..], &["--span", "1.5"]].concat(),
+            "--span must be a number in (0, 1)",
+        ),
+        (
+            &[&CMP2[..], &["--mode", "speed"]].concat(),
+            "[possible values: torque, position]",
+        ),
+        (&[&CMP2[..], &["--window", "-1"]].concat(), "window"),
         (
             &[&SIM2[..], &["--robust", "0"]].concat(),
             "R must be at least 1",

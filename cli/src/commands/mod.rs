@@ -1,6 +1,7 @@
 //! One module per command.
 
 pub mod check;
+pub mod compare;
 pub mod main_job;
 pub mod plan;
 pub mod report;

@@ -1,0 +1,133 @@
+//! `flatarm compare`: the rigid motion unshaped and shaped (ZV, ZVD, EI), the paper's laws, the
+//! exact law and the robust ones, side by side on the full nonlinear model: sensitivity to
+//! errors in k and c, and the price. Prints a table and writes two SVG plots.
+
+use super::{load, out};
+use crate::args::ModeArg;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use flatarm::FlatRobot;
+use flatarm::compare::{self, Setup};
+use flatarm::laws::Mode;
+use flatarm::sweep::{self, SweepOptions};
+use flatarm_cli::comparison;
+use flatarm_cli::progress::SweepBar;
+use std::path::{Path, PathBuf};
+
+/// The arguments of `compare`.
+#[derive(Args)]
+pub struct CompareArgs {
+    /// Start joint angles, degrees, comma-separated (passive joints 0).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
+    pub from: Vec<f64>,
+    /// End joint angles, degrees, comma-separated (passive joints 0).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
+    pub to: Vec<f64>,
+    /// The total time every method takes, s (a shaper longer than this is reported as not
+    /// fitting).
+    #[arg(long, allow_hyphen_values = true)]
+    pub time: f64,
+    /// torque: every method's torques applied open loop (shapers on the roots of D_T);
+    /// position: ideal position control along every method's motor angles (shapers on D_P).
+    #[arg(long, value_enum, default_value_t = ModeArg::Position)]
+    pub mode: ModeArg,
+    /// Largest relative error in k and in c swept (0.3: -30 % .. +30 %).
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
+    pub span: f64,
+    /// Errors per curve, evenly spaced over [-span, span] (odd, so that 0 is one of them;
+    /// 13 with the default span steps by 5 %).
+    #[arg(long, default_value_t = 13)]
+    pub points: usize,
+    /// Degree of the rigid rest-to-rest polynomials (odd, >= 3; 7: jerk-limited).
+    #[arg(long, default_value_t = 7)]
+    pub rigid_degree: usize,
+    /// How long the residual is watched after the motion, s.
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
+    pub window: f64,
+    /// Output folder: writes OUT/<robot>/compare_<mode>_k.svg and compare_<mode>_c.svg.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Runs the comparison and prints and plots it.
+pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
+    let robot = load(path)?;
+    let spec = robot.spec();
+    let n = spec.dof();
+    for (what, v) in [("--from", &args.from), ("--to", &args.to)] {
+        if v.len() != n {
+            bail!(
+                "{what} needs {n} joint angles in degrees for {} (got {})",
+                spec.name,
+                v.len()
+            );
+        }
+    }
+    if !(args.span.is_finite() && args.span > 0.0 && args.span < 1.0) {
+        bail!("--span must be a number in (0, 1) (got {})", args.span);
+    }
+    if args.points < 3 || args.points.is_multiple_of(2) {
+        bail!(
+            "--points must be odd and at least 3, so that 0 is swept (got {})",
+            args.points
+        );
+    }
+    if !(args.time.is_finite() && args.time > 0.0) {
+        bail!(
+            "--time must be a finite number of seconds > 0 (got {})",
+            args.time
+        );
+    }
+    let mode: Mode = args.mode.into();
+    let errors = sweep::symmetric_errors(args.span, args.points);
+    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
+    let setup = Setup {
+        start: rad(&args.from),
+        end: rad(&args.to),
+        time: args.time,
+        mode,
+        k_errors: errors.clone(),
+        c_errors: errors,
+        rigid_degree: args.rigid_degree,
+        options: SweepOptions {
+            window: args.window,
+            ..SweepOptions::default()
+        },
+    };
+    let methods = compare::default_methods(mode);
+    let total = (methods.len() * 2 * args.points) as u64;
+    let bar = SweepBar::new("compare", total);
+    let update = |done: usize, all: usize| bar.update(done, all);
+    let rows = compare::compare(&spec, &setup, &methods, &update);
+    bar.finish();
+    let rows = rows?;
+    let name = &robot.model().robot.name;
+    let dir = args.out.join(name);
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut written = Vec::new();
+    for (stiffness, which) in [(true, "k"), (false, "c")] {
+        let title = format!(
+            "{name}: residual against the error in {which}, {mode} mode, {} s",
+            args.time
+        );
+        let svg = comparison::curves_svg(&rows, stiffness, &title)?;
+        let file = dir.join(format!("compare_{mode}_{which}.svg"));
+        std::fs::write(&file, svg).with_context(|| format!("cannot write {}", file.display()))?;
+        written.push(file.display().to_string());
+    }
+    out(&format!(
+        "{name}: {}\nwrote {}\n",
+        comparison::table(&rows, mode, args.time, args.span),
+        written.join(" and ")
+    ))
+}
