@@ -270,7 +270,7 @@ impl RigidMotion {
         }
         let t_last = shaper.as_ref().map_or(0.0, Shaper::duration);
         if let Some(s) = &shaper
-            && !(t_last < total)
+            && (t_last >= total || t_last.is_nan())
         {
             return Err(ShapingError::DoesNotFit {
                 kind: s.name().to_string(),

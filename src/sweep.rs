@@ -129,7 +129,8 @@ pub struct SweepOptions {
     pub window: f64,
     /// For [`sensitivity`] and [`sensitivity_curve`] in torque mode: replay the law's torques
     /// sampled at this rate (Hz) with linear interpolation, as a motor drive would replay a
-    /// `plan` CSV; `None` (default): the continuous law. Not used by [`Trial`]s.
+    /// `plan` CSV, the last sample held after the end; `None` (default): the continuous law. Not
+    /// used by [`Trial`]s.
     pub rate: Option<f64>,
     /// Integrator tolerances and output step of every simulation (the residual is the largest
     /// of the output samples). Default: rtol `1e-9`, atol `1e-11`, output every 2 ms, looser
@@ -411,7 +412,8 @@ fn with_law_trial<R: FlatRobot + Sync + ?Sized, T>(
         (Mode::Position, Some(rate)) => return Err(SweepError::RateInPositionMode(rate)),
         (Mode::Torque, Some(rate)) => {
             let p = motion.sample(rate)?;
-            Some(SampledProfile::from_samples(p.dt, &p.tau, AfterEnd::Zero)?)
+            // The last sample holds: the torque that keeps the arm at rest (gravity).
+            Some(SampledProfile::from_samples(p.dt, &p.tau, AfterEnd::Hold)?)
         }
         _ => None,
     };

@@ -49,7 +49,8 @@ fn replay<R: FlatRobot + ?Sized>(motion: &Motion<'_, R>, rate: f64) -> Replay {
     let spec = motion.robot().spec();
     let truth = ReferenceRobot::new(&spec).unwrap();
     let profile = motion.sample(rate).unwrap();
-    let input = SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Zero).unwrap();
+    // The last sample (the torque at rest) holds, as in the library's replays.
+    let input = SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Hold).unwrap();
     let n = spec.dof();
     let t_end = input.end_time() + 2.0;
     let traj = simulate(
@@ -186,6 +187,17 @@ fn replay_estimate_matches_the_replay() {
             ("4-DOF exact 9, 2 kHz".into(), 2000.0, replay(&m, 2000.0), {
                 laws::replay_residual(&m, 2000.0).unwrap()
             })
+        },
+        {
+            // Link 1 unbalanced in a vertical plane: the error also swings it as a pendulum.
+            let (robot, from, to, tf) = robots_with_motions()
+                .into_iter()
+                .find(|r| r.0.name == "paper_2dof_vertical")
+                .unwrap();
+            let plan = Plan::new(&from, &to, 1, tf, 9).unwrap();
+            let m = Motion::new(&robot, plan, Law::Exact).unwrap();
+            let (got, est) = (replay(&m, 2000.0), laws::replay_residual(&m, 2000.0).unwrap());
+            ("vertical 2-DOF exact 9, 2 kHz".into(), 2000.0, got, est)
         },
     ];
     for (what, _, got, est) in &cases {

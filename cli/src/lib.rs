@@ -5,7 +5,8 @@
 //! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]), the CSV files the
 //! commands read and write ([`io`]), and the robots of `robots/` compiled in through
 //! `flat_robot!` ([`robots`]), which the main job runs; the methods side by side of `compare`
-//! ([`comparison`]) and the progress bar of long sweeps ([`progress`]).
+//! ([`comparison`]) the progress bar of long sweeps ([`progress`]), and sampled profiles replayed
+//! ([`replay`]).
 #![warn(missing_docs)]
 
 pub mod comparison;
@@ -15,5 +16,6 @@ pub mod figures;
 pub mod io;
 pub mod plot;
 pub mod progress;
+pub mod replay;
 pub mod report;
 pub mod robots;

@@ -10,6 +10,7 @@
 //! reach it), so the residual that the interpolation adds is that of the linear tail driven by
 //! `h^2 T_m0''(t) / 12`: `C h^2`, with `C` from one integration of the linear tail.
 
+use flatarm_core::mass::{LinkMass, mass_properties};
 use flatarm_core::poly::apply;
 use flatarm_core::tail::TailSymbols;
 
@@ -44,13 +45,14 @@ impl LinearTail {
         }
     }
 
-    /// `dy` of the state `y = [th_m0..th_n, thd_m0..thd_n]` under the input torque `u`.
-    fn rates(&self, u: f64, y: &[f64], dy: &mut [f64]) {
+    /// `dy` of the state `y = [th_m0..th_n, thd_m0..thd_n]` under the input torque `u`, with
+    /// `kg th_m0` added to link `m0`'s torque (the linearised gravity of an unbalanced link 1).
+    fn rates(&self, u: f64, kg: f64, y: &[f64], dy: &mut [f64]) {
         let links = self.j.len();
         let (th, thd) = y.split_at(links);
         let torque = |k: usize| -> f64 {
             match k {
-                0 => u,
+                0 => u + kg * th[0],
                 k if k == links => 0.0,
                 k => -(self.k[k - 1] * (th[k] - th[k - 1]) + self.c[k - 1] * (thd[k] - thd[k - 1])),
             }
@@ -62,8 +64,15 @@ impl LinearTail {
     }
 
     /// The largest `|q_j|` of the passive joints from `tf` to `tf + window`, starting at rest
-    /// under the input `u(t)` on `[0, tf]` (zero after).
-    fn residual(&self, u: impl Fn(f64) -> f64, tf: f64, window: f64) -> Result<f64, SimError> {
+    /// under the input `u(t)` on `[0, tf]` (zero after), with the gravity stiffness `kg(t)` on
+    /// link `m0`.
+    fn residual(
+        &self,
+        u: impl Fn(f64) -> f64,
+        kg: impl Fn(f64) -> f64,
+        tf: f64,
+        window: f64,
+    ) -> Result<f64, SimError> {
         let links = self.j.len();
         let steps = 400;
         let times: Vec<f64> = (0..=steps)
@@ -78,7 +87,7 @@ impl LinearTail {
         integrate(
             |t, y, dy| {
                 let ut = if t < tf { u(t) } else { 0.0 };
-                self.rates(ut, y, dy);
+                self.rates(ut, kg(t), y, dy);
                 Ok(())
             },
             0.0,
@@ -113,15 +122,46 @@ fn watch(sym: &TailSymbols<f64>) -> Result<f64, LawError> {
 }
 
 /// The replay estimate of a motion: `C` in `residual = C h^2`.
+///
+/// The drive is the curvature of the last motor's whole torque: the tail torque `T_m0` (from its
+/// polynomial) plus, when that motor carries an unbalanced link 1 in a vertical plane, the
+/// gravity term `g S_1 cos(th_1)` it also applies (by central differences of the motion's torque
+/// minus `T_m0`). Link 1's gravity then also acts on the error, linearised about the plan:
+/// `+g S_1 sin(th_1(t)) dth_1`, a pendulum that the open-loop torque does not hold.
 fn curvature_gain<R: FlatRobot + ?Sized>(motion: &Motion<'_, R>) -> Result<f64, LawError> {
-    let sym = tail_symbols(&motion.robot().spec())?;
+    let spec = motion.robot().spec();
+    let sym = tail_symbols(&spec)?;
     let tail = motion.tail_law();
     let plan = motion.plan();
     let d = tail.derivatives + 2;
-    let drive = |t: f64| apply(&tail.torque, &plan.y1_at(t, d), 2) / 12.0;
     let tf = motion.end_time();
+    let last = plan.motors() - 1;
+    let g_s1 = if spec.gravity != 0.0 && plan.motors() == 1 {
+        let mut props = vec![LinkMass::default(); spec.dof()];
+        mass_properties(spec.links, &mut props);
+        spec.gravity * props[0].static_moment
+    } else {
+        0.0
+    };
+    let rest = |t: f64| {
+        let z = plan.y1_at(t, tail.derivatives);
+        motion.torques(t)[last] - apply(&tail.torque, &z, 0)
+    };
+    let h = 1e-4 * tf;
+    let drive = |t: f64| {
+        let mut c = apply(&tail.torque, &plan.y1_at(t, d), 2);
+        if g_s1 != 0.0 {
+            c += (rest(t + h) - 2.0 * rest(t) + rest(t - h)) / (h * h);
+        }
+        c / 12.0
+    };
+    let theta0 = tail.angles.first();
+    let kg = |t: f64| match theta0 {
+        Some(a) if g_s1 != 0.0 => g_s1 * apply(a, &plan.y1_at(t, tail.derivatives), 0).sin(),
+        _ => 0.0,
+    };
     LinearTail::new(&sym)
-        .residual(drive, tf, watch(&sym)?)
+        .residual(drive, kg, tf, watch(&sym)?)
         .map_err(LawError::Tail)
 }
 
@@ -154,7 +194,7 @@ pub fn law_residual<R: FlatRobot + ?Sized>(motion: &Motion<'_, R>) -> Result<f64
     let plan = motion.plan();
     let drive = |t: f64| apply(&tail.torque, &plan.y1_at(t, tail.derivatives), 0);
     LinearTail::new(&sym)
-        .residual(drive, motion.end_time(), watch(&sym)?)
+        .residual(drive, |_| 0.0, motion.end_time(), watch(&sym)?)
         .map_err(LawError::Tail)
 }
 
@@ -214,7 +254,7 @@ mod tests {
         };
         let y = [0.1, 0.3, -0.2, 0.5];
         let mut dy = [0.0; 4];
-        tail.rates(0.01, &y, &mut dy);
+        tail.rates(0.01, 0.0, &y, &mut dy);
         let t2 = -(2.6e-3 * 0.2 + 1.87e-5 * 0.7);
         assert_eq!(dy[..2], [-0.2, 0.5]);
         assert!((dy[2] - (0.01 - t2) / 4e-4).abs() < 1e-12);
@@ -222,7 +262,7 @@ mod tests {
         // A constant torque for 0.2 s, then free: the relative angle's largest swing is bounded
         // by twice its static deflection under the same acceleration.
         let u = 1e-3;
-        let r = tail.residual(|_| u, 0.2, 2.0).unwrap();
+        let r = tail.residual(|_| u, |_| 0.0, 0.2, 2.0).unwrap();
         let accel = u / (4e-4 + 3.5e-5);
         let static_q = 3.5e-5 * accel / 2.6e-3;
         assert!(

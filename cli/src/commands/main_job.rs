@@ -1,13 +1,14 @@
 //! The main job (`flatarm` without a command, `cargo run --release`): for every robot in
 //! `robots/`, the check report, then its reference motion planned and simulated under every law,
-//! the figures and a datasheet in `out/<robot>/`, and the summary table. The robots run through
+//! the figures and a datasheet in `out/<robot>/`, the summary table, and the table of the
+//! profiles replayed at 2 kHz through the Newton-Euler model. The robots run through
 //! the code `flat_robot!` generated for them ([`flatarm_cli::robots`]); a YAML file that is not
 //! compiled in (added after the build) runs through its run-time model, and says so.
 
 use super::{load, out};
 use anyhow::{Context, Result, anyhow, bail};
 use flatarm::FlatRobot;
-use flatarm_cli::figures;
+use flatarm_cli::{figures, replay};
 use std::path::{Path, PathBuf};
 
 /// Runs the main job from the repository root.
@@ -26,6 +27,7 @@ pub fn run() -> Result<()> {
     files.sort();
     let mut failures = 0;
     let mut reports = Vec::new();
+    let mut replays = Vec::new();
     for f in &files {
         let dynamic = match load(f) {
             Ok(r) => r,
@@ -57,9 +59,24 @@ pub fn run() -> Result<()> {
                 figures::report(robot, model, &motion, &scenarios, Path::new("out"))
                     .map_err(|e| anyhow!(e))?,
             );
+            let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
+            let (from, to) = (rad(&motion.from_deg), rad(&motion.to_deg));
+            for (law, degree) in replay::default_rows(robot.spec().passive_count()) {
+                let row = replay::replay(
+                    robot,
+                    (&from, &to, motion.time),
+                    law,
+                    degree,
+                    2000.0,
+                    motion.window,
+                )
+                .map_err(|e| anyhow!("{}: {e}", f.display()))?;
+                replays.push((model.robot.name.clone(), row));
+            }
         }
     }
     out(&figures::summary(&reports))?;
+    out(&format!("\n{}", replay::table(&replays)))?;
     for r in &reports {
         out(&format!(
             "wrote {} and {} SVG plots\n",
