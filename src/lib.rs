@@ -10,7 +10,7 @@
 //! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, parallel
 //! sensitivity sweeps ([`sweep`]), input shaping ([`shaping`]) and the methods side by side
 //! ([`compare`]), and the numeric reference model that checks them
-//! ([`reference`]). The rules (parameter ranges, mass
+//! ([`reference`](mod@reference)). The rules (parameter ranges, mass
 //! properties, balance, the laws' derivation) are `flatarm-core`'s, re-exported here.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]

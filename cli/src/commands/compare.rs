@@ -54,7 +54,7 @@ pub struct CompareArgs {
     /// How long the residual is watched after the motion, s.
     #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub window: f64,
-    /// Output folder: writes OUT/<robot>/compare_<mode>_k.svg and compare_<mode>_c.svg.
+    /// Output folder: writes `OUT/<robot>/compare_<mode>_k.svg` and `compare_<mode>_c.svg`.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
 }
