@@ -86,8 +86,11 @@ pub enum SweepError {
          motors follow the motion's continuous joint states"
     )]
     RateInPositionMode(f64),
-    /// The start configuration does not fit the arm.
-    #[error("the start configuration has {found} joint angles, but the arm has {expected} joints")]
+    /// The start or target configuration does not fit the arm.
+    #[error(
+        "the start or target configuration has {found} joint angles, but the arm has {expected} \
+         joints"
+    )]
     StartLength {
         /// Joints of the arm.
         expected: usize,
@@ -265,7 +268,7 @@ fn check_error(parameter: Parameter, value: f64) -> Result<(), SweepError> {
 /// # Errors
 /// [`SweepError::BadError`] for an error out of range, [`SweepError::BadWindow`],
 /// [`SweepError::StartLength`], and the simulation's and metrics' errors.
-pub fn residual<R: FlatRobot + Sync + ?Sized>(
+pub fn residual<R: FlatRobot + ?Sized>(
     trial: &Trial<R>,
     k_error: f64,
     c_error: f64,

@@ -196,7 +196,10 @@ fn replay_estimate_matches_the_replay() {
                 .unwrap();
             let plan = Plan::new(&from, &to, 1, tf, 9).unwrap();
             let m = Motion::new(&robot, plan, Law::Exact).unwrap();
-            let (got, est) = (replay(&m, 2000.0), laws::replay_residual(&m, 2000.0).unwrap());
+            let (got, est) = (
+                replay(&m, 2000.0),
+                laws::replay_residual(&m, 2000.0).unwrap(),
+            );
             ("vertical 2-DOF exact 9, 2 kHz".into(), 2000.0, got, est)
         },
     ];
