@@ -7,8 +7,10 @@
 //! design is balanced (differentially flat), and emits a type with its mass matrix, Coriolis and
 //! gravity terms, kinematics and motor-torque recursion as straight-line Rust. This crate holds
 //! the runtime those types implement ([`FlatRobot`]) and, with the `std` feature, planning
-//! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, and the
-//! numeric reference model that checks them ([`reference`]). The rules (parameter ranges, mass
+//! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, parallel
+//! sensitivity sweeps ([`sweep`]), input shaping ([`shaping`]) and the methods side by side
+//! ([`compare`]), and the numeric reference model that checks them
+//! ([`reference`](mod@reference)). The rules (parameter ranges, mass
 //! properties, balance, the laws' derivation) are `flatarm-core`'s, re-exported here.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
@@ -33,6 +35,8 @@ pub use flatarm_core::{
 pub use flatarm_core::{balance, law, mass, rules, spec};
 
 #[cfg(feature = "std")]
+pub mod compare;
+#[cfg(feature = "std")]
 pub mod job;
 #[cfg(feature = "std")]
 pub mod laws;
@@ -45,4 +49,8 @@ pub mod plan;
 #[cfg(feature = "std")]
 pub mod reference;
 #[cfg(feature = "std")]
+pub mod shaping;
+#[cfg(feature = "std")]
 pub mod simulate;
+#[cfg(feature = "std")]
+pub mod sweep;

@@ -5,10 +5,12 @@
 //! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]), the CSV files the
 //! commands read and write ([`io`]), motions as a user writes them ([`motion`]), the path of a
 //! motion through via points ([`via`]), the identification of a passive joint from a free decay
-//! ([`identify`]), and the robots of `robots/` compiled in through `flat_robot!` ([`robots`]),
-//! which the main job runs.
+//! ([`identify`]), the methods side by side of `compare` ([`comparison`]), the progress bar of
+//! long sweeps ([`progress`]), sampled profiles replayed ([`replay`]), and the robots of
+//! `robots/` compiled in through `flat_robot!` ([`robots`]), which the main job runs.
 #![warn(missing_docs)]
 
+pub mod comparison;
 pub mod datasheet;
 pub mod dynamic;
 pub mod figures;
@@ -16,6 +18,8 @@ pub mod identify;
 pub mod io;
 pub mod motion;
 pub mod plot;
+pub mod progress;
+pub mod replay;
 pub mod report;
 pub mod robots;
 pub mod via;

@@ -41,18 +41,27 @@ enum Command {
         robot: PathBuf,
         #[command(flatten)]
         motion: MotionArgs,
-        /// Sample rate of the profile, Hz.
-        #[arg(long, default_value_t = 1000.0)]
-        rate: f64,
+        /// Sample rate of the profile, Hz. Default: the lowest of 500, 1000, 2000, 5000, 10000,
+        /// 20000, 50000, 100000, 200000 Hz at which replaying the profile with linear
+        /// interpolation leaves less than 0.001 deg of residual vibration (estimated from the
+        /// torque's curvature).
+        #[arg(long, allow_hyphen_values = true)]
+        rate: Option<f64>,
         /// Output file: header `t,tau_1,...,tau_m` (s, N m), one row per sample, uniform step.
         #[arg(long)]
         csv: PathBuf,
         /// Also write the planned end-effector path, with the via points marked, as SVG.
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// Also write each motor joint's planned angle, velocity and acceleration at the same
+        /// times (the references of a servo): header `t,q_1,...,q_m,qd_1,...,qd_m,qdd_1,...,qdd_m`
+        /// (s, rad, rad/s, rad/s^2).
+        #[arg(long)]
+        references: Option<PathBuf>,
     },
-    /// Simulate the full nonlinear model under a planned motion's torques (or a CSV profile) and
-    /// print what is left after the motion.
+    /// Simulate the full nonlinear model under a planned motion's torques (or a CSV profile),
+    /// open loop, with a servo (--servo, --kp/--kd) or in ideal position control (--mode
+    /// position), and print what is left after the motion.
     Simulate {
         /// The robot description (YAML).
         robot: PathBuf,
@@ -76,6 +85,16 @@ enum Command {
         /// Write k and c into the robot file in place (its comments and layout are kept).
         #[arg(long)]
         write: bool,
+    },
+    /// Input shaping (ZV, ZVD, EI on the rigid motion) against the paper's laws, the exact law
+    /// and the robust ones, all in the same time on the full nonlinear model: residual against
+    /// the error in k and in c, and the price (peak torque, or peak acceleration of the last
+    /// motor link in position mode). Prints a table and writes two SVG plots.
+    Compare {
+        /// The robot description (YAML).
+        robot: PathBuf,
+        #[command(flatten)]
+        args: commands::compare::CompareArgs,
     },
     /// Plan and simulate a motion under every torque law and write SVG plots and an HTML
     /// datasheet to OUT/<robot>/ (the motion defaults to the one in the YAML's `motion` section).
@@ -118,11 +137,22 @@ fn main() -> ExitCode {
             motion,
             rate,
             csv,
+            references,
             svg,
-        }) => commands::plan::run(&robot, &motion, rate, &csv, svg.as_deref()),
+        }) => commands::plan::run(
+            &robot,
+            &motion,
+            &commands::plan::PlanOutput {
+                rate,
+                csv: &csv,
+                references: references.as_deref(),
+                svg: svg.as_deref(),
+            },
+        ),
         Some(Command::Simulate { robot, motion, sim }) => {
             commands::simulate::run(&robot, &motion, &sim)
         }
+        Some(Command::Compare { robot, args }) => commands::compare::run(&robot, &args),
         Some(Command::Report {
             robot,
             from,

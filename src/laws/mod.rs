@@ -12,6 +12,7 @@
 
 mod modes;
 mod motion;
+mod replay;
 mod tail;
 mod via;
 
@@ -19,20 +20,24 @@ pub use flatarm_core::tail::TailLaw;
 pub use flatarm_core::{Law, LawChoiceError, Mode};
 pub use modes::{ModeInfo, modes, tail_natural_frequencies};
 pub use motion::{JointState, MAX_SAMPLES, Motion, Profile};
+pub use replay::{
+    REPLAY_THRESHOLD, RateChoice, STANDARD_RATES, default_rate, law_residual, replay_residual,
+};
 pub use tail::{TailState, tail_inertias, tail_law, tail_symbols};
 pub use via::through_via;
 
 use crate::plan::PlanError;
+use crate::simulate::SimError;
 use flatarm_core::ParamError;
 
 /// Why a torque law could not be set up or evaluated.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LawError {
     /// The arm breaks one of flatarm's rules (structure, values, balance).
-    #[error("{0}")]
+    #[error(transparent)]
     Param(#[from] ParamError),
     /// The law cannot be chosen (a robustness order of 0 or too high).
-    #[error("{0}")]
+    #[error(transparent)]
     Choice(#[from] LawChoiceError),
     /// The plan is for another arm.
     #[error(
@@ -64,7 +69,7 @@ pub enum LawError {
         minimum: usize,
     },
     /// The plan could not be built.
-    #[error("{0}")]
+    #[error(transparent)]
     Plan(#[from] PlanError),
     /// The sampling rate is not a positive finite number.
     #[error("sampling rate {rate} Hz is not valid: it must be a finite number greater than 0")]
@@ -95,6 +100,9 @@ pub enum LawError {
         /// The time, s.
         t: f64,
     },
+    /// The linear model of the tail (for a replay estimate) could not be integrated.
+    #[error("the linear model of the tail could not be integrated: {0}")]
+    Tail(SimError),
     /// An output slice has the wrong length.
     #[error("{what} has length {found}, but {expected} is needed")]
     WrongLength {
