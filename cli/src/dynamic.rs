@@ -7,6 +7,12 @@ use flatarm_codegen::derive::Function;
 use flatarm_codegen::expr::{Node, Tape};
 use flatarm_codegen::{Error, Model};
 use std::cell::RefCell;
+
+thread_local! {
+    /// The tapes' variables and scratch, per thread, so that a run-time model is `Sync` (the
+    /// parallel sweeps share one between threads) and evaluates without allocating.
+    static WORK: RefCell<(Vec<f64>, Vec<f64>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+}
 use std::path::Path;
 
 /// One derived function ready to evaluate.
@@ -52,7 +58,8 @@ pub struct DynamicRobot {
     laws: Vec<Law>,
     law_torques: Vec<Compiled>,
     law_joints: Vec<Compiled>,
-    work: RefCell<(Vec<f64>, Vec<f64>)>,
+    /// Number of tape variables.
+    nvars: usize,
 }
 
 impl DynamicRobot {
@@ -88,7 +95,7 @@ impl DynamicRobot {
             laws,
             law_torques,
             law_joints,
-            work: RefCell::new((vec![0.0; nvars], Vec::new())),
+            nvars,
             model,
         }
     }
@@ -99,16 +106,21 @@ impl DynamicRobot {
     }
 
     fn run(&self, f: &Compiled, args: &[&[f64]], out: &mut [f64]) {
-        let mut work = self.work.borrow_mut();
-        let (vars, scratch) = &mut *work;
-        for (slots, values) in f.slots.iter().zip(args) {
-            for (&s, &v) in slots.iter().zip(values.iter()) {
-                if let Some(x) = vars.get_mut(s) {
-                    *x = v;
+        WORK.with_borrow_mut(|(vars, scratch)| {
+            // Entries this call does not set are left from an earlier call (of this model or
+            // another): the tape reads only the variables of its own arguments.
+            if vars.len() < self.nvars {
+                vars.resize(self.nvars, 0.0);
+            }
+            for (slots, values) in f.slots.iter().zip(args) {
+                for (&s, &v) in slots.iter().zip(values.iter()) {
+                    if let Some(x) = vars.get_mut(s) {
+                        *x = v;
+                    }
                 }
             }
-        }
-        f.tape.eval(vars, scratch, out);
+            f.tape.eval(vars, scratch, out);
+        });
     }
 
     fn law_index(&self, law: Law) -> Option<usize> {

@@ -20,8 +20,6 @@ pub const ALL: [(&str, &(dyn FlatRobot + Sync)); 5] = [
 ];
 
 /// The compiled robot of `robots/<file>`, if this binary has one.
-pub fn compiled(file: &str) -> Option<&'static dyn FlatRobot> {
-    ALL.iter()
-        .find(|(f, _)| *f == file)
-        .map(|(_, r)| *r as &'static dyn FlatRobot)
+pub fn compiled(file: &str) -> Option<&'static (dyn FlatRobot + Sync)> {
+    ALL.iter().find(|(f, _)| *f == file).map(|(_, r)| *r)
 }

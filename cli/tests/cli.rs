@@ -140,6 +140,11 @@ fn plan_chooses_its_rate_prices_the_law_and_warns_about_coarse_sampling() {
         "3",
         "--degree",
         "17",
+        // R = 3 in 0.6 s needs 19 N m and 1,400 rad/s, far beyond the file's motor.
+        "--max-torque",
+        "100",
+        "--max-speed",
+        "10000",
         "--csv",
         csv.to_str().unwrap(),
     ];
@@ -187,6 +192,11 @@ fn simulate_servo_and_position_mode_report_tracking() {
         "185,35,20,0",
         "--time",
         "0.5",
+        // The robust laws of this test need more than the file's motors give in 0.5 s.
+        "--max-torque",
+        "100",
+        "--max-speed",
+        "1000",
     ];
     let o = flatarm(
         &[

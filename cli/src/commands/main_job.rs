@@ -41,7 +41,7 @@ pub fn run() -> Result<()> {
         out(&(flatarm_cli::report::check_report(model) + "\n"))?;
         let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
         let compiled = flatarm_cli::robots::compiled(name);
-        let robot: &dyn FlatRobot = match compiled {
+        let robot: &(dyn FlatRobot + Sync) = match compiled {
             Some(r) => r,
             None => {
                 out(&format!(

@@ -9,12 +9,10 @@
 //! datasheet. Every law keeps its colour (its scenario's index) in every plot.
 
 mod paper;
-mod perturbed;
 mod runs;
 pub mod sensitivity;
 mod sheet;
 
-pub use perturbed::Perturbed;
 pub use sensitivity::SensitivityOptions;
 
 use crate::datasheet::{self, DatasheetError, Figure};
@@ -59,6 +57,16 @@ pub enum FiguresError {
         scenario: String,
         /// Why.
         source: Box<JobError>,
+    },
+    /// A sensitivity sweep failed.
+    #[error("{robot}, {scenario}: {source}")]
+    Sweep {
+        /// The robot's name.
+        robot: String,
+        /// The scenario's label.
+        scenario: String,
+        /// Why.
+        source: Box<flatarm::sweep::SweepError>,
     },
     /// A grid of relative errors for the sensitivity figures is unusable.
     #[error(
@@ -224,7 +232,7 @@ pub struct Report {
 /// Plans and simulates every scenario and writes `out/<name>/` (SVGs and `datasheet.html`),
 /// with the default [`ReportOptions`].
 pub fn report(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     model: &Model,
     motion: &MotionSpec,
     scenarios: &[Scenario],
@@ -242,7 +250,7 @@ pub fn report(
 
 /// [`report`] with the given options.
 pub fn report_with(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     model: &Model,
     motion: &MotionSpec,
     scenarios: &[Scenario],

@@ -16,7 +16,7 @@ pub(super) type Named = (String, Figure);
 
 /// Every figure of the paper's kinds, in datasheet order.
 pub(super) fn figures(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
@@ -35,7 +35,7 @@ fn times(o: &Outcome) -> Vec<f64> {
     o.trajectory.samples.iter().map(|s| s.t).collect()
 }
 
-fn tips(robot: &dyn FlatRobot, o: &Outcome) -> Vec<[f64; 2]> {
+fn tips(robot: &(dyn FlatRobot + Sync), o: &Outcome) -> Vec<[f64; 2]> {
     o.trajectory
         .samples
         .iter()
@@ -46,7 +46,7 @@ fn tips(robot: &dyn FlatRobot, o: &Outcome) -> Vec<[f64; 2]> {
 /// The end-effector paths, with the rigid reference (passive joints locked at 0 along the plan):
 /// for the 2-DOF, the paper's 1-DOF link of length a1 + a2.
 fn tip_path(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
@@ -105,7 +105,7 @@ fn tip_path(
 
 /// A zoom on the target from 0.8 `t_f` on: the end effector's residual vibration.
 fn tip_zoom(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
@@ -147,7 +147,11 @@ fn tip_zoom(
 }
 
 /// The simulated rotation of every joint.
-fn joints(robot: &dyn FlatRobot, name: &str, runs: &[Run]) -> Result<Vec<Named>, FiguresError> {
+fn joints(
+    robot: &(dyn FlatRobot + Sync),
+    name: &str,
+    runs: &[Run],
+) -> Result<Vec<Named>, FiguresError> {
     let spec = robot.spec();
     (0..spec.dof())
         .map(|k| {
@@ -176,7 +180,7 @@ fn joints(robot: &dyn FlatRobot, name: &str, runs: &[Run]) -> Result<Vec<Named>,
 
 /// The open-loop torque of every motor, up to a little after the torque ends.
 fn torques(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
@@ -203,7 +207,7 @@ fn torques(
 
 /// The residual oscillation of every passive joint after `t_f`.
 fn residuals(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],

@@ -28,7 +28,7 @@ pub(super) fn job_of(motion: &MotionSpec, scenario: &Scenario) -> Job {
 
 /// Checks the motion against the robot and runs every scenario.
 pub(super) fn run(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     scenarios: &[Scenario],

@@ -1,17 +1,19 @@
 //! How the residual vibration grows when the real springs and dampers differ from the model's:
 //! curves of the residual against a relative error in every stiffness `k` and, apart, in every
 //! damping coefficient `c`, for each law on the damped flat output, and a heat map over both
-//! errors for one law. Each point simulates the true arm ([`Perturbed`]) under the torques
-//! planned on the nominal one.
+//! errors for one law. Each point simulates the true arm under the torques planned on the nominal
+//! one, through `flatarm::sweep`, in parallel.
 
 use super::paper::Named;
 use super::runs::{Run, job_of};
-use super::{FiguresError, MotionSpec, Perturbed, figure};
+use super::{FiguresError, MotionSpec, figure};
 use crate::datasheet::Figure;
 use crate::plot::{self, HeatMap, Plot, Series};
 use flatarm::FlatRobot;
-use flatarm::job::{self, Job, JobError};
+use flatarm::job::{Job, JobError};
 use flatarm::laws::Law;
+use flatarm::simulate::SimOptions;
+use flatarm::sweep::{self, Command, SweepError, SweepOptions, Trial};
 
 /// The grids of the sensitivity figures.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,41 +73,54 @@ pub struct Sensitivity {
     pub map: Vec<f64>,
 }
 
-// ---------------------------------------------------------------------------------------------
-// SEAM: `flatarm::sweep`. Another branch adds this computation to the runtime (with rayon). Until
-// it is merged into main, `residuals` computes it here, with the same meaning: the true arm with
-// every `k` and `c` scaled, driven by the nominal plan's open-loop torques, and the largest
-// passive-joint residual after `t_f`. Switching is one line: the body of `residuals`.
-// ---------------------------------------------------------------------------------------------
+/// Why a point of the sensitivity could not be computed: the plan, or a simulation.
+enum Failure {
+    Job(JobError),
+    Sweep(SweepError),
+}
+
+impl From<JobError> for Failure {
+    fn from(e: JobError) -> Self {
+        Failure::Job(e)
+    }
+}
 
 /// The largest passive-joint residual after `t_f` (deg) of `job` when the real stiffnesses and
-/// damping coefficients are the model's times each `(k_scale, c_scale)`.
+/// damping coefficients are the model's times each `(k_scale, c_scale)`: `flatarm::sweep`'s
+/// trials (the true arm driven by the nominal plan's torques, open loop), on every core.
 fn residuals(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     job: &Job,
     scales: &[(f64, f64)],
-) -> Result<Vec<f64>, JobError> {
+) -> Result<Vec<f64>, Failure> {
     let motion = job.motion(robot)?;
-    scales
+    let trial = Trial {
+        robot,
+        command: Command::Torques(&motion),
+        start: &job.start,
+        target: &job.end,
+        end_time: motion.end_time(),
+        options: SweepOptions {
+            window: job.window,
+            rate: None,
+            sim: SimOptions {
+                output_dt: job.output_dt,
+                ..SimOptions::default()
+            },
+        },
+    };
+    let errors: Vec<[f64; 2]> = scales.iter().map(|&(k, c)| [k - 1.0, c - 1.0]).collect();
+    Ok(sweep::residuals(&trial, &errors, &sweep::no_progress)
+        .map_err(Failure::Sweep)?
         .iter()
-        .map(|&(k, c)| {
-            let arm = Perturbed::new(robot, k, c);
-            let o = job::run_input(&arm, &motion, motion.end_time(), job)?;
-            let worst = o
-                .metrics
-                .passive
-                .iter()
-                .map(|p| p.max_deviation)
-                .fold(0.0, f64::max);
-            Ok(worst.to_degrees())
-        })
-        .collect()
+        .map(|r| r.passive.to_degrees())
+        .collect())
 }
 
 impl Sensitivity {
     /// Simulates every point of the curves and the heat map.
     pub(super) fn compute(
-        robot: &dyn FlatRobot,
+        robot: &(dyn FlatRobot + Sync),
         name: &str,
         motion: &MotionSpec,
         runs: &[Run],
@@ -143,10 +158,17 @@ impl Sensitivity {
                 runs.get(i).map(|r| r.0.label()).unwrap_or_default()
             );
             let robot = name.to_string();
-            move |source| FiguresError::Job {
-                robot,
-                scenario,
-                source: Box::new(source),
+            move |source| match source {
+                Failure::Job(e) => FiguresError::Job {
+                    robot,
+                    scenario,
+                    source: Box::new(e),
+                },
+                Failure::Sweep(e) => FiguresError::Sweep {
+                    robot,
+                    scenario,
+                    source: Box::new(e),
+                },
             }
         };
         let mut curves = Vec::new();

@@ -14,7 +14,7 @@ use flatarm_codegen::model::Plane;
 
 /// The datasheet of `model` for `motion`, with the runs, the sensitivity and the figures.
 pub(super) fn sheet(
-    robot: &dyn FlatRobot,
+    robot: &(dyn FlatRobot + Sync),
     model: &Model,
     motion: &MotionSpec,
     runs: &[Run],
@@ -84,7 +84,7 @@ pub(super) fn sheet(
     }
 }
 
-fn constants(robot: &dyn FlatRobot, model: &Model) -> Vec<Constant> {
+fn constants(robot: &(dyn FlatRobot + Sync), model: &Model) -> Vec<Constant> {
     let spec = robot.spec();
     let m0 = spec.motors();
     let mut constants: Vec<Constant> = model
@@ -128,7 +128,7 @@ fn constants(robot: &dyn FlatRobot, model: &Model) -> Vec<Constant> {
 }
 
 /// The tail's modes in both actuation modes, with damping.
-fn modes(robot: &dyn FlatRobot) -> Vec<ModeRow> {
+fn modes(robot: &(dyn FlatRobot + Sync)) -> Vec<ModeRow> {
     let spec = robot.spec();
     let mut rows = Vec::new();
     for mode in [Mode::Torque, Mode::Position] {
