@@ -179,10 +179,13 @@ fn ten_percent_error_in_k_or_c() {
         parametric::Paper2dof::new(parametric::Paper2dof::NOMINAL_LINKS, p).unwrap()
     };
     let mut table = Vec::new();
+    let robust = |r| Law::robust(r, flatarm::Mode::Torque).unwrap();
     for (law, degree) in [
         (Law::Frictionless, 9),
         (Law::FirstOrder, 11),
-        (Law::Exact, 13),
+        (Law::Exact, 11),
+        (robust(2), 15),
+        (robust(3), 19),
     ] {
         let exact_plant = residual(&nominal, law, degree);
         let k_off = residual(&with(1.1, 1.0), law, degree);
@@ -197,6 +200,10 @@ fn ten_percent_error_in_k_or_c() {
     }
     let (_, f_nom, f_k, _) = table[0];
     let (_, e_nom, e_k, e_c) = table[2];
+    // The robust laws of the parametric robot (emitted for the file's robust_orders) trade the
+    // residual of a stiffness error for peak torque: order d^R (motions.md §2).
+    let (r2, r3) = (table[3].2, table[4].2);
+    assert!(r2 < e_k / 5.0 && r3 < r2 / 5.0, "R = 2: {r2}, R = 3: {r3} vs exact {e_k}");
     // The cancellation at t_f rests on the spring: with k 10 % off every law leaves about the
     // same large residual (the friction compensation no longer matters).
     assert!(
