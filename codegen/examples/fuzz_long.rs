@@ -241,7 +241,7 @@ fn run_generated(
     );
     let mut last_report = Instant::now();
     let mut generated: u64 = 0;
-    while generated < args.cases && !deadline.is_some_and(|d| Instant::now() >= d) {
+    while generated < args.cases && deadline.is_none_or(|d| Instant::now() < d) {
         let (name, strategy, must_accept) =
             &generators[(generated % generators.len() as u64) as usize];
         let input = match strategy.new_tree(&mut runner) {

@@ -4,8 +4,8 @@
 //! oscillation), the sensitivity of the residual to errors in the springs and dampers (curves
 //! and a heat map), and a self-contained HTML datasheet.
 //!
-//! The steps have a file each: [`runs`] plans and simulates the scenarios, [`paper`] draws the
-//! paper's figures, [`sensitivity`] the sensitivity figures, and [`sheet`] assembles the
+//! The steps have a file each: `runs` plans and simulates the scenarios, `paper` draws the
+//! paper's figures, `sensitivity` the sensitivity figures, and `sheet` assembles the
 //! datasheet. Every law keeps its colour (its scenario's index) in every plot.
 
 mod paper;

@@ -9,7 +9,7 @@
 //! with inertia `J_j + ... + J_n` (the tail is balanced, so no cross terms).
 //!
 //! The decay `q(t) = e^(-sigma t) (a cos w_d t + b sin w_d t) + offset + drift t` is fitted by
-//! Levenberg-Marquardt ([`fit`]); then `w_n^2 = w_d^2 + sigma^2`, `k = J w_n^2`, `c = 2 sigma J`,
+//! Levenberg-Marquardt (`fit`); then `w_n^2 = w_d^2 + sigma^2`, `k = J w_n^2`, `c = 2 sigma J`,
 //! with standard deviations from the fit's covariance (residual variance times `(J^T J)^-1`).
 
 mod decay;

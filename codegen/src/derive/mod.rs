@@ -7,10 +7,10 @@
 //! angles `M = T^T H T`, so `M_ij = sum_{k >= i, l >= j} H_kl`, and the joint torques come from the
 //! tip inward, `tau_k = tau_{k+1} + row_k` (the paper's Newton-Euler recursion, eqs. 6 and 15).
 //!
-//! The steps, one file each: [`symbols`] (the named constants), [`dynamics`] (M, b, g, the
-//! passive torques, the tip), [`recursion`] (the motor torques from the tip inward), [`laws`]
+//! The steps, one file each: `symbols` (the named constants), `dynamics` (M, b, g, the
+//! passive torques, the tip), `recursion` (the motor torques from the tip inward), `laws`
 //! (every torque law, derived by `flatarm-core`'s `tail` on this crate's expression graph) and
-//! [`checks`] (values that overflow, designs that look wrong).
+//! `checks` (values that overflow, designs that look wrong).
 
 mod checks;
 mod dynamics;

@@ -1,5 +1,5 @@
-//! Emission: the derived model as Rust items. [`printer`] turns expressions into token trees,
-//! [`function`](mod@function) makes each derived function a `fn`, and this module assembles the
+//! Emission: the derived model as Rust items. `printer` turns expressions into token trees,
+//! `function` makes each derived function a `fn`, and this module assembles the
 //! robot's type, its constants and its `FlatRobot` impl, for a fixed robot (every parameter an
 //! associated constant) or a parametric one (run-time parameters checked by `new`).
 

@@ -1,5 +1,5 @@
-//! The robot description: the YAML schema as the user writes it ([`schema`]) and its validation
-//! ([`validate`]) into a [`Robot`] whose every number is finite and physical by the rules of
+//! The robot description: the YAML schema as the user writes it (`schema`) and its validation
+//! (`validate`) into a [`Robot`] whose every number is finite and physical by the rules of
 //! `flatarm-core`.
 
 mod schema;
