@@ -120,7 +120,7 @@ fn sample() -> Datasheet {
             },
         ],
         sensitivity: vec![SensitivityRow {
-            law: "exact (damped flat output), y1 degree 11".into(),
+            law: "exact (damped flat output), degree 11".into(),
             nominal_deg: Some(2.5e-7),
             k_minus_10_deg: Some(13.52),
             k_plus_10_deg: Some(12.9),

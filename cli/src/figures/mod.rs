@@ -118,9 +118,11 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// A legend label, e.g. `first-order friction compensation, y1 degree 11`.
+    /// A legend label, e.g. `first-order friction compensation, y1 degree 11` (the paper's laws
+    /// plan `y1`) or `exact (damped flat output), degree 11` (the others plan `z`).
     pub fn label(&self) -> String {
-        format!("{}, y1 degree {}", self.law, self.degree)
+        let planned = if self.law.plans_y1() { "y1 " } else { "" };
+        format!("{}, {planned}degree {}", self.law, self.degree)
     }
 }
 
