@@ -82,7 +82,9 @@ impl Paper2dofVertical {
     pub const K_2: f64 = 0.0026;
     /// `c_2`: viscous damping of passive joint 2, N m s/rad.
     pub const C_2: f64 = 1.87e-5;
-    /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl cos(th_k - th_l)`. Symmetric; its last p+1 rows and columns are constant (paper eq. 2).
+    /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and columns are constant (paper eq. 2).
+    ///
+    /// Closed form: no two links of this arm are coupled (flatarm writes the closed form while an arm has no more coupled pairs than coupled links, the unrolled recursion beyond).
     ///
     /// `q`: joint angles, rad.
     #[inline]
@@ -91,6 +93,8 @@ impl Paper2dofVertical {
         [[Self::J_1 + Self::J_2, Self::J_2], [Self::J_2, Self::J_2]]
     }
     /// Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): `b_i = sum_{k >= i} sum_l h_kl sin(th_k - th_l) thd_l^2`; zero in the balanced tail.
+    ///
+    /// The paper's closed form (why: `mass_matrix`).
     ///
     /// `q`: joint angles, rad.
     ///
@@ -129,16 +133,16 @@ impl Paper2dofVertical {
     #[inline]
     #[must_use]
     pub fn tip(q: &[f64; 2]) -> [f64; 2] {
-        use ::flatarm::math::{cos, sin};
+        use ::flatarm::math::sin_cos;
         let [q1, q2] = *q;
         let th2 = q1 + q2;
-        let c1 = cos(q1);
-        let c12 = cos(th2);
-        let s1 = sin(q1);
-        let s12 = sin(th2);
+        let (s1, c1) = sin_cos(q1);
+        let (s12, c12) = sin_cos(th2);
         [Self::A_1 * c1 + Self::A_2 * c12, Self::A_1 * s1 + Self::A_2 * s12]
     }
-    /// The motor torque `tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1).
+    /// The motor torque `tau_1` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 1 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_1` (`tail_angle`, used only by gravity on an unbalanced link 1). Each row is the closed form `sum_j h_kj (cos(th_k - th_j) thdd_j + sin(th_k - th_j) thd_j^2) + g S_k cos th_k`.
+    ///
+    /// The paper's closed form (why: `mass_matrix`).
     ///
     /// `proximal`: none: every motor but the last drives a proximal joint, and this arm has one motor.
     ///

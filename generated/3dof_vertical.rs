@@ -94,7 +94,9 @@ impl Vertical3dof {
     pub const K_3: f64 = 0.01;
     /// `c_3`: viscous damping of passive joint 3, N m s/rad.
     pub const C_3: f64 = 5e-5;
-    /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl cos(th_k - th_l)`. Symmetric; its last p+1 rows and columns are constant (paper eq. 2).
+    /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and columns are constant (paper eq. 2).
+    ///
+    /// Closed form: no two links of this arm are coupled (flatarm writes the closed form while an arm has no more coupled pairs than coupled links, the unrolled recursion beyond).
     ///
     /// `q`: joint angles, rad.
     #[inline]
@@ -107,6 +109,8 @@ impl Vertical3dof {
         ]
     }
     /// Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): `b_i = sum_{k >= i} sum_l h_kl sin(th_k - th_l) thd_l^2`; zero in the balanced tail.
+    ///
+    /// The paper's closed form (why: `mass_matrix`).
     ///
     /// `q`: joint angles, rad.
     ///
@@ -145,22 +149,21 @@ impl Vertical3dof {
     #[inline]
     #[must_use]
     pub fn tip(q: &[f64; 3]) -> [f64; 2] {
-        use ::flatarm::math::{cos, sin};
+        use ::flatarm::math::sin_cos;
         let [q1, q2, q3] = *q;
         let th2 = q1 + q2;
         let th3 = th2 + q3;
-        let c1 = cos(q1);
-        let c12 = cos(th2);
-        let c123 = cos(th3);
-        let s1 = sin(q1);
-        let s12 = sin(th2);
-        let s123 = sin(th3);
+        let (s1, c1) = sin_cos(q1);
+        let (s12, c12) = sin_cos(th2);
+        let (s123, c123) = sin_cos(th3);
         [
             Self::A_1 * c1 + Self::A_2 * c12 + Self::A_3 * c123,
             Self::A_1 * s1 + Self::A_2 * s12 + Self::A_3 * s123,
         ]
     }
-    /// Motor torques `tau_1..=tau_2` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 2 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_2` (`tail_angle`, used only by gravity on an unbalanced link 1).
+    /// Motor torques `tau_1..=tau_2` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 2 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_2` (`tail_angle`, used only by gravity on an unbalanced link 1). Each row is the closed form `sum_j h_kj (cos(th_k - th_j) thdd_j + sin(th_k - th_j) thd_j^2) + g S_k cos th_k`.
+    ///
+    /// The paper's closed form (why: `mass_matrix`).
     ///
     /// `proximal`: `[q, qd, qdd]` of joints 1..=1: the flat outputs y_2..=y_2 and their first two derivatives.
     ///

@@ -106,7 +106,9 @@ impl Paper4dof {
     pub const K_4: f64 = 0.0026;
     /// `c_4`: viscous damping of passive joint 4, N m s/rad.
     pub const C_4: f64 = 1.87e-5;
-    /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl cos(th_k - th_l)`. Symmetric; its last p+1 rows and columns are constant (paper eq. 2).
+    /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and columns are constant (paper eq. 2).
+    ///
+    /// Closed form, the paper's pair terms: this arm has 1 coupled pair among 2 links (flatarm writes the closed form while an arm has no more coupled pairs than coupled links, the unrolled recursion beyond).
     ///
     /// `q`: joint angles, rad.
     #[inline]
@@ -130,6 +132,8 @@ impl Paper4dof {
         ]
     }
     /// Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): `b_i = sum_{k >= i} sum_l h_kl sin(th_k - th_l) thd_l^2`; zero in the balanced tail.
+    ///
+    /// The paper's closed form (why: `mass_matrix`).
     ///
     /// `q`: joint angles, rad.
     ///
@@ -171,25 +175,23 @@ impl Paper4dof {
     #[inline]
     #[must_use]
     pub fn tip(q: &[f64; 4]) -> [f64; 2] {
-        use ::flatarm::math::{cos, sin};
+        use ::flatarm::math::sin_cos;
         let [q1, q2, q3, q4] = *q;
         let th2 = q1 + q2;
         let th3 = th2 + q3;
         let th4 = th3 + q4;
-        let c1 = cos(q1);
-        let c12 = cos(th2);
-        let c123 = cos(th3);
-        let c1234 = cos(th4);
-        let s1 = sin(q1);
-        let s12 = sin(th2);
-        let s123 = sin(th3);
-        let s1234 = sin(th4);
+        let (s1, c1) = sin_cos(q1);
+        let (s12, c12) = sin_cos(th2);
+        let (s123, c123) = sin_cos(th3);
+        let (s1234, c1234) = sin_cos(th4);
         [
             Self::A_1 * c1 + Self::A_2 * c12 + Self::A_3 * c123 + Self::A_4 * c1234,
             Self::A_1 * s1 + Self::A_2 * s12 + Self::A_3 * s123 + Self::A_4 * s1234,
         ]
     }
-    /// Motor torques `tau_1..=tau_3` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 3 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_3` (`tail_angle`, used only by gravity on an unbalanced link 1).
+    /// Motor torques `tau_1..=tau_3` by the recursion from the tip (paper eqs. 6, 15), given the torque that motor 3 passes to the balanced tail (`tail_torque`, from any torque law) and the tail's absolute angle `th_3` (`tail_angle`, used only by gravity on an unbalanced link 1). Each row is the closed form `sum_j h_kj (cos(th_k - th_j) thdd_j + sin(th_k - th_j) thd_j^2) + g S_k cos th_k`.
+    ///
+    /// The paper's closed form (why: `mass_matrix`).
     ///
     /// `proximal`: `[q, qd, qdd]` of joints 1..=2: the flat outputs y_2..=y_3 and their first two derivatives.
     ///
@@ -203,12 +205,11 @@ impl Paper4dof {
         tail_torque: f64,
         _tail_angle: f64,
     ) -> [f64; 3] {
-        use ::flatarm::math::{cos, sin};
+        use ::flatarm::math::sin_cos;
         let [[_, qd1, qdd1], [q2, qd2, qdd2]] = *proximal;
         let w2 = qd1 + qd2;
         let wd2 = qdd1 + qdd2;
-        let c2 = cos(q2);
-        let s2 = sin(q2);
+        let (s2, c2) = sin_cos(q2);
         let tau2 = (Self::H_1_2 * qd1 * qd1 * s2 + Self::J_2 * wd2
             + Self::H_1_2 * qdd1 * c2) + tail_torque;
         [

@@ -23,14 +23,14 @@ pub use robot::FlatRobot;
 
 // The one copy of the description types and the rules (the `flatarm-core` crate), re-exported so
 // that generated code and users name them through `flatarm`.
-#[doc(inline)]
-pub use flatarm_core::{balance, law, mass, rules, spec};
-pub use flatarm_core::{
-    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, ParamError, PassiveJoint, Spec, check,
-};
 #[cfg(feature = "std")]
 #[doc(inline)]
 pub use flatarm_core::tail;
+pub use flatarm_core::{
+    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, ParamError, PassiveJoint, Spec, check,
+};
+#[doc(inline)]
+pub use flatarm_core::{balance, law, mass, rules, spec};
 
 #[cfg(feature = "std")]
 pub mod job;

@@ -76,4 +76,3 @@ pub trait FlatRobot {
         false
     }
 }
-

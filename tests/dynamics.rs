@@ -12,6 +12,11 @@ mod robots {
     flatarm::flat_robot!("robots/2dof.yaml");
     flatarm::flat_robot!("robots/4dof.yaml");
     flatarm::flat_robot!("robots/3dof_vertical.yaml");
+    // The benchmarks' long arms, written as unrolled recursions (see `mass_matrix`'s doc).
+    flatarm::flat_robot!("benches/robots/8dof.yaml");
+    flatarm::flat_robot!("benches/robots/16dof.yaml");
+    flatarm::flat_robot!("benches/robots/32dof.yaml");
+    flatarm::flat_robot!("benches/robots/64dof.yaml");
 }
 
 #[test]
@@ -20,6 +25,22 @@ fn generated_robots_match_newton_euler() {
         (&robots::Paper2dof as &dyn FlatRobot, 1),
         (&robots::Paper4dof as &dyn FlatRobot, 2),
         (&robots::Vertical3dof as &dyn FlatRobot, 3),
+    ] {
+        let worst = compare(robot, 2000, seed);
+        assert_positive_definite(robot, seed);
+        eprintln!("{}: worst relative error {worst:e}", robot.spec().name);
+    }
+}
+
+/// The recursive form (M through composite inertias, b and the motor torques through the
+/// recursion over the links) up to the format's 64 links.
+#[test]
+fn long_arms_match_newton_euler() {
+    for (robot, seed) in [
+        (&robots::Bench8dof as &dyn FlatRobot, 8),
+        (&robots::Bench16dof as &dyn FlatRobot, 16),
+        (&robots::Bench32dof as &dyn FlatRobot, 32),
+        (&robots::Bench64dof as &dyn FlatRobot, 64),
     ] {
         let worst = compare(robot, 2000, seed);
         assert_positive_definite(robot, seed);

@@ -106,7 +106,13 @@ fn dependency_tree_is_no_std() {
     names.dedup();
     assert_eq!(
         names,
-        ["flatarm", "flatarm-core", "flatarm-nostd-check", "libm", "thiserror"],
+        [
+            "flatarm",
+            "flatarm-core",
+            "flatarm-nostd-check",
+            "libm",
+            "thiserror"
+        ],
         "unexpected target-side dependencies:\n{tree}"
     );
     let flatarm = tree

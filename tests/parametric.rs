@@ -4,10 +4,10 @@
 mod common;
 use common::{Rng, rel};
 use flatarm::FlatRobot;
-use flatarm::rules::{Field, Item};
 use flatarm::ParamError;
 use flatarm::balance::Fix;
 use flatarm::reference;
+use flatarm::rules::{Field, Item};
 
 mod concrete {
     flatarm::flat_robot!("robots/4dof.yaml");
@@ -125,7 +125,10 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
     passive[0].stiffness = 0.0;
     let err =
         parametric::Paper4dof::new(parametric::Paper4dof::NOMINAL_LINKS, passive).unwrap_err();
-    assert_eq!(err.to_string(), "joint 4 stiffness: must be > 0 N m/rad (got 0)");
+    assert_eq!(
+        err.to_string(),
+        "joint 4 stiffness: must be > 0 N m/rad (got 0)"
+    );
 }
 
 /// The parametric robot's run-time constants are the fixed robot's: one derivation, two
@@ -134,7 +137,10 @@ fn unbalancing_parameters_are_an_error_not_a_panic() {
 fn parametric_constants_equal_the_fixed_robots() {
     let robot = parametric::Paper4dof::nominal().unwrap();
     assert_eq!(robot.tail_inertias(), &concrete::Paper4dof::TAIL_INERTIAS);
-    assert_eq!(robot.natural_frequency(), concrete::Paper4dof::NATURAL_FREQUENCY);
+    assert_eq!(
+        robot.natural_frequency(),
+        concrete::Paper4dof::NATURAL_FREQUENCY
+    );
 }
 
 /// Sensitivity study (issue 5): torques planned with the nominal parameters, applied to an arm

@@ -3,15 +3,15 @@
 //! the end of the motion, joint rotations, motor torques, the passive joint's residual
 //! oscillation), and a self-contained HTML datasheet.
 
-use flatarm::FlatRobot;
 use crate::datasheet::{
     self, BalanceRow, Constant, Datasheet, Equation, Figure, LinkRow, PassiveRow, VibrationRow,
 };
 use crate::dynamic::DynamicRobot;
+use crate::plot::{self, Plot, Series};
+use flatarm::FlatRobot;
 use flatarm::job::{self, Job, Metrics, Outcome};
 use flatarm::laws::{self, Law};
 use flatarm::plan::Plan;
-use crate::plot::{self, Plot, Series};
 use std::path::{Path, PathBuf};
 
 /// One torque law at one `y1` degree.

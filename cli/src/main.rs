@@ -3,11 +3,11 @@
 
 use clap::{Args, Parser, Subcommand};
 use flatarm::FlatRobot;
-use flatarm_cli::dynamic::DynamicRobot;
-use flatarm_cli::figures::{self, MotionSpec};
 use flatarm::job::{self, Job};
 use flatarm::laws::Law;
 use flatarm::simulate::{AfterEnd, SampledProfile};
+use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::figures::{self, MotionSpec};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -249,11 +249,16 @@ fn simulate(
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);
     let name = &robot.model().robot.name;
     if json {
-        let text = serde_json::to_string_pretty(&flatarm_cli::io::metrics_json(name, &result.metrics))
-            .map_err(|e| e.to_string())?;
+        let text =
+            serde_json::to_string_pretty(&flatarm_cli::io::metrics_json(name, &result.metrics))
+                .map_err(|e| e.to_string())?;
         out(&(text + "\n"))
     } else {
-        out(&flatarm_cli::io::metrics_table(name, &result.metrics, t_end))
+        out(&flatarm_cli::io::metrics_table(
+            name,
+            &result.metrics,
+            t_end,
+        ))
     }
 }
 

@@ -36,4 +36,3 @@ fn random_balanced_arms_match_newton_euler() {
         assert_positive_definite(&robot, case as u64);
     }
 }
-

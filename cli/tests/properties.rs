@@ -7,12 +7,12 @@
 mod common;
 use common::{Rng, random_arm, rel};
 use flatarm::FlatRobot;
-use flatarm_cli::dynamic::DynamicRobot;
 use flatarm::job::{self, Job};
 use flatarm::laws::{Law, Motion};
 use flatarm::plan::Plan;
 use flatarm::reference;
 use flatarm::simulate::{self, SimOptions};
+use flatarm_cli::dynamic::DynamicRobot;
 use proptest::prelude::*;
 
 fn arm(n: usize, p: usize, vertical: bool, damping: f64, seed: u64) -> DynamicRobot {

@@ -1,10 +1,10 @@
 //! Reports (issue 4): the files are produced, the plots contain the data they claim, the HTML has
 //! every section and embeds every plot, and the datasheet's numbers are the simulation's.
 
+use flatarm::job::{self, Job};
 use flatarm_cli::datasheet::fmt_sig;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
-use flatarm::job::{self, Job};
 use std::path::PathBuf;
 
 fn out_dir(name: &str) -> PathBuf {

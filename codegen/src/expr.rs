@@ -27,7 +27,7 @@ pub enum Node {
     Sym(u32),
     /// An input variable (`q2`, `qd1`, `y1_4`, ...): index into the variable table.
     Var(u32),
-    /// Sum of at least two terms, at most one of them a `Const`.
+    /// Sum of at least two terms (at most one of them a `Const` when built by [`Graph::add`]).
     Add(Vec<Id>),
     /// Product of at least two factors, at most one of them a `Const`.
     Mul(Vec<Id>),
@@ -59,6 +59,8 @@ pub enum Role {
     Inertia(usize),
     /// `h_ij = a_i S_j`.
     Coupling(usize, usize),
+    /// `S_k`, the static moment of links k..n about joint k.
+    StaticMoment(usize),
     /// `g S_k`.
     GravityMoment(usize),
     /// `a_k`.
@@ -143,6 +145,22 @@ impl Graph {
             return a;
         }
         self.intern(Node::Add(vec![a, b]))
+    }
+
+    /// The sum of `terms` kept as written, zeros left out: not flattened into the sums that use
+    /// it nor flattening its terms, so that a term bound once (`m1_5`) stays one term
+    /// (`m1_5 - px2 * vx5 - py2 * vy5`).
+    pub fn sum(&mut self, terms: &[Id]) -> Id {
+        let kept: Vec<Id> = terms
+            .iter()
+            .copied()
+            .filter(|&t| self.const_value(t) != Some(0.0))
+            .collect();
+        match kept.len() {
+            0 => self.zero(),
+            1 => kept[0],
+            _ => self.intern(Node::Add(kept)),
+        }
     }
 
     /// Whether the node's value depends on no variable.

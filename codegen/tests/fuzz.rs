@@ -1375,7 +1375,10 @@ mod short_run {
                             eprintln!("  non-finite symbol {} = {}", s.name, s.value);
                         }
                     }
-                    eprintln!("  S = {:?}", m.props.iter().map(|p| p.static_moment).collect::<Vec<_>>());
+                    eprintln!(
+                        "  S = {:?}",
+                        m.props.iter().map(|p| p.static_moment).collect::<Vec<_>>()
+                    );
                 }
                 Err(e) => eprintln!("rejected: {e}"),
             }

@@ -170,10 +170,7 @@ impl Imbalances<'_> {
             .iter()
             .zip(&self.suggested[k + 1..])
             .fold((0.0, 0.0), |(given, fixed), (l, mc)| {
-                (
-                    given + l.mass + l.counterweight_mass,
-                    fixed + l.mass + mc,
-                )
+                (given + l.mass + l.counterweight_mass, fixed + l.mass + mc)
             })
     }
 

@@ -231,7 +231,10 @@ mod tests {
         assert_eq!(Law::order(0), Ok(Law::Frictionless));
         assert_eq!(Law::Order(1).normalized(), Law::FirstOrder);
         assert_eq!(Law::robust(1, Mode::Position), Ok(Law::Exact));
-        assert_eq!(Law::robust(0, Mode::Torque), Err(LawChoiceError::ZeroRobustness));
+        assert_eq!(
+            Law::robust(0, Mode::Torque),
+            Err(LawChoiceError::ZeroRobustness)
+        );
         assert!(Law::robust(6, Mode::Torque).is_err());
     }
 }

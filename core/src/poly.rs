@@ -78,10 +78,7 @@ pub fn spring<A: Algebra>(k: A::E, c: Option<A::E>) -> Poly<A::E> {
 /// `sum_i p[i] x^(shift + i)`: the polynomial applied to a signal whose derivatives are `x`
 /// (`x[d]` the `d`-th), dropping terms beyond the derivatives given.
 pub fn apply(p: &[f64], x: &[f64], shift: usize) -> f64 {
-    p.iter()
-        .zip(x.iter().skip(shift))
-        .map(|(c, v)| c * v)
-        .sum()
+    p.iter().zip(x.iter().skip(shift)).map(|(c, v)| c * v).sum()
 }
 
 /// A double series `sum_{e <= order} sum_i c[e][i] eps^e s^i` truncated at `eps^order`, where

@@ -116,7 +116,12 @@ impl Field {
                 | Field::MaxTorque
                 | Field::MaxSpeed
         );
-        value.is_finite() && if strictly_positive { value > 0.0 } else { value >= 0.0 }
+        value.is_finite()
+            && if strictly_positive {
+                value > 0.0
+            } else {
+                value >= 0.0
+            }
     }
 
     /// `Ok` if `value` is valid, else the error for `item`.

@@ -267,7 +267,11 @@ mod tests {
         // T_m0 = J_m0 thdd_m0 + J_n thdd_n.
         let want_t = [0.0, 0.0, (j1 + j2), (j1 + j2) * c / k, j1 * j2 / k];
         for (g, w) in e.torque.iter().zip(want_t) {
-            assert!((g - w).abs() <= 1e-15 * w.abs().max(1e-12), "{:?}", e.torque);
+            assert!(
+                (g - w).abs() <= 1e-15 * w.abs().max(1e-12),
+                "{:?}",
+                e.torque
+            );
         }
         assert_eq!(e.derivatives, 4);
     }
@@ -313,7 +317,8 @@ mod tests {
                 let law = tail_law(&mut Numeric, &s, Law::robust(r, mode).unwrap());
                 let d = mode_polynomial(&mut Numeric, &s, mode);
                 // With c = 0 every polynomial is even: evaluate in u = s^2.
-                let even = |p: &[f64]| -> std::vec::Vec<f64> { p.iter().step_by(2).copied().collect() };
+                let even =
+                    |p: &[f64]| -> std::vec::Vec<f64> { p.iter().step_by(2).copied().collect() };
                 let target = match mode {
                     Mode::Torque => law.torque[2..].to_vec(),
                     Mode::Position => law.angles[0].clone(),
@@ -323,11 +328,21 @@ mod tests {
                 let at = |p: &[f64], u: f64| p.iter().rev().fold(0.0, |acc, c| acc * u + c);
                 let scale = q.iter().fold(0.0f64, |m, c| m.max(c.abs())) * w2.powi(q.len() as i32);
                 for order in 0..r {
-                    assert!(at(&q, -w2).abs() < 1e-9 * scale, "R = {r}, {mode}: derivative {order}");
+                    assert!(
+                        at(&q, -w2).abs() < 1e-9 * scale,
+                        "R = {r}, {mode}: derivative {order}"
+                    );
                     // derivative in u
-                    q = q.iter().enumerate().skip(1).map(|(i, c)| c * i as f64).collect();
+                    q = q
+                        .iter()
+                        .enumerate()
+                        .skip(1)
+                        .map(|(i, c)| c * i as f64)
+                        .collect();
                 }
-                assert!(at(&dd, -w2).abs() < 1e-9 * dd.iter().fold(0.0f64, |m, c| m.max(c.abs())) * w2);
+                assert!(
+                    at(&dd, -w2).abs() < 1e-9 * dd.iter().fold(0.0f64, |m, c| m.max(c.abs())) * w2
+                );
             }
         }
     }

@@ -30,7 +30,10 @@ impl ModeInfo {
 
     /// The damped frequency `w_d = w_n sqrt(1 - zeta^2)`, rad/s (0 when overdamped).
     pub fn damped(&self) -> f64 {
-        self.natural * (1.0 - self.damping_ratio * self.damping_ratio).max(0.0).sqrt()
+        self.natural
+            * (1.0 - self.damping_ratio * self.damping_ratio)
+                .max(0.0)
+                .sqrt()
     }
 }
 

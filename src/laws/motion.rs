@@ -195,8 +195,7 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         {
             let tail = TailState::of(&self.tail, &z);
             let angle = tail.theta.first().map_or(0.0, |th| th[0]);
-            self.robot
-                .motor_torques(&proximal, tail.torque, angle, tau);
+            self.robot.motor_torques(&proximal, tail.torque, angle, tau);
         }
         if tau.iter().all(|x| x.is_finite()) {
             Ok(())
@@ -297,4 +296,3 @@ impl<R: FlatRobot + ?Sized> crate::simulate::TorqueInput for Motion<'_, R> {
         Some(self.plan.motors())
     }
 }
-

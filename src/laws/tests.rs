@@ -108,17 +108,26 @@ fn damped_modes_of_one_passive_joint() {
     let zt = c * (j1 + j2) / (2.0 * (K2 * (j1 + j2) * j1 * j2).sqrt());
     assert_eq!(torque.len(), 1);
     assert!(rel(torque[0].natural, wt) < 1e-12, "{torque:?}");
-    assert!(rel(torque[0].damping_ratio, zt) < 1e-10, "{torque:?} vs {zt}");
+    assert!(
+        rel(torque[0].damping_ratio, zt) < 1e-10,
+        "{torque:?} vs {zt}"
+    );
     let position = modes(&s, Mode::Position).unwrap();
     let wp = (K2 / j2).sqrt();
     let zp = c / (2.0 * (K2 * j2).sqrt());
     assert!(rel(position[0].natural, wp) < 1e-12, "{position:?}");
-    assert!(rel(position[0].damping_ratio, zp) < 1e-10, "{position:?} vs {zp}");
+    assert!(
+        rel(position[0].damping_ratio, zp) < 1e-10,
+        "{position:?} vs {zp}"
+    );
     // Overdamped: two real roots still make one mode, with zeta > 1.
     let heavy = [pj(K2, 0.05)];
     let m = modes(&spec(&links, &heavy), Mode::Position).unwrap();
     let zh = 0.05 / (2.0 * (K2 * j2).sqrt());
-    assert!(m.len() == 1 && rel(m[0].damping_ratio, zh) < 1e-9, "{m:?} vs {zh}");
+    assert!(
+        m.len() == 1 && rel(m[0].damping_ratio, zh) < 1e-9,
+        "{m:?} vs {zh}"
+    );
 }
 
 #[test]
@@ -162,7 +171,9 @@ fn p1_polynomials_match_eqs_5_and_14() {
     }
     // th_n = y1 and th_(n-1) = y1 + (I*_n / k) y1'': q_n = -(I*_n / k) y1''.
     assert_eq!(f.angles[1], vec![1.0]);
-    assert!(f.angles[0][0] == 1.0 && f.angles[0][1] == 0.0 && rel(f.angles[0][2], i_n / K2) < 1e-15);
+    assert!(
+        f.angles[0][0] == 1.0 && f.angles[0][1] == 0.0 && rel(f.angles[0][2], i_n / K2) < 1e-15
+    );
     assert_eq!(f.derivatives, 4);
     let g = tail_law(&s, Law::FirstOrder).unwrap();
     assert_eq!(g.torque.len(), 6);
@@ -262,7 +273,11 @@ fn spec_errors() {
     for (k, c, text) in [
         (0.0, C2, "joint 2 stiffness: must be > 0 N m/rad (got 0)"),
         (K2, -1.0, "joint 2 damping: must be >= 0 N m s/rad (got -1)"),
-        (K2, f64::NAN, "joint 2 damping: must be a finite number >= 0 N m s/rad (got NaN)"),
+        (
+            K2,
+            f64::NAN,
+            "joint 2 damping: must be a finite number >= 0 N m s/rad (got NaN)",
+        ),
     ] {
         let e = tail_inertias(&spec(&links, &[pj(k, c)])).unwrap_err();
         assert_eq!(e.to_string(), text);
@@ -274,8 +289,9 @@ fn spec_errors() {
     let e = tail_inertias(&spec(&literal, &passive)).unwrap_err();
     let msg = e.to_string();
     assert!(
-        msg.starts_with("link 2: not balanced: the centre of mass of links 2..2 is 40 mm behind joint 2")
-            && msg.contains("a counterweight of 0 kg at its distance 0.08 m would balance it"),
+        msg.starts_with(
+            "link 2: not balanced: the centre of mass of links 2..2 is 40 mm behind joint 2"
+        ) && msg.contains("a counterweight of 0 kg at its distance 0.08 m would balance it"),
         "{msg}"
     );
     // Within the tolerance is accepted (and treated as balanced); the spec's tolerance holds.
@@ -400,7 +416,14 @@ fn motion_wiring_and_errors() {
         Err(LawError::DegreeTooLow { minimum: 13, .. })
     ));
     assert!(matches!(
-        Motion::new(&robot, two_dof_plan(13), Law::Robust { order: 9, mode: Mode::Torque }),
+        Motion::new(
+            &robot,
+            two_dof_plan(13),
+            Law::Robust {
+                order: 9,
+                mode: Mode::Torque
+            }
+        ),
         Err(LawError::Choice(_))
     ));
 }
@@ -452,7 +475,13 @@ fn laws_are_consistent_with_inverse_dynamics() {
     let p2 = [pj(0.01, 3e-5), pj(0.003, 1e-5)];
     let d = std::f64::consts::PI / 180.0;
     let cases: [(&[Link], &[PassiveJoint], Vec<f64>, Vec<f64>, f64); 2] = [
-        (&four, &p1, vec![-20.0 * d, -20.0 * d, -20.0 * d, 0.0], vec![185.0 * d, 35.0 * d, 20.0 * d, 0.0], 0.5),
+        (
+            &four,
+            &p1,
+            vec![-20.0 * d, -20.0 * d, -20.0 * d, 0.0],
+            vec![185.0 * d, 35.0 * d, 20.0 * d, 0.0],
+            0.5,
+        ),
         (&three, &p2, vec![-0.5, 0.0, 0.0], vec![1.2, 0.0, 0.0], 0.8),
     ];
     for (links, passive, from, to, tf) in cases {
@@ -500,7 +529,10 @@ fn laws_are_consistent_with_inverse_dynamics() {
             assert!(*r < 1e-9, "p = {p}, {law}: passive-row residual {r:e}");
         }
         assert!(residuals[3] < residuals[4] / 3.0, "p = {p}: {residuals:?}");
-        assert!(residuals[3] > 1e-7, "p = {p}: the truncation shows: {residuals:?}");
+        assert!(
+            residuals[3] > 1e-7,
+            "p = {p}: the truncation shows: {residuals:?}"
+        );
     }
 }
 
@@ -523,8 +555,15 @@ fn paper_2dof_residual_vibration() {
         (Law::Exact, 9),
     ] {
         let motion = Motion::new(&robot, two_dof_plan(degree), law).unwrap();
-        let traj = simulate(&robot, &motion, &[0.0, 0.0], &[0.0, 0.0], t_end, &SimOptions::default())
-            .unwrap();
+        let traj = simulate(
+            &robot,
+            &motion,
+            &[0.0, 0.0],
+            &[0.0, 0.0],
+            t_end,
+            &SimOptions::default(),
+        )
+        .unwrap();
         let t: Vec<f64> = traj.samples.iter().map(|x| x.t).collect();
         let q2: Vec<f64> = traj.samples.iter().map(|x| x.q[1]).collect();
         let r = metrics::residual_vibration(&t, &q2, 0.0, 0.6, t_end).unwrap();
@@ -564,8 +603,15 @@ fn robust_laws_cut_the_residual_of_a_stiffness_error() {
         for err in [-0.1, 0.1] {
             let true_k = [pj(K2 * (1.0 + err), C2)];
             let truth = ReferenceRobot::new(&spec(&links, &true_k)).unwrap();
-            let traj = simulate(&truth, &profile, &[0.0, 0.0], &[0.0, 0.0], 3.0, &SimOptions::default())
-                .unwrap();
+            let traj = simulate(
+                &truth,
+                &profile,
+                &[0.0, 0.0],
+                &[0.0, 0.0],
+                3.0,
+                &SimOptions::default(),
+            )
+            .unwrap();
             let t: Vec<f64> = traj.samples.iter().map(|x| x.t).collect();
             let q2: Vec<f64> = traj.samples.iter().map(|x| x.q[1]).collect();
             let res = metrics::residual_vibration(&t, &q2, 0.0, 0.6, 3.0).unwrap();

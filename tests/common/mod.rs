@@ -44,7 +44,9 @@ pub fn root() -> std::path::PathBuf {
     if dir.join("robots").is_dir() {
         dir
     } else {
-        dir.parent().map(std::path::Path::to_path_buf).unwrap_or(dir)
+        dir.parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or(dir)
     }
 }
 
@@ -218,4 +220,3 @@ pub fn assert_positive_definite(robot: &dyn FlatRobot, seed: u64) {
         assert!(mm.cholesky().is_some(), "M not positive definite at {q:?}");
     }
 }
-

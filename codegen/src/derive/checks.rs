@@ -115,4 +115,3 @@ pub(crate) fn plausibility(
     }
     out
 }
-

@@ -1,13 +1,13 @@
 //! The rigid-body dynamics in relative joint angles (paper eq. 1): the mass matrix, the Coriolis
 //! and gravity vectors, the passive joints' spring and damper torques and the tip position.
 
+use super::recursive;
 use super::symbols::Symbols;
-use super::{Arg, Function, Shape, sum2, suffix_sums};
+use super::{Arg, Form, Function, Shape, suffix_sums, sum2};
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
 
-/// The joint variables, their absolute-angle prefix sums, and the trigonometry of angle
-/// differences.
+/// The joint variables and their absolute-angle prefix sums.
 pub(crate) struct Joints {
     /// `q_k`.
     pub q: Vec<Id>,
@@ -21,16 +21,12 @@ pub(crate) struct Joints {
     pub w: Vec<Id>,
     /// `wd_k = wd_(k-1) + qdd_k`.
     pub wd: Vec<Id>,
-    /// With more coupled pairs than coupled links (a long unbalanced proximal chain), the sines
-    /// and cosines of angle differences come from the links' absolute angles, so that the code
-    /// makes one sin and one cos per link instead of one per pair.
-    by_identity: bool,
 }
 
 impl Joints {
     /// The variables `q1..`, `qd1..`, `qdd1..` of an `n`-joint arm, with the prefix sums bound
     /// as `th3`, `w3`, `wd3` where they are used twice.
-    pub(crate) fn new(g: &mut Graph, n: usize, syms: &Symbols) -> Self {
+    pub(crate) fn new(g: &mut Graph, n: usize) -> Self {
         let q: Vec<Id> = (0..n).map(|k| g.var(&format!("q{}", k + 1))).collect();
         let qd: Vec<Id> = (0..n).map(|k| g.var(&format!("qd{}", k + 1))).collect();
         let qdd: Vec<Id> = (0..n).map(|k| g.var(&format!("qdd{}", k + 1))).collect();
@@ -48,15 +44,7 @@ impl Joints {
         let th = prefix(g, &q, "th");
         let w = prefix(g, &qd, "w");
         let wd = prefix(g, &qdd, "wd");
-        let pairs: Vec<(usize, usize)> = (0..n)
-            .flat_map(|k| (k + 1..n).map(move |l| (k, l)))
-            .filter(|&(k, l)| syms.h[k][l] != syms.zero)
-            .collect();
-        let mut coupled: Vec<usize> = pairs.iter().flat_map(|&(k, l)| [k, l]).collect();
-        coupled.sort_unstable();
-        coupled.dedup();
         Joints {
-            by_identity: pairs.len() > coupled.len(),
             q,
             qd,
             qdd,
@@ -71,34 +59,18 @@ impl Joints {
         g.add(&self.q[k.min(l) + 1..=k.max(l)])
     }
 
-    fn abs_sc(&self, g: &mut Graph, k: usize) -> (Id, Id) {
-        (g.sin(self.th[k]), g.cos(self.th[k]))
-    }
-
-    /// `cos(th_k - th_l)`: one call on the relative angle (`cos(q2)`, as the paper writes it),
-    /// or `c_k c_l + s_k s_l`.
+    /// `cos(th_k - th_l)`, in the closed form: one call on the relative angle (`cos(q2)`, as the
+    /// paper writes it).
     pub(crate) fn cos_kl(&self, g: &mut Graph, k: usize, l: usize) -> Id {
-        if self.by_identity {
-            let ((sk, ck), (sl, cl)) = (self.abs_sc(g, k), self.abs_sc(g, l));
-            let (a, b) = (g.mul(&[ck, cl]), g.mul(&[sk, sl]));
-            g.add(&[a, b])
-        } else {
-            let r = self.relative(g, k, l);
-            g.cos(r)
-        }
+        let r = self.relative(g, k, l);
+        g.cos(r)
     }
 
-    /// `sin(th_k - th_l)`: on the relative angle, or `s_k c_l - c_k s_l`.
+    /// `sin(th_k - th_l)`, on the relative angle.
     pub(crate) fn sin_kl(&self, g: &mut Graph, k: usize, l: usize) -> Id {
-        if self.by_identity {
-            let ((sk, ck), (sl, cl)) = (self.abs_sc(g, k), self.abs_sc(g, l));
-            let (a, b) = (g.mul(&[sk, cl]), g.mul(&[ck, sl]));
-            g.sub(a, b)
-        } else {
-            let r = self.relative(g, k, l);
-            let s = g.sin(r);
-            if k > l { s } else { g.neg(s) }
-        }
+        let r = self.relative(g, k, l);
+        let s = g.sin(r);
+        if k > l { s } else { g.neg(s) }
     }
 
     /// The argument `q: &[f64; n]`.
@@ -124,7 +96,7 @@ impl Joints {
 
 /// `M_ij = sum_{k >= i} sum_{l >= j} H_kl` through suffix sums, O(n^2): `R_kj = H_kj + R_k(j+1)`
 /// along each row, then `M_ij = R_ij + M_(i+1)j` down each column, upper triangle only.
-fn mass_matrix(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
+fn mass_matrix_closed(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
     let n = v.q.len();
     let zero = syms.zero;
     let mut r = vec![vec![zero; n + 1]; n + 1];
@@ -157,10 +129,12 @@ fn mass_matrix(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
     }
     Function {
         name: "mass_matrix".into(),
-        doc: "Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with \
-              `H_kl = h_kl cos(th_k - th_l)`. Symmetric; its last p+1 rows and columns are constant \
-              (paper eq. 2)."
-            .into(),
+        doc: format!(
+            "Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with \
+             `H_kl = h_kl cos(th_k - th_l)`, so `M_ij = sum_{{k >= i, l >= j}} H_kl`. Symmetric; its \
+             last p+1 rows and columns are constant (paper eq. 2).\n\n{}",
+            syms.form.describe(&syms.pairs)
+        ),
         args: vec![v.q_arg()],
         result: Shape::Matrix(n, n),
         outputs: mm,
@@ -168,7 +142,7 @@ fn mass_matrix(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
     }
 }
 
-fn coriolis(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
+fn coriolis_closed(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
     let n = v.q.len();
     let rows: Vec<Id> = (0..n)
         .map(|k| {
@@ -184,9 +158,11 @@ fn coriolis(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
         .collect();
     Function {
         name: "coriolis".into(),
-        doc: "Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): \
-              `b_i = sum_{k >= i} sum_l h_kl sin(th_k - th_l) thd_l^2`; zero in the balanced tail."
-            .into(),
+        doc: format!(
+            "Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): \
+             `b_i = sum_{{k >= i}} sum_l h_kl sin(th_k - th_l) thd_l^2`; zero in the balanced tail.\n\n{}",
+            syms.form.note()
+        ),
         args: vec![v.q_arg(), v.qd_arg()],
         result: Shape::Vector(n),
         outputs: suffix_sums(g, &rows),
@@ -273,9 +249,19 @@ fn tip(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
 
 /// `mass_matrix`, `coriolis`, `gravity`, `passive_torques` and `tip`, in emission order.
 pub(crate) fn functions(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints) -> Vec<Function> {
+    if syms.form == Form::Recursive {
+        recursive::name_trig(g, v);
+    }
+    let (mass_matrix, coriolis) = match syms.form {
+        Form::Closed => (mass_matrix_closed(g, syms, v), coriolis_closed(g, syms, v)),
+        Form::Recursive => (
+            recursive::mass_matrix(g, robot, syms, v),
+            recursive::coriolis(g, robot, syms, v),
+        ),
+    };
     vec![
-        mass_matrix(g, syms, v),
-        coriolis(g, syms, v),
+        mass_matrix,
+        coriolis,
         gravity(g, syms, v),
         passive_torques(g, robot, syms, v),
         tip(g, syms, v),

@@ -41,7 +41,10 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
     let joints: Vec<String> = (0..robot.passive_count())
         .map(|i| robot.passive_joint(i).to_string())
         .collect();
-    let factors: Vec<String> = joints.iter().map(|j| format!("(k_{j} + c_{j} s)")).collect();
+    let factors: Vec<String> = joints
+        .iter()
+        .map(|j| format!("(k_{j} + c_{j} s)"))
+        .collect();
     let stiffnesses: Vec<String> = joints.iter().map(|j| format!("k_{j}")).collect();
     let damped = format!(
         "`[z, z', ..., z^({d})]`: the planned flat output `z = {} W`, where `W` is the damped flat \
@@ -52,17 +55,23 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
     match law.normalized() {
         Law::Frictionless => LawText {
             arg: "y1",
-            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            arg_doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
             source: "the frictionless law (paper eqs. 4, 5 and 6)".into(),
         },
         Law::FirstOrder => LawText {
             arg: "y1",
-            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            arg_doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
             source: "the first-order law (paper eqs. 14 and 15)".into(),
         },
         Law::Order(m) => LawText {
             arg: "y1",
-            arg_doc: format!("`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"),
+            arg_doc: format!(
+                "`[y1, y1', ..., y1^({d})]`: the flat output `y1 = q_1 + ... + q_n` and its derivatives"
+            ),
             source: format!("the paper's damping series kept to order {m}"),
         },
         Law::Exact => LawText {
@@ -72,11 +81,18 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
         },
         Law::Robust { order, mode } => LawText {
             arg: "z",
-            arg_doc: format!("{damped}; here `W = (D(s) / D(0))^{} V` and `z` plans `V`", order - 1),
+            arg_doc: format!(
+                "{damped}; here `W = (D(s) / D(0))^{} V` and `z` plans `V`",
+                order - 1
+            ),
             source: format!(
                 "the law robust of order {order} in {mode} mode: zeros of multiplicity {order} at the \
                  roots of the mode polynomial `D_{}` (motions.md §2)",
-                if matches!(mode, flatarm_core::Mode::Torque) { "T" } else { "P" }
+                if matches!(mode, flatarm_core::Mode::Torque) {
+                    "T"
+                } else {
+                    "P"
+                }
             ),
         },
     }
@@ -105,7 +121,9 @@ pub(crate) fn functions(
     let m0 = rec.m0();
     let d = tl.derivatives;
     let text = law_text(tl.law, robot);
-    let z: Vec<Id> = (0..=d).map(|i| g.var(&format!("{}_{i}", text.arg))).collect();
+    let z: Vec<Id> = (0..=d)
+        .map(|i| g.var(&format!("{}_{i}", text.arg)))
+        .collect();
     let z_arg = Arg {
         name: text.arg.into(),
         shape: Shape::Vector(d + 1),
@@ -168,7 +186,10 @@ pub(crate) fn functions(
     let proximal_joints = if m0 == 0 {
         "there are no proximal joints".to_string()
     } else {
-        format!("the proximal joints 1..={m0} are the flat outputs y_2..=y_{}", m0 + 1)
+        format!(
+            "the proximal joints 1..={m0} are the flat outputs y_2..=y_{}",
+            m0 + 1
+        )
     };
     let joints = Function {
         name: format!("joints_from_flat_{name}"),

@@ -8,14 +8,16 @@
 //! tip inward, `tau_k = tau_{k+1} + row_k` (the paper's Newton-Euler recursion, eqs. 6 and 15).
 //!
 //! The steps, one file each: [`symbols`] (the named constants), [`dynamics`] (M, b, g, the
-//! passive torques, the tip), [`recursion`] (the motor torques from the tip inward), [`laws`]
-//! (every torque law, derived by `flatarm-core`'s `tail` on this crate's expression graph) and
-//! [`checks`] (values that overflow, designs that look wrong).
+//! passive torques, the tip), [`recursion`] (the motor torques from the tip inward), [`recursive`]
+//! (M, b and the motor torques' rows as unrolled recursions, for long coupled chains: see
+//! [`Form`]), [`laws`] (every torque law, derived by `flatarm-core`'s `tail` on this crate's
+//! expression graph) and [`checks`] (values that overflow, designs that look wrong).
 
 mod checks;
 mod dynamics;
 mod laws;
 mod recursion;
+mod recursive;
 mod symbols;
 
 pub use checks::PLAUSIBLE_FREQUENCY_HZ;
@@ -27,6 +29,74 @@ use crate::balance::{self, LinkBalance};
 use crate::error::Error;
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
+
+/// How the generated mass matrix, Coriolis vector and motor-torque recursion are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// The paper's closed form: one term per coupled pair `h_ij = a_i S_j` (i < j), with the
+    /// trigonometry of the relative angle (`M_11 = J_1 + ... + 2 H_1_2 cos(q2)`).
+    Closed,
+    /// The unrolled recursion over the links: one `sin_cos` per absolute angle, O(n) work for b
+    /// and the motor torques, O(1) per entry of M (composite inertias), code linear in n.
+    Recursive,
+}
+
+impl Form {
+    /// The most coupled pairs the closed form is used for, whatever the arm: with more, some
+    /// link is coupled to several others and the recursion is cheaper.
+    pub const MAX_CLOSED_PAIRS: usize = 3;
+
+    /// The rule: the closed form while the arm has no more coupled pairs than coupled links
+    /// (then it needs no more sines and cosines than the recursion, one per pair against one per
+    /// link, and less arithmetic), the recursion beyond. For the usual arm, whose proximal links
+    /// 2..=c+1 are unbalanced, that is c (c + 1) / 2 pairs among c + 1 links: the closed form for
+    /// c <= 2 (at most [`Self::MAX_CLOSED_PAIRS`] pairs; the paper's 2-DOF and 4-DOF), the
+    /// recursion from c = 3 (6 pairs among 4 links) on.
+    pub fn choose(pairs: &[(usize, usize)]) -> Form {
+        let mut links: Vec<usize> = pairs.iter().flat_map(|&(i, l)| [i, l]).collect();
+        links.sort_unstable();
+        links.dedup();
+        if pairs.len() <= links.len() {
+            Form::Closed
+        } else {
+            Form::Recursive
+        }
+    }
+
+    /// A short note for the functions other than `mass_matrix`, whose doc says why.
+    pub(crate) fn note(self) -> &'static str {
+        match self {
+            Form::Closed => "The paper's closed form (why: `mass_matrix`).",
+            Form::Recursive => "An unrolled recursion (why: `mass_matrix`).",
+        }
+    }
+
+    /// One sentence for the generated docs: which form and why.
+    pub(crate) fn describe(self, pairs: &[(usize, usize)]) -> String {
+        let mut links: Vec<usize> = pairs.iter().flat_map(|&(i, l)| [i, l]).collect();
+        links.sort_unstable();
+        links.dedup();
+        let rule = "flatarm writes the closed form while an arm has no more coupled pairs than \
+                    coupled links, the unrolled recursion beyond";
+        match self {
+            Form::Closed if pairs.is_empty() => {
+                format!("Closed form: no two links of this arm are coupled ({rule}).")
+            }
+            Form::Closed => format!(
+                "Closed form, the paper's pair terms: this arm has {} coupled pair{} among {} \
+                 links ({rule}).",
+                pairs.len(),
+                if pairs.len() == 1 { "" } else { "s" },
+                links.len()
+            ),
+            Form::Recursive => format!(
+                "Unrolled recursion: this arm has {} coupled pairs among {} links ({rule}).",
+                pairs.len(),
+                links.len()
+            ),
+        }
+    }
+}
 
 /// Shape of a function argument or result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -118,6 +188,8 @@ pub struct Model {
     pub natural_frequency: Option<f64>,
     /// Things that build but look wrong (units off by 1000, an absurd natural frequency).
     pub warnings: Vec<String>,
+    /// How M, b and the motor-torque recursion are written.
+    pub form: Form,
 }
 
 impl Model {
@@ -187,7 +259,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let balance = balance::report(robot, &props);
     let mut g = Graph::new();
     let syms = symbols::Symbols::new(&mut g, robot, &props);
-    let vars = dynamics::Joints::new(&mut g, robot.dof(), &syms);
+    let vars = dynamics::Joints::new(&mut g, robot.dof());
     let mut functions = dynamics::functions(&mut g, robot, &syms, &vars);
     let recursion = recursion::Recursion::new(&mut g, robot, &syms, &vars);
     functions.push(recursion.function(&mut g));
@@ -215,6 +287,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         tail_inertias,
         natural_frequency,
         warnings,
+        form: syms.form,
     })
 }
 

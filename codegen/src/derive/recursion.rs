@@ -4,7 +4,7 @@
 
 use super::dynamics::Joints;
 use super::symbols::Symbols;
-use super::{Arg, Function, Shape, sum2};
+use super::{Arg, Form, Function, Shape, sum2};
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
 
@@ -17,6 +17,8 @@ pub(crate) struct Recursion {
     /// `g S_m0` (zero unless link `m0` is link 1 and unbalanced in a vertical plane).
     gs_m0: Id,
     zero: Id,
+    /// How the rows are written, for the doc comment.
+    doc: String,
     /// The argument `proximal: &[[f64; 3]; m0]`.
     pub proximal: Arg,
 }
@@ -25,7 +27,44 @@ impl Recursion {
     /// The proximal rows of `robot`.
     pub(crate) fn new(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints) -> Self {
         let m0 = robot.motors() - 1;
-        let rows = (0..m0)
+        let rows = match syms.form {
+            Form::Recursive => super::recursive::rows(g, syms, v, m0, true),
+            Form::Closed => Self::closed_rows(g, syms, v, m0),
+        };
+        let vars: Vec<Id> = (0..m0).flat_map(|k| [v.q[k], v.qd[k], v.qdd[k]]).collect();
+        let doc = if m0 == 0 {
+            "none: every motor but the last drives a proximal joint, and this arm has one motor"
+                .to_string()
+        } else {
+            format!(
+                "`[q, qd, qdd]` of joints 1..={m0}: the flat outputs y_2..=y_{} and their first two derivatives",
+                m0 + 1
+            )
+        };
+        let form_doc = match syms.form {
+            Form::Recursive => super::recursive::torques_doc(),
+            Form::Closed => "Each row is the closed form `sum_j h_kj (cos(th_k - th_j) thdd_j + \
+                             sin(th_k - th_j) thd_j^2) + g S_k cos th_k`."
+                .to_string(),
+        };
+        Recursion {
+            m0,
+            rows,
+            gs_m0: syms.gs[m0],
+            zero: syms.zero,
+            doc: format!("{form_doc}\n\n{}", syms.form.note()),
+            proximal: Arg {
+                name: "proximal".into(),
+                shape: Shape::Matrix(m0, 3),
+                vars,
+                doc,
+            },
+        }
+    }
+
+    /// The closed form's rows `k < m0`, one term per coupled pair.
+    fn closed_rows(g: &mut Graph, syms: &Symbols, v: &Joints, m0: usize) -> Vec<Id> {
+        (0..m0)
             .map(|k| {
                 let mut terms = vec![g.mul(&[syms.j[k], v.wd[k]])];
                 for l in 0..m0 {
@@ -42,29 +81,7 @@ impl Recursion {
                 }
                 g.add(&terms)
             })
-            .collect();
-        let vars: Vec<Id> = (0..m0).flat_map(|k| [v.q[k], v.qd[k], v.qdd[k]]).collect();
-        let doc = if m0 == 0 {
-            "none: every motor but the last drives a proximal joint, and this arm has one motor"
-                .to_string()
-        } else {
-            format!(
-                "`[q, qd, qdd]` of joints 1..={m0}: the flat outputs y_2..=y_{} and their first two derivatives",
-                m0 + 1
-            )
-        };
-        Recursion {
-            m0,
-            rows,
-            gs_m0: syms.gs[m0],
-            zero: syms.zero,
-            proximal: Arg {
-                name: "proximal".into(),
-                shape: Shape::Matrix(m0, 3),
-                vars,
-                doc,
-            },
-        }
+            .collect()
     }
 
     /// Whether gravity loads the last motor through the tail angle.
@@ -103,9 +120,10 @@ impl Recursion {
                 "{1} by the recursion from the tip (paper eqs. 6, 15), given \
                  the torque that motor {0} passes to the balanced tail (`tail_torque`, from any torque \
                  law) and the tail's absolute angle `th_{0}` (`tail_angle`, used only by gravity on an \
-                 unbalanced link 1).",
+                 unbalanced link 1). {2}",
                 m0 + 1,
-                capitalised(&super::motor_torques_text(m0 + 1))
+                capitalised(&super::motor_torques_text(m0 + 1)),
+                self.doc
             ),
             args: vec![
                 self.proximal.clone(),

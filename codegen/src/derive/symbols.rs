@@ -1,10 +1,12 @@
-//! The robot's named constants (`J_k`, `H_i_j`, `G_S_k`, `A_k`, `K_j`, `C_j`): each becomes an
-//! associated constant of the generated type (or a field of a parametric robot), so the emitted
-//! formulas read like the paper.
+//! The robot's named constants (`J_k`, `H_i_j` or `S_k`, `G_S_k`, `A_k`, `K_j`, `C_j`): each
+//! becomes an associated constant of the generated type (or a field of a parametric robot), so the
+//! emitted formulas read like the paper. Which of `H_i_j` (the closed form's pair constants) and
+//! `S_k` (the recursion's per-link static moments) a robot gets depends on its [`Form`].
 
 use flatarm_core::balance::model_static_moment;
 use flatarm_core::mass::LinkMass;
 
+use super::Form;
 use crate::balance::fmt_num;
 use crate::expr::{Graph, Id, Role};
 use crate::model::Robot;
@@ -13,8 +15,16 @@ use crate::model::Robot;
 pub(crate) struct Symbols {
     /// `J_k` of every link.
     pub j: Vec<Id>,
-    /// `h_kl` for every pair (`J_k` on the diagonal, `a_k S_l` above and mirrored below).
+    /// `h_kl` for every pair (`J_k` on the diagonal, `a_k S_l` above and mirrored below); in the
+    /// recursive form only the diagonal (the recursion uses `s` instead).
     pub h: Vec<Vec<Id>>,
+    /// `S_k` of every link as the model uses it (zero for link 1 and the balanced tail); symbols
+    /// only in the recursive form, else zero.
+    pub s: Vec<Id>,
+    /// The form of the dynamics, from the coupled pairs.
+    pub form: Form,
+    /// The coupled pairs `(i, l)`, `i < l`, 0-based: `h_il = a_i S_l` not structurally zero.
+    pub pairs: Vec<(usize, usize)>,
     /// `g S_k` of every link.
     pub gs: Vec<Id>,
     /// `a_k` of every link.
@@ -39,6 +49,16 @@ impl Symbols {
             .map(|k| model_static_moment(motors, k, &props[k]))
             .collect();
         let required = |k: usize| flatarm_core::balance::must_balance(motors, k);
+        // A coupling is kept when its value is not zero, and in a parametric robot whenever the
+        // balance conditions do not force it to zero (the parameters may change).
+        let coupled = |l: usize| s_eff[l] != 0.0 || (robot.parametric && !required(l));
+        let pairs: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |l| (i, l)))
+            .filter(|&(i, l)| {
+                robot.links[i].length * s_eff[l] != 0.0 || (robot.parametric && !required(l))
+            })
+            .collect();
+        let form = Form::choose(&pairs);
         let j: Vec<Id> = (0..n)
             .map(|k| {
                 g.symbol(
@@ -56,25 +76,41 @@ impl Symbols {
         let mut h = vec![vec![zero; n]; n];
         for i in 0..n {
             h[i][i] = j[i];
-            for l in i + 1..n {
-                let v = robot.links[i].length * s_eff[l];
-                if v != 0.0 || (robot.parametric && !required(l)) {
-                    let id = g.symbol(
-                        &format!("H_{}_{}", i + 1, l + 1),
-                        v,
-                        &format!(
-                            "`h_{0}{1} = a_{0} S_{1}`: coupling of links {0} and {1} (S_{1} = {2} kg m), kg m^2.",
-                            i + 1,
-                            l + 1,
-                            fmt_num(s_eff[l])
-                        ),
-                        Role::Coupling(i, l),
-                    );
-                    h[i][l] = id;
-                    h[l][i] = id;
-                }
+        }
+        if form == Form::Closed {
+            for &(i, l) in &pairs {
+                let id = g.symbol(
+                    &format!("H_{}_{}", i + 1, l + 1),
+                    robot.links[i].length * s_eff[l],
+                    &format!(
+                        "`h_{0}{1} = a_{0} S_{1}`: coupling of links {0} and {1} (S_{1} = {2} kg m), kg m^2.",
+                        i + 1,
+                        l + 1,
+                        fmt_num(s_eff[l])
+                    ),
+                    Role::Coupling(i, l),
+                );
+                h[i][l] = id;
+                h[l][i] = id;
             }
         }
+        let s: Vec<Id> = (0..n)
+            .map(|k| {
+                if form == Form::Closed || k == 0 || !coupled(k) {
+                    zero
+                } else {
+                    g.symbol(
+                        &format!("S_{}", k + 1),
+                        s_eff[k],
+                        &format!(
+                            "`S_{0} = m_{0} a_G{0} - m_c{0} a_c{0} + D_{0} a_{0}`: static moment of links {0}..{n} about joint {0}, kg m.",
+                            k + 1
+                        ),
+                        Role::StaticMoment(k),
+                    )
+                }
+            })
+            .collect();
         let gs: Vec<Id> = (0..n)
             .map(|k| {
                 let v = robot.gravity * s_eff[k];
@@ -127,7 +163,9 @@ impl Symbols {
                     g.symbol(
                         &format!("C_{joint}"),
                         pj.damping,
-                        &format!("`c_{joint}`: viscous damping of passive joint {joint}, N m s/rad."),
+                        &format!(
+                            "`c_{joint}`: viscous damping of passive joint {joint}, N m s/rad."
+                        ),
                         Role::Damping(i),
                     )
                 })
@@ -136,6 +174,9 @@ impl Symbols {
         Symbols {
             j,
             h,
+            s,
+            form,
+            pairs,
             gs,
             a,
             stiffness,

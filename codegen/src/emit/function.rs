@@ -31,7 +31,12 @@ fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -
             let flat_only = Function {
                 name: String::new(),
                 doc: String::new(),
-                args: f.args.iter().filter(|a| a.name == c.flat).cloned().collect(),
+                args: f
+                    .args
+                    .iter()
+                    .filter(|a| a.name == c.flat)
+                    .cloned()
+                    .collect(),
                 result: Shape::Scalar,
                 outputs: vec![id],
                 composed: None,
@@ -89,4 +94,3 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         }
     }
 }
-

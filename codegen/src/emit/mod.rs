@@ -246,7 +246,11 @@ fn type_doc(model: &Model) -> String {
 fn fixed(model: &Model, parts: Parts) -> TokenStream {
     let r = &model.robot;
     let g = &model.graph;
-    let (n_lit, p_lit, np1) = (int(r.dof()), int(r.passive_count()), int(r.passive_count() + 1));
+    let (n_lit, p_lit, np1) = (
+        int(r.dof()),
+        int(r.passive_count()),
+        int(r.passive_count() + 1),
+    );
     let Parts {
         ty,
         links,
@@ -330,6 +334,7 @@ fn parametric(model: &Model, parts: Parts) -> TokenStream {
     let values = g.symbols().iter().map(|s| match s.role {
         Role::Inertia(k) => quote!(props[#k].inertia),
         Role::Coupling(i, j) => quote!(links[#i].length * props[#j].static_moment),
+        Role::StaticMoment(k) => quote!(props[#k].static_moment),
         Role::GravityMoment(k) => quote!(Self::GRAVITY * props[#k].static_moment),
         Role::Length(k) => quote!(links[#k].length),
         Role::Stiffness(i) => quote!(passive_joints[#i].stiffness),

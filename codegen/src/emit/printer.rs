@@ -270,6 +270,17 @@ impl Printer<'_> {
 /// Constant expressions of at most this many leaves are printed inline at every use.
 const SMALL_CONSTANT: usize = 6;
 
+/// An expression used only as an output, at several places (the symmetric entries of a mass
+/// matrix), of at most this many leaves is printed at each place rather than bound: a `let` per
+/// entry would nest thousands of scopes in a large arm's `mass_matrix`, which overflows the stack
+/// of LLVM's debug-info pass in a debug build, and the compiler merges the copies.
+const SMALL_OUTPUT: usize = 12;
+
+/// A function that needs the sines and cosines of at least this many angles gets them from one
+/// call, `sin_cos_all([...])`, which the compiler evaluates several angles at a time (SIMD);
+/// fewer are `sin_cos(x)` (or `sin(x)`, `cos(x)`) each.
+const TRIG_BATCH: usize = 5;
+
 /// The `let` bindings and result expression of one function.
 pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
     let reach = g.reachable(&f.outputs);
@@ -279,8 +290,9 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
             *uses.entry(o).or_default() += 1;
         }
     }
+    let mut output_uses: HashMap<Id, usize> = HashMap::new();
     for &o in &f.outputs {
-        *uses.entry(o).or_default() += 1;
+        *output_uses.entry(o).or_default() += 1;
     }
     let wide = n >= 10;
     let mut p = Printer {
@@ -288,19 +300,13 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
         bound: HashMap::new(),
         parametric,
     };
-    let mut lets = TokenStream::new();
     let mut temp = 0;
     let mut taken = std::collections::HashSet::new();
-    let mut uses_trig = (false, false);
     let mut size: HashMap<Id, usize> = HashMap::new();
+    // What to bind, and under which name, in creation (topological) order.
+    let mut order: Vec<Id> = Vec::new();
     for &id in &reach {
         let node = g.node(id);
-        if matches!(node, Node::Sin(_)) {
-            uses_trig.0 = true;
-        }
-        if matches!(node, Node::Cos(_)) {
-            uses_trig.1 = true;
-        }
         // Printed size (leaves) of the node inline, bound operands counting one.
         let own: usize = match node {
             Node::Const(_) | Node::Sym(_) | Node::Var(_) => 1,
@@ -314,7 +320,8 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
         if matches!(node, Node::Const(_) | Node::Sym(_) | Node::Var(_)) {
             continue; // already named
         }
-        let used = uses.get(&id).copied().unwrap_or(0);
+        let operand_uses = uses.get(&id).copied().unwrap_or(0);
+        let used = operand_uses + output_uses.get(&id).copied().unwrap_or(0);
         // A small constant expression stays inline, so the reader sees the formula and the
         // compiler folds it; a large one used twice is bound once, or printing it at every use
         // would grow the code exponentially (the tail's coefficients for several passive joints).
@@ -322,7 +329,7 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
             continue;
         }
         let trig = matches!(node, Node::Sin(_) | Node::Cos(_));
-        if !trig && used < 2 {
+        if !trig && (used < 2 || (operand_uses == 0 && own <= SMALL_OUTPUT)) {
             continue;
         }
         let mut name = match node {
@@ -351,11 +358,10 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
             name = format!("t{temp}");
             taken.insert(name.clone());
         }
-        let (e, _) = p.node(id);
-        let nm = ident(&name);
-        lets.extend(quote!(let #nm = #e;));
-        p.bound.insert(id, nm);
+        p.bound.insert(id, ident(&name));
+        order.push(id);
     }
+    let (lets, trig_fns) = bindings(&p, &order);
     let outs: Vec<TokenStream> = f.outputs.iter().map(|&o| p.expr(o).0).collect();
     let result = match f.result {
         Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
@@ -365,17 +371,15 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
             quote!([#(#rows),*])
         }
     };
-    let trig_use = match uses_trig {
-        (true, true) => quote!(
-            use ::flatarm::math::{cos, sin};
-        ),
-        (true, false) => quote!(
-            use ::flatarm::math::sin;
-        ),
-        (false, true) => quote!(
-            use ::flatarm::math::cos;
-        ),
-        (false, false) => quote!(),
+    let trig_use = if trig_fns.is_empty() {
+        quote!()
+    } else {
+        let names = trig_fns.iter().map(|f| ident(f));
+        if trig_fns.len() == 1 {
+            quote!(use ::flatarm::math::#(#names)*;)
+        } else {
+            quote!(use ::flatarm::math::{#(#names),*};)
+        }
     };
     // Destructure the arguments, naming only the entries that are used.
     let used: std::collections::HashSet<Id> = reach.iter().copied().collect();
@@ -415,6 +419,106 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
     quote!(#trig_use #binds #lets #result)
 }
 
+/// The `let` statements for the bound nodes `order` (in creation order), and the trigonometric
+/// functions they call (sorted). The sine and cosine of one angle are one `sin_cos` call; with
+/// [`TRIG_BATCH`] angles or more, all of them are one `sin_cos_all` call, placed after the bindings
+/// its angles need.
+fn bindings(p: &Printer<'_>, order: &[Id]) -> (TokenStream, Vec<&'static str>) {
+    let g = p.g;
+    // The angles, in order of first use, with their bound sine and cosine.
+    let mut angles: Vec<(Id, [Option<Id>; 2])> = Vec::new();
+    for &id in order {
+        let (x, slot) = match g.node(id) {
+            Node::Sin(x) => (*x, 0),
+            Node::Cos(x) => (*x, 1),
+            _ => continue,
+        };
+        match angles.iter_mut().find(|(a, _)| *a == x) {
+            Some((_, sc)) => sc[slot] = Some(id),
+            None => {
+                let mut sc = [None, None];
+                sc[slot] = Some(id);
+                angles.push((x, sc));
+            }
+        }
+    }
+    // Batch only angles that do not themselves depend on a sine or cosine.
+    let angle_ids: Vec<Id> = angles.iter().map(|(a, _)| *a).collect();
+    let ancestors: std::collections::HashSet<Id> = g.reachable(&angle_ids).into_iter().collect();
+    let nested = ancestors
+        .iter()
+        .any(|&a| matches!(g.node(a), Node::Sin(_) | Node::Cos(_)));
+    let batch = angles.len() >= TRIG_BATCH && !nested;
+    let name = |id: Option<Id>| match id.and_then(|i| p.bound.get(&i)) {
+        Some(nm) => quote!(#nm),
+        None => quote!(_),
+    };
+    let mut lets = TokenStream::new();
+    let mut fns: Vec<&'static str> = Vec::new();
+    let emit = |lets: &mut TokenStream, id: Id| {
+        let nm = &p.bound[&id];
+        let (e, _) = p.node(id);
+        lets.extend(quote!(let #nm = #e;));
+    };
+    if batch {
+        // The angles' own bindings first (creation order keeps them topological), then the one
+        // call, then everything else.
+        for &id in order.iter().filter(|id| ancestors.contains(id)) {
+            emit(&mut lets, id);
+        }
+        let pats = angles.iter().map(|(_, [s, c])| {
+            let (s, c) = (name(*s), name(*c));
+            quote!([#s, #c])
+        });
+        let args = angles.iter().map(|(a, _)| p.expr(*a).0);
+        lets.extend(quote!(let [#(#pats),*] = sin_cos_all([#(#args),*]);));
+        fns.push("sin_cos_all");
+        for &id in order.iter().filter(|id| !ancestors.contains(id)) {
+            if !matches!(g.node(id), Node::Sin(_) | Node::Cos(_)) {
+                emit(&mut lets, id);
+            }
+        }
+    } else {
+        let mut done = std::collections::HashSet::new();
+        for &id in order {
+            if done.contains(&id) {
+                continue;
+            }
+            let pair = match g.node(id) {
+                Node::Sin(x) | Node::Cos(x) => {
+                    angles.iter().find(|(a, _)| a == x).map(|(_, sc)| *sc)
+                }
+                _ => None,
+            };
+            match pair {
+                Some([Some(s), Some(c)]) => {
+                    let (sn, cn) = (name(Some(s)), name(Some(c)));
+                    let a = match g.node(s) {
+                        Node::Sin(x) => p.expr(*x).0,
+                        _ => quote!(0.0),
+                    };
+                    lets.extend(quote!(let (#sn, #cn) = sin_cos(#a);));
+                    done.insert(s);
+                    done.insert(c);
+                    fns.push("sin_cos");
+                }
+                Some(_) => {
+                    emit(&mut lets, id);
+                    fns.push(if matches!(g.node(id), Node::Sin(_)) {
+                        "sin"
+                    } else {
+                        "cos"
+                    });
+                }
+                None => emit(&mut lets, id),
+            }
+        }
+    }
+    fns.sort_unstable();
+    fns.dedup();
+    (lets, fns)
+}
+
 pub(crate) fn ty(shape: Shape) -> TokenStream {
     match shape {
         Shape::Scalar => quote!(f64),
@@ -428,7 +532,6 @@ pub(crate) fn ty(shape: Shape) -> TokenStream {
         }
     }
 }
-
 
 #[cfg(test)]
 mod tests {

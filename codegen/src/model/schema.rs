@@ -4,7 +4,6 @@ use serde::Deserialize;
 
 use crate::error::{Diagnostic, Error};
 
-
 use super::Plane;
 
 #[derive(Debug, Deserialize)]
@@ -167,4 +166,3 @@ fn shorten_quotes(msg: &str) -> String {
     }
     out
 }
-

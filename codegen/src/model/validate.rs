@@ -40,7 +40,10 @@ fn check(c: &mut Collector, path: &str, field: Field, value: f64) {
 }
 
 fn check_name(c: &mut Collector, name: &str) {
-    let name_ok = name.chars().next().is_some_and(|ch| ch.is_ascii_alphabetic())
+    let name_ok = name
+        .chars()
+        .next()
+        .is_some_and(|ch| ch.is_ascii_alphabetic())
         && name
             .chars()
             .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
@@ -102,7 +105,10 @@ fn links(c: &mut Collector, raw: &[LinkFile]) -> Vec<Link> {
         .iter()
         .take(MAX_LINKS)
         .map(|l| {
-            let (cm, cd) = l.counterweight.as_ref().map_or((0.0, 0.0), |cw| (cw.mass, cw.distance));
+            let (cm, cd) = l
+                .counterweight
+                .as_ref()
+                .map_or((0.0, 0.0), |cw| (cw.mass, cw.distance));
             Link {
                 mass: l.mass,
                 inertia: l.inertia,
@@ -143,7 +149,10 @@ fn passive_joints(c: &mut Collector, raw: &[PassiveFile], n: usize) -> Vec<Passi
             if let ParamError::Invalid { field, .. } = e
                 && let Some(r) = e.requirement()
             {
-                c.push(format!("passive_joints[{i}].{}", field.key()), r.to_string());
+                c.push(
+                    format!("passive_joints[{i}].{}", field.key()),
+                    r.to_string(),
+                );
             }
         }
     }
@@ -182,7 +191,11 @@ fn joint_order(c: &mut Collector, got: &[usize], n: usize) {
     } else if let Some(&j) = got.iter().find(|&&j| j < 1 || j > n) {
         format!("joint {j} does not exist: the arm has joints 1..={n}")
     } else if sorted != want {
-        let bad = sorted.iter().find(|j| !want.contains(j)).copied().unwrap_or(0);
+        let bad = sorted
+            .iter()
+            .find(|j| !want.contains(j))
+            .copied()
+            .unwrap_or(0);
         format!(
             "joint {bad} of {n} cannot be passive while a later joint has a motor: the passive \
              joints must end the chain (with {p} passive {joints}: {want:?})"
@@ -197,14 +210,24 @@ fn joint_order(c: &mut Collector, got: &[usize], n: usize) {
 
 fn motion(c: &mut Collector, m: &MotionFile, n: usize, p: usize) {
     if !(m.time.is_finite() && m.time > 0.0) {
-        let finite = if m.time.is_finite() { "" } else { "a finite number " };
-        c.push("motion.time", format!("must be {finite}> 0 s (got {})", m.time));
+        let finite = if m.time.is_finite() {
+            ""
+        } else {
+            "a finite number "
+        };
+        c.push(
+            "motion.time",
+            format!("must be {finite}> 0 s (got {})", m.time),
+        );
     }
     for (what, v) in [("from", &m.from), ("to", &m.to)] {
         if v.len() != n {
             c.push(
                 format!("motion.{what}"),
-                format!("needs {n} joint angles in degrees, one per joint (got {})", v.len()),
+                format!(
+                    "needs {n} joint angles in degrees, one per joint (got {})",
+                    v.len()
+                ),
             );
             continue;
         }
@@ -249,7 +272,12 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
     check_name(&mut c, &raw.name);
     let gravity = gravity(&mut c, raw.plane, raw.gravity);
     let tolerance = raw.balance_tolerance.unwrap_or(DEFAULT_BALANCE_TOLERANCE);
-    check(&mut c, "balance_tolerance", Field::BalanceTolerance, tolerance);
+    check(
+        &mut c,
+        "balance_tolerance",
+        Field::BalanceTolerance,
+        tolerance,
+    );
     let links = links(&mut c, &raw.links);
     let passive = passive_joints(&mut c, &raw.passive_joints, raw.links.len());
     if let Some(m) = &raw.motion {
