@@ -1,27 +1,36 @@
-//! Generated straight-line code against the generic numeric Newton-Euler reference.
+//! Generated straight-line code against the best generic recursion that does not allocate.
 //!
-//!     CARGO_TARGET_DIR=/work/target-c cargo bench --bench dynamics
+//!     cargo bench --bench dynamics
 //!
-//! Groups (criterion 0.8, `default-features = false`):
+//! The generic code is `benches/generic/mod.rs`: a planar recursive Newton-Euler (RNEA) and
+//! composite-rigid-body algorithm (CRBA) over per-link rigid-body parameters, with fixed-capacity
+//! arrays and a caller-provided output, for any arm. Groups (criterion 0.8,
+//! `default-features = false`), for n = 2, 4, 8, 16, 32, 64 (`Paper2dof`, `Paper4dof` and the
+//! benchmark arms of `benches/robots/`):
 //! - `motor_torques`: `Robot::motor_torques_first_order(&y1, &proximal)` against the generic path
 //!   that computes the same motor torques from the same flat outputs: the joint states from
-//!   `Robot::joints_from_flat_first_order`, then `reference::inverse_dynamics` (its first `n - p`
-//!   torques), for n = 2, 4, 8, 16 (the targets are for the 4-DOF, `Paper4dof`).
-//!   `generic_rne_only` times the inverse dynamics alone on precomputed joint states.
-//! - `mass_matrix`, `coriolis`, `gravity`: generated `M(q)`, `b(q, qd)`, `g(q)` against
-//!   `reference::mass_matrix`, `coriolis`, `gravity` for n = 2, 4, 8, 16 (all horizontal, so the
-//!   generated `g` is a constant zero), plus gravity for the vertical 3-DOF, where it is not.
+//!   `Robot::joints_from_flat_first_order`, then the generic RNEA (its first `n - p` torques).
+//!   `generic_rne_only` times the RNEA alone on precomputed joint states, `generic_fast_trig` the
+//!   RNEA with flatarm's `sin_cos` instead of the platform's (how much of the difference is the
+//!   trigonometry).
+//! - `mass_matrix`, `coriolis`, `gravity`: generated `M(q)`, `b(q, qd)`, `g(q)` against the
+//!   generic CRBA, the RNEA with `qdd = 0` and no gravity, and the RNEA with `qd = qdd = 0` (all
+//!   the benchmark arms are horizontal, so the generated `g` is a constant zero), plus gravity
+//!   for the vertical 3-DOF, where it is not.
 //!
 //! Every iteration evaluates a batch of [`BATCH`] different states (a smooth flat trajectory for
 //! the torques, random states for M, b, g), so criterion's times are per batch; the tables printed
 //! at the end divide by the batch and give nanoseconds per sample, the ratio generated/generic
 //! and the growth exponent in n, once with criterion's slope estimate and once with the fastest
-//! sample. Before timing, every generated result is checked against the generic one on the same
-//! states (like with like).
+//! sample. Before timing, every generated result is checked against the generic one, and the
+//! generic one against `flatarm::reference` (the independent, allocating Newton-Euler), on the
+//! same states (like with like).
 //!
 //! Times are this thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: the machine's two
 //! cores are shared with other builds, and wall time then counts the slices spent descheduled
 //! (run-to-run differences of 2.5x were seen). `FLATARM_BENCH_WALL=1` switches to wall time.
+
+mod generic;
 
 use std::collections::BTreeMap;
 use std::hint::black_box;
@@ -36,6 +45,11 @@ flatarm::flat_robot!("robots/4dof.yaml");
 flatarm::flat_robot!("robots/3dof_vertical.yaml");
 flatarm::flat_robot!("benches/robots/8dof.yaml");
 flatarm::flat_robot!("benches/robots/16dof.yaml");
+flatarm::flat_robot!("benches/robots/32dof.yaml");
+flatarm::flat_robot!("benches/robots/64dof.yaml");
+
+/// The sizes, in table order.
+const SIZES: [usize; 6] = [2, 4, 8, 16, 32, 64];
 
 /// States per iteration.
 const BATCH: usize = 64;
@@ -253,12 +267,15 @@ fn close(a: f64, b: f64, scale: f64) -> bool {
 // Benchmarks.
 
 /// Checks, then benchmarks, the first-order motor torques of one generated robot type against
-/// the generic path: joint states from the flat outputs, then the reference inverse dynamics.
+/// the generic path: joint states from the flat outputs, then the generic RNEA.
 macro_rules! motor_torques_for {
     ($c:expr, $ty:ident, $n:literal) => {{
         const N: usize = $n;
         const P: usize = $ty::MOTORS - 1;
         let spec = $ty.spec();
+        let arm = generic::Arm::new(&spec, generic::Trig::Std);
+        let fast = generic::Arm::new(&spec, generic::Trig::Flatarm);
+        let mut scratch = generic::Scratch::new();
         let flat = flat_states::<P>();
         let joints: Vec<([f64; N], [f64; N], [f64; N])> = flat
             .iter()
@@ -268,21 +285,30 @@ macro_rules! motor_torques_for {
             })
             .collect();
 
-        // Like with like: the generic path gives the same motor torques.
+        // Like with like: the generic path gives the same motor torques, and so does the
+        // reference.
         for ((y1, prox), (q, qd, qdd)) in flat.iter().zip(&joints) {
             let gen_tau = $ty::motor_torques_first_order(y1, prox);
-            let mut tau = [0.0; N];
-            reference::inverse_dynamics(&spec, q, qd, qdd, &mut tau);
-            let scale = tau.iter().fold(1e-6_f64, |m, x| m.max(x.abs()));
+            let (mut tau, mut tau_fast, mut tau_ref) = ([0.0; N], [0.0; N], [0.0; N]);
+            arm.rnea(q, qd, qdd, true, &mut tau, &mut scratch);
+            fast.rnea(q, qd, qdd, true, &mut tau_fast, &mut scratch);
+            reference::inverse_dynamics(&spec, q, qd, qdd, &mut tau_ref);
+            let scale = tau_ref.iter().fold(1e-6_f64, |m, x| m.max(x.abs()));
             for i in 0..$ty::MOTORS {
-                assert!(
-                    close(gen_tau[i], tau[i], scale),
-                    "{} tau_{}: generated {} vs generic {}",
-                    stringify!($ty),
-                    i + 1,
-                    gen_tau[i],
-                    tau[i]
-                );
+                for (who, x) in [
+                    ("generic", tau[i]),
+                    ("generic, fast trig", tau_fast[i]),
+                    ("reference", tau_ref[i]),
+                ] {
+                    assert!(
+                        close(gen_tau[i], x, scale),
+                        "{} tau_{}: generated {} vs {who} {}",
+                        stringify!($ty),
+                        i + 1,
+                        gen_tau[i],
+                        x
+                    );
+                }
             }
         }
 
@@ -294,20 +320,30 @@ macro_rules! motor_torques_for {
             }
         });
         bench(&mut g, "generic", &param, || {
-            let spec = black_box(&spec);
+            let arm = black_box(&arm);
             for (y1, prox) in black_box(&flat[..]) {
                 let j = $ty::joints_from_flat_first_order(y1, prox);
                 let (q, qd, qdd) = (j.map(|r| r[0]), j.map(|r| r[1]), j.map(|r| r[2]));
                 let mut tau = [0.0; N];
-                reference::inverse_dynamics(spec, &q, &qd, &qdd, &mut tau);
+                arm.rnea(&q, &qd, &qdd, true, &mut tau, &mut scratch);
                 black_box(&tau[..$ty::MOTORS]);
             }
         });
         bench(&mut g, "generic_rne_only", &param, || {
-            let spec = black_box(&spec);
+            let arm = black_box(&arm);
             for (q, qd, qdd) in black_box(&joints[..]) {
                 let mut tau = [0.0; N];
-                reference::inverse_dynamics(spec, q, qd, qdd, &mut tau);
+                arm.rnea(q, qd, qdd, true, &mut tau, &mut scratch);
+                black_box(&tau[..$ty::MOTORS]);
+            }
+        });
+        bench(&mut g, "generic_fast_trig", &param, || {
+            let fast = black_box(&fast);
+            for (y1, prox) in black_box(&flat[..]) {
+                let j = $ty::joints_from_flat_first_order(y1, prox);
+                let (q, qd, qdd) = (j.map(|r| r[0]), j.map(|r| r[1]), j.map(|r| r[2]));
+                let mut tau = [0.0; N];
+                fast.rnea(&q, &qd, &qdd, true, &mut tau, &mut scratch);
                 black_box(&tau[..$ty::MOTORS]);
             }
         });
@@ -320,44 +356,66 @@ fn motor_torques(c: &mut Criterion) {
     motor_torques_for!(c, Paper4dof, 4);
     motor_torques_for!(c, Bench8dof, 8);
     motor_torques_for!(c, Bench16dof, 16);
+    motor_torques_for!(c, Bench32dof, 32);
+    motor_torques_for!(c, Bench64dof, 64);
 }
 
-/// Checks, then benchmarks, M, b and g of one generated robot type against the reference.
+/// Checks, then benchmarks, M, b and g of one generated robot type against the generic code
+/// (checked in turn against the reference).
 macro_rules! dynamics_for {
     ($c:expr, $ty:ident, $n:literal, $what:expr) => {{
+        const N: usize = $n;
         let spec = $ty.spec();
-        let states = joint_states::<$n>(0x5eed + $n);
+        let arm = generic::Arm::new(&spec, generic::Trig::Std);
+        let mut scratch = generic::Scratch::new();
+        let states = joint_states::<N>(0x5eed + $n);
         let what: &[&str] = $what;
-        let mut m = vec![0.0; $n * $n];
-        let mut v = vec![0.0; $n];
+        let zero = [0.0; N];
+        let mut m = vec![0.0; N * N];
+        let mut m_ref = vec![0.0; N * N];
+        let mut v = [0.0; N];
+        let mut v_ref = [0.0; N];
         for (q, qd) in &states {
             let gm = $ty::mass_matrix(q);
-            reference::mass_matrix(&spec, q, &mut m);
-            let scale = m.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
-            for i in 0..$n * $n {
-                assert!(
-                    close(gm.as_flattened()[i], m[i], scale),
-                    "{} M[{i}]",
-                    stringify!($ty)
-                );
+            arm.crba(q, &mut m, &mut scratch);
+            reference::mass_matrix(&spec, q, &mut m_ref);
+            let scale = m_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
+            for i in 0..N * N {
+                for (who, x) in [("generic", m[i]), ("reference", m_ref[i])] {
+                    assert!(
+                        close(gm.as_flattened()[i], x, scale),
+                        "{} M[{i}]: generated {} vs {who} {x}",
+                        stringify!($ty),
+                        gm.as_flattened()[i]
+                    );
+                }
             }
             let gb = $ty::coriolis(q, qd);
-            reference::coriolis(&spec, q, qd, &mut v);
-            let scale = v.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
-            for i in 0..$n {
-                assert!(
-                    close(gb[i], v[i], scale),
-                    "{} b[{i}]: generated {} generic {} at q {q:?} qd {qd:?}",
-                    stringify!($ty),
-                    gb[i],
-                    v[i]
-                );
+            arm.rnea(q, qd, &zero, false, &mut v, &mut scratch);
+            reference::coriolis(&spec, q, qd, &mut v_ref);
+            let scale = v_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
+            for i in 0..N {
+                for (who, x) in [("generic", v[i]), ("reference", v_ref[i])] {
+                    assert!(
+                        close(gb[i], x, scale),
+                        "{} b[{i}]: generated {} vs {who} {x} at q {q:?} qd {qd:?}",
+                        stringify!($ty),
+                        gb[i]
+                    );
+                }
             }
             let gg = $ty::gravity(q);
-            reference::gravity(&spec, q, &mut v);
-            let scale = v.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
-            for i in 0..$n {
-                assert!(close(gg[i], v[i], scale), "{} g[{i}]", stringify!($ty));
+            arm.rnea(q, &zero, &zero, true, &mut v, &mut scratch);
+            reference::gravity(&spec, q, &mut v_ref);
+            let scale = v_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
+            for i in 0..N {
+                for (who, x) in [("generic", v[i]), ("reference", v_ref[i])] {
+                    assert!(
+                        close(gg[i], x, scale),
+                        "{} g[{i}] vs {who}",
+                        stringify!($ty)
+                    );
+                }
             }
         }
         let param = if $ty::GRAVITY == 0.0 {
@@ -369,13 +427,13 @@ macro_rules! dynamics_for {
             let mut g = group($c, "mass_matrix");
             bench(&mut g, "generated", &param, || {
                 for (q, _) in black_box(&states[..]) {
-                    black_box($ty::mass_matrix(q));
+                    black_box(&$ty::mass_matrix(q));
                 }
             });
             bench(&mut g, "generic", &param, || {
-                let spec = black_box(&spec);
+                let arm = black_box(&arm);
                 for (q, _) in black_box(&states[..]) {
-                    reference::mass_matrix(spec, q, &mut m);
+                    arm.crba(q, &mut m, &mut scratch);
                     black_box(&mut m);
                 }
             });
@@ -389,9 +447,9 @@ macro_rules! dynamics_for {
                 }
             });
             bench(&mut g, "generic", &param, || {
-                let spec = black_box(&spec);
+                let arm = black_box(&arm);
                 for (q, qd) in black_box(&states[..]) {
-                    reference::coriolis(spec, q, qd, &mut v);
+                    arm.rnea(q, qd, &zero, false, &mut v, &mut scratch);
                     black_box(&mut v);
                 }
             });
@@ -405,9 +463,9 @@ macro_rules! dynamics_for {
                 }
             });
             bench(&mut g, "generic", &param, || {
-                let spec = black_box(&spec);
+                let arm = black_box(&arm);
                 for (q, _) in black_box(&states[..]) {
-                    reference::gravity(spec, q, &mut v);
+                    arm.rnea(q, &zero, &zero, true, &mut v, &mut scratch);
                     black_box(&mut v);
                 }
             });
@@ -423,6 +481,8 @@ fn dynamics(c: &mut Criterion) {
     dynamics_for!(c, Paper4dof, 4, ALL);
     dynamics_for!(c, Bench8dof, 8, ALL);
     dynamics_for!(c, Bench16dof, 16, ALL);
+    dynamics_for!(c, Bench32dof, 32, ALL);
+    dynamics_for!(c, Bench64dof, 64, ALL);
     dynamics_for!(c, Vertical3dof, 3, &["gravity"]);
 }
 
@@ -468,56 +528,92 @@ fn summary(estimator: Estimator) {
             if t < 30.0 { "met" } else { "MISSED" }
         );
     }
-    for f in ["motor_torques", "mass_matrix", "coriolis", "gravity"] {
+    let targets = [
+        ("motor_torques", 3.0),
+        ("mass_matrix", 2.0),
+        ("coriolis", 3.0),
+        ("gravity", 0.0),
+    ];
+    for (f, target) in targets {
         println!();
-        println!("| {f} | n = 2 | n = 4 | n = 8 | n = 16 | growth 4 -> 16 | growth 8 -> 16 |");
-        println!("|---|---:|---:|---:|---:|---:|---:|");
-        let ns = [2, 4, 8, 16];
-        let row = |who: &str| ns.map(|n| ns_per_sample(&format!("{f}/{who}/{n}")));
+        let head: Vec<String> = SIZES.iter().map(|n| format!("n = {n}")).collect();
+        println!(
+            "| {f} | {} | growth 4 -> 16 | growth 16 -> 64 |",
+            head.join(" | ")
+        );
+        println!("|---|{}---:|---:|", "---:|".repeat(SIZES.len()));
+        let row = |who: &str| SIZES.map(|n| ns_per_sample(&format!("{f}/{who}/{n}")));
         let (generated, generic) = (row("generated"), row("generic"));
-        let growth = |v: &[Option<f64>; 4], i: usize, j: usize| match (v[i], v[j]) {
+        let growth = |v: &[Option<f64>; 6], i: usize, j: usize| match (v[i], v[j]) {
             (Some(a), Some(b)) if a > 0.0 => {
-                format!("n^{:.2}", (b / a).ln() / (ns[j] as f64 / ns[i] as f64).ln())
+                format!(
+                    "n^{:.2}",
+                    (b / a).ln() / (SIZES[j] as f64 / SIZES[i] as f64).ln()
+                )
             }
             _ => "-".into(),
         };
-        let line = |label: &str, v: &[Option<f64>; 4]| {
+        let line = |label: &str, v: &[Option<f64>; 6]| {
+            let cells: Vec<String> = v.iter().map(|x| fmt_ns(*x)).collect();
             println!(
-                "| {label} | {} | {} | {} | {} | {} | {} |",
-                fmt_ns(v[0]),
-                fmt_ns(v[1]),
-                fmt_ns(v[2]),
-                fmt_ns(v[3]),
+                "| {label} | {} | {} | {} |",
+                cells.join(" | "),
                 growth(v, 1, 3),
-                growth(v, 2, 3)
+                growth(v, 3, 5)
             )
         };
         line("generated", &generated);
         line("generic", &generic);
         if f == "motor_torques" {
-            line("generic (RNE only)", &row("generic_rne_only"));
+            line("generic (RNEA only)", &row("generic_rne_only"));
+            line("generic (flatarm sin_cos)", &row("generic_fast_trig"));
         }
-        let ratios: Vec<String> = (0..4)
+        let speedups: Vec<String> = (0..SIZES.len())
             .map(|i| match (generated[i], generic[i]) {
-                (Some(a), Some(b)) => format!("{:.3}", a / b),
+                (Some(a), Some(b)) => format!("{:.1}x", b / a),
                 _ => "-".into(),
             })
             .collect();
         println!(
-            "| ratio | {} | {} | {} | {} | | |",
-            ratios[0], ratios[1], ratios[2], ratios[3]
+            "| speed-up (generic / generated) | {} | | |",
+            speedups.join(" | ")
         );
+        if target > 0.0 {
+            let missed: Vec<String> = (0..SIZES.len())
+                .filter_map(|i| match (generated[i], generic[i]) {
+                    (Some(a), Some(b)) if b / a < target => Some(format!("n = {}", SIZES[i])),
+                    _ => None,
+                })
+                .collect();
+            println!(
+                "target >= {target}x faster at every n: {}",
+                if missed.is_empty() {
+                    "met".to_string()
+                } else {
+                    format!("MISSED at {}", missed.join(", "))
+                }
+            );
+        }
+        if f == "motor_torques" {
+            if let (Some(a), Some(b)) = (generated[3], generated[5]) {
+                let e = (b / a).ln() / 4f64.ln();
+                println!(
+                    "target: torque cost growing no faster than n^1.2 from 16 to 64: {} (n^{e:.2})",
+                    if e <= 1.2 { "met" } else { "MISSED" }
+                );
+            }
+        }
         if f == "gravity" {
             let (a, b) = (
                 ns_per_sample("gravity/generated/3v"),
                 ns_per_sample("gravity/generic/3v"),
             );
             println!(
-                "| vertical 3-DOF: generated {} generic {} ratio {} | | | | | | |",
+                "vertical 3-DOF: generated {} generic {} speed-up {}",
                 fmt_ns(a),
                 fmt_ns(b),
                 a.zip(b)
-                    .map_or("-".into(), |(a, b)| format!("{:.3}", a / b))
+                    .map_or("-".into(), |(a, b)| format!("{:.1}x", b / a))
             );
         }
     }

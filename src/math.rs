@@ -43,13 +43,15 @@ pub fn sqrt(x: f64) -> f64 {
     }
 }
 
-/// Sine and cosine of `x` together: one argument reduction and two short polynomials, without
-/// branches for `|x| < 1e5` (the platform's `sin` and `cos` beyond, and for NaN and infinities).
+/// Sine and cosine of `x` together: one argument reduction, a table and two short
+/// polynomials, without branches for `|x| < 1e5` (the platform's `sin` and `cos` beyond, and for
+/// NaN and infinities).
 ///
-/// The reduction is Cody and Waite's, `r = x - k pi/2` with `pi/2` in two parts (exact products
-/// for `|k| < 2^17`); the polynomials are fdlibm's kernels on `|r| <= pi/4`; the quadrant `k mod
-/// 4` swaps and negates the results through their bits. Absolute error below 2.3e-16 (see the
-/// tests), against about 1.1e-16 for the platform's functions.
+/// `x = k pi/32 + r` with `|r| <= pi/64` (Cody and Waite's reduction, `pi/32` in two parts so that
+/// `k pi/32` is exact for `|k| < 2^20`); `sin x = S_k + (S_k (cos r - 1) + C_k sin r)` and `cos x =
+/// C_k + (C_k (cos r - 1) - S_k sin r)` with `(S_k, C_k) = (sin, cos)(k pi/32)` from a table of 64
+/// and Taylor polynomials of degree 7 and 8 in `r` (truncation below 5e-18). Absolute error
+/// within 2.3e-16 of the platform's functions (see the tests).
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if in_fast_range(x) {
@@ -86,49 +88,100 @@ fn in_fast_range(x: f64) -> bool {
     f64::from_bits(x.to_bits() & !(1 << 63)) < 1.0e5
 }
 
+/// `(sin, cos)(j pi/32)` for `j = 0..64`, each the nearest double to the exact value.
+#[allow(clippy::approx_constant)]
+const TABLE: [[f64; 2]; 64] = [
+    [0.0, 1.0],
+    [0.0980171403295606, 0.9951847266721969],
+    [0.19509032201612828, 0.9807852804032304],
+    [0.2902846772544624, 0.9569403357322088],
+    [0.3826834323650898, 0.9238795325112867],
+    [0.47139673682599764, 0.881921264348355],
+    [0.5555702330196022, 0.8314696123025452],
+    [0.6343932841636455, 0.773010453362737],
+    [0.7071067811865476, 0.7071067811865476],
+    [0.773010453362737, 0.6343932841636455],
+    [0.8314696123025452, 0.5555702330196022],
+    [0.881921264348355, 0.47139673682599764],
+    [0.9238795325112867, 0.3826834323650898],
+    [0.9569403357322088, 0.2902846772544624],
+    [0.9807852804032304, 0.19509032201612828],
+    [0.9951847266721969, 0.0980171403295606],
+    [1.0, -1.891501989729776e-58],
+    [0.9951847266721969, -0.0980171403295606],
+    [0.9807852804032304, -0.19509032201612828],
+    [0.9569403357322088, -0.2902846772544624],
+    [0.9238795325112867, -0.3826834323650898],
+    [0.881921264348355, -0.47139673682599764],
+    [0.8314696123025452, -0.5555702330196022],
+    [0.773010453362737, -0.6343932841636455],
+    [0.7071067811865476, -0.7071067811865476],
+    [0.6343932841636455, -0.773010453362737],
+    [0.5555702330196022, -0.8314696123025452],
+    [0.47139673682599764, -0.881921264348355],
+    [0.3826834323650898, -0.9238795325112867],
+    [0.2902846772544624, -0.9569403357322088],
+    [0.19509032201612828, -0.9807852804032304],
+    [0.0980171403295606, -0.9951847266721969],
+    [1.052539246779336e-56, -1.0],
+    [-0.0980171403295606, -0.9951847266721969],
+    [-0.19509032201612828, -0.9807852804032304],
+    [-0.2902846772544624, -0.9569403357322088],
+    [-0.3826834323650898, -0.9238795325112867],
+    [-0.47139673682599764, -0.881921264348355],
+    [-0.5555702330196022, -0.8314696123025452],
+    [-0.6343932841636455, -0.773010453362737],
+    [-0.7071067811865476, -0.7071067811865476],
+    [-0.773010453362737, -0.6343932841636455],
+    [-0.8314696123025452, -0.5555702330196022],
+    [-0.881921264348355, -0.47139673682599764],
+    [-0.9238795325112867, -0.3826834323650898],
+    [-0.9569403357322088, -0.2902846772544624],
+    [-0.9807852804032304, -0.19509032201612828],
+    [-0.9951847266721969, -0.0980171403295606],
+    [-1.0, -2.0290576351673615e-58],
+    [-0.9951847266721969, 0.0980171403295606],
+    [-0.9807852804032304, 0.19509032201612828],
+    [-0.9569403357322088, 0.2902846772544624],
+    [-0.9238795325112867, 0.3826834323650898],
+    [-0.881921264348355, 0.47139673682599764],
+    [-0.8314696123025452, 0.5555702330196022],
+    [-0.773010453362737, 0.6343932841636455],
+    [-0.7071067811865476, 0.7071067811865476],
+    [-0.6343932841636455, 0.773010453362737],
+    [-0.5555702330196022, 0.8314696123025452],
+    [-0.47139673682599764, 0.881921264348355],
+    [-0.3826834323650898, 0.9238795325112867],
+    [-0.2902846772544624, 0.9569403357322088],
+    [-0.19509032201612828, 0.9807852804032304],
+    [-0.0980171403295606, 0.9951847266721969],
+];
+
 /// `(sin x, cos x)` for `|x| < 1e5`, branch-free (garbage, never a panic, elsewhere).
 #[inline(always)]
-#[allow(clippy::excessive_precision)]
 fn kernel(x: f64) -> (f64, f64) {
-    // fdlibm (k_sin.c, k_cos.c, e_rem_pio2.c), Copyright (C) 1993 by Sun Microsystems, Inc.:
-    // "Permission to use, copy, modify, and distribute this software is freely granted, provided
-    // that this notice is preserved."
-    const S1: f64 = -1.66666666666666324348e-01;
-    const S2: f64 = 8.33333333332248946124e-03;
-    const S3: f64 = -1.98412698298579493134e-04;
-    const S4: f64 = 2.75573137070700676789e-06;
-    const S5: f64 = -2.50507602534068634195e-08;
-    const S6: f64 = 1.58969099521155010221e-10;
-    const C1: f64 = 4.16666666666666019037e-02;
-    const C2: f64 = -1.38888888888741095749e-03;
-    const C3: f64 = 2.48015872894767294178e-05;
-    const C4: f64 = -2.75573143513906633035e-07;
-    const C5: f64 = 2.08757232129817482790e-09;
-    const C6: f64 = -1.13596475577881948265e-11;
-    /// The first 33 bits of pi/2, and pi/2 - PIO2_1.
-    const PIO2_1: f64 = 1.57079632673412561417e+00;
-    const PIO2_1T: f64 = 6.07710050650619224932e-11;
-    const INVPIO2: f64 = 6.36619772367581382433e-01;
-    /// Adding and subtracting 1.5 * 2^52 rounds to the nearest integer, whose low bits then
-    /// sit in the low bits of the sum.
+    /// `32 / pi`.
+    const INV: f64 = 10.185916357881302;
+    /// The first 33 bits of `pi/32`, and `pi/32` less them.
+    const PI32_HI: f64 = 0.09817477042088285;
+    const PI32_LO: f64 = 3.79818781656637e-12;
+    /// Adding and subtracting 1.5 * 2^52 rounds to the nearest integer, whose low bits then sit
+    /// in the low bits of the sum.
     const TOINT: f64 = 1.5 / f64::EPSILON;
-    let t = x * INVPIO2 + TOINT;
+    let t = x * INV + TOINT;
     let k = t - TOINT;
-    let quadrant = t.to_bits();
-    let r = (x - k * PIO2_1) - k * PIO2_1T;
+    let r = (x - k * PI32_HI) - k * PI32_LO;
     let z = r * r;
-    let s = r + z * r * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
-    let w = z * z;
-    let rc = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let one_hz = 1.0 - hz;
-    let c = one_hz + (((1.0 - one_hz) - hz) + z * rc);
-    // Quadrant k mod 4: (s, c), (c, -s), (-s, -c), (-c, s).
-    let swap = 0u64.wrapping_sub(quadrant & 1);
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let sin_bits = ((sb & !swap) | (cb & swap)) ^ ((quadrant & 2) << 62);
-    let cos_bits = ((cb & !swap) | (sb & swap)) ^ ((quadrant.wrapping_add(1) & 2) << 62);
-    (f64::from_bits(sin_bits), f64::from_bits(cos_bits))
+    let sin_r = r + r * z * (-1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0)));
+    let cos_r_1 = z * (-0.5 + z * (1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0))));
+    let [sk, ck] = match TABLE.get((t.to_bits() & 63) as usize) {
+        Some(v) => *v,
+        None => [0.0, 1.0],
+    };
+    (
+        sk + (sk * cos_r_1 + ck * sin_r),
+        ck + (ck * cos_r_1 - sk * sin_r),
+    )
 }
 
 /// Copies `src` into a fixed-size array, zero-filling what `src` lacks: the slice-to-array step of
@@ -186,6 +239,15 @@ mod tests {
         };
         for i in -200_000..=200_000 {
             check(i as f64 * 1.0e-3 * core::f64::consts::E);
+        }
+        for i in -100_000..=100_000 {
+            check(i as f64 * 0.999_999_7);
+        }
+        for k in -2000..=2000 {
+            let x = k as f64 * core::f64::consts::PI / 64.0;
+            for d in [-1.0e-12, 0.0, 1.0e-12] {
+                check(x + d);
+            }
         }
         for k in -4000..=4000 {
             let x = k as f64 * core::f64::consts::FRAC_PI_4;

@@ -276,6 +276,10 @@ const SMALL_CONSTANT: usize = 6;
 /// of LLVM's debug-info pass in a debug build, and the compiler merges the copies.
 const SMALL_OUTPUT: usize = 12;
 
+/// A square matrix result of more entries than this is written entry by entry into a `mut`
+/// array rather than as one array literal.
+const LARGE_MATRIX: usize = 100;
+
 /// A function that needs the sines and cosines of at least this many angles gets them from one
 /// call, `sin_cos_all([...])`, which the compiler evaluates several angles at a time (SIMD);
 /// fewer are `sin_cos(x)` (or `sin(x)`, `cos(x)`) each.
@@ -366,6 +370,34 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
     let result = match f.result {
         Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
         Shape::Vector(_) => quote!([#(#outs),*]),
+        Shape::Matrix(r, c) if r == c && r * c > LARGE_MATRIX => {
+            // Entry by entry into the result, each computed where it is first stored and copied
+            // to its other places: in one array literal the compiler computes every entry first
+            // and keeps them all live (spilled) until the result is assembled.
+            let mut places: HashMap<Id, Vec<usize>> = HashMap::new();
+            for (k, &o) in f.outputs.iter().enumerate() {
+                places.entry(o).or_default().push(k);
+            }
+            let mut stmts = TokenStream::new();
+            for (k, (&o, e)) in f.outputs.iter().zip(&outs).enumerate() {
+                let at = places.get(&o).map_or(&[][..], Vec::as_slice);
+                if at.first().is_some_and(|&first| first != k) {
+                    continue; // copied where it was computed
+                }
+                let (i, j) = (int(k / c), int(k % c));
+                stmts.extend(quote!(m[#i][#j] = #e;));
+                for &other in &at[1.min(at.len())..] {
+                    let (a, b) = (int(other / c), int(other % c));
+                    stmts.extend(quote!(m[#a][#b] = m[#i][#j];));
+                }
+            }
+            let (r, c) = (int(r), int(c));
+            quote!({
+                let mut m = [[0.0; #c]; #r];
+                #stmts
+                m
+            })
+        }
         Shape::Matrix(_, c) => {
             let rows = outs.chunks(c.max(1)).map(|r| quote!([#(#r),*]));
             quote!([#(#rows),*])
