@@ -1,6 +1,6 @@
 //! What `flat_robot!` costs at build time, measured on the generator library directly.
 //!
-//! For each robot (n = 2, 4, 8, 16) this times what the proc macro does, `flatarm_codegen::load`
+//! For each robot (n = 2, 4, 8, 16, 32, 64) this times what the proc macro does, `flatarm_codegen::load`
 //! (read the YAML, validate, balance check, derive the expression graph) and then
 //! `flatarm_codegen::generate` (emit the token stream), and reports the size of the code it emits
 //! (`flatarm_codegen::generate_file`, the prettyplease-formatted text that `generated/` holds).
@@ -13,20 +13,27 @@
 //! release profile, unless the user's workspace says otherwise. `--write DIR` also writes each
 //! robot's formatted code to `DIR/<stem>.rs` for inspection.
 //!
-//! Targets (issue 5): the 4-DOF under 50 ms, the 16-DOF under 1 s.
+//! Targets: the 4-DOF under 50 ms, the 16-DOF under 1 s (issue 5), the 64-link arm under 1 s
+//! unoptimised (issue 12).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// The robots, smallest first: (stem, path relative to the workspace root, target).
-const ROBOTS: [(&str, &str, Option<Duration>); 4] = [
+const ROBOTS: [(&str, &str, Option<Duration>); 6] = [
     ("2dof", "robots/2dof.yaml", None),
     ("4dof", "robots/4dof.yaml", Some(Duration::from_millis(50))),
     ("8dof", "benches/robots/8dof.yaml", None),
     (
         "16dof",
         "benches/robots/16dof.yaml",
+        Some(Duration::from_secs(1)),
+    ),
+    ("32dof", "benches/robots/32dof.yaml", None),
+    (
+        "64dof",
+        "benches/robots/64dof.yaml",
         Some(Duration::from_secs(1)),
     ),
 ];

@@ -82,6 +82,34 @@ pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> [[f64; 2]; N] {
     out
 }
 
+/// The symmetric matrix with `M_kk = diag[k]` and, for `i < k`, `M_ik = M_ki = row1[k] - px[i]
+/// vx[k] - py[i] vy[k]`: a planar arm's mass matrix from its composite inertias (`row1` the first
+/// row, `p` the joint positions, `v` the first moments of the distal links). Row by row, each
+/// entry computed where it is stored, in the same operations on both sides of the diagonal, so
+/// the result is exactly symmetric. (Indices stay below `N` by the loops' bounds; assignments to
+/// places rather than borrows let the compiler build the result in the caller's memory.)
+#[inline]
+pub fn symmetric_fill<const N: usize>(
+    diag: [f64; N],
+    row1: [f64; N],
+    px: [f64; N],
+    py: [f64; N],
+    vx: [f64; N],
+    vy: [f64; N],
+) -> [[f64; N]; N] {
+    let mut m = [[0.0; N]; N];
+    for i in 0..N {
+        for k in 0..i {
+            m[i][k] = row1[i] - px[k] * vx[i] - py[k] * vy[i];
+        }
+        m[i][i] = diag[i];
+        for k in i + 1..N {
+            m[i][k] = row1[k] - px[i] * vx[k] - py[i] * vy[k];
+        }
+    }
+    m
+}
+
 /// Where [`kernel`] is accurate: `|x| < 1e5` (false for NaN).
 #[inline(always)]
 fn in_fast_range(x: f64) -> bool {
@@ -265,6 +293,23 @@ mod tests {
         assert!(s.is_nan() && c.is_nan());
         let (s, c) = sin_cos(f64::INFINITY);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn symmetric_fill_is_the_formula() {
+        let diag = [5.0, 4.0, 3.0];
+        let row1 = [5.0, 2.0, 1.5];
+        let (px, py) = ([0.0, 0.3, -0.7], [0.0, 0.2, 0.9]);
+        let (vx, vy) = ([9.0, 1.25, -0.5], [9.0, 0.75, 2.0]);
+        let m = super::symmetric_fill(diag, row1, px, py, vx, vy);
+        for i in 0..3 {
+            assert_eq!(m[i][i], diag[i]);
+            for k in i + 1..3 {
+                let want = row1[k] - px[i] * vx[k] - py[i] * vy[k];
+                assert_eq!(m[i][k].to_bits(), want.to_bits());
+                assert_eq!(m[k][i].to_bits(), want.to_bits());
+            }
+        }
     }
 
     #[test]

@@ -91,6 +91,43 @@ pub struct Graph {
     vars: Vec<Var>,
     /// Preferred `let` names for some nodes (`tau2`, ...), used by the emitter.
     names: HashMap<Id, String>,
+    /// Functions whose symmetric matrix result the emitter writes as one call of
+    /// `::flatarm::math::symmetric_fill` on per-column arrays (by function name).
+    fills: Vec<(String, SymmetricFill)>,
+}
+
+/// A symmetric `n x n` matrix given by O(n) values, `M_kk = diag_k` and, for `i < k`,
+/// `M_ik = M_ki = row1_k - px_i vx_k - py_i vy_k` (the mass matrix through composite inertias):
+/// the emitter writes it as `::flatarm::math::symmetric_fill(diag, row1, px, py, vx, vy)`, one
+/// loop over the entries instead of `n^2` straight-line expressions (which cost seconds of the
+/// optimiser's time at n = 64). The function's outputs stay the entries, for the run-time tape.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SymmetricFill {
+    /// `M_kk`.
+    pub diag: Vec<Id>,
+    /// `M_1k`.
+    pub row1: Vec<Id>,
+    /// `px_i`, `py_i`.
+    pub px: Vec<Id>,
+    /// See `px`.
+    pub py: Vec<Id>,
+    /// `vx_k`, `vy_k`.
+    pub vx: Vec<Id>,
+    /// See `vx`.
+    pub vy: Vec<Id>,
+}
+
+impl SymmetricFill {
+    /// Every node the call needs, in argument order.
+    pub fn nodes(&self) -> Vec<Id> {
+        [
+            &self.diag, &self.row1, &self.px, &self.py, &self.vx, &self.vy,
+        ]
+        .into_iter()
+        .flatten()
+        .copied()
+        .collect()
+    }
 }
 
 impl Graph {
@@ -127,6 +164,20 @@ impl Graph {
     /// Asks the emitter to bind `id` under `name` (it is bound whenever it is used twice).
     pub fn name_hint(&mut self, id: Id, name: &str) {
         self.names.entry(id).or_insert_with(|| name.to_string());
+    }
+
+    /// Asks the emitter to write the result of the function `function` as `fill`.
+    pub fn set_fill(&mut self, function: &str, fill: SymmetricFill) {
+        self.fills.retain(|(f, _)| f != function);
+        self.fills.push((function.to_string(), fill));
+    }
+
+    /// How the emitter writes the result of `function`, if it was told.
+    pub fn fill(&self, function: &str) -> Option<&SymmetricFill> {
+        self.fills
+            .iter()
+            .find(|(f, _)| f == function)
+            .map(|(_, fill)| fill)
     }
 
     /// The preferred `let` name of a node, if any.

@@ -24,7 +24,7 @@
 use super::dynamics::Joints;
 use super::symbols::Symbols;
 use super::{Function, Shape, suffix_sums, sum2};
-use crate::expr::{Graph, Id};
+use crate::expr::{Graph, Id, SymmetricFill};
 use crate::model::Robot;
 
 /// A planar vector of graph nodes.
@@ -217,6 +217,17 @@ pub(crate) fn mass_matrix(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Join
             }
         })
         .collect();
+    g.set_fill(
+        "mass_matrix",
+        SymmetricFill {
+            diag: diag[..n].to_vec(),
+            row1: row1.clone(),
+            px: (0..n).map(|i| pos.get(i).map_or(zero, |p| p[0])).collect(),
+            py: (0..n).map(|i| pos.get(i).map_or(zero, |p| p[1])).collect(),
+            vx: (0..n).map(|k| first[k][0]).collect(),
+            vy: (0..n).map(|k| first[k][1]).collect(),
+        },
+    );
     let mut mm = vec![zero; n * n];
     for k in 0..n {
         for i in 0..=k {
@@ -243,8 +254,9 @@ pub(crate) fn mass_matrix(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Join
              positions `p_(k+1) = p_k + a_k e_k` (`px5`, `py5`; `p_1 = 0`) and the first moments \
              `v_k = v_(k+1) + S_k e_k` (`vx5`, `vy5`), the diagonal is `M_kk = M_(k+1)(k+1) + J_k + \
              2 a_k e_k·v_(k+1)` (`m5_5`) and above it `M_ik = M_kk + (p_k - p_i)·v_k`, written \
-             `M_1k - p_i·v_k` with `M_1k = M_kk + p_k·v_k` (`m1_5`). Symmetric; its last p+1 rows \
-             and columns are constant (paper eq. 2).\n\n{}",
+             `M_1k - p_i·v_k` with `M_1k = M_kk + p_k·v_k` (`m1_5`), entry by entry in \
+             `::flatarm::math::symmetric_fill`. Symmetric; its last p+1 rows and columns are \
+             constant (paper eq. 2).\n\n{}",
             syms.form.describe(&syms.pairs)
         ),
         args: vec![v.q_arg()],

@@ -3,7 +3,7 @@
 //! exactly.
 
 use crate::derive::{Function, Shape};
-use crate::expr::{Graph, Id, Node};
+use crate::expr::{Graph, Id, Node, SymmetricFill};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::collections::HashMap;
@@ -287,7 +287,12 @@ const TRIG_BATCH: usize = 5;
 
 /// The `let` bindings and result expression of one function.
 pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
-    let reach = g.reachable(&f.outputs);
+    // A mass matrix through composite inertias is one call on per-column arrays.
+    let fill = g
+        .fill(&f.name)
+        .filter(|fill| matches!(f.result, Shape::Matrix(r, c) if r == c && fill.diag.len() == r));
+    let roots = fill.map_or_else(|| f.outputs.clone(), SymmetricFill::nodes);
+    let reach = g.reachable(&roots);
     let mut uses: HashMap<Id, usize> = HashMap::new();
     for &id in &reach {
         for o in g.operands(id) {
@@ -295,7 +300,7 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
         }
     }
     let mut output_uses: HashMap<Id, usize> = HashMap::new();
-    for &o in &f.outputs {
+    for &o in &roots {
         *output_uses.entry(o).or_default() += 1;
     }
     let wide = n >= 10;
@@ -333,7 +338,7 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
             continue;
         }
         let trig = matches!(node, Node::Sin(_) | Node::Cos(_));
-        if !trig && (used < 2 || (operand_uses == 0 && own <= SMALL_OUTPUT)) {
+        if !trig && (used < 2 || (fill.is_none() && operand_uses == 0 && own <= SMALL_OUTPUT)) {
             continue;
         }
         let mut name = match node {
@@ -366,42 +371,62 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
         order.push(id);
     }
     let (lets, trig_fns) = bindings(&p, &order);
-    let outs: Vec<TokenStream> = f.outputs.iter().map(|&o| p.expr(o).0).collect();
-    let result = match f.result {
-        Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
-        Shape::Vector(_) => quote!([#(#outs),*]),
-        Shape::Matrix(r, c) if r == c && r * c > LARGE_MATRIX => {
-            // Entry by entry into the result, each computed where it is first stored and copied
-            // to its other places: in one array literal the compiler computes every entry first
-            // and keeps them all live (spilled) until the result is assembled.
-            let mut places: HashMap<Id, Vec<usize>> = HashMap::new();
-            for (k, &o) in f.outputs.iter().enumerate() {
-                places.entry(o).or_default().push(k);
-            }
-            let mut stmts = TokenStream::new();
-            for (k, (&o, e)) in f.outputs.iter().zip(&outs).enumerate() {
-                let at = places.get(&o).map_or(&[][..], Vec::as_slice);
-                if at.first().is_some_and(|&first| first != k) {
-                    continue; // copied where it was computed
-                }
-                let (i, j) = (int(k / c), int(k % c));
-                stmts.extend(quote!(m[#i][#j] = #e;));
-                for &other in &at[1.min(at.len())..] {
-                    let (a, b) = (int(other / c), int(other % c));
-                    stmts.extend(quote!(m[#a][#b] = m[#i][#j];));
-                }
-            }
-            let (r, c) = (int(r), int(c));
-            quote!({
-                let mut m = [[0.0; #c]; #r];
-                #stmts
-                m
-            })
+    let outs: Vec<TokenStream> = if fill.is_some() {
+        Vec::new()
+    } else {
+        f.outputs.iter().map(|&o| p.expr(o).0).collect()
+    };
+    let array = |xs: &[Id]| {
+        let es = xs.iter().map(|&x| p.expr(x).0);
+        quote!([#(#es),*])
+    };
+    let mut trig_fns = trig_fns;
+    let result = match (f.result, fill) {
+        (_, Some(fill)) => {
+            trig_fns.push("symmetric_fill");
+            trig_fns.sort_unstable();
+            let args = [
+                &fill.diag, &fill.row1, &fill.px, &fill.py, &fill.vx, &fill.vy,
+            ]
+            .map(|xs| array(xs));
+            quote!(symmetric_fill(#(#args),*))
         }
-        Shape::Matrix(_, c) => {
-            let rows = outs.chunks(c.max(1)).map(|r| quote!([#(#r),*]));
-            quote!([#(#rows),*])
-        }
+        (result, None) => match result {
+            Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
+            Shape::Vector(_) => quote!([#(#outs),*]),
+            Shape::Matrix(r, c) if r == c && r * c > LARGE_MATRIX => {
+                // Entry by entry into the result, each computed where it is first stored and copied
+                // to its other places: in one array literal the compiler computes every entry first
+                // and keeps them all live (spilled) until the result is assembled.
+                let mut places: HashMap<Id, Vec<usize>> = HashMap::new();
+                for (k, &o) in f.outputs.iter().enumerate() {
+                    places.entry(o).or_default().push(k);
+                }
+                let mut stmts = TokenStream::new();
+                for (k, (&o, e)) in f.outputs.iter().zip(&outs).enumerate() {
+                    let at = places.get(&o).map_or(&[][..], Vec::as_slice);
+                    if at.first().is_some_and(|&first| first != k) {
+                        continue; // copied where it was computed
+                    }
+                    let (i, j) = (int(k / c), int(k % c));
+                    stmts.extend(quote!(m[#i][#j] = #e;));
+                    for &other in &at[1.min(at.len())..] {
+                        let (a, b) = (int(other / c), int(other % c));
+                        stmts.extend(quote!(m[#a][#b] = m[#i][#j];));
+                    }
+                }
+                let (r, c) = (int(r), int(c));
+                quote!({
+                    let mut m = [[0.0; #c]; #r];
+                    #stmts
+                    m
+                })
+            }
+            Shape::Matrix(_, c) => {
+                let rows = outs.chunks(c.max(1)).map(|r| quote!([#(#r),*]));
+                quote!([#(#rows),*])
+            }
+        },
     };
     let trig_use = if trig_fns.is_empty() {
         quote!()
