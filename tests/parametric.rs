@@ -17,6 +17,8 @@ mod parametric {
     flatarm::flat_robot!("robots/2dof.yaml", parametric);
     flatarm::flat_robot!("robots/4dof.yaml", parametric);
     flatarm::flat_robot!("robots/3dof_vertical.yaml", parametric);
+    // A long coupled chain: the recursive form, its static moments `S_k` fields too.
+    flatarm::flat_robot!("benches/robots/16dof.yaml", parametric);
 }
 
 #[test]
@@ -215,4 +217,26 @@ fn ten_percent_error_in_k_or_c() {
         "a 10 % damping error leaves {ratio} of the friction effect"
     );
     assert!(e_c < e_k, "a damper error matters less than a spring error");
+}
+
+#[test]
+fn a_parametric_recursive_robot_matches_newton_euler() {
+    // Every proximal link changed (the tail left balanced): the recursion's S_k, J_k and a_k are
+    // run-time fields and follow the new numbers.
+    let mut links = parametric::Bench16dof::NOMINAL_LINKS;
+    for (k, l) in links.iter_mut().take(14).enumerate() {
+        let f = k as f64 / 14.0;
+        l.mass *= 1.0 + 0.3 * f;
+        l.length *= 1.0 - 0.2 * f;
+        l.com *= 1.0 - 0.5 * f;
+        l.inertia *= 1.0 + f;
+    }
+    let robot = parametric::Bench16dof::new(links, parametric::Bench16dof::NOMINAL_PASSIVE_JOINTS)
+        .expect("the tail is untouched, so the arm stays flat");
+    let worst = common::compare_with_newton_euler(&robot, 500, 16);
+    assert!(worst > 0.0);
+    // And the nominal robot is the concrete one's model (tests/dynamics.rs checks that against
+    // Newton-Euler too).
+    let nominal = parametric::Bench16dof::nominal().expect("balanced");
+    common::compare_with_newton_euler(&nominal, 100, 17);
 }

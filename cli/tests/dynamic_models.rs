@@ -1,6 +1,8 @@
 //! The CLI's run-time models (derived from any YAML and evaluated through expression tapes)
 //! against the independent recursive Newton-Euler of `flatarm::reference`: the robots in robots/
-//! and random balanced arms, at many random states, to 1e-12 relative.
+//! and random balanced arms, at many random states, to 1e-12 relative. Arms of 2 to 8 links take
+//! the closed form or the recursion depending on their coupled pairs; those of 32 and 64 links
+//! the recursion.
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
@@ -33,6 +35,23 @@ fn random_balanced_arms_match_newton_euler() {
             .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
         let robot = DynamicRobot::new(model);
         compare(&robot, 100, case as u64);
+        assert_positive_definite(&robot, case as u64);
+    }
+}
+
+#[test]
+fn long_random_arms_match_newton_euler() {
+    let mut rng = Rng::new(3264);
+    for (case, (n, p, vertical)) in [(32, 1, false), (32, 2, true), (64, 1, true), (64, 3, false)]
+        .into_iter()
+        .enumerate()
+    {
+        let yaml = common::random_arm(&mut rng, n, p, vertical, 1.0);
+        let model = flatarm_codegen::from_yaml(&yaml, "random.yaml")
+            .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
+        assert_eq!(model.form, flatarm_codegen::derive::Form::Recursive);
+        let robot = DynamicRobot::new(model);
+        compare(&robot, 50, 100 + case as u64);
         assert_positive_definite(&robot, case as u64);
     }
 }

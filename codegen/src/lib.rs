@@ -22,7 +22,7 @@ pub mod expr;
 pub mod formula;
 pub mod model;
 
-pub use derive::{Law, Model, derive};
+pub use derive::{Form, Law, Model, derive};
 pub use error::{Diagnostic, Error};
 pub use model::Robot;
 

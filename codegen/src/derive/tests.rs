@@ -69,3 +69,122 @@ fn stiffness_in_n_mm_gets_a_frequency_warning() {
         "{w:?}"
     );
 }
+
+/// A horizontal arm of `c + 3` links: the paper's proximal link repeated `c + 1` times (links
+/// 2..=c+1 unbalanced, so links 1..=c+1 are coupled pairwise) in front of robots/4dof.yaml's
+/// balanced two-link tail.
+fn arm(c: usize) -> String {
+    let mut s = String::from("name: t\nplane: horizontal\nlinks:\n");
+    for _ in 0..=c {
+        s += "  - { mass: 2.8e-2, inertia: 3.9e-5, length: 0.13, com: 7.1e-2 }\n";
+    }
+    s += "  - { mass: 2.8e-2, inertia: 4.5e-5, length: 0.13, com: 7.1e-2, counterweight: { mass: 0.425, distance: 1.0e-2 } }\n";
+    s += "  - { mass: 1.74e-2, inertia: 3.5e-5, length: 0.08, com: 0.0 }\n";
+    s += &format!(
+        "passive_joints:\n  - {{ joint: {}, stiffness: 2.6e-3, damping: 1.87e-5 }}\n",
+        c + 3
+    );
+    s
+}
+
+/// The closed form while an arm has no more coupled pairs than coupled links, the recursion
+/// beyond; the generated docs say which and why.
+#[test]
+fn the_form_follows_the_coupled_pairs() {
+    use super::Form;
+    // c unbalanced links 2..=c+1 couple links 1..=c+1 pairwise: c (c + 1) / 2 pairs.
+    for (c, form) in [
+        (0, Form::Closed),
+        (1, Form::Closed),
+        (2, Form::Closed),
+        (3, Form::Recursive),
+        (6, Form::Recursive),
+    ] {
+        let m = from_yaml(&arm(c), "t.yaml").unwrap();
+        assert_eq!(m.form, form, "c = {c}");
+        let doc = &m.function("mass_matrix").unwrap().doc;
+        let pairs = c * (c + 1) / 2;
+        let why = match form {
+            Form::Closed if pairs == 0 => "no two links of this arm are coupled".to_string(),
+            Form::Closed => format!("this arm has {pairs} coupled pair"),
+            Form::Recursive => format!("this arm has {pairs} coupled pairs among {} links", c + 1),
+        };
+        assert!(doc.contains(&why), "c = {c}: {doc}");
+        assert!(
+            doc.contains("no more coupled pairs than coupled links"),
+            "{doc}"
+        );
+        // The recursive form names the static moments, the closed form the pair constants.
+        let names: Vec<&str> = m.graph.symbols().iter().map(|s| s.name.as_str()).collect();
+        let (h, s) = (
+            names.iter().any(|n| n.starts_with("H_")),
+            names.iter().any(|n| n.starts_with("S_")),
+        );
+        assert_eq!(
+            (h, s),
+            (form == Form::Closed && pairs > 0, form == Form::Recursive)
+        );
+    }
+    assert_eq!(Form::choose(&[(0, 1), (0, 2), (1, 2)]), Form::Closed);
+    assert_eq!(Form::MAX_CLOSED_PAIRS, 3);
+    // The robots of robots/ keep the paper's closed form.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for file in [
+        "robots/2dof.yaml",
+        "robots/4dof.yaml",
+        "robots/3dof_vertical.yaml",
+    ] {
+        let m = crate::load(&root.join(file), file).unwrap();
+        assert_eq!(m.form, Form::Closed, "{file}");
+    }
+    let m = crate::load(&root.join("benches/robots/8dof.yaml"), "8dof").unwrap();
+    assert_eq!(m.form, Form::Recursive);
+}
+
+/// The emitted text of the function `name` in the token stream of a model.
+fn emitted(text: &str, name: &str) -> String {
+    let start = text
+        .find(&format!("pub fn {name} ("))
+        .unwrap_or_else(|| panic!("{name} is emitted"));
+    let end = text[start + 1..]
+        .find("pub fn ")
+        .map_or(text.len(), |e| start + 1 + e);
+    text[start..end].to_string()
+}
+
+/// In the recursive form the motor-torque recursion and b grow linearly in n (so does the mass
+/// matrix's code: its n^2 entries are one loop), and no function binds more than a few hundred
+/// names, far from the nesting depth that overflowed LLVM's debug-info pass (about 2,900 nested
+/// `let`s in a debug build).
+#[test]
+fn recursive_code_is_linear_in_n() {
+    let sizes: Vec<(usize, Vec<usize>)> = [16, 32, 64]
+        .into_iter()
+        .map(|n| {
+            let m = from_yaml(&arm(n - 3), "t.yaml").unwrap();
+            assert_eq!(m.form, super::Form::Recursive);
+            let text = crate::generate(&m).to_string();
+            let per: Vec<usize> = ["proximal_torques", "coriolis", "mass_matrix"]
+                .iter()
+                .map(|f| {
+                    let body = emitted(&text, f);
+                    let lets = body.matches("let ").count();
+                    assert!(lets < 8 * n + 100, "{f} at n = {n} binds {lets} names");
+                    body.len()
+                })
+                .collect();
+            (n, per)
+        })
+        .collect();
+    for w in sizes.windows(2) {
+        for (f, (a, b)) in w[0].1.iter().zip(&w[1].1).enumerate() {
+            let ratio = *b as f64 / *a as f64;
+            assert!(
+                (1.8..2.3).contains(&ratio),
+                "function {f}: {a} bytes at n = {} but {b} at n = {}",
+                w[0].0,
+                w[1].0
+            );
+        }
+    }
+}

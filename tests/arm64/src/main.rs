@@ -41,12 +41,22 @@ fn main() {
         let tau = Bench64dof::proximal_torques(&proximal, tail[0], 0.0);
         let mut line: Vec<String> = Vec::with_capacity(N * N + 3 * N + 2);
         line.extend(m.as_flattened().iter().map(|x| format!("{x:?}")));
-        line.extend(b.iter().chain(&g).chain(&tip).chain(&tau).map(|x| format!("{x:?}")));
+        line.extend(
+            b.iter()
+                .chain(&g)
+                .chain(&tip)
+                .chain(&tau)
+                .map(|x| format!("{x:?}")),
+        );
         println!("{}", line.join(" "));
     }
     // The laws, so that they are compiled: rest-to-rest at y1 = 0.
     let y1 = [0.0; 6];
     let at_rest = Bench64dof::motor_torques_first_order(&y1, &[[0.0; 3]; M0]);
     let joints = Bench64dof::joints_from_flat_exact(&[0.0; 5], &[[0.0; 3]; M0]);
-    eprintln!("at rest: tau_1 = {:?}, q_64 = {:?}", at_rest[0], joints[N - 1][0]);
+    eprintln!(
+        "at rest: tau_1 = {:?}, q_64 = {:?}",
+        at_rest[0],
+        joints[N - 1][0]
+    );
 }
