@@ -594,14 +594,14 @@ fn summary(estimator: Estimator) {
                 }
             );
         }
-        if f == "motor_torques" {
-            if let (Some(a), Some(b)) = (generated[3], generated[5]) {
-                let e = (b / a).ln() / 4f64.ln();
-                println!(
-                    "target: torque cost growing no faster than n^1.2 from 16 to 64: {} (n^{e:.2})",
-                    if e <= 1.2 { "met" } else { "MISSED" }
-                );
-            }
+        if f == "motor_torques"
+            && let (Some(a), Some(b)) = (generated[3], generated[5])
+        {
+            let e = (b / a).ln() / 4f64.ln();
+            println!(
+                "target: torque cost growing no faster than n^1.2 from 16 to 64: {} (n^{e:.2})",
+                if e <= 1.2 { "met" } else { "MISSED" }
+            );
         }
         if f == "gravity" {
             let (a, b) = (
