@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# How long a user's crate takes to rebuild after an edit of its robot YAML (issue 5 target for the
-# 4-DOF: < 2 s).
+# How long a user's crate takes to rebuild after an edit of its robot YAML (targets: < 2 s for the
+# 4-DOF in debug, issue 5; < 2 s for the 64-link arm in release, issue 12).
 #
 #   benches/incremental.sh [ROBOT_YAML] [--release]
+#   benches/incremental.sh benches/robots/64dof.yaml --release
 #
 # ROBOT_YAML defaults to robots/4dof.yaml (relative to the workspace root). The script creates a
 # throwaway binary crate in /tmp that depends on flatarm by path with `default-features = false`
@@ -12,8 +13,10 @@
 #   - `touch robot.yaml` (same content) and rebuild;
 #   - EDITS times: change the first passive joint's damping, rebuild, run the binary and check that
 #     it prints the new value (so the macro really was expanded again).
-# It prints every time and the median of the edits. EDITS=5 by default;
-# KEEP=1 keeps the crate; CARGO_TARGET_DIR is ignored (the crate has its own target/).
+# It prints every time (and the peak memory of the build, where /usr/bin/time is installed) and
+# the median of the edits. EDITS=5 by default; KEEP=1 keeps the crate; CARGO_TARGET_DIR is
+# ignored (the crate has its own target/). The inputs of the crate's calls are opaque
+# (`black_box`), as a real controller's are, so that the optimiser cannot fold the robot away.
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -23,7 +26,7 @@ profile_dir="debug"
 for a in "$@"; do
     case "$a" in
         --release) profile_flag=(--release); profile_dir="release" ;;
-        -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
         *) robot="$a" ;;
     esac
 done
@@ -64,16 +67,17 @@ use flatarm::FlatRobot;
 flatarm::flat_robot!("robot.yaml");
 
 fn main() {
+    use std::hint::black_box;
     const N: usize = IncrementalArm::DOF;
-    let q = [0.1; N];
-    let qd = [0.2; N];
-    let y1 = [0.3; 6];
-    let proximal = [[0.1, 0.2, 0.3]; IncrementalArm::MOTORS - 1];
+    let q = black_box([0.1; N]);
+    let qd = black_box([0.2; N]);
+    let y1 = black_box([0.3; 6]);
+    let proximal = black_box([[0.1, 0.2, 0.3]; IncrementalArm::MOTORS - 1]);
     let m = IncrementalArm::mass_matrix(&q);
     let b = IncrementalArm::coriolis(&q, &qd);
     let g = IncrementalArm::gravity(&q);
     let tau = IncrementalArm::motor_torques_first_order(&y1, &proximal);
-    let tau0 = IncrementalArm::motor_torques_frictionless(&[0.3; 5], &proximal);
+    let tau0 = IncrementalArm::motor_torques_frictionless(&black_box([0.3; 5]), &proximal);
     let joints = IncrementalArm::joints_from_flat_first_order(&y1, &proximal);
     let robot: &dyn FlatRobot = &IncrementalArm;
     let mut flat_m = [0.0; N * N];
@@ -86,24 +90,27 @@ fn main() {
 EOF
 
 now() { date +%s.%N; }
+timer=()
+if [[ -x /usr/bin/time ]]; then timer=(/usr/bin/time -f %M -o "$work/rss"); fi
 build() {
-    local t0 t1
+    local t0 t1 rss=""
     t0="$(now)"
-    (cd "$work" && "$cargo" build -q "${profile_flag[@]}")
+    (cd "$work" && "${timer[@]}" "$cargo" build -q "${profile_flag[@]}")
     t1="$(now)"
-    echo "$t0 $t1" | awk '{printf "%.3f", $2 - $1}'
+    if [[ -s "$work/rss" ]]; then rss="$(tail -n1 "$work/rss" | awk '{printf ", %.0f MB", $1 / 1024}')"; fi
+    echo "$t0 $t1" | awk -v rss="$rss" '{printf "%.3f s%s", $2 - $1, rss}'
 }
 run() { "$work/target/$profile_dir/flatarm-incremental"; }
 
 echo "robot: $robot, profile: $profile_dir, crate: $work"
 echo "cargo: $("$cargo" --version), load: $(cut -d' ' -f1-3 /proc/loadavg)"
 cold="$(build)"
-echo "cold build (flatarm, flatarm-macros, flatarm-codegen and their dependencies): ${cold} s; $(run | sed -n 's/^dof /n = /p')"
+echo "cold build (flatarm, flatarm-macros, flatarm-codegen and their dependencies): ${cold}; $(run | sed -n 's/^dof /n = /p')"
 noop="$(build)"
-echo "no-op rebuild: ${noop} s"
+echo "no-op rebuild: ${noop}"
 touch "$work/robot.yaml"
 touched="$(build)"
-echo "touch robot.yaml, rebuild: ${touched} s"
+echo "touch robot.yaml, rebuild: ${touched}"
 
 times=()
 for i in $(seq 1 "$edits"); do
@@ -116,8 +123,8 @@ for i in $(seq 1 "$edits"); do
         echo "error: after the edit the binary prints damping $printed, expected $value" >&2
         exit 1
     fi
-    echo "edit $i (damping -> $value), rebuild: ${t} s (binary prints damping $printed)"
-    times+=("$t")
+    echo "edit $i (damping -> $value), rebuild: ${t} (binary prints damping $printed)"
+    times+=("${t%% s*}")
 done
 median="$(printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}')"
-echo "median rebuild after a YAML edit: ${median} s (target < 2 s for the 4-DOF)"
+echo "median rebuild after a YAML edit: ${median} s (target < 2 s)"

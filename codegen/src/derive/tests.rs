@@ -153,7 +153,7 @@ fn emitted(text: &str, name: &str) -> String {
 }
 
 /// In the recursive form the motor-torque recursion and b grow linearly in n (so does the mass
-/// matrix's code: its n^2 entries are one loop), and no function binds more than a few hundred
+/// matrix's code beyond 16 links: its n^2 entries are one loop), and no function binds more than a few hundred
 /// names, far from the nesting depth that overflowed LLVM's debug-info pass (about 2,900 nested
 /// `let`s in a debug build).
 #[test]
@@ -178,6 +178,9 @@ fn recursive_code_is_linear_in_n() {
         .collect();
     for w in sizes.windows(2) {
         for (f, (a, b)) in w[0].1.iter().zip(&w[1].1).enumerate() {
+            if f == 2 && w[0].0 <= super::recursive::STRAIGHT_LINE_ENTRIES {
+                continue; // up to 16 links the mass matrix's n^2 entries are straight-line
+            }
             let ratio = *b as f64 / *a as f64;
             assert!(
                 (1.8..2.3).contains(&ratio),
