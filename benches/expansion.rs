@@ -5,8 +5,8 @@
 //! `flatarm_codegen::generate` (emit the token stream), and reports the size of the code it emits
 //! (`flatarm_codegen::generate_file`, the prettyplease-formatted text that `generated/` holds).
 //!
-//!     CARGO_TARGET_DIR=/work/target-c cargo bench --bench expansion
-//!     CARGO_TARGET_DIR=/work/target-c cargo bench --bench expansion --profile dev   # unoptimised
+//!     cargo bench --bench expansion
+//!     cargo bench --bench expansion --profile dev   # unoptimised
 //!
 //! The second form is the closer one to a user's build: cargo compiles proc macros and their
 //! dependencies without optimisation (`build-override` opt-level 0) in both the dev and the
@@ -49,7 +49,21 @@ struct Row {
     tokens: usize,
     bytes: usize,
     lines: usize,
+    /// Formatted bytes of `proximal_torques`, `coriolis` and `mass_matrix`.
+    functions: [usize; 3],
     target: Option<Duration>,
+}
+
+/// The functions whose size the table shows.
+const FUNCTIONS: [&str; 3] = ["proximal_torques", "coriolis", "mass_matrix"];
+
+/// Formatted bytes of `pub fn name` in `text`, from its signature to the next item's doc.
+fn function_bytes(text: &str, name: &str) -> usize {
+    let Some(start) = text.find(&format!("pub fn {name}(")) else {
+        return 0;
+    };
+    let rest = &text[start..];
+    rest.find("\n    /// ").unwrap_or(rest.len())
 }
 
 fn main() {
@@ -110,6 +124,7 @@ fn main() {
             tokens,
             bytes: text.len(),
             lines: text.lines().count(),
+            functions: FUNCTIONS.map(|f| function_bytes(&text, f)),
             target,
         });
     }
@@ -145,19 +160,35 @@ fn main() {
         );
     }
     println!();
+    println!("| robot | n | proximal_torques (bytes) | coriolis (bytes) | mass_matrix (bytes) |");
+    println!("|---|---:|---:|---:|---:|");
+    for r in &rows {
+        println!(
+            "| {} | {} | {} | {} | {} |",
+            r.stem, r.n, r.functions[0], r.functions[1], r.functions[2]
+        );
+    }
+    println!();
     // Growth between consecutive sizes: exponent e in cost ~ n^e.
-    println!("growth exponents (log ratio / log 2 between consecutive n): time, bytes");
+    println!(
+        "growth exponents (log ratio / log 2 between consecutive n): time, bytes, and the bytes \
+         of proximal_torques, coriolis, mass_matrix"
+    );
     for w in rows.windows(2) {
         let e = |a: f64, b: f64| (b / a).ln() / (w[1].n as f64 / w[0].n as f64).ln();
+        let f = |i: usize| e(w[0].functions[i] as f64, w[1].functions[i] as f64);
         println!(
-            "  n {:>2} -> {:>2}: time n^{:.2}, code n^{:.2}",
+            "  n {:>2} -> {:>2}: time n^{:.2}, code n^{:.2}; functions n^{:.2}, n^{:.2}, n^{:.2}",
             w[0].n,
             w[1].n,
             e(
                 w[0].total_median.as_secs_f64(),
                 w[1].total_median.as_secs_f64()
             ),
-            e(w[0].bytes as f64, w[1].bytes as f64)
+            e(w[0].bytes as f64, w[1].bytes as f64),
+            f(0),
+            f(1),
+            f(2)
         );
     }
 }
