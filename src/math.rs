@@ -43,10 +43,173 @@ pub fn sqrt(x: f64) -> f64 {
     }
 }
 
-/// Sine and cosine of `x` together.
+/// Sine and cosine of `x` together: one argument reduction, a table and two short
+/// polynomials, without branches for `|x| < 1e5` (the platform's `sin` and `cos` beyond, and for
+/// NaN and infinities).
+///
+/// `x = k pi/32 + r` with `|r| <= pi/64` (Cody and Waite's reduction, `pi/32` in two parts so that
+/// `k pi/32` is exact for `|k| < 2^20`); `sin x = S_k + (S_k (cos r - 1) + C_k sin r)` and `cos x =
+/// C_k + (C_k (cos r - 1) - S_k sin r)` with `(S_k, C_k) = (sin, cos)(k pi/32)` from a table of 64
+/// and Taylor polynomials of degree 7 and 8 in `r` (truncation below 5e-18). Absolute error
+/// within 2.3e-16 of the platform's functions (see the tests).
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    (sin(x), cos(x))
+    if in_fast_range(x) {
+        kernel(x)
+    } else {
+        (sin(x), cos(x))
+    }
+}
+
+/// `[sin, cos]` of every angle: [`sin_cos`] for arrays, written so that the compiler evaluates
+/// several angles at once (SIMD), with the out-of-range angles redone by `sin` and `cos`.
+#[inline]
+pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> [[f64; 2]; N] {
+    let mut out = [[0.0; 2]; N];
+    let mut all_fast = true;
+    for (o, &xi) in out.iter_mut().zip(&x) {
+        let (s, c) = kernel(xi);
+        *o = [s, c];
+        all_fast &= in_fast_range(xi);
+    }
+    if !all_fast {
+        for (o, &xi) in out.iter_mut().zip(&x) {
+            if !in_fast_range(xi) {
+                *o = [sin(xi), cos(xi)];
+            }
+        }
+    }
+    out
+}
+
+/// The symmetric matrix with `M_kk = diag[k]` and, for `i < k`, `M_ik = M_ki = row1[k] - px[i]
+/// vx[k] - py[i] vy[k]`: a planar arm's mass matrix from its composite inertias (`row1` the first
+/// row, `p` the joint positions, `v` the first moments of the distal links). Row by row, each
+/// entry computed where it is stored, in the same operations on both sides of the diagonal, so
+/// the result is exactly symmetric. (Indices stay below `N` by the loops' bounds; assignments to
+/// places rather than borrows let the compiler build the result in the caller's memory.)
+#[inline]
+pub fn symmetric_fill<const N: usize>(
+    diag: [f64; N],
+    row1: [f64; N],
+    px: [f64; N],
+    py: [f64; N],
+    vx: [f64; N],
+    vy: [f64; N],
+) -> [[f64; N]; N] {
+    let mut m = [[0.0; N]; N];
+    for i in 0..N {
+        for k in 0..i {
+            m[i][k] = row1[i] - px[k] * vx[i] - py[k] * vy[i];
+        }
+        m[i][i] = diag[i];
+        for k in i + 1..N {
+            m[i][k] = row1[k] - px[i] * vx[k] - py[i] * vy[k];
+        }
+    }
+    m
+}
+
+/// Where [`kernel`] is accurate: `|x| < 1e5` (false for NaN).
+#[inline(always)]
+fn in_fast_range(x: f64) -> bool {
+    f64::from_bits(x.to_bits() & !(1 << 63)) < 1.0e5
+}
+
+/// `(sin, cos)(j pi/32)` for `j = 0..64`, each the nearest double to the exact value.
+#[allow(clippy::approx_constant)]
+const TABLE: [[f64; 2]; 64] = [
+    [0.0, 1.0],
+    [0.0980171403295606, 0.9951847266721969],
+    [0.19509032201612828, 0.9807852804032304],
+    [0.2902846772544624, 0.9569403357322088],
+    [0.3826834323650898, 0.9238795325112867],
+    [0.47139673682599764, 0.881921264348355],
+    [0.5555702330196022, 0.8314696123025452],
+    [0.6343932841636455, 0.773010453362737],
+    [0.7071067811865476, 0.7071067811865476],
+    [0.773010453362737, 0.6343932841636455],
+    [0.8314696123025452, 0.5555702330196022],
+    [0.881921264348355, 0.47139673682599764],
+    [0.9238795325112867, 0.3826834323650898],
+    [0.9569403357322088, 0.2902846772544624],
+    [0.9807852804032304, 0.19509032201612828],
+    [0.9951847266721969, 0.0980171403295606],
+    [1.0, 0.0],
+    [0.9951847266721969, -0.0980171403295606],
+    [0.9807852804032304, -0.19509032201612828],
+    [0.9569403357322088, -0.2902846772544624],
+    [0.9238795325112867, -0.3826834323650898],
+    [0.881921264348355, -0.47139673682599764],
+    [0.8314696123025452, -0.5555702330196022],
+    [0.773010453362737, -0.6343932841636455],
+    [0.7071067811865476, -0.7071067811865476],
+    [0.6343932841636455, -0.773010453362737],
+    [0.5555702330196022, -0.8314696123025452],
+    [0.47139673682599764, -0.881921264348355],
+    [0.3826834323650898, -0.9238795325112867],
+    [0.2902846772544624, -0.9569403357322088],
+    [0.19509032201612828, -0.9807852804032304],
+    [0.0980171403295606, -0.9951847266721969],
+    [0.0, -1.0],
+    [-0.0980171403295606, -0.9951847266721969],
+    [-0.19509032201612828, -0.9807852804032304],
+    [-0.2902846772544624, -0.9569403357322088],
+    [-0.3826834323650898, -0.9238795325112867],
+    [-0.47139673682599764, -0.881921264348355],
+    [-0.5555702330196022, -0.8314696123025452],
+    [-0.6343932841636455, -0.773010453362737],
+    [-0.7071067811865476, -0.7071067811865476],
+    [-0.773010453362737, -0.6343932841636455],
+    [-0.8314696123025452, -0.5555702330196022],
+    [-0.881921264348355, -0.47139673682599764],
+    [-0.9238795325112867, -0.3826834323650898],
+    [-0.9569403357322088, -0.2902846772544624],
+    [-0.9807852804032304, -0.19509032201612828],
+    [-0.9951847266721969, -0.0980171403295606],
+    [-1.0, 0.0],
+    [-0.9951847266721969, 0.0980171403295606],
+    [-0.9807852804032304, 0.19509032201612828],
+    [-0.9569403357322088, 0.2902846772544624],
+    [-0.9238795325112867, 0.3826834323650898],
+    [-0.881921264348355, 0.47139673682599764],
+    [-0.8314696123025452, 0.5555702330196022],
+    [-0.773010453362737, 0.6343932841636455],
+    [-0.7071067811865476, 0.7071067811865476],
+    [-0.6343932841636455, 0.773010453362737],
+    [-0.5555702330196022, 0.8314696123025452],
+    [-0.47139673682599764, 0.881921264348355],
+    [-0.3826834323650898, 0.9238795325112867],
+    [-0.2902846772544624, 0.9569403357322088],
+    [-0.19509032201612828, 0.9807852804032304],
+    [-0.0980171403295606, 0.9951847266721969],
+];
+
+/// `(sin x, cos x)` for `|x| < 1e5`, branch-free (garbage, never a panic, elsewhere).
+#[inline(always)]
+fn kernel(x: f64) -> (f64, f64) {
+    /// `32 / pi`.
+    const INV: f64 = 10.185916357881302;
+    /// The first 33 bits of `pi/32`, and `pi/32` less them.
+    const PI32_HI: f64 = 0.09817477042088285;
+    const PI32_LO: f64 = 3.79818781656637e-12;
+    /// Adding and subtracting 1.5 * 2^52 rounds to the nearest integer, whose low bits then sit
+    /// in the low bits of the sum.
+    const TOINT: f64 = 1.5 / f64::EPSILON;
+    let t = x * INV + TOINT;
+    let k = t - TOINT;
+    let r = (x - k * PI32_HI) - k * PI32_LO;
+    let z = r * r;
+    let sin_r = r + r * z * (-1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0)));
+    let cos_r_1 = z * (-0.5 + z * (1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0))));
+    let [sk, ck] = match TABLE.get((t.to_bits() & 63) as usize) {
+        Some(v) => *v,
+        None => [0.0, 1.0],
+    };
+    (
+        sk + (sk * cos_r_1 + ck * sin_r),
+        ck + (ck * cos_r_1 - sk * sin_r),
+    )
 }
 
 /// Copies `src` into a fixed-size array, zero-filling what `src` lacks: the slice-to-array step of
@@ -84,5 +247,81 @@ pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
 pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{sin_cos, sin_cos_all};
+
+    /// Against the platform's functions over the fast range, near multiples of pi/4 (where the
+    /// quadrant changes), at its edge and beyond it.
+    #[test]
+    fn sin_cos_is_accurate() {
+        let mut worst: f64 = 0.0;
+        let mut check = |x: f64| {
+            let (s, c) = sin_cos(x);
+            let e = (s - x.sin()).abs().max((c - x.cos()).abs());
+            assert!(e <= 2.3e-16, "sin_cos({x:e}) off by {e:e}");
+            worst = worst.max(e);
+        };
+        for i in -200_000..=200_000 {
+            check(i as f64 * 1.0e-3 * core::f64::consts::E);
+        }
+        for i in -100_000..=100_000 {
+            check(i as f64 * 0.999_999_7);
+        }
+        for k in -2000..=2000 {
+            let x = k as f64 * core::f64::consts::PI / 64.0;
+            for d in [-1.0e-12, 0.0, 1.0e-12] {
+                check(x + d);
+            }
+        }
+        for k in -4000..=4000 {
+            let x = k as f64 * core::f64::consts::FRAC_PI_4;
+            for d in [-1.0e-9, -1.0e-16, 0.0, 1.0e-16, 1.0e-9] {
+                check(x + d);
+            }
+        }
+        for x in [
+            0.0, -0.0, 1.0e-300, 5e-324, 99_999.9, -99_999.9, 1.0e5, 3.0e5, -7.0e8, 1.0e300,
+        ] {
+            check(x);
+        }
+        assert!(worst > 0.0);
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
+        let (s, c) = sin_cos(f64::INFINITY);
+        assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn symmetric_fill_is_the_formula() {
+        let diag = [5.0, 4.0, 3.0];
+        let row1 = [5.0, 2.0, 1.5];
+        let (px, py) = ([0.0, 0.3, -0.7], [0.0, 0.2, 0.9]);
+        let (vx, vy) = ([9.0, 1.25, -0.5], [9.0, 0.75, 2.0]);
+        let m = super::symmetric_fill(diag, row1, px, py, vx, vy);
+        for i in 0..3 {
+            assert_eq!(m[i][i], diag[i]);
+            for k in i + 1..3 {
+                let want = row1[k] - px[i] * vx[k] - py[i] * vy[k];
+                assert_eq!(m[i][k].to_bits(), want.to_bits());
+                assert_eq!(m[k][i].to_bits(), want.to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn sin_cos_all_is_sin_cos() {
+        let x = [0.3, -2.0e5, 7.5, f64::NAN, -1.0e-3, 1.0e5, 42.0];
+        let all = sin_cos_all(x);
+        for (xi, [s, c]) in x.iter().zip(all) {
+            let (s0, c0) = sin_cos(*xi);
+            assert!(
+                s.to_bits() == s0.to_bits() && c.to_bits() == c0.to_bits(),
+                "{xi}"
+            );
+        }
     }
 }

@@ -27,7 +27,7 @@ pub enum Node {
     Sym(u32),
     /// An input variable (`q2`, `qd1`, `y1_4`, ...): index into the variable table.
     Var(u32),
-    /// Sum of at least two terms, at most one of them a `Const`.
+    /// Sum of at least two terms (at most one of them a `Const` when built by [`Graph::add`]).
     Add(Vec<Id>),
     /// Product of at least two factors, at most one of them a `Const`.
     Mul(Vec<Id>),
@@ -59,6 +59,8 @@ pub enum Role {
     Inertia(usize),
     /// `h_ij = a_i S_j`.
     Coupling(usize, usize),
+    /// `S_k`, the static moment of links k..n about joint k.
+    StaticMoment(usize),
     /// `g S_k`.
     GravityMoment(usize),
     /// `a_k`.
@@ -89,6 +91,43 @@ pub struct Graph {
     vars: Vec<Var>,
     /// Preferred `let` names for some nodes (`tau2`, ...), used by the emitter.
     names: HashMap<Id, String>,
+    /// Functions whose symmetric matrix result the emitter writes as one call of
+    /// `::flatarm::math::symmetric_fill` on per-column arrays (by function name).
+    fills: Vec<(String, SymmetricFill)>,
+}
+
+/// A symmetric `n x n` matrix given by O(n) values, `M_kk = diag_k` and, for `i < k`,
+/// `M_ik = M_ki = row1_k - px_i vx_k - py_i vy_k` (the mass matrix through composite inertias):
+/// the emitter writes it as `::flatarm::math::symmetric_fill(diag, row1, px, py, vx, vy)`, one
+/// loop over the entries instead of `n^2` straight-line expressions (which cost seconds of the
+/// optimiser's time at n = 64). The function's outputs stay the entries, for the run-time tape.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SymmetricFill {
+    /// `M_kk`.
+    pub diag: Vec<Id>,
+    /// `M_1k`.
+    pub row1: Vec<Id>,
+    /// `px_i`, `py_i`.
+    pub px: Vec<Id>,
+    /// See `px`.
+    pub py: Vec<Id>,
+    /// `vx_k`, `vy_k`.
+    pub vx: Vec<Id>,
+    /// See `vx`.
+    pub vy: Vec<Id>,
+}
+
+impl SymmetricFill {
+    /// Every node the call needs, in argument order.
+    pub fn nodes(&self) -> Vec<Id> {
+        [
+            &self.diag, &self.row1, &self.px, &self.py, &self.vx, &self.vy,
+        ]
+        .into_iter()
+        .flatten()
+        .copied()
+        .collect()
+    }
 }
 
 impl Graph {
@@ -127,6 +166,20 @@ impl Graph {
         self.names.entry(id).or_insert_with(|| name.to_string());
     }
 
+    /// Asks the emitter to write the result of the function `function` as `fill`.
+    pub fn set_fill(&mut self, function: &str, fill: SymmetricFill) {
+        self.fills.retain(|(f, _)| f != function);
+        self.fills.push((function.to_string(), fill));
+    }
+
+    /// How the emitter writes the result of `function`, if it was told.
+    pub fn fill(&self, function: &str) -> Option<&SymmetricFill> {
+        self.fills
+            .iter()
+            .find(|(f, _)| f == function)
+            .map(|(_, fill)| fill)
+    }
+
     /// The preferred `let` name of a node, if any.
     pub fn hint(&self, id: Id) -> Option<&str> {
         self.names.get(&id).map(String::as_str)
@@ -143,6 +196,22 @@ impl Graph {
             return a;
         }
         self.intern(Node::Add(vec![a, b]))
+    }
+
+    /// The sum of `terms` kept as written, zeros left out: not flattened into the sums that use
+    /// it nor flattening its terms, so that a term bound once (`m1_5`) stays one term
+    /// (`m1_5 - px2 * vx5 - py2 * vy5`).
+    pub fn sum(&mut self, terms: &[Id]) -> Id {
+        let kept: Vec<Id> = terms
+            .iter()
+            .copied()
+            .filter(|&t| self.const_value(t) != Some(0.0))
+            .collect();
+        match kept.len() {
+            0 => self.zero(),
+            1 => kept[0],
+            _ => self.intern(Node::Add(kept)),
+        }
     }
 
     /// Whether the node's value depends on no variable.

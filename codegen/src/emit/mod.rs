@@ -345,6 +345,7 @@ fn parametric_new(model: &Model) -> TokenStream {
     let values = g.symbols().iter().map(|s| match s.role {
         Role::Inertia(k) => quote!(props[#k].inertia),
         Role::Coupling(i, j) => quote!(links[#i].length * props[#j].static_moment),
+        Role::StaticMoment(k) => quote!(props[#k].static_moment),
         Role::GravityMoment(k) => quote!(Self::GRAVITY * props[#k].static_moment),
         Role::Length(k) => quote!(links[#k].length),
         Role::Stiffness(i) => quote!(passive_joints[#i].stiffness),
