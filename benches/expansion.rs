@@ -38,6 +38,7 @@ const ROBOTS: [(&str, &str, Option<Duration>); 6] = [
     ),
 ];
 
+/// One robot's expansion times and code sizes.
 struct Row {
     stem: &'static str,
     n: usize,
@@ -81,60 +82,73 @@ fn main() {
         "optimised"
     };
     println!("flat_robot! expansion, generator library called directly ({profile} build)");
+    let rows: Vec<Row> = ROBOTS
+        .into_iter()
+        .map(|(stem, rel, target)| measure(root, stem, rel, target, write_dir.as_deref()))
+        .collect();
+    print_times(&rows);
+    print_growth(&rows);
+}
 
-    let mut rows = Vec::new();
-    for (stem, rel, target) in ROBOTS {
-        let path = root.join(rel);
-        // One untimed run so that the file is in the page cache and allocator pools are warm.
-        let model = flatarm_codegen::load(&path, rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
-        let n = model.robot.dof();
-        let text = flatarm_codegen::generate_file(&model).unwrap_or_else(|e| panic!("{rel}: {e}"));
-        // The unformatted token text (what `TokenStream`'s Display gives), for scale.
-        let tokens = flatarm_codegen::generate(&model).to_string().len();
-        if let Some(dir) = &write_dir {
-            std::fs::create_dir_all(dir).expect("create --write dir");
-            std::fs::write(dir.join(format!("{stem}.rs")), &text).expect("write generated code");
-        }
-
-        // Repeat for at least 2 s of work or 50 runs, at least 5 runs.
-        let mut loads = Vec::new();
-        let mut emits = Vec::new();
-        let mut totals = Vec::new();
-        let start = Instant::now();
-        while (totals.len() < 50 && start.elapsed() < Duration::from_secs(2)) || totals.len() < 5 {
-            let t0 = Instant::now();
-            let model = flatarm_codegen::load(black_box(&path), rel).expect("loads");
-            let t1 = Instant::now();
-            let items = flatarm_codegen::generate(black_box(&model));
-            let t2 = Instant::now();
-            black_box(items);
-            loads.push(t1 - t0);
-            emits.push(t2 - t1);
-            totals.push(t2 - t0);
-        }
-        let runs = totals.len();
-        rows.push(Row {
-            stem,
-            n,
-            runs,
-            load: median(&mut loads),
-            emit: median(&mut emits),
-            total_min: *totals.iter().min().expect("runs"),
-            total_median: median(&mut totals),
-            tokens,
-            bytes: text.len(),
-            lines: text.lines().count(),
-            functions: FUNCTIONS.map(|f| function_bytes(&text, f)),
-            target,
-        });
+/// Times `load` and `generate` of one robot and measures its emitted code.
+fn measure(
+    root: &Path,
+    stem: &'static str,
+    rel: &str,
+    target: Option<Duration>,
+    write_dir: Option<&Path>,
+) -> Row {
+    let path = root.join(rel);
+    // One untimed run so that the file is in the page cache and allocator pools are warm.
+    let model = flatarm_codegen::load(&path, rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let n = model.robot.dof();
+    let text = flatarm_codegen::generate_file(&model).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    // The unformatted token text (what `TokenStream`'s Display gives), for scale.
+    let tokens = flatarm_codegen::generate(&model).to_string().len();
+    if let Some(dir) = write_dir {
+        std::fs::create_dir_all(dir).expect("create --write dir");
+        std::fs::write(dir.join(format!("{stem}.rs")), &text).expect("write generated code");
     }
+    // Repeat for at least 2 s of work or 50 runs, at least 5 runs.
+    let mut loads = Vec::new();
+    let mut emits = Vec::new();
+    let mut totals = Vec::new();
+    let start = Instant::now();
+    while (totals.len() < 50 && start.elapsed() < Duration::from_secs(2)) || totals.len() < 5 {
+        let t0 = Instant::now();
+        let model = flatarm_codegen::load(black_box(&path), rel).expect("loads");
+        let t1 = Instant::now();
+        let items = flatarm_codegen::generate(black_box(&model));
+        let t2 = Instant::now();
+        black_box(items);
+        loads.push(t1 - t0);
+        emits.push(t2 - t1);
+        totals.push(t2 - t0);
+    }
+    Row {
+        stem,
+        n,
+        runs: totals.len(),
+        load: median(&mut loads),
+        emit: median(&mut emits),
+        total_min: *totals.iter().min().expect("runs"),
+        total_median: median(&mut totals),
+        tokens,
+        bytes: text.len(),
+        lines: text.lines().count(),
+        functions: FUNCTIONS.map(|f| function_bytes(&text, f)),
+        target,
+    }
+}
 
+/// The expansion times against their targets, and the sizes of the emitted code.
+fn print_times(rows: &[Row]) {
     println!();
     println!(
         "| robot | n | runs | load+derive (median) | emit (median) | total (median) | total (min) | target | token text (bytes) | formatted (bytes) | formatted (lines) |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|");
-    for r in &rows {
+    for r in rows {
         let target = match r.target {
             Some(t) if r.total_median <= t => format!("< {} ok", ms(t)),
             Some(t) => format!(
@@ -162,14 +176,17 @@ fn main() {
     println!();
     println!("| robot | n | proximal_torques (bytes) | coriolis (bytes) | mass_matrix (bytes) |");
     println!("|---|---:|---:|---:|---:|");
-    for r in &rows {
+    for r in rows {
         println!(
             "| {} | {} | {} | {} | {} |",
             r.stem, r.n, r.functions[0], r.functions[1], r.functions[2]
         );
     }
+}
+
+/// Growth between consecutive sizes: the exponent e in cost ~ n^e.
+fn print_growth(rows: &[Row]) {
     println!();
-    // Growth between consecutive sizes: exponent e in cost ~ n^e.
     println!(
         "growth exponents (log ratio / log 2 between consecutive n): time, bytes, and the bytes \
          of proximal_torques, coriolis, mass_matrix"

@@ -29,7 +29,8 @@
 //! reads as `0`, extra entries are ignored, and outputs are written as far as both the output
 //! slice and `n` (or `n x n`) reach.
 
-use crate::robot::{FlatRobot, Link, PassiveJoint, Spec};
+use crate::robot::{FlatRobot, Spec};
+use crate::{Link, PassiveJoint};
 
 /// Why a [`Spec`] or a state was rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

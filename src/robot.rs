@@ -1,7 +1,7 @@
 //! The trait that generated robots implement, so that planning and simulation are written once
 //! for all of them. The description types and conventions are `flatarm-core`'s ([`Spec`]).
 
-pub use flatarm_core::{Law, Link, MotorLimit, PassiveJoint, Spec};
+pub use flatarm_core::{Law, MotorLimit, Spec};
 
 /// A differentially flat arm whose dynamics flatarm can evaluate.
 ///

@@ -195,9 +195,9 @@ pub fn hybrid_dynamics<R: FlatRobot + ?Sized>(
 mod tests {
     use super::*;
     use crate::reference;
-    use crate::robot::{Link, PassiveJoint, Spec};
     use crate::simulate::test_util::{link, robot};
     use crate::simulate::{ZeroTorque, simulate};
+    use crate::{Link, PassiveJoint, Spec};
 
     /// A robot whose mass matrix is whatever the test says.
     struct Bad(Vec<f64>, Vec<Link>);

@@ -3,7 +3,7 @@
 use super::error::SimError;
 use super::integrator::{IntegratorOptions, Stats, integrate};
 use crate::reference::ReferenceRobot;
-use crate::robot::{Link, PassiveJoint, Spec};
+use crate::{Link, PassiveJoint, Spec};
 
 pub(super) fn link(mass: f64, inertia: f64, length: f64, com: f64, mc: f64, ac: f64) -> Link {
     Link {

@@ -236,6 +236,27 @@ pub(crate) fn mass_matrix(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Join
             },
         );
     }
+    let mm = entries(g, &diag, &row1, &pos, &first, zero);
+    Function {
+        name: "mass_matrix".into(),
+        doc: mass_matrix_doc(n, syms),
+        args: vec![v.q_arg()],
+        result: Shape::Matrix(n, n),
+        outputs: mm,
+        composed: None,
+    }
+}
+
+/// The entries of M, row-major: `M_kk` on the diagonal, `M_1k` in row 1, `M_1k - p_i·v_k` below.
+fn entries(
+    g: &mut Graph,
+    diag: &[Id],
+    row1: &[Id],
+    pos: &[Vec2],
+    first: &[Vec2],
+    zero: Id,
+) -> Vec<Id> {
+    let n = row1.len();
     let mut mm = vec![zero; n * n];
     for k in 0..n {
         for i in 0..=k {
@@ -253,30 +274,28 @@ pub(crate) fn mass_matrix(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Join
             mm[k * n + i] = e;
         }
     }
-    Function {
-        name: "mass_matrix".into(),
-        doc: format!(
-            "Mass matrix `M(q)` in relative joint angles (paper eq. 1), `M_ij = sum_{{k >= i, l >= j}} \
-             h_kl cos(th_k - th_l)`, through the composite inertias of the distal links (the CRBA \
-             unrolled), O(1) per entry: with `e_k = (cos th_k, sin th_k)` (`c5`, `s5`), the joint \
-             positions `p_(k+1) = p_k + a_k e_k` (`px5`, `py5`; `p_1 = 0`) and the first moments \
-             `v_k = v_(k+1) + S_k e_k` (`vx5`, `vy5`), the diagonal is `M_kk = M_(k+1)(k+1) + J_k + \
-             2 a_k e_k·v_(k+1)` (`m5_5`) and above it `M_ik = M_kk + (p_k - p_i)·v_k`, written \
-             `M_1k - p_i·v_k` with `M_1k = M_kk + p_k·v_k` (`m1_5`){}. Symmetric; its last p+1 \
-             rows and columns are constant (paper eq. 2).\n\n{}",
-            if n > STRAIGHT_LINE_ENTRIES {
-                format!(
-                    ", entry by entry in `::flatarm::math::symmetric_fill` (more than \
-                     {STRAIGHT_LINE_ENTRIES} links)"
-                )
-            } else {
-                String::new()
-            },
-            syms.form.describe(&syms.pairs)
-        ),
-        args: vec![v.q_arg()],
-        result: Shape::Matrix(n, n),
-        outputs: mm,
-        composed: None,
-    }
+    mm
+}
+
+/// The generated `mass_matrix`'s doc: the recursion, the names of its bindings, and the form.
+fn mass_matrix_doc(n: usize, syms: &Symbols) -> String {
+    format!(
+        "Mass matrix `M(q)` in relative joint angles (paper eq. 1), `M_ij = sum_{{k >= i, l >= j}} \
+         h_kl cos(th_k - th_l)`, through the composite inertias of the distal links (the CRBA \
+         unrolled), O(1) per entry: with `e_k = (cos th_k, sin th_k)` (`c5`, `s5`), the joint \
+         positions `p_(k+1) = p_k + a_k e_k` (`px5`, `py5`; `p_1 = 0`) and the first moments \
+         `v_k = v_(k+1) + S_k e_k` (`vx5`, `vy5`), the diagonal is `M_kk = M_(k+1)(k+1) + J_k + \
+         2 a_k e_k·v_(k+1)` (`m5_5`) and above it `M_ik = M_kk + (p_k - p_i)·v_k`, written \
+         `M_1k - p_i·v_k` with `M_1k = M_kk + p_k·v_k` (`m1_5`){}. Symmetric; its last p+1 \
+         rows and columns are constant (paper eq. 2).\n\n{}",
+        if n > STRAIGHT_LINE_ENTRIES {
+            format!(
+                ", entry by entry in `::flatarm::math::symmetric_fill` (more than \
+                 {STRAIGHT_LINE_ENTRIES} links)"
+            )
+        } else {
+            String::new()
+        },
+        syms.form.describe(&syms.pairs)
+    )
 }

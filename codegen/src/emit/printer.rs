@@ -293,40 +293,80 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
         .filter(|fill| matches!(f.result, Shape::Matrix(r, c) if r == c && fill.diag.len() == r));
     let roots = fill.map_or_else(|| f.outputs.clone(), SymmetricFill::nodes);
     let reach = g.reachable(&roots);
+    let (bound, order) = plan_bindings(g, &reach, &roots, fill.is_some(), n >= 10);
+    let p = Printer {
+        g,
+        bound,
+        parametric,
+    };
+    let (lets, mut fns) = bindings(&p, &order);
+    let result = match fill {
+        Some(fill) => {
+            fns.push("symmetric_fill");
+            fns.sort_unstable();
+            let args = [
+                &fill.diag, &fill.row1, &fill.px, &fill.py, &fill.vx, &fill.vy,
+            ]
+            .map(|xs| {
+                let es = xs.iter().map(|&x| p.expr(x).0);
+                quote!([#(#es),*])
+            });
+            quote!(symmetric_fill(#(#args),*))
+        }
+        None => result(&p, f),
+    };
+    let math_use = match fns.as_slice() {
+        [] => quote!(),
+        [one] => {
+            let one = ident(one);
+            quote!(use ::flatarm::math::#one;)
+        }
+        many => {
+            let names = many.iter().map(|f| ident(f));
+            quote!(use ::flatarm::math::{#(#names),*};)
+        }
+    };
+    let binds = destructure(g, f, &reach);
+    quote!(#math_use #binds #lets #result)
+}
+
+/// Which nodes of `reach` (in creation, so topological, order) get a `let`, and their names.
+fn plan_bindings(
+    g: &Graph,
+    reach: &[Id],
+    roots: &[Id],
+    fill: bool,
+    wide: bool,
+) -> (HashMap<Id, Ident>, Vec<Id>) {
     let mut uses: HashMap<Id, usize> = HashMap::new();
-    for &id in &reach {
+    for &id in reach {
         for o in g.operands(id) {
             *uses.entry(o).or_default() += 1;
         }
     }
     let mut output_uses: HashMap<Id, usize> = HashMap::new();
-    for &o in &roots {
+    for &o in roots {
         *output_uses.entry(o).or_default() += 1;
     }
-    let wide = n >= 10;
-    let mut p = Printer {
-        g,
-        bound: HashMap::new(),
-        parametric,
-    };
+    let mut bound: HashMap<Id, Ident> = HashMap::new();
     let mut temp = 0;
     let mut taken = std::collections::HashSet::new();
     let mut size: HashMap<Id, usize> = HashMap::new();
-    // What to bind, and under which name, in creation (topological) order.
     let mut order: Vec<Id> = Vec::new();
-    for &id in &reach {
+    for &id in reach {
         let node = g.node(id);
+        let leaf = matches!(node, Node::Const(_) | Node::Sym(_) | Node::Var(_));
         // Printed size (leaves) of the node inline, bound operands counting one.
-        let own: usize = match node {
-            Node::Const(_) | Node::Sym(_) | Node::Var(_) => 1,
-            _ => g
-                .operands(id)
+        let own: usize = if leaf {
+            1
+        } else {
+            g.operands(id)
                 .iter()
-                .map(|o| if p.bound.contains_key(o) { 1 } else { size[o] })
-                .sum(),
+                .map(|o| if bound.contains_key(o) { 1 } else { size[o] })
+                .sum()
         };
         size.insert(id, own);
-        if matches!(node, Node::Const(_) | Node::Sym(_) | Node::Var(_)) {
+        if leaf {
             continue; // already named
         }
         let operand_uses = uses.get(&id).copied().unwrap_or(0);
@@ -338,142 +378,126 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
             continue;
         }
         let trig = matches!(node, Node::Sin(_) | Node::Cos(_));
-        if !trig && (used < 2 || (fill.is_none() && operand_uses == 0 && own <= SMALL_OUTPUT)) {
+        if !trig && (used < 2 || (!fill && operand_uses == 0 && own <= SMALL_OUTPUT)) {
             continue;
         }
-        let mut name = match node {
-            _ if g.hint(id).is_some() => g.hint(id).unwrap_or_default().to_string(),
-            Node::Sin(x) | Node::Cos(x) => {
-                let s = if matches!(node, Node::Sin(_)) {
-                    "s"
-                } else {
-                    "c"
-                };
-                match angle_label(g, *x, wide) {
-                    Some(l) => format!("{s}{l}"),
-                    None => match g.node(*x) {
-                        Node::Var(v) => format!("{s}_{}", g.vars()[*v as usize].name),
-                        _ => String::new(),
-                    },
-                }
-            }
-            Node::Add(_) => velocity_label(g, id, wide)
-                .map(|(p, l)| format!("{p}{l}"))
-                .unwrap_or_default(),
-            _ => String::new(),
-        };
+        let mut name = binding_name(g, id, wide);
         if name.is_empty() || !taken.insert(name.clone()) {
             temp += 1;
             name = format!("t{temp}");
             taken.insert(name.clone());
         }
-        p.bound.insert(id, ident(&name));
+        bound.insert(id, ident(&name));
         order.push(id);
     }
-    let (lets, trig_fns) = bindings(&p, &order);
-    let outs: Vec<TokenStream> = if fill.is_some() {
-        Vec::new()
-    } else {
-        f.outputs.iter().map(|&o| p.expr(o).0).collect()
-    };
-    let array = |xs: &[Id]| {
-        let es = xs.iter().map(|&x| p.expr(x).0);
-        quote!([#(#es),*])
-    };
-    let mut trig_fns = trig_fns;
-    let result = match (f.result, fill) {
-        (_, Some(fill)) => {
-            trig_fns.push("symmetric_fill");
-            trig_fns.sort_unstable();
-            let args = [
-                &fill.diag, &fill.row1, &fill.px, &fill.py, &fill.vx, &fill.vy,
-            ]
-            .map(|xs| array(xs));
-            quote!(symmetric_fill(#(#args),*))
-        }
-        (result, None) => match result {
-            Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
-            Shape::Vector(_) => quote!([#(#outs),*]),
-            Shape::Matrix(r, c) if r == c && r * c > LARGE_MATRIX => {
-                // Entry by entry into the result, each computed where it is first stored and copied
-                // to its other places: in one array literal the compiler computes every entry first
-                // and keeps them all live (spilled) until the result is assembled.
-                let mut places: HashMap<Id, Vec<usize>> = HashMap::new();
-                for (k, &o) in f.outputs.iter().enumerate() {
-                    places.entry(o).or_default().push(k);
-                }
-                let mut stmts = TokenStream::new();
-                for (k, (&o, e)) in f.outputs.iter().zip(&outs).enumerate() {
-                    let at = places.get(&o).map_or(&[][..], Vec::as_slice);
-                    if at.first().is_some_and(|&first| first != k) {
-                        continue; // copied where it was computed
-                    }
-                    let (i, j) = (int(k / c), int(k % c));
-                    stmts.extend(quote!(m[#i][#j] = #e;));
-                    for &other in &at[1.min(at.len())..] {
-                        let (a, b) = (int(other / c), int(other % c));
-                        stmts.extend(quote!(m[#a][#b] = m[#i][#j];));
-                    }
-                }
-                let (r, c) = (int(r), int(c));
-                quote!({
-                    let mut m = [[0.0; #c]; #r];
-                    #stmts
-                    m
-                })
+    (bound, order)
+}
+
+/// The name a bound node reads best under: its hint, `s12`/`c12` for the sine and cosine of an
+/// angle, `w12`-style for a velocity sum; empty for a temporary.
+fn binding_name(g: &Graph, id: Id, wide: bool) -> String {
+    let node = g.node(id);
+    if let Some(hint) = g.hint(id) {
+        return hint.to_string();
+    }
+    match node {
+        Node::Sin(x) | Node::Cos(x) => {
+            let s = if matches!(node, Node::Sin(_)) {
+                "s"
+            } else {
+                "c"
+            };
+            match angle_label(g, *x, wide) {
+                Some(l) => format!("{s}{l}"),
+                None => match g.node(*x) {
+                    Node::Var(v) => format!("{s}_{}", g.vars()[*v as usize].name),
+                    _ => String::new(),
+                },
             }
-            Shape::Matrix(_, c) => {
-                let rows = outs.chunks(c.max(1)).map(|r| quote!([#(#r),*]));
-                quote!([#(#rows),*])
-            }
-        },
-    };
-    let trig_use = if trig_fns.is_empty() {
-        quote!()
-    } else {
-        let names = trig_fns.iter().map(|f| ident(f));
-        if trig_fns.len() == 1 {
-            quote!(use ::flatarm::math::#(#names)*;)
-        } else {
-            quote!(use ::flatarm::math::{#(#names),*};)
         }
-    };
-    // Destructure the arguments, naming only the entries that are used.
+        Node::Add(_) => velocity_label(g, id, wide)
+            .map(|(p, l)| format!("{p}{l}"))
+            .unwrap_or_default(),
+        _ => String::new(),
+    }
+}
+
+/// The result expression of a function written from its outputs: a scalar, an array, a matrix
+/// literal, or a large matrix entry by entry.
+fn result(p: &Printer<'_>, f: &Function) -> TokenStream {
+    let outs: Vec<TokenStream> = f.outputs.iter().map(|&o| p.expr(o).0).collect();
+    match f.result {
+        Shape::Scalar => outs.into_iter().next().unwrap_or_else(|| quote!(0.0)),
+        Shape::Vector(_) => quote!([#(#outs),*]),
+        Shape::Matrix(r, c) if r == c && r * c > LARGE_MATRIX => entry_by_entry(f, &outs, r),
+        Shape::Matrix(_, c) => {
+            let rows = outs.chunks(c.max(1)).map(|r| quote!([#(#r),*]));
+            quote!([#(#rows),*])
+        }
+    }
+}
+
+/// An `r x r` matrix written entry by entry into the result, each entry computed where it is first
+/// stored and copied to its other places: in one array literal the compiler computes every entry
+/// first and keeps them all live (spilled) until the result is assembled.
+fn entry_by_entry(f: &Function, outs: &[TokenStream], r: usize) -> TokenStream {
+    let mut places: HashMap<Id, Vec<usize>> = HashMap::new();
+    for (k, &o) in f.outputs.iter().enumerate() {
+        places.entry(o).or_default().push(k);
+    }
+    let mut stmts = TokenStream::new();
+    for (k, (&o, e)) in f.outputs.iter().zip(outs).enumerate() {
+        let at = places.get(&o).map_or(&[][..], Vec::as_slice);
+        if at.first().is_some_and(|&first| first != k) {
+            continue; // copied where it was computed
+        }
+        let (i, j) = (int(k / r), int(k % r));
+        stmts.extend(quote!(m[#i][#j] = #e;));
+        for &other in &at[1.min(at.len())..] {
+            let (a, b) = (int(other / r), int(other % r));
+            stmts.extend(quote!(m[#a][#b] = m[#i][#j];));
+        }
+    }
+    let r = int(r);
+    quote!({
+        let mut m = [[0.0; #r]; #r];
+        #stmts
+        m
+    })
+}
+
+/// Destructures the array arguments, naming only the entries that are used.
+fn destructure(g: &Graph, f: &Function, reach: &[Id]) -> TokenStream {
     let used: std::collections::HashSet<Id> = reach.iter().copied().collect();
+    let pat = |v: &Id| match g.node(*v) {
+        Node::Var(i) if used.contains(v) => {
+            let nm = ident(&g.vars()[*i as usize].name);
+            quote!(#nm)
+        }
+        _ => quote!(_),
+    };
     let mut binds = TokenStream::new();
     for a in &f.args {
+        if !a.vars.iter().any(|v| used.contains(v)) {
+            continue;
+        }
         let name = ident(&a.name);
-        let pat = |v: &Id| {
-            if used.contains(v) {
-                let Node::Var(i) = g.node(*v) else {
-                    return quote!(_);
-                };
-                let nm = ident(&g.vars()[*i as usize].name);
-                quote!(#nm)
-            } else {
-                quote!(_)
-            }
-        };
         match a.shape {
             Shape::Scalar => {}
             Shape::Vector(_) => {
-                if a.vars.iter().any(|v| used.contains(v)) {
-                    let pats = a.vars.iter().map(pat);
-                    binds.extend(quote!(let [#(#pats),*] = *#name;));
-                }
+                let pats = a.vars.iter().map(pat);
+                binds.extend(quote!(let [#(#pats),*] = *#name;));
             }
             Shape::Matrix(_, c) => {
-                if a.vars.iter().any(|v| used.contains(v)) {
-                    let rows = a.vars.chunks(c.max(1)).map(|r| {
-                        let pats = r.iter().map(pat);
-                        quote!([#(#pats),*])
-                    });
-                    binds.extend(quote!(let [#(#rows),*] = *#name;));
-                }
+                let rows = a.vars.chunks(c.max(1)).map(|r| {
+                    let pats = r.iter().map(pat);
+                    quote!([#(#pats),*])
+                });
+                binds.extend(quote!(let [#(#rows),*] = *#name;));
             }
         }
     }
-    quote!(#trig_use #binds #lets #result)
+    binds
 }
 
 /// The `let` statements for the bound nodes `order` (in creation order), and the trigonometric
