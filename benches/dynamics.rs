@@ -30,12 +30,15 @@
 //! cores are shared with other builds, and wall time then counts the slices spent descheduled
 //! (run-to-run differences of 2.5x were seen). `FLATARM_BENCH_WALL=1` switches to wall time.
 
+#[path = "support/clock.rs"]
+mod clock;
 mod generic;
+use clock::{Clock, use_wall_clock};
 
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput, measurement::WallTime};
 use flatarm::{FlatRobot, reference};
@@ -105,67 +108,6 @@ fn ns_per_sample(key: &str) -> Option<f64> {
             .reduce(f64::min)?,
     };
     Some(per_batch / BATCH as f64)
-}
-
-/// The clock the benchmarks read: this thread's CPU time on Linux (so that time spent
-/// descheduled while other builds share the two cores is not counted), wall time elsewhere or
-/// with `FLATARM_BENCH_WALL=1`.
-enum Clock {
-    Wall(Instant),
-    #[cfg(target_os = "linux")]
-    Cpu(Duration),
-}
-
-#[cfg(target_os = "linux")]
-mod cpu_clock {
-    use std::time::Duration;
-
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-
-    unsafe extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-
-    /// CPU time consumed by the calling thread.
-    pub fn thread_cpu_time() -> Duration {
-        let mut ts = Timespec {
-            tv_sec: 0,
-            tv_nsec: 0,
-        };
-        // SAFETY: `ts` is a valid, writable timespec; the call writes only into it.
-        let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-        assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
-        Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
-    }
-}
-
-fn use_wall_clock() -> bool {
-    cfg!(not(target_os = "linux"))
-        || std::env::var_os("FLATARM_BENCH_WALL").is_some_and(|v| v == "1")
-}
-
-impl Clock {
-    fn now() -> Self {
-        #[cfg(target_os = "linux")]
-        if !use_wall_clock() {
-            return Clock::Cpu(cpu_clock::thread_cpu_time());
-        }
-        Clock::Wall(Instant::now())
-    }
-
-    fn elapsed(&self) -> Duration {
-        match self {
-            Clock::Wall(t) => t.elapsed(),
-            #[cfg(target_os = "linux")]
-            Clock::Cpu(t) => cpu_clock::thread_cpu_time().saturating_sub(*t),
-        }
-    }
 }
 
 /// A criterion group that remembers its name for the recorded keys.
