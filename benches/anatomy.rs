@@ -79,7 +79,6 @@ fn main() {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let spec = Bench64dof.spec();
     let (std_arm, fast_arm) = (Arm::new(&spec, Trig::Std), Arm::new(&spec, Trig::Flatarm));
-    let mut scratch = Scratch::new();
     let states: Vec<[[f64; N]; 3]> = (0..BATCH)
         .map(|_| [(); 3].map(|_| std::array::from_fn(|_| rng.next())))
         .collect();
@@ -98,10 +97,25 @@ fn main() {
         })
         .collect();
 
-    // Like with like: the generated proximal rows and M against the generic RNEA and CRBA.
+    check(&states, &proximal, &std_arm);
+    println!("64-link arm, ns per call (thread CPU time, fastest of {SAMPLES} samples)");
+    println!("| what | ns |");
+    println!("|---|---:|");
+    torques(&states, &proximal, &angles, [&std_arm, &fast_arm]);
+    mass_matrix(&states, [&std_arm, &fast_arm], &mut rng);
+}
+
+/// Prints a table row.
+fn row(what: &str, ns: f64) {
+    println!("| {what} | {ns:.1} |");
+}
+
+/// The generated rows and M against the generic RNEA and CRBA on the same states.
+fn check(states: &[[[f64; N]; 3]], proximal: &[[[f64; 3]; PROXIMAL]], std_arm: &Arm) {
+    let mut scratch = Scratch::new();
     let mut tau = [0.0; N];
     let mut m = vec![0.0; N * N];
-    for ([q, qd, qdd], prox) in states.iter().zip(&proximal) {
+    for ([q, qd, qdd], prox) in states.iter().zip(proximal) {
         // The generic torque of joint 63 is what the tail needs from motor 62's side.
         std_arm.rnea(q, qd, qdd, false, &mut tau, &mut scratch);
         let rows = Bench64dof::proximal_torques(prox, tau[PROXIMAL], 0.0);
@@ -120,15 +134,21 @@ fn main() {
             );
         }
     }
+}
 
-    println!("64-link arm, ns per call (thread CPU time, fastest of {SAMPLES} samples)");
-    let row = |what: &str, ns: f64| println!("| {what} | {ns:.1} |");
-    println!("| what | ns |");
-    println!("|---|---:|");
+/// The trigonometry, the motor-torque recursion and b.
+fn torques(
+    states: &[[[f64; N]; 3]],
+    proximal: &[[[f64; 3]; PROXIMAL]],
+    angles: &[[f64; PROXIMAL]],
+    [std_arm, fast_arm]: [&Arm; 2],
+) {
+    let mut scratch = Scratch::new();
+    let mut tau = [0.0; N];
     row(
         "sin_cos_all of the 62 proximal angles",
         best(|| {
-            for a in black_box(&angles[..]) {
+            for a in black_box(angles) {
                 black_box(flatarm::math::sin_cos_all(*a));
             }
         }),
@@ -136,7 +156,7 @@ fn main() {
     row(
         "f64::sin_cos of the 62 proximal angles",
         best(|| {
-            for a in black_box(&angles[..]) {
+            for a in black_box(angles) {
                 for &x in a {
                     black_box(x.sin_cos());
                 }
@@ -146,7 +166,7 @@ fn main() {
     row(
         "generated proximal_torques",
         best(|| {
-            for p in black_box(&proximal[..]) {
+            for p in black_box(proximal) {
                 black_box(Bench64dof::proximal_torques(p, 0.1, 0.2));
             }
         }),
@@ -158,7 +178,7 @@ fn main() {
         row(
             name,
             best(|| {
-                for [q, qd, qdd] in black_box(&states[..]) {
+                for [q, qd, qdd] in black_box(states) {
                     arm.rnea(q, qd, qdd, true, &mut tau, &mut scratch);
                     black_box(&mut tau);
                 }
@@ -169,7 +189,7 @@ fn main() {
     row(
         "generated coriolis",
         best(|| {
-            for [q, qd, _] in black_box(&states[..]) {
+            for [q, qd, _] in black_box(states) {
                 black_box(Bench64dof::coriolis(q, qd));
             }
         }),
@@ -177,16 +197,22 @@ fn main() {
     row(
         "generic RNEA with qdd = 0, f64::sin_cos",
         best(|| {
-            for [q, qd, _] in black_box(&states[..]) {
+            for [q, qd, _] in black_box(states) {
                 std_arm.rnea(q, qd, &zero, false, &mut tau, &mut scratch);
                 black_box(&mut tau);
             }
         }),
     );
+}
+
+/// The mass matrix and the fill of its entries.
+fn mass_matrix(states: &[[[f64; N]; 3]], [std_arm, fast_arm]: [&Arm; 2], rng: &mut Rng) {
+    let mut scratch = Scratch::new();
+    let mut m = vec![0.0; N * N];
     row(
         "generated mass_matrix",
         best(|| {
-            for [q, ..] in black_box(&states[..]) {
+            for [q, ..] in black_box(states) {
                 black_box(&Bench64dof::mass_matrix(q));
             }
         }),
@@ -198,7 +224,7 @@ fn main() {
         row(
             name,
             best(|| {
-                for [q, ..] in black_box(&states[..]) {
+                for [q, ..] in black_box(states) {
                     arm.crba(q, &mut m, &mut scratch);
                     black_box(&mut m);
                 }

@@ -48,32 +48,8 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
         );
     }
     let motion = job.motion(&robot)?;
-    let profile = match &sim.profile {
-        None => None,
-        Some(csv) => {
-            let p = flatarm_cli::io::read_profile(csv, motors)?;
-            let after = if sim.hold {
-                AfterEnd::Hold
-            } else {
-                AfterEnd::Zero
-            };
-            let input = SampledProfile::from_samples(p.dt, &p.tau, after)
-                .with_context(|| csv.display().to_string())?;
-            Some(input)
-        }
-    };
-    let references = match &sim.servo.references {
-        None => None,
-        Some(csv) => {
-            let r = flatarm_cli::io::read_references(csv, motors)?;
-            let rows: Vec<[&[f64]; 3]> = r
-                .rows
-                .iter()
-                .map(|x| [&x[0][..], &x[1][..], &x[2][..]])
-                .collect();
-            Some(SampledReference::new(r.dt, &rows).with_context(|| csv.display().to_string())?)
-        }
-    };
+    let profile = read_profile(sim, motors)?;
+    let references = read_references(sim, motors)?;
     let torques: &dyn TorqueInput = match &profile {
         Some(p) => p,
         None => &motion,
@@ -111,4 +87,38 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
             source.as_deref(),
         ))
     }
+}
+
+/// The torque profile of `--profile`, if any.
+fn read_profile(sim: &SimulateArgs, motors: usize) -> Result<Option<SampledProfile>> {
+    Ok(match &sim.profile {
+        None => None,
+        Some(csv) => {
+            let p = flatarm_cli::io::read_profile(csv, motors)?;
+            let after = if sim.hold {
+                AfterEnd::Hold
+            } else {
+                AfterEnd::Zero
+            };
+            let input = SampledProfile::from_samples(p.dt, &p.tau, after)
+                .with_context(|| csv.display().to_string())?;
+            Some(input)
+        }
+    })
+}
+
+/// The servo references of `--references`, if any.
+fn read_references(sim: &SimulateArgs, motors: usize) -> Result<Option<SampledReference>> {
+    Ok(match &sim.servo.references {
+        None => None,
+        Some(csv) => {
+            let r = flatarm_cli::io::read_references(csv, motors)?;
+            let rows: Vec<[&[f64]; 3]> = r
+                .rows
+                .iter()
+                .map(|x| [&x[0][..], &x[1][..], &x[2][..]])
+                .collect();
+            Some(SampledReference::new(r.dt, &rows).with_context(|| csv.display().to_string())?)
+        }
+    })
 }

@@ -117,6 +117,24 @@ fn residuals(
         .collect())
 }
 
+/// Each grid of relative errors must be non-empty, increasing and finite, each error above -1.
+fn check_grids(options: &SensitivityOptions) -> Result<(), FiguresError> {
+    for (grid, errors) in [
+        ("curve_errors", &options.curve_errors),
+        ("map_errors", &options.map_errors),
+    ] {
+        let increasing = errors.windows(2).all(|w| w[0] < w[1]);
+        if errors.is_empty() || !increasing || errors.iter().any(|e| !(e.is_finite() && *e > -1.0))
+        {
+            return Err(FiguresError::Grid {
+                grid,
+                errors: errors.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
 impl Sensitivity {
     /// Simulates every point of the curves and the heat map.
     pub(super) fn compute(
@@ -126,21 +144,7 @@ impl Sensitivity {
         runs: &[Run],
         options: &SensitivityOptions,
     ) -> Result<Sensitivity, FiguresError> {
-        for (grid, errors) in [
-            ("curve_errors", &options.curve_errors),
-            ("map_errors", &options.map_errors),
-        ] {
-            let increasing = errors.windows(2).all(|w| w[0] < w[1]);
-            if errors.is_empty()
-                || !increasing
-                || errors.iter().any(|e| !(e.is_finite() && *e > -1.0))
-            {
-                return Err(FiguresError::Grid {
-                    grid,
-                    errors: errors.clone(),
-                });
-            }
-        }
+        check_grids(options)?;
         let map_scenario = options
             .law
             .or(Some(Law::Exact))

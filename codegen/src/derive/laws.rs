@@ -197,24 +197,7 @@ pub(crate) fn functions(
             tail_angle: rec.needs_tail_angle().then_some(tail_angle),
         }),
     };
-    // Joint states: the proximal joints are y_2.., the tail follows from the law's angles.
-    let zero = syms.zero;
-    let mut states = Vec::with_capacity(3 * n);
-    let mut th_prev = [zero; 3];
-    for k in 0..m0 {
-        let entry = [v.q[k], v.qd[k], v.qdd[k]];
-        states.extend(entry);
-        for (o, x) in entry.into_iter().enumerate() {
-            th_prev[o] = g.add(&[th_prev[o], x]);
-        }
-    }
-    for angle in &tl.angles {
-        for (o, prev) in th_prev.iter_mut().enumerate() {
-            let thk = apply(g, angle, &z, o);
-            states.push(g.sub(thk, *prev));
-            *prev = thk;
-        }
-    }
+    let states = joint_states(g, v, tl, &z, m0, syms.zero);
     let proximal_joints = if m0 == 0 {
         "there are no proximal joints".to_string()
     } else {
@@ -236,4 +219,33 @@ pub(crate) fn functions(
         composed: filter_call("joints_from_flat_exact", true),
     };
     vec![tail, motors, joints]
+}
+
+/// `[q, qd, qdd]` of every joint, row by row: the proximal joints are `y_2..`, the tail's
+/// relative angles follow from the law's absolute ones.
+fn joint_states(
+    g: &mut Graph,
+    v: &Joints,
+    tl: &TailLaw<Id>,
+    z: &[Id],
+    m0: usize,
+    zero: Id,
+) -> Vec<Id> {
+    let mut states = Vec::with_capacity(3 * (m0 + tl.angles.len()));
+    let mut th_prev = [zero; 3];
+    for k in 0..m0 {
+        let entry = [v.q[k], v.qd[k], v.qdd[k]];
+        states.extend(entry);
+        for (o, x) in entry.into_iter().enumerate() {
+            th_prev[o] = g.add(&[th_prev[o], x]);
+        }
+    }
+    for angle in &tl.angles {
+        for (o, prev) in th_prev.iter_mut().enumerate() {
+            let thk = apply(g, angle, z, o);
+            states.push(g.sub(thk, *prev));
+            *prev = thk;
+        }
+    }
+    states
 }
