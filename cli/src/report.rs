@@ -45,12 +45,25 @@ pub fn check_report(model: &Model) -> String {
             (false, true) => "balanced",
             (false, false) => "not required",
         };
+        // A moment that is zero but for the rounding of its terms reads as 0.
+        let exact = r
+            .links
+            .get(k)
+            .is_some_and(|l| model.props[k].static_moment_is_rounding(l));
+        let (moment, offset) = if exact {
+            ("0".to_string(), "0".to_string())
+        } else {
+            (
+                format!("{:.4e}", b.static_moment),
+                format!("{:+.4}", b.offset * 1e3),
+            )
+        };
         let _ = writeln!(
             s,
             "    {:>4}  {:<14}  {:<15}  {:<13}  {status}",
             k + 1,
-            format!("{:.4e}", b.static_moment),
-            format!("{:+.4}", b.offset * 1e3),
+            moment,
+            offset,
             format!("{:.4e}", model.props[k].inertia),
         );
     }

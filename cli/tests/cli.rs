@@ -34,6 +34,17 @@ fn check_prints_the_balance_report() {
         out.contains("1.4169 Hz"),
         "natural frequency of the 4-DOF tail: {out}"
     );
+    // Link 3's counterweight cancels it exactly (0.425 kg at 0.01 m): its moment reads 0, not
+    // the -4.3e-19 kg m and -0.0000 mm of floating-point rounding; link 2's is a real number.
+    let row = |k: &str| {
+        out.lines()
+            .find(|l| l.trim_start().starts_with(k))
+            .map(|l| l.split_whitespace().collect::<Vec<_>>())
+            .unwrap_or_default()
+    };
+    assert_eq!(row("3 ")[..3], ["3", "0", "0"], "{out}");
+    assert_eq!(row("2 ")[1], "6.3140e-2", "{out}");
+    assert!(!out.contains("e-19") && !out.contains("-0.0000"), "{out}");
 }
 
 #[test]

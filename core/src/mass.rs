@@ -45,6 +45,15 @@ impl LinkMass {
     pub fn forward_moment(&self, l: &Link) -> f64 {
         l.mass * l.com + self.distal_mass * l.length
     }
+
+    /// Whether `S_k` is zero up to the rounding of its three terms (a few ulps of the largest):
+    /// a counterweight computed to cancel the link exactly leaves such a residue, like
+    /// `-4.3e-19 kg m` for the paper's 4-DOF, which is no physical offset.
+    pub fn static_moment_is_rounding(&self, l: &Link) -> bool {
+        let terms =
+            self.forward_moment(l).abs() + (l.counterweight_mass * l.counterweight_distance).abs();
+        self.static_moment.abs() <= 4.0 * f64::EPSILON * terms
+    }
 }
 
 /// The mass properties of every link, from the tip inward, into `out` (`out[k]` is link k+1;
@@ -96,4 +105,34 @@ pub fn check_derived(links: &[Link]) -> Result<(), ParamError> {
 /// motor's link; paper eq. 2: `I*_(n-1)`, `I*_n` for one passive joint), from `J_m0 ..= J_n`.
 pub fn tail_inertia(tail_j: &[f64], i: usize) -> f64 {
     tail_j[i..].iter().sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LinkMass;
+    use crate::spec::Link;
+
+    /// The paper's 4-DOF link 3 with the counterweight that cancels it (0.425 kg at 0.01 m):
+    /// zero in exact arithmetic, a residue of rounding in floating point.
+    #[test]
+    fn a_cancelled_static_moment_is_rounding_and_a_real_one_is_not() {
+        let link = |cw: f64| Link {
+            mass: 0.028,
+            inertia: 3.9e-5,
+            length: 0.13,
+            com: 0.071,
+            counterweight_mass: cw,
+            counterweight_distance: 0.01,
+        };
+        let exact = LinkMass::of(&link(0.425), 0.0174);
+        assert!(exact.static_moment.abs() < 1e-17, "{}", exact.static_moment);
+        assert!(exact.static_moment_is_rounding(&link(0.425)));
+        // One milligram more is a real offset of 1e-8 kg m.
+        let off = LinkMass::of(&link(0.425001), 0.0174);
+        assert!(
+            !off.static_moment_is_rounding(&link(0.425001)),
+            "{}",
+            off.static_moment
+        );
+    }
 }

@@ -59,12 +59,22 @@ pub(super) fn sheet(
         balance: model
             .balance
             .iter()
-            .map(|b| BalanceRow {
-                link: b.link + 1,
-                static_moment: b.static_moment,
-                offset_mm: b.offset * 1e3,
-                required: b.required,
-                balanced: b.balanced,
+            .map(|b| {
+                // A moment that is zero but for the rounding of its terms shows as 0.
+                let rounding = (model.robot.links.get(b.link))
+                    .is_some_and(|l| model.props[b.link].static_moment_is_rounding(l));
+                let (static_moment, offset_mm) = if rounding {
+                    (0.0, 0.0)
+                } else {
+                    (b.static_moment, b.offset * 1e3)
+                };
+                BalanceRow {
+                    link: b.link + 1,
+                    static_moment,
+                    offset_mm,
+                    required: b.required,
+                    balanced: b.balanced,
+                }
             })
             .collect(),
         constants: constants(robot, model),
