@@ -19,33 +19,34 @@ mod robots {
     flatarm::flat_robot!("benches/robots/64dof.yaml");
 }
 
-#[test]
-fn generated_robots_match_newton_euler() {
-    for (robot, seed) in [
-        (&robots::Paper2dof as &dyn FlatRobot, 1),
-        (&robots::Paper4dof as &dyn FlatRobot, 2),
-        (&robots::Vertical3dof as &dyn FlatRobot, 3),
-    ] {
+/// Every robot against Newton-Euler at 2000 random states, and its M positive definite.
+fn check_all(robots: &[(&dyn FlatRobot, u64)]) {
+    for &(robot, seed) in robots {
         let worst = compare(robot, 2000, seed);
         assert_positive_definite(robot, seed);
         eprintln!("{}: worst relative error {worst:e}", robot.spec().name);
     }
 }
 
+#[test]
+fn generated_robots_match_newton_euler() {
+    check_all(&[
+        (&robots::Paper2dof as &dyn FlatRobot, 1),
+        (&robots::Paper4dof as &dyn FlatRobot, 2),
+        (&robots::Vertical3dof as &dyn FlatRobot, 3),
+    ]);
+}
+
 /// The recursive form (M through composite inertias, b and the motor torques through the
 /// recursion over the links) up to the format's 64 links.
 #[test]
 fn long_arms_match_newton_euler() {
-    for (robot, seed) in [
+    check_all(&[
         (&robots::Bench8dof as &dyn FlatRobot, 8),
         (&robots::Bench16dof as &dyn FlatRobot, 16),
         (&robots::Bench32dof as &dyn FlatRobot, 32),
         (&robots::Bench64dof as &dyn FlatRobot, 64),
-    ] {
-        let worst = compare(robot, 2000, seed);
-        assert_positive_definite(robot, seed);
-        eprintln!("{}: worst relative error {worst:e}", robot.spec().name);
-    }
+    ]);
 }
 
 #[test]
