@@ -112,6 +112,13 @@ enum Command {
         time: Option<TimeArg>,
         #[command(flatten)]
         limits: LimitArgs,
+        /// Via points `ANGLES@TIME;ANGLES@TIME` (degrees for every joint, passive ones 0; s from
+        /// the start): the report then also draws the end-effector path through them.
+        #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_via)]
+        via: Option<flatarm_cli::motion::ViaList>,
+        /// How the via points are passed: pass-through or stop-and-go.
+        #[arg(long, default_value = "pass-through", value_parser = flatarm_cli::motion::parse_kind)]
+        via_kind: flatarm::plan::ViaKind,
         /// How long to watch after t_f, s.
         #[arg(long, default_value_t = 2.0)]
         window: f64,
@@ -159,9 +166,17 @@ fn main() -> ExitCode {
             to,
             time,
             limits,
+            via,
+            via_kind,
             window,
             out,
-        }) => commands::report::run(&robot, from, to, (time, &limits), window, &out),
+        }) => commands::report::run(
+            &robot,
+            (from, to, via.map(|v| (v.0, via_kind))),
+            (time, &limits),
+            window,
+            &out,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -43,12 +43,12 @@ fn stroke(svg: &str, i: usize) -> String {
 fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     let root = workspace();
     let robot = DynamicRobot::load(&root.join("robots/4dof.yaml"), "robots/4dof.yaml").unwrap();
-    let motion = MotionSpec {
-        from_deg: vec![-20.0, -20.0, -20.0, 0.0],
-        to_deg: vec![185.0, 35.0, 20.0, 0.0],
-        time: 0.5,
-        window: 1.5,
-    };
+    let motion = MotionSpec::rest_to_rest(
+        vec![-20.0, -20.0, -20.0, 0.0],
+        vec![185.0, 35.0, 20.0, 0.0],
+        0.5,
+        1.5,
+    );
     let scenarios = figures::default_scenarios(1);
     let dir = out_dir("report_4dof");
     // Few sensitivity points: the report has every figure all the same.
@@ -272,6 +272,76 @@ fn the_cli_report_and_main_job_write_their_files() {
     );
     assert!(dir.join("paper_2dof/datasheet.html").exists());
     assert!(dir.join("paper_2dof/residual_q2.svg").exists());
+}
+
+/// `report --via`: the motion goes through the via points (the end-effector path is drawn with
+/// them marked), every law's run starts and ends there, and the exact law still leaves the
+/// passive joint at rest after the last point; a via point with the wrong number of angles, or
+/// `--time min` with via points, is refused.
+#[test]
+fn a_report_through_via_points_draws_the_path() {
+    let dir = out_dir("report_via");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "report",
+            "robots/2dof.yaml",
+            "--from",
+            "0,0",
+            "--to",
+            "180,0",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_flatarm"))
+            .args(&args)
+            .current_dir(workspace())
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--time", "1.2", "--via", "60,0@0.4;150,0@0.8"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(dir.join("paper_2dof/via_path.svg")).unwrap();
+    for label in [
+        "start",
+        "via point 1 at 0.400 s",
+        "via point 2 at 0.800 s",
+        "end",
+    ] {
+        assert!(svg.contains(label), "{label} missing from the via path");
+    }
+    let html = std::fs::read_to_string(dir.join("paper_2dof/datasheet.html")).unwrap();
+    assert!(
+        html.contains("through 2 via points (pass-through)"),
+        "the datasheet shows the via path"
+    );
+    // The exact law's row: residual of the passive joint after the last point, in degrees.
+    let exact = out
+        .lines()
+        .find(|l| l.contains("exact (damped flat output)"))
+        .unwrap_or_else(|| panic!("{out}"));
+    let cols: Vec<&str> = exact.split_whitespace().collect();
+    let at = cols.iter().position(|c| *c == "11").unwrap() + 1;
+    let residual: f64 = cols[at].parse().unwrap();
+    assert!(
+        residual < 1e-3,
+        "{residual} deg after the last via point: {exact}"
+    );
+
+    let bad = run(&["--time", "1.2", "--via", "60@0.4"]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success());
+    assert!(
+        err.contains("via point 1") && err.contains("the arm has 2 joints"),
+        "{err}"
+    );
+    let min = run(&["--time", "min", "--via", "60,0@0.4"]);
+    let err = String::from_utf8_lossy(&min.stderr);
+    assert!(
+        !min.status.success() && err.contains("with via points give the motion time"),
+        "{err}"
+    );
 }
 
 /// The workspace root, where robots/ is.

@@ -2,17 +2,19 @@
 
 use super::{load, out};
 use crate::args::{LimitArgs, within_limits};
-use anyhow::{Result, anyhow};
+use anyhow::{Result, anyhow, bail};
 use flatarm::FlatRobot;
 use flatarm::job::Job;
 use flatarm::laws::Law;
+use flatarm::plan::{ViaKind, Waypoint};
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
-use flatarm_cli::motion::TimeArg;
+use flatarm_cli::motion::{TimeArg, ViaDeg};
 use std::path::Path;
 
 /// The report's motion time: `--time min` resolved under the exact law (the law a user would
-/// run), and any time checked against the motor limits; with a note to print.
+/// run), and any time checked against the motor limits (through the via points, if any); with a
+/// note to print.
 fn resolve_time(
     robot: &DynamicRobot,
     spec: &MotionSpec,
@@ -27,6 +29,15 @@ fn resolve_time(
         spec.time,
         Law::Exact,
     );
+    job.via = spec
+        .via
+        .iter()
+        .map(|w| Waypoint {
+            angles: rad(&w.angles),
+            time: w.time,
+        })
+        .collect();
+    job.via_kind = spec.via_kind;
     let time = time.unwrap_or(TimeArg::Fixed(spec.time));
     let note = within_limits(robot, &mut job, &limits, time)?;
     Ok((job.time, note))
@@ -35,8 +46,11 @@ fn resolve_time(
 /// Writes `dir/<robot>/` and prints the summary.
 pub fn run(
     path: &Path,
-    from: Option<Vec<f64>>,
-    to: Option<Vec<f64>>,
+    (from, to, via): (
+        Option<Vec<f64>>,
+        Option<Vec<f64>>,
+        Option<(Vec<ViaDeg>, ViaKind)>,
+    ),
     (time, limits): (Option<TimeArg>, &LimitArgs),
     window: f64,
     dir: &Path,
@@ -50,6 +64,16 @@ pub fn run(
     };
     let mut motion = figures::motion_of(&robot.model().robot, from, to, fixed, window)
         .map_err(|e| anyhow!(e))?;
+    if let Some((points, kind)) = via {
+        if time == Some(TimeArg::Min) {
+            bail!(
+                "--time min plans a single rest-to-rest motion; with via points give the motion \
+                 time and the via points' times"
+            );
+        }
+        motion.via = points;
+        motion.via_kind = kind;
+    }
     let (tf, note) = resolve_time(&robot, &motion, time, limits)?;
     motion.time = tf;
     if let Some(note) = note {

@@ -20,7 +20,7 @@ use crate::plot::{self, Plot, PlotError};
 use flatarm::FlatRobot;
 use flatarm::job::{self, JobError, Metrics};
 use flatarm::laws::{Law, Mode};
-use flatarm::plan::{MAX_DEGREE, PlanError};
+use flatarm::plan::{MAX_DEGREE, PlanError, ViaKind};
 use flatarm_codegen::Model;
 use flatarm_codegen::model::Robot;
 use std::path::{Path, PathBuf};
@@ -36,10 +36,10 @@ pub enum FiguresError {
         /// `from`, `to` or `time`.
         what: &'static str,
     },
-    /// A start or end configuration has the wrong number of angles.
+    /// A start, end or via configuration has the wrong number of angles.
     #[error("--{what} needs {expected} joint angles in degrees for {robot} (got {got})")]
     AngleCount {
-        /// `from` or `to`.
+        /// `from`, `to` or `via` (each via point).
         what: &'static str,
         /// The robot's name.
         robot: String,
@@ -173,6 +173,24 @@ pub struct MotionSpec {
     pub time: f64,
     /// How long to watch after `t_f`, s.
     pub window: f64,
+    /// Via points (degrees and s), empty for a single rest-to-rest motion.
+    pub via: Vec<crate::motion::ViaDeg>,
+    /// How the via points are passed.
+    pub via_kind: ViaKind,
+}
+
+impl MotionSpec {
+    /// A single rest-to-rest motion (no via points).
+    pub fn rest_to_rest(from_deg: Vec<f64>, to_deg: Vec<f64>, time: f64, window: f64) -> Self {
+        MotionSpec {
+            from_deg,
+            to_deg,
+            time,
+            window,
+            via: Vec::new(),
+            via_kind: ViaKind::PassThrough,
+        }
+    }
 }
 
 /// The motion to report on: the one given, else the description's `motion` section, each of
@@ -189,18 +207,15 @@ pub fn motion_of(
         file: r.file.clone(),
         what,
     };
-    Ok(MotionSpec {
-        from_deg: from
-            .or_else(|| given.map(|m| m.from_deg.clone()))
+    Ok(MotionSpec::rest_to_rest(
+        from.or_else(|| given.map(|m| m.from_deg.clone()))
             .ok_or_else(|| missing("from"))?,
-        to_deg: to
-            .or_else(|| given.map(|m| m.to_deg.clone()))
+        to.or_else(|| given.map(|m| m.to_deg.clone()))
             .ok_or_else(|| missing("to"))?,
-        time: time
-            .or_else(|| given.map(|m| m.time))
+        time.or_else(|| given.map(|m| m.time))
             .ok_or_else(|| missing("time"))?,
         window,
-    })
+    ))
 }
 
 /// What goes into a report besides the scenarios.
@@ -262,6 +277,9 @@ pub fn report_with(
     let name = model.robot.name.clone();
     let runs = runs::run(robot, &name, motion, scenarios)?;
     let mut figures = paper::figures(robot, &name, motion, &runs)?;
+    if !motion.via.is_empty() {
+        figures.push(via_figure(robot, &name, motion, scenarios)?);
+    }
     let mut sensitivity = None;
     if let Some(opts) = &options.sensitivity {
         let s = sensitivity::Sensitivity::compute(robot, &name, motion, &runs, opts)?;
@@ -292,6 +310,39 @@ pub fn report_with(
         html,
         svgs,
     })
+}
+
+/// The planned end-effector path through the via points, under the exact law if a scenario has
+/// it (the default law), else the first scenario's.
+fn via_figure(
+    robot: &(dyn FlatRobot + Sync),
+    name: &str,
+    motion: &MotionSpec,
+    scenarios: &[Scenario],
+) -> Result<(String, Figure), FiguresError> {
+    let scenario = (scenarios.iter().find(|s| s.law == Law::Exact))
+        .or(scenarios.first())
+        .cloned()
+        .unwrap_or_else(|| Scenario {
+            law: Law::Exact,
+            degree: 11,
+        });
+    let job = runs::job_of(motion, &scenario);
+    let planned = job.motion(robot).map_err(|source| FiguresError::Job {
+        robot: name.to_string(),
+        scenario: scenario.label(),
+        source: Box::new(source),
+    })?;
+    let plot = crate::via::via_path(&planned, 400);
+    let caption = format!(
+        "The end effector's path as {} plans it, through {} via point{} ({}); crosses mark the \
+         start, each via point's configuration and the end.",
+        scenario.label(),
+        motion.via.len(),
+        if motion.via.len() == 1 { "" } else { "s" },
+        motion.via_kind.name()
+    );
+    Ok(("via_path".to_string(), figure(&plot, &caption)?))
 }
 
 /// A plot as a datasheet figure with its caption.

@@ -4,6 +4,7 @@
 use super::{FiguresError, MotionSpec, Scenario};
 use flatarm::FlatRobot;
 use flatarm::job::{self, Job, Outcome};
+use flatarm::plan::Waypoint;
 
 /// A scenario and what its job gave.
 pub(super) type Run = (Scenario, Outcome);
@@ -23,6 +24,15 @@ pub(super) fn job_of(motion: &MotionSpec, scenario: &Scenario) -> Job {
     );
     j.degree = Some(scenario.degree);
     j.window = motion.window;
+    j.via = motion
+        .via
+        .iter()
+        .map(|w| Waypoint {
+            angles: radians(&w.angles),
+            time: w.time,
+        })
+        .collect();
+    j.via_kind = motion.via_kind;
     j
 }
 
@@ -34,7 +44,11 @@ pub(super) fn run(
     scenarios: &[Scenario],
 ) -> Result<Vec<Run>, FiguresError> {
     let n = robot.spec().dof();
-    for (what, v) in [("from", &motion.from_deg), ("to", &motion.to_deg)] {
+    let via = motion.via.iter().map(|w| ("via", &w.angles));
+    for (what, v) in [("from", &motion.from_deg), ("to", &motion.to_deg)]
+        .into_iter()
+        .chain(via)
+    {
         if v.len() != n {
             return Err(FiguresError::AngleCount {
                 what,

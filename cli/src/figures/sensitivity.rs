@@ -345,12 +345,7 @@ mod tests {
     fn bad_grids_are_clear_errors() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/2dof.yaml");
         let robot = DynamicRobot::load(&root, "robots/2dof.yaml").unwrap();
-        let motion = MotionSpec {
-            from_deg: vec![0.0, 0.0],
-            to_deg: vec![90.0, 0.0],
-            time: 1.0,
-            window: 0.5,
-        };
+        let motion = MotionSpec::rest_to_rest(vec![0.0, 0.0], vec![90.0, 0.0], 1.0, 0.5);
         for (curve, map) in [
             (vec![], vec![0.0]),
             (vec![0.1, 0.0], vec![0.0]),
