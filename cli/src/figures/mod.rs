@@ -320,13 +320,14 @@ fn via_figure(
     motion: &MotionSpec,
     scenarios: &[Scenario],
 ) -> Result<(String, Figure), FiguresError> {
+    let exact = Scenario {
+        law: Law::Exact,
+        degree: job::default_degree(Law::Exact, robot.spec().passive_count()),
+    };
     let scenario = (scenarios.iter().find(|s| s.law == Law::Exact))
         .or(scenarios.first())
         .cloned()
-        .unwrap_or_else(|| Scenario {
-            law: Law::Exact,
-            degree: 11,
-        });
+        .unwrap_or(exact);
     let job = runs::job_of(motion, &scenario);
     let planned = job.motion(robot).map_err(|source| FiguresError::Job {
         robot: name.to_string(),
