@@ -172,7 +172,11 @@ fn main() -> ExitCode {
             out,
         }) => commands::report::run(
             &robot,
-            (from, to, via.map(|v| (v.0, via_kind))),
+            commands::report::Given {
+                from,
+                to,
+                via: via.map(|v| (v.0, via_kind)),
+            },
             (time, &limits),
             window,
             &out,

@@ -43,14 +43,20 @@ fn resolve_time(
     Ok((job.time, note))
 }
 
+/// The motion as given on the command line; what is missing comes from the YAML's `motion`.
+pub struct Given {
+    /// `--from`, degrees.
+    pub from: Option<Vec<f64>>,
+    /// `--to`, degrees.
+    pub to: Option<Vec<f64>>,
+    /// `--via` and `--via-kind`.
+    pub via: Option<(Vec<ViaDeg>, ViaKind)>,
+}
+
 /// Writes `dir/<robot>/` and prints the summary.
 pub fn run(
     path: &Path,
-    (from, to, via): (
-        Option<Vec<f64>>,
-        Option<Vec<f64>>,
-        Option<(Vec<ViaDeg>, ViaKind)>,
-    ),
+    Given { from, to, via }: Given,
     (time, limits): (Option<TimeArg>, &LimitArgs),
     window: f64,
     dir: &Path,
