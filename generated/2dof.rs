@@ -294,8 +294,8 @@ impl Paper2dof {
     pub fn tail_torque_exact(z: &[f64; 5]) -> f64 {
         let [_, _, z_2, z_3, z_4] = *z;
         (Self::J_1 + Self::J_2) * z_2
-            + (Self::J_2 * Self::C_2 / Self::K_2 + Self::J_1 * Self::C_2 / Self::K_2)
-                * z_3 + Self::J_1 * Self::J_2 / Self::K_2 * z_4
+            + Self::C_2 * (Self::J_1 + Self::J_2) / Self::K_2 * z_3
+            + Self::J_1 * Self::J_2 / Self::K_2 * z_4
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
     ///
@@ -341,30 +341,15 @@ impl Paper2dof {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
             [
-                z_0
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_1
+                z_0 + Self::C_2 / Self::K_2 * z_1
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_2,
-                z_1
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_2
+                z_1 + Self::C_2 / Self::K_2 * z_2
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_3,
-                z_2
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_3
+                z_2 + Self::C_2 / Self::K_2 * z_3
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_4,
-                z_3
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_4
+                z_3 + Self::C_2 / Self::K_2 * z_4
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_5,
-                z_4
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_5
+                z_4 + Self::C_2 / Self::K_2 * z_5
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_6,
             ]
         };
@@ -397,30 +382,15 @@ impl Paper2dof {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
             [
-                z_0
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_1
+                z_0 + Self::C_2 / Self::K_2 * z_1
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_2,
-                z_1
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_2
+                z_1 + Self::C_2 / Self::K_2 * z_2
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_3,
-                z_2
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_3
+                z_2 + Self::C_2 / Self::K_2 * z_3
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_4,
-                z_3
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_4
+                z_3 + Self::C_2 / Self::K_2 * z_4
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_5,
-                z_4
-                    + (Self::J_2 * Self::C_2 / Self::K_2
-                        + Self::J_1 * Self::C_2 / Self::K_2) / (Self::J_1 + Self::J_2)
-                        * z_5
+                z_4 + Self::C_2 / Self::K_2 * z_5
                     + Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2) * z_6,
             ]
         };
@@ -488,69 +458,36 @@ impl Paper2dof {
     pub fn tail_torque_robust3_torque(z: &[f64; 9]) -> f64 {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = (Self::J_2 * Self::C_2 / Self::K_2
-                + Self::J_1 * Self::C_2 / Self::K_2)
-                * (Self::J_2 * Self::C_2 / Self::K_2 + Self::J_1 * Self::C_2 / Self::K_2)
-                / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
-                + 2.0 * Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2);
+            let t1 = Self::C_2 * Self::C_2 / Self::K_2
+                + 2.0 * Self::J_1 * Self::J_2 / (Self::J_1 + Self::J_2);
             [
-                z_0
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_1 + t1 * z_2
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_3
+                z_0 + 2.0 * Self::C_2 / Self::K_2 * z_1 + t1 / Self::K_2 * z_2
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_3
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_4,
-                z_1
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_2 + t1 * z_3
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_4
+                z_1 + 2.0 * Self::C_2 / Self::K_2 * z_2 + t1 / Self::K_2 * z_3
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_4
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_5,
-                z_2
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_3 + t1 * z_4
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_5
+                z_2 + 2.0 * Self::C_2 / Self::K_2 * z_3 + t1 / Self::K_2 * z_4
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_5
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_6,
-                z_3
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_4 + t1 * z_5
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_6
+                z_3 + 2.0 * Self::C_2 / Self::K_2 * z_4 + t1 / Self::K_2 * z_5
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_6
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_7,
-                z_4
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_5 + t1 * z_6
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_7
+                z_4 + 2.0 * Self::C_2 / Self::K_2 * z_5 + t1 / Self::K_2 * z_6
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_7
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_8,
@@ -584,69 +521,36 @@ impl Paper2dof {
     ) -> [[f64; 3]; 2] {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = (Self::J_2 * Self::C_2 / Self::K_2
-                + Self::J_1 * Self::C_2 / Self::K_2)
-                * (Self::J_2 * Self::C_2 / Self::K_2 + Self::J_1 * Self::C_2 / Self::K_2)
-                / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
-                + 2.0 * Self::J_1 * Self::J_2 / Self::K_2 / (Self::J_1 + Self::J_2);
+            let t1 = Self::C_2 * Self::C_2 / Self::K_2
+                + 2.0 * Self::J_1 * Self::J_2 / (Self::J_1 + Self::J_2);
             [
-                z_0
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_1 + t1 * z_2
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_3
+                z_0 + 2.0 * Self::C_2 / Self::K_2 * z_1 + t1 / Self::K_2 * z_2
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_3
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_4,
-                z_1
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_2 + t1 * z_3
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_4
+                z_1 + 2.0 * Self::C_2 / Self::K_2 * z_2 + t1 / Self::K_2 * z_3
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_4
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_5,
-                z_2
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_3 + t1 * z_4
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_5
+                z_2 + 2.0 * Self::C_2 / Self::K_2 * z_3 + t1 / Self::K_2 * z_4
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_5
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_6,
-                z_3
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_4 + t1 * z_5
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_6
+                z_3 + 2.0 * Self::C_2 / Self::K_2 * z_4 + t1 / Self::K_2 * z_5
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_6
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_7,
-                z_4
-                    + 2.0
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) * z_5 + t1 * z_6
-                    + 2.0 * Self::J_1 * Self::J_2 / Self::K_2
-                        * (Self::J_2 * Self::C_2 / Self::K_2
-                            + Self::J_1 * Self::C_2 / Self::K_2)
-                        / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2) * z_7
+                z_4 + 2.0 * Self::C_2 / Self::K_2 * z_5 + t1 / Self::K_2 * z_6
+                    + 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
+                        / (Self::J_1 + Self::J_2) * z_7
                     + Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2
                         / Self::K_2 / (Self::J_1 + Self::J_2) / (Self::J_1 + Self::J_2)
                         * z_8,
@@ -662,23 +566,26 @@ impl Paper2dof {
     pub fn tail_torque_robust3_position(z: &[f64; 9]) -> f64 {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = Self::C_2 * Self::C_2 / Self::K_2 / Self::K_2
-                + 2.0 * Self::J_2 / Self::K_2;
             [
-                z_0 + 2.0 * Self::C_2 / Self::K_2 * z_1 + t1 * z_2
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_3
+                z_0 + 2.0 * Self::C_2 / Self::K_2 * z_1
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_2 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_3
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_4,
-                z_1 + 2.0 * Self::C_2 / Self::K_2 * z_2 + t1 * z_3
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_4
+                z_1 + 2.0 * Self::C_2 / Self::K_2 * z_2
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_3 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_4
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_5,
-                z_2 + 2.0 * Self::C_2 / Self::K_2 * z_3 + t1 * z_4
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_5
+                z_2 + 2.0 * Self::C_2 / Self::K_2 * z_3
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_4 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_5
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_6,
-                z_3 + 2.0 * Self::C_2 / Self::K_2 * z_4 + t1 * z_5
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_6
+                z_3 + 2.0 * Self::C_2 / Self::K_2 * z_4
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_5 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_6
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_7,
-                z_4 + 2.0 * Self::C_2 / Self::K_2 * z_5 + t1 * z_6
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_7
+                z_4 + 2.0 * Self::C_2 / Self::K_2 * z_5
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_6 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_7
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_8,
             ]
         };
@@ -710,23 +617,26 @@ impl Paper2dof {
     ) -> [[f64; 3]; 2] {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = Self::C_2 * Self::C_2 / Self::K_2 / Self::K_2
-                + 2.0 * Self::J_2 / Self::K_2;
             [
-                z_0 + 2.0 * Self::C_2 / Self::K_2 * z_1 + t1 * z_2
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_3
+                z_0 + 2.0 * Self::C_2 / Self::K_2 * z_1
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_2 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_3
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_4,
-                z_1 + 2.0 * Self::C_2 / Self::K_2 * z_2 + t1 * z_3
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_4
+                z_1 + 2.0 * Self::C_2 / Self::K_2 * z_2
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_3 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_4
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_5,
-                z_2 + 2.0 * Self::C_2 / Self::K_2 * z_3 + t1 * z_4
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_5
+                z_2 + 2.0 * Self::C_2 / Self::K_2 * z_3
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_4 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_5
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_6,
-                z_3 + 2.0 * Self::C_2 / Self::K_2 * z_4 + t1 * z_5
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_6
+                z_3 + 2.0 * Self::C_2 / Self::K_2 * z_4
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_5 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_6
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_7,
-                z_4 + 2.0 * Self::C_2 / Self::K_2 * z_5 + t1 * z_6
-                    + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_7
+                z_4 + 2.0 * Self::C_2 / Self::K_2 * z_5
+                    + (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2
+                        * z_6 + 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_7
                     + Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_8,
             ]
         };

@@ -286,8 +286,8 @@ impl Paper2dofVertical {
     pub fn tail_torque_exact(z: &[f64; 5]) -> f64 {
         let [_, _, z_2, z_3, z_4] = *z;
         (Self::J_1 + Self::J_2) * z_2
-            + (Self::J_2 * Self::C_2 / Self::K_2 + Self::J_1 * Self::C_2 / Self::K_2)
-                * z_3 + Self::J_1 * Self::J_2 / Self::K_2 * z_4
+            + Self::C_2 * (Self::J_1 + Self::J_2) / Self::K_2 * z_3
+            + Self::J_1 * Self::J_2 / Self::K_2 * z_4
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
     ///

@@ -285,10 +285,9 @@ impl TwoSprings3dof {
                     * (-Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3
                         - Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2 / Self::K_2))
                 * y1_5
-            + Self::J_1
-                * (-Self::J_2 * Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 / Self::K_2
-                    - Self::J_2 * Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-                        / Self::K_2) * y1_7
+            + Self::J_1 * Self::J_2 * Self::J_3
+                * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                / Self::K_2 * y1_7
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the first-order law (paper eqs. 14 and 15): the tail torque, then the recursion from the tip.
     ///
@@ -315,41 +314,54 @@ impl TwoSprings3dof {
         _proximal: &[[f64; 3]; 0],
     ) -> [[f64; 3]; 3] {
         let [y1_0, y1_1, y1_2, y1_3, y1_4, y1_5, y1_6, y1_7] = *y1;
-        let t1 = -Self::J_2 * Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 / Self::K_2
-            - Self::J_2 * Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 / Self::K_2;
-        let t2 = -Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3
+        let t1 = -Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3
             - Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2 / Self::K_2;
         [
             [
                 y1_0
                     + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
                         * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4
-                    + t2 * y1_3 + t1 * y1_5,
+                    + t1 * y1_3
+                    + Self::J_2 * Self::J_3
+                        * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                        / Self::K_2 * y1_5,
                 y1_1
                     + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
                         * y1_3 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5
-                    + t2 * y1_4 + t1 * y1_6,
+                    + t1 * y1_4
+                    + Self::J_2 * Self::J_3
+                        * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                        / Self::K_2 * y1_6,
                 y1_2
                     + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
                         * y1_4 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
-                    + t2 * y1_5 + t1 * y1_7,
+                    + t1 * y1_5
+                    + Self::J_2 * Self::J_3
+                        * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                        / Self::K_2 * y1_7,
             ],
             [
                 Self::J_3 / Self::K_3 * y1_2
                     - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
                         * y1_2 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4
-                    - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_3 - t2 * y1_3
-                    - t1 * y1_5,
+                    - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_3 - t1 * y1_3
+                    - Self::J_2 * Self::J_3
+                        * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                        / Self::K_2 * y1_5,
                 Self::J_3 / Self::K_3 * y1_3
                     - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
                         * y1_3 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5
-                    - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_4 - t2 * y1_4
-                    - t1 * y1_6,
+                    - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_4 - t1 * y1_4
+                    - Self::J_2 * Self::J_3
+                        * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                        / Self::K_2 * y1_6,
                 Self::J_3 / Self::K_3 * y1_4
                     - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
                         * y1_4 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
-                    - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_5 - t2 * y1_5
-                    - t1 * y1_7,
+                    - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_5 - t1 * y1_5
+                    - Self::J_2 * Self::J_3
+                        * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
+                        / Self::K_2 * y1_7,
             ],
             [
                 -Self::J_3 / Self::K_3 * y1_2
@@ -369,22 +381,19 @@ impl TwoSprings3dof {
     pub fn tail_torque_exact(z: &[f64; 7]) -> f64 {
         let [_, _, z_2, z_3, z_4, z_5, z_6] = *z;
         (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-            + (Self::J_3 * Self::C_3 / Self::K_3 + Self::J_2 * Self::C_3 / Self::K_3
-                + Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2
-                + Self::J_1 * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2)) * z_3
-            + (Self::J_2 * Self::J_3 / Self::K_3
-                + Self::C_2 / Self::K_2
-                    * (Self::J_3 * Self::C_3 / Self::K_3
-                        + Self::J_2 * Self::C_3 / Self::K_3)
+            + (Self::J_1 + Self::J_2 + Self::J_3)
+                * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
+            + ((Self::J_2 * Self::J_3
+                + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
+                / Self::K_3
                 + Self::J_1
-                    * (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2
-                        + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2)) * z_4
-            + (Self::J_2 * Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
+                    * ((Self::J_2 + Self::J_3) / Self::K_2
+                        + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3))
+                * z_4
+            + (Self::J_2 * Self::J_3 * Self::C_2
                 + Self::J_1
-                    * (Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-                        + 1.0 / Self::K_2
-                            * (Self::J_3 * Self::C_3 / Self::K_3
-                                + Self::J_2 * Self::C_3 / Self::K_3))) * z_5
+                    * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)))
+                / Self::K_3 / Self::K_2 * z_5
             + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
@@ -409,47 +418,49 @@ impl TwoSprings3dof {
         _proximal: &[[f64; 3]; 0],
     ) -> [[f64; 3]; 3] {
         let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
-        let t1 = Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2
-            + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2;
-        let t2 = Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-            + 1.0 / Self::K_2
-                * (Self::J_3 * Self::C_3 / Self::K_3
-                    + Self::J_2 * Self::C_3 / Self::K_3);
+        let t1 = (Self::J_2 + Self::J_3) / Self::K_2
+            + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
         [
             [
                 z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1 + t1 * z_2
-                    + t2 * z_3 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_3
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
                 z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2 + t1 * z_3
-                    + t2 * z_4 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_4
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
                 z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3 + t1 * z_4
-                    + t2 * z_5 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_5
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
             ],
             [
-                (Self::J_3 / Self::K_3 + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2)
-                    * z_2 + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_3
-                    - t1 * z_2 - t2 * z_3
+                (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_2
+                    + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_3 - t1 * z_2
+                    - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_3
                     - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
-                (Self::J_3 / Self::K_3 + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2)
-                    * z_3 + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_4
-                    - t1 * z_3 - t2 * z_4
+                (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_3
+                    + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_4 - t1 * z_3
+                    - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_4
                     - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
-                (Self::J_3 / Self::K_3 + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2)
-                    * z_4 + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_5
-                    - t1 * z_4 - t2 * z_5
+                (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_4
+                    + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_5 - t1 * z_4
+                    - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_5
                     - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
             ],
             [
                 Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2 * z_2
-                    - (Self::J_3 / Self::K_3
-                        + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2) * z_2
+                    - (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_2
                     - Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_3,
                 Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2 * z_3
-                    - (Self::J_3 / Self::K_3
-                        + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2) * z_3
+                    - (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_3
                     - Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_4,
                 Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2 * z_4
-                    - (Self::J_3 / Self::K_3
-                        + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2) * z_4
+                    - (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_4
                     - Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_5,
             ],
         ]
@@ -462,57 +473,56 @@ impl TwoSprings3dof {
     pub fn tail_torque_robust2_torque(z: &[f64; 11]) -> f64 {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = Self::J_3 * Self::C_3 / Self::K_3
-                + Self::J_2 * Self::C_3 / Self::K_3
-                + Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2
-                + Self::J_1 * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2);
-            let t2 = Self::J_2 * Self::J_3 / Self::K_3
-                + Self::C_2 / Self::K_2
-                    * (Self::J_3 * Self::C_3 / Self::K_3
-                        + Self::J_2 * Self::C_3 / Self::K_3)
+            let t1 = (Self::J_2 * Self::J_3
+                + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
+                / Self::K_3
                 + Self::J_1
-                    * (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2
-                        + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2);
-            let t3 = Self::J_2 * Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
+                    * ((Self::J_2 + Self::J_3) / Self::K_2
+                        + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
+            let t2 = Self::J_2 * Self::J_3 * Self::C_2
                 + Self::J_1
-                    * (Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-                        + 1.0 / Self::K_2
-                            * (Self::J_3 * Self::C_3 / Self::K_3
-                                + Self::J_2 * Self::C_3 / Self::K_3));
+                    * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3));
             [
-                z_0 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_1
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
+                z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_3
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_4,
-                z_1 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
+                z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_4
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_5,
-                z_2 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
+                z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_5
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_6,
-                z_3 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
+                z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_6
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_7,
-                z_4 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
+                z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_7
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_8,
-                z_5 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
+                z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_8
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_9,
-                z_6 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_9
+                z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_9
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_10,
             ]
@@ -545,57 +555,56 @@ impl TwoSprings3dof {
     ) -> [[f64; 3]; 3] {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = Self::J_3 * Self::C_3 / Self::K_3
-                + Self::J_2 * Self::C_3 / Self::K_3
-                + Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2
-                + Self::J_1 * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2);
-            let t2 = Self::J_2 * Self::J_3 / Self::K_3
-                + Self::C_2 / Self::K_2
-                    * (Self::J_3 * Self::C_3 / Self::K_3
-                        + Self::J_2 * Self::C_3 / Self::K_3)
+            let t1 = (Self::J_2 * Self::J_3
+                + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
+                / Self::K_3
                 + Self::J_1
-                    * (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2
-                        + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2);
-            let t3 = Self::J_2 * Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
+                    * ((Self::J_2 + Self::J_3) / Self::K_2
+                        + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
+            let t2 = Self::J_2 * Self::J_3 * Self::C_2
                 + Self::J_1
-                    * (Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-                        + 1.0 / Self::K_2
-                            * (Self::J_3 * Self::C_3 / Self::K_3
-                                + Self::J_2 * Self::C_3 / Self::K_3));
+                    * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3));
             [
-                z_0 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_1
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
+                z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_3
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_4,
-                z_1 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
+                z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_4
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_5,
-                z_2 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
+                z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_5
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_6,
-                z_3 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
+                z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_6
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_7,
-                z_4 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
+                z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_7
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_8,
-                z_5 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
+                z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_8
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_9,
-                z_6 + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-                    + t2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
-                    + t3 / (Self::J_1 + Self::J_2 + Self::J_3) * z_9
+                z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
+                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
+                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
+                        * z_9
                     + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
                         / (Self::J_1 + Self::J_2 + Self::J_3) * z_10,
             ]
@@ -610,27 +619,37 @@ impl TwoSprings3dof {
     pub fn tail_torque_robust2_position(z: &[f64; 11]) -> f64 {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2
-                + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2;
-            let t2 = Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-                + 1.0 / Self::K_2
-                    * (Self::J_3 * Self::C_3 / Self::K_3
-                        + Self::J_2 * Self::C_3 / Self::K_3);
+            let t1 = (Self::J_2 + Self::J_3) / Self::K_2
+                + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
             [
                 z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1 + t1 * z_2
-                    + t2 * z_3 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_3
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
                 z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2 + t1 * z_3
-                    + t2 * z_4 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_4
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
                 z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3 + t1 * z_4
-                    + t2 * z_5 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_5
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
                 z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4 + t1 * z_5
-                    + t2 * z_6 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_6
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7,
                 z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5 + t1 * z_6
-                    + t2 * z_7 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_7
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8,
                 z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6 + t1 * z_7
-                    + t2 * z_8 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_8
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9,
                 z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 + t1 * z_8
-                    + t2 * z_9 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_9
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10,
             ]
         };
         Self::tail_torque_exact(&w)
@@ -661,27 +680,37 @@ impl TwoSprings3dof {
     ) -> [[f64; 3]; 3] {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2
-                + Self::C_2 * Self::C_3 / Self::K_3 / Self::K_2;
-            let t2 = Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2
-                + 1.0 / Self::K_2
-                    * (Self::J_3 * Self::C_3 / Self::K_3
-                        + Self::J_2 * Self::C_3 / Self::K_3);
+            let t1 = (Self::J_2 + Self::J_3) / Self::K_2
+                + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
             [
                 z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1 + t1 * z_2
-                    + t2 * z_3 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_3
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
                 z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2 + t1 * z_3
-                    + t2 * z_4 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_4
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
                 z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3 + t1 * z_4
-                    + t2 * z_5 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_5
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
                 z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4 + t1 * z_5
-                    + t2 * z_6 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_6
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7,
                 z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5 + t1 * z_6
-                    + t2 * z_7 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_7
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8,
                 z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6 + t1 * z_7
-                    + t2 * z_8 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_8
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9,
                 z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 + t1 * z_8
-                    + t2 * z_9 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10,
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                        / Self::K_3 / Self::K_2 * z_9
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10,
             ]
         };
         Self::joints_from_flat_exact(&w, proximal)

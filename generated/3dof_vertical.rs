@@ -307,8 +307,8 @@ impl Vertical3dof {
     pub fn tail_torque_exact(z: &[f64; 5]) -> f64 {
         let [_, _, z_2, z_3, z_4] = *z;
         (Self::J_2 + Self::J_3) * z_2
-            + (Self::J_3 * Self::C_3 / Self::K_3 + Self::J_2 * Self::C_3 / Self::K_3)
-                * z_3 + Self::J_2 * Self::J_3 / Self::K_3 * z_4
+            + Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_3 * z_3
+            + Self::J_2 * Self::J_3 / Self::K_3 * z_4
     }
     /// Open-loop motor torques `tau_1..=tau_2` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
     ///

@@ -374,8 +374,8 @@ impl Paper4dof {
     pub fn tail_torque_exact(z: &[f64; 5]) -> f64 {
         let [_, _, z_2, z_3, z_4] = *z;
         (Self::J_3 + Self::J_4) * z_2
-            + (Self::J_4 * Self::C_4 / Self::K_4 + Self::J_3 * Self::C_4 / Self::K_4)
-                * z_3 + Self::J_3 * Self::J_4 / Self::K_4 * z_4
+            + Self::C_4 * (Self::J_3 + Self::J_4) / Self::K_4 * z_3
+            + Self::J_3 * Self::J_4 / Self::K_4 * z_4
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the exact law: no truncation, for any damping (motions.md §1): the tail torque, then the recursion from the tip.
     ///
@@ -427,30 +427,15 @@ impl Paper4dof {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
             [
-                z_0
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_1
+                z_0 + Self::C_4 / Self::K_4 * z_1
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_2,
-                z_1
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_2
+                z_1 + Self::C_4 / Self::K_4 * z_2
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_3,
-                z_2
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_3
+                z_2 + Self::C_4 / Self::K_4 * z_3
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_4,
-                z_3
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_4
+                z_3 + Self::C_4 / Self::K_4 * z_4
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5,
-                z_4
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_5
+                z_4 + Self::C_4 / Self::K_4 * z_5
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6,
             ]
         };
@@ -483,30 +468,15 @@ impl Paper4dof {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
             [
-                z_0
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_1
+                z_0 + Self::C_4 / Self::K_4 * z_1
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_2,
-                z_1
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_2
+                z_1 + Self::C_4 / Self::K_4 * z_2
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_3,
-                z_2
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_3
+                z_2 + Self::C_4 / Self::K_4 * z_3
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_4,
-                z_3
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_4
+                z_3 + Self::C_4 / Self::K_4 * z_4
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5,
-                z_4
-                    + (Self::J_4 * Self::C_4 / Self::K_4
-                        + Self::J_3 * Self::C_4 / Self::K_4) / (Self::J_3 + Self::J_4)
-                        * z_5
+                z_4 + Self::C_4 / Self::K_4 * z_5
                     + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6,
             ]
         };
@@ -574,69 +544,36 @@ impl Paper4dof {
     pub fn tail_torque_robust3_torque(z: &[f64; 9]) -> f64 {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = (Self::J_4 * Self::C_4 / Self::K_4
-                + Self::J_3 * Self::C_4 / Self::K_4)
-                * (Self::J_4 * Self::C_4 / Self::K_4 + Self::J_3 * Self::C_4 / Self::K_4)
-                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                + 2.0 * Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4);
+            let t1 = Self::C_4 * Self::C_4 / Self::K_4
+                + 2.0 * Self::J_3 * Self::J_4 / (Self::J_3 + Self::J_4);
             [
-                z_0
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_1 + t1 * z_2
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_3
+                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 / Self::K_4 * z_2
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_3
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_4,
-                z_1
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_2 + t1 * z_3
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_4
+                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 / Self::K_4 * z_3
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_4
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_5,
-                z_2
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_3 + t1 * z_4
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_5
+                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 / Self::K_4 * z_4
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_5
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_6,
-                z_3
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_4 + t1 * z_5
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_6
+                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 / Self::K_4 * z_5
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_6
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_7,
-                z_4
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_5 + t1 * z_6
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_7
+                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 / Self::K_4 * z_6
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_7
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_8,
@@ -670,69 +607,36 @@ impl Paper4dof {
     ) -> [[f64; 3]; 4] {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = (Self::J_4 * Self::C_4 / Self::K_4
-                + Self::J_3 * Self::C_4 / Self::K_4)
-                * (Self::J_4 * Self::C_4 / Self::K_4 + Self::J_3 * Self::C_4 / Self::K_4)
-                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                + 2.0 * Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4);
+            let t1 = Self::C_4 * Self::C_4 / Self::K_4
+                + 2.0 * Self::J_3 * Self::J_4 / (Self::J_3 + Self::J_4);
             [
-                z_0
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_1 + t1 * z_2
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_3
+                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 / Self::K_4 * z_2
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_3
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_4,
-                z_1
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_2 + t1 * z_3
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_4
+                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 / Self::K_4 * z_3
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_4
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_5,
-                z_2
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_3 + t1 * z_4
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_5
+                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 / Self::K_4 * z_4
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_5
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_6,
-                z_3
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_4 + t1 * z_5
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_6
+                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 / Self::K_4 * z_5
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_6
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_7,
-                z_4
-                    + 2.0
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) * z_5 + t1 * z_6
-                    + 2.0 * Self::J_3 * Self::J_4 / Self::K_4
-                        * (Self::J_4 * Self::C_4 / Self::K_4
-                            + Self::J_3 * Self::C_4 / Self::K_4)
-                        / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_7
+                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 / Self::K_4 * z_6
+                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
+                        / (Self::J_3 + Self::J_4) * z_7
                     + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
                         / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
                         * z_8,
@@ -748,23 +652,26 @@ impl Paper4dof {
     pub fn tail_torque_robust3_position(z: &[f64; 9]) -> f64 {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = Self::C_4 * Self::C_4 / Self::K_4 / Self::K_4
-                + 2.0 * Self::J_4 / Self::K_4;
             [
-                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 * z_2
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
+                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_2 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_4,
-                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 * z_3
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
+                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_3 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_5,
-                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 * z_4
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
+                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_4 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_6,
-                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 * z_5
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
+                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_5 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_7,
-                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 * z_6
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
+                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_6 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_8,
             ]
         };
@@ -796,23 +703,26 @@ impl Paper4dof {
     ) -> [[f64; 3]; 4] {
         let w = {
             let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = Self::C_4 * Self::C_4 / Self::K_4 / Self::K_4
-                + 2.0 * Self::J_4 / Self::K_4;
             [
-                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 * z_2
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
+                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_2 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_4,
-                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 * z_3
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
+                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_3 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_5,
-                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 * z_4
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
+                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_4 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_6,
-                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 * z_5
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
+                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_5 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_7,
-                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 * z_6
-                    + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
+                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5
+                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
+                        * z_6 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
                     + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_8,
             ]
         };

@@ -313,6 +313,54 @@ impl Graph {
         )
     }
 
+    /// A constant sum whose terms share factors, as their product with the sum of what is left
+    /// (`J_2 C_2 / K_2 + J_1 C_2 / K_2` = `C_2 / K_2 (J_1 + J_2)`), so that the generated
+    /// coefficients show their formula once and a later division by `J_1 + J_2` cancels; `None`
+    /// when the terms share nothing. Only constant sums: the run-time expressions keep the shape
+    /// of the physics' formulas.
+    fn factor_out(&mut self, terms: &[Id]) -> Option<Id> {
+        let mut split: Vec<(f64, Vec<Id>)> = Vec::with_capacity(terms.len());
+        for &t in terms {
+            let (c, base) = self.split_coefficient(t);
+            let factors = match base.map(|b| (b, self.node(b).clone())) {
+                None => return None, // a pure number shares nothing
+                Some((_, Node::Mul(fs))) => fs,
+                Some((b, _)) => vec![b],
+            };
+            split.push((c, factors));
+        }
+        let mut common: Vec<Id> = split[0].1.clone();
+        for (_, fs) in &split[1..] {
+            let mut left = fs.clone();
+            common.retain(|f| match left.iter().position(|x| x == f) {
+                Some(i) => {
+                    left.swap_remove(i);
+                    true
+                }
+                None => false,
+            });
+        }
+        if common.is_empty() {
+            return None;
+        }
+        let rest: Vec<Id> = split
+            .into_iter()
+            .map(|(c, mut fs)| {
+                for f in &common {
+                    if let Some(i) = fs.iter().position(|x| x == f) {
+                        fs.remove(i);
+                    }
+                }
+                let cn = self.num(c);
+                fs.push(cn);
+                self.mul(&fs)
+            })
+            .collect();
+        let inner = self.add(&rest);
+        common.push(inner);
+        Some(self.mul(&common))
+    }
+
     /// Sum of `terms`, flattened, with numbers folded and like terms collected.
     pub fn add(&mut self, terms: &[Id]) -> Id {
         let mut flat = Vec::new();
@@ -348,6 +396,12 @@ impl Graph {
                 };
                 out.push(t);
             }
+        }
+        if out.len() >= 2
+            && out.iter().all(|&t| self.is_constant(t))
+            && let Some(factored) = self.factor_out(&out)
+        {
+            return factored;
         }
         match out.len() {
             0 => self.zero(),
@@ -642,6 +696,43 @@ mod tests {
         assert_eq!(g.add(&[x, nx]), zero);
         let five = g.num(5.0);
         assert_eq!(g.add(&[two, three]), five);
+    }
+
+    /// The exact law's `(J_2 C_2 / K_2 + J_1 C_2 / K_2) / (J_1 + J_2)` is `C_2 / K_2`, node for
+    /// node, and keeps its value; a sum of run-time terms keeps its shape.
+    #[test]
+    fn constant_sums_factor_and_cancel() {
+        let mut g = Graph::new();
+        let (j1v, j2v, cv, kv) = (8.6e-3, 5.2e-4, 1.87e-5, 2.6e-3);
+        let j1 = g.symbol("J_1", j1v, "", Role::Other);
+        let j2 = g.symbol("J_2", j2v, "", Role::Other);
+        let c = g.symbol("C_2", cv, "", Role::Other);
+        let k = g.symbol("K_2", kv, "", Role::Other);
+        let rk = g.recip(k);
+        let (a, b) = (g.mul(&[j2, c, rk]), g.mul(&[j1, c, rk]));
+        let sum = g.add(&[a, b]);
+        let total = g.add(&[j1, j2]);
+        let rt = g.recip(total);
+        let coefficient = g.mul(&[sum, rt]);
+        assert_eq!(coefficient, g.mul(&[c, rk]));
+        let direct = (j2v * cv / kv + j1v * cv / kv) / (j1v + j2v);
+        let got = g.eval(coefficient, &[]);
+        assert!(
+            (got - direct).abs() <= 4.0 * f64::EPSILON * direct,
+            "{got} vs {direct}"
+        );
+        // Two terms with a common factor and a coefficient: 2 J_1 C_2 + 3 J_2 C_2 = C_2 (2 J_1 + 3 J_2).
+        let (two, three) = (g.num(2.0), g.num(3.0));
+        let (p, q) = (g.mul(&[two, j1, c]), g.mul(&[three, j2, c]));
+        let f = g.add(&[p, q]);
+        let (p1, q1) = (g.mul(&[two, j1]), g.mul(&[three, j2]));
+        let inner = g.add(&[p1, q1]);
+        assert_eq!(f, g.mul(&[c, inner]));
+        // x J_1 + x J_2 with a variable x stays a sum of two products.
+        let x = g.var("x");
+        let (u, v) = (g.mul(&[x, j1]), g.mul(&[x, j2]));
+        let run_time = g.add(&[u, v]);
+        assert!(matches!(g.node(run_time), Node::Add(ts) if ts.len() == 2));
     }
 
     #[test]

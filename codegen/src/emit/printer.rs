@@ -222,15 +222,23 @@ impl Printer<'_> {
     }
 
     /// A product as (is negative, magnitude): coefficient, then factors left to right, with
-    /// reciprocals printed as divisions.
+    /// reciprocals printed as divisions. Among the leading constant factors (which the compiler
+    /// folds) the divisors go last, `C_2 (J_1 + J_2) / K_2` rather than `1.0 / K_2 * ...`.
     fn product(&self, id: Id) -> (bool, TokenStream) {
         let Node::Mul(fs) = self.g.node(id) else {
             return (false, self.operand(id, Prec::Product));
         };
+        let is_recip =
+            |f: &Id| matches!(self.g.node(*f), Node::Recip(_)) && !self.bound.contains_key(f);
+        let constant = fs.iter().take_while(|f| self.g.is_constant(**f)).count();
+        let (head, tail) = fs.split_at(constant);
+        let ordered = (head.iter().filter(|f| !is_recip(f)))
+            .chain(head.iter().filter(|f| is_recip(f)))
+            .chain(tail);
         let mut neg = false;
         let mut out = TokenStream::new();
         let mut first = true;
-        for &f in fs {
+        for &f in ordered {
             if let Some(c) = self.g.const_value(f) {
                 neg = c < 0.0;
                 if c.abs() != 1.0 {
