@@ -99,6 +99,18 @@ pub fn check_report(model: &Model) -> String {
             let _ = writeln!(s, "  {mode}-mode modes ({polynomial}): {}", list.join(", "));
         }
     }
+    let limits: Vec<String> = (r.motor_limits.iter().enumerate())
+        .filter(|(_, l)| l.max_torque.is_some() || l.max_speed.is_some())
+        .map(|(i, l)| {
+            let torque = l.max_torque.map(|t| format!("{} N m", fmt_num(t)));
+            let speed = l.max_speed.map(|w| format!("{} rad/s", fmt_num(w)));
+            let both: Vec<String> = [torque, speed].into_iter().flatten().collect();
+            format!("motor {}: {}", i + 1, both.join(", "))
+        })
+        .collect();
+    if !limits.is_empty() {
+        let _ = writeln!(s, "  motor limits: {}", limits.join("; "));
+    }
     for t in &model.tail {
         let _ = writeln!(
             s,

@@ -45,6 +45,13 @@ fn check_prints_the_balance_report() {
     assert_eq!(row("3 ")[..3], ["3", "0", "0"], "{out}");
     assert_eq!(row("2 ")[1], "6.3140e-2", "{out}");
     assert!(!out.contains("e-19") && !out.contains("-0.0000"), "{out}");
+    // The YAML's `motors:` limits, as written there.
+    assert!(
+        out.contains(
+            "motor limits: motor 1: 5 N m, 30 rad/s; motor 2: 2.5 N m, 30 rad/s; motor 3: 0.8 N m, 60 rad/s"
+        ),
+        "{out}"
+    );
 }
 
 #[test]
