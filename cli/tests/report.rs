@@ -62,6 +62,11 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, &dir)
         .unwrap_or_else(|e| panic!("{e}"));
     let html = std::fs::read_to_string(&rep.html).unwrap();
+    // The YAML's motor limits are among the constants (robots/4dof.yaml: motor 3, 0.8 N m and
+    // 60 rad/s).
+    for name in ["tau_max_1", "qd_max_1", "tau_max_3", "qd_max_3"] {
+        assert!(html.contains(name), "{name} missing from the datasheet");
+    }
 
     // Files: the path, its zoom, one plot per joint, per motor, and per passive joint.
     let names: Vec<String> = rep

@@ -134,6 +134,28 @@ fn constants(robot: &(dyn FlatRobot + Sync), model: &Model) -> Vec<Constant> {
             note: "link inertia about its joint, distal mass lumped".into(),
         });
     }
+    // The motor limits that `--time min` and the planners' checks use.
+    for (i, l) in robot.motor_limits().iter().enumerate() {
+        let rows = [
+            (l.max_torque, "tau_max", "N m", "largest |torque| of motor"),
+            (
+                l.max_speed,
+                "qd_max",
+                "rad/s",
+                "largest |speed| of the joint of motor",
+            ),
+        ];
+        for (value, name, unit, what) in rows {
+            if let Some(value) = value {
+                constants.push(Constant {
+                    name: format!("{name}_{}", i + 1),
+                    value,
+                    unit: unit.into(),
+                    note: format!("{what} {} (the YAML's motors list)", i + 1),
+                });
+            }
+        }
+    }
     constants
 }
 
