@@ -8,7 +8,10 @@
 //!     cargo bench --bench sweep
 //!
 //! Wall time, not CPU time: the point is the parallel speed-up. On a machine shared with other
-//! work, a busy core shows as a lower ratio; the fastest run is the least disturbed one.
+//! work, a busy core shows as a lower ratio; the fastest run is the least disturbed one. To tell
+//! the sweep's scaling from the machine's, the bench also times a calibration between the runs:
+//! the same number of independent pure-arithmetic tasks on both pools, which is the speed-up any
+//! embarrassingly parallel work can get from the two cores at that moment.
 
 use flatarm::laws::{Law, Mode, Motion};
 use flatarm::plan::Plan;
@@ -41,18 +44,47 @@ fn map(threads: usize, errors: &[f64]) -> (SensitivityMap, f64) {
     (m, start.elapsed().as_secs_f64())
 }
 
+/// 1681 independent tasks of pure arithmetic (about as long as the sweep's simulations, no
+/// memory traffic) on a pool of `threads`: the wall time.
+fn calibration(threads: usize) -> f64 {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool");
+    let start = Instant::now();
+    let total: f64 = pool.install(|| {
+        (0..1681u32)
+            .into_par_iter()
+            .map(|i| {
+                let mut x = f64::from(i) * 1e-3;
+                for _ in 0..200_000 {
+                    x = x * 0.999_999 + 1e-7;
+                }
+                x
+            })
+            .sum()
+    });
+    std::hint::black_box(total);
+    start.elapsed().as_secs_f64()
+}
+
 fn main() {
     let quick = !std::env::args().any(|a| a == "--bench");
     // `cargo test` runs bench targets without `--bench`: a 5 x 5 map once, as a smoke test.
     let (count, runs) = if quick { (5, 1) } else { (41, 5) };
     let errors = sweep::symmetric_errors(0.3, count);
     let mut times = [Vec::new(), Vec::new()];
+    let mut calibrations = [Vec::new(), Vec::new()];
     let mut maps = Vec::new();
     for _ in 0..runs {
         for (slot, threads) in [1, 2].into_iter().enumerate() {
             let (m, t) = map(threads, &errors);
             times[slot].push(t);
             maps.push(m);
+            if !quick {
+                calibrations[slot].push(calibration(threads));
+            }
         }
     }
     assert!(
@@ -82,4 +114,14 @@ fn main() {
         med1 / med2,
         min1 / min2
     );
+    if !quick {
+        let (c1, f1) = stats(&mut calibrations[0]);
+        let (c2, f2) = stats(&mut calibrations[1]);
+        println!(
+            "  the machine's own ceiling (1681 pure-arithmetic tasks, same pools, between the \
+             runs): {c1:.3} s -> {c2:.3} s, {:.2}x (medians), {:.2}x (fastest)",
+            c1 / c2,
+            f1 / f2
+        );
+    }
 }
