@@ -34,6 +34,20 @@ import yaml
 STANDARD_GRAVITY = 9.80665  # core/src/spec.rs
 
 
+
+def absolute(q, v, a):
+    """The absolute angles, velocities and accelerations: prefix sums of the relative ones."""
+    th, w, al = [], [], []
+    t = wt = at = 0.0
+    for qk, vk, ak in zip(q, v, a):
+        t += qk
+        wt += vk
+        at += ak
+        th.append(t)
+        w.append(wt)
+        al.append(at)
+    return th, w, al
+
 def load_robot(path):
     with open(path, encoding="utf-8") as f:
         doc = yaml.safe_load(f)
@@ -82,15 +96,7 @@ def dalembert(links, gravity, q, v, a):
     M_ij = sum_bodies m (dp/dq_i).(dp/dq_j) + I_G [i <= k][j <= k].
     """
     n = len(links)
-    th, w, al = [], [], []
-    t = wt = at = 0.0
-    for k in range(n):
-        t += q[k]
-        wt += v[k]
-        at += a[k]
-        th.append(t)
-        w.append(wt)
-        al.append(at)
+    th, w, al = absolute(q, v, a)
     e = [(math.cos(x), math.sin(x)) for x in th]
     ep = [(-s, c) for (c, s) in e]
     u = [
@@ -143,15 +149,7 @@ def closed_form(links, gravity, q, v, a):
             + distal * l["length"] ** 2
         )
         distal += l["mass"] + l["cw_mass"]
-    th, w, al = [], [], []
-    t = wt = at = 0.0
-    for k in range(n):
-        t += q[k]
-        wt += v[k]
-        at += a[k]
-        th.append(t)
-        w.append(wt)
-        al.append(at)
+    th, w, al = absolute(q, v, a)
 
     def h(i, j):
         if i == j:

@@ -5,7 +5,7 @@ use clap::{Args, ValueEnum};
 use flatarm::job::Job;
 use flatarm::laws::{Law, Mode};
 use flatarm::limits::LimitError;
-use flatarm::plan::{ViaKind, Waypoint};
+use flatarm::plan::ViaKind;
 use flatarm::rules::{Field, Item};
 use flatarm::{FlatRobot, MotorLimit, Spec};
 use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaList};
@@ -202,10 +202,7 @@ impl MotionArgs {
         job.via = given
             .waypoints
             .iter()
-            .map(|w| Waypoint {
-                angles: rad(&w.angles),
-                time: w.time,
-            })
+            .map(motion::ViaDeg::waypoint)
             .collect();
         job.via_kind = given.kind;
         job.degree = self.degree;

@@ -44,6 +44,16 @@ pub struct ViaDeg {
     pub time: f64,
 }
 
+impl ViaDeg {
+    /// The planner's via point: the angles in radians.
+    pub fn waypoint(&self) -> flatarm::plan::Waypoint {
+        flatarm::plan::Waypoint {
+            angles: self.angles.iter().map(|d| d.to_radians()).collect(),
+            time: self.time,
+        }
+    }
+}
+
 /// The via points of one `--via` argument.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViaList(pub Vec<ViaDeg>);

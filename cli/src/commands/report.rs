@@ -4,9 +4,8 @@ use super::{load, out};
 use crate::args::{LimitArgs, within_limits};
 use anyhow::{Result, anyhow, bail};
 use flatarm::FlatRobot;
-use flatarm::job::Job;
 use flatarm::laws::Law;
-use flatarm::plan::{ViaKind, Waypoint};
+use flatarm::plan::ViaKind;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
 use flatarm_cli::motion::{TimeArg, ViaDeg};
@@ -22,22 +21,7 @@ fn resolve_time(
     limits: &LimitArgs,
 ) -> Result<(f64, Option<String>)> {
     let limits = limits.resolve(robot)?;
-    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-    let mut job = Job::new(
-        rad(&spec.from_deg),
-        rad(&spec.to_deg),
-        spec.time,
-        Law::Exact,
-    );
-    job.via = spec
-        .via
-        .iter()
-        .map(|w| Waypoint {
-            angles: rad(&w.angles),
-            time: w.time,
-        })
-        .collect();
-    job.via_kind = spec.via_kind;
+    let mut job = spec.job(Law::Exact);
     let time = time.unwrap_or(TimeArg::Fixed(spec.time));
     let note = within_limits(robot, &mut job, &limits, time)?;
     Ok((job.time, note))

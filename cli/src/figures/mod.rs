@@ -191,6 +191,20 @@ impl MotionSpec {
             via_kind: ViaKind::PassThrough,
         }
     }
+
+    /// The job of this motion under `law` (angles in radians), at the law's default degree.
+    pub fn job(&self, law: Law) -> job::Job {
+        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect();
+        let mut j = job::Job::new(rad(&self.from_deg), rad(&self.to_deg), self.time, law);
+        j.window = self.window;
+        j.via = self
+            .via
+            .iter()
+            .map(crate::motion::ViaDeg::waypoint)
+            .collect();
+        j.via_kind = self.via_kind;
+        j
+    }
 }
 
 /// The motion to report on: the one given, else the description's `motion` section, each of

@@ -4,7 +4,6 @@
 use super::{FiguresError, MotionSpec, Scenario};
 use flatarm::FlatRobot;
 use flatarm::job::{self, Job, Outcome};
-use flatarm::plan::Waypoint;
 
 /// A scenario and what its job gave.
 pub(super) type Run = (Scenario, Outcome);
@@ -16,23 +15,8 @@ pub(super) fn radians(v: &[f64]) -> Vec<f64> {
 
 /// The job of `scenario` for `motion`.
 pub(super) fn job_of(motion: &MotionSpec, scenario: &Scenario) -> Job {
-    let mut j = Job::new(
-        radians(&motion.from_deg),
-        radians(&motion.to_deg),
-        motion.time,
-        scenario.law,
-    );
+    let mut j = motion.job(scenario.law);
     j.degree = Some(scenario.degree);
-    j.window = motion.window;
-    j.via = motion
-        .via
-        .iter()
-        .map(|w| Waypoint {
-            angles: radians(&w.angles),
-            time: w.time,
-        })
-        .collect();
-    j.via_kind = motion.via_kind;
     j
 }
 
