@@ -656,3 +656,95 @@ fn absurd_requests_are_refused_instead_of_writing_inf() {
 fn workspace() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
+
+/// `plan` prints each passive joint's planned deflection: for the paper's 2-DOF (0 -> 180 deg in
+/// 0.6 s, the exact law) it is the largest |q2| that the full nonlinear simulation of the same
+/// plan shows during the motion. A robust law forced into too short a time winds the passive
+/// joint of the two-spring arm more than a full turn, and gets a warning; the paper's motion
+/// does not.
+#[test]
+fn plan_prints_the_passive_deflection_and_warns_beyond_a_full_turn() {
+    let csv = tmp("deflection.csv");
+    let csv_s = csv.to_str().unwrap();
+    let o = flatarm(&[
+        "plan",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "180,0",
+        "--time",
+        "0.6",
+        "--csv",
+        csv_s,
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    let printed: f64 = out
+        .lines()
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("passive joint 2: planned deflection up to ")
+        })
+        .and_then(|r| r.trim_end_matches(" deg").parse().ok())
+        .unwrap_or_else(|| panic!("{out}"));
+    let robot = flatarm_cli::dynamic::DynamicRobot::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/2dof.yaml"),
+        "robots/2dof.yaml",
+    )
+    .unwrap();
+    let job = flatarm::job::Job::new(
+        vec![0.0, 0.0],
+        vec![std::f64::consts::PI, 0.0],
+        0.6,
+        flatarm::laws::Law::Exact,
+    );
+    let run = flatarm::job::run(&robot, &job).unwrap();
+    let simulated = (run.trajectory.samples.iter())
+        .filter(|s| s.t <= 0.6)
+        .map(|s| s.q[1].abs().to_degrees())
+        .fold(0.0, f64::max);
+    assert!(
+        (printed - simulated).abs() < 0.01,
+        "planned {printed} deg, simulated {simulated} deg"
+    );
+    let o = flatarm(&[
+        "plan",
+        "robots/3dof_two_springs.yaml",
+        "--from",
+        "0,0,0",
+        "--to",
+        "90,0,0",
+        "--time",
+        "1",
+        "--robust",
+        "2",
+        "--csv",
+        csv_s,
+    ]);
+    let (_, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("warning: passive joint 2 is planned to deflect up to")
+            && err.contains("more than a full turn"),
+        "{err}"
+    );
+    let o = flatarm(&[
+        "plan",
+        "robots/4dof.yaml",
+        "--from",
+        "-20,-20,-20,0",
+        "--to",
+        "185,35,20,0",
+        "--time",
+        "0.5",
+        "--csv",
+        csv_s,
+    ]);
+    let (out, err) = text(&o);
+    assert!(
+        out.contains("passive joint 4: planned deflection up to 18"),
+        "{out}"
+    );
+    assert!(!err.contains("full turn"), "{err}");
+}

@@ -81,13 +81,59 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         let _ = writeln!(s, "wrote {}: the end-effector path", svg.display());
     }
     s += &price(&profile.t, &profile.tau, motion.end_time())?;
+    let (line, deflection_warning) = deflection(&motion, &profile.t);
+    s += &line;
     let (line, warning) = replay_note(&motion, rate)?;
     s += &line;
     out(&s)?;
-    if let Some(w) = warning {
+    for w in [deflection_warning, warning].into_iter().flatten() {
         eprintln!("warning: {w}");
     }
     Ok(())
+}
+
+/// A passive joint planned to turn further than this, rad (a full turn), gets a warning: no
+/// spring joint does. (The paper's own 4-DOF motion deflects its passive joint 182 deg, so the
+/// bound cannot be much tighter without the spring's range in the YAML.)
+const SANE_DEFLECTION: f64 = std::f64::consts::TAU;
+
+/// The largest planned angle of each passive joint over the profile's times, and a warning
+/// when one exceeds [`SANE_DEFLECTION`].
+fn deflection<R: FlatRobot + ?Sized>(
+    motion: &Motion<'_, R>,
+    t: &[f64],
+) -> (String, Option<String>) {
+    let spec = motion.robot().spec();
+    let (n, m) = (spec.dof(), spec.motors());
+    let mut peak = vec![0.0f64; n - m];
+    for &ti in t {
+        let q = motion.joint_state(ti).q;
+        for (p, qj) in peak.iter_mut().zip(&q[m..]) {
+            *p = p.max(qj.abs());
+        }
+    }
+    let mut line = String::new();
+    let mut worst: Option<(usize, f64)> = None;
+    for (i, p) in peak.iter().enumerate() {
+        let _ = writeln!(
+            line,
+            "  passive joint {}: planned deflection up to {:.2} deg",
+            m + i + 1,
+            p.to_degrees()
+        );
+        if *p > SANE_DEFLECTION && worst.is_none_or(|(_, w)| *p > w) {
+            worst = Some((m + i + 1, *p));
+        }
+    }
+    let warning = worst.map(|(j, p)| {
+        format!(
+            "passive joint {j} is planned to deflect up to {:.0} deg during the motion, more than \
+             a full turn: no spring joint turns that far, and the plan holds only for the YAML's \
+             linear spring; give more time (--time), or a lower robustness order",
+            p.to_degrees()
+        )
+    });
+    (line, warning)
 }
 
 /// Peak and RMS torque of every motor over the profile (RMS over `[0, t_f]`).
