@@ -158,7 +158,8 @@ fn plan_chooses_its_rate_prices_the_law_and_warns_about_coarse_sampling() {
         "3",
         "--degree",
         "17",
-        // R = 3 in 0.6 s needs 19 N m and 1,400 rad/s, far beyond the file's motor.
+        // R = 3 in 0.6 s needs 19 N m and 1,400 rad/s, far beyond the file's motor, and winds
+        // the passive joint about 9 turns.
         "--max-torque",
         "100",
         "--max-speed",
@@ -182,7 +183,12 @@ fn plan_chooses_its_rate_prices_the_law_and_warns_about_coarse_sampling() {
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
     assert!(out.contains("at 100000 Hz (default rate)"), "{out}");
-    assert!(!err.contains("warning"), "{err}");
+    assert!(!err.contains("sampling alone"), "{err}");
+    // What it does warn about: R = 3 in 0.6 s winds the passive joint several turns.
+    assert!(
+        err.contains("passive joint 2 is planned to deflect") && err.contains("full turn"),
+        "{err}"
+    );
     let body = std::fs::read_to_string(&refs).unwrap();
     let lines: Vec<&str> = body.lines().collect();
     assert_eq!(lines[0], "t,q_1,qd_1,qdd_1");
