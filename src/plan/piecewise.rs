@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::error::PlanError;
 use super::hermite::Hermite;
-use super::rest_to_rest::{compensated_residual, derivative_table, horner};
+use super::rest_to_rest::{derivative_table, horner, solve_refined};
 
 /// How a plan treats its via points.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -266,24 +266,7 @@ fn knot_derivatives(
             }
         }
     }
-    let lu = a.clone().lu();
-    let mut x = lu.solve(&b).ok_or(PlanError::Singular { degree })?;
-    for _ in 0..3 {
-        let residual = DVector::from_iterator(
-            size,
-            (0..size).map(|i| {
-                let row: Vec<f64> = (0..size).map(|j| a[(i, j)]).collect();
-                compensated_residual(b[i], &row, x.as_slice())
-            }),
-        );
-        match lu.solve(&residual) {
-            Some(dx) => x += dx,
-            None => break,
-        }
-    }
-    if x.iter().any(|v| !v.is_finite()) {
-        return Err(PlanError::Singular { degree });
-    }
+    let x = solve_refined(&a, &b, 3, degree)?;
     for m in 1..=interior {
         for j in 1..=r {
             derivs[m][j] = x[(m - 1) * r + (j - 1)] / scale[m].powi(j as i32);

@@ -203,7 +203,7 @@ pub(super) fn derivative_table(c: &[f64]) -> Vec<Vec<f64>> {
 
 /// `b - a . x` with about twice the working precision (Ogita, Rump and Oishi's `Dot2`: exact
 /// products through fused multiply-add, exact sums through TwoSum).
-pub(super) fn compensated_residual(b: f64, a: &[f64], x: &[f64]) -> f64 {
+fn compensated_residual(b: f64, a: &[f64], x: &[f64]) -> f64 {
     let mut sum = b;
     let mut err = 0.0;
     for (&ai, &xi) in a.iter().zip(x) {
@@ -216,6 +216,37 @@ pub(super) fn compensated_residual(b: f64, a: &[f64], x: &[f64]) -> f64 {
         err += p_err + s_err;
     }
     sum + err
+}
+
+/// `a x = b` by LU, then `passes` rounds of iterative refinement with the residual computed in
+/// twice the working precision ([`compensated_residual`]); a singular or non-finite solution is
+/// [`PlanError::Singular`] for a polynomial of `degree`.
+pub(super) fn solve_refined(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    passes: usize,
+    degree: usize,
+) -> Result<DVector<f64>, PlanError> {
+    let size = b.len();
+    let lu = a.clone().lu();
+    let mut x = lu.solve(b).ok_or(PlanError::Singular { degree })?;
+    for _ in 0..passes {
+        let residual = DVector::from_iterator(
+            size,
+            (0..size).map(|i| {
+                let row: Vec<f64> = (0..size).map(|j| a[(i, j)]).collect();
+                compensated_residual(b[i], &row, x.as_slice())
+            }),
+        );
+        match lu.solve(&residual) {
+            Some(dx) => x += dx,
+            None => break,
+        }
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(PlanError::Singular { degree });
+    }
+    Ok(x)
 }
 
 /// Binomial coefficient as `f64` (exact while it fits in 53 bits, which holds for `n <= 41`).
@@ -249,27 +280,9 @@ fn normalised_coefficients(degree: usize) -> Result<Vec<f64>, PlanError> {
     let a = DMatrix::<f64>::from_fn(size, size, |k, j| binomial(r + 1 + j, k));
     let mut b = DVector::<f64>::zeros(size);
     b[0] = 1.0;
-    let lu = a.clone().lu();
-    let mut x = lu.solve(&b).ok_or(PlanError::Singular { degree })?;
-    // Iterative refinement with the residual computed in twice the working precision (the
-    // matrix and right-hand side are exact integers), so the coefficients come out correctly
-    // rounded rather than with the LU's cond(A) * eps error.
-    for _ in 0..4 {
-        let residual = DVector::from_iterator(
-            size,
-            (0..size).map(|i| {
-                let row: Vec<f64> = (0..size).map(|j| a[(i, j)]).collect();
-                compensated_residual(b[i], &row, x.as_slice())
-            }),
-        );
-        match lu.solve(&residual) {
-            Some(dx) => x += dx,
-            None => break,
-        }
-    }
-    if x.iter().any(|v| !v.is_finite()) {
-        return Err(PlanError::Singular { degree });
-    }
+    // The matrix and right-hand side are exact integers, so four refinements give the
+    // coefficients correctly rounded rather than with the LU's cond(A) * eps error.
+    let x = solve_refined(&a, &b, 4, degree)?;
     let mut c = vec![0.0; size];
     c.extend(x.iter().copied());
     Ok(c)
