@@ -8,7 +8,9 @@ use crate::laws::{Law, LawError, Motion};
 use crate::limits::{self, LimitError, MinTime};
 use crate::metrics::{self, MetricsError};
 use crate::plan::{Plan, PlanError, ViaKind, Waypoint};
-use crate::simulate::{self, MotorReference, Servo, SimError, SimOptions, TorqueInput, Trajectory};
+use crate::simulate::{
+    self, IntegratorOptions, MotorReference, Servo, SimError, SimOptions, TorqueInput, Trajectory,
+};
 use crate::{FlatRobot, MotorLimit};
 
 /// What to run.
@@ -39,6 +41,8 @@ pub struct Job {
     pub output_dt: f64,
     /// How the motors are driven.
     pub drive: Drive,
+    /// The simulation's integrator tolerances and limits.
+    pub integrator: IntegratorOptions,
 }
 
 /// How the motors are driven in a job.
@@ -87,6 +91,7 @@ impl Job {
             band_mm: 0.1,
             output_dt: 1e-3,
             drive: Drive::OpenLoop,
+            integrator: IntegratorOptions::default(),
         }
     }
 }
@@ -330,8 +335,8 @@ pub fn run_commands<R: FlatRobot + ?Sized>(
     let tf = job.time;
     let t_end = tf.max(commands.torque_end) + job.window;
     let options = SimOptions {
+        integrator: job.integrator,
         output_dt: job.output_dt,
-        ..SimOptions::default()
     };
     let missing = |what: &str| JobError::Invalid(format!("{} needs {what}", job.drive));
     let rest = vec![0.0; n];

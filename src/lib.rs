@@ -35,6 +35,8 @@ pub use flatarm_core::{
 pub use flatarm_core::{balance, law, mass, rules, spec};
 
 #[cfg(feature = "std")]
+pub mod amplification;
+#[cfg(feature = "std")]
 pub mod compare;
 #[cfg(feature = "std")]
 pub mod job;

@@ -73,6 +73,15 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
         degree,
     };
     let result = job::run_commands(&robot, &commands, &job)?;
+    if let Some(amplified) = flatarm::amplification::check(&robot, &commands, &job, &result)? {
+        // Before the table (or on stderr beside the JSON): the table's errors need it.
+        let warning = format!("warning: {amplified}: --servo KP,KD or --mode position\n");
+        if sim.json {
+            eprint!("{warning}");
+        } else {
+            out(&warning)?;
+        }
+    }
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);
     let name = &robot.model().robot.name;
     let source = sim.profile.as_ref().map(|p| p.display().to_string());
