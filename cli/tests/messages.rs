@@ -1,6 +1,8 @@
 //! What the command line says about itself and its runs (regressions from trying it as a new user
-//! would): the bare command's help says what the main job does, and a replayed CSV profile is
-//! titled as such, not with a law that was not used.
+//! would): the bare command's help says what the main job does, a replayed CSV profile is
+//! titled as such, not with a law that was not used, a bad rate or a motion time in milliseconds
+//! is refused before anything is planned, and an open-loop run that only shows the integrator's
+//! error grown by an unstable open loop says so.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -72,4 +74,68 @@ fn a_replayed_profile_is_titled_as_a_profile() {
     let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON document");
     assert_eq!(json["profile"], csv_s);
     assert!(json["law"].is_null(), "{json}");
+}
+
+#[test]
+fn a_bad_rate_or_a_motion_time_in_milliseconds_is_refused_before_planning() {
+    let base = [
+        "plan",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "90,0",
+        "--csv",
+    ];
+    let csv = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("messages_refused.csv");
+    let mut args: Vec<&str> = base.to_vec();
+    args.extend([csv.to_str().unwrap(), "--time", "1", "--rate", "0"]);
+    let o = flatarm(&args);
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(!o.status.success());
+    assert!(err.contains("sampling rate 0 Hz is not valid"), "{err}");
+    assert!(out.is_empty(), "nothing planned is printed: {out}");
+    let mut args: Vec<&str> = base.to_vec();
+    args.extend([csv.to_str().unwrap(), "--time", "600000"]);
+    let o = flatarm(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("at most 1000 s"), "{err}");
+}
+
+#[test]
+fn an_open_loop_error_grown_from_the_integrators_is_warned_about() {
+    let (from, mut to) = (vec!["0"; 16].join(","), vec!["10"; 15]);
+    to.push("0");
+    let to = to.join(",");
+    let args = [
+        "simulate",
+        "benches/robots/16dof.yaml",
+        "--from",
+        &from,
+        "--to",
+        &to,
+        "--time",
+        "2",
+        "--window",
+        "0.5",
+    ];
+    let o = flatarm(&args);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        out.starts_with("warning: this open-loop motion amplifies small errors"),
+        "{out}"
+    );
+    assert!(out.contains("--servo KP,KD"), "{out}");
+    // With a servo there is nothing to warn about.
+    let mut servoed = args.to_vec();
+    servoed.extend(["--servo", "0.1,0.005"]);
+    let o = flatarm(&servoed);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success());
+    assert!(!out.contains("warning"), "{out}");
 }

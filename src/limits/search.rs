@@ -7,9 +7,9 @@ use crate::laws::{LawError, Motion};
 use crate::plan::MIN_DURATION;
 use flatarm_core::spec::MotorLimit;
 
-/// Longest motion time the search tries, s: a motion that exceeds a limit even this slowly is
-/// held back by a static load (gravity), not by its speed.
-pub const MAX_SEARCH_TIME: f64 = 1000.0;
+/// Longest motion time the search tries, s (the longest a plan accepts): a motion that exceeds
+/// a limit even this slowly is held back by a static load (gravity), not by its speed.
+pub const MAX_SEARCH_TIME: f64 = crate::plan::MAX_DURATION;
 
 /// The search stops when the bracket `[lo, hi]` has `hi / lo - 1` below this (0.01 %, well
 /// inside the 0.1 % asked of it); the time returned is `hi`, which is feasible.

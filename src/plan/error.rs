@@ -2,7 +2,7 @@
 
 use core::fmt;
 
-use super::{MAX_ANGLE, MAX_DEGREE, MAX_WAYPOINTS, MIN_DURATION, REST_TOLERANCE};
+use super::{MAX_ANGLE, MAX_DEGREE, MAX_DURATION, MAX_WAYPOINTS, MIN_DURATION, REST_TOLERANCE};
 
 /// Which end of a motion a value belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,6 +37,15 @@ pub enum PlanError {
          s (1 ms; shorter ones need torques and speeds far beyond any arm)"
     )]
     TooShort {
+        /// The motion time given, s.
+        tf: f64,
+    },
+    /// The motion time is above [`MAX_DURATION`].
+    #[error(
+        "motion time t_f = {tf:e} s is too long: flatarm plans motions of at most {MAX_DURATION} \
+         s (about 17 min; is it in milliseconds?)"
+    )]
+    TooLong {
         /// The motion time given, s.
         tf: f64,
     },

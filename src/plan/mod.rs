@@ -43,6 +43,11 @@ pub const REST_TOLERANCE: f64 = 1e-12;
 /// arm needs torques and speeds beyond any motor, and is a unit or typing error.
 pub const MIN_DURATION: f64 = 1e-3;
 
+/// Longest motion time a plan accepts, s (1000 s, about 17 min): a point-to-point motion slower
+/// than that is a unit error (milliseconds given as seconds), and the tail's linear model, which
+/// a replay estimate integrates over the motion, would take millions of steps.
+pub const MAX_DURATION: f64 = 1000.0;
+
 /// Largest joint angle a plan accepts, rad: 100 turns. Larger angles are a unit or typing error
 /// (and far beyond them the torques stop being finite numbers).
 pub const MAX_ANGLE: f64 = 200.0 * core::f64::consts::PI;
@@ -130,6 +135,7 @@ impl Plan {
     /// has a different length, [`PlanError::NonFinite`] for a NaN or infinite angle,
     /// [`PlanError::AngleTooLarge`] beyond [`MAX_ANGLE`], [`PlanError::PassiveNotAtRest`] if a
     /// passive joint is not at 0 at either end, [`PlanError::TooShort`] below [`MIN_DURATION`],
+    /// [`PlanError::TooLong`] above [`MAX_DURATION`],
     /// [`PlanError::BadDuration`] and [`PlanError::BadDegree`] as [`RestToRest::new`].
     pub fn with_degrees(
         start: &[f64],
@@ -239,6 +245,9 @@ impl Plan {
         }
         if tf < MIN_DURATION {
             return Err(PlanError::TooShort { tf });
+        }
+        if tf > MAX_DURATION {
+            return Err(PlanError::TooLong { tf });
         }
         for (which, q) in [(End::Start, start), (End::End, end)] {
             for (i, &angle) in q.iter().enumerate() {

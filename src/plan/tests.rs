@@ -95,6 +95,11 @@ fn absurd_requests_are_rejected() {
     let e = Plan::new(&[0.0, 0.0], &[pi, 0.0], 1, 1e-9, 11).unwrap_err();
     assert_eq!(e, PlanError::TooShort { tf: 1e-9 });
     assert!(e.to_string().contains("at least 0.001 s"), "{e}");
+    // And at most 1000 s (1e6 s is 11 days: a unit error).
+    let e = Plan::new(&[0.0, 0.0], &[1.0, 0.0], 1, 1e6, 11).unwrap_err();
+    assert_eq!(e, PlanError::TooLong { tf: 1e6 });
+    assert!(e.to_string().contains("at most 1000 s"), "{e}");
+    assert!(Plan::new(&[0.0, 0.0], &[1.0, 0.0], 1, MAX_DURATION, 11).is_ok());
     // The bounds themselves are accepted.
     assert!(Plan::new(&[0.0, 0.0], &[MAX_ANGLE, 0.0], 1, MIN_DURATION, 11).is_ok());
     assert!(Plan::new(&[-MAX_ANGLE * 1.0001, 0.0], &[0.0, 0.0], 1, 1.0, 11).is_err());

@@ -25,6 +25,10 @@ pub struct PlanOutput<'a> {
 
 /// Plans the motion and writes its torques (and references) sampled at the rate to the files.
 pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
+    // A bad rate is refused before any planning is printed.
+    if let Some(rate) = output.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(laws::LawError::BadRate { rate }.into());
+    }
     let robot = load(path)?;
     let planned = args.job(&robot)?;
     let job = &planned.job;
