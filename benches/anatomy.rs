@@ -9,10 +9,11 @@
 //! - the generated `proximal_torques` (the recursion behind every motor-torque law), and the
 //!   generic RNEA with the platform's and with flatarm's `sin_cos`;
 //! - the generated `coriolis` and the generic RNEA with `qdd = 0`;
-//! - the generated `mass_matrix`, the generic CRBA with either `sin_cos`, and the fill of the
-//!   64 x 64 entries alone from prepared arrays: `flatarm::math::symmetric_fill` (returns the
-//!   matrix), the same stored into a matrix the caller keeps, and a fill written straight into
-//!   the caller's matrix (the floor for any code that writes every entry).
+//! - the generated `mass_matrix` (returning a new matrix), `mass_matrix_into` (into a matrix
+//!   the caller keeps) and `FlatRobot::mass_matrix` (into the caller's slice), the generic CRBA
+//!   with either `sin_cos`, and the fill of the 64 x 64 entries alone from prepared arrays:
+//!   `flatarm::math::symmetric_fill_into` and a fill written straight into the caller's matrix
+//!   (the floor for any code that writes every entry).
 //!
 //! Before timing, the generated results are checked against the generic ones.
 
@@ -210,10 +211,29 @@ fn mass_matrix(states: &[[[f64; N]; 3]], [std_arm, fast_arm]: [&Arm; 2], rng: &m
     let mut scratch = Scratch::new();
     let mut m = vec![0.0; N * N];
     row(
-        "generated mass_matrix",
+        "generated mass_matrix (returns the matrix)",
         best(|| {
             for [q, ..] in black_box(states) {
                 black_box(&Bench64dof::mass_matrix(q));
+            }
+        }),
+    );
+    let mut kept = Box::new([[0.0; N]; N]);
+    row(
+        "generated mass_matrix_into, the caller's matrix",
+        best(|| {
+            for [q, ..] in black_box(states) {
+                Bench64dof::mass_matrix_into(q, &mut kept);
+                black_box(&mut kept);
+            }
+        }),
+    );
+    row(
+        "generated, through FlatRobot::mass_matrix (the caller's slice)",
+        best(|| {
+            for [q, ..] in black_box(states) {
+                Bench64dof.mass_matrix(q, &mut m);
+                black_box(&mut m);
             }
         }),
     );
@@ -233,21 +253,11 @@ fn mass_matrix(states: &[[[f64; N]; 3]], [std_arm, fast_arm]: [&Arm; 2], rng: &m
     }
     let v: [[f64; N]; 6] = [(); 6].map(|_| std::array::from_fn(|_| rng.next()));
     row(
-        "symmetric_fill alone (returned)",
+        "symmetric_fill_into alone, the caller's matrix",
         best(|| {
             for _ in 0..BATCH {
                 let [d, r, px, py, vx, vy] = black_box(v);
-                black_box(&flatarm::math::symmetric_fill(d, r, px, py, vx, vy));
-            }
-        }),
-    );
-    let mut kept = Box::new([[0.0; N]; N]);
-    row(
-        "symmetric_fill alone, stored into the caller's matrix",
-        best(|| {
-            for _ in 0..BATCH {
-                let [d, r, px, py, vx, vy] = black_box(v);
-                *kept = flatarm::math::symmetric_fill(d, r, px, py, vx, vy);
+                flatarm::math::symmetric_fill_into(&mut kept, d, r, px, py, vx, vy);
                 black_box(&mut kept);
             }
         }),

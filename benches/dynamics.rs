@@ -302,10 +302,27 @@ fn motor_torques(c: &mut Criterion) {
     motor_torques_for!(c, Bench64dof, 64);
 }
 
+/// The generated M of one state, kept where the caller can read it: by value (`mass_matrix`,
+/// whose result the compiler builds in the caller's stack slot), or for the large arms straight
+/// into a matrix the caller keeps (`mass_matrix_into`), as the generic CRBA writes into its
+/// caller's slice.
+macro_rules! generated_mass_matrix {
+    (by_value, $ty:ident, $q:expr, $kept:expr) => {
+        black_box(&$ty::mass_matrix($q))
+    };
+    (into, $ty:ident, $q:expr, $kept:expr) => {{
+        $ty::mass_matrix_into($q, $kept);
+        black_box(&**$kept)
+    }};
+}
+
 /// Checks, then benchmarks, M, b and g of one generated robot type against the generic code
 /// (checked in turn against the reference).
 macro_rules! dynamics_for {
-    ($c:expr, $ty:ident, $n:literal, $what:expr) => {{
+    ($c:expr, $ty:ident, $n:literal, $what:expr) => {
+        dynamics_for!($c, $ty, $n, $what, by_value)
+    };
+    ($c:expr, $ty:ident, $n:literal, $what:expr, $mm:ident) => {{
         const N: usize = $n;
         let spec = $ty.spec();
         let arm = generic::Arm::new(&spec, generic::Trig::Std);
@@ -317,8 +334,11 @@ macro_rules! dynamics_for {
         let mut m_ref = vec![0.0; N * N];
         let mut v = [0.0; N];
         let mut v_ref = [0.0; N];
+        // (Unused by the `by_value` robots.)
+        #[allow(unused_mut, unused_variables)]
+        let mut kept = Box::new([[0.0; N]; N]);
         for (q, qd) in &states {
-            let gm = $ty::mass_matrix(q);
+            let gm = *generated_mass_matrix!($mm, $ty, q, &mut kept);
             arm.crba(q, &mut m, &mut scratch);
             reference::mass_matrix(&spec, q, &mut m_ref);
             let scale = m_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
@@ -369,7 +389,7 @@ macro_rules! dynamics_for {
             let mut g = group($c, "mass_matrix");
             bench(&mut g, "generated", &param, || {
                 for (q, _) in black_box(&states[..]) {
-                    black_box(&$ty::mass_matrix(q));
+                    generated_mass_matrix!($mm, $ty, q, &mut kept);
                 }
             });
             bench(&mut g, "generic", &param, || {
@@ -423,8 +443,8 @@ fn dynamics(c: &mut Criterion) {
     dynamics_for!(c, Paper4dof, 4, ALL);
     dynamics_for!(c, Bench8dof, 8, ALL);
     dynamics_for!(c, Bench16dof, 16, ALL);
-    dynamics_for!(c, Bench32dof, 32, ALL);
-    dynamics_for!(c, Bench64dof, 64, ALL);
+    dynamics_for!(c, Bench32dof, 32, ALL, into);
+    dynamics_for!(c, Bench64dof, 64, ALL, into);
     dynamics_for!(c, Vertical3dof, 3, &["gravity"]);
 }
 

@@ -82,12 +82,9 @@ pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> [[f64; 2]; N] {
     out
 }
 
-/// The symmetric matrix with `M_kk = diag[k]` and, for `i < k`, `M_ik = M_ki = row1[k] - px[i]
-/// vx[k] - py[i] vy[k]`: a planar arm's mass matrix from its composite inertias (`row1` the first
-/// row, `p` the joint positions, `v` the first moments of the distal links). Row by row, each
-/// entry computed where it is stored, in the same operations on both sides of the diagonal, so
-/// the result is exactly symmetric. (Indices stay below `N` by the loops' bounds; assignments to
-/// places rather than borrows let the compiler build the result in the caller's memory.)
+/// [`symmetric_fill_into`] by value: the matrix is built where the caller keeps it (each entry
+/// assigned to its place rather than through a borrow, so that the compiler can build the result
+/// in the caller's memory).
 #[inline]
 pub fn symmetric_fill<const N: usize>(
     diag: [f64; N],
@@ -108,6 +105,46 @@ pub fn symmetric_fill<const N: usize>(
         }
     }
     m
+}
+
+/// Writes into `m` the symmetric matrix with `M_kk = diag[k]` and, for `i < k`, `M_ik = M_ki =
+/// row1[k] - px[i] vx[k] - py[i] vy[k]`: a planar arm's mass matrix from its composite inertias
+/// (`row1` the first row, `p` the joint positions, `v` the first moments of the distal links).
+/// Every entry is written, row by row, each computed where it is stored, in the same operations
+/// on both sides of the diagonal, so the result is exactly symmetric. (Indices stay below `N` by
+/// the loops' bounds.)
+#[inline]
+pub fn symmetric_fill_into<const N: usize>(
+    m: &mut [[f64; N]; N],
+    diag: [f64; N],
+    row1: [f64; N],
+    px: [f64; N],
+    py: [f64; N],
+    vx: [f64; N],
+    vy: [f64; N],
+) {
+    for (i, row) in m.iter_mut().enumerate() {
+        for k in 0..i {
+            row[k] = row1[i] - px[k] * vx[i] - py[k] * vy[i];
+        }
+        row[i] = diag[i];
+        for k in i + 1..N {
+            row[k] = row1[k] - px[i] * vx[k] - py[i] * vy[k];
+        }
+    }
+}
+
+/// `m` as an `N x N` row-major matrix, if it has exactly `N * N` entries: how the
+/// [`crate::FlatRobot`] implementations of large arms write the mass matrix straight into the
+/// caller's slice.
+#[inline(always)]
+pub fn square_mut<const N: usize>(m: &mut [f64]) -> Option<&mut [[f64; N]; N]> {
+    let (rows, rest) = m.as_chunks_mut::<N>();
+    if rest.is_empty() {
+        rows.try_into().ok()
+    } else {
+        None
+    }
 }
 
 /// Where [`kernel`] is accurate: `|x| < 1e5` (false for NaN).
@@ -296,12 +333,14 @@ mod tests {
     }
 
     #[test]
-    fn symmetric_fill_is_the_formula() {
+    fn symmetric_fill_is_the_formula_and_writes_every_entry() {
         let diag = [5.0, 4.0, 3.0];
         let row1 = [5.0, 2.0, 1.5];
         let (px, py) = ([0.0, 0.3, -0.7], [0.0, 0.2, 0.9]);
         let (vx, vy) = ([9.0, 1.25, -0.5], [9.0, 0.75, 2.0]);
-        let m = super::symmetric_fill(diag, row1, px, py, vx, vy);
+        let mut m = [[f64::NAN; 3]; 3];
+        super::symmetric_fill_into(&mut m, diag, row1, px, py, vx, vy);
+        assert_eq!(m, super::symmetric_fill(diag, row1, px, py, vx, vy));
         for i in 0..3 {
             assert_eq!(m[i][i], diag[i]);
             for k in i + 1..3 {
@@ -310,6 +349,19 @@ mod tests {
                 assert_eq!(m[k][i].to_bits(), want.to_bits());
             }
         }
+    }
+
+    #[test]
+    fn square_mut_takes_exactly_n_by_n() {
+        let mut v: Vec<f64> = (0..9).map(f64::from).collect();
+        let m = super::square_mut::<3>(&mut v).expect("9 entries");
+        assert_eq!(m[1], [3.0, 4.0, 5.0]);
+        m[2][0] = -1.0;
+        assert_eq!(v[6], -1.0);
+        assert!(super::square_mut::<3>(&mut v[..8]).is_none());
+        assert!(super::square_mut::<2>(&mut v).is_none());
+        let mut more = vec![0.0; 12];
+        assert!(super::square_mut::<3>(&mut more).is_none());
     }
 
     #[test]

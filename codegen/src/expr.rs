@@ -92,7 +92,7 @@ pub struct Graph {
     /// Preferred `let` names for some nodes (`tau2`, ...), used by the emitter.
     names: HashMap<Id, String>,
     /// Functions whose symmetric matrix result the emitter writes as one call of
-    /// `::flatarm::math::symmetric_fill` on per-column arrays (by function name).
+    /// `::flatarm::math::symmetric_fill` (or `_into`) on per-column arrays (by function name).
     fills: Vec<(String, SymmetricFill)>,
 }
 

@@ -172,9 +172,11 @@ pub(crate) fn coriolis(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints)
 }
 
 /// Up to this many links the mass matrix's entries are straight-line expressions; beyond, one
-/// loop (`::flatarm::math::symmetric_fill`) writes them: n^2 straight-line entries cost the
-/// optimiser seconds at n = 64 (a 64-link crate's release rebuild took 5 s, 1 s with the loop),
-/// while up to n = 16 they are faster than the loop (60 against 108 ns at n = 8).
+/// loop (`::flatarm::math::symmetric_fill`, or `symmetric_fill_into` the caller's matrix in
+/// `mass_matrix_into`, which `FlatRobot::mass_matrix` calls on its slice) writes them from the
+/// O(n) parts that `mass_matrix_parts` computes: n^2 straight-line
+/// entries cost the optimiser seconds at n = 64 (a 64-link crate's release rebuild took 5 s, 1 s
+/// with the loop), while up to n = 16 they are faster than the loop (60 against 108 ns at n = 8).
 pub(crate) const STRAIGHT_LINE_ENTRIES: usize = 16;
 
 /// `M(q)` through the composite inertias of the distal links.
@@ -290,8 +292,9 @@ fn mass_matrix_doc(n: usize, syms: &Symbols) -> String {
          rows and columns are constant (paper eq. 2).\n\n{}",
         if n > STRAIGHT_LINE_ENTRIES {
             format!(
-                ", entry by entry in `::flatarm::math::symmetric_fill` (more than \
-                 {STRAIGHT_LINE_ENTRIES} links)"
+                ", entry by entry in `::flatarm::math::symmetric_fill` from \
+                 `mass_matrix_parts` (more than {STRAIGHT_LINE_ENTRIES} links; \
+                 `mass_matrix_into` writes into the caller's matrix)"
             )
         } else {
             String::new()

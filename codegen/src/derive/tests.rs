@@ -149,7 +149,7 @@ fn the_form_follows_the_coupled_pairs() {
 /// The emitted text of the function `name` in the token stream of a model.
 fn emitted(text: &str, name: &str) -> String {
     let start = text
-        .find(&format!("pub fn {name} ("))
+        .find(&format!("fn {name} ("))
         .unwrap_or_else(|| panic!("{name} is emitted"));
     let end = text[start + 1..]
         .find("pub fn ")
@@ -169,7 +169,21 @@ fn recursive_code_is_linear_in_n() {
             let m = from_yaml(&arm(n - 3), "t.yaml").unwrap();
             assert_eq!(m.form, super::Form::Recursive);
             let text = crate::generate(&m).to_string();
-            let per: Vec<usize> = ["proximal_torques", "coriolis", "mass_matrix"]
+            // Beyond 16 links the mass matrix's work is in `mass_matrix_parts`, which both
+            // `mass_matrix` and `mass_matrix_into` call.
+            let mass_matrix = if n > super::recursive::STRAIGHT_LINE_ENTRIES {
+                for f in ["mass_matrix", "mass_matrix_into"] {
+                    let wrapper = emitted(&text, f);
+                    assert!(
+                        wrapper.contains("Self :: mass_matrix_parts (q)"),
+                        "{wrapper}"
+                    );
+                }
+                "mass_matrix_parts"
+            } else {
+                "mass_matrix"
+            };
+            let per: Vec<usize> = ["proximal_torques", "coriolis", mass_matrix]
                 .iter()
                 .map(|f| {
                     let body = emitted(&text, f);
@@ -184,7 +198,8 @@ fn recursive_code_is_linear_in_n() {
     for w in sizes.windows(2) {
         for (f, (a, b)) in w[0].1.iter().zip(&w[1].1).enumerate() {
             if f == 2 && w[0].0 <= super::recursive::STRAIGHT_LINE_ENTRIES {
-                continue; // up to 16 links the mass matrix's n^2 entries are straight-line
+                continue; // up to 16 links the mass matrix's n^2 entries are straight-line,
+                // and from 16 to 32 it changes function
             }
             let ratio = *b as f64 / *a as f64;
             assert!(

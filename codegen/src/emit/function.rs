@@ -119,6 +119,11 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         Some(c) => composed(g, f, c, n, parametric),
     };
     let receiver = if parametric { quote!(&self,) } else { quote!() };
+    if let Some(into) = filled_into(g, f, &doc, parametric) {
+        // The body writes into `m`: the `_into` function holds it, this one wraps it.
+        let params: Vec<TokenStream> = params.collect();
+        return into.emit(&name, receiver, &params, ret, body);
+    }
     let doc = doc_attrs(&doc);
     quote! {
         #doc
@@ -126,6 +131,87 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         #[must_use]
         pub fn #name(#receiver #(#params),*) -> #ret {
             #body
+        }
+    }
+}
+
+/// A symmetric matrix function whose entries a loop writes from O(n) parts (the mass matrix of
+/// a large arm, through composite inertias): emitted as `<name>_parts(..) -> [[f64; N]; 6]`
+/// with all the work of the derivation, then `<name>(..)`, by value through
+/// `::flatarm::math::symmetric_fill`, and `<name>_into(.., m)` through `symmetric_fill_into`,
+/// which the `FlatRobot` implementation calls on the caller's slice.
+struct FilledInto {
+    /// The by-value function's doc.
+    doc: String,
+    /// `N`.
+    n: usize,
+    /// `self.` or `Self::`.
+    parametric: bool,
+}
+
+fn filled_into(g: &Graph, f: &Function, doc: &str, parametric: bool) -> Option<FilledInto> {
+    match f.result {
+        Shape::Matrix(r, c) if r == c && f.composed.is_none() && g.fill(&f.name).is_some() => {
+            Some(FilledInto {
+                doc: doc.to_string(),
+                n: r,
+                parametric,
+            })
+        }
+        _ => None,
+    }
+}
+
+impl FilledInto {
+    fn emit(
+        &self,
+        name: &proc_macro2::Ident,
+        receiver: TokenStream,
+        params: &[TokenStream],
+        ret: TokenStream,
+        body: TokenStream,
+    ) -> TokenStream {
+        let (parts, into) = (format_ident!("{name}_parts"), format_ident!("{name}_into"));
+        let n = proc_macro2::Literal::usize_unsuffixed(self.n);
+        let doc = doc_attrs(&self.doc);
+        let parts_doc = doc_attrs(&format!(
+            "The O(n) parts of [`Self::{name}`], one array each: `[M_kk, M_1k, px_k, py_k, vx_k, \
+             vy_k]` for k = 1..={}; the entries are `M_ik = M_1k - px_i vx_k - py_i vy_k` above \
+             the diagonal (`::flatarm::math::symmetric_fill`).",
+            self.n
+        ));
+        let into_doc = doc_attrs(&format!(
+            "[`Self::{name}`] written into `m` (every entry), without a new matrix."
+        ));
+        // The public functions forward their arguments by name (the first token of each).
+        let args: Vec<TokenStream> = params
+            .iter()
+            .map(|p| p.clone().into_iter().take(1).collect())
+            .collect();
+        let call = if self.parametric {
+            quote!(self.#parts(#(#args),*))
+        } else {
+            quote!(Self::#parts(#(#args),*))
+        };
+        quote! {
+            #parts_doc
+            #[inline(always)]
+            fn #parts(#receiver #(#params),*) -> [[f64; #n]; 6] {
+                #body
+            }
+            #doc
+            #[inline]
+            #[must_use]
+            pub fn #name(#receiver #(#params),*) -> #ret {
+                let [diag, row1, px, py, vx, vy] = #call;
+                ::flatarm::math::symmetric_fill(diag, row1, px, py, vx, vy)
+            }
+            #into_doc
+            #[inline]
+            pub fn #into(#receiver #(#params,)* m: &mut [[f64; #n]; #n]) {
+                let [diag, row1, px, py, vx, vy] = #call;
+                ::flatarm::math::symmetric_fill_into(m, diag, row1, px, py, vx, vy);
+            }
         }
     }
 }

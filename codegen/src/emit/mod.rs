@@ -185,13 +185,27 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
         let f = call(&format!("joints_from_flat_{}", law.suffix()));
         quote!(#path => ::flatarm::math::copy_rows(joints, &#f(&::flatarm::math::array(z), &prox)),)
     });
+    // A large arm's mass matrix is written straight into the caller's slice (no copy of a
+    // returned n x n array).
+    let mass_matrix_body = if model.graph.fill("mass_matrix").is_some() {
+        let n = int(r.dof());
+        let into = call("mass_matrix_into");
+        quote! {
+            match ::flatarm::math::square_mut::<#n>(m) {
+                Some(m) => #into(&::flatarm::math::array(q), m),
+                None => ::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened()),
+            }
+        }
+    } else {
+        quote!(::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened());)
+    };
     quote! {
         impl ::flatarm::FlatRobot for #ty {
             fn spec(&self) -> ::flatarm::Spec<'_> {
                 ::flatarm::Spec { name: #name, links: #links, passive: #passive, gravity: Self::GRAVITY, balance_tolerance: Self::BALANCE_TOLERANCE }
             }
             fn mass_matrix(&self, q: &[f64], m: &mut [f64]) {
-                ::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened());
+                #mass_matrix_body
             }
             fn coriolis(&self, q: &[f64], qd: &[f64], b: &mut [f64]) {
                 ::flatarm::math::copy_into(b, &#coriolis(&::flatarm::math::array(q), &::flatarm::math::array(qd)));

@@ -307,11 +307,11 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
         bound,
         parametric,
     };
-    let (lets, mut fns) = bindings(&p, &order);
+    let (lets, fns) = bindings(&p, &order);
     let result = match fill {
         Some(fill) => {
-            fns.push("symmetric_fill");
-            fns.sort_unstable();
+            // The O(n) parts, `[M_kk, M_1k, px, py, vx, vy]`, from which `function::FilledInto`
+            // has the entries written.
             let args = [
                 &fill.diag, &fill.row1, &fill.px, &fill.py, &fill.vx, &fill.vy,
             ]
@@ -319,7 +319,7 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
                 let es = xs.iter().map(|&x| p.expr(x).0);
                 quote!([#(#es),*])
             });
-            quote!(symmetric_fill(#(#args),*))
+            quote!([#(#args),*])
         }
         None => result(&p, f),
     };

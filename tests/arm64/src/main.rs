@@ -4,7 +4,8 @@
 //! Input: whitespace-separated numbers, in groups of `3 n + 1`: `q` (n), `qd` (n), `qdd` (n) and
 //! `tail_torque` (the proximal joints' `[q, qd, qdd]` are the first `n - 2` entries). Output: one
 //! line per state, `M (n^2, row-major) b (n) g (n) tip (2) tau (n - 1)`, every number in Rust's
-//! shortest round-trip form.
+//! shortest round-trip form. Exits with 3 if `FlatRobot::mass_matrix` (into the caller's slice)
+//! differs from `mass_matrix`.
 use std::io::Read;
 
 use flatarm::FlatRobot;
@@ -38,6 +39,16 @@ fn main() {
         let mut g = [0.0; N];
         robot.gravity(&q, &mut g);
         let tip = robot.tip(&q);
+        // The trait writes M straight into an n x n slice (`mass_matrix_into`) and copies into
+        // a slice of another length: both must give the same numbers as `mass_matrix`.
+        let mut via_trait = vec![0.0; N * N];
+        robot.mass_matrix(&q, &mut via_trait);
+        let mut short = vec![0.0; N + 1];
+        robot.mass_matrix(&q, &mut short);
+        if via_trait[..] != m.as_flattened()[..] || short[..] != m.as_flattened()[..N + 1] {
+            eprintln!("FlatRobot::mass_matrix differs from mass_matrix");
+            std::process::exit(3);
+        }
         let tau = Bench64dof::proximal_torques(&proximal, tail[0], 0.0);
         let mut line: Vec<String> = Vec::with_capacity(N * N + 3 * N + 2);
         line.extend(m.as_flattened().iter().map(|x| format!("{x:?}")));
