@@ -16,7 +16,9 @@
 //! - `mass_matrix`, `coriolis`, `gravity`: generated `M(q)`, `b(q, qd)`, `g(q)` against the
 //!   generic CRBA, the RNEA with `qdd = 0` and no gravity, and the RNEA with `qd = qdd = 0` (all
 //!   the benchmark arms are horizontal, so the generated `g` is a constant zero), plus gravity
-//!   for the vertical 3-DOF, where it is not.
+//!   for the vertical 3-DOF, where it is not. The generated M of the 32- and 64-link arms is
+//!   `mass_matrix_into` a matrix the caller keeps, as the generic CRBA writes into its caller's
+//!   slice; the smaller arms' is `mass_matrix`, built in the caller's stack slot.
 //!
 //! Every iteration evaluates a batch of [`BATCH`] different states (a smooth flat trajectory for
 //! the torques, random states for M, b, g), so criterion's times are per batch; the tables printed
