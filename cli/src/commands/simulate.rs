@@ -8,6 +8,7 @@ use anyhow::{Context, Result, bail};
 use flatarm::FlatRobot;
 use flatarm::job::{self, Commands, Drive};
 use flatarm::simulate::{AfterEnd, MotorReference, SampledProfile, SampledReference, TorqueInput};
+use flatarm_cli::progress::SimulationBar;
 use std::path::Path;
 
 /// Simulates and prints the metrics (a table, or JSON).
@@ -66,14 +67,26 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     } else {
         job.y1_degree(robot.spec().passive_count())
     };
+    // A long simulation (a large arm, a motion the integrator has to chase) shows its progress.
+    let bar = SimulationBar::new(torques, job.time.max(torque_end) + job.window);
     let commands = Commands {
-        torques: Some(torques),
+        torques: Some(&bar),
         reference: Some(reference),
         torque_end,
         degree,
     };
-    let result = job::run_commands(&robot, &commands, &job)?;
-    if let Some(amplified) = flatarm::amplification::check(&robot, &commands, &job, &result)? {
+    let result = job::run_commands(&robot, &commands, &job);
+    let amplified = match &result {
+        Ok(outcome) => {
+            bar.set_message("checking with looser tolerances");
+            flatarm::amplification::check(&robot, &commands, &job, outcome)
+        }
+        Err(_) => Ok(None),
+    };
+    // Cleared before anything is printed.
+    bar.finish();
+    let result = result?;
+    if let Some(amplified) = amplified? {
         // Before the table (or on stderr beside the JSON): the table's errors need it.
         let warning = format!("warning: {amplified}: --servo KP,KD or --mode position\n");
         if sim.json {
