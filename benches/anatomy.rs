@@ -256,8 +256,7 @@ fn mass_matrix(states: &[[[f64; N]; 3]], [std_arm, fast_arm]: [&Arm; 2], rng: &m
         "symmetric_fill_into alone, the caller's matrix",
         best(|| {
             for _ in 0..BATCH {
-                let [d, r, px, py, vx, vy] = black_box(v);
-                flatarm::math::symmetric_fill_into(&mut kept, d, r, px, py, vx, vy);
+                flatarm::math::symmetric_fill_into(&mut kept, black_box(&v));
                 black_box(&mut kept);
             }
         }),

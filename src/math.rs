@@ -86,14 +86,8 @@ pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> [[f64; 2]; N] {
 /// assigned to its place rather than through a borrow, so that the compiler can build the result
 /// in the caller's memory).
 #[inline]
-pub fn symmetric_fill<const N: usize>(
-    diag: [f64; N],
-    row1: [f64; N],
-    px: [f64; N],
-    py: [f64; N],
-    vx: [f64; N],
-    vy: [f64; N],
-) -> [[f64; N]; N] {
+pub fn symmetric_fill<const N: usize>(parts: &[[f64; N]; 6]) -> [[f64; N]; N] {
+    let [diag, row1, px, py, vx, vy] = parts;
     let mut m = [[0.0; N]; N];
     for i in 0..N {
         for k in 0..i {
@@ -108,21 +102,15 @@ pub fn symmetric_fill<const N: usize>(
 }
 
 /// Writes into `m` the symmetric matrix with `M_kk = diag[k]` and, for `i < k`, `M_ik = M_ki =
-/// row1[k] - px[i] vx[k] - py[i] vy[k]`: a planar arm's mass matrix from its composite inertias
-/// (`row1` the first row, `p` the joint positions, `v` the first moments of the distal links).
+/// row1[k] - px[i] vx[k] - py[i] vy[k]`, `parts = [diag, row1, px, py, vx, vy]`: a planar arm's
+/// mass matrix from its composite inertias (`row1` the first row, `p` the joint positions, `v`
+/// the first moments of the distal links).
 /// Every entry is written, row by row, each computed where it is stored, in the same operations
 /// on both sides of the diagonal, so the result is exactly symmetric. (Indices stay below `N` by
 /// the loops' bounds.)
 #[inline]
-pub fn symmetric_fill_into<const N: usize>(
-    m: &mut [[f64; N]; N],
-    diag: [f64; N],
-    row1: [f64; N],
-    px: [f64; N],
-    py: [f64; N],
-    vx: [f64; N],
-    vy: [f64; N],
-) {
+pub fn symmetric_fill_into<const N: usize>(m: &mut [[f64; N]; N], parts: &[[f64; N]; 6]) {
+    let [diag, row1, px, py, vx, vy] = parts;
     for (i, row) in m.iter_mut().enumerate() {
         for k in 0..i {
             row[k] = row1[i] - px[k] * vx[i] - py[k] * vy[i];
@@ -339,8 +327,9 @@ mod tests {
         let (px, py) = ([0.0, 0.3, -0.7], [0.0, 0.2, 0.9]);
         let (vx, vy) = ([9.0, 1.25, -0.5], [9.0, 0.75, 2.0]);
         let mut m = [[f64::NAN; 3]; 3];
-        super::symmetric_fill_into(&mut m, diag, row1, px, py, vx, vy);
-        assert_eq!(m, super::symmetric_fill(diag, row1, px, py, vx, vy));
+        let parts = [diag, row1, px, py, vx, vy];
+        super::symmetric_fill_into(&mut m, &parts);
+        assert_eq!(m, super::symmetric_fill(&parts));
         for i in 0..3 {
             assert_eq!(m[i][i], diag[i]);
             for k in i + 1..3 {

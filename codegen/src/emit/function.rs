@@ -203,14 +203,12 @@ impl FilledInto {
             #[inline]
             #[must_use]
             pub fn #name(#receiver #(#params),*) -> #ret {
-                let [diag, row1, px, py, vx, vy] = #call;
-                ::flatarm::math::symmetric_fill(diag, row1, px, py, vx, vy)
+                ::flatarm::math::symmetric_fill(&#call)
             }
             #into_doc
             #[inline]
             pub fn #into(#receiver #(#params,)* m: &mut [[f64; #n]; #n]) {
-                let [diag, row1, px, py, vx, vy] = #call;
-                ::flatarm::math::symmetric_fill_into(m, diag, row1, px, py, vx, vy);
+                ::flatarm::math::symmetric_fill_into(m, &#call);
             }
         }
     }
