@@ -86,7 +86,12 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     // Cleared before anything is printed.
     bar.finish();
     let result = result?;
-    if let Some(amplified) = amplified? {
+    // The run itself succeeded: a check run that fails only costs the verdict.
+    let amplified = amplified.unwrap_or_else(|e| {
+        eprintln!("note: the open-loop check with looser tolerances did not run: {e}");
+        None
+    });
+    if let Some(amplified) = amplified {
         // Before the table (or on stderr beside the JSON): the table's errors need it.
         let warning = format!("warning: {amplified}: --servo KP,KD or --mode position\n");
         if sim.json {
