@@ -119,10 +119,10 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         Some(c) => composed(g, f, c, n, parametric),
     };
     let receiver = if parametric { quote!(&self,) } else { quote!() };
-    if let Some(into) = filled_into(g, f, &doc, parametric) {
-        // The body writes into `m`: the `_into` function holds it, this one wraps it.
+    if let Some(filled) = filled_matrix(g, f, &doc, parametric) {
+        // The body computes the O(n) parts: `<name>_parts` holds it, two functions write the entries.
         let params: Vec<TokenStream> = params.collect();
-        return into.emit(&name, receiver, &params, ret, body);
+        return filled.emit(&name, receiver, &params, ret, body);
     }
     let doc = doc_attrs(&doc);
     quote! {
@@ -140,7 +140,7 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
 /// with all the work of the derivation, then `<name>(..)`, by value through
 /// `::flatarm::math::symmetric_fill`, and `<name>_into(.., m)` through `symmetric_fill_into`,
 /// which the `FlatRobot` implementation calls on the caller's slice.
-struct FilledInto {
+struct FilledMatrix {
     /// The by-value function's doc.
     doc: String,
     /// `N`.
@@ -149,10 +149,10 @@ struct FilledInto {
     parametric: bool,
 }
 
-fn filled_into(g: &Graph, f: &Function, doc: &str, parametric: bool) -> Option<FilledInto> {
+fn filled_matrix(g: &Graph, f: &Function, doc: &str, parametric: bool) -> Option<FilledMatrix> {
     match f.result {
         Shape::Matrix(r, c) if r == c && f.composed.is_none() && g.fill(&f.name).is_some() => {
-            Some(FilledInto {
+            Some(FilledMatrix {
                 doc: doc.to_string(),
                 n: r,
                 parametric,
@@ -162,7 +162,7 @@ fn filled_into(g: &Graph, f: &Function, doc: &str, parametric: bool) -> Option<F
     }
 }
 
-impl FilledInto {
+impl FilledMatrix {
     fn emit(
         &self,
         name: &proc_macro2::Ident,

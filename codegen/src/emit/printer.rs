@@ -310,7 +310,7 @@ pub(crate) fn body(g: &Graph, f: &Function, n: usize, parametric: bool) -> Token
     let (lets, fns) = bindings(&p, &order);
     let result = match fill {
         Some(fill) => {
-            // The O(n) parts, `[M_kk, M_1k, px, py, vx, vy]`, from which `function::FilledInto`
+            // The O(n) parts, `[M_kk, M_1k, px, py, vx, vy]`, from which `function::FilledMatrix`
             // has the entries written.
             let args = [
                 &fill.diag, &fill.row1, &fill.px, &fill.py, &fill.vx, &fill.vy,
