@@ -19,6 +19,9 @@ mod parametric {
     flatarm::flat_robot!("robots/3dof_vertical.yaml", parametric);
     // A long coupled chain: the recursive form, its static moments `S_k` fields too.
     flatarm::flat_robot!("benches/robots/16dof.yaml", parametric);
+    // Beyond 16 links the mass matrix's entries come from `mass_matrix_parts` through a loop,
+    // written straight into the trait's slice.
+    flatarm::flat_robot!("benches/robots/32dof.yaml", parametric);
 }
 
 #[test]
@@ -249,4 +252,22 @@ fn a_parametric_recursive_robot_matches_newton_euler() {
     // Newton-Euler too).
     let nominal = parametric::Bench16dof::nominal().expect("balanced");
     common::compare_with_newton_euler(&nominal, 100, 17);
+}
+
+#[test]
+fn a_parametric_arm_of_32_links_matches_newton_euler() {
+    let mut links = parametric::Bench32dof::NOMINAL_LINKS;
+    for (k, l) in links.iter_mut().take(30).enumerate() {
+        let f = k as f64 / 30.0;
+        l.mass *= 1.0 + 0.3 * f;
+        l.length *= 1.0 - 0.2 * f;
+    }
+    let robot = parametric::Bench32dof::new(links, parametric::Bench32dof::NOMINAL_PASSIVE_JOINTS)
+        .expect("the tail is untouched, so the arm stays flat");
+    common::compare_with_newton_euler(&robot, 100, 32);
+    // The by-value matrix is the one written into the caller's.
+    let q: [f64; 32] = std::array::from_fn(|k| 0.1 * k as f64 - 1.0);
+    let mut m = [[f64::NAN; 32]; 32];
+    robot.mass_matrix_into(&q, &mut m);
+    assert_eq!(m, robot.mass_matrix(&q));
 }
