@@ -12,8 +12,8 @@
 //! - the generated `mass_matrix` (returning a new matrix), `mass_matrix_into` (into a matrix
 //!   the caller keeps) and `FlatRobot::mass_matrix` (into the caller's slice), the generic CRBA
 //!   with either `sin_cos`, and the fill of the 64 x 64 entries alone from prepared arrays:
-//!   `flatarm::math::symmetric_fill_into` and a fill written straight into the caller's matrix
-//!   (the floor for any code that writes every entry).
+//!   `flatarm::math::symmetric_fill_into`, written straight into the caller's matrix (the floor
+//!   for any code that writes every entry).
 //!
 //! Before timing, the generated results are checked against the generic ones.
 
@@ -58,21 +58,6 @@ impl Rng {
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
         (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-}
-
-/// The fill written straight into the caller's matrix, row by row.
-#[inline(never)]
-fn fill_into(m: &mut [[f64; N]; N], diag: &[f64; N], row1: &[f64; N], p: [&[f64; N]; 4]) {
-    let [px, py, vx, vy] = p;
-    for (i, row) in m.iter_mut().enumerate() {
-        for k in 0..i {
-            row[k] = row1[i] - px[k] * vx[i] - py[k] * vy[i];
-        }
-        row[i] = diag[i];
-        for k in i + 1..N {
-            row[k] = row1[k] - px[i] * vx[k] - py[i] * vy[k];
-        }
     }
 }
 
@@ -253,20 +238,10 @@ fn mass_matrix(states: &[[[f64; N]; 3]], [std_arm, fast_arm]: [&Arm; 2], rng: &m
     }
     let v: [[f64; N]; 6] = [(); 6].map(|_| std::array::from_fn(|_| rng.next()));
     row(
-        "symmetric_fill_into alone, the caller's matrix",
+        "symmetric_fill_into alone, the caller's matrix (the floor)",
         best(|| {
             for _ in 0..BATCH {
                 flatarm::math::symmetric_fill_into(&mut kept, black_box(&v));
-                black_box(&mut kept);
-            }
-        }),
-    );
-    row(
-        "fill written into the caller's matrix (the floor)",
-        best(|| {
-            for _ in 0..BATCH {
-                let v = black_box(&v);
-                fill_into(&mut kept, &v[0], &v[1], [&v[2], &v[3], &v[4], &v[5]]);
                 black_box(&mut kept);
             }
         }),

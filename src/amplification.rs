@@ -1,7 +1,7 @@
 //! Whether an open-loop run's error is the law's, or the integrator's own error grown by an
 //! unstable open loop.
 //!
-//! Open-loop torques are exact for the model, but the motion they drive need not be stable: on a
+//! Even torques exact for the model (the exact law's) drive a motion that need not be stable: on a
 //! long chain of light links ahead of a heavy tail (the 16-link bench arm, 10 deg per joint in
 //! 2 s), the integrator's 1e-10 relative error grows to tens of degrees of tracking error within
 //! the motion, and tightening the tolerance only delays it. No torque law can fix that, and on a

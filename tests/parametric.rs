@@ -232,18 +232,29 @@ fn ten_percent_error_in_k_or_c() {
     assert!(e_c < e_k, "a damper error matters less than a spring error");
 }
 
+/// `links` with the first `proximal` changed by `change(link, k / proximal)` (the balanced tail
+/// left as it is, so that the arm stays flat).
+fn vary<const N: usize>(
+    mut links: [flatarm::Link; N],
+    proximal: usize,
+    change: impl Fn(&mut flatarm::Link, f64),
+) -> [flatarm::Link; N] {
+    for (k, l) in links.iter_mut().take(proximal).enumerate() {
+        change(l, k as f64 / proximal as f64);
+    }
+    links
+}
+
 #[test]
 fn a_parametric_recursive_robot_matches_newton_euler() {
     // Every proximal link changed (the tail left balanced): the recursion's S_k, J_k and a_k are
     // run-time fields and follow the new numbers.
-    let mut links = parametric::Bench16dof::NOMINAL_LINKS;
-    for (k, l) in links.iter_mut().take(14).enumerate() {
-        let f = k as f64 / 14.0;
+    let links = vary(parametric::Bench16dof::NOMINAL_LINKS, 14, |l, f| {
         l.mass *= 1.0 + 0.3 * f;
         l.length *= 1.0 - 0.2 * f;
         l.com *= 1.0 - 0.5 * f;
         l.inertia *= 1.0 + f;
-    }
+    });
     let robot = parametric::Bench16dof::new(links, parametric::Bench16dof::NOMINAL_PASSIVE_JOINTS)
         .expect("the tail is untouched, so the arm stays flat");
     let worst = common::compare_with_newton_euler(&robot, 500, 16);
@@ -256,12 +267,10 @@ fn a_parametric_recursive_robot_matches_newton_euler() {
 
 #[test]
 fn a_parametric_arm_of_32_links_matches_newton_euler() {
-    let mut links = parametric::Bench32dof::NOMINAL_LINKS;
-    for (k, l) in links.iter_mut().take(30).enumerate() {
-        let f = k as f64 / 30.0;
+    let links = vary(parametric::Bench32dof::NOMINAL_LINKS, 30, |l, f| {
         l.mass *= 1.0 + 0.3 * f;
         l.length *= 1.0 - 0.2 * f;
-    }
+    });
     let robot = parametric::Bench32dof::new(links, parametric::Bench32dof::NOMINAL_PASSIVE_JOINTS)
         .expect("the tail is untouched, so the arm stays flat");
     common::compare_with_newton_euler(&robot, 100, 32);
