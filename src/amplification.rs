@@ -78,6 +78,20 @@ pub fn check<R: FlatRobot + ?Sized>(
     )
 }
 
+/// [`check`] for an outcome of [`job::run`]: the job's planned motion as the torques and the
+/// reference.
+///
+/// # Errors
+/// As [`job::run`], for the check run.
+pub fn check_run<R: FlatRobot + ?Sized>(
+    robot: &R,
+    job: &Job,
+    outcome: &Outcome,
+) -> Result<Option<Amplification>, JobError> {
+    let motion = job.motion(robot)?;
+    check(robot, &Commands::planned(&motion, job), job, outcome)
+}
+
 impl std::fmt::Display for Amplification {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let [tight, loose] = self.rtol;

@@ -277,14 +277,7 @@ impl Job {
 /// the tracking errors.
 pub fn run<R: FlatRobot + ?Sized>(robot: &R, job: &Job) -> Result<Outcome, JobError> {
     let motion = job.motion(robot)?;
-    let degree = job.y1_degree(robot.spec().passive_count());
-    let commands = Commands {
-        torques: Some(&motion),
-        reference: Some(&motion),
-        torque_end: motion.end_time(),
-        degree,
-    };
-    run_commands(robot, &commands, job)
+    run_commands(robot, &Commands::planned(&motion, job), job)
 }
 
 /// Simulates an arbitrary torque input (e.g. a sampled profile from a CSV file) from rest at
@@ -319,6 +312,18 @@ pub struct Commands<'a> {
     pub torque_end: f64,
     /// The plan's `y1` degree, for the metrics (0: not from a plan).
     pub degree: usize,
+}
+
+impl<'a> Commands<'a> {
+    /// A job's planned motion as both the torques and the reference: how [`run`] drives it.
+    pub fn planned<R: FlatRobot + ?Sized>(motion: &'a Motion<'a, R>, job: &Job) -> Self {
+        Commands {
+            torques: Some(motion),
+            reference: Some(motion),
+            torque_end: motion.end_time(),
+            degree: job.y1_degree(motion.robot().spec().passive_count()),
+        }
+    }
 }
 
 /// Simulates `commands` from rest at `job.start`, driven as `job.drive` says, and measures the

@@ -10,7 +10,7 @@
 //! law's, which a looser run reproduces, and must not be flagged.
 
 use flatarm::amplification::{self, FLOOR};
-use flatarm::job::{self, Commands, Drive, Job, Outcome};
+use flatarm::job::{self, Drive, Job, Outcome};
 use flatarm::laws::Law;
 use flatarm::{FlatRobot, reference};
 
@@ -23,15 +23,8 @@ use robots::{Bench16dof, Paper2dof};
 /// Runs `job` on `robot` under its planned torques and reference; returns the outcome and the
 /// check's verdict.
 fn run<R: FlatRobot>(robot: &R, job: &Job) -> (Outcome, Option<amplification::Amplification>) {
-    let motion = job.motion(robot).expect("plan");
-    let commands = Commands {
-        torques: Some(&motion),
-        reference: Some(&motion),
-        torque_end: motion.end_time(),
-        degree: job.y1_degree(robot.spec().passive_count()),
-    };
-    let outcome = job::run_commands(robot, &commands, job).expect("simulation");
-    let verdict = amplification::check(robot, &commands, job, &outcome).expect("check run");
+    let outcome = job::run(robot, job).expect("simulation");
+    let verdict = amplification::check_run(robot, job, &outcome).expect("check run");
     (outcome, verdict)
 }
 

@@ -76,6 +76,7 @@ pub fn run() -> Result<()> {
         }
     }
     out(&figures::summary(&reports))?;
+    out(&figures::amplification_warnings(&reports))?;
     out(&format!("\n{}", replay::table(&replays)))?;
     for r in &reports {
         out(&format!(

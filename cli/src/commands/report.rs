@@ -72,9 +72,11 @@ pub fn run(
     let scenarios = figures::default_scenarios(robot.spec().passive_count());
     let rep =
         figures::report(&robot, robot.model(), &motion, &scenarios, dir).map_err(|e| anyhow!(e))?;
+    let reports = std::slice::from_ref(&rep);
     out(&format!(
-        "{}\nwrote {} and {} SVG plots\n",
-        figures::summary(std::slice::from_ref(&rep)),
+        "{}{}\nwrote {} and {} SVG plots\n",
+        figures::summary(reports),
+        figures::amplification_warnings(reports),
         rep.html.display(),
         rep.svgs.len()
     ))

@@ -258,6 +258,10 @@ pub struct Report {
     pub html: PathBuf,
     /// The SVG files (also inlined in the datasheet).
     pub svgs: Vec<PathBuf>,
+    /// Runs whose open-loop error is the integrator's own, grown by an unstable open loop
+    /// (`flatarm::amplification`), with the scenario's label: checked for the laws on the damped
+    /// flat output, whose torques are exact, so that a stable arm costs no second run.
+    pub amplified: Vec<(String, flatarm::amplification::Amplification)>,
 }
 
 /// Plans and simulates every scenario and writes `out/<name>/` (SVGs and `datasheet.html`),
@@ -317,13 +321,48 @@ pub fn report_with(
     let html = dir.join("datasheet.html");
     let text = datasheet::render(&sheet)?;
     std::fs::write(&html, text).map_err(io(&html))?;
+    let amplified = amplified(robot, motion, &runs);
     let rows = runs.into_iter().map(|(s, o)| (s, o.metrics)).collect();
     Ok(Report {
         name,
         rows,
         html,
         svgs,
+        amplified,
     })
+}
+
+/// The runs of the laws on the damped flat output whose error the amplification check puts
+/// down to the integrator (the paper's truncated laws leave errors of their own, and checking
+/// them would cost a second run each on any arm). A check run that fails gives no verdict: the
+/// report's own runs succeeded.
+fn amplified(
+    robot: &(dyn FlatRobot + Sync),
+    motion: &MotionSpec,
+    runs: &[runs::Run],
+) -> Vec<(String, flatarm::amplification::Amplification)> {
+    runs.iter()
+        .filter(|(s, _)| !s.law.plans_y1())
+        .filter_map(|(s, outcome)| {
+            let job = runs::job_of(motion, s);
+            let verdict = flatarm::amplification::check_run(robot, &job, outcome);
+            verdict.ok().flatten().map(|a| (s.label(), a))
+        })
+        .collect()
+}
+
+/// One warning line per amplified run of `reports`, for the command line.
+pub fn amplification_warnings(reports: &[Report]) -> String {
+    let mut s = String::new();
+    for r in reports {
+        for (label, a) in &r.amplified {
+            s.push_str(&format!(
+                "warning: {}, {label}: {a} (flatarm simulate --servo KP,KD)\n",
+                r.name
+            ));
+        }
+    }
+    s
 }
 
 /// The planned end-effector path through the via points, under the exact law if a scenario has
@@ -402,4 +441,43 @@ pub fn summary(reports: &[Report]) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Report, amplification_warnings};
+    use flatarm::amplification::Amplification;
+    use std::path::PathBuf;
+
+    /// One line per amplified run, naming the robot and the scenario and asking for a servo;
+    /// nothing for a report without.
+    #[test]
+    fn amplified_runs_are_warned_about_one_line_each() {
+        let report = |amplified| Report {
+            name: "arm".into(),
+            rows: Vec::new(),
+            html: PathBuf::new(),
+            svgs: Vec::new(),
+            amplified,
+        };
+        let a = Amplification {
+            rtol: [1e-10, 1e-8],
+            error: 1.0,
+            divergence: 2.0,
+        };
+        let text = amplification_warnings(&[
+            report(Vec::new()),
+            report(vec![("exact".into(), a), ("robust R = 2".into(), a)]),
+        ]);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert!(lines[0].starts_with("warning: arm, exact: this open-loop motion"));
+        assert!(lines[1].starts_with("warning: arm, robust R = 2:"));
+        assert!(
+            lines
+                .iter()
+                .all(|l| l.contains("114.5916 deg") && l.contains("--servo"))
+        );
+        assert_eq!(amplification_warnings(&[report(Vec::new())]), "");
+    }
 }
