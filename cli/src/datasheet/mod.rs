@@ -48,6 +48,9 @@ pub struct Datasheet {
     pub motion: String,
     /// The residual vibration of each torque law.
     pub vibration: Vec<VibrationRow>,
+    /// Warnings about the simulated runs (an open-loop error that is amplified integration
+    /// error), shown under the vibration table.
+    pub warnings: Vec<String>,
     /// How the residual of each law on the damped flat output grows with errors in the springs
     /// and dampers.
     pub sensitivity: Vec<SensitivityRow>,

@@ -129,6 +129,7 @@ fn sample() -> Datasheet {
         }],
         sensitivity_note: "Errors from -30 % to 30 %.".into(),
         motion: "Joint 1 from 0 to 90 deg in 1.5 s (rest to rest), then 1.5 s at rest.".into(),
+        warnings: Vec::new(),
         vibration: vec![
             VibrationRow {
                 law: "9th-degree polynomial, c2 = 0".into(),
@@ -412,4 +413,26 @@ fn significant_digits() {
     }
     assert_eq!(fmt_sig(8.796459, 6), "8.79646");
     assert_eq!(fmt_sig(2.7, 0), "3");
+}
+
+#[test]
+fn warnings_follow_the_vibration_table_escaped() {
+    let mut sheet = sample();
+    let html = render(&sheet).unwrap();
+    assert!(!html.contains("class=\"warning\""), "none without warnings");
+    sheet.warnings = vec![
+        "exact: amplified <errors>".into(),
+        "robust R = 2: amplified".into(),
+    ];
+    let html = render(&sheet).unwrap();
+    let vibration = section(&html, "vibration");
+    assert_eq!(
+        vibration.matches("<p class=\"warning\">").count(),
+        2,
+        "{vibration}"
+    );
+    assert!(
+        vibration.contains("exact: amplified &#60;errors&#62;"),
+        "{vibration}"
+    );
 }

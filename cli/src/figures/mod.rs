@@ -317,11 +317,15 @@ pub fn report_with(
         svgs.push(p);
     }
     let plots = figures.into_iter().map(|(_, f)| f).collect();
-    let sheet = sheet::sheet(robot, model, motion, &runs, sensitivity.as_ref(), plots);
+    let amplified = amplified(robot, motion, &runs);
+    let mut sheet = sheet::sheet(robot, model, motion, &runs, sensitivity.as_ref(), plots);
+    sheet.warnings = amplified
+        .iter()
+        .map(|(label, a)| format!("{label}: {a}."))
+        .collect();
     let html = dir.join("datasheet.html");
     let text = datasheet::render(&sheet)?;
     std::fs::write(&html, text).map_err(io(&html))?;
-    let amplified = amplified(robot, motion, &runs);
     let rows = runs.into_iter().map(|(s, o)| (s, o.metrics)).collect();
     Ok(Report {
         name,

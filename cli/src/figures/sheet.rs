@@ -88,6 +88,8 @@ pub(super) fn sheet(
             motion.from_deg, motion.to_deg, motion.time, motion.window
         ),
         vibration: runs.iter().map(vibration_row).collect(),
+        // `figures::report` adds the amplification check's, which needs the runs again.
+        warnings: Vec::new(),
         sensitivity: sensitivity.map(sensitivity_rows).unwrap_or_default(),
         sensitivity_note: sensitivity.map(sensitivity_note).unwrap_or_default(),
         plots,
