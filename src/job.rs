@@ -212,6 +212,12 @@ pub struct Outcome {
 }
 
 impl Job {
+    /// Where its simulation ends, s: the window after `t_f`, or after the torques end if they
+    /// end later (`torque_end`, s).
+    pub fn simulated_until(&self, torque_end: f64) -> f64 {
+        self.time.max(torque_end) + self.window
+    }
+
     /// The `y1` degree this job uses: the one given, else [`default_degree`].
     pub fn y1_degree(&self, passive: usize) -> usize {
         self.degree
@@ -337,8 +343,7 @@ pub fn run_commands<R: FlatRobot + ?Sized>(
     check_watch(job)?;
     let spec = robot.spec();
     let (n, p) = (spec.dof(), spec.passive_count());
-    let tf = job.time;
-    let t_end = tf.max(commands.torque_end) + job.window;
+    let t_end = job.simulated_until(commands.torque_end);
     let options = SimOptions {
         integrator: job.integrator,
         output_dt: job.output_dt,

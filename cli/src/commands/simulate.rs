@@ -68,7 +68,7 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
         job.y1_degree(robot.spec().passive_count())
     };
     // A long simulation (a large arm, a motion the integrator has to chase) shows its progress.
-    let bar = SimulationBar::new(torques, job.time.max(torque_end) + job.window);
+    let bar = SimulationBar::new(torques, job.simulated_until(torque_end));
     let commands = Commands {
         torques: Some(&bar),
         reference: Some(reference),
