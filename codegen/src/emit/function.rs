@@ -195,7 +195,7 @@ impl FilledMatrix {
         };
         quote! {
             #parts_doc
-            #[inline(always)]
+            #[inline]
             fn #parts(#receiver #(#params),*) -> [[f64; #n]; 6] {
                 #body
             }
