@@ -234,7 +234,7 @@ impl Job {
     }
 
     /// As [`Job::motion`], with the plan's errors as [`LawError::Plan`].
-    fn law_motion<'r, R: FlatRobot + ?Sized>(
+    pub(crate) fn law_motion<'r, R: FlatRobot + ?Sized>(
         &self,
         robot: &'r R,
     ) -> Result<Motion<'r, R>, LawError> {
@@ -262,19 +262,22 @@ impl Job {
         robot: &R,
         limits: &[MotorLimit],
     ) -> Result<MinTime, LimitError> {
-        let nominal = self.time;
         limits::min_time(
-            |tf| {
-                let mut job = self.clone();
-                job.time = tf;
-                for w in &mut job.via {
-                    w.time *= tf / nominal;
-                }
-                job.law_motion(robot)
-            },
+            |tf| self.retimed(tf).law_motion(robot),
             limits,
-            nominal,
+            self.time,
         )
+    }
+
+    /// The same job in the motion time `tf`: the via points' times scale with it, so that the
+    /// motion keeps its timing's shape.
+    pub fn retimed(&self, tf: f64) -> Job {
+        let mut job = self.clone();
+        job.time = tf;
+        for w in &mut job.via {
+            w.time *= tf / self.time;
+        }
+        job
     }
 }
 

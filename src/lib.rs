@@ -29,13 +29,16 @@ pub use robot::FlatRobot;
 #[doc(inline)]
 pub use flatarm_core::tail;
 pub use flatarm_core::{
-    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, MotorLimit, ParamError, PassiveJoint, Spec, check,
+    DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, MotorLimit, ParamError, PassiveJoint, Settle, Spec,
+    Uncertainty, check,
 };
 #[doc(inline)]
 pub use flatarm_core::{balance, law, mass, rules, spec};
 
 #[cfg(feature = "std")]
 pub mod amplification;
+#[cfg(feature = "std")]
+pub mod best;
 #[cfg(feature = "std")]
 pub mod compare;
 #[cfg(feature = "std")]

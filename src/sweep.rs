@@ -275,6 +275,28 @@ pub fn residual<R: FlatRobot + ?Sized>(
 ) -> Result<Residual, SweepError> {
     check_error(Parameter::Stiffness, k_error)?;
     check_error(Parameter::Damping, c_error)?;
+    let passive: Vec<PassiveJoint> = trial
+        .robot
+        .spec()
+        .passive
+        .iter()
+        .map(|pj| PassiveJoint {
+            stiffness: pj.stiffness * (1.0 + k_error),
+            damping: pj.damping * (1.0 + c_error),
+        })
+        .collect();
+    residual_with(trial, passive)
+}
+
+/// The residual of `trial` on the nominal arm with the passive joints `passive` instead of its
+/// own (one per passive joint: each may be off by its own amount).
+///
+/// # Errors
+/// As [`residual`]; [`SweepError::Arm`] for passive joints that do not make a valid arm.
+pub fn residual_with<R: FlatRobot + ?Sized>(
+    trial: &Trial<R>,
+    passive: Vec<PassiveJoint>,
+) -> Result<Residual, SweepError> {
     let window = trial.options.window;
     if !(window.is_finite() && window > 0.0) {
         return Err(SweepError::BadWindow(window));
@@ -289,14 +311,15 @@ pub fn residual<R: FlatRobot + ?Sized>(
             });
         }
     }
-    let passive: Vec<PassiveJoint> = nominal
-        .passive
-        .iter()
-        .map(|pj| PassiveJoint {
-            stiffness: pj.stiffness * (1.0 + k_error),
-            damping: pj.damping * (1.0 + c_error),
-        })
-        .collect();
+    if passive.len() != nominal.passive_count() {
+        return Err(SweepError::Arm(ReferenceError::Param(
+            flatarm_core::ParamError::WrongLength {
+                what: "passive joints",
+                expected: nominal.passive_count(),
+                found: passive.len(),
+            },
+        )));
+    }
     let truth = Perturbed {
         robot: trial.robot,
         passive,

@@ -7,7 +7,9 @@ use flatarm::laws::{Law, Mode};
 use flatarm::limits::LimitError;
 use flatarm::plan::ViaKind;
 use flatarm::rules::{Field, Item};
-use flatarm::{FlatRobot, MotorLimit, Spec};
+use flatarm::best::{Choice, Requirement};
+use flatarm::{FlatRobot, MotorLimit, Settle, Spec};
+use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaList};
 use std::path::PathBuf;
 
@@ -83,6 +85,89 @@ pub struct MotionArgs {
     pub degree: Option<usize>,
     #[command(flatten)]
     pub limits: LimitArgs,
+    #[command(flatten)]
+    pub settle: SettleArgs,
+}
+
+/// What `--time best` must meet, over the robot file's `uncertainty` and `settle`.
+#[derive(Args)]
+pub struct SettleArgs {
+    /// With --time best: the relative half-width of every passive joint's stiffness band,
+    /// `10%` or `0.1` (default: the robot file's `uncertainty`).
+    #[arg(long, value_parser = motion::parse_fraction)]
+    pub k_error: Option<f64>,
+    /// With --time best: the relative half-width of every passive joint's damping band.
+    #[arg(long, value_parser = motion::parse_fraction)]
+    pub c_error: Option<f64>,
+    /// With --time best: the largest |q| of every passive joint after t_f, deg (default: the
+    /// robot file's `settle`).
+    #[arg(long, conflicts_with = "tip")]
+    pub residual: Option<f64>,
+    /// With --time best: the end effector's largest distance from its target after t_f, mm.
+    #[arg(long)]
+    pub tip: Option<f64>,
+}
+
+impl SettleArgs {
+    /// Whether any flag is given (they apply to `--time best` only).
+    fn any(&self) -> bool {
+        self.k_error.is_some() || self.c_error.is_some() || self.residual.is_some() || self.tip.is_some()
+    }
+
+    /// The requirement of `--time best` for `robot`: its file's ranges, uncertainty and
+    /// settling tolerance, with these flags over them, the motor limits and the mode.
+    pub fn requirement(
+        &self,
+        robot: &DynamicRobot,
+        limits: Vec<MotorLimit>,
+        mode: Mode,
+    ) -> Result<Requirement> {
+        let file = &robot.model().robot;
+        let mut uncertainty = file.uncertainty.clone();
+        for (flag, given, field) in [
+            ("--k-error", self.k_error, Field::StiffnessUncertainty),
+            ("--c-error", self.c_error, Field::DampingUncertainty),
+        ] {
+            let Some(v) = given else { continue };
+            if let Err(e) = field.check(Item::Arm, v) {
+                bail!("{flag}: {}", e.requirement().map_or(e.to_string(), |r| r.to_string()));
+            }
+            for u in &mut uncertainty {
+                match field {
+                    Field::StiffnessUncertainty => u.stiffness = v,
+                    _ => u.damping = v,
+                }
+            }
+        }
+        let settle = match (self.residual, self.tip) {
+            (Some(deg), _) => Settle::Passive(deg.to_radians()),
+            (None, Some(mm)) => Settle::Tip(mm * 1e-3),
+            (None, None) => file.settle.ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--time best needs a tolerance: give --residual DEG (every passive joint) or \
+                     --tip MM (the end effector), or a `settle` section in {}",
+                    file.file
+                )
+            })?,
+        };
+        if let Some(e) = flatarm::rules::settle_violation(&settle) {
+            let flag = if self.residual.is_some() {
+                "--residual"
+            } else if self.tip.is_some() {
+                "--tip"
+            } else {
+                "settle"
+            };
+            bail!("{flag}: {}", e.requirement().map_or(e.to_string(), |r| r.to_string()));
+        }
+        Ok(Requirement {
+            limits,
+            max_deflection: file.max_deflection.clone(),
+            uncertainty,
+            settle,
+            mode,
+        })
+    }
 }
 
 /// Motor limits that override the robot file's `motors`.
@@ -136,8 +221,11 @@ impl LimitArgs {
 pub struct Planned {
     /// The job, with its final `t_f`.
     pub job: Job,
-    /// The shortest time found (`--time min`), or the limit closest to binding.
+    /// The shortest time found (`--time min`), the decision of `--time best`, or the limit
+    /// closest to binding.
     pub note: Option<String>,
+    /// The decision of `--time best`.
+    pub choice: Option<Choice>,
 }
 
 impl MotionArgs {
@@ -169,9 +257,9 @@ impl MotionArgs {
         })
     }
 
-    /// The job for `robot`, with angles in radians and `--time min` resolved; a fixed time is
-    /// checked against the motor limits.
-    pub fn job(&self, robot: &dyn FlatRobot) -> Result<Planned> {
+    /// The job for `robot`, with angles in radians and `--time min` and `--time best` resolved;
+    /// a fixed time is checked against the motor limits.
+    pub fn job(&self, robot: &DynamicRobot) -> Result<Planned> {
         let spec: Spec = robot.spec();
         let n = spec.dof();
         let given = self.given()?;
@@ -196,8 +284,21 @@ impl MotionArgs {
         let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
         let time = match given.time {
             TimeArg::Fixed(t) => t,
-            TimeArg::Min => 1.0,
+            TimeArg::Min | TimeArg::Best => 1.0,
         };
+        if given.time == TimeArg::Best {
+            if self.robust.is_some() || self.law != Law::Exact || self.degree.is_some() {
+                bail!(
+                    "--time best chooses the law and its degree: drop --law, --robust and \
+                     --degree (--mode says which actuation it is for)"
+                );
+            }
+        } else if self.settle.any() {
+            bail!(
+                "--k-error, --c-error, --residual and --tip say what --time best must meet; give \
+                 --time best, or drop them"
+            );
+        }
         let mut job = Job::new(rad(&given.from), rad(&given.to), time, self.law()?);
         job.via = given
             .waypoints
@@ -207,9 +308,32 @@ impl MotionArgs {
         job.via_kind = given.kind;
         job.degree = self.degree;
         let limits = self.limits.resolve(robot)?;
+        if given.time == TimeArg::Best {
+            let requirement = self.settle.requirement(robot, limits, self.mode.into())?;
+            let choice = choose_best(robot, &job, &requirement)?;
+            return Ok(Planned {
+                note: Some(flatarm_cli::choice::decision(&choice)),
+                job: choice.job.clone(),
+                choice: Some(choice),
+            });
+        }
         let note = within_limits(robot, &mut job, &limits, given.time)?;
-        Ok(Planned { job, note })
+        Ok(Planned {
+            job,
+            note,
+            choice: None,
+        })
     }
+}
+
+/// The choice of `--time best` for `job`'s motion, with a progress bar once it takes a second.
+pub fn choose_best(robot: &DynamicRobot, job: &Job, requirement: &Requirement) -> Result<Choice> {
+    let laws = requirement.laws().len() as u64;
+    let bar = flatarm_cli::progress::SweepBar::new("choosing the law and the time", laws);
+    let progress = |done: usize, total: usize| bar.update(done, total);
+    let result = flatarm::best::choose(robot, job, requirement, &progress);
+    bar.finish();
+    result.map_err(|e| anyhow::anyhow!(flatarm_cli::choice::error_text(requirement, &e)))
 }
 
 /// Resolves `--time min` (the job gets the shortest time) or checks a fixed time against the
@@ -238,6 +362,7 @@ pub fn within_limits(
                 best.binding
             )))
         }
+        TimeArg::Best => bail!("--time best is resolved with the motion's uncertainty, not here"),
         TimeArg::Fixed(_) if !limited => Ok(None),
         TimeArg::Fixed(_) => {
             let motion = job.motion(robot)?;

@@ -1,7 +1,7 @@
 //! # flatarm-cli
 //!
 //! The `flatarm` command line and what it shows a user: run-time models of any robot YAML
-//! ([`dynamic`]), the check report ([`report`]), SVG plots ([`plot`]), the paper's figures and
+//! ([`dynamic`]), the decision of `--time best` ([`choice`]), the check report ([`report`]), SVG plots ([`plot`]), the paper's figures and
 //! the summary of a run ([`figures`]), the HTML datasheet ([`datasheet`]), the CSV files the
 //! commands read and write ([`io`]), motions as a user writes them ([`motion`]), the path of a
 //! motion through via points ([`via`]), the identification of a passive joint from a free decay
@@ -10,6 +10,7 @@
 //! `robots/` compiled in through `flat_robot!` ([`robots`]), which the main job runs.
 #![warn(missing_docs)]
 
+pub mod choice;
 pub mod comparison;
 pub mod datasheet;
 pub mod dynamic;

@@ -22,16 +22,38 @@ pub enum TimeArg {
     Fixed(f64),
     /// `min`: the shortest `t_f` within the motor limits.
     Min,
+    /// `best`: the law and the shortest `t_f` that settle within the tolerance for every `k` and
+    /// `c` of the uncertainty, within the motor limits and the springs' range.
+    Best,
 }
 
-/// Parses `0.6` or `min`.
+/// Parses `0.6`, `min` or `best`.
 pub fn parse_time(s: &str) -> Result<TimeArg, String> {
-    if s.trim() == "min" {
-        return Ok(TimeArg::Min);
+    match s.trim() {
+        "min" => return Ok(TimeArg::Min),
+        "best" => return Ok(TimeArg::Best),
+        _ => {}
     }
     s.trim().parse::<f64>().map(TimeArg::Fixed).map_err(|_| {
-        format!("invalid time `{s}`: give t_f in seconds (e.g. 0.6) or `min` (the shortest within the motor limits)")
+        format!(
+            "invalid time `{s}`: give t_f in seconds (e.g. 0.6), `min` (the shortest within the \
+             motor limits) or `best` (the law and the shortest time that settle under the \
+             uncertainty, within the limits)"
+        )
     })
+}
+
+/// Parses a relative half-width: `10%` or `0.1`.
+pub fn parse_fraction(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (number, scale) = match t.strip_suffix('%') {
+        Some(n) => (n.trim(), 0.01),
+        None => (t, 1.0),
+    };
+    number
+        .parse::<f64>()
+        .map(|v| v * scale)
+        .map_err(|_| format!("invalid fraction `{s}`: give a percentage (10%) or a fraction (0.1)"))
 }
 
 /// A via point as given: angles in degrees, time in s.
@@ -172,7 +194,7 @@ pub fn read_motion_file(path: &Path) -> Result<MotionFile, String> {
         serde_yaml::Value::String(s) => parse_time(s).ok(),
         _ => None,
     }
-    .ok_or_else(|| format!("{name}: time: give t_f in seconds or `min`"))?;
+    .ok_or_else(|| format!("{name}: time: give t_f in seconds, `min` or `best`"))?;
     let kind = match raw.kind.as_deref() {
         None => ViaKind::PassThrough,
         Some(k) => parse_kind(k).map_err(|e| format!("{name}: kind: {e}"))?,

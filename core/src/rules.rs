@@ -6,7 +6,7 @@ use core::fmt;
 
 use crate::balance::Unbalanced;
 use crate::fmt::Sig;
-use crate::spec::{Link, MAX_LINKS, MotorLimit, PassiveJoint, Spec};
+use crate::spec::{Link, MAX_LINKS, MotorLimit, PassiveJoint, Settle, Spec, Uncertainty};
 
 /// What a parameter belongs to (1-based numbers, as a user counts links and joints).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,6 +56,17 @@ pub enum Field {
     MaxTorque,
     /// A motor's speed limit, rad/s: `> 0`.
     MaxSpeed,
+    /// A passive joint's range, the largest `|q_j|` its spring allows, rad (deg in a YAML
+    /// file): `> 0`.
+    MaxDeflection,
+    /// Relative half-width of a stiffness band: `0 <= . < 1`.
+    StiffnessUncertainty,
+    /// Relative half-width of a damping band: `0 <= . <= 1`.
+    DampingUncertainty,
+    /// The largest residual `|q_j|` of a settled passive joint, rad (deg in a YAML file): `> 0`.
+    SettleResidual,
+    /// The largest residual distance of a settled end effector, m (mm in a YAML file): `> 0`.
+    SettleTip,
 }
 
 impl Field {
@@ -74,6 +85,11 @@ impl Field {
             Field::BalanceTolerance => "balance tolerance",
             Field::MaxTorque => "max_torque",
             Field::MaxSpeed => "max_speed",
+            Field::MaxDeflection => "max_deflection",
+            Field::StiffnessUncertainty => "stiffness uncertainty",
+            Field::DampingUncertainty => "damping uncertainty",
+            Field::SettleResidual => "settle residual",
+            Field::SettleTip => "settle tip",
         }
     }
 
@@ -83,6 +99,10 @@ impl Field {
             Field::CounterweightMass => "counterweight.mass",
             Field::CounterweightDistance => "counterweight.distance",
             Field::BalanceTolerance => "balance_tolerance",
+            Field::StiffnessUncertainty => "uncertainty.stiffness",
+            Field::DampingUncertainty => "uncertainty.damping",
+            Field::SettleResidual => "settle.residual",
+            Field::SettleTip => "settle.tip",
             other => other.name(),
         }
     }
@@ -102,6 +122,13 @@ impl Field {
             Field::BalanceTolerance => "> 0 m (a centre-of-mass offset)",
             Field::MaxTorque => "> 0 N m",
             Field::MaxSpeed => "> 0 rad/s",
+            Field::MaxDeflection => "> 0 (the spring's range, deg in a robot file)",
+            Field::StiffnessUncertainty => {
+                "a fraction >= 0 and < 1 (0.1 for +-10 %; at 1 the true stiffness could be 0)"
+            }
+            Field::DampingUncertainty => "a fraction from 0 to 1 (0.3 for +-30 %)",
+            Field::SettleResidual => "> 0 (deg in a robot file): a residual of 0 takes forever",
+            Field::SettleTip => "> 0 (mm in a robot file): a residual of 0 takes forever",
         }
     }
 
@@ -115,8 +142,17 @@ impl Field {
                 | Field::BalanceTolerance
                 | Field::MaxTorque
                 | Field::MaxSpeed
+                | Field::MaxDeflection
+                | Field::SettleResidual
+                | Field::SettleTip
         );
+        let below = match self {
+            Field::StiffnessUncertainty => value < 1.0,
+            Field::DampingUncertainty => value <= 1.0,
+            _ => true,
+        };
         value.is_finite()
+            && below
             && if strictly_positive {
                 value > 0.0
             } else {
@@ -322,6 +358,28 @@ pub fn motor_violations(j: usize, limit: &MotorLimit) -> impl Iterator<Item = Pa
     ]
     .into_iter()
     .filter_map(move |(field, value)| field.check(Item::Joint(j), value?).err())
+}
+
+/// Every value rule broken by the uncertainty of passive joint `j` (1-based joint number).
+pub fn uncertainty_violations(
+    j: usize,
+    u: &Uncertainty,
+) -> impl Iterator<Item = ParamError> + '_ {
+    [
+        (Field::StiffnessUncertainty, u.stiffness),
+        (Field::DampingUncertainty, u.damping),
+    ]
+    .into_iter()
+    .filter_map(move |(field, value)| field.check(Item::Joint(j), value).err())
+}
+
+/// The rule broken by a settling requirement, if any (in the units of [`Settle`]).
+pub fn settle_violation(settle: &Settle) -> Option<ParamError> {
+    let (field, value) = match *settle {
+        Settle::Passive(v) => (Field::SettleResidual, v),
+        Settle::Tip(v) => (Field::SettleTip, v),
+    };
+    field.check(Item::Arm, value).err()
 }
 
 /// Every value rule broken by `spec`: its links, its passive joints, gravity and the balance

@@ -74,6 +74,33 @@ impl MotorLimit {
     }
 }
 
+/// How well a passive joint's spring and damper are known: relative half-widths of the band the
+/// true values lie in (`0.1`: the true `k` is within `k (1 +- 0.1)`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Uncertainty {
+    /// Relative half-width of the stiffness band, `0 <= . < 1` (the true `k` stays `> 0`).
+    pub stiffness: f64,
+    /// Relative half-width of the damping band, `0 <= . <= 1` (the true `c` stays `>= 0`).
+    pub damping: f64,
+}
+
+impl Uncertainty {
+    /// Exactly known.
+    pub const NONE: Uncertainty = Uncertainty {
+        stiffness: 0.0,
+        damping: 0.0,
+    };
+}
+
+/// What "settled" means after a motion: the largest deviation from rest allowed from `t_f` on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Settle {
+    /// Every passive joint's `|q_j|`, rad.
+    Passive(f64),
+    /// The end effector's distance from its target, m.
+    Tip(f64),
+}
+
 /// Everything physical about an arm: its links from the base out, its passive joints (the last
 /// `passive.len()` joints of the chain), gravity, and how exactly its tail must be balanced.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -45,11 +45,17 @@ pub fn run(
     window: f64,
     dir: &Path,
 ) -> Result<()> {
+    if time == Some(TimeArg::Best) {
+        bail!(
+            "report runs every law at one motion time; for the fastest motion that settles, run \
+             `flatarm plan ... --time best` (its decision table compares every law)"
+        );
+    }
     let robot = load(path)?;
     let fixed = match time {
         Some(TimeArg::Fixed(t)) => Some(t),
         // A placeholder the search starts from: the YAML's time, else 1 s.
-        Some(TimeArg::Min) => Some(robot.model().robot.motion.as_ref().map_or(1.0, |m| m.time)),
+        Some(TimeArg::Min | TimeArg::Best) => Some(robot.model().robot.motion.as_ref().map_or(1.0, |m| m.time)),
         None => None,
     };
     let mut motion = figures::motion_of(&robot.model().robot, from, to, fixed, window)

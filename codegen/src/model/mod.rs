@@ -5,7 +5,7 @@
 mod schema;
 mod validate;
 
-use flatarm_core::{Link, MotorLimit, PassiveJoint, Spec};
+use flatarm_core::{Link, MotorLimit, PassiveJoint, Settle, Spec, Uncertainty};
 use serde::Deserialize;
 
 use crate::error::Error;
@@ -61,6 +61,14 @@ pub struct Robot {
     /// The limits of the motors of joints `1 ..= n-p` (the `motors` section; [`MotorLimit::NONE`]
     /// for every motor when the file has none).
     pub motor_limits: Vec<MotorLimit>,
+    /// Each passive joint's range, the largest `|q_j|` its spring allows, rad (`None`: not
+    /// given, no bound).
+    pub max_deflection: Vec<Option<f64>>,
+    /// How well each passive joint's `k` and `c` are known (the `uncertainty` section, with each
+    /// joint's own override; [`Uncertainty::NONE`] where the file says nothing).
+    pub uncertainty: Vec<Uncertainty>,
+    /// What settled means for the motions planned with `--time best` (the `settle` section).
+    pub settle: Option<Settle>,
     /// Robustness orders `R >= 2` whose laws are emitted as straight-line code (both modes).
     pub robust_orders: Vec<usize>,
     /// Emit a parametric robot: geometry and masses are run-time values (the YAML's are the

@@ -27,6 +27,30 @@ pub(crate) struct RobotFile {
     pub(crate) robust_orders: Vec<usize>,
     #[serde(default)]
     pub(crate) motors: Option<Vec<MotorFile>>,
+    #[serde(default)]
+    pub(crate) uncertainty: Option<UncertaintyFile>,
+    #[serde(default)]
+    pub(crate) settle: Option<SettleFile>,
+}
+
+/// Relative half-widths of the bands `k` and `c` are known to (`0.1`: +-10 %).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct UncertaintyFile {
+    #[serde(default)]
+    pub(crate) stiffness: Option<f64>,
+    #[serde(default)]
+    pub(crate) damping: Option<f64>,
+}
+
+/// What settled means: `residual` (deg, every passive joint) or `tip` (mm, the end effector).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SettleFile {
+    #[serde(default)]
+    pub(crate) residual: Option<f64>,
+    #[serde(default)]
+    pub(crate) tip: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -70,6 +94,12 @@ pub(crate) struct PassiveFile {
     pub(crate) joint: usize,
     pub(crate) stiffness: f64,
     pub(crate) damping: f64,
+    /// The spring's range, deg.
+    #[serde(default)]
+    pub(crate) max_deflection: Option<f64>,
+    /// This joint's own bands, over the file's `uncertainty`.
+    #[serde(default)]
+    pub(crate) uncertainty: Option<UncertaintyFile>,
 }
 
 /// Deeper flow nesting than this is rejected before parsing: the YAML parser's time grows faster
@@ -126,6 +156,8 @@ pub(crate) fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
         .replace("expected struct CounterweightFile", "expected a counterweight: a mapping with `mass` and `distance`")
         .replace("expected struct PassiveFile", "expected a passive joint: a mapping with `joint`, `stiffness` and `damping`")
         .replace("expected struct MotorFile", "expected a motor: a mapping with `max_torque` (N m) and/or `max_speed` (rad/s)")
+        .replace("expected struct UncertaintyFile", "expected an uncertainty: a mapping with `stiffness` and/or `damping`, relative half-widths (0.1 for +-10 %)")
+        .replace("expected struct SettleFile", "expected a settling requirement: a mapping with `residual` (deg) or `tip` (mm)")
         .replace("expected struct MotionFile", "expected a motion: a mapping with `from`, `to` and `time`")
         .replace("expected f64", "expected a number")
         .replace("expected usize", "expected a positive whole number")

@@ -4,9 +4,11 @@
 
 use flatarm_core::law::MAX_ROBUSTNESS;
 use flatarm_core::rules::{self, Field, ParamError};
-use flatarm_core::{Link, MAX_LINKS, MotorLimit, PassiveJoint};
+use flatarm_core::{Link, MAX_LINKS, MotorLimit, PassiveJoint, Settle, Uncertainty};
 
-use super::schema::{LinkFile, MotionFile, MotorFile, PassiveFile, RobotFile};
+use super::schema::{
+    LinkFile, MotionFile, MotorFile, PassiveFile, RobotFile, SettleFile, UncertaintyFile,
+};
 use super::{DEFAULT_BALANCE_TOLERANCE, Plane, RefMotion, Robot, STANDARD_GRAVITY};
 use crate::error::{Collector, Error};
 
@@ -38,11 +40,7 @@ pub(crate) fn type_name(name: &str) -> String {
 
 /// A value checked by one of `flatarm-core`'s rules, reported at the YAML field `path`.
 fn check(c: &mut Collector, path: &str, field: Field, value: f64) {
-    if let Err(e) = field.check(flatarm_core::Item::Arm, value)
-        && let Some(r) = e.requirement()
-    {
-        c.push(path, r.to_string());
-    }
+    scaled(c, path, field, value, 1.0);
 }
 
 fn check_name(c: &mut Collector, name: &str) {
@@ -289,6 +287,97 @@ fn motors(c: &mut Collector, raw: Option<&[MotorFile]>, motors: usize) -> Vec<Mo
     limits
 }
 
+/// A value of the YAML in its own units (`scale` turns it into flatarm's: degrees to rad, mm to
+/// m), checked by `field`'s rule, reported at `path`.
+fn scaled(c: &mut Collector, path: &str, field: Field, value: f64, scale: f64) -> f64 {
+    if let Err(e) = field.check(flatarm_core::Item::Arm, value)
+        && let Some(r) = e.requirement()
+    {
+        c.push(path, r.to_string());
+    }
+    value * scale
+}
+
+/// Each passive joint's `max_deflection` (deg in the file, rad here).
+fn deflections(c: &mut Collector, raw: &[PassiveFile]) -> Vec<Option<f64>> {
+    raw.iter()
+        .take(MAX_LINKS)
+        .enumerate()
+        .map(|(i, pj)| {
+            let path = format!("passive_joints[{i}].max_deflection");
+            pj.max_deflection
+                .map(|d| scaled(c, &path, Field::MaxDeflection, d, 1f64.to_radians()))
+        })
+        .collect()
+}
+
+/// The `uncertainty` section, with each passive joint's own override field by field.
+fn uncertainties(
+    c: &mut Collector,
+    arm: Option<&UncertaintyFile>,
+    raw: &[PassiveFile],
+) -> Vec<Uncertainty> {
+    let read = |c: &mut Collector, path: &str, u: Option<&UncertaintyFile>, base: Uncertainty| {
+        let Some(u) = u else { return base };
+        let mut out = base;
+        for (given, field, slot) in [
+            (u.stiffness, Field::StiffnessUncertainty, &mut out.stiffness),
+            (u.damping, Field::DampingUncertainty, &mut out.damping),
+        ] {
+            if let Some(v) = given {
+                let at = match path {
+                    "" => field.key().to_string(),
+                    _ => format!("{path}.{}", field.key()),
+                };
+                *slot = scaled(c, &at, field, v, 1.0);
+            }
+        }
+        out
+    };
+    let base = read(c, "", arm, Uncertainty::NONE);
+    raw.iter()
+        .take(MAX_LINKS)
+        .enumerate()
+        .map(|(i, pj)| {
+            read(
+                c,
+                &format!("passive_joints[{i}]"),
+                pj.uncertainty.as_ref(),
+                base,
+            )
+        })
+        .collect()
+}
+
+/// The `settle` section: exactly one of `residual` (deg) and `tip` (mm).
+fn settle(c: &mut Collector, raw: Option<&SettleFile>) -> Option<Settle> {
+    let raw = raw?;
+    match (raw.residual, raw.tip) {
+        (Some(r), None) => Some(Settle::Passive(scaled(
+            c,
+            "settle.residual",
+            Field::SettleResidual,
+            r,
+            1f64.to_radians(),
+        ))),
+        (None, Some(t)) => Some(Settle::Tip(scaled(
+            c,
+            "settle.tip",
+            Field::SettleTip,
+            t,
+            1e-3,
+        ))),
+        _ => {
+            c.push(
+                "settle",
+                "give one of `residual` (deg, the largest |q| of every passive joint after the \
+                 motion) and `tip` (mm, the end effector's largest distance from its target)",
+            );
+            None
+        }
+    }
+}
+
 fn robust_orders(c: &mut Collector, orders: &[usize]) {
     for (i, &r) in orders.iter().enumerate() {
         if !(2..=MAX_ROBUSTNESS).contains(&r) {
@@ -328,6 +417,9 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
     robust_orders(&mut c, &raw.robust_orders);
     let motor_count = raw.links.len().saturating_sub(raw.passive_joints.len());
     let motor_limits = motors(&mut c, raw.motors.as_deref(), motor_count);
+    let max_deflection = deflections(&mut c, &raw.passive_joints);
+    let uncertainty = uncertainties(&mut c, raw.uncertainty.as_ref(), &raw.passive_joints);
+    let settle = settle(&mut c, raw.settle.as_ref());
     c.finish(file)?;
     Ok(Robot {
         file: file.to_string(),
@@ -342,6 +434,9 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
         parametric: raw.parametric,
         robust_orders: raw.robust_orders,
         motor_limits,
+        max_deflection,
+        uncertainty,
+        settle,
         motion: raw.motion.map(|m| RefMotion {
             from_deg: m.from,
             to_deg: m.to,

@@ -1,0 +1,98 @@
+//! The decision of `--time best` as text: every candidate law's row, then the choice. The
+//! decision itself is the runtime's ([`flatarm::best::choose`]); this only renders it.
+
+use flatarm::Settle;
+use flatarm::best::{BestError, BoxPoint, Candidate, Choice, Requirement, settle_text};
+use flatarm::rules::sig;
+use std::fmt::Write as _;
+
+/// `k +10 %, c -30 %` for a point of the box, with the first passive joint's bands.
+pub fn box_point(p: BoxPoint, r: &Requirement) -> String {
+    let u = r.uncertainty.first().copied().unwrap_or_default();
+    let (k, c) = p.errors(&u);
+    format!("k {:+.1} %, c {:+.1} %", 100.0 * k, 100.0 * c)
+}
+
+/// A residual in the requirement's unit: deg of a passive joint, or mm of the end effector.
+pub fn residual_text(r: &Requirement, value: f64) -> String {
+    match r.settle {
+        Settle::Passive(_) => format!("{} deg", sig(value.to_degrees())),
+        Settle::Tip(_) => format!("{} mm", sig(value * 1e3)),
+    }
+}
+
+/// The requirement in a sentence.
+pub fn requirement_text(r: &Requirement) -> String {
+    let u = r.uncertainty.first().copied().unwrap_or_default();
+    format!(
+        "settle within {} for every k within +-{} % and c within +-{} % ({} mode)",
+        settle_text(r.settle),
+        sig(100.0 * u.stiffness),
+        sig(100.0 * u.damping),
+        r.mode.name()
+    )
+}
+
+/// The decision table: one row per candidate law.
+pub fn table(r: &Requirement, candidates: &[Candidate]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<24} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  worst residual (nonlinear), where",
+        "law", "degree", "limits allow", "deflection allows", "robustness allows", "t_f",
+        "peak torque", "deflection"
+    );
+    for c in candidates {
+        let tf = c.tf.map_or("none".to_string(), |t| format!("{t:.4} s"));
+        let peak = c.usage.as_ref().map_or("-".to_string(), |u| {
+            let p = u.motors.iter().map(|m| m.torque.value).fold(0.0, f64::max);
+            format!("{} N m", sig(p))
+        });
+        let deflection = c
+            .peak_deflection
+            .iter()
+            .copied()
+            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))))
+            .map_or("-".to_string(), |d| format!("{} deg", sig(d.to_degrees())));
+        let worst = c.confirmed.map_or("-".to_string(), |w| {
+            format!("{}, at {}", residual_text(r, w.residual), box_point(w.at, r))
+        });
+        let _ = writeln!(
+            s,
+            "{:<24} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  {worst}",
+            c.law.to_string(),
+            c.degree,
+            c.limits.to_string(),
+            c.deflection.to_string(),
+            c.robustness.to_string(),
+            tf,
+            peak,
+            deflection
+        );
+    }
+    s
+}
+
+/// The whole decision: the requirement, the table, and the choice.
+pub fn decision(choice: &Choice) -> String {
+    let best = choice.best();
+    let tf = best.tf.unwrap_or(f64::NAN);
+    format!(
+        "the fastest motion that {}:\n{}chosen: the {} law at degree {}, t_f = {tf:.4} s (the \
+         shortest of the candidates)\n",
+        requirement_text(&choice.requirement),
+        table(&choice.requirement, &choice.candidates),
+        best.law,
+        best.degree
+    )
+}
+
+/// An error of the choice, with the decision table when there is one.
+pub fn error_text(r: &Requirement, e: &BestError) -> String {
+    match e {
+        BestError::CannotMeet { candidates, .. } => {
+            format!("{e}\n{}", table(r, candidates))
+        }
+        other => other.to_string(),
+    }
+}
