@@ -22,6 +22,7 @@ passive_joints:
   - joint: 2
     stiffness: 2.6e-3  # N m/rad (Table II)
     damping: 1.87e-5   # N m s/rad (Table II)
+    max_deflection: 90 # deg: the spring's range (the paper's 0.6 s motion deflects it 76 deg)
 # The motor's limits (N m, rad/s of joint 1), from a small gearmotor that fits this arm: the
 # paper's 0.6 s motion peaks at 0.098 N m and 15 rad/s under the exact law. `flatarm plan ...
 # --time min` finds the shortest motion within them.
@@ -33,3 +34,8 @@ motion:                # Table II: q1 0 -> 180 deg, q2 0 -> 0, t_f = 0.6 s (for 
   from: [0, 0]
   to: [180, 0]
   time: 0.6
+# How well the spring and the damper are known (relative half-widths), and what "settled" means:
+# `flatarm plan ... --time best` chooses the law and the fastest motion that settles within
+# 0.1 deg for every k and c in these bands, within the motor limits and the spring's range.
+uncertainty: { stiffness: 0.10, damping: 0.30 }
+settle: { residual: 0.1 }

@@ -21,7 +21,10 @@ links:
     counterweight: { mass: 0.425, distance: 1.0e-2 }
   - { mass: 1.74e-2, inertia: 3.5e-5, length: 0.08, com: 0.0 }
 passive_joints:
-  - { joint: 4, stiffness: 2.6e-3, damping: 1.87e-5 }
+  # max_deflection: the spring's range, deg. The paper's own 0.5 s motion deflects it 182 deg,
+  # which no torsion spring of this size allows: the reports run that motion at the shortest
+  # time within this range instead.
+  - { joint: 4, stiffness: 2.6e-3, damping: 1.87e-5, max_deflection: 120 }
 # Motor limits (N m, rad/s of each joint), from gearmotors sized for the section-5 motion, whose
 # exact-law peaks are 3.2, 1.7 and 0.43 N m, and 14, 13 and 50 rad/s (joint 3 turns back and
 # forth to keep the last link on its degree-11 path while joints 1 and 2 follow quintics).
@@ -35,3 +38,8 @@ motion:                # section 5: t_f = 0.5 s (for reports)
   from: [-20, -20, -20, 0]
   to: [185, 35, 20, 0]
   time: 0.5
+# How well the spring and the damper are known (relative half-widths), and what "settled" means:
+# `flatarm plan ... --time best` chooses the law and the fastest motion that settles within
+# 0.1 deg for every k and c in these bands, within the motor limits and the spring's range.
+uncertainty: { stiffness: 0.10, damping: 0.30 }
+settle: { residual: 0.1 }

@@ -262,11 +262,7 @@ impl Job {
         robot: &R,
         limits: &[MotorLimit],
     ) -> Result<MinTime, LimitError> {
-        limits::min_time(
-            |tf| self.retimed(tf).law_motion(robot),
-            limits,
-            self.time,
-        )
+        limits::min_time(|tf| self.retimed(tf).law_motion(robot), limits, self.time)
     }
 
     /// The same job in the motion time `tf`: the via points' times scale with it, so that the

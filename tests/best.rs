@@ -80,8 +80,13 @@ fn replayed_residual(job: &Job, rate: f64, e: f64) -> f64 {
 
 #[test]
 fn the_choice_settles_every_stiffness_of_the_band_within_the_limits() {
-    let choice = best::choose(&Paper2dof, &job(), &requirement(0.10, MOTOR, None), &no_progress)
-        .unwrap();
+    let choice = best::choose(
+        &Paper2dof,
+        &job(),
+        &requirement(0.10, MOTOR, None),
+        &no_progress,
+    )
+    .unwrap();
     for c in &choice.candidates {
         eprintln!(
             "{}: limits {} deflection {} robust {} tf {:?} screened {:?} confirmed {:?}",
@@ -96,11 +101,7 @@ fn the_choice_settles_every_stiffness_of_the_band_within_the_limits() {
     let motion = choice.job.motion(&Paper2dof).unwrap();
     let rate = laws::default_rate(&motion).unwrap().rate;
     let profile = motion.sample(rate).unwrap();
-    let peak = profile
-        .tau
-        .iter()
-        .map(|r| r[0].abs())
-        .fold(0.0, f64::max);
+    let peak = profile.tau.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
     assert!(peak <= 0.15, "{peak}");
     for i in 0..=10 {
         let e = -0.1 + 0.02 * i as f64;
@@ -116,8 +117,13 @@ fn the_torque_limit_decides_when_k_is_known() {
         max_torque: Some(0.05),
         max_speed: None,
     };
-    let choice =
-        best::choose(&Paper2dof, &job(), &requirement(0.0, limits, None), &no_progress).unwrap();
+    let choice = best::choose(
+        &Paper2dof,
+        &job(),
+        &requirement(0.0, limits, None),
+        &no_progress,
+    )
+    .unwrap();
     let best = choice.best();
     assert_eq!(best.law, Law::Exact);
     let t_lim = best.limits.time().unwrap();

@@ -2,12 +2,12 @@
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
+use flatarm::best::{Choice, Requirement};
 use flatarm::job::Job;
 use flatarm::laws::{Law, Mode};
 use flatarm::limits::LimitError;
 use flatarm::plan::ViaKind;
 use flatarm::rules::{Field, Item};
-use flatarm::best::{Choice, Requirement};
 use flatarm::{FlatRobot, MotorLimit, Settle, Spec};
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaList};
@@ -111,7 +111,10 @@ pub struct SettleArgs {
 impl SettleArgs {
     /// Whether any flag is given (they apply to `--time best` only).
     fn any(&self) -> bool {
-        self.k_error.is_some() || self.c_error.is_some() || self.residual.is_some() || self.tip.is_some()
+        self.k_error.is_some()
+            || self.c_error.is_some()
+            || self.residual.is_some()
+            || self.tip.is_some()
     }
 
     /// The requirement of `--time best` for `robot`: its file's ranges, uncertainty and
@@ -130,7 +133,10 @@ impl SettleArgs {
         ] {
             let Some(v) = given else { continue };
             if let Err(e) = field.check(Item::Arm, v) {
-                bail!("{flag}: {}", e.requirement().map_or(e.to_string(), |r| r.to_string()));
+                bail!(
+                    "{flag}: {}",
+                    e.requirement().map_or(e.to_string(), |r| r.to_string())
+                );
             }
             for u in &mut uncertainty {
                 match field {
@@ -158,7 +164,10 @@ impl SettleArgs {
             } else {
                 "settle"
             };
-            bail!("{flag}: {}", e.requirement().map_or(e.to_string(), |r| r.to_string()));
+            bail!(
+                "{flag}: {}",
+                e.requirement().map_or(e.to_string(), |r| r.to_string())
+            );
         }
         Ok(Requirement {
             limits,
@@ -224,8 +233,6 @@ pub struct Planned {
     /// The shortest time found (`--time min`), the decision of `--time best`, or the limit
     /// closest to binding.
     pub note: Option<String>,
-    /// The decision of `--time best`.
-    pub choice: Option<Choice>,
 }
 
 impl MotionArgs {
@@ -313,16 +320,11 @@ impl MotionArgs {
             let choice = choose_best(robot, &job, &requirement)?;
             return Ok(Planned {
                 note: Some(flatarm_cli::choice::decision(&choice)),
-                job: choice.job.clone(),
-                choice: Some(choice),
+                job: choice.job,
             });
         }
         let note = within_limits(robot, &mut job, &limits, given.time)?;
-        Ok(Planned {
-            job,
-            note,
-            choice: None,
-        })
+        Ok(Planned { job, note })
     }
 }
 

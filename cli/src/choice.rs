@@ -25,7 +25,7 @@ pub fn residual_text(r: &Requirement, value: f64) -> String {
 pub fn requirement_text(r: &Requirement) -> String {
     let u = r.uncertainty.first().copied().unwrap_or_default();
     format!(
-        "settle within {} for every k within +-{} % and c within +-{} % ({} mode)",
+        "settles within {} for every k within +-{} % and c within +-{} % ({} mode)",
         settle_text(r.settle),
         sig(100.0 * u.stiffness),
         sig(100.0 * u.damping),
@@ -38,9 +38,15 @@ pub fn table(r: &Requirement, candidates: &[Candidate]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<24} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  worst residual (nonlinear), where",
-        "law", "degree", "limits allow", "deflection allows", "robustness allows", "t_f",
-        "peak torque", "deflection"
+        "{:<28} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  worst residual (nonlinear), where",
+        "law",
+        "degree",
+        "limits allow",
+        "deflection allows",
+        "robustness allows",
+        "t_f",
+        "peak torque",
+        "deflection"
     );
     for c in candidates {
         let tf = c.tf.map_or("none".to_string(), |t| format!("{t:.4} s"));
@@ -55,11 +61,15 @@ pub fn table(r: &Requirement, candidates: &[Candidate]) -> String {
             .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))))
             .map_or("-".to_string(), |d| format!("{} deg", sig(d.to_degrees())));
         let worst = c.confirmed.map_or("-".to_string(), |w| {
-            format!("{}, at {}", residual_text(r, w.residual), box_point(w.at, r))
+            format!(
+                "{}, at {}",
+                residual_text(r, w.residual),
+                box_point(w.at, r)
+            )
         });
         let _ = writeln!(
             s,
-            "{:<24} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  {worst}",
+            "{:<28} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  {worst}",
             c.law.to_string(),
             c.degree,
             c.limits.to_string(),

@@ -111,6 +111,25 @@ pub fn check_report(model: &Model) -> String {
     if !limits.is_empty() {
         let _ = writeln!(s, "  motor limits: {}", limits.join("; "));
     }
+    for (i, (d, u)) in r.max_deflection.iter().zip(&r.uncertainty).enumerate() {
+        let range = d.map_or("no range given".to_string(), |d| {
+            format!("range +-{} deg", fmt_num(d.to_degrees()))
+        });
+        let _ = writeln!(
+            s,
+            "  passive joint {}: {range}; k known to +-{} %, c to +-{} %",
+            r.passive_joint(i),
+            fmt_num(100.0 * u.stiffness),
+            fmt_num(100.0 * u.damping)
+        );
+    }
+    if let Some(settle) = r.settle {
+        let _ = writeln!(
+            s,
+            "  settled (for --time best): within {}",
+            flatarm::best::settle_text(settle)
+        );
+    }
     for t in &model.tail {
         let _ = writeln!(
             s,

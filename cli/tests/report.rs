@@ -214,10 +214,7 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     let truth = DynamicRobot::load(&path, "stiffer.yaml").unwrap();
 
     let motion = figures::motion_of(&nominal.model().robot, None, None, None, 1.0).unwrap();
-    let exact = figures::Scenario {
-        law: flatarm::laws::Law::Exact,
-        degree: 11,
-    };
+    let exact = figures::Scenario::new(flatarm::laws::Law::Exact, 11);
     let options = ReportOptions {
         sensitivity: Some(SensitivityOptions {
             curve_errors: vec![-0.1, 0.0, 0.1],

@@ -38,6 +38,6 @@ pub use law::{Law, LawChoiceError, Mode};
 pub use mass::LinkMass;
 pub use rules::{Field, Item, ParamError, check};
 pub use spec::{
-    DEFAULT_BALANCE_TOLERANCE, Link, MAX_LINKS, MotorLimit, PassiveJoint, STANDARD_GRAVITY, Settle, Spec,
-    Uncertainty,
+    DEFAULT_BALANCE_TOLERANCE, Link, MAX_LINKS, MotorLimit, PassiveJoint, STANDARD_GRAVITY, Settle,
+    Spec, Uncertainty,
 };

@@ -361,10 +361,7 @@ pub fn motor_violations(j: usize, limit: &MotorLimit) -> impl Iterator<Item = Pa
 }
 
 /// Every value rule broken by the uncertainty of passive joint `j` (1-based joint number).
-pub fn uncertainty_violations(
-    j: usize,
-    u: &Uncertainty,
-) -> impl Iterator<Item = ParamError> + '_ {
+pub fn uncertainty_violations(j: usize, u: &Uncertainty) -> impl Iterator<Item = ParamError> + '_ {
     [
         (Field::StiffnessUncertainty, u.stiffness),
         (Field::DampingUncertainty, u.damping),

@@ -18,7 +18,7 @@ use flatarm_core::tail::TailSymbols;
 use flatarm_core::{Mode, Settle, Uncertainty};
 
 use crate::FlatRobot;
-use crate::laws::{LawError, Motion, ModeInfo};
+use crate::laws::{LawError, ModeInfo, Motion};
 
 /// RK4 steps over the motion: the input is a polynomial of degree up to about 30, sampled at
 /// every half step.
@@ -119,7 +119,11 @@ impl LinearTail {
         let spec = robot.spec();
         let sym = crate::laws::tail_symbols(&spec)?;
         let m0 = spec.motors() - 1;
-        let w: Vec<f64> = modes.iter().map(|m| m.natural).filter(|w| *w > 0.0).collect();
+        let w: Vec<f64> = modes
+            .iter()
+            .map(|m| m.natural)
+            .filter(|w| *w > 0.0)
+            .collect();
         Ok(LinearTail {
             lengths: spec.links[m0..].iter().map(|l| l.length).collect(),
             sym,
@@ -194,7 +198,13 @@ impl LinearTail {
         let links = self.sym.j.len();
         let th = &y[..links];
         // In position mode link m0 is held at its end; its entries of `y` are not integrated.
-        let at = |i: usize| if i == 0 && mode == Mode::Position { end } else { th[i] };
+        let at = |i: usize| {
+            if i == 0 && mode == Mode::Position {
+                end
+            } else {
+                th[i]
+            }
+        };
         match self.settle {
             Settle::Passive(_) => (1..links)
                 .map(|i| (at(i) - at(i - 1)).abs())

@@ -227,7 +227,12 @@ impl Requirement {
                 return Err(e.into());
             }
         }
-        for (i, (d, u)) in self.max_deflection.iter().zip(&self.uncertainty).enumerate() {
+        for (i, (d, u)) in self
+            .max_deflection
+            .iter()
+            .zip(&self.uncertainty)
+            .enumerate()
+        {
             let joint = m + i + 1;
             if let Some(d) = d {
                 rules::Field::MaxDeflection.check(rules::Item::Joint(joint), *d)?;
@@ -478,7 +483,12 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
                 };
             }
         };
-        if self.requirement.uncertainty.iter().any(|u| u.stiffness > 0.0) {
+        if self
+            .requirement
+            .uncertainty
+            .iter()
+            .any(|u| u.stiffness > 0.0)
+        {
             golden(&mut worst, true, 0.25);
         }
         if self.requirement.uncertainty.iter().any(|u| u.damping > 0.0) {
@@ -522,10 +532,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
         for (p, r) in points.into_iter().zip(runs) {
             let r = r?;
             if r > worst.residual {
-                worst = Worst {
-                    residual: r,
-                    at: p,
-                };
+                worst = Worst { residual: r, at: p };
             }
         }
         Ok(worst)
@@ -718,5 +725,86 @@ pub fn settle_text(s: Settle) -> String {
     match s {
         Settle::Passive(r) => format!("{} deg", flatarm_core::rules::sig(r.to_degrees())),
         Settle::Tip(t) => format!("{} mm", flatarm_core::rules::sig(t * 1e3)),
+    }
+}
+
+/// A motion time the arm can make: within the motor limits and the springs' ranges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Executable {
+    /// The motion time, s.
+    pub tf: f64,
+    /// Whether the time asked for was too short, and this is the law's own shortest time within
+    /// the limits and ranges instead.
+    pub slowed: bool,
+}
+
+/// The time `job` (its law, its degree) can run at on `robot` within `limits` and the passive
+/// joints' ranges `max_deflection` (rad): its own time where that fits, else the shortest time
+/// that does (the longer of the shortest the limits allow and the shortest the ranges allow,
+/// scanned upward where the two together need more).
+///
+/// # Errors
+/// [`BestError::CannotMeet`] when no time up to [`MAX_DURATION`] fits, and the errors of
+/// planning.
+pub fn executable<R: FlatRobot + Sync + ?Sized>(
+    robot: &R,
+    job: &Job,
+    limits: &[MotorLimit],
+    max_deflection: &[Option<f64>],
+) -> Result<Executable, BestError> {
+    let p = robot.spec().passive_count();
+    let requirement = Requirement {
+        limits: limits.to_vec(),
+        max_deflection: max_deflection.to_vec(),
+        uncertainty: vec![Uncertainty::NONE; p],
+        // Not used: only the limits and the ranges are asked of this motion.
+        settle: Settle::Passive(f64::INFINITY),
+        mode: Mode::Torque,
+    };
+    let modes = laws::modes(&robot.spec(), Mode::Torque)?;
+    let search = Search {
+        robot,
+        job: job.clone(),
+        requirement: &requirement,
+        tail: LinearTail::new(robot, &requirement.uncertainty, requirement.settle, &modes)?,
+    };
+    let fits = |t: f64| -> Result<bool, BestError> {
+        Ok(search.eval(t)?.deflection_ok && search.limits_ok(t)?)
+    };
+    if fits(job.time)? {
+        return Ok(Executable {
+            tf: job.time,
+            slowed: false,
+        });
+    }
+    let bounds = [search.limits_bound()?, search.deflection_bound(job.time)?];
+    let never = |what: &str, b: &Bound| match b {
+        Bound::Never(t) => Some(format!("{what}: no motion time up to {t:.4} s")),
+        _ => None,
+    };
+    if let Some(why) =
+        never("the motor limits", &bounds[0]).or_else(|| never("the deflection range", &bounds[1]))
+    {
+        return Err(BestError::CannotMeet {
+            reasons: format!("{}: {why}", job.law),
+            closest: "none".into(),
+            candidates: Vec::new(),
+        });
+    }
+    let start = bounds
+        .iter()
+        .filter_map(|b| b.time())
+        .fold(job.time, f64::max);
+    match search.scan(start, (start * SCAN_SPAN).min(MAX_DURATION), fits)? {
+        Bound::At(tf) => Ok(Executable { tf, slowed: true }),
+        _ => Err(BestError::CannotMeet {
+            reasons: format!(
+                "{}: the motor limits and the deflection range, not at once up to {:.4} s",
+                job.law,
+                start * SCAN_SPAN
+            ),
+            closest: "none".into(),
+            candidates: Vec::new(),
+        }),
     }
 }

@@ -55,7 +55,9 @@ pub fn run(
     let fixed = match time {
         Some(TimeArg::Fixed(t)) => Some(t),
         // A placeholder the search starts from: the YAML's time, else 1 s.
-        Some(TimeArg::Min | TimeArg::Best) => Some(robot.model().robot.motion.as_ref().map_or(1.0, |m| m.time)),
+        Some(TimeArg::Min | TimeArg::Best) => {
+            Some(robot.model().robot.motion.as_ref().map_or(1.0, |m| m.time))
+        }
         None => None,
     };
     let mut motion = figures::motion_of(&robot.model().robot, from, to, fixed, window)

@@ -58,6 +58,16 @@ pub enum FiguresError {
         /// Why.
         source: Box<JobError>,
     },
+    /// A scenario fits the arm's limits at no motion time.
+    #[error("{robot}, {scenario}: {source}")]
+    Executable {
+        /// The robot's name.
+        robot: String,
+        /// The scenario's label.
+        scenario: String,
+        /// Why.
+        source: Box<flatarm::best::BestError>,
+    },
     /// A sensitivity sweep failed.
     #[error("{robot}, {scenario}: {source}")]
     Sweep {
@@ -115,15 +125,64 @@ pub struct Scenario {
     pub law: Law,
     /// Degree of `y1`.
     pub degree: usize,
+    /// Its own motion time, s, where the report's is too short for the arm: the law's shortest
+    /// time within the motor limits and the springs' ranges (`None`: the report's time).
+    pub slowed_to: Option<f64>,
 }
 
 impl Scenario {
+    /// The law at `degree`, at the report's motion time.
+    pub fn new(law: Law, degree: usize) -> Self {
+        Scenario {
+            law,
+            degree,
+            slowed_to: None,
+        }
+    }
+
     /// A legend label, e.g. `first-order friction compensation, y1 degree 11` (the paper's laws
-    /// plan `y1`) or `exact (damped flat output), degree 11` (the others plan `z`).
+    /// plan `y1`) or `exact (damped flat output), degree 11` (the others plan `z`), with its own
+    /// time where it is slowed.
     pub fn label(&self) -> String {
         let planned = if self.law.plans_y1() { "y1 " } else { "" };
-        format!("{}, {planned}degree {}", self.law, self.degree)
+        let slowed = self
+            .slowed_to
+            .map_or(String::new(), |t| format!(", slowed to {t:.3} s"));
+        format!("{}, {planned}degree {}{slowed}", self.law, self.degree)
     }
+}
+
+/// `scenarios` as the arm can run them: each at `motion`'s time where that keeps the motors
+/// within `limits` and the passive joints within `max_deflection` (rad), else at the law's own
+/// shortest time that does ([`flatarm::best::executable`]).
+///
+/// # Errors
+/// [`FiguresError::Executable`] when a law cannot fit at any time.
+pub fn executable(
+    robot: &(dyn FlatRobot + Sync),
+    name: &str,
+    motion: &MotionSpec,
+    scenarios: &[Scenario],
+    (limits, max_deflection): (&[flatarm::MotorLimit], &[Option<f64>]),
+) -> Result<Vec<Scenario>, FiguresError> {
+    scenarios
+        .iter()
+        .map(|s| {
+            let mut job = motion.job(s.law);
+            job.degree = Some(s.degree);
+            let e = flatarm::best::executable(robot, &job, limits, max_deflection).map_err(
+                |source| FiguresError::Executable {
+                    robot: name.to_string(),
+                    scenario: s.label(),
+                    source: Box::new(source),
+                },
+            )?;
+            Ok(Scenario {
+                slowed_to: e.slowed.then_some(e.tf),
+                ..s.clone()
+            })
+        })
+        .collect()
 }
 
 /// The scenarios of a report for a robot with `p` passive joints: the paper's (frictionless at
@@ -134,18 +193,9 @@ impl Scenario {
 pub fn default_scenarios(p: usize) -> Vec<Scenario> {
     let f = Law::Frictionless.min_degree(p);
     let mut out = vec![
-        Scenario {
-            law: Law::Frictionless,
-            degree: f,
-        },
-        Scenario {
-            law: Law::Frictionless,
-            degree: f + 2,
-        },
-        Scenario {
-            law: Law::FirstOrder,
-            degree: Law::FirstOrder.min_degree(p),
-        },
+        Scenario::new(Law::Frictionless, f),
+        Scenario::new(Law::Frictionless, f + 2),
+        Scenario::new(Law::FirstOrder, Law::FirstOrder.min_degree(p)),
     ];
     let robust = [2, 3].map(|order| Law::Robust {
         order,
@@ -153,10 +203,7 @@ pub fn default_scenarios(p: usize) -> Vec<Scenario> {
     });
     for law in std::iter::once(Law::Exact).chain(robust) {
         if law.min_degree(p) + 2 <= MAX_DEGREE {
-            out.push(Scenario {
-                law,
-                degree: job::default_degree(law, p),
-            });
+            out.push(Scenario::new(law, job::default_degree(law, p)));
         }
     }
     out
@@ -258,6 +305,8 @@ pub struct Report {
     pub html: PathBuf,
     /// The SVG files (also inlined in the datasheet).
     pub svgs: Vec<PathBuf>,
+    /// Whether the robot file gives any motor limit or spring range to run the laws within.
+    pub limited: bool,
     /// Runs whose open-loop error is the integrator's own, grown by an unstable open loop
     /// (`flatarm::amplification`), with the scenario's label: checked for the laws on the damped
     /// flat output, whose torques are exact, so that a stable arm costs no second run.
@@ -293,6 +342,13 @@ pub fn report_with(
     out: &Path,
 ) -> Result<Report, FiguresError> {
     let name = model.robot.name.clone();
+    // Only motions the arm can make: a law too fast for the motors or the springs runs at its
+    // own shortest time that fits them.
+    let ranges = (
+        &model.robot.motor_limits[..],
+        &model.robot.max_deflection[..],
+    );
+    let scenarios = &executable(robot, &name, motion, scenarios, ranges)?;
     let runs = runs::run(robot, &name, motion, scenarios)?;
     let mut figures = paper::figures(robot, &name, motion, &runs)?;
     if !motion.via.is_empty() {
@@ -327,11 +383,14 @@ pub fn report_with(
     let text = datasheet::render(&sheet)?;
     std::fs::write(&html, text).map_err(io(&html))?;
     let rows = runs.into_iter().map(|(s, o)| (s, o.metrics)).collect();
+    let limited = model.robot.motor_limits.iter().any(|l| l.is_limited())
+        || model.robot.max_deflection.iter().any(Option::is_some);
     Ok(Report {
         name,
         rows,
         html,
         svgs,
+        limited,
         amplified,
     })
 }
@@ -377,10 +436,10 @@ fn via_figure(
     motion: &MotionSpec,
     scenarios: &[Scenario],
 ) -> Result<(String, Figure), FiguresError> {
-    let exact = Scenario {
-        law: Law::Exact,
-        degree: job::default_degree(Law::Exact, robot.spec().passive_count()),
-    };
+    let exact = Scenario::new(
+        Law::Exact,
+        job::default_degree(Law::Exact, robot.spec().passive_count()),
+    );
     let scenario = (scenarios.iter().find(|s| s.law == Law::Exact))
         .or(scenarios.first())
         .cloned()
@@ -425,17 +484,34 @@ pub fn summary(reports: &[Report]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<16} {:<54} {:>14} {:>11} {:>13} {:>12}",
-        "robot", "law", "passive (deg)", "freq (Hz)", "tip res. (mm)", "peak (N m)"
+        "{:<16} {:<54} {:>9} {:>14} {:>11} {:>13} {:>12}  {}",
+        "robot",
+        "law",
+        "t_f (s)",
+        "passive (deg)",
+        "freq (Hz)",
+        "tip res. (mm)",
+        "peak (N m)",
+        "within limits"
     );
     for r in reports {
         for (sc, m) in &r.rows {
             let p = m.passive.first();
+            let within = match (sc.slowed_to, r.limited) {
+                (None, false) => "no limits given",
+                (None, true) => "yes",
+                (Some(_), _) => "yes, slowed: the motion's time is too short",
+            };
+            let law = Scenario {
+                slowed_to: None,
+                ..sc.clone()
+            };
             let _ = writeln!(
                 s,
-                "{:<16} {:<54} {:>14.5} {:>11} {:>13.4} {:>12.5}",
+                "{:<16} {:<54} {:>9.4} {:>14.5} {:>11} {:>13.4} {:>12.5}  {within}",
                 r.name,
-                sc.label(),
+                law.label(),
+                m.tf,
                 p.map_or(0.0, |p| p.max_deviation.to_degrees()),
                 p.and_then(|p| p.frequency_hz)
                     .map_or("-".to_string(), |f| format!("{f:.4}")),
@@ -462,6 +538,7 @@ mod tests {
             rows: Vec::new(),
             html: PathBuf::new(),
             svgs: Vec::new(),
+            limited: false,
             amplified,
         };
         let a = Amplification {

@@ -26,7 +26,7 @@ pub(super) fn figures(
         tip_zoom(robot, name, motion, runs)?,
     ];
     out.extend(joints(robot, name, runs)?);
-    out.extend(torques(robot, name, motion, runs)?);
+    out.extend(torques(robot, name, runs)?);
     out.extend(residuals(robot, name, motion, runs)?);
     Ok(out)
 }
@@ -130,7 +130,7 @@ fn tip_zoom(
         let tp = tips(robot, o);
         let from = times(o)
             .iter()
-            .position(|&ti| ti >= 0.8 * motion.time)
+            .position(|&ti| ti >= 0.8 * o.metrics.tf)
             .unwrap_or(0);
         zoom = zoom.with_series(Series::new(
             s.label(),
@@ -182,7 +182,6 @@ fn joints(
 fn torques(
     robot: &(dyn FlatRobot + Sync),
     name: &str,
-    motion: &MotionSpec,
     runs: &[Run],
 ) -> Result<Vec<Named>, FiguresError> {
     (0..robot.spec().motors())
@@ -194,7 +193,7 @@ fn torques(
             );
             for (s, o) in runs {
                 let t = times(o);
-                let end_t = o.metrics.torque_end.max(motion.time) * 1.05;
+                let end_t = o.metrics.torque_end.max(o.metrics.tf) * 1.05;
                 let last = t.iter().position(|&ti| ti > end_t).unwrap_or(t.len());
                 let tau = o.trajectory.samples[..last].iter().map(|x| x.tau[k]);
                 pl = pl.with_series(Series::new(s.label(), t[..last].to_vec(), tau.collect()));
@@ -223,14 +222,15 @@ fn residuals(
             );
             for (s, o) in runs {
                 let t = times(o);
-                let from = t.iter().position(|&ti| ti >= tf).unwrap_or(0);
+                let from = t.iter().position(|&ti| ti >= o.metrics.tf).unwrap_or(0);
                 let q = o.trajectory.samples[from..]
                     .iter()
                     .map(|x| x.q[k].to_degrees());
                 pl = pl.with_series(Series::new(s.label(), t[from..].to_vec(), q.collect()));
             }
             let caption = format!(
-                "Residual oscillation of passive joint {} after the motion ends at t_f = {tf} s.",
+                "Residual oscillation of passive joint {} after the motion ends at t_f = {tf} s \
+                 (a law slowed to fit the arm's limits ends at its own t_f, in its label).",
                 k + 1
             );
             Ok((format!("residual_q{}", k + 1), figure(&pl, &caption)?))

@@ -13,11 +13,14 @@ pub(super) fn radians(v: &[f64]) -> Vec<f64> {
     v.iter().map(|d| d.to_radians()).collect()
 }
 
-/// The job of `scenario` for `motion`.
+/// The job of `scenario` for `motion`, at the scenario's own time where it has one.
 pub(super) fn job_of(motion: &MotionSpec, scenario: &Scenario) -> Job {
     let mut j = motion.job(scenario.law);
     j.degree = Some(scenario.degree);
-    j
+    match scenario.slowed_to {
+        Some(tf) => j.retimed(tf),
+        None => j,
+    }
 }
 
 /// Checks the motion against the robot and runs every scenario.
