@@ -13,8 +13,7 @@
 //! release profile, unless the user's workspace says otherwise. `--write DIR` also writes each
 //! robot's formatted code to `DIR/<stem>.rs` for inspection.
 //!
-//! Targets: the 4-DOF under 50 ms, the 16-DOF under 1 s (issue 5), the 64-link arm under 1 s
-//! unoptimised (issue 12).
+//! Targets: the 4-DOF under 50 ms, the 16-DOF under 1 s, the 64-link arm under 1 s unoptimised.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # How long a user's crate takes to rebuild after an edit of its robot YAML (targets: < 2 s for the
-# 4-DOF in debug, issue 5; < 2 s for the 64-link arm in release, issue 12).
+# 4-DOF in debug; < 2 s for the 64-link arm in release).
 #
 #   benches/incremental.sh [ROBOT_YAML] [--release]
 #   benches/incremental.sh benches/robots/64dof.yaml --release

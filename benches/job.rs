@@ -1,6 +1,6 @@
 //! A whole point-to-point job for the 4-DOF, as a user runs it: plan the flat outputs, sample the
 //! first-order torque profile at 1 kHz, and simulate 3 s of the full nonlinear model under it.
-//! Target (issue 5): under 10 ms. Prints the median and fastest of repeated runs (wall time).
+//! Target: under 10 ms. Prints the median and fastest of repeated runs (wall time).
 //!
 //!     cargo bench --bench job
 

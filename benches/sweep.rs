@@ -1,7 +1,7 @@
 //! A 41 x 41 sensitivity map of the paper's 2-DOF (relative errors of -30 % .. +30 % in k and in
 //! c; the exact law, degree 11, 0 -> 180 deg in 0.6 s, torque mode, 2 s watched after t_f): 1681
 //! simulations of the full nonlinear model, on a 1-thread and on a 2-thread rayon pool.
-//! Targets (issue 12): under 2 s on 2 cores, and at least 1.8x faster on 2 threads than on 1.
+//! Targets: under 2 s on 2 cores, and at least 1.8x faster on 2 threads than on 1.
 //! Prints the median and fastest wall time of repeated runs and the ratio, and checks that both
 //! pools give the same map bit for bit.
 //!

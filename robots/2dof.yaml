@@ -27,7 +27,7 @@ passive_joints:
 # --time min` finds the shortest motion within them.
 motors:
   - { max_torque: 0.15, max_speed: 30.0 }
-# Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
+# Robust laws in both actuation modes, as straight-line code (docs/physics.md, "Robustness orders").
 robust_orders: [2, 3]
 motion:                # Table II: q1 0 -> 180 deg, q2 0 -> 0, t_f = 0.6 s (for reports)
   from: [0, 0]

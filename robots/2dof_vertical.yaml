@@ -1,6 +1,6 @@
 # The paper's 2-DOF arm (robots/2dof.yaml) turned into a vertical plane. Link 2 stays balanced, so
 # the passive joint feels no gravity; link 1 need not be balanced, and its static moment loads the
-# motor with g S_1 cos(th_1) (physics.md, "Two refinements"), which the generated torque laws add.
+# motor with g S_1 cos(th_1) (docs/physics.md, "Balance (flatness)"), added by the generated laws.
 name: paper_2dof_vertical
 description: "The 2-DOF prototype of Tonan et al. 2024 in a vertical plane."
 plane: vertical

@@ -29,7 +29,7 @@ motors:
   - { max_torque: 5.0, max_speed: 30.0 }
   - { max_torque: 2.5, max_speed: 30.0 }
   - { max_torque: 0.8, max_speed: 60.0 }
-# Robust laws emitted as straight-line code, in both actuation modes (motions.md §2).
+# Robust laws in both actuation modes, as straight-line code (docs/physics.md, "Robustness orders").
 robust_orders: [2, 3]
 motion:                # section 5: t_f = 0.5 s (for reports)
   from: [-20, -20, -20, 0]

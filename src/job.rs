@@ -99,8 +99,8 @@ impl Job {
 /// The planned polynomial's degree when none is given: the least the law accepts for the paper's
 /// laws (the paper's own choices, 9 and 11), two more for the laws on the damped flat output, so
 /// that the torque's first derivative also starts and ends at zero and a sampled profile replays
-/// without exciting the tail (motions.md §1: 0.0017 deg at degree 9 against 6e-9 deg at 11 for a
-/// 2 kHz profile of the paper's 2-DOF).
+/// without exciting the tail (docs/results.md, "The exact law as a motor drive replays it": 0.0017
+/// deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of the paper's 2-DOF).
 pub fn default_degree(law: Law, passive: usize) -> usize {
     let min = law.min_degree(passive);
     if law.plans_y1() { min } else { min + 2 }

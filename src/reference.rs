@@ -1,7 +1,7 @@
 //! The independent numeric truth: a plain recursive Newton-Euler model of the planar serial chain.
 //!
 //! This module deliberately does **not** use the closed-form `h_ij`, `S_k`, `J_k` formulas of
-//! `physics.md` (those are what the code generator emits); it exists so that the generated
+//! docs/physics.md (those are what the code generator emits); it exists so that the generated
 //! dynamics can be checked against something derived another way. Every quantity here comes from
 //! the rigid bodies themselves:
 //!

@@ -1,6 +1,6 @@
-//! Input shaping, the baseline that practitioners use against residual vibration (motions.md
-//! §3): a train of impulses convolved with a rigid rest-to-rest command, so that the modes the
-//! actuation excites cancel at the end.
+//! Input shaping, the baseline that practitioners use against residual vibration (docs/physics.md,
+//! "Input shaping"): a train of impulses convolved with a rigid rest-to-rest command, so that the
+//! modes the actuation excites cancel at the end.
 //!
 //! - [`Shaper`]: the impulse train of ZV, ZVD, ZVDD or EI for one mode (Singer and Seering 1990;
 //!   Singhose et al. for EI), or for several modes at once (the convolution of their trains), and
@@ -111,7 +111,8 @@ pub struct Shaper {
 }
 
 impl Shaper {
-    /// `kind`'s train for the mode `w_n` (rad/s), damping ratio `zeta` (motions.md §3).
+    /// `kind`'s train for the mode `w_n` (rad/s), damping ratio `zeta` (docs/physics.md, "Input
+    /// shaping").
     ///
     /// # Errors
     /// [`ShapingError::BadMode`], [`ShapingError::BadTolerance`].
@@ -222,7 +223,7 @@ impl Shaper {
     }
 
     /// The residual vibration that the train leaves of a mode `w` (rad/s), damping ratio `zeta`,
-    /// as a fraction of what a single impulse leaves (motions.md §3):
+    /// as a fraction of what a single impulse leaves (docs/physics.md, "Input shaping"):
     /// `V = exp(-zeta w t_last) sqrt[(sum A_i e^(zeta w t_i) cos w_d t_i)^2
     /// + (sum A_i e^(zeta w t_i) sin w_d t_i)^2]`.
     pub fn residual_ratio(&self, w: f64, zeta: f64) -> f64 {
@@ -443,8 +444,8 @@ mod tests {
 
     #[test]
     fn shapers_leave_what_their_formula_says() {
-        // V(w, zeta) of motions.md §3 against a simulated shaped oscillator, at the design
-        // frequency and off it.
+        // V(w, zeta) of docs/physics.md, "Input shaping", against a simulated shaped oscillator, at
+        // the design frequency and off it.
         for zeta in [0.0, 0.05, 0.2] {
             for kind in [
                 ShaperKind::Zv,

@@ -610,8 +610,8 @@ mod tests {
 
     #[test]
     fn the_residual_is_of_order_r_in_the_stiffness_error() {
-        // motions.md §2: a law robust of order R leaves a residual of order d^R after a
-        // relative stiffness error d, so halving d divides it by about 2^R.
+        // docs/physics.md, "Robustness orders": a law robust of order R leaves a residual of order
+        // d^R after a relative stiffness error d, so halving d divides it by about 2^R.
         let robot = two_dof();
         for (r, law) in [(1, Law::Exact), (2, Law::robust(2, Mode::Torque).unwrap())] {
             let m = motion(&robot, law, law.min_degree(1) + 2);

@@ -1,5 +1,5 @@
 //! Input shaping against the robust laws, on the full nonlinear model of the paper's 2-DOF
-//! (issue 10's targets), and the shaped rigid motions against the shapers' own theory.
+//! (the targets of docs/results.md), and the shaped rigid motions against the shapers' own theory.
 
 use flatarm::compare::{self, Method, Row, Setup};
 use flatarm::laws::{self, Law, Mode};

@@ -95,7 +95,7 @@ fn four_dof(law: Law, degree: usize) -> Motion<'static, Paper4dof> {
 
 #[test]
 fn two_dof_exact_law_targets() {
-    // Issue 10: 0 -> 180 deg in 0.6 s, 2 kHz profile: <= 0.005 deg peak-to-peak at degree 9,
+    // The targets: 0 -> 180 deg in 0.6 s, 2 kHz profile: <= 0.005 deg peak-to-peak at degree 9,
     // <= 1e-5 deg at degree 11, at a peak torque no higher than the first-order law's.
     let first = replay(&two_dof(Law::FirstOrder, 11), 2000.0);
     let e9 = replay(&two_dof(Law::Exact, 9), 2000.0);

@@ -132,7 +132,7 @@ fn peaks_are_at_the_true_extrema() {
     );
     assert!(u.torque.value >= tau && u.torque.value - tau < 1e-6 * tau);
     assert!(u.speed.value >= speed && u.speed.value - speed < 1e-6 * speed);
-    // motions.md: 0.098 N m at degree 11.
+    // docs/results.md: 0.098 N m at degree 11 (the exact law, paper_2dof).
     assert!((u.torque.value - 0.098).abs() < 0.001);
     let b = usage.binding(&case.limits).unwrap();
     assert_eq!((b.motor, b.kind), (1, LimitKind::Torque));

@@ -10,9 +10,9 @@
 //! with none of flatarm's features (no `std`, no nalgebra).
 //!
 //! The crate is built by the same cargo into `<target>/tmp/nostd`, so that it neither competes for
-//! the main build directory's lock nor leaves a `target/` in the source tree. A cold build takes
-//! about 25 s on two cores (syn, serde and yaml_serde for the proc macro); later runs are
-//! incremental.
+//! the main build directory's lock nor leaves a `target/` in the source tree. A cold build compiles
+//! syn, serde and yaml_serde for the proc macro (timings in docs/performance.md, "no_std"); later
+//! runs are incremental.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -353,8 +353,9 @@ fn four_dof_motor_three_torques_are_eq_34_and_eq_35() {
 
 #[test]
 fn vertical_two_dof_adds_the_gravity_of_link_1() {
-    // physics.md: with one motor, link 1 need not be balanced; in a vertical plane its static
-    // moment adds g S_1 cos(th_1) to eq. 27, with th_1 = y1 - q_2 and q_2 = -(I*_2 / k_2) y1''.
+    // docs/physics.md, "Balance (flatness)": with one motor, link 1 need not be balanced; in a
+    // vertical plane its static moment adds g S_1 cos(th_1) to eq. 27, with th_1 = y1 - q_2 and q_2
+    // = -(I*_2 / k_2) y1''.
     use robots::Paper2dofVertical as V;
     let (i1, i2) = paper_2dof_inertias();
     let k2 = 2.6e-3;

@@ -148,7 +148,7 @@ fn parametric_constants_equal_the_fixed_robots() {
     );
 }
 
-/// Sensitivity study (issue 5): torques planned with the nominal parameters, applied to an arm
+/// Sensitivity study: torques planned with the nominal parameters, applied to an arm
 /// whose spring or damper is 10 % off. Prints the residual the error leaves, per law; the figures
 /// are in docs/results.md.
 #[test]
@@ -206,7 +206,8 @@ fn ten_percent_error_in_k_or_c() {
     let (_, f_nom, f_k, _) = table[0];
     let (_, e_nom, e_k, e_c) = table[2];
     // The robust laws of the parametric robot (emitted for the file's robust_orders) trade the
-    // residual of a stiffness error for peak torque: order d^R (motions.md §2).
+    // residual of a stiffness error for peak torque: order d^R (docs/physics.md, "Robustness
+    // orders").
     let (r2, r3) = (table[3].2, table[4].2);
     assert!(
         r2 < e_k / 5.0 && r3 < r2 / 5.0,

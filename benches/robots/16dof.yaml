@@ -4,7 +4,7 @@
 # are robots/4dof.yaml's balanced tail (its links 3-4) unchanged, so the tail constants
 # (I*_15 = J_15 + J_16, I*_16 = J_16) and the natural frequency (1.417 Hz) are the 4-DOF's.
 #
-# Balance (docs/physics.md, "Two numbers per link"), with one passive joint at the end:
+# Balance (docs/physics.md, "Balance (flatness)"), with one passive joint at the end:
 # - link 16: centre of mass on joint 16 (com 0, no counterweight), so S_16 = 0;
 # - link 15: the counterweight keeps Table III's distance 0.01 m and has the mass that puts the
 #   centre of mass of links 15-16 on joint 15:

@@ -4,7 +4,7 @@
 # benches/robots/16dof.yaml; links 31-32 are robots/4dof.yaml's balanced tail (its links 3-4)
 # unchanged, so the tail constants and the natural frequency (1.417 Hz) are the 4-DOF's.
 #
-# Balance (docs/physics.md, "Two numbers per link"), with one passive joint at the end:
+# Balance (docs/physics.md, "Balance (flatness)"), with one passive joint at the end:
 # - link 32: centre of mass on joint 32 (com 0, no counterweight), so S_32 = 0;
 # - link 31: the counterweight keeps Table III's distance 0.01 m and has the mass that puts the
 #   centre of mass of links 31-32 on joint 31:

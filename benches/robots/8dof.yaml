@@ -4,7 +4,7 @@
 # robots/4dof.yaml's balanced tail (its links 3-4) unchanged, so the tail constants
 # (I*_7 = J_7 + J_8, I*_8 = J_8) and the natural frequency (1.417 Hz) are the 4-DOF's.
 #
-# Balance (docs/physics.md, "Two numbers per link"), with one passive joint at the end:
+# Balance (docs/physics.md, "Balance (flatness)"), with one passive joint at the end:
 # - link 8: centre of mass on joint 8 (com 0, no counterweight), so S_8 = 0;
 # - link 7: the counterweight keeps Table III's distance 0.01 m and has the mass that puts the
 #   centre of mass of links 7-8 on joint 7:

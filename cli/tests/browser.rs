@@ -1,4 +1,4 @@
-//! The datasheets in a real browser (issue 9): headless Chromium lays out each one, and every
+//! The datasheets in a real browser: headless Chromium lays out each one, and every
 //! figure and every equation must be drawn where it stands, the equations as formulas (MathML
 //! laid out: fractions stacked, subscripts below their base), with nothing on the console.
 //!

@@ -1,4 +1,4 @@
-//! Reports (issue 4): the files are produced, the plots contain the data they claim, the HTML has
+//! Reports: the files are produced, the plots contain the data they claim, the HTML has
 //! every section and embeds every plot, and the datasheet's numbers are the simulation's.
 
 use flatarm::job::{self, Job};
@@ -249,7 +249,8 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     let planned = j.motion(&nominal).unwrap();
     let o = job::run_input(&truth, &planned, planned.end_time(), &j).unwrap();
     let residual = o.metrics.passive[0].max_deviation.to_degrees();
-    // A 10 % stiffer spring leaves the exact law a residual of degrees (motions.md §2: 13 deg).
+    // A 10 % stiffer spring leaves the exact law a residual of degrees (docs/results.md,
+    // "Sensitivity": 12.9 deg).
     assert!(residual > 1.0, "{residual}");
     let cell = format!("<td class=\"num\">{}</td>", fmt_sig(residual, 4));
     assert!(table.contains(&cell), "{cell} in {table}");

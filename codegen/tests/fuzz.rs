@@ -1,5 +1,5 @@
-//! Bad input never hurts (issue 6): a property-test fuzz harness over the YAML front end and the
-//! whole generator.
+//! Bad input never hurts (docs/robustness.md): a property-test fuzz harness over the YAML front end
+//! and the whole generator.
 //!
 //! `cargo fuzz` needs a nightly toolchain, so this is a proptest harness instead. Every input goes
 //! through `from_yaml` (parse, validate, balance check, derive) and, when accepted, `generate`

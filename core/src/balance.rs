@@ -4,7 +4,7 @@
 //!
 //! Flatness needs the centre of mass of links `k..n` on joint `k`'s axis for every link of the
 //! tail (the last motor's link and the links carried by passive joints), except link 1, whose
-//! static moment never enters the mass matrix (physics.md, "Two refinements").
+//! static moment never enters the mass matrix (docs/physics.md, "Balance (flatness)").
 
 use core::fmt;
 

@@ -49,11 +49,12 @@ pub enum Law {
     /// The paper's series in the damping, kept to total order `M` in the `c_j`, on `y1 = th_n`.
     Order(usize),
     /// Exact for any damping: the damped flat output `W`, `TH_n = prod_j (k_j + c_j s) W`
-    /// (motions.md §1); every torque and angle is a polynomial in `W`'s derivatives.
+    /// (docs/physics.md, "The damped flat output"); every torque and angle is a polynomial in `W`'s
+    /// derivatives.
     Exact,
     /// Robust of order `R >= 2` to errors in the tail's parameters: `W = (D(s)/D(0))^(R-1) V`,
-    /// with `D` the mode polynomial of `mode` (motions.md §2), so the residual after a relative
-    /// error `d` in a stiffness is of order `d^R`.
+    /// with `D` the mode polynomial of `mode` (docs/physics.md, "Robustness orders"), so the
+    /// residual after a relative error `d` in a stiffness is of order `d^R`.
     Robust {
         /// `R`.
         order: usize,
@@ -213,7 +214,8 @@ mod tests {
 
     #[test]
     fn degrees_follow_the_derivative_counts() {
-        // motions.md: exact 4p + 5; robust 4pR + 5; the paper: 9 and 11 for p = 1.
+        // docs/physics.md, "The damped flat output" and "Robustness orders": exact 4p + 5; robust
+        // 4pR + 5; the paper: 9 and 11 for p = 1.
         assert_eq!(Law::Frictionless.min_degree(1), 9);
         assert_eq!(Law::FirstOrder.min_degree(1), 11);
         assert_eq!(Law::Order(3).min_degree(1), 15);

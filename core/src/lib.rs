@@ -5,7 +5,8 @@
 //!
 //! - [`spec`]: the robot description types ([`Link`], [`PassiveJoint`], [`MotorLimit`], [`Spec`]);
 //! - [`rules`]: what values a physical arm can have, and the one error type, [`ParamError`];
-//! - [`mass`]: the mass properties `D_k`, `S_k`, `J_k` (physics.md, "Two numbers per link");
+//! - [`mass`]: the mass properties `D_k`, `S_k`, `J_k` (docs/physics.md, "The equations flatarm
+//!   derives");
 //! - [`balance`]: the flatness (balance) check and the counterweight that would fix a link;
 //! - [`law`]: the torque laws by name, their derivative counts and least degrees;
 //! - with the `alloc` feature, [`tail`]: every law's derivation, written once over an

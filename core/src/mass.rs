@@ -1,5 +1,5 @@
 //! The two numbers per link that decide flatness, and the inertias the tail laws use
-//! (physics.md, "Two numbers per link"). The one copy of these formulas in flatarm.
+//! (docs/physics.md, "The equations flatarm derives"). The one copy of these formulas in flatarm.
 
 use crate::rules::{Derived, ParamError};
 use crate::spec::Link;

@@ -25,11 +25,12 @@
 //! th_(k-1) = (k_k + c_k s) th_k + t_k,   t_(k-1) = (k_k + c_k s) t_k + J_(k-1) s^2 th_(k-1),
 //! ```
 //!
-//! so `T_m0 = t_m0 W` and `TH_m0 = th_m0 W` need no division by a polynomial (motions.md §1). The
-//! planned signal is scaled to `y1`'s units, `z = P(0) W`, so that it starts and ends where `y1`
-//! does; in `z` each factor reads `1 + (c_j / k_j) s`. The mode polynomials are `D_T = t_m0 / s^2`
-//! (torque mode) and `D_P = th_m0` (position mode), and the robust law of order `R` plans `V`
-//! with `W = (D / D(0))^(R-1) V` (motions.md §2), `z = P(0) V`.
+//! so `T_m0 = t_m0 W` and `TH_m0 = th_m0 W` need no division by a polynomial (docs/physics.md, "The
+//! damped flat output"). The planned signal is scaled to `y1`'s units, `z = P(0) W`, so that it
+//! starts and ends where `y1` does; in `z` each factor reads `1 + (c_j / k_j) s`. The mode
+//! polynomials are `D_T = t_m0 / s^2` (torque mode) and `D_P = th_m0` (position mode), and the
+//! robust law of order `R` plans `V` with `W = (D / D(0))^(R-1) V` (docs/physics.md, "Robustness
+//! orders"), `z = P(0) V`.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -155,7 +156,8 @@ fn damped_chain<A: Algebra>(a: &mut A, sym: &TailSymbols<A::E>) -> Damped<A::E> 
     Damped { th, t_m0: t, g }
 }
 
-/// The mode polynomial of the tail in `mode` (motions.md §2), up to a constant factor:
+/// The mode polynomial of the tail in `mode` (docs/physics.md, "Actuation modes"), up to a
+/// constant factor:
 /// `D_T = T_m0 / (s^2 W)` or `D_P = TH_m0 / W`, divided by `prod_j k_j`. For `p = 1`,
 /// `D_T ~ J_m0 J_n s^2 + (J_m0 + J_n)(k + c s)` and `D_P ~ J_n s^2 + c s + k`; its roots are the
 /// tail's free modes in that mode.
@@ -189,7 +191,7 @@ fn mode_at_zero<A: Algebra>(a: &mut A, sym: &TailSymbols<A::E>, mode: Mode) -> A
 
 /// The robust law's pre-filter `(D(s) / D(0))^(r-1)` in `mode` (1 for `r <= 1`): the robust law
 /// of order `r` is the exact law applied to `w = (D(s) / D(0))^(r-1) z`, where `z` is the
-/// planned signal (motions.md §2).
+/// planned signal (docs/physics.md, "Robustness orders").
 pub fn robust_prefilter<A: Algebra>(
     a: &mut A,
     sym: &TailSymbols<A::E>,
@@ -261,7 +263,8 @@ mod tests {
         assert!(rel(f.angles[0][2], j2 / k) < 1e-15);
     }
 
-    /// motions.md §1 for p = 1: th_n = k W + c W', th_m0 = k W + c W' + J_n W'', in z = k W.
+    /// docs/physics.md, "The damped flat output", for p = 1: th_n = k W + c W', th_m0 = k W + c W'
+    /// + J_n W'', in z = k W.
     #[test]
     fn exact_law_for_one_passive_joint() {
         let s = p1(1.87e-5);

@@ -6,8 +6,9 @@
 //!
 //! The laws (see [`Law`]): the paper's frictionless and first-order laws and its damping series
 //! of any order on `y1 = th_n`; the exact law on the damped flat output `W`, polynomial for any
-//! damping (motions.md §1); and the laws robust of order `R` to errors in the tail's parameters,
-//! in torque or position mode (motions.md §2). Each plans one signal `z` with a rest-to-rest
+//! damping (docs/physics.md, "The damped flat output"); and the laws robust of order `R` to
+//! errors in the tail's parameters, in torque or position mode (docs/physics.md, "Robustness
+//! orders"). Each plans one signal `z` with a rest-to-rest
 //! polynomial of degree at least [`Law::min_degree`], which starts and ends where `y1` does.
 
 mod modes;

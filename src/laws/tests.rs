@@ -94,7 +94,7 @@ fn natural_frequency_matches_eq_19_and_1_4_hz() {
 }
 
 /// The damped modes of one passive joint in closed form: `D_T = J1 J2 s^2 + (J1 + J2)(k + c s)`
-/// and `D_P = J2 s^2 + c s + k` (motions.md §2).
+/// and `D_P = J2 s^2 + c s + k` (docs/physics.md, "Actuation modes").
 #[test]
 fn damped_modes_of_one_passive_joint() {
     let links = two_dof_links();
@@ -190,8 +190,8 @@ fn p1_polynomials_match_eqs_5_and_14() {
     }
 }
 
-/// The tail chain of physics.md evaluated at one real `s` with the damping scaled by `eps`,
-/// division by division: `(torque, theta) / Y1`.
+/// The tail chain of docs/physics.md ("The tail and the torque laws") evaluated at one real `s`
+/// with the damping scaled by `eps`, division by division: `(torque, theta) / Y1`.
 fn chain_at(j: &[f64], k: &[f64], c: &[f64], s: f64, eps: f64) -> (f64, Vec<f64>) {
     let p = k.len();
     let mut th = vec![0.0; p + 1];
@@ -621,7 +621,8 @@ fn robust_laws_cut_the_residual_of_a_stiffness_error() {
         }
         worst.push(w);
     }
-    // motions.md §2 at the minimum degrees: about 13, 1.4 and 0.15 deg.
+    // At the minimum degrees about 13, 1.4 and 0.15 deg (docs/physics.md, "Robustness orders": of
+    // order d^R; docs/results.md, "Sensitivity", has the figures at two degrees more).
     assert!(worst[0] > 10.0, "{worst:?}");
     assert!(worst[1] < 1.6, "{worst:?}");
     assert!(worst[2] < 0.2, "{worst:?}");

@@ -12,7 +12,7 @@
 //! normalised time; pass-through joins them smoothly up to derivative `2r`, stop-and-go stops at
 //! each via point.
 //!
-//! A [`Plan`] holds the flat outputs of an arm with `p` passive joints (see `physics.md`,
+//! A [`Plan`] holds the flat outputs of an arm with `p` passive joints (see docs/physics.md,
 //! "Flat outputs"): `y1 = th_n = q_1 + ... + q_n` and `y_i = q_{i-1}` for `i = 2 ..= n-p`.
 
 mod curve;

@@ -3,10 +3,10 @@
 //!
 //! With the motors locked, the passive joint `j` carries links `j ..= n`. For the last joint of a
 //! one-spring tail (the paper's arms) that is link `n` alone, and the decay is one damped mode,
-//! `J_n qdd + c qd + k q = 0` (motions.md's `D_P`): `w_n^2 = k / J_n`, `2 zeta w_n = c / J_n`. With
-//! several passive joints the free decay mixes their modes; flatarm then supports joint `j` with
-//! every other passive joint clamped, so that links `j ..= n` turn as one body about joint `j`
-//! with inertia `J_j + ... + J_n` (the tail is balanced, so no cross terms).
+//! `J_n qdd + c qd + k q = 0` (`D_P` of docs/physics.md, "Actuation modes"): `w_n^2 = k / J_n`, `2
+//! zeta w_n = c / J_n`. With several passive joints the free decay mixes their modes; flatarm then
+//! supports joint `j` with every other passive joint clamped, so that links `j ..= n` turn as one
+//! body about joint `j` with inertia `J_j + ... + J_n` (the tail is balanced, so no cross terms).
 //!
 //! The decay `q(t) = e^(-sigma t) (a cos w_d t + b sin w_d t) + offset + drift t` is fitted by
 //! Levenberg-Marquardt (`fit`); then `w_n^2 = w_d^2 + sigma^2`, `k = J w_n^2`, `c = 2 sigma J`,

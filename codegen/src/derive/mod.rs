@@ -1,8 +1,8 @@
 //! The derivation: from a checked robot to expressions for its mass matrix, Coriolis and gravity
 //! vectors, kinematics, the balanced tail's torque laws and the motor-torque recursion.
 //!
-//! It follows physics.md: in absolute angles `th_k = q_1 + ... + q_k`, row k of the equations of
-//! motion is `sum_j h_kj cos(th_k - th_j) thdd_j + sum_j h_kj sin(th_k - th_j) thd_j^2 + g S_k
+//! It follows docs/physics.md: in absolute angles `th_k = q_1 + ... + q_k`, row k of the equations
+//! of motion is `sum_j h_kj cos(th_k - th_j) thdd_j + sum_j h_kj sin(th_k - th_j) thd_j^2 + g S_k
 //! cos(th_k) = tau_k - tau_{k+1}`, with `h_kk = J_k` and `h_ij = a_i S_j` (i < j). In relative
 //! angles `M = T^T H T`, so `M_ij = sum_{k >= i, l >= j} H_kl`, and the joint torques come from the
 //! tip inward, `tau_k = tau_{k+1} + row_k` (the paper's Newton-Euler recursion, eqs. 6 and 15).

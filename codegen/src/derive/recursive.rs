@@ -2,12 +2,11 @@
 //! the proximal rows of the motor-torque recursion as unrolled recursions over the links, for arms
 //! whose closed form would have more coupled pairs than coupled links.
 //!
-//! They compute exactly physics.md's model (the lumped `J_k`, `a_k`, model `S_k`, the balanced
+//! They compute exactly docs/physics.md's model (the lumped `J_k`, `a_k`, model `S_k`, the balanced
 //! tail's static moments exactly 0). With `e_k = (cos th_k, sin th_k)`, `e_k' = (-sin th_k, cos
-//! th_k)` and `u_j = thdd_j e_j' - thd_j^2 e_j` (the acceleration of `e_j`),
-//! `e_k'·u_j = cos(th_k - th_j) thdd_j + sin(th_k - th_j) thd_j^2`, so row k,
-//! `sum_j h_kj (cos(th_k - th_j) thdd_j + sin(th_k - th_j) thd_j^2)` with `h_kk = J_k` and
-//! `h_kj = a_j S_k` (j < k), `a_k S_j` (j > k), is
+//! th_k)` and `u_j = thdd_j e_j' - thd_j^2 e_j` (the acceleration of `e_j`), `e_k'·u_j = cos(th_k -
+//! th_j) thdd_j + sin(th_k - th_j) thd_j^2`, so row k, `sum_j h_kj (cos(th_k - th_j) thdd_j +
+//! sin(th_k - th_j) thd_j^2)` with `h_kk = J_k` and `h_kj = a_j S_k` (j < k), `a_k S_j` (j > k), is
 //!
 //! ```text
 //! row_k = J_k thdd_k + S_k e_k'·p_k'' + a_k e_k'·f_(k+1)
@@ -136,9 +135,9 @@ pub(crate) fn rows(
 
 /// What the recursion's `let` names mean, for the doc comments.
 const ROW_DOC: &str = "`row_k = J_k thdd_k + S_k e_k'·p_k'' + a_k e_k'·f_(k+1) + g S_k cos th_k`, \
-     which is row k of physics.md's equations, `sum_j h_kj (cos(th_k - th_j) thdd_j + sin(th_k - \
-     th_j) thd_j^2) + g S_k cos th_k` with `h_kj = a_j S_k` (j < k) and `a_k S_j` (j > k): \
-     `e_k = (cos th_k, sin th_k)` (`c5`, `s5`), `e_k' = (-sin th_k, cos th_k)`, \
+     which is row k of docs/physics.md's equations, `sum_j h_kj (cos(th_k - th_j) thdd_j + \
+     sin(th_k - th_j) thd_j^2) + g S_k cos th_k` with `h_kj = a_j S_k` (j < k) and `a_k S_j` \
+     (j > k): `e_k = (cos th_k, sin th_k)` (`c5`, `s5`), `e_k' = (-sin th_k, cos th_k)`, \
      `u_k = thdd_k e_k' - thd_k^2 e_k` (`ux5`, `uy5`), the joint accelerations \
      `p_(k+1)'' = p_k'' + a_k u_k` from the base out (`ax5`, `ay5`) and \
      `f_k = f_(k+1) + S_k u_k` from the tip in (`fx5`, `fy5`; zero over the balanced tail)";
@@ -174,9 +173,9 @@ pub(crate) fn coriolis(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints)
 /// Up to this many links the mass matrix's entries are straight-line expressions; beyond, one
 /// loop (`::flatarm::math::symmetric_fill`, or `symmetric_fill_into` the caller's matrix in
 /// `mass_matrix_into`, which `FlatRobot::mass_matrix` calls on its slice) writes them from the
-/// O(n) parts that `mass_matrix_parts` computes: n^2 straight-line
-/// entries cost the optimiser seconds at n = 64 (a 64-link crate's release rebuild took 5 s, 1 s
-/// with the loop), while up to n = 16 they are faster than the loop (60 against 108 ns at n = 8).
+/// O(n) parts that `mass_matrix_parts` computes: n^2 straight-line entries cost the optimiser
+/// seconds in a long arm's release rebuild, while for short arms they run faster than the loop
+/// (docs/performance.md, "Build time: a user's crate after a YAML edit").
 pub(crate) const STRAIGHT_LINE_ENTRIES: usize = 16;
 
 /// `M(q)` through the composite inertias of the distal links.
