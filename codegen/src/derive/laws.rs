@@ -53,7 +53,8 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
     let stiffnesses: Vec<String> = joints.iter().map(|j| format!("k_{j}")).collect();
     let damped = format!(
         "`[z, z', ..., z^({d})]`: the planned flat output `z = {} W`, where `W` is the damped flat \
-         output, `TH_{n} = {} W` (motions.md §1); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does",
+         output, `TH_{n} = {} W` (docs/physics.md, \"The damped flat output\"); `z` starts and \
+         ends at rest where `y1 = q_1 + ... + q_n` does",
         stiffnesses.join(" "),
         factors.join(" ")
     );
@@ -82,7 +83,9 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
         Law::Exact => LawText {
             arg: "z",
             arg_doc: damped,
-            source: "the exact law: no truncation, for any damping (motions.md §1)".into(),
+            source: "the exact law: no truncation, for any damping (docs/physics.md, \"The damped \
+                     flat output\")"
+                .into(),
         },
         Law::Robust { order, mode } => LawText {
             arg: "z",
@@ -94,7 +97,7 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
             ),
             source: format!(
                 "the law robust of order {order} in {mode} mode: zeros of multiplicity {order} at the \
-                 roots of the mode polynomial `D_{}` (motions.md §2)",
+                 roots of the mode polynomial `D_{}` (docs/physics.md, \"Robustness orders\")",
                 if matches!(mode, flatarm_core::Mode::Torque) {
                     "T"
                 } else {

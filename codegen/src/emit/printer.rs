@@ -40,14 +40,31 @@ pub fn float_lit(x: f64) -> TokenStream {
     }
 }
 
-/// `#[doc = ...]` attributes, one per line, so that they print as `///` comments.
+/// The longest doc line the generator writes, in characters, without its `/// ` and indentation:
+/// emitted items sit at most one level (4 spaces) deep, so their doc lines stay within 100.
+pub(crate) const DOC_WIDTH: usize = 92;
+
+/// `#[doc = ...]` attributes, one per line, so that they print as `///` comments. Prose lines
+/// longer than [`DOC_WIDTH`] are wrapped ([`wrap_doc_line`]); indented lines, tables, headings
+/// and fenced code are kept as they are.
 pub(crate) fn doc_attrs(doc: &str) -> TokenStream {
     // A bare carriage return (or any other control character) is not allowed in a doc comment.
     let doc: String = doc
         .chars()
         .map(|c| if c.is_control() && c != '\n' { ' ' } else { c })
         .collect();
-    let lines = doc.lines().map(|l| {
+    let mut wrapped = Vec::new();
+    let mut fenced = false;
+    for l in doc.lines() {
+        let fence = l.trim_start().starts_with("```") || l.trim_start().starts_with("~~~");
+        if fenced || fence || l.starts_with(char::is_whitespace) || l.starts_with(['|', '#']) {
+            wrapped.push(l.to_string());
+        } else {
+            wrapped.extend(wrap_doc_line(l, DOC_WIDTH));
+        }
+        fenced ^= fence;
+    }
+    let lines = wrapped.into_iter().map(|l| {
         if l.is_empty() {
             String::new()
         } else {
@@ -55,6 +72,55 @@ pub(crate) fn doc_attrs(doc: &str) -> TokenStream {
         }
     });
     quote!(#(#[doc = #lines])*)
+}
+
+/// One line of Markdown prose broken at single spaces into lines of at most `width` characters
+/// (a word longer than that stays whole). A break never puts at the start of a line a word that
+/// Markdown would read as the start of a block (a list item, heading, quote, table row, fence or
+/// HTML block), so the text renders as it did on one line. A list item's continuation lines are
+/// indented by two spaces.
+pub(crate) fn wrap_doc_line(line: &str, width: usize) -> Vec<String> {
+    let indent = if ["- ", "* ", "+ "].iter().any(|m| line.starts_with(m)) {
+        "  "
+    } else {
+        ""
+    };
+    let chars: Vec<char> = line.chars().collect();
+    // Break candidates: a single space between two non-spaces, before a word that may start a line.
+    let breaks: Vec<usize> = (1..chars.len().saturating_sub(1))
+        .filter(|&i| chars[i] == ' ' && chars[i - 1] != ' ' && chars[i + 1] != ' ')
+        .filter(|&i| may_start_line(&chars[i + 1..]))
+        .collect();
+    let text = |from: usize, to: usize| chars[from..to].iter().collect::<String>();
+    let mut out = Vec::new();
+    let (mut start, mut prefix) = (0, "");
+    loop {
+        let room = width.saturating_sub(prefix.len());
+        if chars.len() - start <= room {
+            break;
+        }
+        let mut after = breaks.iter().copied().filter(|&b| b > start);
+        let fits = after.clone().take_while(|&b| b - start <= room).last();
+        let Some(b) = fits.or_else(|| after.next()) else {
+            break;
+        };
+        out.push(format!("{prefix}{}", text(start, b)));
+        (start, prefix) = (b + 1, indent);
+    }
+    out.push(format!("{prefix}{}", text(start, chars.len())));
+    out
+}
+
+/// Whether a line may start with `rest` without Markdown reading a new block there.
+fn may_start_line(rest: &[char]) -> bool {
+    let word: Vec<char> = rest.iter().copied().take_while(|&c| c != ' ').collect();
+    let block = word.first().is_some_and(|c| "-+*#>|=<".contains(*c))
+        || word.starts_with(&['`'; 3])
+        || word.starts_with(&['~'; 3]);
+    let ordered = word.len() > 1
+        && word[..word.len() - 1].iter().all(char::is_ascii_digit)
+        && matches!(word.last(), Some('.' | ')'));
+    !(block || ordered)
 }
 
 /// An unsuffixed integer literal (`4`, not `4usize`).
@@ -624,7 +690,7 @@ pub(crate) fn ty(shape: Shape) -> TokenStream {
 
 #[cfg(test)]
 mod tests {
-    use super::float_lit;
+    use super::{doc_attrs, float_lit, may_start_line, wrap_doc_line};
 
     #[test]
     fn float_literals_round_trip_exactly() {
@@ -658,5 +724,34 @@ mod tests {
                 "{x} printed as {text}"
             );
         }
+    }
+
+    #[test]
+    fn long_doc_lines_wrap_without_starting_markdown_blocks() {
+        let line = "Torque motor 3 passes to the balanced tail under the law robust of order 2: \
+                    `y1 = q_1 + ... + q_n`, `TH_4 = (k_4 + c_4 s) W` - and 1. then # - > | = \
+                    <b> ```x``` 19) a word longer than the width: "
+            .to_string()
+            + &"x".repeat(120)
+            + " end";
+        for width in [40, 60, 92] {
+            let lines = wrap_doc_line(&line, width);
+            assert_eq!(lines.join(" "), line, "width {width}");
+            for (i, l) in lines.iter().enumerate() {
+                assert!(l.chars().count() <= width || !l.contains(' '), "{l:?}");
+                if i > 0 {
+                    let first = l.split(' ').next().unwrap();
+                    assert!(may_start_line(&l.chars().collect::<Vec<_>>()), "{l:?}");
+                    assert!(!first.is_empty(), "{l:?}");
+                }
+            }
+        }
+        // A list item's continuation is indented; short lines, tables and code stay as they are.
+        let item = wrap_doc_line(&format!("- {}", "word ".repeat(30).trim_end()), 40);
+        assert!(item.len() > 1 && item[1..].iter().all(|l| l.starts_with("  w")));
+        assert_eq!(wrap_doc_line("short", 92), ["short"]);
+        let kept = format!("| {} |\n    {}", "cell ".repeat(30), "code ".repeat(30));
+        let printed = doc_attrs(&format!("```\n{}\n```\n{kept}", "fenced ".repeat(30)));
+        assert_eq!(printed.to_string().matches("doc =").count(), 5);
     }
 }
