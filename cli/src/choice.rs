@@ -33,67 +33,95 @@ pub fn requirement_text(r: &Requirement) -> String {
     )
 }
 
-/// The decision table: one row per candidate law.
+/// Each candidate's row: its law, then its degree, the shortest times the limits, the
+/// deflection range and the robustness allow, its `t_f`, peak torque, peak deflection, and the
+/// worst residual of the nonlinear confirmation with where in the box it is.
+pub fn rows(r: &Requirement, candidates: &[Candidate]) -> Vec<(String, Vec<String>)> {
+    candidates
+        .iter()
+        .map(|c| {
+            let tf = c.tf.map_or("none".to_string(), |t| format!("{t:.4} s"));
+            let peak = c.usage.as_ref().map_or("-".to_string(), |u| {
+                let p = u.motors.iter().map(|m| m.torque.value).fold(0.0, f64::max);
+                format!("{} N m", sig(p))
+            });
+            let deflection = c
+                .peak_deflection
+                .iter()
+                .copied()
+                .reduce(f64::max)
+                .map_or("-".to_string(), |d| format!("{} deg", sig(d.to_degrees())));
+            let worst = c.confirmed.map_or("-".to_string(), |w| {
+                format!(
+                    "{}, at {}",
+                    residual_text(r, w.residual),
+                    box_point(w.at, r)
+                )
+            });
+            let cells = vec![
+                c.degree.to_string(),
+                c.limits.to_string(),
+                c.deflection.to_string(),
+                c.robustness.to_string(),
+                tf,
+                peak,
+                deflection,
+                worst,
+            ];
+            (c.law.to_string(), cells)
+        })
+        .collect()
+}
+
+/// The decision table as text: one row per candidate law.
 pub fn table(r: &Requirement, candidates: &[Candidate]) -> String {
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{:<28} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  worst residual (nonlinear), where",
-        "law",
-        "degree",
-        "limits allow",
-        "deflection allows",
-        "robustness allows",
-        "t_f",
-        "peak torque",
-        "deflection"
-    );
-    for c in candidates {
-        let tf = c.tf.map_or("none".to_string(), |t| format!("{t:.4} s"));
-        let peak = c.usage.as_ref().map_or("-".to_string(), |u| {
-            let p = u.motors.iter().map(|m| m.torque.value).fold(0.0, f64::max);
-            format!("{} N m", sig(p))
-        });
-        let deflection = c
-            .peak_deflection
-            .iter()
-            .copied()
-            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))))
-            .map_or("-".to_string(), |d| format!("{} deg", sig(d.to_degrees())));
-        let worst = c.confirmed.map_or("-".to_string(), |w| {
-            format!(
-                "{}, at {}",
-                residual_text(r, w.residual),
-                box_point(w.at, r)
-            )
-        });
+    let line = |s: &mut String, law: &str, c: &[&str]| {
         let _ = writeln!(
             s,
-            "{:<28} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  {worst}",
-            c.law.to_string(),
-            c.degree,
-            c.limits.to_string(),
-            c.deflection.to_string(),
-            c.robustness.to_string(),
-            tf,
-            peak,
-            deflection
+            "{law:<28} {:>6} {:>20} {:>20} {:>20} {:>10} {:>12} {:>12}  {}",
+            c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]
         );
+    };
+    line(
+        &mut s,
+        "law",
+        &[
+            "degree",
+            "limits allow",
+            "deflection allows",
+            "robustness allows",
+            "t_f",
+            "peak torque",
+            "deflection",
+            "worst residual (nonlinear), where",
+        ],
+    );
+    for (law, cells) in rows(r, candidates) {
+        let c: Vec<&str> = cells.iter().map(String::as_str).collect();
+        line(&mut s, &law, &c);
     }
     s
 }
 
+/// The choice in a sentence.
+pub fn verdict(choice: &Choice) -> String {
+    let best = choice.best();
+    format!(
+        "chosen: the {} law at degree {}, t_f = {:.4} s (the shortest of the candidates)",
+        best.law,
+        best.degree,
+        best.tf.unwrap_or(f64::NAN)
+    )
+}
+
 /// The whole decision: the requirement, the table, and the choice.
 pub fn decision(choice: &Choice) -> String {
-    let best = choice.best();
-    let tf = best.tf.unwrap_or(f64::NAN);
     format!(
-        "the fastest motion that {}:\n{}chosen: the {} law at degree {}, t_f = {tf:.4} s (the \
-         shortest of the candidates)\n",
+        "the fastest motion that {}:\n{}{}\n",
         requirement_text(&choice.requirement),
         table(&choice.requirement, &choice.candidates),
-        best.law,
-        best.degree
+        verdict(choice)
     )
 }
 

@@ -48,6 +48,9 @@ pub struct Datasheet {
     pub motion: String,
     /// The residual vibration of each torque law.
     pub vibration: Vec<VibrationRow>,
+    /// The fastest motion that settles under the robot file's uncertainty, within its limits
+    /// (`None`: the file gives no `settle` tolerance).
+    pub recommended: Option<Recommended>,
     /// Warnings about the simulated runs (an open-loop error that is amplified integration
     /// error), shown under the vibration table.
     pub warnings: Vec<String>,
@@ -58,6 +61,19 @@ pub struct Datasheet {
     pub sensitivity_note: String,
     /// The plots, in order.
     pub plots: Vec<Figure>,
+}
+
+/// The choice of `--time best` as the datasheet shows it: the requirement, one row per
+/// candidate law, and the choice (or why there is none).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Recommended {
+    /// The requirement in a sentence.
+    pub requirement: String,
+    /// Per candidate law: its name, then the shortest times the limits, the deflection range
+    /// and the robustness allow, its `t_f`, peak torque, peak deflection and worst residual.
+    pub rows: Vec<(String, Vec<String>)>,
+    /// The choice, or why no law meets the requirement.
+    pub verdict: String,
 }
 
 /// The parameters of one link.
@@ -171,6 +187,10 @@ pub struct SensitivityRow {
 pub struct VibrationRow {
     /// The torque law, e.g. `"11th-degree polynomial, c2 compensated"`.
     pub law: String,
+    /// Its motion time (s): the report's, or the law's own shortest within the arm's limits.
+    pub tf_s: f64,
+    /// Whether the law runs slower than the report's motion, to fit the arm's limits.
+    pub slowed: bool,
     /// The peak-to-peak rotation of the passive joint after the motion (deg).
     pub passive_pp_deg: f64,
     /// The largest rotation of the passive joint after the motion (deg).

@@ -32,6 +32,7 @@ pub(super) struct Page<'a> {
     modes: Vec<ModeView<'a>>,
     equations: Vec<EquationView<'a>>,
     vibration: Vec<(&'a str, Vec<String>)>,
+    recommended: Option<&'a super::Recommended>,
     sensitivity: Vec<(&'a str, Vec<String>)>,
     figures: Vec<FigureView<'a>>,
 }
@@ -137,6 +138,8 @@ impl<'a> Page<'a> {
                 .iter()
                 .map(|v| {
                     let cells = [
+                        num(v.tf_s),
+                        if v.slowed { "yes, slowed" } else { "yes" }.to_string(),
                         num(v.passive_pp_deg),
                         num(v.passive_max_deg),
                         opt(v.frequency_hz),
@@ -149,6 +152,7 @@ impl<'a> Page<'a> {
                     (v.law.as_str(), cells.to_vec())
                 })
                 .collect(),
+            recommended: s.recommended.as_ref(),
             sensitivity: s
                 .sensitivity
                 .iter()

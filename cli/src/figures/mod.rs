@@ -375,6 +375,7 @@ pub fn report_with(
     let plots = figures.into_iter().map(|(_, f)| f).collect();
     let amplified = amplified(robot, motion, &runs);
     let mut sheet = sheet::sheet(robot, model, motion, &runs, sensitivity.as_ref(), plots);
+    sheet.recommended = recommended(robot, model, motion);
     sheet.warnings = amplified
         .iter()
         .map(|(label, a)| format!("{label}: {a}."))
@@ -412,6 +413,44 @@ fn amplified(
             verdict.ok().flatten().map(|a| (s.label(), a))
         })
         .collect()
+}
+
+/// The fastest motion that settles within the robot file's `settle` tolerance under its
+/// `uncertainty`, within its limits and ranges, in torque mode (`None` without a tolerance).
+fn recommended(
+    robot: &(dyn FlatRobot + Sync),
+    model: &Model,
+    motion: &MotionSpec,
+) -> Option<crate::datasheet::Recommended> {
+    let r = &model.robot;
+    let requirement = flatarm::best::Requirement {
+        limits: r.motor_limits.clone(),
+        max_deflection: r.max_deflection.clone(),
+        uncertainty: r.uncertainty.clone(),
+        settle: r.settle?,
+        mode: Mode::Torque,
+    };
+    let job = motion.job(Law::Exact);
+    let progress = flatarm::sweep::no_progress;
+    Some(
+        match flatarm::best::choose(robot, &job, &requirement, &progress) {
+            Ok(choice) => crate::datasheet::Recommended {
+                requirement: crate::choice::requirement_text(&requirement),
+                rows: crate::choice::rows(&requirement, &choice.candidates),
+                verdict: crate::choice::verdict(&choice),
+            },
+            Err(e) => crate::datasheet::Recommended {
+                requirement: crate::choice::requirement_text(&requirement),
+                rows: match &e {
+                    flatarm::best::BestError::CannotMeet { candidates, .. } => {
+                        crate::choice::rows(&requirement, candidates)
+                    }
+                    _ => Vec::new(),
+                },
+                verdict: e.to_string(),
+            },
+        },
+    )
 }
 
 /// One warning line per amplified run of `reports`, for the command line.

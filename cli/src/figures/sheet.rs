@@ -88,6 +88,8 @@ pub(super) fn sheet(
             motion.from_deg, motion.to_deg, motion.time, motion.window
         ),
         vibration: runs.iter().map(vibration_row).collect(),
+        // `figures::report` adds it: the choice is computed once, with the runs.
+        recommended: None,
         // `figures::report` adds the amplification check's, which needs the runs again.
         warnings: Vec::new(),
         sensitivity: sensitivity.map(sensitivity_rows).unwrap_or_default(),
@@ -192,6 +194,8 @@ fn vibration_row((s, o): &Run) -> VibrationRow {
     let p0 = mt.passive.first();
     VibrationRow {
         law: s.label(),
+        tf_s: mt.tf,
+        slowed: s.slowed_to.is_some(),
         passive_pp_deg: p0.map_or(0.0, |p| p.peak_to_peak.to_degrees()),
         passive_max_deg: p0.map_or(0.0, |p| p.max_deviation.to_degrees()),
         frequency_hz: p0.and_then(|p| p.frequency_hz),
