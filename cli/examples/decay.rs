@@ -42,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let q = s.q[m + p - 1] + noise.to_radians() * 2.0 * uniform();
         writeln!(text, "{},{q:e}", s.t)?;
     }
-    std::fs::write(csv, text)?;
+    flatarm_cli::io::write_atomic(std::path::Path::new(csv), text.as_bytes())?;
     println!("wrote {csv}: {} samples", traj.samples.len());
     Ok(())
 }

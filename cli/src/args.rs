@@ -9,7 +9,7 @@ use flatarm::plan::ViaKind;
 use flatarm::rules::{Field, Item};
 use flatarm::{FlatRobot, MotorLimit, Spec};
 use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaList};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The actuation mode, as the command line spells it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
@@ -141,6 +141,14 @@ pub struct Planned {
 }
 
 impl MotionArgs {
+    /// The files a command with these arguments reads: the robot at `robot` (`ROBOT`) and the
+    /// motion file, if any.
+    pub fn inputs<'a>(&'a self, robot: &'a Path) -> Vec<(&'static str, &'a Path)> {
+        std::iter::once(("ROBOT", robot))
+            .chain(self.motion.as_deref().map(|m| ("--motion", m)))
+            .collect()
+    }
+
     /// The law the arguments ask for.
     pub fn law(&self) -> Result<Law> {
         match self.robust {

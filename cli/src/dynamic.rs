@@ -63,9 +63,18 @@ pub struct DynamicRobot {
 }
 
 impl DynamicRobot {
-    /// Loads, checks and derives the robot in `path` (`display` names it in messages).
+    /// Loads, checks and derives the robot in `path` (`display` names it in messages); the file
+    /// is read within [`crate::io::read_text`]'s bounds.
     pub fn load(path: &Path, display: &str) -> Result<Self, Error> {
-        Ok(Self::new(flatarm_codegen::load(path, display)?))
+        let text = crate::io::read_text(path).map_err(|e| {
+            Error::single(
+                display,
+                "",
+                e.line().map(|l| (l, 1)),
+                format!("cannot read the robot description: {}", e.reason()),
+            )
+        })?;
+        Ok(Self::new(flatarm_codegen::from_yaml(&text, display)?))
     }
 
     /// Wraps a derived model.

@@ -61,6 +61,13 @@ pub struct ViaList(pub Vec<ViaDeg>);
 /// Parses `ANGLES@TIME;ANGLES@TIME` (angles in degrees, comma-separated, every joint; times in
 /// s from the start), e.g. `90,0@0.5;120,0@0.8`.
 pub fn parse_via(s: &str) -> Result<ViaList, String> {
+    if s.split(';').all(|p| p.trim().is_empty()) {
+        return Err(format!(
+            "`{s}` has no via point: write ANGLES@TIME, angles in degrees for every joint \
+             (passive ones 0) and the time in s from the start, points separated by `;`, e.g. \
+             `90,0@0.5;120,0@0.8` (or leave out --via for a rest-to-rest motion)"
+        ));
+    }
     s.split(';')
         .filter(|p| !p.trim().is_empty())
         .enumerate()
@@ -160,7 +167,7 @@ pub fn parse_kind(s: &str) -> Result<ViaKind, String> {
 /// A message naming the file (and the field, where the parser gives one).
 pub fn read_motion_file(path: &Path) -> Result<MotionFile, String> {
     let name = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let text = crate::io::read_text(path).map_err(|e| e.to_string())?;
     let raw: MotionFileText = serde_yaml::from_str(&text).map_err(|e| {
         format!(
             "{name}: {e} (a motion file has `from`, `to`, `time` and optionally `kind` and \
@@ -207,6 +214,10 @@ mod tests {
             "{e}"
         );
         assert!(parse_via("90,0").unwrap_err().contains("no `@TIME`"));
+        for empty in ["", ";", " ; ;"] {
+            let e = parse_via(empty).unwrap_err();
+            assert!(e.contains("has no via point: write ANGLES@TIME"), "{e}");
+        }
     }
 
     #[test]

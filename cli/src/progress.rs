@@ -1,21 +1,83 @@
-//! Progress bars for long sweeps and long simulations: drawn on stderr once the work has run for
-//! a second, hidden when stderr is not a terminal (indicatif's rule), cleared at the end.
+//! Progress of long sweeps and long simulations on stderr. On a terminal, a bar, drawn once the
+//! work has run for a second and cleared at the end. Otherwise (a log, a pipe, CI) plain lines
+//! such as `simulate: 42 % (1.3 of 3.0 s simulated)`, at most one every [`LINE_EVERY`] and none
+//! in the first [`LINE_EVERY`] ([`Throttle`]), so that a short run prints nothing.
 
 use flatarm::simulate::TorqueInput;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::cell::Cell;
+use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// How long a sweep or a simulation runs before its bar appears.
 const DELAY: Duration = Duration::from_secs(1);
 
+/// The least time between two plain progress lines, and before the first.
+pub const LINE_EVERY: Duration = Duration::from_secs(5);
+
+/// When a plain progress line is due: at [`LINE_EVERY`] after the start, then at most one every
+/// [`LINE_EVERY`]. Shared between threads; the time is given, so that it can be tested.
+#[derive(Debug, Default)]
+pub struct Throttle {
+    /// When the last line was printed, ms after the start (0: none yet).
+    last_ms: AtomicU64,
+}
+
+impl Throttle {
+    /// No line printed yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Whether a line is due `elapsed` after the start; a `true` counts as printed (only one of
+    /// the threads that ask at the same moment gets it).
+    pub fn due(&self, elapsed: Duration) -> bool {
+        let now = u64::try_from(elapsed.as_millis()).unwrap_or(u64::MAX);
+        let every = LINE_EVERY.as_millis() as u64;
+        let last = self.last_ms.load(Ordering::Relaxed);
+        now >= last.saturating_add(every)
+            && self
+                .last_ms
+                .compare_exchange(last, now, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+    }
+}
+
+/// The plain progress line of a sweep: `compare: 42 % (120 of 286 simulations)`.
+pub fn sweep_line(what: &str, done: u64, total: u64) -> String {
+    let percent = if total == 0 {
+        100
+    } else {
+        100 * done.min(total) / total
+    };
+    format!("{what}: {percent} % ({done} of {total} simulations)")
+}
+
+/// The plain progress line of a simulation at `t` of `t_end` s:
+/// `simulate: 42 % (1.3 of 3.0 s simulated)`, with what it is doing beside `simulate` when it
+/// is not the first run.
+pub fn simulation_line(label: Option<&str>, t: f64, t_end: f64) -> String {
+    let t = t.clamp(0.0, t_end.max(0.0));
+    let percent = if t_end > 0.0 {
+        (100.0 * t / t_end).floor()
+    } else {
+        100.0
+    };
+    let what = label.map_or("simulate".to_string(), |l| format!("simulate ({l})"));
+    format!("{what}: {percent:.0} % ({t:.1} of {t_end:.1} s simulated)")
+}
+
 /// Counts the finished runs of any number of sweeps against one total.
 pub struct SweepBar {
     bar: ProgressBar,
+    what: String,
+    total: u64,
     start: Instant,
     shown: AtomicBool,
     done: AtomicU64,
+    /// Plain lines instead of the bar (stderr is not a terminal).
+    lines: Option<Throttle>,
 }
 
 impl SweepBar {
@@ -30,9 +92,12 @@ impl SweepBar {
         bar.set_message(what.to_string());
         SweepBar {
             bar,
+            what: what.to_string(),
+            total,
             start: Instant::now(),
             shown: AtomicBool::new(false),
             done: AtomicU64::new(0),
+            lines: (!std::io::stderr().is_terminal()).then(Throttle::new),
         }
     }
 
@@ -42,6 +107,12 @@ impl SweepBar {
             return;
         }
         let n = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(lines) = &self.lines {
+            if lines.due(self.start.elapsed()) {
+                eprintln!("{}", sweep_line(&self.what, n, self.total));
+            }
+            return;
+        }
         if self.start.elapsed() >= DELAY && !self.shown.swap(true, Ordering::Relaxed) {
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
         }
@@ -60,8 +131,13 @@ impl SweepBar {
 pub struct SimulationBar<'a> {
     input: &'a dyn TorqueInput,
     bar: ProgressBar,
+    t_end: f64,
+    /// What the run is doing, once it is no longer the first simulation.
+    label: Cell<Option<&'static str>>,
     start: Instant,
     shown: AtomicBool,
+    /// Plain lines instead of the bar (stderr is not a terminal).
+    lines: Option<Throttle>,
     /// Evaluations since the clock was last read (reading it at every one would cost more
     /// than a small arm's model).
     calls: Cell<u32>,
@@ -84,14 +160,18 @@ impl<'a> SimulationBar<'a> {
         SimulationBar {
             input,
             bar,
+            t_end,
+            label: Cell::new(None),
             start: Instant::now(),
             shown: AtomicBool::new(false),
+            lines: (!std::io::stderr().is_terminal()).then(Throttle::new),
             calls: Cell::new(0),
         }
     }
 
     /// Changes the bar's label (for the next simulation run with this input).
     pub fn set_message(&self, what: &'static str) {
+        self.label.set(Some(what));
         self.bar.set_message(what);
     }
 
@@ -104,6 +184,12 @@ impl<'a> SimulationBar<'a> {
         let calls = self.calls.get().wrapping_add(1);
         self.calls.set(calls);
         if !calls.is_multiple_of(EVERY) {
+            return;
+        }
+        if let Some(lines) = &self.lines {
+            if lines.due(self.start.elapsed()) {
+                eprintln!("{}", simulation_line(self.label.get(), t, self.t_end));
+            }
             return;
         }
         if self.start.elapsed() >= DELAY && !self.shown.swap(true, Ordering::Relaxed) {
@@ -135,7 +221,52 @@ impl TorqueInput for SimulationBar<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::SimulationBar;
+    use super::{LINE_EVERY, SimulationBar, Throttle, simulation_line, sweep_line};
+    use std::time::Duration;
+
+    /// With a clock given by hand: nothing in the first five seconds (a short run prints
+    /// nothing), then at most one line every five seconds however often it is asked.
+    #[test]
+    fn plain_lines_are_throttled() {
+        let throttle = Throttle::new();
+        let ms = Duration::from_millis;
+        let printed: Vec<u64> = (0..=23_000)
+            .step_by(7)
+            .filter(|&t| throttle.due(ms(t)))
+            .collect();
+        assert_eq!(LINE_EVERY, ms(5000));
+        // 7 ms steps: the first ask at or after 5 s, then 5 s after each.
+        assert_eq!(printed, [5005, 10010, 15015, 20020]);
+        let short = Throttle::new();
+        assert!((0..4900).all(|t| !short.due(ms(t))));
+        // Several threads asking at once: one line.
+        let shared = Throttle::new();
+        let count = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..4).map(|_| s.spawn(|| shared.due(ms(6000)))).collect();
+            handles
+                .into_iter()
+                .filter_map(|h| h.join().ok())
+                .filter(|&due| due)
+                .count()
+        });
+        assert_eq!(count, 1);
+    }
+
+    #[test]
+    fn plain_lines_say_how_far() {
+        assert_eq!(
+            simulation_line(None, 1.3, 3.0),
+            "simulate: 43 % (1.3 of 3.0 s simulated)"
+        );
+        assert_eq!(
+            simulation_line(Some("checking with looser tolerances"), 4.0, 3.0),
+            "simulate (checking with looser tolerances): 100 % (3.0 of 3.0 s simulated)"
+        );
+        assert_eq!(
+            sweep_line("compare", 120, 286),
+            "compare: 41 % (120 of 286 simulations)"
+        );
+    }
     use flatarm::simulate::{AfterEnd, SampledProfile, TorqueInput};
 
     /// The bar passes the input through unchanged: torques, with and without the state, its

@@ -11,6 +11,7 @@ use flatarm::compare::{self, Setup};
 use flatarm::laws::Mode;
 use flatarm::sweep::{self, SweepOptions};
 use flatarm_cli::comparison;
+use flatarm_cli::io::{Output, check_folder, check_outputs};
 use flatarm_cli::progress::SweepBar;
 use std::path::{Path, PathBuf};
 
@@ -61,7 +62,14 @@ pub struct CompareArgs {
 
 /// Runs the comparison and prints and plots it.
 pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
+    check_folder("--out", &args.out).map_err(anyhow::Error::msg)?;
     let robot = load(path)?;
+    let mode: Mode = args.mode.into();
+    let dir = args.out.join(&robot.model().robot.name);
+    check_folder("--out", &dir).map_err(anyhow::Error::msg)?;
+    let files = ["k", "c"].map(|which| dir.join(format!("compare_{mode}_{which}.svg")));
+    let outputs = files.each_ref().map(|f| ("--out", Output::File(f)));
+    check_outputs(&[("ROBOT", path)], &outputs).map_err(anyhow::Error::msg)?;
     let spec = robot.spec();
     let n = spec.dof();
     for (what, v) in [("--from", &args.from), ("--to", &args.to)] {
@@ -88,7 +96,6 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             args.time
         );
     }
-    let mode: Mode = args.mode.into();
     let errors = sweep::symmetric_errors(args.span, args.points);
     let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
     let setup = Setup {
@@ -112,17 +119,15 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
     bar.finish();
     let rows = rows?;
     let name = &robot.model().robot.name;
-    let dir = args.out.join(name);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut written = Vec::new();
-    for (stiffness, which) in [(true, "k"), (false, "c")] {
+    for ((stiffness, which), file) in [(true, "k"), (false, "c")].into_iter().zip(&files) {
         let title = format!(
             "{name}: residual against the error in {which}, {mode} mode, {} s",
             args.time
         );
         let svg = comparison::curves_svg(&rows, stiffness, &title)?;
-        let file = dir.join(format!("compare_{mode}_{which}.svg"));
-        std::fs::write(&file, svg).with_context(|| format!("cannot write {}", file.display()))?;
+        flatarm_cli::io::write_atomic(file, svg.as_bytes())?;
         written.push(file.display().to_string());
     }
     out(&format!(

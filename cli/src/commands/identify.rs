@@ -1,7 +1,7 @@
 //! `flatarm identify`: a passive joint's stiffness and damping from a free decay of its angle.
 
 use super::{load, out};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use flatarm::FlatRobot;
 use flatarm_cli::identify;
 use std::path::Path;
@@ -51,9 +51,9 @@ pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool) -> Result
     );
     if write {
         let file = path.display().to_string();
-        let yaml = std::fs::read_to_string(path).with_context(|| format!("cannot read {file}"))?;
+        let yaml = flatarm_cli::io::read_text(path)?;
         let edited = identify::set_passive_joint(&yaml, &file, joint, k, c)?;
-        std::fs::write(path, edited).with_context(|| format!("cannot write {file}"))?;
+        flatarm_cli::io::write_atomic(path, edited.as_bytes())?;
         text += &format!(
             "wrote {file}: stiffness and damping of joint {joint} (comments and layout kept)\n"
         );

@@ -4,10 +4,11 @@
 
 use super::{load, out};
 use crate::args::MotionArgs;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use flatarm::FlatRobot;
 use flatarm::laws::{self, Motion};
 use flatarm::metrics;
+use flatarm_cli::io::{Output, check_outputs};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -29,6 +30,10 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     if let Some(rate) = output.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
         return Err(laws::LawError::BadRate { rate }.into());
     }
+    let mut outputs = vec![("--csv", Output::File(output.csv))];
+    outputs.extend(output.references.map(|p| ("--references", Output::File(p))));
+    outputs.extend(output.svg.map(|p| ("--svg", Output::File(p))));
+    check_outputs(&args.inputs(path), &outputs).map_err(anyhow::Error::msg)?;
     let robot = load(path)?;
     let planned = args.job(&robot)?;
     let job = &planned.job;
@@ -81,7 +86,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         let plot = flatarm_cli::via::via_path(&motion, 600);
         let text =
             flatarm_cli::plot::to_svg(&plot, 800, 600).map_err(|e| anyhow::anyhow!("{e}"))?;
-        std::fs::write(svg, text).with_context(|| format!("cannot write {}", svg.display()))?;
+        flatarm_cli::io::write_atomic(svg, text.as_bytes())?;
         let _ = writeln!(s, "wrote {}: the end-effector path", svg.display());
     }
     s += &price(&profile.t, &profile.tau, motion.end_time())?;

@@ -8,6 +8,7 @@ use flatarm::laws::Law;
 use flatarm::plan::ViaKind;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
+use flatarm_cli::io::{Output, check_folder, check_outputs};
 use flatarm_cli::motion::{TimeArg, ViaDeg};
 use std::path::Path;
 
@@ -45,7 +46,15 @@ pub fn run(
     window: f64,
     dir: &Path,
 ) -> Result<()> {
+    check_folder("--out", dir).map_err(anyhow::Error::msg)?;
     let robot = load(path)?;
+    let folder = dir.join(&robot.model().robot.name);
+    check_folder("--out", &folder).map_err(anyhow::Error::msg)?;
+    let written = Output::Files {
+        dir: &folder,
+        extensions: &["svg", "html"],
+    };
+    check_outputs(&[("ROBOT", path)], &[("--out", written)]).map_err(anyhow::Error::msg)?;
     let fixed = match time {
         Some(TimeArg::Fixed(t)) => Some(t),
         // A placeholder the search starts from: the YAML's time, else 1 s.

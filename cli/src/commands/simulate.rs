@@ -13,6 +13,12 @@ use std::path::Path;
 
 /// Simulates and prints the metrics (a table, or JSON).
 pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
+    if sim.hold && sim.profile.is_none() {
+        bail!(
+            "--hold holds the last torques of a replayed profile after it ends: it applies with \
+             --profile only (the law's torques are defined after t_f)"
+        );
+    }
     let robot = load(path)?;
     let motors = robot.spec().motors();
     if sim.profile.is_some() && args.time == Some(flatarm_cli::motion::TimeArg::Min) {
@@ -49,7 +55,8 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
         );
     }
     let motion = job.motion(&robot)?;
-    let profile = read_profile(sim, motors)?;
+    let end = (motion.end_time(), args.motion.is_some());
+    let profile = read_profile(sim, motors, &motion, end)?;
     let references = read_references(sim, motors)?;
     let torques: &dyn TorqueInput = match &profile {
         Some(p) => p,
@@ -116,12 +123,29 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     }
 }
 
-/// The torque profile of `--profile`, if any.
-fn read_profile(sim: &SimulateArgs, motors: usize) -> Result<Option<SampledProfile>> {
+/// The torque profile of `--profile`, if any; a warning on stderr when it does not end at the
+/// `motion`'s `t_f` (given by a motion file, `from_file`, or by `--time`).
+fn read_profile(
+    sim: &SimulateArgs,
+    motors: usize,
+    motion: &dyn TorqueInput,
+    (tf, from_file): (f64, bool),
+) -> Result<Option<SampledProfile>> {
     Ok(match &sim.profile {
         None => None,
         Some(csv) => {
             let p = flatarm_cli::io::read_profile(csv, motors)?;
+            let mut rest = vec![0.0; motors];
+            motion.torques(tf, &mut rest);
+            let source = if from_file {
+                "the --motion file's time"
+            } else {
+                "--time"
+            };
+            let file = csv.display().to_string();
+            if let Some(w) = p.end_warning(&file, (tf, source), &rest) {
+                eprintln!("warning: {w}");
+            }
             let after = if sim.hold {
                 AfterEnd::Hold
             } else {

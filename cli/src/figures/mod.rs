@@ -98,10 +98,13 @@ pub enum FiguresError {
     /// The datasheet cannot be rendered.
     #[error(transparent)]
     Datasheet(#[from] DatasheetError),
-    /// A file or folder cannot be written.
+    /// A file cannot be written (the old one, if any, is kept).
+    #[error(transparent)]
+    File(#[from] crate::io::FileError),
+    /// A folder cannot be created.
     #[error("cannot write {}: {source}", path.display())]
     Io {
-        /// The file or folder.
+        /// The folder.
         path: PathBuf,
         /// Why.
         source: std::io::Error,
@@ -313,7 +316,7 @@ pub fn report_with(
     let mut svgs = Vec::new();
     for (file, f) in &figures {
         let p = dir.join(format!("{file}.svg"));
-        std::fs::write(&p, &f.svg).map_err(io(&p))?;
+        crate::io::write_atomic(&p, f.svg.as_bytes())?;
         svgs.push(p);
     }
     let plots = figures.into_iter().map(|(_, f)| f).collect();
@@ -325,7 +328,7 @@ pub fn report_with(
         .collect();
     let html = dir.join("datasheet.html");
     let text = datasheet::render(&sheet)?;
-    std::fs::write(&html, text).map_err(io(&html))?;
+    crate::io::write_atomic(&html, text.as_bytes())?;
     let rows = runs.into_iter().map(|(s, o)| (s, o.metrics)).collect();
     Ok(Report {
         name,

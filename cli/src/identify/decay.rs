@@ -62,10 +62,10 @@ impl Decay {
 pub fn read_decay(path: &Path) -> Result<Decay, IdentifyError> {
     let name = path.display();
     let bad = |msg: String| IdentifyError::Csv(format!("{name}: {msg}"));
+    let text = crate::io::read_text(path).map_err(|e| IdentifyError::Csv(e.to_string()))?;
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| bad(format!("cannot read it: {e}")))?;
+        .from_reader(text.as_bytes());
     let header = reader
         .headers()
         .map_err(|e| bad(format!("{e}")))?

@@ -1,5 +1,13 @@
 //! The pieces of the `flatarm` command line that are worth testing on their own: torque-law
-//! names, CSV torque profiles, and the metrics as a table or JSON.
+//! names, CSV torque profiles, and the metrics as a table or JSON; and every file the commands
+//! read or write: written atomically ([`write_atomic`]), read within bounds ([`read_text`]),
+//! outputs checked against inputs before any work ([`check_outputs`]).
+
+mod files;
+mod paths;
+
+pub use files::{FileError, MAX_FILE_BYTES, MAX_LINE_BYTES, read_text, write_atomic};
+pub use paths::{Output, check_folder, check_outputs};
 
 use flatarm::job::Metrics;
 use flatarm::laws::Law;
@@ -33,23 +41,37 @@ pub fn parse_law(s: &str) -> Result<Law, String> {
     }
 }
 
-/// Writes a torque profile as CSV with the header `t,tau_1,...,tau_m` (s, N m).
+/// Writes a torque profile as CSV with the header `t,tau_1,...,tau_m` (s, N m), atomically
+/// ([`write_atomic`]).
 pub fn write_profile(path: &Path, t: &[f64], tau: &[Vec<f64>]) -> Result<(), CsvError> {
-    let err = |e: csv::Error| CsvError(format!("cannot write {}: {e}", path.display()));
-    let mut w = csv::Writer::from_path(path).map_err(err)?;
     let m = tau.first().map_or(0, Vec::len);
     let header: Vec<String> = std::iter::once("t".to_string())
         .chain((1..=m).map(|i| format!("tau_{i}")))
         .collect();
-    w.write_record(&header).map_err(err)?;
-    for (ti, row) in t.iter().zip(tau) {
-        let rec: Vec<String> = std::iter::once(format!("{ti:?}"))
+    let rows = t.iter().zip(tau).map(|(ti, row)| {
+        std::iter::once(format!("{ti:?}"))
             .chain(row.iter().map(|v| format!("{v:?}")))
-            .collect();
+            .collect()
+    });
+    write_csv(path, header, rows)
+}
+
+/// Writes a header and rows as CSV to `path`, atomically.
+fn write_csv(
+    path: &Path,
+    header: Vec<String>,
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<(), CsvError> {
+    let err = |e: csv::Error| CsvError(format!("cannot write {}: {e}", path.display()));
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(&header).map_err(err)?;
+    for rec in rows {
         w.write_record(&rec).map_err(err)?;
     }
-    w.flush()
-        .map_err(|e| CsvError(format!("cannot write {}: {e}", path.display())))
+    let bytes = w
+        .into_inner()
+        .map_err(|e| CsvError(format!("cannot write {}: {e}", path.display())))?;
+    write_atomic(path, &bytes).map_err(|e| CsvError(e.to_string()))
 }
 
 /// A torque profile read from CSV: a uniform step and one row of motor torques per sample.
@@ -59,6 +81,71 @@ pub struct CsvProfile {
     pub dt: f64,
     /// Torques per sample.
     pub tau: Vec<Vec<f64>>,
+}
+
+impl CsvProfile {
+    /// The time of the last sample, s.
+    pub fn end_time(&self) -> f64 {
+        self.dt * self.tau.len().saturating_sub(1) as f64
+    }
+
+    /// A warning when the profile in `file` does not end at the motion's `t_f` (`time`, as
+    /// `source` gives it, e.g. `--time`): its last sample must be at `t_f` or less than one step
+    /// after it (as [`write_profile`] samples). A profile that ends early on torques that are not
+    /// `rest` (the arm's torques at rest at the target) looks truncated, and the warning says
+    /// where it ends and on what.
+    pub fn end_warning(
+        &self,
+        file: &str,
+        (time, source): (f64, &str),
+        rest: &[f64],
+    ) -> Option<String> {
+        let end = self.end_time();
+        let tol = 1e-9 * time.abs().max(1.0);
+        let (early, late) = (end < time - tol, end >= time + self.dt - tol);
+        if !(early || late) {
+            return None;
+        }
+        // Times as a user wrote them, without the step's rounding (0.30000000000000004).
+        let short = |x: f64| (x * 1e9).round() / 1e9;
+        let mut s = format!(
+            "{file} ends at {} s ({} samples, step {} s), {} the motion's t_f = {time} s ({source})",
+            short(end),
+            self.tau.len(),
+            short(self.dt),
+            if early { "before" } else { "after" }
+        );
+        let last = self.tau.last().map_or(&[][..], Vec::as_slice);
+        let peak = self
+            .tau
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(b.abs()));
+        let off = |(a, b): (&f64, &f64)| (a - b).abs() > 1e-6 * peak + 1e-12;
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.5}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if early && last.iter().zip(rest).any(off) {
+            let _ = write!(
+                s,
+                ", on torques {} N m where the arm at rest needs {} N m: the profile looks \
+                 truncated (was it written to a full disk?); replaying it leaves the arm short of \
+                 the target",
+                list(last),
+                list(rest)
+            );
+        } else {
+            let _ = write!(
+                s,
+                ": the residual is measured from t_f on; give the motion time the profile was \
+                 planned for"
+            );
+        }
+        Some(s)
+    }
 }
 
 /// Reads a profile written by [`write_profile`] (or by hand) for a robot with `motors` motors:
@@ -84,7 +171,8 @@ fn read_uniform(
     motors: usize,
 ) -> Result<(f64, Vec<Vec<f64>>), CsvError> {
     let name = path.display();
-    let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let text = read_text(path).map_err(|e| e.to_string())?;
+    let mut r = csv::Reader::from_reader(text.as_bytes());
     let header = r.headers().map_err(|e| format!("{name}: {e}"))?.clone();
     if header
         .iter()
@@ -141,20 +229,16 @@ fn read_uniform(
 }
 
 /// Writes motor references as CSV with the header `t,q_1,...,q_m,qd_1,...,qd_m,qdd_1,...,qdd_m`
-/// (s, rad, rad/s, rad/s^2): `rows[i] = [q, qd, qdd]` of the `m` motor joints at `t[i]`.
+/// (s, rad, rad/s, rad/s^2): `rows[i] = [q, qd, qdd]` of the `m` motor joints at `t[i]`;
+/// atomically ([`write_atomic`]).
 pub fn write_references(path: &Path, t: &[f64], rows: &[[Vec<f64>; 3]]) -> Result<(), CsvError> {
-    let err = |e: csv::Error| CsvError(format!("cannot write {}: {e}", path.display()));
-    let mut w = csv::Writer::from_path(path).map_err(err)?;
     let m = rows.first().map_or(0, |r| r[0].len());
-    w.write_record(reference_header(m)).map_err(err)?;
-    for (ti, row) in t.iter().zip(rows) {
-        let rec: Vec<String> = std::iter::once(format!("{ti:?}"))
+    let records = t.iter().zip(rows).map(|(ti, row)| {
+        std::iter::once(format!("{ti:?}"))
             .chain(row.iter().flatten().map(|v| format!("{v:?}")))
-            .collect();
-        w.write_record(&rec).map_err(err)?;
-    }
-    w.flush()
-        .map_err(|e| CsvError(format!("cannot write {}: {e}", path.display())))
+            .collect()
+    });
+    write_csv(path, reference_header(m), records)
 }
 
 fn reference_header(m: usize) -> Vec<String> {

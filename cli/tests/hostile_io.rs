@@ -1,0 +1,421 @@
+//! Files and bad input, run as a user runs the binary: nothing a user has is lost (a full disk
+//! leaves the old file, an output never overwrites an input), and no input is swallowed (a
+//! truncated profile is warned about, `/dev/zero` is an error, empty via points and a stray
+//! `--hold` are refused). Every failure exits with a message, never a panic or a signal.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn flatarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flatarm"))
+        .args(args)
+        .current_dir(workspace())
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The run exited with `code` (not killed by a signal), without a panic or an allocation
+/// failure; its stderr.
+fn exited(o: &Output, code: i32) -> String {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "{:?}: {err}", o.status);
+    assert!(
+        !err.contains("panicked") && !err.contains("memory allocation"),
+        "{err}"
+    );
+    err
+}
+
+/// A fresh folder for one test.
+fn folder(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("hostile_io_{name}"));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A 64 KiB tmpfs mounted on a folder for one test, unmounted when dropped.
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    /// Mounts it, or prints why not and gives `None` (the test is then skipped).
+    fn mount(name: &str) -> Option<Tmpfs> {
+        let dir = folder(name);
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+            .arg(&dir)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        if !ok {
+            eprintln!("note: {name} skipped: mount -t tmpfs is refused here");
+            return None;
+        }
+        Some(Tmpfs(dir))
+    }
+
+    /// Fills what is left of it with the file `filler`.
+    fn fill(&self) {
+        let mut f = fs::File::create(self.0.join("filler")).unwrap();
+        let block = vec![b'x'; 4096];
+        while std::io::Write::write_all(&mut f, &block).is_ok() {}
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A free decay of robots/2dof.yaml's passive joint (k 2.6e-3), as `identify` reads it.
+fn decay_csv(path: &Path) {
+    use flatarm::simulate::{SimOptions, simulate_prescribed};
+    let robot = flatarm_cli::robots::compiled("2dof.yaml").unwrap();
+    let hold = |_t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]| {};
+    let options = SimOptions {
+        output_dt: 5e-3,
+        ..SimOptions::default()
+    };
+    let traj = simulate_prescribed(robot, &hold, &[0.15], &[0.0], 12.0, &options).unwrap();
+    let mut body = String::from("t,q\n");
+    for s in &traj.samples {
+        body += &format!("{},{:e}\n", s.t, s.q[1]);
+    }
+    fs::write(path, body).unwrap();
+}
+
+const MOTION: [&str; 6] = ["--from", "0,0", "--to", "90,0", "--time", "0.6"];
+
+fn plan(robot: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["plan", robot];
+    args.extend(MOTION);
+    args.extend(extra);
+    flatarm(&args)
+}
+
+fn simulate(extra: &[&str]) -> Output {
+    let mut args = vec!["simulate", "robots/2dof.yaml"];
+    args.extend(MOTION);
+    args.extend(extra);
+    flatarm(&args)
+}
+
+#[test]
+fn identify_write_on_a_full_disk_keeps_the_robot_file() {
+    let Some(disk) = Tmpfs::mount("full_identify") else {
+        return;
+    };
+    let decay = folder("full_identify_decay").join("decay.csv");
+    decay_csv(&decay);
+    let robot = disk.0.join("2dof.yaml");
+    let original = fs::read_to_string(workspace().join("robots/2dof.yaml"))
+        .unwrap()
+        .replace("stiffness: 2.6e-3", "stiffness: 2.86e-3");
+    fs::write(&robot, &original).unwrap();
+    disk.fill();
+    let o = flatarm(&["identify", s(&robot), "--decay", s(&decay), "--write"]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("cannot write") && err.contains("2dof.yaml") && err.contains("unchanged"),
+        "{err}"
+    );
+    assert_eq!(fs::read_to_string(&robot).unwrap(), original);
+    assert_eq!(names(&disk.0), ["2dof.yaml", "filler"]);
+}
+
+#[test]
+fn plan_on_a_full_disk_keeps_the_old_profile_and_writes_nothing_new() {
+    let Some(disk) = Tmpfs::mount("full_plan") else {
+        return;
+    };
+    let csv = disk.0.join("tau.csv");
+    // 601 rows at 1 kHz fit (about 25 kB); 12,001 rows at 20 kHz do not.
+    let o = plan("robots/2dof.yaml", &["--rate", "1000", "--csv", s(&csv)]);
+    exited(&o, 0);
+    let old = fs::read(&csv).unwrap();
+    let o = plan("robots/2dof.yaml", &["--rate", "20000", "--csv", s(&csv)]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("cannot write") && err.contains("tau.csv") && err.contains("unchanged"),
+        "{err}"
+    );
+    assert_eq!(fs::read(&csv).unwrap(), old);
+    assert_eq!(names(&disk.0), ["tau.csv"]);
+    // The kept profile still replays, without a warning.
+    let o = simulate(&["--profile", s(&csv)]);
+    let err = exited(&o, 0);
+    assert!(!err.contains("warning"), "{err}");
+    // A new file on a full disk: none at all afterwards.
+    disk.fill();
+    let new = disk.0.join("new.csv");
+    let o = plan("robots/2dof.yaml", &["--csv", s(&new)]);
+    let err = exited(&o, 1);
+    assert!(err.contains("nothing was written"), "{err}");
+    assert_eq!(names(&disk.0), ["filler", "tau.csv"]);
+}
+
+#[test]
+fn an_output_that_is_an_input_or_another_output_is_refused() {
+    let dir = folder("clash");
+    let robot = dir.join("2dof.yaml");
+    fs::copy(workspace().join("robots/2dof.yaml"), &robot).unwrap();
+    let original = fs::read(&robot).unwrap();
+    // The robot file as the profile, spelt another way.
+    let same = dir.join("sub/../2dof.yaml");
+    fs::create_dir(dir.join("sub")).unwrap();
+    let o = plan(s(&robot), &["--csv", s(&same)]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("--csv") && err.contains("ROBOT") && err.contains(s(&same)),
+        "{err}"
+    );
+    assert_eq!(fs::read(&robot).unwrap(), original);
+    // Two outputs on one file, before anything is written.
+    let a = dir.join("a.csv");
+    let o = plan(s(&robot), &["--csv", s(&a), "--references", s(&a)]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("--csv and --references both name") && err.contains(s(&a)),
+        "{err}"
+    );
+    let o = plan(s(&robot), &["--csv", s(&a), "--svg", s(&robot)]);
+    let err = exited(&o, 1);
+    assert!(err.contains("--svg") && err.contains("ROBOT"), "{err}");
+    assert_eq!(names(&dir), ["2dof.yaml", "sub"]);
+    // A motion file as an output.
+    let motion = dir.join("motion.yaml");
+    fs::write(&motion, "from: [0, 0]\nto: [90, 0]\ntime: 0.6\n").unwrap();
+    let o = flatarm(&[
+        "plan",
+        s(&robot),
+        "--motion",
+        s(&motion),
+        "--csv",
+        s(&a),
+        "--references",
+        s(&motion),
+    ]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("--references") && err.contains("--motion"),
+        "{err}"
+    );
+    assert_eq!(
+        fs::read_to_string(&motion).unwrap(),
+        "from: [0, 0]\nto: [90, 0]\ntime: 0.6\n"
+    );
+    assert_eq!(fs::read(&robot).unwrap(), original);
+    assert_eq!(names(&dir), ["2dof.yaml", "motion.yaml", "sub"]);
+}
+
+#[test]
+fn an_out_folder_that_is_a_file_is_refused_before_any_work() {
+    let dir = folder("out_file");
+    let file = dir.join("out");
+    fs::write(&file, "mine\n").unwrap();
+    let o = flatarm(&["report", "robots/2dof.yaml", "--out", s(&file)]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("--out") && err.contains(s(&file)) && err.contains("not a folder"),
+        "{err}"
+    );
+    let o = flatarm(&[
+        "compare",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "90,0",
+        "--time",
+        "1",
+        "--out",
+        s(&file),
+    ]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("--out") && err.contains("not a folder"),
+        "{err}"
+    );
+    // OUT/<robot> a file: refused too, before the sweep and the runs.
+    let robot_dir = dir.join("paper_2dof");
+    fs::write(&robot_dir, "mine too\n").unwrap();
+    let o = flatarm(&[
+        "compare",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "90,0",
+        "--time",
+        "1",
+        "--out",
+        s(&dir),
+    ]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("paper_2dof") && err.contains("not a folder"),
+        "{err}"
+    );
+    let o = flatarm(&["report", "robots/2dof.yaml", "--out", s(&dir)]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("paper_2dof") && err.contains("not a folder"),
+        "{err}"
+    );
+    assert_eq!(fs::read_to_string(&file).unwrap(), "mine\n");
+    assert_eq!(fs::read_to_string(&robot_dir).unwrap(), "mine too\n");
+}
+
+#[test]
+fn a_truncated_profile_is_warned_about() {
+    let dir = folder("cut");
+    let csv = dir.join("tau.csv");
+    exited(
+        &plan("robots/2dof.yaml", &["--rate", "1000", "--csv", s(&csv)]),
+        0,
+    );
+    // The whole profile replays quietly.
+    let err = exited(&simulate(&["--profile", s(&csv)]), 0);
+    assert!(!err.contains("warning"), "{err}");
+    // Cut at 0.3 s, as a full disk leaves it.
+    let text = fs::read_to_string(&csv).unwrap();
+    let cut: String = text.lines().take(302).map(|l| format!("{l}\n")).collect();
+    let short = dir.join("short.csv");
+    fs::write(&short, cut).unwrap();
+    let o = simulate(&["--profile", s(&short)]);
+    let err = exited(&o, 0);
+    assert!(
+        err.contains("warning: ")
+            && err.contains(s(&short))
+            && err.contains("ends at 0.3 s")
+            && err.contains("before the motion's t_f = 0.6 s (--time)")
+            && err.contains("on torques")
+            && err.contains("looks truncated"),
+        "{err}"
+    );
+    // The whole profile against a shorter --time: a warning of another kind.
+    let mut args = vec![
+        "simulate",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "90,0",
+    ];
+    args.extend(["--time", "0.5", "--profile", s(&csv)]);
+    let err = exited(&flatarm(&args), 0);
+    assert!(
+        err.contains("after the motion's t_f = 0.5 s") && !err.contains("truncated"),
+        "{err}"
+    );
+}
+
+#[test]
+fn files_without_bounds_are_refused_with_the_bound() {
+    let dir = folder("unbounded");
+    let csv = dir.join("tau.csv");
+    let bound = "a line longer than 1 MiB, the most flatarm reads in one line";
+    for (args, file) in [
+        (vec!["check", "/dev/zero"], "/dev/zero"),
+        (
+            vec![
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "90,0",
+                "--time",
+                "0.6",
+                "--profile",
+                "/dev/zero",
+            ],
+            "/dev/zero",
+        ),
+        (
+            vec![
+                "simulate",
+                "robots/2dof.yaml",
+                "--from",
+                "0,0",
+                "--to",
+                "90,0",
+                "--time",
+                "0.6",
+                "--servo",
+                "1,0.1",
+                "--references",
+                "/dev/zero",
+            ],
+            "/dev/zero",
+        ),
+        (
+            vec!["identify", "robots/2dof.yaml", "--decay", "/dev/zero"],
+            "/dev/zero",
+        ),
+        (
+            vec![
+                "plan",
+                "robots/2dof.yaml",
+                "--motion",
+                "/dev/zero",
+                "--csv",
+                s(&csv),
+            ],
+            "/dev/zero",
+        ),
+    ] {
+        let err = exited(&flatarm(&args), 1);
+        assert!(err.contains(file) && err.contains(bound), "{args:?}: {err}");
+    }
+    let o = simulate(&["--profile", "/dev/urandom"]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("/dev/urandom") && err.contains("not UTF-8 text"),
+        "{err}"
+    );
+    assert!(names(&dir).is_empty());
+}
+
+#[test]
+fn empty_via_points_and_a_stray_hold_are_refused() {
+    for via in ["", ";", " ; "] {
+        let o = simulate(&["--via", via]);
+        let err = exited(&o, 2);
+        assert!(
+            err.contains("--via") && err.contains("has no via point: write ANGLES@TIME"),
+            "{via:?}: {err}"
+        );
+    }
+    let o = simulate(&["--hold"]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("--hold") && err.contains("--profile only"),
+        "{err}"
+    );
+}
