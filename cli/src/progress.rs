@@ -46,11 +46,7 @@ impl Throttle {
 
 /// The plain progress line of a sweep: `compare: 42 % (120 of 286 simulations)`.
 pub fn sweep_line(what: &str, done: u64, total: u64) -> String {
-    let percent = if total == 0 {
-        100
-    } else {
-        100 * done.min(total) / total
-    };
+    let percent = (100 * done.min(total)).checked_div(total).unwrap_or(100);
     format!("{what}: {percent} % ({done} of {total} simulations)")
 }
 

@@ -419,3 +419,41 @@ fn empty_via_points_and_a_stray_hold_are_refused() {
         "{err}"
     );
 }
+
+/// A sweep long enough for plain progress lines, with stderr piped: the lines come at most one
+/// every 5 s and none in the first 5 s, so their number is bounded by the run's wall time (at
+/// least one once it has run 6 s; the bound holds on a faster machine too).
+#[test]
+fn a_long_run_off_a_terminal_prints_plain_progress_lines() {
+    let dir = folder("progress");
+    let start = std::time::Instant::now();
+    let o = flatarm(&[
+        "compare",
+        "robots/4dof.yaml",
+        "--from",
+        "-20,-20,-20,0",
+        "--to",
+        "185,35,20,0",
+        "--time",
+        "3",
+        "--points",
+        "17",
+        "--out",
+        s(&dir),
+    ]);
+    let seconds = start.elapsed().as_secs_f64();
+    let err = exited(&o, 0);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("compare: ")).collect();
+    for l in &lines {
+        assert!(
+            l.ends_with(" of 306 simulations)") && l.contains(" % ("),
+            "{err}"
+        );
+    }
+    assert!(lines.len() as f64 <= seconds / 5.0, "{seconds} s: {err}");
+    if seconds > 6.0 {
+        assert!(!lines.is_empty(), "{seconds} s: {err}");
+    }
+    // No bar's control characters in a log.
+    assert!(!err.contains('\r') && !err.contains('\x1b'), "{err:?}");
+}

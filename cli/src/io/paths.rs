@@ -58,10 +58,15 @@ pub fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, Output)]) -> Re
                         path.display()
                     ));
                 }
-                if let Some((other, _, _)) = files.iter().find(|(_, _, f)| *f == id) {
+                if let Some((other, first, _)) = files.iter().find(|(_, _, f)| *f == id) {
+                    let spelt = if first == &path {
+                        String::new()
+                    } else {
+                        format!(" (as {})", first.display())
+                    };
                     return Err(format!(
-                        "{other} and {flag} both name {}: one output would overwrite the other; \
-                         give each its own path",
+                        "{other} and {flag} both name {}{spelt}: one output would overwrite the \
+                         other; give each its own path",
                         path.display()
                     ));
                 }
