@@ -233,6 +233,43 @@ fn an_output_that_is_an_input_or_another_output_is_refused() {
     assert_eq!(names(&dir), ["2dof.yaml", "motion.yaml", "sub"]);
 }
 
+/// `report` and `compare` write `OUT/<robot>/`: a robot file among the files they write there
+/// is refused before any work.
+#[test]
+fn a_robot_file_among_the_reports_files_is_refused() {
+    let dir = folder("report_clash");
+    fs::create_dir(dir.join("paper_2dof")).unwrap();
+    let original = fs::read(workspace().join("robots/2dof.yaml")).unwrap();
+    for file in ["datasheet.html", "compare_position_k.svg"] {
+        let robot = dir.join("paper_2dof").join(file);
+        fs::write(&robot, &original).unwrap();
+        let o = if file.ends_with(".html") {
+            flatarm(&["report", s(&robot), "--out", s(&dir)])
+        } else {
+            flatarm(&[
+                "compare",
+                s(&robot),
+                "--from",
+                "0,0",
+                "--to",
+                "90,0",
+                "--time",
+                "1",
+                "--out",
+                s(&dir),
+            ])
+        };
+        let err = exited(&o, 1);
+        assert!(
+            err.contains("--out") && err.contains("ROBOT") && err.contains(file),
+            "{err}"
+        );
+        assert_eq!(fs::read(&robot).unwrap(), original);
+        fs::remove_file(&robot).unwrap();
+    }
+    assert!(names(&dir.join("paper_2dof")).is_empty());
+}
+
 #[test]
 fn an_out_folder_that_is_a_file_is_refused_before_any_work() {
     let dir = folder("out_file");

@@ -8,7 +8,7 @@ use anyhow::Result;
 use flatarm::FlatRobot;
 use flatarm::laws::{self, Motion};
 use flatarm::metrics;
-use flatarm_cli::io::{Output, check_outputs};
+use flatarm_cli::io::{MAX_FILE_BYTES, Output, check_outputs};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -95,10 +95,32 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     let (line, warning) = replay_note(&motion, rate)?;
     s += &line;
     out(&s)?;
-    for w in [deflection_warning, warning].into_iter().flatten() {
+    let too_large = [Some(output.csv), output.references]
+        .into_iter()
+        .flatten()
+        .find_map(unreadable);
+    for w in [deflection_warning, warning, too_large]
+        .into_iter()
+        .flatten()
+    {
         eprintln!("warning: {w}");
     }
     Ok(())
+}
+
+/// A warning when the CSV written at `path` is larger than `simulate` reads back
+/// ([`MAX_FILE_BYTES`]).
+fn unreadable(path: &Path) -> Option<String> {
+    let bytes = std::fs::metadata(path).ok()?.len();
+    (bytes > MAX_FILE_BYTES as u64).then(|| {
+        format!(
+            "{} is {} MiB, more than the {} MiB that flatarm reads from one file: simulate \
+             cannot replay it; lower --rate",
+            path.display(),
+            bytes >> 20,
+            MAX_FILE_BYTES >> 20
+        )
+    })
 }
 
 /// A passive joint planned to turn further than this, rad (a full turn), gets a warning: no
