@@ -90,10 +90,10 @@ impl CsvProfile {
     }
 
     /// A warning when the profile in `file` does not end at the motion's `t_f` (`time`, as
-    /// `source` gives it, e.g. `--time`): its last sample must be at `t_f` or less than one step
-    /// after it (as [`write_profile`] samples). A profile that ends early on torques that are not
-    /// `rest` (the arm's torques at rest at the target) looks truncated, and the warning says
-    /// where it ends and on what.
+    /// `source` gives it, e.g. `--time`) or does not end on `rest` (the arm's torques at rest at
+    /// the target). Its last sample must be at `t_f` or less than one step after it, as
+    /// [`write_profile`] samples. The warning says where the profile ends and, off rest, on what
+    /// torques: then the profile looks truncated.
     pub fn end_warning(
         &self,
         file: &str,
@@ -103,7 +103,17 @@ impl CsvProfile {
         let end = self.end_time();
         let tol = 1e-9 * time.abs().max(1.0);
         let (early, late) = (end < time - tol, end >= time + self.dt - tol);
-        if !(early || late) {
+        let last = self.tau.last().map_or(&[][..], Vec::as_slice);
+        let peak = self
+            .tau
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(b.abs()));
+        let off_rest = last
+            .iter()
+            .zip(rest)
+            .any(|(a, b)| (a - b).abs() > 1e-6 * peak + 1e-12);
+        if !(early || late || off_rest) {
             return None;
         }
         // Times as a user wrote them, without the step's rounding (0.30000000000000004).
@@ -113,22 +123,19 @@ impl CsvProfile {
             short(end),
             self.tau.len(),
             short(self.dt),
-            if early { "before" } else { "after" }
+            match (early, late) {
+                (true, _) => "before",
+                (_, true) => "after",
+                _ => "at",
+            }
         );
-        let last = self.tau.last().map_or(&[][..], Vec::as_slice);
-        let peak = self
-            .tau
-            .iter()
-            .flatten()
-            .fold(0.0f64, |a, b| a.max(b.abs()));
-        let off = |(a, b): (&f64, &f64)| (a - b).abs() > 1e-6 * peak + 1e-12;
         let list = |v: &[f64]| {
             v.iter()
                 .map(|x| format!("{x:.5}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        if early && last.iter().zip(rest).any(off) {
+        if off_rest {
             let _ = write!(
                 s,
                 ", on torques {} N m where the arm at rest needs {} N m: the profile looks \
@@ -138,10 +145,9 @@ impl CsvProfile {
                 list(rest)
             );
         } else {
-            let _ = write!(
-                s,
+            s.push_str(
                 ": the residual is measured from t_f on; give the motion time the profile was \
-                 planned for"
+                 planned for",
             );
         }
         Some(s)
@@ -377,4 +383,43 @@ pub fn metrics_json(name: &str, m: &Metrics, profile: Option<&str>) -> serde_jso
             "after_rad": t.after,
         })).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CsvProfile;
+
+    /// Where a profile ends against `t_f = 0.3 s`, and on what.
+    #[test]
+    fn a_profile_that_does_not_end_at_rest_at_t_f_is_warned_about() {
+        let profile = |tau: &[f64]| CsvProfile {
+            dt: 0.1,
+            tau: tau.iter().map(|&x| vec![x]).collect(),
+        };
+        let at = ("--time", 0.3);
+        let warn = |p: &CsvProfile, t: f64| p.end_warning("tau.csv", (t, at.0), &[0.0]);
+        // Ends at t_f (or less than a step after it) at rest: quiet.
+        assert_eq!(warn(&profile(&[0.0, 1.0, -1.0, 0.0]), at.1), None);
+        assert_eq!(warn(&profile(&[0.0, 1.0, -1.0, 0.0]), 0.25), None);
+        let early = warn(&profile(&[0.0, 1.0, -1.0]), at.1).unwrap();
+        assert_eq!(
+            early,
+            "tau.csv ends at 0.2 s (3 samples, step 0.1 s), before the motion's t_f = 0.3 s \
+             (--time), on torques -1.00000 N m where the arm at rest needs 0.00000 N m: the \
+             profile looks truncated (was it written to a full disk?); replaying it leaves the \
+             arm short of the target"
+        );
+        let cut_at_tf = warn(&profile(&[0.0, 1.0, -1.0, 0.5]), at.1).unwrap();
+        assert!(
+            cut_at_tf.contains("at the motion's t_f = 0.3 s"),
+            "{cut_at_tf}"
+        );
+        assert!(cut_at_tf.contains("looks truncated"), "{cut_at_tf}");
+        let late = warn(&profile(&[0.0, 1.0, -1.0, 0.0, 0.0]), at.1).unwrap();
+        assert!(
+            late.contains("ends at 0.4 s (5 samples, step 0.1 s), after the motion's t_f")
+                && late.ends_with("give the motion time the profile was planned for"),
+            "{late}"
+        );
+    }
 }
