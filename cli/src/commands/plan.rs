@@ -4,10 +4,11 @@
 
 use super::{load, out};
 use crate::args::MotionArgs;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use flatarm::FlatRobot;
 use flatarm::laws::{self, Motion};
 use flatarm::metrics;
+use flatarm_cli::io::{MAX_FILE_BYTES, Output, check_outputs};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -29,6 +30,10 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     if let Some(rate) = output.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
         return Err(laws::LawError::BadRate { rate }.into());
     }
+    let mut outputs = vec![("--csv", Output::File(output.csv))];
+    outputs.extend(output.references.map(|p| ("--references", Output::File(p))));
+    outputs.extend(output.svg.map(|p| ("--svg", Output::File(p))));
+    check_outputs(&args.inputs(path), &outputs).map_err(anyhow::Error::msg)?;
     let robot = load(path)?;
     let planned = args.job(&robot)?;
     let job = &planned.job;
@@ -81,7 +86,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         let plot = flatarm_cli::via::via_path(&motion, 600);
         let text =
             flatarm_cli::plot::to_svg(&plot, 800, 600).map_err(|e| anyhow::anyhow!("{e}"))?;
-        std::fs::write(svg, text).with_context(|| format!("cannot write {}", svg.display()))?;
+        flatarm_cli::io::write_atomic(svg, text.as_bytes())?;
         let _ = writeln!(s, "wrote {}: the end-effector path", svg.display());
     }
     s += &price(&profile.t, &profile.tau, motion.end_time())?;
@@ -90,10 +95,32 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     let (line, warning) = replay_note(&motion, rate)?;
     s += &line;
     out(&s)?;
-    for w in [deflection_warning, warning].into_iter().flatten() {
+    let too_large = [Some(output.csv), output.references]
+        .into_iter()
+        .flatten()
+        .find_map(unreadable);
+    for w in [deflection_warning, warning, too_large]
+        .into_iter()
+        .flatten()
+    {
         eprintln!("warning: {w}");
     }
     Ok(())
+}
+
+/// A warning when the CSV written at `path` is larger than `simulate` reads back
+/// ([`MAX_FILE_BYTES`]).
+fn unreadable(path: &Path) -> Option<String> {
+    let bytes = std::fs::metadata(path).ok()?.len();
+    (bytes > MAX_FILE_BYTES as u64).then(|| {
+        format!(
+            "{} is {} MiB, more than the {} MiB that flatarm reads from one file: simulate \
+             cannot replay it; lower --rate",
+            path.display(),
+            bytes >> 20,
+            MAX_FILE_BYTES >> 20
+        )
+    })
 }
 
 /// A passive joint planned to turn further than this, rad (a full turn), gets a warning: no
