@@ -33,12 +33,41 @@ pub enum ShaperKind {
     Zvd,
     /// ZVD with a second derivative: four impulses over one and a half periods.
     Zvdd,
+    /// ZVDD with a third derivative: five impulses over two periods.
+    Zvddd,
+    /// Modified zero vibration: three impulses over three quarters of a period, spaced
+    /// `0.375 T_d` apart (shorter than ZVD, less robust).
+    Mzv,
     /// Extra insensitive: three impulses over one period, with `tolerance` the vibration left at
     /// the design frequency (for example 0.05).
     Ei {
         /// The residual vibration ratio allowed at the design frequency, in `[0, 1)`.
         tolerance: f64,
     },
+    /// Two-hump extra insensitive: four impulses over one and a half periods.
+    Ei2 {
+        /// The residual vibration ratio allowed at the two humps, in `(0, 1)`.
+        tolerance: f64,
+    },
+    /// Three-hump extra insensitive: five impulses over two periods.
+    Ei3 {
+        /// The residual vibration ratio allowed at the three humps, in `(0, 1)`.
+        tolerance: f64,
+    },
+}
+
+impl ShaperKind {
+    /// Every shaper of the race, with the tolerance `V = 0.05` for the EI family.
+    pub const ALL: [ShaperKind; 8] = [
+        ShaperKind::Zv,
+        ShaperKind::Mzv,
+        ShaperKind::Zvd,
+        ShaperKind::Zvdd,
+        ShaperKind::Zvddd,
+        ShaperKind::Ei { tolerance: 0.05 },
+        ShaperKind::Ei2 { tolerance: 0.05 },
+        ShaperKind::Ei3 { tolerance: 0.05 },
+    ];
 }
 
 impl std::fmt::Display for ShaperKind {
@@ -47,7 +76,11 @@ impl std::fmt::Display for ShaperKind {
             ShaperKind::Zv => f.write_str("ZV"),
             ShaperKind::Zvd => f.write_str("ZVD"),
             ShaperKind::Zvdd => f.write_str("ZVDD"),
+            ShaperKind::Zvddd => f.write_str("ZVDDD"),
+            ShaperKind::Mzv => f.write_str("MZV"),
             ShaperKind::Ei { tolerance } => write!(f, "EI (V = {tolerance})"),
+            ShaperKind::Ei2 { tolerance } => write!(f, "2-hump EI (V = {tolerance})"),
+            ShaperKind::Ei3 { tolerance } => write!(f, "3-hump EI (V = {tolerance})"),
         }
     }
 }
@@ -55,6 +88,18 @@ impl std::fmt::Display for ShaperKind {
 /// Why a shaper or a shaped motion cannot be built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ShapingError {
+    /// A bang-coast-bang motion with an acceleration or a speed that is not positive, or with
+    /// nothing to move.
+    #[error(
+        "a bang-coast-bang motion needs an acceleration and a speed > 0 and a joint that moves \
+         (got {accel} rad/s^2, {speed} rad/s)"
+    )]
+    BadProfile {
+        /// The acceleration given.
+        accel: f64,
+        /// The speed given.
+        speed: f64,
+    },
     /// A mode cannot be shaped (not finite, not positive, or not underdamped).
     #[error(
         "cannot shape a mode of {natural} rad/s with damping ratio {damping_ratio}: a shaper \
@@ -128,29 +173,61 @@ impl Shaper {
         let wd = natural * (1.0 - zeta * zeta).sqrt();
         let half = PI / wd;
         let k = (-zeta * PI / (1.0 - zeta * zeta).sqrt()).exp();
-        let (a, n): (Vec<f64>, usize) = match kind {
-            ShaperKind::Zv => (vec![1.0, k], 2),
-            ShaperKind::Zvd => (vec![1.0, 2.0 * k, k * k], 3),
-            ShaperKind::Zvdd => (vec![1.0, 3.0 * k, 3.0 * k * k, k * k * k], 4),
+        let tolerance = |v: f64, zero_ok: bool| {
+            let ok = v.is_finite() && v < 1.0 && (v > 0.0 || (zero_ok && v == 0.0));
+            if ok {
+                Ok(v)
+            } else {
+                Err(ShapingError::BadTolerance(v))
+            }
+        };
+        // Impulses every half period, except MZV's, every 0.375 T_d (with its own K').
+        let mut spacing = half;
+        let a: Vec<f64> = match kind {
+            ShaperKind::Zv => vec![1.0, k],
+            ShaperKind::Zvd => vec![1.0, 2.0 * k, k * k],
+            ShaperKind::Zvdd => vec![1.0, 3.0 * k, 3.0 * k * k, k.powi(3)],
+            ShaperKind::Zvddd => vec![1.0, 4.0 * k, 6.0 * k * k, 4.0 * k.powi(3), k.powi(4)],
+            ShaperKind::Mzv => {
+                spacing = 0.75 * half;
+                let k = (-0.75 * zeta * PI / (1.0 - zeta * zeta).sqrt()).exp();
+                let a1 = 1.0 - 1.0 / 2f64.sqrt();
+                vec![a1, (2f64.sqrt() - 1.0) * k, a1 * k * k]
+            }
             ShaperKind::Ei { tolerance: v } => {
-                if !(v.is_finite() && (0.0..1.0).contains(&v)) {
-                    return Err(ShapingError::BadTolerance(v));
-                }
-                (
-                    vec![
-                        (1.0 + v) / 4.0,
-                        (1.0 - v) / 2.0 * k,
-                        (1.0 + v) / 4.0 * k * k,
-                    ],
-                    3,
-                )
+                let v = tolerance(v, true)?;
+                vec![
+                    (1.0 + v) / 4.0,
+                    (1.0 - v) / 2.0 * k,
+                    (1.0 + v) / 4.0 * k * k,
+                ]
+            }
+            ShaperKind::Ei2 { tolerance: v } => {
+                let v = tolerance(v, false)?;
+                let v2 = v * v;
+                let x = (v2 * ((1.0 - v2).sqrt() + 1.0)).cbrt();
+                let a1 = (3.0 * x * x + 2.0 * x + 3.0 * v2) / (16.0 * x);
+                vec![a1, (0.5 - a1) * k, (0.5 - a1) * k * k, a1 * k.powi(3)]
+            }
+            ShaperKind::Ei3 { tolerance: v } => {
+                let v = tolerance(v, false)?;
+                let a1 = (1.0 + 3.0 * v + 2.0 * (2.0 * (v + 1.0) * v).sqrt()) / 16.0;
+                let a2 = (1.0 - v) * k / 4.0;
+                let k2 = k * k;
+                vec![
+                    a1,
+                    a2,
+                    ((1.0 + v) / 2.0 - 2.0 * a1) * k2,
+                    a2 * k2,
+                    a1 * k2 * k2,
+                ]
             }
         };
         let sum: f64 = a.iter().sum();
         Ok(Shaper {
             name: kind.to_string(),
             amplitudes: a.iter().map(|x| x / sum).collect(),
-            times: (0..n).map(|i| i as f64 * half).collect(),
+            times: (0..a.len()).map(|i| i as f64 * spacing).collect(),
         })
     }
 
@@ -242,7 +319,7 @@ impl Shaper {
 /// rest-to-rest polynomials of one degree, optionally shaped (see the module's documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigidMotion {
-    joints: Vec<RestToRest>,
+    joints: Vec<RigidPath>,
     shaper: Option<Shaper>,
     total: f64,
     breakpoints: Vec<f64>,
@@ -283,8 +360,62 @@ impl RigidMotion {
         let joints = start
             .iter()
             .zip(end)
-            .map(|(&a, &b)| RestToRest::new(a, b, rigid, degree))
+            .map(|(&a, &b)| RestToRest::new(a, b, rigid, degree).map(RigidPath::Polynomial))
             .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self::assemble(joints, shaper, total, rigid))
+    }
+
+    /// The time-optimal rigid motion from `start` to `end` (rad, motor joints only) for the
+    /// acceleration `accel` (rad/s^2, > 0) and the speed `speed` (rad/s, > 0, may be infinite)
+    /// of the joint that moves furthest: accelerate, coast at `speed` if it is reached, and brake
+    /// (bang-coast-bang); every other joint on the same timing, scaled to its distance. Convolved
+    /// with `shaper`, it takes the rigid motion's time plus the shaper's.
+    ///
+    /// # Errors
+    /// [`ShapingError::Lengths`], and [`ShapingError::BadProfile`] for an acceleration or speed
+    /// that is not positive, or a motion that does not move.
+    pub fn bang_coast_bang(
+        start: &[f64],
+        end: &[f64],
+        accel: f64,
+        speed: f64,
+        shaper: Option<Shaper>,
+    ) -> Result<Self, ShapingError> {
+        if start.len() != end.len() {
+            return Err(ShapingError::Lengths {
+                start: start.len(),
+                end: end.len(),
+            });
+        }
+        let far = start
+            .iter()
+            .zip(end)
+            .map(|(a, b)| (b - a).abs())
+            .fold(0.0, f64::max);
+        if !(accel.is_finite() && accel > 0.0 && speed > 0.0 && far > 0.0 && far.is_finite()) {
+            return Err(ShapingError::BadProfile { accel, speed });
+        }
+        // Triangular when the speed is not reached.
+        let ramp = (speed / accel).min((far / accel).sqrt());
+        let coast = (far - accel * ramp * ramp) / (accel * ramp);
+        let rigid = 2.0 * ramp + coast.max(0.0);
+        let joints = start
+            .iter()
+            .zip(end)
+            .map(|(&a, &b)| {
+                RigidPath::BangCoastBang(BangCoastBang {
+                    from: a,
+                    accel: (b - a) / (ramp * (ramp + coast.max(0.0))),
+                    ramp,
+                    coast: coast.max(0.0),
+                })
+            })
+            .collect();
+        let total = rigid + shaper.as_ref().map_or(0.0, Shaper::duration);
+        Ok(Self::assemble(joints, shaper, total, rigid))
+    }
+
+    fn assemble(joints: Vec<RigidPath>, shaper: Option<Shaper>, total: f64, rigid: f64) -> Self {
         let mut breakpoints: Vec<f64> = shaper
             .as_ref()
             .map_or(vec![0.0], |s| s.times().to_vec())
@@ -292,14 +423,21 @@ impl RigidMotion {
             .flat_map(|t| [*t, t + rigid])
             .filter(|t| *t > 0.0)
             .collect();
+        // A bang-coast-bang's acceleration jumps where it starts and stops coasting.
+        if let Some(RigidPath::BangCoastBang(b)) = joints.first() {
+            let starts = shaper.as_ref().map_or(vec![0.0], |s| s.times().to_vec());
+            for t0 in starts {
+                breakpoints.extend([t0 + b.ramp, t0 + b.ramp + b.coast]);
+            }
+        }
         breakpoints.sort_by(f64::total_cmp);
         breakpoints.dedup();
-        Ok(RigidMotion {
+        RigidMotion {
             joints,
             shaper,
             total,
             breakpoints,
-        })
+        }
     }
 
     /// The total motion time, s.
@@ -317,13 +455,17 @@ impl RigidMotion {
         let Some(y) = self.joints.get(j) else {
             return [0.0; 3];
         };
+        let y = |t: f64, out: &mut [f64; 3]| match y {
+            RigidPath::Polynomial(p) => p.eval(t, out),
+            RigidPath::BangCoastBang(b) => *out = b.at(t),
+        };
         let mut out = [0.0; 3];
         match &self.shaper {
-            None => y.eval(t, &mut out),
+            None => y(t, &mut out),
             Some(s) => {
                 let mut one = [0.0; 3];
                 for (a, ti) in s.amplitudes().iter().zip(s.times()) {
-                    y.eval(t - ti, &mut one);
+                    y(t - ti, &mut one);
                     for (o, v) in out.iter_mut().zip(one) {
                         *o += a * v;
                     }
@@ -331,6 +473,46 @@ impl RigidMotion {
             }
         }
         out
+    }
+}
+
+/// One motor joint's rigid path.
+#[derive(Clone, Debug, PartialEq)]
+enum RigidPath {
+    /// A rest-to-rest polynomial.
+    Polynomial(RestToRest),
+    /// Accelerate, coast, brake.
+    BangCoastBang(BangCoastBang),
+}
+
+/// Constant acceleration for `ramp`, constant speed for `coast`, constant braking for `ramp`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct BangCoastBang {
+    from: f64,
+    accel: f64,
+    ramp: f64,
+    coast: f64,
+}
+
+impl BangCoastBang {
+    /// `[q, qd, qdd]` at `t` (at rest before 0 and after the end).
+    fn at(&self, t: f64) -> [f64; 3] {
+        let (a, r, c) = (self.accel, self.ramp, self.coast);
+        let v = a * r;
+        let end = 2.0 * r + c;
+        let (q, qd, qdd) = if t <= 0.0 {
+            (0.0, 0.0, 0.0)
+        } else if t < r {
+            (0.5 * a * t * t, a * t, a)
+        } else if t < r + c {
+            (0.5 * a * r * r + v * (t - r), v, 0.0)
+        } else if t < end {
+            let u = end - t;
+            (v * (r + c) - 0.5 * a * u * u, a * u, -a)
+        } else {
+            (v * (r + c), 0.0, 0.0)
+        };
+        [self.from + q, qd, qdd]
     }
 }
 
@@ -447,11 +629,7 @@ mod tests {
         // V(w, zeta) of docs/physics.md, "Input shaping", against a simulated shaped oscillator, at
         // the design frequency and off it.
         for zeta in [0.0, 0.05, 0.2] {
-            for kind in [
-                ShaperKind::Zv,
-                ShaperKind::Zvd,
-                ShaperKind::Ei { tolerance: 0.05 },
-            ] {
+            for kind in ShaperKind::ALL {
                 let s = Shaper::new(kind, 10.0, zeta).unwrap();
                 assert!((s.amplitudes().iter().sum::<f64>() - 1.0).abs() < 1e-15);
                 for w in [7.0, 9.0, 10.0, 11.0, 13.0] {
@@ -489,6 +667,33 @@ mod tests {
         assert!(zv.residual_ratio(1.0, 0.0) < 1e-15 && zvd.residual_ratio(1.0, 0.0) < 1e-15);
         let ei = Shaper::new(ShaperKind::Ei { tolerance: 0.05 }, 1.0, 0.0).unwrap();
         assert!((ei.residual_ratio(1.0, 0.0) - 0.05).abs() < 1e-12);
+        // ZVDDD and MZV cancel the design mode, damped or not; ZVDDD is ZV four times over.
+        for zeta in [0.0, 0.1] {
+            for kind in [ShaperKind::Zvddd, ShaperKind::Mzv] {
+                let s = Shaper::new(kind, 1.0, zeta).unwrap();
+                assert!(s.residual_ratio(1.0, zeta) < 1e-12, "{kind}");
+            }
+        }
+        let four = zv.convolve(&zv).convolve(&zv).convolve(&zv);
+        let zvddd = Shaper::new(ShaperKind::Zvddd, 1.0, 0.0).unwrap();
+        for (a, b) in four.amplitudes().iter().zip(zvddd.amplitudes()) {
+            assert!((a - b).abs() < 1e-15);
+        }
+        // The hump shapers stay within V over a band that widens with the humps (Singhose's
+        // insensitivities at 5 %: about 0.40, 0.73 and 0.97 of the frequency, so +-20, 36 and
+        // 48 %): at +-30 % 2-hump EI is within 5 % and EI is not; at +-42 % 3-hump EI is, and
+        // 2-hump EI is not.
+        let band = |kind: ShaperKind, span: f64| {
+            let s = Shaper::new(kind, 1.0, 0.0).unwrap();
+            (0..=200)
+                .map(|i| s.residual_ratio(1.0 - span + 2.0 * span * i as f64 / 200.0, 0.0))
+                .fold(0.0, f64::max)
+        };
+        let v = 0.05 * (1.0 + 1e-9);
+        assert!(band(ShaperKind::Ei2 { tolerance: 0.05 }, 0.3) <= v);
+        assert!(band(ShaperKind::Ei { tolerance: 0.05 }, 0.3) > v);
+        assert!(band(ShaperKind::Ei3 { tolerance: 0.05 }, 0.42) <= v);
+        assert!(band(ShaperKind::Ei2 { tolerance: 0.05 }, 0.42) > v);
         // ZVD is ZV convolved with itself; the convolution of two modes cancels both.
         let twice = zv.convolve(&zv);
         for (a, b) in twice.amplitudes().iter().zip(zvd.amplitudes()) {
@@ -530,6 +735,31 @@ mod tests {
         assert!(
             e.to_string().contains("does not fit in a motion of 0.7 s"),
             "{e}"
+        );
+        // Bang-coast-bang: 2 rad at 10 rad/s^2 and 3 rad/s ramps for 0.3 s and coasts for
+        // 2/3 - 0.3 s; a short move is triangular; each joint ends at its target, at rest.
+        let b = RigidMotion::bang_coast_bang(&[0.0, 1.0], &[2.0, 0.0], 10.0, 3.0, None).unwrap();
+        let total = 2.0 * 0.3 + (2.0 - 10.0 * 0.09) / 3.0;
+        assert!((b.total() - total).abs() < 1e-12, "{}", b.total());
+        let close = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert!(
+            close(b.joint(0, 0.1), [0.05, 1.0, 10.0]),
+            "{:?}",
+            b.joint(0, 0.1)
+        );
+        assert!((b.joint(0, 0.5)[1] - 3.0).abs() < 1e-12 && b.joint(0, 0.5)[2] == 0.0);
+        for (j, want) in [(0, 2.0), (1, 0.0)] {
+            let [q, qd, _] = b.joint(j, total + 0.1);
+            assert!((q - want).abs() < 1e-12 && qd == 0.0);
+        }
+        let tri = RigidMotion::bang_coast_bang(&[0.0], &[0.4], 10.0, 3.0, None).unwrap();
+        assert!((tri.total() - 2.0 * 0.2).abs() < 1e-12);
+        assert!((tri.joint(0, 0.2)[1] - 2.0).abs() < 1e-12);
+        assert!(RigidMotion::bang_coast_bang(&[0.0], &[0.0], 10.0, 3.0, None).is_err());
+        assert_eq!(
+            b.joint(0, -0.1),
+            [0.0, 0.0, 0.0],
+            "at rest before it starts"
         );
         assert!(Shaper::new(ShaperKind::Zv, 1.0, 1.0).is_err());
         assert!(Shaper::new(ShaperKind::Ei { tolerance: 1.5 }, 1.0, 0.0).is_err());

@@ -147,10 +147,7 @@ fn limits_come_from_the_file_and_bad_ones_are_refused() {
             "one value for every motor or one per motor (1), got 2",
         ),
         (&["--max-torque", "abc"], "`abc` is not a number"),
-        (
-            &["--time", "soon"],
-            "give t_f in seconds (e.g. 0.6) or `min`",
-        ),
+        (&["--time", "soon"], "give t_f in seconds (e.g. 0.6), `min`"),
     ];
     for (extra, want) in cases {
         let mut args = vec!["--from", "0,0", "--to", "180,0"];

@@ -62,6 +62,42 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, &dir)
         .unwrap_or_else(|e| panic!("{e}"));
     let html = std::fs::read_to_string(&rep.html).unwrap();
+    // Only motions the arm can make are shown: the paper's 0.5 s motion deflects the passive
+    // joint 182 deg, beyond robots/4dof.yaml's 120 deg, so every law runs slower, at a time
+    // within the motors' limits and the spring's range, judged on its simulation's samples.
+    let limits = &robot.model().robot.motor_limits;
+    let range = robot.model().robot.max_deflection[0].unwrap();
+    for (s, m) in &rep.rows {
+        let tf = s
+            .slowed_to
+            .unwrap_or_else(|| panic!("{} is not slowed", s.label()));
+        assert_eq!(m.tf, tf);
+        for (peak, l) in m.peak_torque.iter().zip(limits) {
+            assert!(
+                *peak <= l.max_torque.unwrap() * (1.0 + 1e-6),
+                "{}: {peak}",
+                s.label()
+            );
+        }
+        // The plan at that time, sampled densely: torques, speeds and the deflection.
+        let mut job = motion.job(s.law).retimed(tf);
+        job.degree = Some(s.degree);
+        let planned = job.motion(&robot).unwrap();
+        for i in 0..=4000 {
+            let t = tf * i as f64 / 4000.0;
+            let (tau, state) = (planned.torques(t), planned.joint_state(t));
+            for (j, l) in limits.iter().enumerate() {
+                assert!(
+                    tau[j].abs() <= l.max_torque.unwrap() * (1.0 + 1e-6),
+                    "{}",
+                    s.label()
+                );
+                assert!(state.qd[j].abs() <= l.max_speed.unwrap() * (1.0 + 1e-6));
+            }
+            assert!(state.q[3].abs() <= range * (1.0 + 1e-6), "{}", s.label());
+        }
+    }
+    let scenarios: Vec<figures::Scenario> = rep.rows.iter().map(|(s, _)| s.clone()).collect();
     // The YAML's motor limits are among the constants (robots/4dof.yaml: motor 3, 0.8 N m and
     // 60 rad/s).
     for name in ["tau_max_1", "qd_max_1", "tau_max_3", "qd_max_3"] {

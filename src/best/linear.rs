@@ -20,8 +20,8 @@ use flatarm_core::{Mode, Settle, Uncertainty};
 use crate::FlatRobot;
 use crate::laws::{LawError, ModeInfo, Motion};
 
-/// RK4 steps over the motion: the input is a polynomial of degree up to about 30, sampled at
-/// every half step.
+/// RK4 steps over the motion: the input is a polynomial of degree up to about 30 (or a shaped
+/// rigid command, smooth between its breakpoints), sampled at every half step.
 const MOTION_STEPS: usize = 2000;
 
 /// RK4 steps per period of the fastest free mode after `t_f`.
@@ -51,46 +51,109 @@ impl BoxPoint {
     }
 }
 
+/// One RK4 step of the motion: its length and the input at its start, middle and end.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    h: f64,
+    u: [[f64; 2]; 3],
+}
+
 /// A motion's tail input, sampled once.
 pub(crate) struct TailInput {
     mode: Mode,
-    /// The motion time `t_f`, s.
-    tf: f64,
-    /// Samples at `t = i tf / (2 MOTION_STEPS)`: `T_m0` (torque mode) or `[th_m0, thd_m0]`
+    /// The RK4 steps over `[0, t_f]`, with the input: `T_m0` (torque mode) or `[th_m0, thd_m0]`
     /// relative to the start (position mode).
-    drive: Vec<[f64; 2]>,
+    steps: Vec<Step>,
     /// The planned `th_m0` at `t_f`, relative to the start: where every tail link ends.
     end_angle: f64,
     /// The largest planned `|q_j|` of each passive joint over the samples, rad.
     pub(crate) deflection: Vec<f64>,
 }
 
+/// RK4 steps over `[0, tf]`, about [`MOTION_STEPS`] in all, none straddling a time of
+/// `breakpoints` (where the input may jump): each piece between breakpoints gets its share, and
+/// its input is taken on its own side of them. `at(t)` gives `[T_m0, th_m0, thd_m0]`.
+fn steps(
+    mode: Mode,
+    tf: f64,
+    breakpoints: &[f64],
+    at: &mut dyn FnMut(f64) -> [f64; 3],
+) -> Vec<Step> {
+    let mut knots: Vec<f64> = std::iter::once(0.0)
+        .chain(breakpoints.iter().copied().filter(|b| *b > 0.0 && *b < tf))
+        .chain(std::iter::once(tf))
+        .collect();
+    knots.sort_by(f64::total_cmp);
+    knots.dedup();
+    let start = at(0.0)[1];
+    let eps = 1e-12 * tf;
+    let mut u = |t: f64| {
+        let [tau, th, thd] = at(t);
+        match mode {
+            Mode::Torque => [tau, 0.0],
+            Mode::Position => [th - start, thd],
+        }
+    };
+    let mut out = Vec::with_capacity(MOTION_STEPS + knots.len());
+    for w in knots.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let n = (((b - a) / tf) * MOTION_STEPS as f64).ceil().max(1.0) as usize;
+        let h = (b - a) / n as f64;
+        for i in 0..n {
+            let t0 = a + h * i as f64;
+            let first = if i == 0 { t0 + eps } else { t0 };
+            let last = if i + 1 == n { b - eps } else { t0 + h };
+            out.push(Step {
+                h,
+                u: [u(first), u(t0 + 0.5 * h), u(last)],
+            });
+        }
+    }
+    out
+}
+
 impl TailInput {
     /// Samples `motion`'s tail input for `mode`.
     pub(crate) fn of<R: FlatRobot + ?Sized>(motion: &Motion<'_, R>, mode: Mode) -> Self {
         let tf = motion.end_time();
-        let count = 2 * MOTION_STEPS;
         let p = motion.robot().spec().passive_count();
-        let start = motion.tail_state(0.0).theta[0][0];
         let mut deflection = vec![0.0f64; p];
-        let drive = (0..=count)
-            .map(|i| {
-                let s = motion.tail_state(tf * i as f64 / count as f64);
-                for (d, q) in deflection.iter_mut().zip(&s.passive) {
-                    *d = d.max(q[0].abs());
-                }
-                match mode {
-                    Mode::Torque => [s.torque, 0.0],
-                    Mode::Position => [s.theta[0][0] - start, s.theta[0][1]],
-                }
-            })
-            .collect();
+        let mut at = |t: f64| {
+            let s = motion.tail_state(t);
+            for (d, q) in deflection.iter_mut().zip(&s.passive) {
+                *d = d.max(q[0].abs());
+            }
+            [s.torque, s.theta[0][0], s.theta[0][1]]
+        };
+        let steps = steps(mode, tf, &[], &mut at);
+        let start = motion.tail_state(0.0).theta[0][0];
         TailInput {
             mode,
-            tf,
-            drive,
+            steps,
             end_angle: motion.tail_state(tf).theta[0][0] - start,
             deflection,
+        }
+    }
+
+    /// Samples any command over `[0, tf]`, whose input may jump at `breakpoints`: `at(t)` gives
+    /// the last motor's torque, the last motor link's absolute angle `th_m0` and its rate. The
+    /// planned deflection is not known (a rigid command plans none): it is left at 0 for each of
+    /// the `passive` joints.
+    pub(crate) fn sampled(
+        mode: Mode,
+        tf: f64,
+        passive: usize,
+        breakpoints: &[f64],
+        at: impl Fn(f64) -> [f64; 3],
+    ) -> Self {
+        let start = at(0.0)[1];
+        let end_angle = at(tf)[1] - start;
+        let mut at = at;
+        TailInput {
+            mode,
+            steps: steps(mode, tf, breakpoints, &mut at),
+            end_angle,
+            deflection: vec![0.0; passive],
         }
     }
 }
@@ -162,10 +225,8 @@ impl LinearTail {
         };
         let mut y = vec![0.0; 2 * links];
         let mut scratch = Scratch::new(2 * links);
-        let h = input.tf / MOTION_STEPS as f64;
-        for i in 0..MOTION_STEPS {
-            let d = &input.drive[2 * i..=2 * i + 2];
-            tail.step(&mut y, [d[0], d[1], d[2]], h, &mut scratch);
+        for st in &input.steps {
+            tail.step(&mut y, st.u, st.h, &mut scratch);
         }
         // The free response: the input at rest (no torque, or the last link held at its end).
         let rest = match input.mode {

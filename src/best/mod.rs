@@ -29,6 +29,7 @@
 //!   confirmation exceeds the tolerance, the time grows by [`CONFIRM_STEP`] until it does not.
 
 pub mod linear;
+pub mod race;
 
 use std::fmt;
 
@@ -57,6 +58,9 @@ pub const CONFIRM_STEP: f64 = 1.005;
 
 /// How many times a candidate's time may grow before the confirmation gives up.
 const CONFIRM_TRIES: usize = 40;
+
+/// The race's scans of a shaped motion go up to this many times their start.
+const SCAN_SPAN_RACE: f64 = 20.0;
 
 /// The robustness scan goes up to this many times its starting time (and never beyond
 /// [`MAX_DURATION`]).
@@ -100,6 +104,9 @@ pub enum BestError {
     /// The motor limits could not be checked.
     #[error(transparent)]
     Limits(#[from] LimitError),
+    /// A shaper or a rigid motion could not be built.
+    #[error(transparent)]
+    Shaping(#[from] crate::shaping::ShapingError),
     /// A confirmation run failed.
     #[error(transparent)]
     Sweep(#[from] SweepError),
@@ -309,12 +316,12 @@ struct Evaluation {
     deflection_ok: bool,
 }
 
-/// One law's search.
-struct Search<'a, R: ?Sized> {
-    robot: &'a R,
-    job: Job,
-    requirement: &'a Requirement,
-    tail: LinearTail,
+/// One law's search (and the race's judge of any other command).
+pub(crate) struct Search<'a, R: ?Sized> {
+    pub(crate) robot: &'a R,
+    pub(crate) job: Job,
+    pub(crate) requirement: &'a Requirement,
+    pub(crate) tail: LinearTail,
 }
 
 impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
@@ -335,11 +342,16 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
     /// Whether every point of the coarse grid is within the tolerance (stops at the first that
     /// is not).
     fn robust(&self, e: &Evaluation) -> bool {
+        self.robust_input(&e.input)
+    }
+
+    /// As [`Search::robust`], for any tail input.
+    pub(crate) fn robust_input(&self, input: &TailInput) -> bool {
         let tol = self.requirement.tolerance();
         self.requirement
             .grid(5, 3)
             .into_iter()
-            .all(|p| self.tail.residual(&e.input, p) <= tol)
+            .all(|p| self.tail.residual(input, p) <= tol)
     }
 
     fn limits_ok(&self, tf: f64) -> Result<bool, BestError> {
@@ -407,7 +419,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
 
     /// The shortest time from `from` up that `pass` accepts: scanned in steps of [`SCAN_STEP`]
     /// up to `until`, then bisected against the last time that failed.
-    fn scan(
+    pub(crate) fn scan(
         &self,
         from: f64,
         until: f64,
@@ -440,7 +452,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
 
     /// The worst point of the box on the linear tail: a 9 x 5 grid, then golden-section searches
     /// along `k` and `c` around the worst grid point.
-    fn refined_worst(&self, input: &TailInput) -> Worst {
+    pub(crate) fn refined_worst(&self, input: &TailInput) -> Worst {
         let f = |p: BoxPoint| self.tail.residual(input, p);
         let mut worst = self
             .requirement
@@ -504,12 +516,22 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
             Mode::Torque => Command::Torques(&motion),
             Mode::Position => Command::Positions(&motion),
         };
+        self.confirm_command(command, tf, extra)
+    }
+
+    /// As [`Search::confirm`], for any command of the motors ending at `end_time`.
+    pub(crate) fn confirm_command(
+        &self,
+        command: Command,
+        end_time: f64,
+        extra: BoxPoint,
+    ) -> Result<Worst, BestError> {
         let trial = Trial {
             robot: self.robot,
             command,
             start: &self.job.start,
             target: &self.job.end,
-            end_time: tf,
+            end_time,
             options: SweepOptions::default(),
         };
         let mut points = self.requirement.grid(5, 3);
@@ -611,40 +633,8 @@ pub fn choose<R: FlatRobot + Sync + ?Sized>(
     requirement: &Requirement,
     progress: Progress,
 ) -> Result<Choice, BestError> {
-    let spec = robot.spec();
-    requirement.check(&spec)?;
-    let modes = laws::modes(&spec, requirement.mode)?;
     let laws = requirement.laws();
-    let total = laws.len();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    progress(0, total);
-    let candidates: Vec<Candidate> = laws
-        .par_iter()
-        .map(|&law| {
-            let mut job = Job {
-                law,
-                degree: Some(law.min_degree(spec.passive_count())),
-                drive: match requirement.mode {
-                    Mode::Torque => Drive::OpenLoop,
-                    Mode::Position => Drive::Prescribed,
-                },
-                ..job.clone()
-            };
-            job.law = law;
-            let search = Search {
-                robot,
-                job,
-                requirement,
-                tail: LinearTail::new(robot, &requirement.uncertainty, requirement.settle, &modes)?,
-            };
-            let c = search.candidate();
-            progress(
-                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                total,
-            );
-            c
-        })
-        .collect::<Result<_, _>>()?;
+    let candidates = candidates(robot, job, requirement, &laws, progress)?;
     let chosen = candidates
         .iter()
         .enumerate()
@@ -658,10 +648,7 @@ pub fn choose<R: FlatRobot + Sync + ?Sized>(
     let job = Job {
         law: c.law,
         degree: Some(c.degree),
-        drive: match requirement.mode {
-            Mode::Torque => Drive::OpenLoop,
-            Mode::Position => Drive::Prescribed,
-        },
+        drive: drive(requirement.mode),
         ..job.retimed(c.tf.expect("the chosen candidate has a time"))
     };
     Ok(Choice {
@@ -670,6 +657,56 @@ pub fn choose<R: FlatRobot + Sync + ?Sized>(
         chosen,
         job,
     })
+}
+
+/// How a job drives the motors in `mode`.
+fn drive(mode: Mode) -> Drive {
+    match mode {
+        Mode::Torque => Drive::OpenLoop,
+        Mode::Position => Drive::Prescribed,
+    }
+}
+
+/// Every law of `laws` searched as [`choose`] searches its candidates (each at its minimum
+/// degree), in parallel, in the order given.
+///
+/// # Errors
+/// As [`choose`], but no law meeting the requirement is not an error here.
+pub fn candidates<R: FlatRobot + Sync + ?Sized>(
+    robot: &R,
+    job: &Job,
+    requirement: &Requirement,
+    laws: &[Law],
+    progress: Progress,
+) -> Result<Vec<Candidate>, BestError> {
+    let spec = robot.spec();
+    requirement.check(&spec)?;
+    let modes = laws::modes(&spec, requirement.mode)?;
+    let total = laws.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    progress(0, total);
+    laws.par_iter()
+        .map(|&law| {
+            let job = Job {
+                law,
+                degree: Some(law.min_degree(spec.passive_count())),
+                drive: drive(requirement.mode),
+                ..job.clone()
+            };
+            let search = Search {
+                robot,
+                job,
+                requirement,
+                tail: LinearTail::new(robot, &requirement.uncertainty, requirement.settle, &modes)?,
+            };
+            let c = search.candidate();
+            progress(
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                total,
+            );
+            c
+        })
+        .collect()
 }
 
 /// The error when no candidate has a time: what each could not meet, and what comes closest.

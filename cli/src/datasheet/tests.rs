@@ -130,9 +130,19 @@ fn sample() -> Datasheet {
         sensitivity_note: "Errors from -30 % to 30 %.".into(),
         motion: "Joint 1 from 0 to 90 deg in 1.5 s (rest to rest), then 1.5 s at rest.".into(),
         warnings: Vec::new(),
+        recommended: Some(Recommended {
+            requirement: "settles within 0.1 deg <b>".into(),
+            rows: vec![(
+                "robust R = 3".into(),
+                vec!["17".into(), "1.0657 s".into(), "-".into()],
+            )],
+            verdict: "chosen: the robust R = 3 law".into(),
+        }),
         vibration: vec![
             VibrationRow {
                 law: "9th-degree polynomial, c2 = 0".into(),
+                tf_s: 1.5,
+                slowed: false,
                 passive_pp_deg: 21.53,
                 passive_max_deg: 10.9,
                 frequency_hz: Some(1.4),
@@ -144,6 +154,8 @@ fn sample() -> Datasheet {
             },
             VibrationRow {
                 law: "11th-degree polynomial, c2 = 0".into(),
+                tf_s: 1.5,
+                slowed: false,
                 passive_pp_deg: 19.1,
                 passive_max_deg: 9.7,
                 frequency_hz: Some(1.4),
@@ -155,6 +167,8 @@ fn sample() -> Datasheet {
             },
             VibrationRow {
                 law: "11th-degree polynomial, c2 compensated".into(),
+                tf_s: 1.9,
+                slowed: true,
                 passive_pp_deg: 0.0021,
                 passive_max_deg: 0.0012,
                 frequency_hz: None,
@@ -198,6 +212,7 @@ fn every_section_row_and_plot_is_there() {
         "equations",
         "motion",
         "vibration",
+        "recommended",
         "sensitivity",
         "plots",
     ] {
@@ -364,6 +379,7 @@ fn empty_sheet_renders_every_section() {
         "equations",
         "motion",
         "vibration",
+        "recommended",
         "sensitivity",
         "plots",
     ] {
@@ -435,4 +451,26 @@ fn warnings_follow_the_vibration_table_escaped() {
         vibration.contains("exact: amplified &#60;errors&#62;"),
         "{vibration}"
     );
+}
+
+/// The recommended motion's section shows every candidate's row, the verdict, escapes the text,
+/// and says so when the file gives no tolerance; the vibration table says which law was slowed.
+#[test]
+fn the_recommended_motion_and_the_slowed_laws_are_shown() {
+    let mut sheet = sample();
+    let html = render(&sheet).unwrap();
+    let rec = section(&html, "recommended");
+    assert_eq!(body_rows(rec), 1, "{rec}");
+    assert!(
+        rec.contains("<td>robust R = 3</td>") && rec.contains("1.0657 s"),
+        "{rec}"
+    );
+    assert!(rec.contains("chosen: the robust R = 3 law"), "{rec}");
+    assert!(rec.contains("0.1 deg &#60;b&#62;"), "{rec}");
+    let vibration = section(&html, "vibration");
+    assert_eq!(vibration.matches("yes, slowed").count(), 1, "{vibration}");
+    assert!(vibration.contains(">1.9<"), "{vibration}");
+    sheet.recommended = None;
+    let html = render(&sheet).unwrap();
+    assert!(section(&html, "recommended").contains("no <code>settle</code> tolerance"));
 }
