@@ -1,7 +1,10 @@
-//! The decision of `--time best` as text: every candidate law's row, then the choice. The
-//! decision itself is the runtime's ([`flatarm::best::choose`]); this only renders it.
+//! The decision of `--time best` as text (every candidate law's row, then the choice) and the
+//! race of `compare --time best` as text and as a bar chart. The decision and the race are the
+//! runtime's ([`flatarm::best::choose`], [`flatarm::best::race::race`]); this only renders them.
 
+use crate::plot::Bars;
 use flatarm::Settle;
+use flatarm::best::race::{Lap, Race};
 use flatarm::best::{BestError, BoxPoint, Candidate, Choice, Requirement, settle_text};
 use flatarm::rules::sig;
 use std::fmt::Write as _;
@@ -132,5 +135,81 @@ pub fn error_text(r: &Requirement, e: &BestError) -> String {
             format!("{e}\n{}", table(r, candidates))
         }
         other => other.to_string(),
+    }
+}
+
+/// The race as text: each entrant's total time to the requirement, its peak torque and its
+/// worst residual, fastest first.
+pub fn race_table(race: &Race) -> String {
+    let r = &race.requirement;
+    let mut laps: Vec<&Lap> = race.laps.iter().collect();
+    laps.sort_by(|a, b| {
+        let t = |l: &Lap| l.total.unwrap_or(f64::INFINITY);
+        t(a).total_cmp(&t(b))
+    });
+    let mut s = format!(
+        "the time each method takes when it {}, under the same limits:\n",
+        requirement_text(r)
+    );
+    let _ = writeln!(
+        s,
+        "{:<44} {:>11} {:>12}  worst residual (nonlinear), where",
+        "method", "total", "peak torque"
+    );
+    for l in laps {
+        let total = l.total.map_or("never".to_string(), |t| format!("{t:.4} s"));
+        let peak = l
+            .peak_torque
+            .map_or("-".to_string(), |p| format!("{} N m", sig(p)));
+        let worst = match (l.worst, &l.note) {
+            (Some(w), _) => format!(
+                "{}, at {}",
+                residual_text(r, w.residual),
+                box_point(w.at, r)
+            ),
+            (None, Some(note)) => note.clone(),
+            (None, None) => "-".into(),
+        };
+        let _ = writeln!(
+            s,
+            "{:<44} {total:>11} {peak:>12}  {worst}",
+            l.entrant.to_string()
+        );
+    }
+    if let (Some(f), Some(sh)) = (race.fastest_flat(), race.fastest_shaped()) {
+        let (tf, ts) = (f.total.unwrap_or(f64::NAN), sh.total.unwrap_or(f64::NAN));
+        let _ = writeln!(
+            s,
+            "fastest flat motion: {} in {tf:.4} s, {:.3} times the best shaper ({}, {ts:.4} s)",
+            f.entrant,
+            tf / ts,
+            sh.entrant
+        );
+    }
+    s
+}
+
+/// The race as a bar chart: "time to settle within spec", fastest at the top, the fastest flat
+/// motion and the fastest shaped one highlighted.
+pub fn race_bars(race: &Race, title: &str) -> Bars {
+    let mut laps: Vec<&Lap> = race.laps.iter().collect();
+    laps.sort_by(|a, b| {
+        let t = |l: &Lap| l.total.unwrap_or(f64::INFINITY);
+        t(a).total_cmp(&t(b))
+    });
+    let best = [race.fastest_flat(), race.fastest_shaped()];
+    Bars {
+        title: title.to_string(),
+        x_label: "time to settle within spec (s)".into(),
+        highlight: laps
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| best.iter().flatten().any(|b| std::ptr::eq(*b, **l)))
+            .map(|(i, _)| i)
+            .collect(),
+        bars: laps
+            .iter()
+            .map(|l| (l.entrant.to_string(), l.total))
+            .collect(),
     }
 }

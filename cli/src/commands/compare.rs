@@ -3,7 +3,7 @@
 //! errors in k and c, and the price. Prints a table and writes two SVG plots.
 
 use super::{load, out};
-use crate::args::ModeArg;
+use crate::args::{LimitArgs, ModeArg, SettleArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use flatarm::FlatRobot;
@@ -11,7 +11,9 @@ use flatarm::compare::{self, Setup};
 use flatarm::laws::Mode;
 use flatarm::sweep::{self, SweepOptions};
 use flatarm_cli::comparison;
+use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::io::{Output, check_folder, check_outputs};
+use flatarm_cli::motion::TimeArg;
 use flatarm_cli::progress::SweepBar;
 use std::path::{Path, PathBuf};
 
@@ -35,9 +37,11 @@ pub struct CompareArgs {
     )]
     pub to: Vec<f64>,
     /// The total time every method takes, s (a shaper longer than this is reported as not
-    /// fitting).
-    #[arg(long, allow_hyphen_values = true)]
-    pub time: f64,
+    /// fitting); or `best`: the race, each method's shortest total time that settles within
+    /// --residual (or --tip) for every k and c within --k-error and --c-error, within the motor
+    /// limits.
+    #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_time)]
+    pub time: TimeArg,
     /// torque: every method's torques applied open loop (shapers on the roots of D_T);
     /// position: ideal position control along every method's motor angles (shapers on D_P).
     #[arg(long, value_enum, default_value_t = ModeArg::Position)]
@@ -55,9 +59,14 @@ pub struct CompareArgs {
     /// How long the residual is watched after the motion, s.
     #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub window: f64,
-    /// Output folder: writes `OUT/<robot>/compare_<mode>_k.svg` and `compare_<mode>_c.svg`.
+    /// Output folder: writes `OUT/<robot>/compare_<mode>_k.svg` and `compare_<mode>_c.svg`
+    /// (with --time best: `race_<mode>.svg`).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+    #[command(flatten)]
+    pub settle: SettleArgs,
 }
 
 /// Runs the comparison and prints and plots it.
@@ -90,18 +99,21 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             args.points
         );
     }
-    if !(args.time.is_finite() && args.time > 0.0) {
-        bail!(
-            "--time must be a finite number of seconds > 0 (got {})",
-            args.time
-        );
-    }
+    let time = match args.time {
+        TimeArg::Fixed(t) if t.is_finite() && t > 0.0 => t,
+        TimeArg::Fixed(t) => bail!("--time must be a finite number of seconds > 0 (got {t})"),
+        TimeArg::Min => bail!(
+            "compare runs every method in one time: give it in seconds, or `best` for each \
+             method's shortest time to the same specification"
+        ),
+        TimeArg::Best => return race(&robot, args, &dir, path),
+    };
     let errors = sweep::symmetric_errors(args.span, args.points);
     let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
     let setup = Setup {
         start: rad(&args.from),
         end: rad(&args.to),
-        time: args.time,
+        time,
         mode,
         k_errors: errors.clone(),
         c_errors: errors,
@@ -122,17 +134,46 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut written = Vec::new();
     for ((stiffness, which), file) in [(true, "k"), (false, "c")].into_iter().zip(&files) {
-        let title = format!(
-            "{name}: residual against the error in {which}, {mode} mode, {} s",
-            args.time
-        );
+        let title = format!("{name}: residual against the error in {which}, {mode} mode, {time} s");
         let svg = comparison::curves_svg(&rows, stiffness, &title)?;
         flatarm_cli::io::write_atomic(file, svg.as_bytes())?;
         written.push(file.display().to_string());
     }
     out(&format!(
         "{name}: {}\nwrote {}\n",
-        comparison::table(&rows, mode, args.time, args.span),
+        comparison::table(&rows, mode, time, args.span),
         written.join(" and ")
+    ))
+}
+
+/// `compare --time best`: the race to one specification, as a table and a bar chart.
+fn race(robot: &DynamicRobot, args: &CompareArgs, dir: &Path, path: &Path) -> Result<()> {
+    let file = dir.join(format!("race_{}.svg", Mode::from(args.mode)));
+    check_outputs(&[("ROBOT", path)], &[("--out", Output::File(&file))])
+        .map_err(anyhow::Error::msg)?;
+    let limits = args.limits.resolve(robot)?;
+    let requirement = args.settle.requirement(robot, limits, args.mode.into())?;
+    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
+    let job = flatarm::job::Job::new(rad(&args.from), rad(&args.to), 1.0, flatarm::Law::Exact);
+    let entrants = requirement.laws().len() + 2 + 2 * flatarm::shaping::ShaperKind::ALL.len();
+    let bar = SweepBar::new("racing every method to the specification", entrants as u64);
+    let update = |done: usize, all: usize| bar.update(done, all);
+    let result = flatarm::best::race::race(robot, &job, &requirement, &update);
+    bar.finish();
+    let race =
+        result.map_err(|e| anyhow::anyhow!(flatarm_cli::choice::error_text(&requirement, &e)))?;
+    let name = &robot.model().robot.name;
+    let title = format!(
+        "{name}: time to settle within spec, {} mode",
+        Mode::from(args.mode)
+    );
+    let svg = flatarm_cli::plot::bars_svg(&flatarm_cli::choice::race_bars(&race, &title), 900, 700)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    flatarm_cli::io::write_atomic(&file, svg.as_bytes())?;
+    out(&format!(
+        "{name}: {}wrote {}\n",
+        flatarm_cli::choice::race_table(&race),
+        file.display()
     ))
 }

@@ -16,12 +16,14 @@
 //! `width` x `height`. Text is SVG `<text>` in the generic `sans-serif` family: no font is
 //! loaded or embedded.
 
+mod bars;
 mod finish;
 mod geometry;
 mod heatmap;
 mod legend;
 mod ticks;
 
+pub use bars::{Bars, bars_svg};
 pub use heatmap::{HeatMap, heatmap_svg};
 
 use finish::finish;
