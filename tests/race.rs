@@ -87,13 +87,13 @@ fn the_flat_motion_beats_the_best_shaper_at_every_band() {
         1.0,
         Law::Exact,
     );
-    // (band, the best shaper's total time computed independently, and whether this race must
-    // agree with it to 3 % or may only be faster: at +-20 % its scan finds a ZVDDD motion that
-    // settles sooner, which the replay below confirms)
-    for (band, shaper_time, agree) in [
-        (0.05, 1.200, true),
-        (0.10, 1.200, true),
-        (0.20, 1.702, false),
+    // (band, the best shaper's total time and the limit computed independently, and whether
+    // this race's shaper must agree with it to 3 % or may only be faster: at +-20 % its scan
+    // finds a ZVDDD motion that settles sooner, which the replay below confirms)
+    for (band, shaper_time, limit, agree) in [
+        (0.05, 1.200, 0.873, true),
+        (0.10, 1.200, 0.985, true),
+        (0.20, 1.702, 1.197, false),
     ] {
         let r = race::race(&Paper2dof, &job, &requirement(band), &no_progress).unwrap();
         let shaped = r.fastest_shaped().unwrap();
@@ -117,6 +117,12 @@ fn the_flat_motion_beats_the_best_shaper_at_every_band() {
             );
         }
         assert!(flat.total.unwrap() < ts, "+-{band}");
+        let l = r.limit.as_ref().unwrap().tf;
+        eprintln!("+-{band}: limit {l:.4} s against {limit}");
+        assert!(
+            (l / limit - 1.0).abs() < 0.03,
+            "+-{band}: limit {l} against {limit}"
+        );
         // Every stiffness of the band, replayed on the reference model.
         for i in 0..=8 {
             let e = band * (-1.0 + 0.25 * i as f64);
@@ -124,5 +130,103 @@ fn the_flat_motion_beats_the_best_shaper_at_every_band() {
             assert!(q <= 0.1 * 1.02, "+-{band}, k error {e}: {q} deg");
         }
         assert!(shaped.peak_torque.unwrap() <= 0.15 * (1.0 + 1e-9));
+    }
+}
+
+/// The limit's command: piecewise-constant torques.
+struct Steps {
+    h: f64,
+    tau: Vec<f64>,
+    knots: Vec<f64>,
+}
+
+impl flatarm::simulate::TorqueInput for Steps {
+    fn torques(&self, t: f64, tau: &mut [f64]) {
+        let i = (t / self.h).floor();
+        tau[0] = if t < 0.0 || i as usize >= self.tau.len() {
+            0.0
+        } else {
+            self.tau[i as usize]
+        };
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        &self.knots
+    }
+
+    fn motors(&self) -> Option<usize> {
+        Some(1)
+    }
+}
+
+/// The limit's command, replayed on the Newton-Euler model at the band's ends and centre, meets
+/// the requirement it was computed for (within the second-order cone's conservative amplitude),
+/// reaches the target, and has converged in the number of intervals.
+#[test]
+fn the_limit_is_a_command_that_meets_the_requirement() {
+    let job = Job::new(
+        vec![0.0, 0.0],
+        vec![std::f64::consts::PI, 0.0],
+        1.0,
+        Law::Exact,
+    );
+    let req = requirement(0.10);
+    let coarse = flatarm::best::limit::limit(&Paper2dof, &job, &req, 400, 1.07).unwrap();
+    let fine = flatarm::best::limit::limit(&Paper2dof, &job, &req, 800, 1.07).unwrap();
+    assert!(
+        (fine.tf / coarse.tf - 1.0).abs() < 0.005,
+        "{} against {}",
+        fine.tf,
+        coarse.tf
+    );
+    let h = coarse.tf / coarse.torques.len() as f64;
+    let input = Steps {
+        h,
+        knots: (1..=coarse.torques.len()).map(|i| i as f64 * h).collect(),
+        tau: coarse.torques.clone(),
+    };
+    assert!(
+        coarse
+            .torques
+            .iter()
+            .all(|t| t.abs() <= 0.15 * (1.0 + 1e-6))
+    );
+    let nominal = Paper2dof.spec();
+    for e in [-0.1, 0.0, 0.1] {
+        let passive = [PassiveJoint {
+            stiffness: nominal.passive[0].stiffness * (1.0 + e),
+            ..nominal.passive[0]
+        }];
+        let truth = ReferenceRobot::new(&Spec {
+            passive: &passive,
+            ..nominal
+        })
+        .unwrap();
+        let end = coarse.tf;
+        let traj = simulate::simulate(
+            &truth,
+            &input,
+            &[0.0, 0.0],
+            &[0.0, 0.0],
+            end + 2.0,
+            &SimOptions::default(),
+        )
+        .unwrap();
+        let after = traj.samples.iter().filter(|s| s.t >= end);
+        let q2 = after.clone().map(|s| s.q[1].abs()).fold(0.0, f64::max);
+        assert!(
+            q2.to_degrees() <= 0.1 * 1.001,
+            "k error {e}: {} deg",
+            q2.to_degrees()
+        );
+        let speed = traj
+            .samples
+            .iter()
+            .map(|s| s.qd[0].abs())
+            .fold(0.0, f64::max);
+        assert!(speed <= 30.0 * 1.01, "{speed}");
+        // It ends about the target: the rigid angle is pi, the oscillation is within tol.
+        let last = traj.samples.last().unwrap();
+        assert!((last.q[0] - std::f64::consts::PI).abs() < 0.2f64.to_radians());
     }
 }

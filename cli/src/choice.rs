@@ -176,11 +176,27 @@ pub fn race_table(race: &Race) -> String {
             l.entrant.to_string()
         );
     }
-    if let (Some(f), Some(sh)) = (race.fastest_flat(), race.fastest_shaped()) {
-        let (tf, ts) = (f.total.unwrap_or(f64::NAN), sh.total.unwrap_or(f64::NAN));
+    if let Some(l) = &race.limit {
         let _ = writeln!(
             s,
-            "fastest flat motion: {} in {tf:.4} s, {:.3} times the best shaper ({}, {ts:.4} s)",
+            "{:<44} {:>11} {:>12}  the shortest torque command of any shape ({} intervals)",
+            "the limit",
+            format!("{:.4} s", l.tf),
+            format!(
+                "{} N m",
+                sig(l.torques.iter().fold(0.0f64, |m, t| m.max(t.abs())))
+            ),
+            l.torques.len()
+        );
+    }
+    if let (Some(f), Some(sh)) = (race.fastest_flat(), race.fastest_shaped()) {
+        let (tf, ts) = (f.total.unwrap_or(f64::NAN), sh.total.unwrap_or(f64::NAN));
+        let limit = race.limit.as_ref().map_or(String::new(), |l| {
+            format!(", {:.3} times the limit", tf / l.tf)
+        });
+        let _ = writeln!(
+            s,
+            "fastest flat motion: {} in {tf:.4} s, {:.3} times the best shaper ({}, {ts:.4} s){limit}",
             f.entrant,
             tf / ts,
             sh.entrant
@@ -210,6 +226,11 @@ pub fn race_bars(race: &Race, title: &str) -> Bars {
         bars: laps
             .iter()
             .map(|l| (l.entrant.to_string(), l.total))
+            .chain(
+                race.limit
+                    .iter()
+                    .map(|l| ("the limit (any torque shape)".to_string(), Some(l.tf))),
+            )
             .collect(),
     }
 }

@@ -28,6 +28,7 @@
 //!   finer grid of the box plus the worst point of the screen ([`sweep::residual_with`]). If the
 //!   confirmation exceeds the tolerance, the time grows by [`CONFIRM_STEP`] until it does not.
 
+pub mod limit;
 pub mod linear;
 pub mod race;
 
@@ -107,6 +108,9 @@ pub enum BestError {
     /// A shaper or a rigid motion could not be built.
     #[error(transparent)]
     Shaping(#[from] crate::shaping::ShapingError),
+    /// A computation does not apply to this arm or requirement.
+    #[error("{0}")]
+    NotApplicable(String),
     /// A confirmation run failed.
     #[error(transparent)]
     Sweep(#[from] SweepError),

@@ -12,6 +12,9 @@
 //!   - the smooth rest-to-rest polynomial of degree 7, stretched until its shaped torque is
 //!     within the limits and its residual within the tolerance.
 //!
+//! - **The limit** where the arm's tail and torques are linear (one motor, one passive joint,
+//!   torque mode): the shortest torque command of any shape ([`super::limit`]).
+//!
 //! A shaped motion is judged as the flat laws are: its limits on the rigid arm's inverse
 //! dynamics (the torques that its command applies in torque mode), its residual on the tail's
 //! linear model over the box, its final time confirmed on the full nonlinear model. The springs'
@@ -90,6 +93,9 @@ pub struct Race {
     pub requirement: Requirement,
     /// The laps: the flat laws, then the paper's, then the shapers on each base.
     pub laps: Vec<Lap>,
+    /// The shortest torque command of any shape that meets the requirement, where the arm's
+    /// tail and torques are linear (one motor, one passive joint, torque mode; else `None`).
+    pub limit: Option<super::limit::Limit>,
 }
 
 impl Race {
@@ -191,7 +197,24 @@ pub fn race<R: FlatRobot + Sync + ?Sized>(
         })
         .collect();
     laps.extend(shaped_laps);
-    Ok(Race { requirement, laps })
+    let fastest = laps
+        .iter()
+        .filter_map(|l| l.total)
+        .fold(f64::INFINITY, f64::min);
+    let limit = if fastest.is_finite() {
+        match super::limit::limit(robot, &job, &requirement, super::limit::INTERVALS, fastest) {
+            Ok(l) => Some(l),
+            Err(BestError::NotApplicable(_)) => None,
+            Err(e) => return Err(e),
+        }
+    } else {
+        None
+    };
+    Ok(Race {
+        requirement,
+        laps,
+        limit,
+    })
 }
 
 /// The largest torque of each motor and the largest speed of each motor joint over `motion`,
