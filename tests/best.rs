@@ -109,6 +109,22 @@ fn the_choice_settles_every_stiffness_of_the_band_within_the_limits() {
         eprintln!("k error {e:+.2}: {r:.4} deg");
         assert!(r <= 0.1, "k error {e}: {r} deg");
     }
+    // Beyond the minimum degree: the optimised continuous torque is faster still, within 5 %
+    // of the limit of any torque shape (0.985 s, computed independently).
+    #[cfg(feature = "optimise")]
+    {
+        let o = choice
+            .optimised
+            .as_ref()
+            .expect("the 2-DOF's tail is linear");
+        eprintln!("optimised: {:.4} s", o.command.tf);
+        assert!(
+            o.command.tf < tf && o.command.tf <= 1.034,
+            "{}",
+            o.command.tf
+        );
+        assert!(o.confirmed.residual <= 0.1f64.to_radians());
+    }
 }
 
 #[test]

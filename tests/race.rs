@@ -1,7 +1,9 @@
 //! The race to a specification (`flatarm::best::race`) on the paper's 2-DOF, torque mode,
 //! 0 -> 180 deg within 0.15 N m and 30 rad/s, settled within 0.1 deg for every stiffness within
 //! the band: the shapers' times against an independent computation of the same race (the best
-//! shaper's total time, to 3 %), and the chosen flat law faster than the best shaper.
+//! shaper's total time, to 3 %), and the chosen flat law faster than the best shaper; with the
+//! `optimise` feature (on in `cargo test --workspace`, where the command line turns it on), the
+//! limit against the same computation and replayed, and the optimised continuous torque.
 
 use flatarm::best::Requirement;
 use flatarm::best::race::{self, Base, Entrant};
@@ -134,12 +136,14 @@ fn the_flat_motion_beats_the_best_shaper_at_every_band() {
 }
 
 /// The limit's command: piecewise-constant torques.
+#[cfg(feature = "optimise")]
 struct Steps {
     h: f64,
     tau: Vec<f64>,
     knots: Vec<f64>,
 }
 
+#[cfg(feature = "optimise")]
 impl flatarm::simulate::TorqueInput for Steps {
     fn torques(&self, t: f64, tau: &mut [f64]) {
         let i = (t / self.h).floor();
@@ -162,6 +166,7 @@ impl flatarm::simulate::TorqueInput for Steps {
 /// The limit's command, replayed on the Newton-Euler model at the band's ends and centre, meets
 /// the requirement it was computed for (within the second-order cone's conservative amplitude),
 /// reaches the target, and has converged in the number of intervals.
+#[cfg(feature = "optimise")]
 #[test]
 fn the_limit_is_a_command_that_meets_the_requirement() {
     let job = Job::new(
@@ -228,5 +233,69 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
         // It ends about the target: the rigid angle is pi, the oscillation is within tol.
         let last = traj.samples.last().unwrap();
         assert!((last.q[0] - std::f64::consts::PI).abs() < 0.2f64.to_radians());
+    }
+}
+
+/// The optimised continuous torque: a little slower than the limit, much faster than the
+/// minimum-degree flat law, and its samples at the knots, replayed by linear interpolation (as
+/// a drive replays `plan --csv`) on the Newton-Euler model, settle within the tolerance over
+/// the band.
+#[cfg(feature = "optimise")]
+#[test]
+fn the_optimised_ramps_replay_exactly_and_settle() {
+    use flatarm::best::limit::{self, Shape};
+    use flatarm::simulate::{AfterEnd, SampledProfile};
+    let job = Job::new(
+        vec![0.0, 0.0],
+        vec![std::f64::consts::PI, 0.0],
+        1.0,
+        Law::Exact,
+    );
+    let req = requirement(0.10);
+    let steps = limit::shortest(&Paper2dof, &job, &req, (400, Shape::Steps), 1.07).unwrap();
+    let ramps = limit::shortest(&Paper2dof, &job, &req, (400, Shape::Ramps), 1.07).unwrap();
+    eprintln!("steps {:.4} s, ramps {:.4} s", steps.tf, ramps.tf);
+    assert!(ramps.tf >= steps.tf * 0.999 && ramps.tf <= steps.tf * 1.05);
+    assert!(ramps.tf < 1.0657 * 0.95, "{}", ramps.tf);
+    let dt = ramps.tf / (ramps.torques.len() - 1) as f64;
+    let samples: Vec<[f64; 1]> = ramps.torques.iter().map(|t| [*t]).collect();
+    let input = SampledProfile::from_samples(dt, &samples, AfterEnd::Zero).unwrap();
+    for e in [-0.1, -0.05, 0.0, 0.05, 0.1] {
+        let nominal = Paper2dof.spec();
+        let passive = [PassiveJoint {
+            stiffness: nominal.passive[0].stiffness * (1.0 + e),
+            ..nominal.passive[0]
+        }];
+        let truth = ReferenceRobot::new(&Spec {
+            passive: &passive,
+            ..nominal
+        })
+        .unwrap();
+        let traj = simulate::simulate(
+            &truth,
+            &input,
+            &[0.0, 0.0],
+            &[0.0, 0.0],
+            ramps.tf + 2.0,
+            &SimOptions::default(),
+        )
+        .unwrap();
+        let q2 = traj
+            .samples
+            .iter()
+            .filter(|s| s.t >= ramps.tf)
+            .map(|s| s.q[1].abs())
+            .fold(0.0, f64::max);
+        assert!(
+            q2.to_degrees() <= 0.1 * 1.001,
+            "k error {e}: {} deg",
+            q2.to_degrees()
+        );
+        let speed = traj
+            .samples
+            .iter()
+            .map(|s| s.qd[0].abs())
+            .fold(0.0, f64::max);
+        assert!(speed <= 30.0 * 1.01, "{speed}");
     }
 }

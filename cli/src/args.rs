@@ -233,6 +233,9 @@ pub struct Planned {
     /// The shortest time found (`--time min`), the decision of `--time best`, or the limit
     /// closest to binding.
     pub note: Option<String>,
+    /// The optimised torque of `--time best`, when it is faster than every law: what to apply
+    /// instead of the job's law.
+    pub optimised: Option<flatarm::best::limit::Limit>,
 }
 
 impl MotionArgs {
@@ -328,11 +331,16 @@ impl MotionArgs {
             let choice = choose_best(robot, &job, &requirement)?;
             return Ok(Planned {
                 note: Some(flatarm_cli::choice::decision(&choice)),
+                optimised: choice.optimised.map(|o| o.command),
                 job: choice.job,
             });
         }
         let note = within_limits(robot, &mut job, &limits, given.time)?;
-        Ok(Planned { job, note })
+        Ok(Planned {
+            job,
+            note,
+            optimised: None,
+        })
     }
 }
 

@@ -120,8 +120,19 @@ pub fn verdict(choice: &Choice) -> String {
 
 /// The whole decision: the requirement, the table, and the choice.
 pub fn decision(choice: &Choice) -> String {
+    let optimised = choice.optimised.as_ref().map_or(String::new(), |o| {
+        format!(
+            "\nfaster still: an optimised continuous torque ({} knots, linear between them), \
+             beyond the laws' minimum-degree polynomials, settles in t_f = {:.4} s (worst \
+             {}, at {}, on the nonlinear model): it is the motion planned\n",
+            o.command.torques.len(),
+            o.command.tf,
+            residual_text(&choice.requirement, o.confirmed.residual),
+            box_point(o.confirmed.at, &choice.requirement)
+        )
+    });
     format!(
-        "the fastest motion that {}:\n{}{}\n",
+        "the fastest motion that {}:\n{}{}{optimised}\n",
         requirement_text(&choice.requirement),
         table(&choice.requirement, &choice.candidates),
         verdict(choice)

@@ -204,10 +204,11 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
 
     // The datasheet's numbers are the simulation's: an independent run of the same job.
     for (s, m) in &rep.rows {
+        // At the law's own time where it is slowed to fit the arm.
         let mut j = Job::new(
             motion.from_deg.iter().map(|d| d.to_radians()).collect(),
             motion.to_deg.iter().map(|d| d.to_radians()).collect(),
-            0.5,
+            s.slowed_to.unwrap_or(0.5),
             s.law,
         );
         j.degree = Some(s.degree);
@@ -361,8 +362,10 @@ fn a_report_through_via_points_draws_the_path() {
         .find(|l| l.contains("exact (damped flat output)"))
         .unwrap_or_else(|| panic!("{out}"));
     let cols: Vec<&str> = exact.split_whitespace().collect();
+    // After the degree, t_f, then the residual.
     let at = cols.iter().position(|c| *c == "11").unwrap() + 1;
-    let residual: f64 = cols[at].parse().unwrap();
+    assert_eq!(cols[at], "1.2000", "{exact}");
+    let residual: f64 = cols[at + 1].parse().unwrap();
     assert!(
         residual < 1e-3,
         "{residual} deg after the last via point: {exact}"

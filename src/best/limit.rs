@@ -32,6 +32,10 @@ use crate::{FlatRobot, Mode, Settle};
 /// Torque intervals of the limit's command.
 pub const INTERVALS: usize = 400;
 
+/// Intervals of the optimised torque of `--time best`: fewer than the limit's, so that the
+/// choice stays quick (its time is within 0.3 % of the 400-interval one).
+pub const OPTIMISED_INTERVALS: usize = 200;
+
 /// Stiffnesses of the box's grid (each with the dampings at its ends and centre).
 const K_POINTS: usize = 21;
 
@@ -40,8 +44,41 @@ const K_POINTS: usize = 21;
 pub struct Limit {
     /// Its total time, s.
     pub tf: f64,
-    /// Its torques, one per interval of `tf / torques.len()`, N m.
+    /// Its shape.
+    pub shape: Shape,
+    /// Its torques, N m: one per interval of `tf / torques.len()` ([`Shape::Steps`]), or one per
+    /// knot, `tf / (torques.len() - 1)` apart ([`Shape::Ramps`]).
     pub torques: Vec<f64>,
+}
+
+impl Limit {
+    /// A [`Shape::Ramps`] command's knots as a sampled profile, `(t, tau)` one motor per row,
+    /// that linear interpolation replays exactly (`None` for [`Shape::Steps`], which it does not).
+    pub fn knots(&self) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
+        if self.shape != Shape::Ramps || self.torques.len() < 2 {
+            return None;
+        }
+        let dt = self.tf / (self.torques.len() - 1) as f64;
+        let t = (0..self.torques.len()).map(|i| i as f64 * dt).collect();
+        Some((t, self.torques.iter().map(|x| vec![*x]).collect()))
+    }
+
+    /// The torque at `t` (0 outside the command).
+    pub fn torque(&self, t: f64) -> f64 {
+        let n = self.torques.len();
+        if !(0.0..self.tf).contains(&t) || n == 0 {
+            return 0.0;
+        }
+        match self.shape {
+            Shape::Steps => self.torques[((t / self.tf * n as f64) as usize).min(n - 1)],
+            Shape::Ramps => {
+                let x = t / self.tf * (n - 1) as f64;
+                let i = (x as usize).min(n - 2);
+                let s = x - i as f64;
+                self.torques[i] * (1.0 - s) + self.torques[i + 1] * s
+            }
+        }
+    }
 }
 
 /// Why the limit does not apply to an arm or a requirement.
@@ -52,18 +89,22 @@ fn not_linear(why: &str) -> BestError {
     ))
 }
 
-/// The exact discretisation of `x' = A x + B u` over `h` with `u` constant: `(Phi, Gamma)`.
-fn discretise(a: &DMatrix<f64>, b: &[f64], h: f64) -> (DMatrix<f64>, Vec<f64>) {
+/// The exact discretisation of `x' = A x + B u` over `h`, for an input that is constant or
+/// linear over the step: `x(h) = Phi x(0) + G0 u(0) + G1 (u(h) - u(0))`.
+fn discretise(a: &DMatrix<f64>, b: &[f64], h: f64) -> (DMatrix<f64>, Vec<f64>, Vec<f64>) {
     let n = a.nrows();
-    let mut aug = DMatrix::zeros(n + 1, n + 1);
+    // exp of [[A h, B h, 0], [0, 0, 1], [0, 0, 0]]: its last two columns hold G0 and G1.
+    let mut aug = DMatrix::zeros(n + 2, n + 2);
     aug.view_mut((0, 0), (n, n)).copy_from(&(a * h));
     for i in 0..n {
         aug[(i, n)] = b[i] * h;
     }
+    aug[(n, n + 1)] = 1.0;
     let e = aug.exp();
     let phi = e.view((0, 0), (n, n)).into_owned();
-    let gamma = (0..n).map(|i| e[(i, n)]).collect();
-    (phi, gamma)
+    let g0 = (0..n).map(|i| e[(i, n)]).collect();
+    let g1 = (0..n).map(|i| e[(i, n + 1)]).collect();
+    (phi, g0, g1)
 }
 
 /// The tail's `A` (state `[th_1, th_2, thd_1, thd_2]`) and `B` for stiffness `k` and damping `c`.
@@ -81,9 +122,9 @@ fn tail(j: [f64; 2], k: f64, c: f64) -> (DMatrix<f64>, Vec<f64>) {
     (a, vec![0.0, 0.0, 1.0 / j[0], 0.0])
 }
 
-/// `Phi^m Gamma` for `m = 0 .. n`: the effect on the state of the torque `m` intervals before.
-fn responses(phi: &DMatrix<f64>, gamma: &[f64], n: usize) -> Vec<[f64; 4]> {
-    let mut x = nalgebra::DVector::from_column_slice(gamma);
+/// `Phi^m g` for `m = 0 .. n`: the effect on the state of an input `m` steps before.
+fn responses(phi: &DMatrix<f64>, g: &[f64], n: usize) -> Vec<[f64; 4]> {
+    let mut x = nalgebra::DVector::from_column_slice(g);
     (0..n)
         .map(|_| {
             let r = [x[0], x[1], x[2], x[3]];
@@ -93,23 +134,41 @@ fn responses(phi: &DMatrix<f64>, gamma: &[f64], n: usize) -> Vec<[f64; 4]> {
         .collect()
 }
 
-/// Whether some command of `n` intervals in `tf` meets the requirement; its torques if so.
+/// The shape of a command of the program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// Constant on each interval: any torque shape, the limit.
+    Steps,
+    /// Linear between knots, zero at both ends: a continuous torque that a drive replays
+    /// exactly by linear interpolation of its samples at the knots.
+    Ramps,
+}
+
+/// Whether some command of `shape` on `n` intervals in `tf` meets the requirement; its
+/// torques if so (one per interval for [`Shape::Steps`], one per knot for [`Shape::Ramps`]).
 ///
-/// The variables are the `n` torques, then the nominal arm's state at the end of every
-/// interval (4 each): the dynamics are sparse equalities, so that the speed limit costs two rows
-/// of one entry per interval. Each point of the box sees the torques through its own (dense)
-/// response.
+/// The variables are the torques, then the nominal arm's state at the end of every interval
+/// (4 each): the dynamics are sparse equalities, so that the speed limit costs two rows of one
+/// entry per interval. Each point of the box sees the torques through its own (dense) response.
 fn feasible(
     j: [f64; 2],
     box_points: &[(f64, f64)],
     (tau_max, speed_max): (f64, Option<f64>),
     (distance, tol): (f64, f64),
-    tf: f64,
-    n: usize,
+    (tf, n, shape): (f64, usize, Shape),
 ) -> Option<Vec<f64>> {
     let h = tf / n as f64;
-    let vars = n + 4 * n;
-    let state = |step: usize, entry: usize| n + 4 * step + entry;
+    let inputs = match shape {
+        Shape::Steps => n,
+        Shape::Ramps => n + 1,
+    };
+    let vars = inputs + 4 * n;
+    let state = |step: usize, entry: usize| inputs + 4 * step + entry;
+    // Step i's input weights: (u_i, coefficient of the step's start), (u_(i+1), of its end).
+    let weights = |g0: &[f64], g1: &[f64], r: usize| match shape {
+        Shape::Steps => [(g0[r], 0), (0.0, 0)],
+        Shape::Ramps => [(g0[r] - g1[r], 0), (g1[r], 1)],
+    };
     let (mut rows, mut cols, mut vals, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut row = 0;
     let mut push = |r: usize, c: usize, v: f64| {
@@ -119,17 +178,12 @@ fn feasible(
             vals.push(v);
         }
     };
-    // Zero cone: int tau = 0, int int tau = (J_1 + J_2) distance, and the nominal dynamics
-    // x_(i+1) = Phi x_i + Gamma u_i (x_0 = 0).
-    for i in 0..n {
-        push(row, i, h);
-        push(row + 1, i, h * (tf - (i as f64 + 0.5) * h));
-    }
-    b.extend([0.0, (j[0] + j[1]) * distance]);
-    row += 2;
+    // Zero cone: the nominal dynamics x_(i+1) = Phi x_i + (input terms) from x_0 = 0; the
+    // rigid motion ends at the target (its momentum and its mean angle, which no k or c
+    // changes); a ramped torque starts and ends at 0.
     let nominal = box_points[0];
     let (a, bb) = tail(j, nominal.0, nominal.1);
-    let (phi, gamma) = discretise(&a, &bb, h);
+    let (phi, g0, g1) = discretise(&a, &bb, h);
     for i in 0..n {
         for r in 0..4 {
             push(row + r, state(i, r), 1.0);
@@ -138,19 +192,37 @@ fn feasible(
                     push(row + r, state(i - 1, c), -phi[(r, c)]);
                 }
             }
-            push(row + r, i, -gamma[r]);
+            for (w, shift) in weights(&g0, &g1, r) {
+                push(row + r, i + shift, -w);
+            }
             b.push(0.0);
         }
         row += 4;
     }
+    let last = n - 1;
+    push(row, state(last, 2), j[0]);
+    push(row, state(last, 3), j[1]);
+    push(row + 1, state(last, 0), j[0]);
+    push(row + 1, state(last, 1), j[1]);
+    b.extend([0.0, (j[0] + j[1]) * distance]);
+    row += 2;
+    if shape == Shape::Ramps {
+        push(row, 0, 1.0);
+        push(row + 1, n, 1.0);
+        b.extend([0.0, 0.0]);
+        row += 2;
+    }
     let zero = row;
-    // Nonnegative cone: the torque limit, and the speed limit at every interval's end.
-    for i in 0..n {
+    // Nonnegative cone: the torque limit (a ramp's extremes are at its knots), and the speed
+    // limit at every interval's end.
+    for i in 0..inputs {
         push(row, i, 1.0);
         push(row + 1, i, -1.0);
         b.extend([tau_max, tau_max]);
         row += 2;
-        if let Some(v) = speed_max {
+    }
+    if let Some(v) = speed_max {
+        for i in 0..n {
             push(row, state(i, 2), 1.0);
             push(row + 1, state(i, 2), -1.0);
             b.extend([v, v]);
@@ -158,17 +230,27 @@ fn feasible(
         }
     }
     let nonnegative = row - zero;
-    // One second-order cone per point of the box: (tol, q, (qd + sigma q) / w_d).
+    // One second-order cone per point of the box: (tol, q, (qd + sigma q) / w_d) at the end.
     for &(k, c) in box_points {
         let (a, bb) = tail(j, k, c);
-        let (phi, gamma) = discretise(&a, &bb, h);
-        let g = responses(&phi, &gamma, n);
+        let (phi, g0, g1) = discretise(&a, &bb, h);
+        let w0: Vec<f64> = (0..4).map(|r| weights(&g0, &g1, r)[0].0).collect();
+        let w1: Vec<f64> = (0..4).map(|r| weights(&g0, &g1, r)[1].0).collect();
+        let (r0, r1) = (responses(&phi, &w0, n), responses(&phi, &w1, n));
         let inertia = j[0] * j[1] / (j[0] + j[1]);
         let sigma = c / (2.0 * inertia);
         let wd = (k / inertia - sigma * sigma).max(1e-300).sqrt();
         b.extend([tol, 0.0, 0.0]);
+        let mut coef = vec![[0.0; 4]; inputs];
         for i in 0..n {
-            let x = g[n - 1 - i];
+            for r in 0..4 {
+                coef[i][r] += r0[n - 1 - i][r];
+                if shape == Shape::Ramps {
+                    coef[i + 1][r] += r1[n - 1 - i][r];
+                }
+            }
+        }
+        for (i, x) in coef.iter().enumerate() {
             let (q, qd) = (x[1] - x[0], x[3] - x[2]);
             push(row + 1, i, -q);
             push(row + 2, i, -(qd + sigma * q) / wd);
@@ -197,7 +279,7 @@ fn feasible(
         solver.solution.status,
         SolverStatus::Solved | SolverStatus::AlmostSolved
     )
-    .then(|| solver.solution.x[..n].to_vec())
+    .then(|| solver.solution.x[..inputs].to_vec())
 }
 
 /// The limit for `job`'s motion on `robot` under `requirement`, on `intervals` torque intervals,
@@ -211,6 +293,22 @@ pub fn limit<R: FlatRobot + ?Sized>(
     job: &Job,
     requirement: &Requirement,
     intervals: usize,
+    upper: f64,
+) -> Result<Limit, BestError> {
+    shortest(robot, job, requirement, (intervals, Shape::Steps), upper)
+}
+
+/// The shortest command of `shape` on `intervals` intervals for `job`'s motion on `robot`
+/// under `requirement`, searched below `upper` (s, a time known to be feasible): the limit for
+/// [`Shape::Steps`], a continuous optimised torque for [`Shape::Ramps`].
+///
+/// # Errors
+/// As [`limit`].
+pub fn shortest<R: FlatRobot + ?Sized>(
+    robot: &R,
+    job: &Job,
+    requirement: &Requirement,
+    (intervals, shape): (usize, Shape),
     upper: f64,
 ) -> Result<Limit, BestError> {
     let spec = robot.spec();
@@ -247,11 +345,19 @@ pub fn limit<R: FlatRobot + ?Sized>(
     }
     let distance = job.end[0] - job.start[0];
     let limits = (tau_max, requirement.limits[0].max_speed);
-    let at = |t: f64| feasible(j, &box_points, limits, (distance, tol), t, intervals);
-    let (mut lo, mut hi) = (0.5 * upper, upper);
+    let at = |t: f64| {
+        feasible(
+            j,
+            &box_points,
+            limits,
+            (distance, tol),
+            (t, intervals, shape),
+        )
+    };
+    let (mut lo, mut hi) = (0.6 * upper, upper);
     let mut best =
         at(hi).ok_or_else(|| not_linear("no command meets it even at the upper time"))?;
-    while hi / lo - 1.0 > 1e-3 {
+    while hi / lo - 1.0 > 2e-3 {
         let mid = (lo * hi).sqrt();
         match at(mid) {
             Some(x) => {
@@ -263,6 +369,7 @@ pub fn limit<R: FlatRobot + ?Sized>(
     }
     Ok(Limit {
         tf: hi,
+        shape,
         torques: best,
     })
 }

@@ -28,6 +28,7 @@
 //!   finer grid of the box plus the worst point of the screen ([`sweep::residual_with`]). If the
 //!   confirmation exceeds the tolerance, the time grows by [`CONFIRM_STEP`] until it does not.
 
+#[cfg(feature = "optimise")]
 pub mod limit;
 pub mod linear;
 pub mod race;
@@ -40,6 +41,8 @@ use crate::job::{Drive, Job};
 use crate::laws::{self, Law, LawError, Mode};
 use crate::limits::{LimitError, Usage};
 use crate::plan::MAX_DURATION;
+#[cfg(feature = "optimise")]
+use crate::simulate::{AfterEnd, SampledProfile};
 use crate::sweep::{self, Command, Progress, SweepError, SweepOptions, Trial};
 use crate::{FlatRobot, MotorLimit, PassiveJoint, Settle, Uncertainty};
 use flatarm_core::law::MAX_ROBUSTNESS;
@@ -199,10 +202,26 @@ pub struct Choice {
     pub requirement: Requirement,
     /// The candidates, in order of robustness.
     pub candidates: Vec<Candidate>,
-    /// The index of the fastest in [`Choice::candidates`].
+    /// The index of the fastest law in [`Choice::candidates`].
     pub chosen: usize,
-    /// The job of the chosen motion.
+    /// The job of the chosen law.
     pub job: Job,
+    /// A continuous torque, optimised beyond the laws' minimum-degree polynomials, that meets
+    /// the requirement sooner than the fastest law (see `optimise`, with the `optimise`
+    /// feature); `None` where it is not computed (an arm whose tail and torques are not linear,
+    /// or without the feature) or not faster.
+    #[cfg(feature = "optimise")]
+    pub optimised: Option<Optimised>,
+}
+
+/// The optimised torque of a choice, and how it did on the full nonlinear model.
+#[cfg(feature = "optimise")]
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimised {
+    /// The torque, linear between knots (a drive replays its knots exactly).
+    pub command: limit::Limit,
+    /// Its worst residual over the box on the full nonlinear model.
+    pub confirmed: Worst,
 }
 
 impl Choice {
@@ -649,18 +668,66 @@ pub fn choose<R: FlatRobot + Sync + ?Sized>(
         return Err(cannot_meet(requirement, candidates));
     };
     let c = &candidates[chosen];
+    let tf = c.tf.expect("the chosen candidate has a time");
+    #[cfg(feature = "optimise")]
+    let optimised = optimise(robot, job, requirement, tf)?;
     let job = Job {
         law: c.law,
         degree: Some(c.degree),
         drive: drive(requirement.mode),
-        ..job.retimed(c.tf.expect("the chosen candidate has a time"))
+        ..job.retimed(tf)
     };
     Ok(Choice {
+        #[cfg(feature = "optimise")]
+        optimised,
         requirement: requirement.clone(),
         candidates,
         chosen,
         job,
     })
+}
+
+/// The fastest continuous torque (linear between [`limit::OPTIMISED_INTERVALS`] knots) that meets the
+/// requirement, when it is faster than `fastest` (s, the fastest law's time) and the arm's tail
+/// and torques are linear ([`limit`]): beyond the minimum-degree polynomial, the free shape is
+/// chosen by the conic program of the limit. Confirmed on the full nonlinear model over the box
+/// (`None` if the confirmation exceeds the tolerance).
+///
+/// # Errors
+/// The errors of the program's setup and of the confirmation runs.
+#[cfg(feature = "optimise")]
+pub fn optimise<R: FlatRobot + Sync + ?Sized>(
+    robot: &R,
+    job: &Job,
+    requirement: &Requirement,
+    fastest: f64,
+) -> Result<Option<Optimised>, BestError> {
+    let shape = (limit::OPTIMISED_INTERVALS, limit::Shape::Ramps);
+    let command = match limit::shortest(robot, job, requirement, shape, fastest) {
+        Ok(c) => c,
+        Err(BestError::NotApplicable(_)) => return Ok(None),
+        Err(e) => return Err(e),
+    };
+    let modes = laws::modes(&robot.spec(), requirement.mode)?;
+    let search = Search {
+        robot,
+        job: job.clone(),
+        requirement,
+        tail: LinearTail::new(robot, &requirement.uncertainty, requirement.settle, &modes)?,
+    };
+    if command.tf >= fastest {
+        return Ok(None);
+    }
+    let Some((t, tau)) = command.knots() else {
+        return Ok(None);
+    };
+    let input = SampledProfile::from_samples(t[1], &tau, AfterEnd::Zero)
+        .map_err(|e| BestError::Sweep(SweepError::Sim(e)))?;
+    let confirmed =
+        search.confirm_command(Command::Torques(&input), command.tf, BoxPoint::NOMINAL)?;
+    // The program bounds the free oscillation's amplitude, which the residual never exceeds;
+    // a confirmation above the tolerance would be the integration's, and then no claim is made.
+    Ok((confirmed.residual <= requirement.tolerance()).then_some(Optimised { command, confirmed }))
 }
 
 /// How a job drives the motors in `mode`.

@@ -95,6 +95,7 @@ pub struct Race {
     pub laps: Vec<Lap>,
     /// The shortest torque command of any shape that meets the requirement, where the arm's
     /// tail and torques are linear (one motor, one passive joint, torque mode; else `None`).
+    #[cfg(feature = "optimise")]
     pub limit: Option<super::limit::Limit>,
 }
 
@@ -197,10 +198,12 @@ pub fn race<R: FlatRobot + Sync + ?Sized>(
         })
         .collect();
     laps.extend(shaped_laps);
+    #[cfg(feature = "optimise")]
     let fastest = laps
         .iter()
         .filter_map(|l| l.total)
         .fold(f64::INFINITY, f64::min);
+    #[cfg(feature = "optimise")]
     let limit = if fastest.is_finite() {
         match super::limit::limit(robot, &job, &requirement, super::limit::INTERVALS, fastest) {
             Ok(l) => Some(l),
@@ -213,6 +216,7 @@ pub fn race<R: FlatRobot + Sync + ?Sized>(
     Ok(Race {
         requirement,
         laps,
+        #[cfg(feature = "optimise")]
         limit,
     })
 }

@@ -4,7 +4,7 @@
 
 use super::{load, out};
 use crate::args::MotionArgs;
-use anyhow::Result;
+use anyhow::{Result, bail};
 use flatarm::FlatRobot;
 use flatarm::laws::{self, Motion};
 use flatarm::metrics;
@@ -39,6 +39,9 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     let job = &planned.job;
     if let Some(note) = &planned.note {
         out(&format!("{note}\n"))?;
+    }
+    if let Some(optimised) = &planned.optimised {
+        return write_optimised(optimised, output);
     }
     let degree = job.y1_degree(robot.spec().passive_count());
     let motion = job.motion(&robot)?;
@@ -211,4 +214,32 @@ fn replay_note<R: FlatRobot + ?Sized>(
         )
     });
     Ok((line, warning))
+}
+
+/// Writes the optimised torque of `--time best` (its knots: linear interpolation replays them
+/// exactly) and its price.
+fn write_optimised(optimised: &flatarm::best::limit::Limit, output: &PlanOutput) -> Result<()> {
+    if output.references.is_some() || output.svg.is_some() {
+        bail!(
+            "the optimised torque of --time best is a torque-mode command with no planned joint \
+             path: drop --references and --svg, or give --mode position for a flat law"
+        );
+    }
+    if output.rate.is_some() {
+        bail!("the optimised torque is written at its knots, which set its rate: drop --rate");
+    }
+    let (t, tau) = optimised
+        .knots()
+        .ok_or_else(|| anyhow::anyhow!("the optimised torque has no knots"))?;
+    flatarm_cli::io::write_profile(output.csv, &t, &tau)?;
+    let mut s = format!(
+        "wrote {}: {} samples at {:.6} Hz, the optimised torque (replay it by linear \
+         interpolation, as the samples are its knots), {:.4} s\n",
+        output.csv.display(),
+        t.len(),
+        1.0 / t[1],
+        optimised.tf
+    );
+    s += &price(&t, &tau, optimised.tf)?;
+    out(&s)
 }

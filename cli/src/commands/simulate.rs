@@ -33,7 +33,18 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
             out(&format!("{note}\n"))?;
         }
     }
+    let planned_optimised = planned.optimised;
     let mut job = planned.job;
+    if let Some(o) = &planned_optimised {
+        if sim.profile.is_some() || sim.servo.gains(motors)?.is_some() {
+            bail!(
+                "--time best chose its optimised torque, an open-loop torque-mode command: drop \
+                 --profile and the servo gains, or give --mode position for a flat law"
+            );
+        }
+        // Its residual is measured from its own end.
+        job = job.retimed(o.tf);
+    }
     job.window = sim.window;
     job.band_mm = sim.band;
     job.drive = match (sim.servo.gains(motors)?, args.mode) {
@@ -56,7 +67,16 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     }
     let motion = job.motion(&robot)?;
     let end = (motion.end_time(), args.motion.is_some());
-    let profile = read_profile(sim, motors, &motion, end)?;
+    let profile = match &planned_optimised {
+        // --time best chose the optimised torque: its knots, replayed by linear interpolation.
+        Some(o) => {
+            let (t, tau) = o
+                .knots()
+                .ok_or_else(|| anyhow::anyhow!("the optimised torque has no knots"))?;
+            Some(SampledProfile::from_samples(t[1], &tau, AfterEnd::Zero)?)
+        }
+        None => read_profile(sim, motors, &motion, end)?,
+    };
     let references = read_references(sim, motors)?;
     let torques: &dyn TorqueInput = match &profile {
         Some(p) => p,
@@ -78,7 +98,8 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     let bar = SimulationBar::new(torques, job.simulated_until(torque_end));
     let commands = Commands {
         torques: Some(&bar),
-        reference: Some(reference),
+        // The optimised torque has no planned joint path to track.
+        reference: planned_optimised.is_none().then_some(reference),
         torque_end,
         degree,
     };
