@@ -107,11 +107,14 @@ enum Command {
         /// End joint angles, degrees, comma-separated (passive joints 0).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         to: Option<Vec<f64>>,
-        /// Motion time t_f, s, or `min`: the shortest within the motor limits under the exact law.
+        /// Motion time t_f, s; `min`: the shortest within the motor limits under the exact law;
+        /// `best`: the chosen motion's time (`plan --time best`), with its decision printed.
         #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_time)]
         time: Option<TimeArg>,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        settle: args::SettleArgs,
         /// Via points `ANGLES@TIME;ANGLES@TIME` (degrees for every joint, passive ones 0; s from
         /// the start): the report then also draws the end-effector path through them.
         #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_via)]
@@ -125,6 +128,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Leave out the recommended motion and the race to the robot file's `settle`
+        /// tolerance (a few seconds per robot in a release build, minutes unoptimised).
+        #[arg(long)]
+        quick: bool,
     },
 }
 
@@ -166,10 +173,12 @@ fn main() -> ExitCode {
             to,
             time,
             limits,
+            settle,
             via,
             via_kind,
             window,
             out,
+            quick,
         }) => commands::report::run(
             &robot,
             commands::report::Given {
@@ -177,9 +186,9 @@ fn main() -> ExitCode {
                 to,
                 via: via.map(|v| (v.0, via_kind)),
             },
-            (time, &limits),
+            (time, &limits, &settle),
             window,
-            &out,
+            (&out, quick),
         ),
     };
     match result {

@@ -313,6 +313,8 @@ fn every_figure_and_equation_renders_in_chromium() {
     let _ = std::fs::remove_dir_all(&out);
     // Small sensitivity grids: the figures are drawn all the same.
     let options = ReportOptions {
+        recommend: false,
+        race: false,
         sensitivity: Some(SensitivityOptions {
             curve_errors: vec![-0.1, 0.0, 0.1],
             map_errors: vec![-0.1, 0.1],

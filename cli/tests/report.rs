@@ -53,6 +53,8 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     let dir = out_dir("report_4dof");
     // Few sensitivity points: the report has every figure all the same.
     let options = ReportOptions {
+        recommend: false,
+        race: false,
         sensitivity: Some(SensitivityOptions {
             curve_errors: vec![-0.1, 0.0, 0.1],
             map_errors: vec![-0.1, 0.1],
@@ -253,6 +255,8 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     let motion = figures::motion_of(&nominal.model().robot, None, None, None, 1.0).unwrap();
     let exact = figures::Scenario::new(flatarm::laws::Law::Exact, 11);
     let options = ReportOptions {
+        recommend: false,
+        race: false,
         sensitivity: Some(SensitivityOptions {
             curve_errors: vec![-0.1, 0.0, 0.1],
             map_errors: vec![0.0, 0.1],
@@ -300,7 +304,13 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
 fn the_cli_report_and_main_job_write_their_files() {
     let dir = out_dir("report_cli");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(["report", "robots/2dof.yaml", "--out", dir.to_str().unwrap()])
+        .args([
+            "report",
+            "robots/2dof.yaml",
+            "--quick",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
         .current_dir(workspace())
         .output()
         .unwrap();
@@ -324,6 +334,7 @@ fn a_report_through_via_points_draws_the_path() {
     let run = |extra: &[&str]| {
         let mut args = vec![
             "report",
+            "--quick",
             "robots/2dof.yaml",
             "--from",
             "0,0",

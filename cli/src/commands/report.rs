@@ -1,7 +1,7 @@
 //! `flatarm report`: every law's run, the figures and the datasheet for one robot.
 
 use super::{load, out};
-use crate::args::{LimitArgs, within_limits};
+use crate::args::{LimitArgs, SettleArgs, within_limits};
 use anyhow::{Result, anyhow, bail};
 use flatarm::FlatRobot;
 use flatarm::laws::Law;
@@ -42,16 +42,10 @@ pub struct Given {
 pub fn run(
     path: &Path,
     Given { from, to, via }: Given,
-    (time, limits): (Option<TimeArg>, &LimitArgs),
+    (time, limits, settle): (Option<TimeArg>, &LimitArgs, &SettleArgs),
     window: f64,
-    dir: &Path,
+    (dir, quick): (&Path, bool),
 ) -> Result<()> {
-    if time == Some(TimeArg::Best) {
-        bail!(
-            "report runs every law at one motion time; for the fastest motion that settles, run \
-             `flatarm plan ... --time best` (its decision table compares every law)"
-        );
-    }
     check_folder("--out", dir).map_err(anyhow::Error::msg)?;
     let robot = load(path)?;
     let folder = dir.join(&robot.model().robot.name);
@@ -72,23 +66,46 @@ pub fn run(
     let mut motion = figures::motion_of(&robot.model().robot, from, to, fixed, window)
         .map_err(|e| anyhow!(e))?;
     if let Some((points, kind)) = via {
-        if time == Some(TimeArg::Min) {
+        if matches!(time, Some(TimeArg::Min | TimeArg::Best)) {
             bail!(
-                "--time min plans a single rest-to-rest motion; with via points give the motion \
-                 time and the via points' times"
+                "--time min and --time best plan a single rest-to-rest motion; with via points \
+                 give the motion time and the via points' times"
             );
         }
         motion.via = points;
         motion.via_kind = kind;
     }
-    let (tf, note) = resolve_time(&robot, &motion, time, limits)?;
+    let (tf, note) = if time == Some(TimeArg::Best) {
+        // The chosen motion's time: each law then runs at it, or at its own shortest time
+        // within the arm's limits.
+        let limits = limits.resolve(&robot)?;
+        let mode = flatarm::laws::Mode::Torque;
+        let requirement = settle.requirement(&robot, limits, mode)?;
+        let choice = crate::args::choose_best(&robot, &motion.job(Law::Exact), &requirement)?;
+        (
+            choice.job.time,
+            Some(flatarm_cli::choice::decision(&choice)),
+        )
+    } else {
+        resolve_time(&robot, &motion, time, limits)?
+    };
     motion.time = tf;
     if let Some(note) = note {
-        out(&format!("{note} (exact law)\n"))?;
+        let law = if time == Some(TimeArg::Best) {
+            ""
+        } else {
+            " (exact law)"
+        };
+        out(&format!("{note}{law}\n"))?;
     }
     let scenarios = figures::default_scenarios(robot.spec().passive_count());
-    let rep =
-        figures::report(&robot, robot.model(), &motion, &scenarios, dir).map_err(|e| anyhow!(e))?;
+    let options = figures::ReportOptions {
+        recommend: !quick,
+        race: !quick,
+        ..figures::ReportOptions::default()
+    };
+    let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, dir)
+        .map_err(|e| anyhow!(e))?;
     let reports = std::slice::from_ref(&rep);
     out(&format!(
         "{}{}\nwrote {} and {} SVG plots\n",

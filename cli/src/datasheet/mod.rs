@@ -74,6 +74,9 @@ pub struct Recommended {
     pub rows: Vec<(String, Vec<String>)>,
     /// The choice, or why no law meets the requirement.
     pub verdict: String,
+    /// The race of every method to the same requirement: the method and its total time,
+    /// fastest first (empty when it was not run).
+    pub race: Vec<(String, Vec<String>)>,
 }
 
 /// The parameters of one link.

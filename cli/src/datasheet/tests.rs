@@ -137,6 +137,10 @@ fn sample() -> Datasheet {
                 vec!["17".into(), "1.0657 s".into(), "-".into()],
             )],
             verdict: "chosen: the robust R = 3 law".into(),
+            race: vec![
+                ("robust R = 3".into(), vec!["1.0657 s".into()]),
+                ("ZVDD, bang-coast-bang".into(), vec!["1.1995 s".into()]),
+            ],
         }),
         vibration: vec![
             VibrationRow {
@@ -460,7 +464,12 @@ fn the_recommended_motion_and_the_slowed_laws_are_shown() {
     let mut sheet = sample();
     let html = render(&sheet).unwrap();
     let rec = section(&html, "recommended");
-    assert_eq!(body_rows(rec), 1, "{rec}");
+    assert_eq!(
+        body_rows(rec),
+        3,
+        "the decision's row and the race's two: {rec}"
+    );
+    assert!(rec.contains("<td>ZVDD, bang-coast-bang</td>") && rec.contains("1.1995 s"));
     assert!(
         rec.contains("<td>robust R = 3</td>") && rec.contains("1.0657 s"),
         "{rec}"

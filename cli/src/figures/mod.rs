@@ -287,12 +287,20 @@ pub fn motion_of(
 pub struct ReportOptions {
     /// The sensitivity figures; `None` leaves them out.
     pub sensitivity: Option<SensitivityOptions>,
+    /// The recommended motion (the choice of `--time best` under the robot file's `settle`
+    /// tolerance and uncertainty, about 2 s per robot in a release build).
+    pub recommend: bool,
+    /// With it, the race of every method to the same requirement, as a table and the bar chart
+    /// "time to settle within spec" (about 5 s per robot in a release build).
+    pub race: bool,
 }
 
 impl Default for ReportOptions {
     fn default() -> Self {
         ReportOptions {
             sensitivity: Some(SensitivityOptions::default()),
+            recommend: true,
+            race: true,
         }
     }
 }
@@ -363,6 +371,17 @@ pub fn report_with(
         figures.extend(sensitivity::figures(&name, motion, &s)?);
         sensitivity = Some(s);
     }
+    let mut recommended = if options.recommend {
+        recommended(robot, model, motion)
+    } else {
+        None
+    };
+    if let (true, Some(rec)) = (options.race, recommended.as_mut()) {
+        if let Some((rows, chart)) = race(robot, model, motion)? {
+            rec.race = rows;
+            figures.push(("race".into(), chart));
+        }
+    }
     let dir = out.join(&name);
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -378,7 +397,7 @@ pub fn report_with(
     let plots = figures.into_iter().map(|(_, f)| f).collect();
     let amplified = amplified(robot, motion, &runs);
     let mut sheet = sheet::sheet(robot, model, motion, &runs, sensitivity.as_ref(), plots);
-    sheet.recommended = recommended(robot, model, motion);
+    sheet.recommended = recommended;
     sheet.warnings = amplified
         .iter()
         .map(|(label, a)| format!("{label}: {a}."))
@@ -441,6 +460,7 @@ fn recommended(
                 requirement: crate::choice::requirement_text(&requirement),
                 rows: crate::choice::rows(&requirement, &choice.candidates),
                 verdict: crate::choice::verdict(&choice),
+                race: Vec::new(),
             },
             Err(e) => crate::datasheet::Recommended {
                 requirement: crate::choice::requirement_text(&requirement),
@@ -451,9 +471,67 @@ fn recommended(
                     _ => Vec::new(),
                 },
                 verdict: e.to_string(),
+                race: Vec::new(),
             },
         },
     )
+}
+
+/// The race to the robot file's `settle` tolerance, torque mode: its rows (method, total time,
+/// peak torque) fastest first, and its bar chart. `None` when the file has no tolerance; a race
+/// that cannot run leaves it out (the recommended motion says why).
+#[allow(clippy::type_complexity)]
+fn race(
+    robot: &(dyn FlatRobot + Sync),
+    model: &Model,
+    motion: &MotionSpec,
+) -> Result<Option<(Vec<(String, Vec<String>)>, Figure)>, FiguresError> {
+    let r = &model.robot;
+    let Some(settle) = r.settle else {
+        return Ok(None);
+    };
+    let requirement = flatarm::best::Requirement {
+        limits: r.motor_limits.clone(),
+        max_deflection: r.max_deflection.clone(),
+        uncertainty: r.uncertainty.clone(),
+        settle,
+        mode: Mode::Torque,
+    };
+    let progress = flatarm::sweep::no_progress;
+    let Ok(race) =
+        flatarm::best::race::race(robot, &motion.job(Law::Exact), &requirement, &progress)
+    else {
+        return Ok(None);
+    };
+    let title = format!("{}: time to settle within spec, torque mode", r.name);
+    let bars = crate::choice::race_bars(&race, &title);
+    let svg = plot::bars_svg(&bars, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT + 200).map_err(
+        |source| FiguresError::Plot {
+            title: title.clone(),
+            source,
+        },
+    )?;
+    let caption = format!(
+        "Each method's shortest total time that {}, within the motor limits, fastest first; the \
+         fastest flat motion and the fastest shaped one are darker.",
+        crate::choice::requirement_text(&requirement)
+    );
+    let rows = bars
+        .bars
+        .iter()
+        .map(|(label, t)| {
+            let t = t.map_or("never".to_string(), |t| format!("{t:.4} s"));
+            (label.clone(), vec![t])
+        })
+        .collect();
+    Ok(Some((
+        rows,
+        Figure {
+            title,
+            caption,
+            svg,
+        },
+    )))
 }
 
 /// One warning line per amplified run of `reports`, for the command line.
