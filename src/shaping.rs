@@ -340,12 +340,7 @@ impl RigidMotion {
         degree: usize,
         shaper: Option<Shaper>,
     ) -> Result<Self, ShapingError> {
-        if start.len() != end.len() {
-            return Err(ShapingError::Lengths {
-                start: start.len(),
-                end: end.len(),
-            });
-        }
+        same_lengths(start, end)?;
         let t_last = shaper.as_ref().map_or(0.0, Shaper::duration);
         if let Some(s) = &shaper
             && (t_last >= total || t_last.is_nan())
@@ -381,12 +376,7 @@ impl RigidMotion {
         speed: f64,
         shaper: Option<Shaper>,
     ) -> Result<Self, ShapingError> {
-        if start.len() != end.len() {
-            return Err(ShapingError::Lengths {
-                start: start.len(),
-                end: end.len(),
-            });
-        }
+        same_lengths(start, end)?;
         let far = start
             .iter()
             .zip(end)
@@ -473,6 +463,18 @@ impl RigidMotion {
             }
         }
         out
+    }
+}
+
+/// [`ShapingError::Lengths`] unless the start and the end have one angle per motor joint each.
+fn same_lengths(start: &[f64], end: &[f64]) -> Result<(), ShapingError> {
+    if start.len() == end.len() {
+        Ok(())
+    } else {
+        Err(ShapingError::Lengths {
+            start: start.len(),
+            end: end.len(),
+        })
     }
 }
 

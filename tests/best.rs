@@ -7,10 +7,11 @@
 use flatarm::best::{self, BestError, Bound, Requirement};
 use flatarm::job::Job;
 use flatarm::laws::{self, Law, Mode};
-use flatarm::reference::ReferenceRobot;
 use flatarm::simulate::{self, AfterEnd, SampledProfile, SimOptions};
 use flatarm::sweep::no_progress;
-use flatarm::{FlatRobot, MotorLimit, PassiveJoint, Settle, Spec, Uncertainty};
+use flatarm::{FlatRobot, MotorLimit, Settle, Uncertainty};
+
+mod common;
 
 mod robots {
     flatarm::flat_robot!("robots/2dof.yaml");
@@ -48,16 +49,7 @@ const MOTOR: MotorLimit = MotorLimit {
 /// The largest `|q_2|` after the profile ends, on the Newton-Euler model of the arm with
 /// stiffness `k (1 + e)`, replaying the torques sampled at `rate`.
 fn replayed_residual(job: &Job, rate: f64, e: f64) -> f64 {
-    let nominal = Paper2dof.spec();
-    let passive = [PassiveJoint {
-        stiffness: nominal.passive[0].stiffness * (1.0 + e),
-        ..nominal.passive[0]
-    }];
-    let truth = ReferenceRobot::new(&Spec {
-        passive: &passive,
-        ..nominal
-    })
-    .unwrap();
+    let truth = common::stiffer(&Paper2dof.spec(), e);
     let motion = job.motion(&Paper2dof).unwrap();
     let profile = motion.sample(rate).unwrap();
     let input = SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Hold).unwrap();
@@ -71,11 +63,7 @@ fn replayed_residual(job: &Job, rate: f64, e: f64) -> f64 {
         &SimOptions::default(),
     )
     .unwrap();
-    traj.samples
-        .iter()
-        .filter(|s| s.t >= end)
-        .map(|s| s.q[1].abs())
-        .fold(0.0, f64::max)
+    common::largest_after(&traj, end, 1)
 }
 
 #[test]

@@ -5,17 +5,18 @@
 //! `optimise` feature (on in `cargo test --workspace`, where the command line turns it on), the
 //! limit against the same computation and replayed, and the optimised continuous torque.
 
+use flatarm::FlatRobot;
 use flatarm::best::Requirement;
 use flatarm::best::race::{self, Base, Entrant};
 use flatarm::job::Job;
 use flatarm::laws;
 use flatarm::laws::{Law, Mode};
-use flatarm::reference::ReferenceRobot;
 use flatarm::shaping::{RigidMotion, RigidTorques, Shaper};
 use flatarm::simulate::{self, SimOptions};
 use flatarm::sweep::no_progress;
-use flatarm::{FlatRobot, PassiveJoint, Spec};
 use flatarm::{MotorLimit, Settle, Uncertainty};
+
+mod common;
 
 mod robots {
     flatarm::flat_robot!("robots/2dof.yaml");
@@ -55,15 +56,7 @@ fn shaped_residual(lap: &race::Lap, e: f64) -> f64 {
     }
     .unwrap();
     let torques = RigidTorques::new(&nominal, &motion).unwrap();
-    let passive = [PassiveJoint {
-        stiffness: nominal.passive[0].stiffness * (1.0 + e),
-        ..nominal.passive[0]
-    }];
-    let truth = ReferenceRobot::new(&Spec {
-        passive: &passive,
-        ..nominal
-    })
-    .unwrap();
+    let truth = common::stiffer(&nominal, e);
     let end = motion.total();
     let traj = simulate::simulate(
         &truth,
@@ -74,11 +67,7 @@ fn shaped_residual(lap: &race::Lap, e: f64) -> f64 {
         &SimOptions::default(),
     )
     .unwrap();
-    traj.samples
-        .iter()
-        .filter(|s| s.t >= end)
-        .map(|s| s.q[1].abs())
-        .fold(0.0, f64::max)
+    common::largest_after(&traj, end, 1)
 }
 
 #[test]
@@ -196,17 +185,8 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
             .iter()
             .all(|t| t.abs() <= 0.15 * (1.0 + 1e-6))
     );
-    let nominal = Paper2dof.spec();
     for e in [-0.1, 0.0, 0.1] {
-        let passive = [PassiveJoint {
-            stiffness: nominal.passive[0].stiffness * (1.0 + e),
-            ..nominal.passive[0]
-        }];
-        let truth = ReferenceRobot::new(&Spec {
-            passive: &passive,
-            ..nominal
-        })
-        .unwrap();
+        let truth = common::stiffer(&Paper2dof.spec(), e);
         let end = coarse.tf;
         let traj = simulate::simulate(
             &truth,
@@ -217,8 +197,7 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
             &SimOptions::default(),
         )
         .unwrap();
-        let after = traj.samples.iter().filter(|s| s.t >= end);
-        let q2 = after.clone().map(|s| s.q[1].abs()).fold(0.0, f64::max);
+        let q2 = common::largest_after(&traj, end, 1);
         assert!(
             q2.to_degrees() <= 0.1 * 1.001,
             "k error {e}: {} deg",
@@ -261,16 +240,7 @@ fn the_optimised_ramps_replay_exactly_and_settle() {
     let samples: Vec<[f64; 1]> = ramps.torques.iter().map(|t| [*t]).collect();
     let input = SampledProfile::from_samples(dt, &samples, AfterEnd::Zero).unwrap();
     for e in [-0.1, -0.05, 0.0, 0.05, 0.1] {
-        let nominal = Paper2dof.spec();
-        let passive = [PassiveJoint {
-            stiffness: nominal.passive[0].stiffness * (1.0 + e),
-            ..nominal.passive[0]
-        }];
-        let truth = ReferenceRobot::new(&Spec {
-            passive: &passive,
-            ..nominal
-        })
-        .unwrap();
+        let truth = common::stiffer(&Paper2dof.spec(), e);
         let traj = simulate::simulate(
             &truth,
             &input,
@@ -280,12 +250,7 @@ fn the_optimised_ramps_replay_exactly_and_settle() {
             &SimOptions::default(),
         )
         .unwrap();
-        let q2 = traj
-            .samples
-            .iter()
-            .filter(|s| s.t >= ramps.tf)
-            .map(|s| s.q[1].abs())
-            .fold(0.0, f64::max);
+        let q2 = common::largest_after(&traj, ramps.tf, 1);
         assert!(
             q2.to_degrees() <= 0.1 * 1.001,
             "k error {e}: {} deg",

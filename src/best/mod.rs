@@ -407,7 +407,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
             return Ok(Bound::Free);
         }
         let ok = |t: f64| -> Result<bool, LawError> { Ok(self.eval(t)?.deflection_ok) };
-        let (mut lo, mut hi) = if ok(from)? {
+        let (lo, hi) = if ok(from)? {
             let mut hi = from;
             loop {
                 let lo = (hi / 2.0).max(crate::plan::MIN_DURATION);
@@ -429,15 +429,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
                 lo = hi;
             }
         };
-        while hi / lo - 1.0 > TIME_TOLERANCE {
-            let mid = (lo * hi).sqrt();
-            if ok(mid)? {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Ok(Bound::At(hi))
+        bisect(lo, hi, |t| Ok(ok(t)?))
     }
 
     /// The shortest time from `from` up that `pass` accepts: scanned in steps of [`SCAN_STEP`]
@@ -452,7 +444,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
             return Ok(Bound::At(from));
         }
         let mut lo = from;
-        let mut hi = loop {
+        let hi = loop {
             if lo >= until {
                 return Ok(Bound::Never(until));
             }
@@ -462,15 +454,7 @@ impl<R: FlatRobot + Sync + ?Sized> Search<'_, R> {
             }
             lo = next;
         };
-        while hi / lo - 1.0 > TIME_TOLERANCE {
-            let mid = (lo * hi).sqrt();
-            if pass(mid)? {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Ok(Bound::At(hi))
+        bisect(lo, hi, pass)
     }
 
     /// The worst point of the box on the linear tail: a 9 x 5 grid, then golden-section searches
@@ -778,6 +762,24 @@ pub fn candidates<R: FlatRobot + Sync + ?Sized>(
             c
         })
         .collect()
+}
+
+/// The shortest time in `[lo, hi]` that `pass` accepts, `lo` failing and `hi` passing, by
+/// geometric bisection to [`TIME_TOLERANCE`].
+fn bisect(
+    mut lo: f64,
+    mut hi: f64,
+    pass: impl Fn(f64) -> Result<bool, BestError>,
+) -> Result<Bound, BestError> {
+    while hi / lo - 1.0 > TIME_TOLERANCE {
+        let mid = (lo * hi).sqrt();
+        if pass(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Bound::At(hi))
 }
 
 /// The error when no candidate has a time: what each could not meet, and what comes closest.

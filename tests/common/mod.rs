@@ -228,3 +228,30 @@ pub fn assert_positive_definite(robot: &dyn FlatRobot, seed: u64) {
         assert!(mm.cholesky().is_some(), "M not positive definite at {q:?}");
     }
 }
+
+/// The Newton-Euler model of `spec`'s arm with every passive joint's stiffness times `1 + e`:
+/// the true arm of a stiffness error, for replays.
+pub fn stiffer(spec: &flatarm::Spec, e: f64) -> reference::ReferenceRobot {
+    let passive: Vec<flatarm::PassiveJoint> = spec
+        .passive
+        .iter()
+        .map(|pj| flatarm::PassiveJoint {
+            stiffness: pj.stiffness * (1.0 + e),
+            ..*pj
+        })
+        .collect();
+    reference::ReferenceRobot::new(&flatarm::Spec {
+        passive: &passive,
+        ..*spec
+    })
+    .expect("a stiffness error keeps the arm valid")
+}
+
+/// The largest `|q_j|` of a simulation's samples from `from` (s) on.
+pub fn largest_after(traj: &flatarm::simulate::Trajectory, from: f64, j: usize) -> f64 {
+    traj.samples
+        .iter()
+        .filter(|s| s.t >= from)
+        .map(|s| s.q[j].abs())
+        .fold(0.0, f64::max)
+}
