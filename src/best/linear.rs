@@ -341,22 +341,20 @@ impl System<'_> {
 
     /// One RK4 step of `h` with the input at its start, middle and end.
     fn step(&self, y: &mut [f64], u: [[f64; 2]; 3], h: f64, s: &mut Scratch) {
-        let n = y.len();
+        let stage = |tmp: &mut [f64], y: &[f64], k: &[f64], w: f64| {
+            for ((t, y), k) in tmp.iter_mut().zip(y).zip(k) {
+                *t = y + w * k;
+            }
+        };
         self.rates(u[0], y, &mut s.k1);
-        for i in 0..n {
-            s.tmp[i] = y[i] + 0.5 * h * s.k1[i];
-        }
+        stage(&mut s.tmp, y, &s.k1, 0.5 * h);
         self.rates(u[1], &s.tmp, &mut s.k2);
-        for i in 0..n {
-            s.tmp[i] = y[i] + 0.5 * h * s.k2[i];
-        }
+        stage(&mut s.tmp, y, &s.k2, 0.5 * h);
         self.rates(u[1], &s.tmp, &mut s.k3);
-        for i in 0..n {
-            s.tmp[i] = y[i] + h * s.k3[i];
-        }
+        stage(&mut s.tmp, y, &s.k3, h);
         self.rates(u[2], &s.tmp, &mut s.k4);
-        for i in 0..n {
-            y[i] += h / 6.0 * (s.k1[i] + 2.0 * s.k2[i] + 2.0 * s.k3[i] + s.k4[i]);
+        for (i, y) in y.iter_mut().enumerate() {
+            *y += h / 6.0 * (s.k1[i] + 2.0 * s.k2[i] + 2.0 * s.k3[i] + s.k4[i]);
         }
     }
 }

@@ -376,11 +376,11 @@ pub fn report_with(
     } else {
         None
     };
-    if let (true, Some(rec)) = (options.race, recommended.as_mut()) {
-        if let Some((rows, chart)) = race(robot, model, motion)? {
-            rec.race = rows;
-            figures.push(("race".into(), chart));
-        }
+    if let (true, Some(rec)) = (options.race, recommended.as_mut())
+        && let Some((rows, chart)) = race(robot, model, motion)?
+    {
+        rec.race = rows;
+        figures.push(("race".into(), chart));
     }
     let dir = out.join(&name);
     let io = |path: &Path| {
@@ -604,15 +604,8 @@ pub fn summary(reports: &[Report]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<16} {:<54} {:>9} {:>14} {:>11} {:>13} {:>12}  {}",
-        "robot",
-        "law",
-        "t_f (s)",
-        "passive (deg)",
-        "freq (Hz)",
-        "tip res. (mm)",
-        "peak (N m)",
-        "within limits"
+        "{:<16} {:<54} {:>9} {:>14} {:>11} {:>13} {:>12}  within limits",
+        "robot", "law", "t_f (s)", "passive (deg)", "freq (Hz)", "tip res. (mm)", "peak (N m)",
     );
     for r in reports {
         for (sc, m) in &r.rows {
