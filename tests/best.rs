@@ -206,3 +206,32 @@ fn impossible_requirements_say_what_cannot_be_met() {
         other => panic!("{other}"),
     }
 }
+
+/// The goal beyond the minimum degree: in every column of the race, the optimised continuous
+/// torque that `--time best` plans is within 5 % of the limit of any torque shape, as an
+/// independent linear program computed it (0.873, 0.985 and 1.197 s at +-5, 10 and 20 %).
+#[cfg(feature = "optimise")]
+#[test]
+fn the_optimised_torque_is_within_five_percent_of_the_limit() {
+    for (band, limit) in [(0.05, 0.873), (0.10, 0.985), (0.20, 1.197)] {
+        let choice = best::choose(
+            &Paper2dof,
+            &job(),
+            &requirement(band, MOTOR, None),
+            &no_progress,
+        )
+        .unwrap();
+        let o = choice
+            .optimised
+            .as_ref()
+            .expect("the 2-DOF's tail is linear");
+        eprintln!(
+            "+-{band}: optimised {:.4} s, {:.3} times the limit; law {:.4} s",
+            o.command.tf,
+            o.command.tf / limit,
+            choice.best().tf.unwrap()
+        );
+        assert!(o.command.tf <= 1.05 * limit, "+-{band}: {}", o.command.tf);
+        assert!(o.confirmed.residual <= 0.1f64.to_radians());
+    }
+}

@@ -36,8 +36,10 @@ pub const INTERVALS: usize = 400;
 /// choice stays quick (its time is within 0.3 % of the 400-interval one).
 pub const OPTIMISED_INTERVALS: usize = 200;
 
-/// Stiffnesses of the box's grid (each with the dampings at its ends and centre).
+/// Stiffnesses of the box's grid (each with the dampings at its ends and centre): the limit's,
+/// and the optimised torque's (whose worst point between them the linear screen then finds).
 const K_POINTS: usize = 21;
+const K_POINTS_OPTIMISED: usize = 11;
 
 /// The shortest command found.
 #[derive(Clone, Debug, PartialEq)]
@@ -336,8 +338,12 @@ pub fn shortest<R: FlatRobot + ?Sized>(
     } else {
         &[0.0]
     };
-    for i in 0..K_POINTS {
-        let ek = -1.0 + 2.0 * i as f64 / (K_POINTS - 1) as f64;
+    let k_points = match shape {
+        Shape::Steps => K_POINTS,
+        Shape::Ramps => K_POINTS_OPTIMISED,
+    };
+    for i in 0..k_points {
+        let ek = -1.0 + 2.0 * i as f64 / (k_points - 1) as f64;
         for &ec in dampings {
             let (dk, dc) = BoxPoint { k: ek, c: ec }.errors(&u);
             box_points.push((k * (1.0 + dk), c * (1.0 + dc)));

@@ -705,10 +705,19 @@ pub fn optimise<R: FlatRobot + Sync + ?Sized>(
     let Some((t, tau)) = command.knots() else {
         return Ok(None);
     };
+    // The program sees a grid of the box: the linear screen finds the worst point between, and
+    // the nonlinear confirmation runs there too.
+    let p = robot.spec().passive_count();
+    let screen = TailInput::sampled(requirement.mode, command.tf, p, &t, |s| {
+        [command.torque(s), 0.0, 0.0]
+    });
+    let screened = search.refined_worst(&screen);
+    if screened.residual > requirement.tolerance() {
+        return Ok(None);
+    }
     let input = SampledProfile::from_samples(t[1], &tau, AfterEnd::Zero)
         .map_err(|e| BestError::Sweep(SweepError::Sim(e)))?;
-    let confirmed =
-        search.confirm_command(Command::Torques(&input), command.tf, BoxPoint::NOMINAL)?;
+    let confirmed = search.confirm_command(Command::Torques(&input), command.tf, screened.at)?;
     // The program bounds the free oscillation's amplitude, which the residual never exceeds;
     // a confirmation above the tolerance would be the integration's, and then no claim is made.
     Ok((confirmed.residual <= requirement.tolerance()).then_some(Optimised { command, confirmed }))
