@@ -7,7 +7,7 @@
 use flatarm::best::{self, BestError, Bound, Requirement};
 use flatarm::job::Job;
 use flatarm::laws::{self, Law, Mode};
-use flatarm::simulate::{self, AfterEnd, SampledProfile, SimOptions};
+use flatarm::simulate::{AfterEnd, SampledProfile};
 use flatarm::sweep::no_progress;
 use flatarm::{FlatRobot, MotorLimit, Settle, Uncertainty};
 
@@ -49,20 +49,11 @@ const MOTOR: MotorLimit = MotorLimit {
 /// The largest `|q_2|` after the profile ends, on the Newton-Euler model of the arm with
 /// stiffness `k (1 + e)`, replaying the torques sampled at `rate`.
 fn replayed_residual(job: &Job, rate: f64, e: f64) -> f64 {
-    let truth = common::stiffer(&Paper2dof.spec(), e);
     let motion = job.motion(&Paper2dof).unwrap();
     let profile = motion.sample(rate).unwrap();
     let input = SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Hold).unwrap();
     let end = *profile.t.last().unwrap();
-    let traj = simulate::simulate(
-        &truth,
-        &input,
-        &job.start,
-        &[0.0, 0.0],
-        end + 2.0,
-        &SimOptions::default(),
-    )
-    .unwrap();
+    let traj = common::replay(&Paper2dof.spec(), e, &input, &job.start, end);
     common::largest_after(&traj, end, 1)
 }
 

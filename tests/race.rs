@@ -12,7 +12,6 @@ use flatarm::job::Job;
 use flatarm::laws;
 use flatarm::laws::{Law, Mode};
 use flatarm::shaping::{RigidMotion, RigidTorques, Shaper};
-use flatarm::simulate::{self, SimOptions};
 use flatarm::sweep::no_progress;
 use flatarm::{MotorLimit, Settle, Uncertainty};
 
@@ -56,17 +55,8 @@ fn shaped_residual(lap: &race::Lap, e: f64) -> f64 {
     }
     .unwrap();
     let torques = RigidTorques::new(&nominal, &motion).unwrap();
-    let truth = common::stiffer(&nominal, e);
     let end = motion.total();
-    let traj = simulate::simulate(
-        &truth,
-        &torques,
-        &[0.0, 0.0],
-        &[0.0, 0.0],
-        end + 2.0,
-        &SimOptions::default(),
-    )
-    .unwrap();
+    let traj = common::replay(&nominal, e, &torques, &[0.0, 0.0], end);
     common::largest_after(&traj, end, 1)
 }
 
@@ -186,17 +176,8 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
             .all(|t| t.abs() <= 0.15 * (1.0 + 1e-6))
     );
     for e in [-0.1, 0.0, 0.1] {
-        let truth = common::stiffer(&Paper2dof.spec(), e);
         let end = coarse.tf;
-        let traj = simulate::simulate(
-            &truth,
-            &input,
-            &[0.0, 0.0],
-            &[0.0, 0.0],
-            end + 2.0,
-            &SimOptions::default(),
-        )
-        .unwrap();
+        let traj = common::replay(&Paper2dof.spec(), e, &input, &[0.0, 0.0], end);
         let q2 = common::largest_after(&traj, end, 1);
         assert!(
             q2.to_degrees() <= 0.1 * 1.001,
@@ -240,16 +221,7 @@ fn the_optimised_ramps_replay_exactly_and_settle() {
     let samples: Vec<[f64; 1]> = ramps.torques.iter().map(|t| [*t]).collect();
     let input = SampledProfile::from_samples(dt, &samples, AfterEnd::Zero).unwrap();
     for e in [-0.1, -0.05, 0.0, 0.05, 0.1] {
-        let truth = common::stiffer(&Paper2dof.spec(), e);
-        let traj = simulate::simulate(
-            &truth,
-            &input,
-            &[0.0, 0.0],
-            &[0.0, 0.0],
-            ramps.tf + 2.0,
-            &SimOptions::default(),
-        )
-        .unwrap();
+        let traj = common::replay(&Paper2dof.spec(), e, &input, &[0.0, 0.0], ramps.tf);
         let q2 = common::largest_after(&traj, ramps.tf, 1);
         assert!(
             q2.to_degrees() <= 0.1 * 1.001,

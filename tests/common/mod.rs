@@ -255,3 +255,19 @@ pub fn largest_after(traj: &flatarm::simulate::Trajectory, from: f64, j: usize) 
         .map(|s| s.q[j].abs())
         .fold(0.0, f64::max)
 }
+
+/// `input` applied open loop from rest at `start` to the Newton-Euler model of `spec`'s arm with
+/// every stiffness times `1 + e`, watched 2 s after `end` (s).
+pub fn replay(
+    spec: &flatarm::Spec,
+    e: f64,
+    input: &dyn flatarm::simulate::TorqueInput,
+    start: &[f64],
+    end: f64,
+) -> flatarm::simulate::Trajectory {
+    let truth = stiffer(spec, e);
+    let rest = vec![0.0; start.len()];
+    let options = flatarm::simulate::SimOptions::default();
+    flatarm::simulate::simulate(&truth, input, start, &rest, end + 2.0, &options)
+        .expect("the replay runs")
+}
