@@ -175,22 +175,24 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
             .iter()
             .all(|t| t.abs() <= 0.15 * (1.0 + 1e-6))
     );
-    for e in [-0.1, 0.0, 0.1] {
-        let end = coarse.tf;
-        let traj = common::replay(&Paper2dof.spec(), e, &input, &[0.0, 0.0], end);
-        let q2 = common::largest_after(&traj, end, 1);
-        assert!(
-            q2.to_degrees() <= 0.1 * 1.001,
-            "k error {e}: {} deg",
-            q2.to_degrees()
-        );
+    settles_within_the_limits(&input, coarse.tf, &[-0.1, 0.0, 0.1]);
+}
+
+/// `input`, replayed on the Newton-Euler model of the arm with each stiffness error of
+/// `errors`, leaves at most 0.1 deg after `end`, keeps the motor joint within 30 rad/s, and
+/// ends about the target (the rigid angle pi, the oscillation within the tolerance).
+#[cfg(feature = "optimise")]
+fn settles_within_the_limits(input: &dyn flatarm::simulate::TorqueInput, end: f64, errors: &[f64]) {
+    for &e in errors {
+        let traj = common::replay(&Paper2dof.spec(), e, input, &[0.0, 0.0], end);
+        let q2 = common::largest_after(&traj, end, 1).to_degrees();
+        assert!(q2 <= 0.1 * 1.001, "k error {e}: {q2} deg");
         let speed = traj
             .samples
             .iter()
             .map(|s| s.qd[0].abs())
             .fold(0.0, f64::max);
         assert!(speed <= 30.0 * 1.01, "{speed}");
-        // It ends about the target: the rigid angle is pi, the oscillation is within tol.
         let last = traj.samples.last().unwrap();
         assert!((last.q[0] - std::f64::consts::PI).abs() < 0.2f64.to_radians());
     }
@@ -217,22 +219,7 @@ fn the_optimised_ramps_replay_exactly_and_settle() {
     eprintln!("steps {:.4} s, ramps {:.4} s", steps.tf, ramps.tf);
     assert!(ramps.tf >= steps.tf * 0.999 && ramps.tf <= steps.tf * 1.05);
     assert!(ramps.tf < 1.0657 * 0.95, "{}", ramps.tf);
-    let dt = ramps.tf / (ramps.torques.len() - 1) as f64;
-    let samples: Vec<[f64; 1]> = ramps.torques.iter().map(|t| [*t]).collect();
-    let input = SampledProfile::from_samples(dt, &samples, AfterEnd::Zero).unwrap();
-    for e in [-0.1, -0.05, 0.0, 0.05, 0.1] {
-        let traj = common::replay(&Paper2dof.spec(), e, &input, &[0.0, 0.0], ramps.tf);
-        let q2 = common::largest_after(&traj, ramps.tf, 1);
-        assert!(
-            q2.to_degrees() <= 0.1 * 1.001,
-            "k error {e}: {} deg",
-            q2.to_degrees()
-        );
-        let speed = traj
-            .samples
-            .iter()
-            .map(|s| s.qd[0].abs())
-            .fold(0.0, f64::max);
-        assert!(speed <= 30.0 * 1.01, "{speed}");
-    }
+    let (t, tau) = ramps.knots().unwrap();
+    let input = SampledProfile::from_samples(t[1], &tau, AfterEnd::Zero).unwrap();
+    settles_within_the_limits(&input, ramps.tf, &[-0.1, -0.05, 0.0, 0.05, 0.1]);
 }
