@@ -8,7 +8,6 @@
 //! The true arms are the numeric Newton-Euler model of the description
 //! ([`ReferenceRobot`]), which also plans the laws (numerically) and the rigid torques.
 
-use crate::job::default_degree;
 use crate::laws::{self, Law, LawError, Mode, Motion};
 use crate::plan::{DEFAULT_PROXIMAL_DEGREE, Plan, PlanError};
 use crate::reference::{ReferenceError, ReferenceRobot};
@@ -232,7 +231,7 @@ fn law_row(
         &setup.end,
         p,
         setup.time,
-        default_degree(law, p),
+        law.default_degree(p),
         DEFAULT_PROXIMAL_DEGREE,
     )?;
     let motion = Motion::new(arm, plan, law)?;

@@ -29,7 +29,7 @@ pub struct Job {
     pub via_kind: ViaKind,
     /// The torque law.
     pub law: Law,
-    /// Degree of the `y1` polynomial; `None`: the least the law accepts ([`default_degree`]).
+    /// Degree of the `y1` polynomial; `None`: the least the law accepts ([`Law::default_degree`]).
     pub degree: Option<usize>,
     /// Degree of the other flat outputs (paper: 5).
     pub proximal_degree: usize,
@@ -94,16 +94,6 @@ impl Job {
             integrator: IntegratorOptions::default(),
         }
     }
-}
-
-/// The planned polynomial's degree when none is given: the least the law accepts for the paper's
-/// laws (the paper's own choices, 9 and 11), two more for the laws on the damped flat output, so
-/// that the torque's first derivative also starts and ends at zero and a sampled profile replays
-/// without exciting the tail (docs/results.md, "The exact law as a motor drive replays it": 0.0017
-/// deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of the paper's 2-DOF).
-pub fn default_degree(law: Law, passive: usize) -> usize {
-    let min = law.min_degree(passive);
-    if law.plans_y1() { min } else { min + 2 }
 }
 
 /// Why a job could not run.
@@ -218,10 +208,10 @@ impl Job {
         self.time.max(torque_end) + self.window
     }
 
-    /// The `y1` degree this job uses: the one given, else [`default_degree`].
+    /// The `y1` degree this job uses: the one given, else [`Law::default_degree`].
     pub fn y1_degree(&self, passive: usize) -> usize {
         self.degree
-            .unwrap_or_else(|| default_degree(self.law, passive))
+            .unwrap_or_else(|| self.law.default_degree(passive))
     }
 
     /// The planned motion of `robot` under the job's law: the flat outputs' polynomials and the

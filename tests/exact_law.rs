@@ -310,7 +310,7 @@ fn new_laws_leave_every_robot_at_rest_in_both_modes() {
         for mode in [Mode::Torque, Mode::Position] {
             let mut off_residual = Vec::new();
             for law in [Law::Exact, Law::robust(2, mode).unwrap()] {
-                let degree = flatarm::job::default_degree(law, p);
+                let degree = law.default_degree(p);
                 let plan = Plan::new(from, to, p, *tf, degree).unwrap();
                 let motion = Motion::new(robot, plan, law).unwrap();
                 let run = |arm: &ReferenceRobot| -> Trajectory {

@@ -68,9 +68,10 @@ pub struct MotionArgs {
     /// --from, --to, --time and --via.
     #[arg(long, conflicts_with_all = ["from", "to", "time", "via"])]
     pub motion: Option<PathBuf>,
-    /// Torque law: exact (the damped flat output, for any damping), frictionless, first-order or
-    /// order:M (the paper's laws).
-    #[arg(long, default_value = "exact", value_parser = flatarm_cli::io::parse_law)]
+    /// Torque law: exact (the damped flat output, for any damping), robust:R or
+    /// robust:R:position (R = 2..5, the exact law made robust), frictionless, first-order or
+    /// order:M (the paper's laws, M = 0..8).
+    #[arg(long, default_value = "exact")]
     pub law: Law,
     /// Robustness order R of the exact law to errors in k and c (R = 1: the exact law itself):
     /// the residual after a relative error d is of order d^R, at the price of peak torque.

@@ -130,13 +130,14 @@ pub fn check_report(model: &Model) -> String {
             flatarm::best::settle_text(settle)
         );
     }
+    let p = model.robot.spec().passive_count();
     for t in &model.tail {
         let _ = writeln!(
             s,
             "  emitted law `{}`: planned flat output up to derivative {} (rest-to-rest degree >= {})",
             t.law.suffix(),
             t.derivatives,
-            2 * t.derivatives + 1
+            t.law.min_degree(p)
         );
     }
     s

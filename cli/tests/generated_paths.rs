@@ -58,7 +58,7 @@ fn plan(robot: &dyn FlatRobot, dynamic: &DynamicRobot, law: Law) -> Plan {
         &rad(&m.to_deg),
         p,
         m.time,
-        flatarm::job::default_degree(law, p),
+        law.default_degree(p),
     )
     .unwrap()
 }

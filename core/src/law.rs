@@ -167,6 +167,21 @@ impl Law {
         self.derivatives(p).saturating_mul(2).saturating_add(1)
     }
 
+    /// The planned polynomial's degree when none is given: the least the law accepts for the
+    /// paper's laws (the paper's own choices, 9 and 11), two more for the laws on the damped flat
+    /// output, so that the torque's first derivative also starts and ends at zero and a sampled
+    /// profile replays without exciting the tail (docs/results.md, "The exact law as a motor
+    /// drive replays it": 0.0017 deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of
+    /// the paper's 2-DOF).
+    pub fn default_degree(self, p: usize) -> usize {
+        let min = self.min_degree(p);
+        if self.plans_y1() {
+            min
+        } else {
+            min.saturating_add(2)
+        }
+    }
+
     /// Whether the planned flat output is the paper's `y1 = th_n` (the truncated laws) rather
     /// than the damped flat output `W`, scaled to `y1`'s rest values.
     pub fn plans_y1(self) -> bool {
@@ -192,6 +207,61 @@ impl fmt::Display for Suffix {
             Law::Order(m) => write!(f, "order{m}"),
             Law::Exact => f.write_str("exact"),
             Law::Robust { order, mode } => write!(f, "robust{order}_{mode}"),
+        }
+    }
+}
+
+/// A law name that [`Law`]'s `FromStr` refuses. The name itself is the caller's to show (the
+/// command line prints it beside the message), which keeps this `no_std` without an allocator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LawNameError {
+    /// Not one of the names.
+    #[error(
+        "unknown law; valid: exact, frictionless, first-order, order:M (M = 0..={MAX_TRUNCATION}), \
+         robust:R (R = 1..={MAX_ROBUSTNESS}, torque mode) or robust:R:position"
+    )]
+    Unknown,
+    /// A known form whose number is not a whole number.
+    #[error("{form} takes a whole number, e.g. `{example}`")]
+    NotANumber {
+        /// The form, `order:M` or `robust:R`.
+        form: &'static str,
+        /// A valid name of that form.
+        example: &'static str,
+    },
+    /// A known form whose number is out of range.
+    #[error(transparent)]
+    Choice(#[from] LawChoiceError),
+}
+
+/// Parses the names the command line uses: `exact`, `frictionless`, `first-order`, `order:M`,
+/// `robust:R` and `robust:R:position` (or `:torque`), through [`Law::order`] and
+/// [`Law::robust`], so that the ranges are theirs.
+impl core::str::FromStr for Law {
+    type Err = LawNameError;
+
+    fn from_str(s: &str) -> Result<Law, LawNameError> {
+        let number = |t: &str, form: &'static str, example: &'static str| {
+            t.parse::<usize>()
+                .map_err(|_| LawNameError::NotANumber { form, example })
+        };
+        match s {
+            "frictionless" => Ok(Law::Frictionless),
+            "first-order" => Ok(Law::FirstOrder),
+            "exact" => Ok(Law::Exact),
+            _ => {
+                if let Some(m) = s.strip_prefix("order:") {
+                    return Ok(Law::order(number(m, "order:M", "order:3")?)?);
+                }
+                let rest = s.strip_prefix("robust:").ok_or(LawNameError::Unknown)?;
+                let (r, mode) = match rest.split_once(':') {
+                    None => (rest, Mode::Torque),
+                    Some((r, "torque")) => (r, Mode::Torque),
+                    Some((r, "position")) => (r, Mode::Position),
+                    Some(_) => return Err(LawNameError::Unknown),
+                };
+                Ok(Law::robust(number(r, "robust:R", "robust:2")?, mode)?)
+            }
         }
     }
 }
@@ -238,5 +308,39 @@ mod tests {
             Err(LawChoiceError::ZeroRobustness)
         );
         assert!(Law::robust(6, Mode::Torque).is_err());
+    }
+
+    #[test]
+    fn names_parse_through_the_same_ranges() {
+        let parse = |s: &str| s.parse::<Law>();
+        assert_eq!(parse("exact"), Ok(Law::Exact));
+        assert_eq!(parse("order:0"), Ok(Law::Frictionless));
+        assert_eq!(parse("order:3"), Ok(Law::Order(3)));
+        assert_eq!(
+            parse("robust:3:position"),
+            Ok(Law::Robust {
+                order: 3,
+                mode: Mode::Position
+            })
+        );
+        assert_eq!(parse("robust:1"), Ok(Law::Exact));
+        // The caps are Law::order's and Law::robust's: one past each is refused with their error.
+        assert_eq!(MAX_TRUNCATION, 8);
+        assert_eq!(
+            parse("order:9"),
+            Err(LawNameError::Choice(LawChoiceError::TruncationTooHigh {
+                order: 9
+            }))
+        );
+        assert_eq!(
+            parse("robust:0"),
+            Err(LawNameError::Choice(LawChoiceError::ZeroRobustness))
+        );
+        assert!(matches!(
+            parse("order:x"),
+            Err(LawNameError::NotANumber { .. })
+        ));
+        assert_eq!(parse("robust:2:sideways"), Err(LawNameError::Unknown));
+        assert_eq!(parse("Exact"), Err(LawNameError::Unknown));
     }
 }

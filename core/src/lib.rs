@@ -35,7 +35,7 @@ pub mod poly;
 pub mod tail;
 
 pub use balance::{Fix, Unbalanced};
-pub use law::{Law, LawChoiceError, Mode};
+pub use law::{Law, LawChoiceError, LawNameError, Mode};
 pub use mass::LinkMass;
 pub use rules::{Field, Item, ParamError, check};
 pub use spec::{

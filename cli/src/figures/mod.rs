@@ -192,7 +192,7 @@ pub fn executable(
 /// its least degree and two more, first-order friction compensation), the exact law on the
 /// damped flat output (the default law) and the robust laws of order 2 and 3 in torque mode
 /// where their polynomial fits the planner ([`MAX_DEGREE`]), each of these three at
-/// [`job::default_degree`].
+/// [`Law::default_degree`].
 pub fn default_scenarios(p: usize) -> Vec<Scenario> {
     let f = Law::Frictionless.min_degree(p);
     let mut out = vec![
@@ -206,7 +206,7 @@ pub fn default_scenarios(p: usize) -> Vec<Scenario> {
     });
     for law in std::iter::once(Law::Exact).chain(robust) {
         if law.min_degree(p) + 2 <= MAX_DEGREE {
-            out.push(Scenario::new(law, job::default_degree(law, p)));
+            out.push(Scenario::new(law, law.default_degree(p)));
         }
     }
     out
@@ -558,7 +558,7 @@ fn via_figure(
 ) -> Result<(String, Figure), FiguresError> {
     let exact = Scenario::new(
         Law::Exact,
-        job::default_degree(Law::Exact, robot.spec().passive_count()),
+        Law::Exact.default_degree(robot.spec().passive_count()),
     );
     let scenario = (scenarios.iter().find(|s| s.law == Law::Exact))
         .or(scenarios.first())

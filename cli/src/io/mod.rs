@@ -10,7 +10,6 @@ pub use files::{FileError, MAX_FILE_BYTES, MAX_LINE_BYTES, read_text, write_atom
 pub use paths::{Output, check_folder, check_outputs};
 
 use flatarm::job::Metrics;
-use flatarm::laws::Law;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -22,22 +21,6 @@ pub struct CsvError(pub String);
 impl From<String> for CsvError {
     fn from(s: String) -> Self {
         CsvError(s)
-    }
-}
-
-/// Parses `frictionless`, `first-order`, `order:M` or `exact`.
-pub fn parse_law(s: &str) -> Result<Law, String> {
-    match s {
-        "frictionless" => Ok(Law::Frictionless),
-        "first-order" => Ok(Law::FirstOrder),
-        "exact" => Ok(Law::Exact),
-        _ => match s.strip_prefix("order:").map(str::parse::<usize>) {
-            Some(Ok(m)) if m <= 12 => Ok(Law::Order(m)),
-            Some(_) => Err(format!("invalid law `{s}`: order:M takes M from 0 to 12")),
-            None => Err(format!(
-                "invalid law `{s}`; valid: frictionless, first-order, order:M (M = 0..12), exact"
-            )),
-        },
     }
 }
 

@@ -2,7 +2,7 @@
 //! passive joints, the motion section) here, every physical rule through `flatarm-core`, and
 //! every problem collected so that a user sees all of them at once.
 
-use flatarm_core::law::MAX_ROBUSTNESS;
+use flatarm_core::law::{Law, Mode};
 use flatarm_core::rules::{self, Field, ParamError};
 use flatarm_core::{Link, MAX_LINKS, MotorLimit, PassiveJoint, Settle, Uncertainty};
 
@@ -379,16 +379,14 @@ fn settle(c: &mut Collector, raw: Option<&SettleFile>) -> Option<Settle> {
 }
 
 fn robust_orders(c: &mut Collector, orders: &[usize]) {
+    // The range is Law::robust's; R = 1 is a valid law but not a list entry here.
     for (i, &r) in orders.iter().enumerate() {
-        if !(2..=MAX_ROBUSTNESS).contains(&r) {
-            c.push(
-                format!("robust_orders[{i}]"),
-                format!(
-                    "must be a robustness order from 2 to {MAX_ROBUSTNESS} (R = 1 is the exact law, \
-                     always emitted; got {r})"
-                ),
-            );
-        }
+        let why = match Law::robust(r, Mode::Torque) {
+            Ok(Law::Exact) => "R = 1 is the exact law, always emitted".to_string(),
+            Ok(_) => continue,
+            Err(e) => e.to_string(),
+        };
+        c.push(format!("robust_orders[{i}]"), why);
     }
     let mut sorted = orders.to_vec();
     sorted.sort_unstable();
