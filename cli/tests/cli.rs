@@ -470,7 +470,7 @@ fn bad_commands_are_refused_with_a_clear_message() {
                 "--law",
                 "warp",
             ],
-            "valid: frictionless, first-order",
+            "valid: exact, frictionless, first-order",
         ),
         (
             &[
