@@ -82,9 +82,15 @@ enum Command {
         /// must be clamped during the decay.
         #[arg(long)]
         joint: Option<usize>,
-        /// Write k and c into the robot file in place (its comments and layout are kept).
+        /// Write k and c into the robot file in place (its comments and layout are kept). A fit
+        /// the record cannot support is never written.
         #[arg(long)]
         write: bool,
+        /// With --write: write even a fit that disagrees with the file's k or c by a large
+        /// factor, or whose file frequency is above the record's Nyquist frequency (warnings
+        /// that usually mean a record in ms or an aliased one).
+        #[arg(long, requires = "write")]
+        force: bool,
     },
     /// Input shaping (ZV, ZVD, EI on the rigid motion) against the paper's laws, the exact law
     /// and the robust ones, all in the same time on the full nonlinear model: residual against
@@ -145,7 +151,8 @@ fn main() -> ExitCode {
             decay,
             joint,
             write,
-        }) => commands::identify::run(&robot, &decay, joint, write),
+            force,
+        }) => commands::identify::run(&robot, &decay, joint, write, force),
         Some(Command::Plan {
             robot,
             motion,

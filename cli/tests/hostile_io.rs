@@ -146,6 +146,91 @@ fn identify_write_on_a_full_disk_keeps_the_robot_file() {
     );
     assert_eq!(fs::read_to_string(&robot).unwrap(), original);
     assert_eq!(names(&disk.0), ["2dof.yaml", "filler"]);
+    // The fit is not lost with the write: it was printed first.
+    let shown = String::from_utf8_lossy(&o.stdout);
+    assert!(shown.contains("stiffness k = 2.6"), "{shown}");
+}
+
+/// A robot file in a fresh folder, and a decay CSV beside it made by `body` from a sound one.
+fn identify_case(name: &str, body: impl Fn(&str) -> String) -> (PathBuf, PathBuf, String) {
+    let dir = folder(name);
+    let robot = dir.join("2dof.yaml");
+    let original = fs::read_to_string(workspace().join("robots/2dof.yaml")).unwrap();
+    fs::write(&robot, &original).unwrap();
+    let decay = dir.join("decay.csv");
+    decay_csv(&decay);
+    let sound = fs::read_to_string(&decay).unwrap();
+    fs::write(&decay, body(&sound)).unwrap();
+    (robot, decay, original)
+}
+
+#[test]
+fn identify_refuses_noise_and_never_writes_a_suspect_fit_unasked() {
+    // Noise alone (a seeded sequence of +-1 mrad): refused, printed, not written.
+    let noise = |sound: &str| {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut out = String::from("t,q\n");
+        for (i, _) in sound.lines().skip(1).enumerate() {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            out += &format!(
+                "{},{:e}\n",
+                i as f64 * 5e-3,
+                (x % 2001) as f64 * 1e-6 - 1e-3
+            );
+        }
+        out
+    };
+    let (robot, decay, original) = identify_case("identify_noise", noise);
+    let o = flatarm(&["identify", s(&robot), "--decay", s(&decay), "--write"]);
+    let err = exited(&o, 1);
+    let shown = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        err.contains("cannot support k and c") && err.contains("nothing was written"),
+        "{err}"
+    );
+    assert!(
+        shown.contains("REFUSED") && shown.contains("mostly noise"),
+        "{shown}"
+    );
+    assert_eq!(fs::read_to_string(&robot).unwrap(), original);
+
+    // The sound decay with its times in ms: a clean fit of a k 1e-6 of the file's. Warned;
+    // --write refuses it; --force writes it.
+    let in_ms = |sound: &str| {
+        let mut out = String::from("t,q\n");
+        for line in sound.lines().skip(1) {
+            let (t, q) = line.split_once(',').unwrap();
+            out += &format!("{},{q}\n", 1e3 * t.parse::<f64>().unwrap());
+        }
+        out
+    };
+    let (robot, decay, original) = identify_case("identify_ms", in_ms);
+    let o = flatarm(&["identify", s(&robot), "--decay", s(&decay)]);
+    exited(&o, 0);
+    let shown = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        shown.contains("warning") && shown.contains("in ms"),
+        "{shown}"
+    );
+    let o = flatarm(&["identify", s(&robot), "--decay", s(&decay), "--write"]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("not writing") && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(fs::read_to_string(&robot).unwrap(), original);
+    let o = flatarm(&[
+        "identify",
+        s(&robot),
+        "--decay",
+        s(&decay),
+        "--write",
+        "--force",
+    ]);
+    exited(&o, 0);
+    assert_ne!(fs::read_to_string(&robot).unwrap(), original);
 }
 
 #[test]

@@ -1,14 +1,15 @@
 //! `flatarm identify`: a passive joint's stiffness and damping from a free decay of its angle.
 
 use super::{load, out};
-use anyhow::Result;
+use anyhow::{Result, bail};
 use flatarm::FlatRobot;
 use flatarm_cli::identify;
 use std::path::Path;
 
-/// Fits the decay in `csv`, prints `k` and `c` with their uncertainty, and writes them into the
-/// robot file (`write`) or prints the line to paste.
-pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool) -> Result<()> {
+/// Fits the decay in `csv`, prints `k` and `c` with their uncertainty and the fit's verdict on
+/// itself, and writes them into the robot file (`write`) or prints the line to paste. A refused
+/// fit is printed, never written, and fails; a suspected one is written only with `force`.
+pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool, force: bool) -> Result<()> {
     let robot = load(path)?;
     let spec = robot.spec();
     let joint = joint.unwrap_or(spec.dof());
@@ -49,19 +50,44 @@ pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool) -> Result
         was.damping,
         100.0 * (c / was.damping - 1.0),
     );
+    let verdict = &id.verdict;
+    for why in &verdict.refusals {
+        text += &format!("  REFUSED: {why}\n");
+    }
+    for why in &verdict.suspicions {
+        text += &format!("  warning: {why}\n");
+    }
+    if !verdict.accepted() {
+        // The fit is shown so that the record can be judged, but it is not a result.
+        out(&text)?;
+        bail!(
+            "the decay in {} cannot support k and c ({} reason(s) above); nothing was written",
+            csv.display(),
+            verdict.refusals.len()
+        );
+    }
+    if write && !verdict.suspicions.is_empty() && !force {
+        out(&text)?;
+        bail!(
+            "not writing {}: the fit disagrees with the file as a bad record would (see the \
+             warnings); check the record, or pass --force if the file's values were only a guess",
+            path.display()
+        );
+    }
     if write {
+        // The fit is printed before the file is touched, so that a failed write loses nothing.
+        out(&text)?;
         let file = path.display().to_string();
         let yaml = flatarm_cli::io::read_text(path)?;
         let edited = identify::set_passive_joint(&yaml, &file, joint, k, c)?;
         flatarm_cli::io::write_atomic(path, edited.as_bytes())?;
-        text += &format!(
+        return out(&format!(
             "wrote {file}: stiffness and damping of joint {joint} (comments and layout kept)\n"
-        );
-    } else {
-        text += &format!(
-            "paste into passive_joints (or run again with --write):\n  - {{ joint: {joint}, \
-             stiffness: {k:.4e}, damping: {c:.4e} }}\n"
-        );
+        ));
     }
+    text += &format!(
+        "paste into passive_joints (or run again with --write):\n  - {{ joint: {joint}, \
+         stiffness: {k:.4e}, damping: {c:.4e} }}\n"
+    );
     out(&text)
 }

@@ -52,6 +52,11 @@ impl Decay {
         }
         Ok(Decay { t, q })
     }
+
+    /// The mean sample step, s (uniform to 1 % by construction).
+    pub fn step(&self) -> f64 {
+        (self.t[self.t.len() - 1] - self.t[0]) / (self.t.len() - 1) as f64
+    }
 }
 
 /// Reads a decay: a CSV with the header `t,q` (s, rad), one sample per row.

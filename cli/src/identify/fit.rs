@@ -28,6 +28,10 @@ pub struct DecayFit {
     pub drift: f64,
     /// RMS of the residual, rad.
     pub residual_rms: f64,
+    /// RMS of the fitted oscillation (without its offset and drift) over the record, rad.
+    pub signal_rms: f64,
+    /// The damped frequency the zero crossings give (the fit's starting point), rad/s.
+    pub crossing_omega: f64,
     /// Periods of oscillation in the record.
     pub periods: f64,
     /// Covariance of `(sigma, w_d)`.
@@ -195,11 +199,25 @@ fn guess(t: &[f64], q: &[f64]) -> Result<(Params, f64), IdentifyError> {
     ))
 }
 
+/// The damped frequency from the zero crossings of the record less the fitted offset and drift,
+/// counted where the fitted envelope stands above eight times the residual RMS (so that noise
+/// around a decayed signal adds no crossings), with hysteresis at half that (noise seldom reaches four standard deviations); NaN if that part of
+/// the record has fewer than three crossings.
+fn crossing_omega(t: &[f64], q: &[f64], x: &Params, residual_rms: f64) -> f64 {
+    let amplitude = x[0].hypot(x[1]);
+    let end = t.partition_point(|&t| amplitude * (-x[2] * t).exp() > 8.0 * residual_rms);
+    let centred: Vec<f64> = (0..end).map(|i| q[i] - x[4] - x[5] * t[i]).collect();
+    let c = crossings(&t[..end], &centred, 4.0 * residual_rms);
+    match (c.first(), c.last()) {
+        (Some(a), Some(b)) if c.len() >= 3 => std::f64::consts::PI * (c.len() - 1) as f64 / (b - a),
+        _ => f64::NAN,
+    }
+}
+
 /// Fits the damped sinusoid to `decay`.
 ///
 /// # Errors
-/// [`IdentifyError::TooFewPeriods`] below [`MIN_PERIODS`], [`IdentifyError::NotDecaying`] for a
-/// fitted `sigma <= 0`, [`IdentifyError::FitFailed`] if the fit does not converge.
+/// [`IdentifyError::TooFewPeriods`] below [`MIN_PERIODS`], [`IdentifyError::FitFailed`] if the fit does not converge.
 pub fn fit_decay(decay: &Decay) -> Result<DecayFit, IdentifyError> {
     let t0 = decay.t[0];
     let t: Vec<f64> = decay.t.iter().map(|s| s - t0).collect();
@@ -227,6 +245,13 @@ pub fn fit_decay(decay: &Decay) -> Result<DecayFit, IdentifyError> {
         * s2;
     let sigma = x[2];
     let omega_d = x[3].abs();
+    let signal_ss: f64 = t
+        .iter()
+        .map(|&t| {
+            let e = (-sigma * t).exp();
+            (e * (x[0] * (x[3] * t).cos() + x[1] * (x[3] * t).sin())).powi(2)
+        })
+        .sum();
     let fit = DecayFit {
         sigma,
         omega_d,
@@ -234,18 +259,10 @@ pub fn fit_decay(decay: &Decay) -> Result<DecayFit, IdentifyError> {
         offset: x[4],
         drift: x[5],
         residual_rms: (rss / m as f64).sqrt(),
+        signal_rms: (signal_ss / m as f64).sqrt(),
+        crossing_omega: crossing_omega(&t, &decay.q, &x, (rss / m as f64).sqrt()),
         periods: omega_d * t[m - 1] / std::f64::consts::TAU,
         cov_sigma_omega: [[cov[(2, 2)], cov[(2, 3)]], [cov[(3, 2)], cov[(3, 3)]]],
     };
-    if fit.sigma.is_nan() || fit.sigma <= 0.0 {
-        return Err(IdentifyError::NotDecaying {
-            zeta: fit.zeta(),
-            how: if fit.sigma < 0.0 {
-                "grows"
-            } else {
-                "keeps its amplitude"
-            },
-        });
-    }
     Ok(fit)
 }

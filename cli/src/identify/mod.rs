@@ -14,10 +14,12 @@
 
 mod decay;
 mod fit;
+mod judge;
 mod yaml;
 
 pub use decay::{Decay, read_decay};
 pub use fit::{DecayFit, MIN_PERIODS, MIN_SAMPLES, fit_decay};
+pub use judge::{FileValues, Verdict, judge};
 pub use yaml::set_passive_joint;
 
 use flatarm::Spec;
@@ -56,18 +58,6 @@ pub enum IdentifyError {
         /// Periods seen.
         periods: f64,
     },
-    /// The oscillation does not decay.
-    #[error(
-        "the oscillation does not decay (fitted damping ratio {zeta:.2e} <= 0: it {how}): a free \
-         passive joint with a damper decays; check that the motors are held still and the record \
-         is of the passive joint"
-    )]
-    NotDecaying {
-        /// The fitted damping ratio.
-        zeta: f64,
-        /// `grows` or `keeps its amplitude`.
-        how: &'static str,
-    },
     /// Levenberg-Marquardt did not converge.
     #[error("the damped-sinusoid fit did not converge ({0}); is the record a free decay?")]
     FitFailed(String),
@@ -89,6 +79,8 @@ pub struct Identified {
     pub damping: (f64, f64),
     /// The fit.
     pub fit: DecayFit,
+    /// What the fit says about itself, and about the robot file's values.
+    pub verdict: Verdict,
 }
 
 /// The inertia passive joint `joint` (1-based) turns with the motors held and the other passive
@@ -107,7 +99,8 @@ pub fn joint_inertia(spec: &Spec, joint: usize) -> Result<f64, IdentifyError> {
     }
     let mut props = vec![flatarm::mass::LinkMass::of(&spec.links[0], 0.0); n];
     flatarm::mass::mass_properties(spec.links, &mut props);
-    Ok(props[joint - 1..].iter().map(|p| p.inertia).sum())
+    let j: Vec<f64> = props.iter().map(|p| p.inertia).collect();
+    Ok(flatarm::mass::tail_inertia(&j, joint - 1))
 }
 
 /// `k` and `c` of passive joint `joint` from a decay of its angle.
@@ -125,12 +118,20 @@ pub fn identify(spec: &Spec, joint: usize, decay: &Decay) -> Result<Identified, 
     let (gs, gw) = (2.0 * inertia * s, 2.0 * inertia * w);
     let var_k = gs * gs * vss + 2.0 * gs * gw * vsw + gw * gw * vww;
     let var_c = 4.0 * inertia * inertia * vss;
+    let was = spec.passive[joint - spec.motors() - 1];
+    let file = FileValues {
+        stiffness: was.stiffness,
+        damping: was.damping,
+        inertia,
+    };
+    let verdict = judge(&fit, decay.step(), (k, c), file);
     Ok(Identified {
         joint,
         inertia,
         stiffness: (k, var_k.max(0.0).sqrt()),
         damping: (c, var_c.max(0.0).sqrt()),
         fit,
+        verdict,
     })
 }
 

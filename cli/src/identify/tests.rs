@@ -92,6 +92,8 @@ fn synthetic_decays_give_back_k_and_c() {
                 "c error beyond 4 sd"
             );
             assert!((id.fit.drift - drift).abs() < 1e-3);
+            // A sound record of the file's own joint: nothing refused or suspected.
+            assert_eq!(id.verdict, Verdict::default(), "{:?}", id.verdict);
         }
     }
 }
@@ -131,10 +133,12 @@ fn bad_decays_are_refused() {
     assert!(e.to_string().contains("at least 3"), "{e}");
     // Negative damping: it grows.
     let grows = synthetic((j, k, -c), 0.01, 0.0, (200.0, 10.0), 1);
-    let e = identify(&spec, 2, &grows).unwrap_err();
+    let v = identify(&spec, 2, &grows).unwrap().verdict;
     assert!(
-        e.to_string().contains("does not decay") && e.to_string().contains("grows"),
-        "{e}"
+        v.refusals
+            .iter()
+            .any(|r| r.contains("does not decay") && r.contains("grows")),
+        "{v:?}"
     );
     // Not a passive joint; too few samples; uneven steps.
     assert!(
@@ -166,4 +170,77 @@ fn decay_files_must_be_t_q() {
     let e = read_decay(&path).unwrap_err().to_string();
     assert!(e.contains("line 3: q is not a number"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The fit judges itself: each bad record below is one a user has handed `identify`, and each is
+/// caught by the check named for it, while the sound records above pass every check.
+#[test]
+fn records_that_cannot_support_the_numbers_are_refused_or_suspected() {
+    let spec = paper().spec();
+    let j = joint_inertia(&spec, 2).unwrap();
+    let (k, c) = (2.6e-3, 1.87e-5);
+
+    // Noise alone: whatever the fit finds, it is not a result.
+    let mut rng = Rng(7);
+    let t: Vec<f64> = (0..4000).map(|i| i as f64 / 200.0).collect();
+    let q: Vec<f64> = t.iter().map(|_| 1e-3 * rng.gauss()).collect();
+    match identify(&spec, 2, &Decay::new(t, q).unwrap()) {
+        Err(e) => eprintln!("noise: {e}"),
+        Ok(id) => {
+            eprintln!("noise: k {:e}, {:?}", id.stiffness.0, id.verdict);
+            assert!(!id.verdict.accepted());
+        }
+    }
+
+    // A decay drowned in noise three times its size.
+    let drowned = synthetic((j, k, c), 3.0, 0.0, (200.0, 20.0), 3);
+    match identify(&spec, 2, &drowned) {
+        Err(e) => eprintln!("drowned: {e}"),
+        Ok(id) => assert!(
+            id.verdict
+                .refusals
+                .iter()
+                .any(|r| r.contains("mostly noise")),
+            "{:?}",
+            id.verdict
+        ),
+    }
+
+    // The same clean decay with its time column in ms: a clean fit, k 1e-6 of the file's.
+    let clean = synthetic((j, k, c), 0.01, 0.0, (200.0, 20.0), 1);
+    let ms = Decay::new(clean.t.iter().map(|t| 1e3 * t).collect(), clean.q.clone()).unwrap();
+    let id = identify(&spec, 2, &ms).unwrap();
+    assert!((id.stiffness.0 / (1e-6 * k) - 1.0).abs() < 0.01);
+    assert!(id.verdict.accepted(), "{:?}", id.verdict);
+    assert!(
+        id.verdict.suspicions.iter().any(|s| s.contains("in ms")),
+        "{:?}",
+        id.verdict
+    );
+
+    // Sampled at 1.6 Hz, below twice the joint's 1.37 Hz: the record shows a clean 0.23 Hz.
+    let aliased = synthetic((j, k, 0.2 * c), 0.0, 0.0, (1.6, 60.0), 1);
+    let id = identify(&spec, 2, &aliased).unwrap();
+    let alias_hz = 1.6 - (k / j).sqrt() / std::f64::consts::TAU;
+    assert!((id.fit.omega_d / std::f64::consts::TAU / alias_hz - 1.0).abs() < 0.01);
+    assert!(
+        id.verdict.suspicions.iter().any(|s| s.contains("aliased")),
+        "{:?}",
+        id.verdict
+    );
+
+    // Four samples per period, not aliased but too coarse to resolve the decay.
+    let hz = (k / j).sqrt() / std::f64::consts::TAU;
+    let coarse = synthetic((j, k, c), 0.0, 0.0, (4.0 * hz, 30.0), 1);
+    match identify(&spec, 2, &coarse) {
+        Err(e) => eprintln!("coarse: {e}"),
+        Ok(id) => assert!(
+            id.verdict
+                .refusals
+                .iter()
+                .any(|r| r.contains("samples per period")),
+            "{:?}",
+            id.verdict
+        ),
+    }
 }
