@@ -188,6 +188,31 @@ pub fn residual_vibration(
     })
 }
 
+/// The worst [`residual_vibration`] of several signals on the same times (the passive joints of
+/// one run): the largest peak-to-peak and the largest departure, each over all of them.
+///
+/// # Errors
+/// As [`residual_vibration`], for the first signal that fails.
+pub fn worst_residual<'a>(
+    t: &[f64],
+    signals: impl IntoIterator<Item = (&'a [f64], f64)>,
+    from: f64,
+    to: f64,
+) -> Result<Residual, MetricsError> {
+    let mut worst = Residual {
+        peak_to_peak: 0.0,
+        max_deviation: 0.0,
+        samples: 0,
+    };
+    for (x, target) in signals {
+        let r = residual_vibration(t, x, target, from, to)?;
+        worst.peak_to_peak = worst.peak_to_peak.max(r.peak_to_peak);
+        worst.max_deviation = worst.max_deviation.max(r.max_deviation);
+        worst.samples = r.samples;
+    }
+    Ok(worst)
+}
+
 /// Times at which `x` crosses `level`, by linear interpolation between the samples on either
 /// side. A run of samples exactly at `level` between samples on opposite sides counts as one
 /// crossing at the middle of the run; touching the level without changing side is no crossing.
@@ -371,6 +396,21 @@ mod tests {
         (0..=n)
             .map(|i| t0 + (t1 - t0) * i as f64 / n as f64)
             .collect()
+    }
+
+    #[test]
+    fn the_worst_residual_is_the_worst_of_each_figure() {
+        // Two signals whose worst figures come from different ones: a wide swing about its
+        // target, and a small swing far from its own.
+        let t = grid(0.0, 1.0, 100);
+        let wide: Vec<f64> = t.iter().map(|&ti| 2.0 * (6.0 * ti).sin()).collect();
+        let off: Vec<f64> = t.iter().map(|&ti| 5.0 + 0.1 * (6.0 * ti).sin()).collect();
+        let w = worst_residual(&t, [(&wide[..], 0.0), (&off[..], 2.0)], 0.0, 1.0).unwrap();
+        let a = residual_vibration(&t, &wide, 0.0, 0.0, 1.0).unwrap();
+        let b = residual_vibration(&t, &off, 2.0, 0.0, 1.0).unwrap();
+        assert_eq!(w.peak_to_peak, a.peak_to_peak);
+        assert_eq!(w.max_deviation, b.max_deviation);
+        assert!(a.peak_to_peak > b.peak_to_peak && b.max_deviation > a.max_deviation);
     }
 
     #[test]

@@ -338,12 +338,14 @@ pub fn residual_with<R: FlatRobot + ?Sized>(
         }
     };
     let t = traj.times();
-    let mut worst = 0.0f64;
-    for j in n - passive.len()..n {
-        let q = traj.joint(j);
-        let r = metrics::residual_vibration(&t, &q, 0.0, trial.end_time, t_end)?;
-        worst = worst.max(r.max_deviation);
-    }
+    let joints: Vec<Vec<f64>> = (n - passive.len()..n).map(|j| traj.joint(j)).collect();
+    let worst = metrics::worst_residual(
+        &t,
+        joints.iter().map(|q| (&q[..], 0.0)),
+        trial.end_time,
+        t_end,
+    )?
+    .max_deviation;
     let tip: Vec<[f64; 2]> = traj.samples.iter().map(|s| truth.tip(&s.q)).collect();
     let tip_mm =
         metrics::max_distance_mm(&t, &tip, truth.tip(trial.target), trial.end_time, t_end)?;

@@ -75,6 +75,26 @@ fn replay<R: FlatRobot + ?Sized>(motion: &Motion<'_, R>, rate: f64) -> Replay {
     }
 }
 
+/// The largest passive |q| after `t_f` (rad) that the motion's continuous torques leave on the
+/// independent model: the floor of what a replay there can resolve.
+fn continuous_floor<R: FlatRobot + ?Sized>(motion: &Motion<'_, R>) -> f64 {
+    let spec = motion.robot().spec();
+    let truth = ReferenceRobot::new(&spec).unwrap();
+    let n = spec.dof();
+    let t_end = motion.end_time() + 2.0;
+    let start = motion.plan().start().to_vec();
+    let traj = simulate(
+        &truth,
+        motion,
+        &start,
+        &vec![0.0; n],
+        t_end,
+        &SimOptions::default(),
+    )
+    .unwrap();
+    residual(&spec, &traj, motion.end_time()).1
+}
+
 fn two_dof(law: Law, degree: usize) -> Motion<'static, Paper2dof> {
     let plan = Plan::new(&deg(&[0.0, 0.0]), &deg(&[180.0, 0.0]), 1, 0.6, degree).unwrap();
     Motion::new(&Paper2dof, plan, law).unwrap()
@@ -156,65 +176,74 @@ fn four_dof_exact_law_targets() {
 
 #[test]
 fn replay_estimate_matches_the_replay() {
-    // laws::replay_residual estimates what linear interpolation between samples adds, from the
-    // tail torque's curvature; the independent replay measures it. The cases are those where the
-    // interpolation dominates the residual.
+    // laws::replay_residual computes what linear interpolation between samples adds, on the
+    // linear tail; the independent replay (the Newton-Euler model under the sampled profile)
+    // measures it. The exact law at its default degree 11 is the hard case: its torque is smooth
+    // at both ends, so the classical h^2 tau''/12 estimate cancels and left 6 to 10 orders of
+    // magnitude out. Rates from 20 Hz to 20 kHz.
     let r3 = Law::robust(3, Mode::Torque).unwrap();
-    let cases: Vec<(String, f64, Replay, f64)> = vec![
-        {
-            let m = two_dof(r3, 17);
-            ("2-DOF R = 3, 2 kHz".into(), 2000.0, replay(&m, 2000.0), {
-                laws::replay_residual(&m, 2000.0).unwrap()
-            })
-        },
-        {
-            let m = two_dof(r3, 17);
-            (
-                "2-DOF R = 3, 10 kHz".into(),
-                10_000.0,
-                replay(&m, 10_000.0),
-                { laws::replay_residual(&m, 10_000.0).unwrap() },
-            )
-        },
-        {
-            let m = two_dof(Law::Exact, 9);
-            ("2-DOF exact 9, 2 kHz".into(), 2000.0, replay(&m, 2000.0), {
-                laws::replay_residual(&m, 2000.0).unwrap()
-            })
-        },
-        {
-            let m = four_dof(Law::Exact, 9);
-            ("4-DOF exact 9, 2 kHz".into(), 2000.0, replay(&m, 2000.0), {
-                laws::replay_residual(&m, 2000.0).unwrap()
-            })
-        },
-        {
-            // Link 1 unbalanced in a vertical plane: the error also swings it as a pendulum.
-            let (robot, from, to, tf) = robots_with_motions()
-                .into_iter()
-                .find(|r| r.0.name == "paper_2dof_vertical")
-                .unwrap();
-            let plan = Plan::new(&from, &to, 1, tf, 9).unwrap();
-            let m = Motion::new(&robot, plan, Law::Exact).unwrap();
-            let (got, est) = (
-                replay(&m, 2000.0),
-                laws::replay_residual(&m, 2000.0).unwrap(),
-            );
-            ("vertical 2-DOF exact 9, 2 kHz".into(), 2000.0, got, est)
-        },
-    ];
-    for (what, _, got, est) in &cases {
+    let vertical = robots_with_motions()
+        .into_iter()
+        .find(|r| r.0.name == "paper_2dof_vertical")
+        .unwrap();
+    let vplan = Plan::new(&vertical.1, &vertical.2, 1, vertical.3, 9).unwrap();
+    let vm = Motion::new(&vertical.0, vplan, Law::Exact).unwrap();
+    let e11 = two_dof(Law::Exact, 11);
+    let mut cases: Vec<(String, Replay, f64)> = Vec::new();
+    let mut case = |what: String, got: Replay, est: f64| cases.push((what, got, est));
+    for rate in [20.0, 100.0, 500.0, 2000.0, 20_000.0] {
+        let est = laws::replay_residual(&e11, rate).unwrap();
+        case(
+            format!("2-DOF exact 11, {rate} Hz"),
+            replay(&e11, rate),
+            est,
+        );
+    }
+    for rate in [2000.0, 10_000.0] {
+        let m = two_dof(r3, 17);
+        let est = laws::replay_residual(&m, rate).unwrap();
+        case(format!("2-DOF R = 3, {rate} Hz"), replay(&m, rate), est);
+    }
+    let m = two_dof(Law::Exact, 9);
+    let est = laws::replay_residual(&m, 2000.0).unwrap();
+    case("2-DOF exact 9, 2 kHz".into(), replay(&m, 2000.0), est);
+    let m = four_dof(Law::Exact, 9);
+    let est = laws::replay_residual(&m, 2000.0).unwrap();
+    case("4-DOF exact 9, 2 kHz".into(), replay(&m, 2000.0), est);
+    // Link 1 unbalanced in a vertical plane: the error also swings it as a pendulum.
+    let est = laws::replay_residual(&vm, 2000.0).unwrap();
+    case(
+        "vertical 2-DOF exact 9, 2 kHz".into(),
+        replay(&vm, 2000.0),
+        est,
+    );
+    for (what, got, est) in &cases {
         let ratio = got.max / est;
         eprintln!(
-            "{what}: replay {:.4e} deg, estimate {:.4e} deg, ratio {ratio:.3}",
+            "{what}: replay {:.4e} deg, estimate {:.4e} deg, ratio {ratio:.4}",
             got.max.to_degrees(),
             est.to_degrees()
         );
-        assert!((0.5..=2.0).contains(&ratio), "{what}: ratio {ratio}");
     }
-    // The figures of the issue: R = 3 leaves 0.63 deg at 2 kHz and 0.026 deg at 10 kHz.
-    assert!((cases[0].2.max.to_degrees() - 0.63).abs() < 0.02);
-    assert!((cases[1].2.max.to_degrees() - 0.026).abs() < 0.002);
+    // Agreement to 10 %, or both below what the replay can resolve: the continuous torques'
+    // own residual on the same model (its integrator's floor).
+    let floor = continuous_floor(&e11);
+    eprintln!("floor: {:.4e} deg", floor.to_degrees());
+    for (what, got, est) in &cases {
+        let ratio = got.max / est;
+        let resolved = got.max > 10.0 * floor;
+        assert!(
+            (0.9..=1.1).contains(&ratio) || (!resolved && *est < got.max),
+            "{what}: ratio {ratio}"
+        );
+    }
+    assert!(cases[4].1.max < 2.0 * floor, "20 kHz is at the floor");
+    // The library's own replay (what the main job prints) measures the same as this file's.
+    let m = two_dof(Law::Exact, 9);
+    let lib = laws::replay_sampled(&m, 2000.0, 2.0).unwrap();
+    let here = replay(&m, 2000.0);
+    assert_eq!((lib.max, lib.peak_to_peak), (here.max, here.peak_to_peak));
+    assert_eq!(lib.computed, laws::replay_residual(&m, 2000.0).unwrap());
 }
 
 #[test]

@@ -14,6 +14,7 @@
 mod modes;
 mod motion;
 mod replay;
+mod sampled_replay;
 mod tail;
 mod via;
 
@@ -24,6 +25,7 @@ pub use motion::{JointState, MAX_SAMPLES, Motion, Profile};
 pub use replay::{
     REPLAY_THRESHOLD, RateChoice, STANDARD_RATES, default_rate, law_residual, replay_residual,
 };
+pub use sampled_replay::{ReplayError, SampledReplay, replay_sampled};
 pub use tail::{TailState, tail_inertias, tail_law, tail_symbols};
 pub use via::through_via;
 

@@ -8,6 +8,8 @@
 use super::{load, out};
 use anyhow::{Context, Result, anyhow, bail};
 use flatarm::FlatRobot;
+use flatarm::laws::{self, Motion};
+use flatarm::plan::Plan;
 use flatarm_cli::{figures, replay};
 use std::path::{Path, PathBuf};
 
@@ -62,15 +64,15 @@ pub fn run() -> Result<()> {
             let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
             let (from, to) = (rad(&motion.from_deg), rad(&motion.to_deg));
             for (law, degree) in replay::default_rows(robot.spec().passive_count()) {
-                let row = replay::replay(
-                    robot,
-                    (&from, &to, motion.time),
+                let p = robot.spec().passive_count();
+                let plan = Plan::new(&from, &to, p, motion.time, degree)?;
+                let m = Motion::new(robot, plan, law)?;
+                let row = replay::ReplayRow {
                     law,
                     degree,
-                    2000.0,
-                    motion.window,
-                )
-                .map_err(|e| anyhow!("{}: {e}", f.display()))?;
+                    replay: laws::replay_sampled(&m, 2000.0, motion.window)
+                        .map_err(|e| anyhow!("{}: {e}", f.display()))?,
+                };
                 replays.push((model.robot.name.clone(), row));
             }
         }

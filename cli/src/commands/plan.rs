@@ -183,7 +183,7 @@ fn price(t: &[f64], tau: &[Vec<f64>], tf: f64) -> Result<String> {
     Ok(s)
 }
 
-/// The replay estimate at `rate`, and a warning when it exceeds both the law's own residual and
+/// The replay residual at `rate` ([`laws::replay_residual`]), and a warning when it exceeds both the law's own residual and
 /// [`laws::REPLAY_THRESHOLD`].
 fn replay_note<R: FlatRobot + ?Sized>(
     motion: &Motion<'_, R>,
@@ -192,8 +192,8 @@ fn replay_note<R: FlatRobot + ?Sized>(
     let replay = laws::replay_residual(motion, rate)?;
     let own = laws::law_residual(motion)?;
     let line = format!(
-        "  replayed with linear interpolation at {rate} Hz: about {:.2e} deg of residual vibration \
-         from the sampling (estimate), against {:.2e} deg from the law itself\n",
+        "  replayed with linear interpolation at {rate} Hz: {:.2e} deg of residual vibration \
+         from the sampling (on the tail's linear model), against {:.2e} deg from the law itself\n",
         replay.to_degrees(),
         own.to_degrees()
     );

@@ -64,7 +64,8 @@ pub struct FileValues {
 /// Judges `fit`, whose identified values are `k` and `c`, of a record sampled every `dt` s.
 pub fn judge(fit: &DecayFit, dt: f64, (k, c): (f64, f64), file: FileValues) -> Verdict {
     let mut v = Verdict::default();
-    if !(fit.sigma > 0.0) {
+    let decays = fit.sigma > 0.0; // false for NaN too
+    if !decays {
         v.refusals.push(format!(
             "the oscillation does not decay (fitted damping ratio {:.2e} <= 0: it {}): a free \
              passive joint with a damper decays; check that the motors are held still and the \
@@ -78,7 +79,8 @@ pub fn judge(fit: &DecayFit, dt: f64, (k, c): (f64, f64), file: FileValues) -> V
         ));
     }
     let noise = fit.residual_rms / fit.signal_rms;
-    if !(noise <= MAX_NOISE_RATIO) {
+    let quiet = noise <= MAX_NOISE_RATIO;
+    if !quiet {
         v.refusals.push(format!(
             "the fit's residual RMS ({:.3e} deg) is {:.0} % of the fitted oscillation's RMS \
              ({:.3e} deg), above {:.0} %: the record is mostly noise, or not a free decay",
@@ -89,7 +91,8 @@ pub fn judge(fit: &DecayFit, dt: f64, (k, c): (f64, f64), file: FileValues) -> V
         ));
     }
     let disagreement = fit.crossing_omega / fit.omega_d - 1.0;
-    if !(disagreement.abs() <= MAX_FREQUENCY_DISAGREEMENT) {
+    let agree = disagreement.abs() <= MAX_FREQUENCY_DISAGREEMENT;
+    if !agree {
         v.refusals.push(format!(
             "the zero crossings above the noise give {:.4} Hz and the fit {:.4} Hz ({:+.1} % \
              apart, more than {:.0} %; NaN: too few crossings above the noise): the record is \
@@ -101,7 +104,8 @@ pub fn judge(fit: &DecayFit, dt: f64, (k, c): (f64, f64), file: FileValues) -> V
         ));
     }
     let per_period = core::f64::consts::TAU / (fit.omega_d * dt);
-    if !(per_period >= MIN_SAMPLES_PER_PERIOD) {
+    let resolved = per_period >= MIN_SAMPLES_PER_PERIOD;
+    if !resolved {
         v.refusals.push(format!(
             "{per_period:.1} samples per period of the fitted {:.4} Hz: at least \
              {MIN_SAMPLES_PER_PERIOD} are needed; sample faster than {:.4} Hz",
@@ -109,7 +113,8 @@ pub fn judge(fit: &DecayFit, dt: f64, (k, c): (f64, f64), file: FileValues) -> V
             MIN_SAMPLES_PER_PERIOD * fit.omega_d / core::f64::consts::TAU
         ));
     }
-    if !(fit.periods >= super::MIN_PERIODS) {
+    let long_enough = fit.periods >= super::MIN_PERIODS;
+    if !long_enough {
         v.refusals.push(format!(
             "the fitted frequency gives {:.1} periods in the record: at least {} are needed",
             fit.periods,
@@ -127,7 +132,7 @@ fn suspect(v: &mut Verdict, dt: f64, (k, c): (f64, f64), file: FileValues) {
     let hint = "a time column in ms instead of s, or a record sampled below twice the joint's \
                 true frequency (aliased), give such a value";
     let ratio = k / file.stiffness;
-    if !(ratio <= STIFFNESS_FACTOR && ratio >= 1.0 / STIFFNESS_FACTOR) {
+    if !(1.0 / STIFFNESS_FACTOR..=STIFFNESS_FACTOR).contains(&ratio) {
         v.suspicions.push(format!(
             "k is {ratio:.3e} times the robot file's {:.4e} N m/rad (more than a factor of \
              {STIFFNESS_FACTOR}): {hint}",
@@ -135,7 +140,7 @@ fn suspect(v: &mut Verdict, dt: f64, (k, c): (f64, f64), file: FileValues) {
         ));
     }
     let ratio = c / file.damping;
-    if file.damping > 0.0 && !(ratio <= DAMPING_FACTOR && ratio >= 1.0 / DAMPING_FACTOR) {
+    if file.damping > 0.0 && !(1.0 / DAMPING_FACTOR..=DAMPING_FACTOR).contains(&ratio) {
         v.suspicions.push(format!(
             "c is {ratio:.3e} times the robot file's {:.4e} N m s/rad (more than a factor of \
              {DAMPING_FACTOR})",
