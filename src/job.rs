@@ -96,6 +96,42 @@ impl Job {
     }
 }
 
+/// The peak `|tau|` (at the true extrema) and the RMS of each of an open-loop command's
+/// `motors` torques over `[0, end]`: the RMS on a grid of at least 8192 intervals and four per
+/// breakpoint (a sampled profile's knots).
+fn command_figures(
+    input: &dyn TorqueInput,
+    motors: usize,
+    end: f64,
+) -> Result<(Vec<f64>, Vec<f64>), MetricsError> {
+    let intervals = limits::extrema::GRID.max(2 * input.breakpoints().len());
+    let signal = |t: f64, out: &mut [f64]| {
+        out.fill(0.0);
+        input.torques(t, out);
+        Ok::<(), MetricsError>(())
+    };
+    let peaks = limits::extrema::peaks(signal, motors, (0.0, end), intervals)?;
+    let n = 8192usize.max(4 * input.breakpoints().len());
+    let t: Vec<f64> = (0..=n).map(|i| end * i as f64 / n as f64).collect();
+    let mut rows = vec![vec![0.0; motors]; t.len()];
+    for (ti, row) in t.iter().zip(rows.iter_mut()) {
+        input.torques(*ti, row);
+    }
+    let rms = (0..motors)
+        .map(|m| {
+            let x: Vec<f64> = rows.iter().map(|r| r[m]).collect();
+            metrics::rms(&t, &x, 0.0, end)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((peaks.iter().map(|p| p.value).collect(), rms))
+}
+
+/// The smallest passive residual, rad, whose frequency a simulation reports: 1e-9 rad. Below it
+/// the residual is the integration's own noise (the exact law's continuous torques leave about
+/// 3e-11 rad on the Newton-Euler model of the paper's 2-DOF at the default tolerances), and the
+/// "frequency" of that noise is no property of the arm.
+pub const RESOLVED_RESIDUAL: f64 = 1e-9;
+
 /// Why a job could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
@@ -139,7 +175,8 @@ pub struct PassiveResidual {
     pub peak_to_peak: f64,
     /// `max |q_j - 0|` over the window (the planned final value is rest, 0), rad.
     pub max_deviation: f64,
-    /// Dominant frequency of `q_j` over the window, Hz (`None`: it does not oscillate).
+    /// Dominant frequency of `q_j` over the window, Hz (`None`: it does not oscillate, or its
+    /// peak-to-peak is below [`RESOLVED_RESIDUAL`], where a frequency would be the noise's).
     pub frequency_hz: Option<f64>,
 }
 
@@ -439,7 +476,11 @@ fn measure<R: FlatRobot + ?Sized>(
                 joint: j + 1,
                 peak_to_peak: r.peak_to_peak,
                 max_deviation: r.max_deviation,
-                frequency_hz: metrics::dominant_frequency(tw, xw)?,
+                frequency_hz: if r.peak_to_peak >= RESOLVED_RESIDUAL {
+                    metrics::dominant_frequency(tw, xw)?
+                } else {
+                    None
+                },
             })
         })
         .collect::<Result<Vec<_>, MetricsError>>()?;
@@ -457,6 +498,17 @@ fn measure<R: FlatRobot + ?Sized>(
         let x: Vec<f64> = trajectory.samples.iter().map(|s| s.tau[m]).collect();
         peak_torque[m] = metrics::peak_abs(&t, &x, 0.0, after)?;
         rms_torque[m] = metrics::rms(&t, &x, 0.0, tf.max(commands.torque_end))?;
+    }
+    if let (Drive::OpenLoop, Some(input)) = (&job.drive, commands.torques) {
+        // Open loop the torque is a function of time alone: its true peaks and its RMS on a
+        // grid far finer than the output's, so that a short motion is not judged by a few
+        // samples.
+        let end = tf.max(commands.torque_end);
+        let command = command_figures(input, motors, end)?;
+        for m in 0..motors {
+            peak_torque[m] = peak_torque[m].max(command.0[m]);
+            rms_torque[m] = command.1[m];
+        }
     }
     let tracking = commands
         .reference

@@ -33,7 +33,7 @@ pub use flatarm_core::{
     Uncertainty, check,
 };
 #[doc(inline)]
-pub use flatarm_core::{balance, law, mass, rules, spec};
+pub use flatarm_core::{balance, fmt, law, mass, rules, spec};
 
 #[cfg(feature = "std")]
 pub mod amplification;

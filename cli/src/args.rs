@@ -279,6 +279,41 @@ impl MotionArgs {
     /// The job for `robot`, with angles in radians and `--time min` and `--time best` resolved;
     /// a fixed time is checked against the motor limits.
     pub fn job(&self, robot: &DynamicRobot) -> Result<Planned> {
+        let (mut job, time) = self.prepare(robot)?;
+        let limits = self.limits.resolve(robot)?;
+        if time == TimeArg::Best {
+            let requirement = self.settle.requirement(robot, limits, self.mode.into())?;
+            let choice = choose_best(robot, &job, &requirement)?;
+            return Ok(Planned {
+                note: Some(flatarm_cli::choice::decision(&choice)),
+                optimised: choice.optimised.map(|o| o.command),
+                job: choice.job,
+            });
+        }
+        let note = within_limits(robot, &mut job, &limits, time)?;
+        Ok(Planned {
+            job,
+            note,
+            optimised: None,
+        })
+    }
+
+    /// The job for `robot` as a frame for a command that is not the law's (a replayed profile):
+    /// its motion, with a fixed time, and no check of the law against the motor limits (the
+    /// command that runs is checked instead).
+    pub fn frame(&self, robot: &DynamicRobot) -> Result<Job> {
+        let (job, time) = self.prepare(robot)?;
+        if !matches!(time, TimeArg::Fixed(_)) {
+            bail!(
+                "--time min and --time best plan the law's torques; with --profile give the \
+                 profile's motion time"
+            );
+        }
+        Ok(job)
+    }
+
+    /// The job before its time is resolved or checked, and the time asked for.
+    fn prepare(&self, robot: &DynamicRobot) -> Result<(Job, TimeArg)> {
         let spec: Spec = robot.spec();
         let n = spec.dof();
         let given = self.given()?;
@@ -326,22 +361,7 @@ impl MotionArgs {
             .collect();
         job.via_kind = given.kind;
         job.degree = self.degree;
-        let limits = self.limits.resolve(robot)?;
-        if given.time == TimeArg::Best {
-            let requirement = self.settle.requirement(robot, limits, self.mode.into())?;
-            let choice = choose_best(robot, &job, &requirement)?;
-            return Ok(Planned {
-                note: Some(flatarm_cli::choice::decision(&choice)),
-                optimised: choice.optimised.map(|o| o.command),
-                job: choice.job,
-            });
-        }
-        let note = within_limits(robot, &mut job, &limits, given.time)?;
-        Ok(Planned {
-            job,
-            note,
-            optimised: None,
-        })
+        Ok((job, given.time))
     }
 }
 

@@ -15,6 +15,8 @@ pub use search::{MAX_SEARCH_TIME, MinTime, TIME_TOLERANCE, min_time};
 
 use crate::FlatRobot;
 use crate::laws::{LawError, Motion};
+use crate::simulate::{SampledProfile, Trajectory};
+use flatarm_core::fmt::Sig;
 use flatarm_core::rules::{self, ParamError};
 use flatarm_core::spec::MotorLimit;
 use std::fmt;
@@ -80,12 +82,12 @@ impl fmt::Display for Binding {
         let u = self.kind.unit();
         write!(
             f,
-            "motor {} {} {:.4} {u} (peak {:.4} {u} at t = {:.4} s)",
+            "motor {} {} {} {u} (peak {} {u} at t = {} s)",
             self.motor,
             self.kind.field(),
-            self.limit,
-            self.peak.value,
-            self.peak.t
+            Sig(self.limit),
+            Sig(self.peak.value),
+            Sig(self.peak.t)
         )
     }
 }
@@ -125,6 +127,43 @@ impl Usage {
                 })
                 .collect(),
         })
+    }
+
+    /// The peaks of a sampled torque profile as it was applied in a simulated run: each motor's
+    /// `|tau|` at the profile's samples (linear interpolation peaks there, and the profile
+    /// holds or drops to zero after its end), and its joint's `|qd|` at the run's output samples
+    /// (the speed of what actually ran, not of a law).
+    pub fn of_run(profile: &SampledProfile, run: &Trajectory) -> Usage {
+        let m = profile.sample(0).map_or(0, <[f64]>::len);
+        let mut motors = vec![
+            MotorUsage {
+                torque: Peak { value: 0.0, t: 0.0 },
+                speed: Peak { value: 0.0, t: 0.0 },
+            };
+            m
+        ];
+        for i in 0..profile.len() {
+            let t = i as f64 * profile.dt();
+            for (u, tau) in motors.iter_mut().zip(profile.sample(i).unwrap_or(&[])) {
+                if tau.abs() > u.torque.value {
+                    u.torque = Peak {
+                        value: tau.abs(),
+                        t,
+                    };
+                }
+            }
+        }
+        for s in &run.samples {
+            for (u, qd) in motors.iter_mut().zip(&s.qd) {
+                if qd.abs() > u.speed.value {
+                    u.speed = Peak {
+                        value: qd.abs(),
+                        t: s.t,
+                    };
+                }
+            }
+        }
+        Usage { motors }
     }
 
     /// The limit with the largest `peak / limit` (`None` without any limit).
@@ -174,10 +213,10 @@ pub enum LimitError {
     NoLimits,
     /// The planned motion exceeds a limit.
     #[error(
-        "motor {motor} needs {value:.4} {unit} at t = {t:.4} s, above its {field} {limit} {unit}{}",
-        match shortest { Some(s) => format!("; the shortest feasible time is {s:.4} s"), None => String::new() },
-        motor = .binding.motor, value = .binding.peak.value, unit = .binding.kind.unit(),
-        t = .binding.peak.t, field = .binding.kind.field(), limit = .binding.limit
+        "motor {motor} needs {value} {unit} at t = {t} s, above its {field} {limit} {unit}{}",
+        match shortest { Some(s) => format!("; the shortest feasible time is {} s", Sig(*s)), None => String::new() },
+        motor = .binding.motor, value = Sig(binding.peak.value), unit = .binding.kind.unit(),
+        t = Sig(binding.peak.t), field = .binding.kind.field(), limit = Sig(binding.limit)
     )]
     Exceeded {
         /// The limit exceeded the most.
@@ -189,10 +228,11 @@ pub enum LimitError {
     /// the motor gives).
     #[error(
         "no motion time satisfies the limits: even in {MAX_SEARCH_TIME} s motor {motor} needs \
-         {value:.4} {unit} at t = {t:.4} s, above its {field} {limit} {unit} (holding the arm \
-         against gravity alone needs about that much)",
-        motor = .0.motor, value = .0.peak.value, unit = .0.kind.unit(), t = .0.peak.t,
-        field = .0.kind.field(), limit = .0.limit
+         {value} {unit} at t = {t} s, above its {field} {limit} {unit}. A motion that slow \
+         barely accelerates: what it needs is holding the arm against gravity in a vertical \
+         plane, or the limit is far too small (check its unit)",
+        motor = .0.motor, value = Sig(_0.peak.value), unit = .0.kind.unit(),
+        t = Sig(_0.peak.t), field = .0.kind.field(), limit = Sig(_0.limit)
     )]
     Infeasible(Binding),
     /// The motion could not be planned or evaluated.

@@ -53,6 +53,44 @@ pub enum SimError {
         /// Its value.
         value: f64,
     },
+    /// A sampled reference whose columns do not describe one motion: a `qd` that is not the
+    /// rate of its `q`, or a `qdd` that is not the rate of its `qd`.
+    #[error(
+        "the reference's {column} of motor {motor} does not agree with its {of} between samples \
+         {sample} and {next}: the step changes {of} by {found:e} where the samples' {column} \
+         give {expected:e}; give each column as the rate of the one before it"
+    )]
+    InconsistentReference {
+        /// `qd` or `qdd`.
+        column: &'static str,
+        /// `q` or `qd`.
+        of: &'static str,
+        /// 1-based motor.
+        motor: usize,
+        /// 0-based sample where the disagreement is largest.
+        sample: usize,
+        /// The next sample.
+        next: usize,
+        /// The step's change of `of`.
+        found: f64,
+        /// The change the column implies.
+        expected: f64,
+    },
+    /// A reference angle beyond what a plan accepts.
+    #[error(
+        "the reference's angle {value:e} rad of motor {motor} (sample {sample}) is beyond \
+         +-{limit:.0} rad (100 turns): a unit or typing error"
+    )]
+    ReferenceAngle {
+        /// 1-based motor.
+        motor: usize,
+        /// 0-based sample.
+        sample: usize,
+        /// The angle, rad.
+        value: f64,
+        /// The bound, rad.
+        limit: f64,
+    },
     /// A gain of a [`Servo`](super::Servo) is not finite or is negative.
     #[error("servo gain {gain} of joint {joint} is {value}; it must be finite and >= 0")]
     ServoGain {

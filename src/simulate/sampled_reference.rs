@@ -4,6 +4,12 @@
 use super::error::{SimError, check_len};
 use super::input::MotorReference;
 
+/// How far a step's change of `q` (or `qd`) may be from what the samples' `qd` (or `qdd`) give,
+/// as a share of the largest step. A smooth motion sampled coarsely stays inside it: a quintic
+/// rest-to-rest move over 12 steps is off by `h^3 q''''/12`, 3.6 % of its largest `qd` step. A
+/// column left at zero, or in other units, is off by 100 % or more.
+pub const CONSISTENCY: f64 = 0.25;
+
 /// `q`, `qd` and `qdd` of the motor joints sampled at a uniform step from `t = 0`, interpolated
 /// between samples: `q` and `qd` by cubic Hermite interpolation (each with its sampled
 /// derivative, `qd` and `qdd`), `qdd` linearly, so the reference is continuously differentiable
@@ -54,12 +60,66 @@ impl SampledReference {
             }
         }
         let knots = (1..samples.len()).map(|i| i as f64 * dt).collect();
-        Ok(Self {
+        let reference = Self {
             dt,
             motors,
             values,
             knots,
-        })
+        };
+        reference.check()?;
+        Ok(reference)
+    }
+
+    /// That the angles are within [`crate::plan::MAX_ANGLE`] and that each column is the rate
+    /// of the one before it over every step, to [`CONSISTENCY`] of the column's largest step:
+    /// by the trapezoidal rule with its end correction, `q_(i+1) - q_i = h (qd_i + qd_(i+1))/2 +
+    /// h^2 (qdd_i - qdd_(i+1))/12` (exact for a quartic), and `qd_(i+1) - qd_i = h (qdd_i +
+    /// qdd_(i+1))/2` (exact for a cubic `q`).
+    fn check(&self) -> Result<(), SimError> {
+        let h = self.dt;
+        let limit = crate::plan::MAX_ANGLE;
+        for j in 0..self.motors {
+            for i in 0..self.len() {
+                let q = self.at(i, j)[0];
+                if q.abs() > limit {
+                    return Err(SimError::ReferenceAngle {
+                        motor: j + 1,
+                        sample: i,
+                        value: q,
+                        limit,
+                    });
+                }
+            }
+            let steps = |k: usize| {
+                (0..self.len().saturating_sub(1)).map(move |i| {
+                    let (a, b) = (self.at(i, j), self.at(i + 1, j));
+                    let found = b[k] - a[k];
+                    let mut expected = 0.5 * h * (a[k + 1] + b[k + 1]);
+                    if k == 0 {
+                        expected += h * h * (a[2] - b[2]) / 12.0;
+                    }
+                    (i, found, expected)
+                })
+            };
+            for (k, column, of) in [(0, "qd", "q"), (1, "qdd", "qd")] {
+                let scale = steps(k).fold(0.0f64, |m, (_, f, e)| m.max(f.abs()).max(e.abs()));
+                let worst = steps(k).max_by(|x, y| (x.1 - x.2).abs().total_cmp(&(y.1 - y.2).abs()));
+                if let Some((i, found, expected)) = worst
+                    && (found - expected).abs() > CONSISTENCY * scale
+                {
+                    return Err(SimError::InconsistentReference {
+                        column,
+                        of,
+                        motor: j + 1,
+                        sample: i,
+                        next: i + 1,
+                        found,
+                        expected,
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Number of samples.
@@ -215,5 +275,65 @@ mod tests {
         ));
         let nan: [&[f64]; 3] = [&[f64::NAN], &[0.0], &[0.0]];
         assert!(SampledReference::new(0.1, &[one, nan]).is_err());
+    }
+
+    /// The rows of `f(t) = [q, qd, qdd]` at `i h` up to `tf`, then `edit` applied to each.
+    fn rows(f: impl Fn(f64) -> [f64; 3], h: f64, tf: f64) -> Vec<[Vec<f64>; 3]> {
+        let n = (tf / h).round() as usize;
+        (0..=n).map(|i| f(i as f64 * h).map(|v| vec![v])).collect()
+    }
+
+    fn build(rows: &[[Vec<f64>; 3]], h: f64) -> Result<SampledReference, SimError> {
+        let s: Vec<[&[f64]; 3]> = rows
+            .iter()
+            .map(|p| [&p[0][..], &p[1][..], &p[2][..]])
+            .collect();
+        SampledReference::new(h, &s)
+    }
+
+    #[test]
+    fn columns_that_do_not_describe_one_motion_are_refused() {
+        // A quintic rest-to-rest 0 -> pi in 0.6 s, sampled coarsely (20 Hz) and finely (1 kHz):
+        // consistent, and the worst step's mismatch is far inside the tolerance.
+        let (a, tf) = (core::f64::consts::PI, 0.6);
+        let quintic = |t: f64| {
+            let s = t / tf;
+            let p = a * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5));
+            let v = a * (30.0 * s * s - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / tf;
+            let acc = a * (60.0 * s - 180.0 * s * s + 120.0 * s.powi(3)) / (tf * tf);
+            [p, v, acc]
+        };
+        for h in [0.05, 1e-3] {
+            assert!(build(&rows(quintic, h, tf), h).is_ok(), "h = {h}");
+        }
+        // The cubic 0 -> pi in 0.6 s with its qdd column left at zero.
+        let cubic = |t: f64| {
+            let s = t / tf;
+            [
+                a * (3.0 * s * s - 2.0 * s.powi(3)),
+                a * (6.0 * s - 6.0 * s * s) / tf,
+                0.0,
+            ]
+        };
+        assert!(matches!(
+            build(&rows(cubic, 1e-3, tf), 1e-3),
+            Err(SimError::InconsistentReference { column: "qdd", .. })
+        ));
+        // qd in deg/s beside q in rad.
+        let degrees = |t: f64| {
+            let [p, v, acc] = quintic(t);
+            [p, v.to_degrees(), acc]
+        };
+        let e = build(&rows(degrees, 1e-3, tf), 1e-3).unwrap_err();
+        assert!(
+            matches!(e, SimError::InconsistentReference { column: "qd", .. }),
+            "{e}"
+        );
+        // An angle of 1e4 rad: beyond 100 turns.
+        let far = |t: f64| [1e4 + t, 1.0, 0.0];
+        assert!(matches!(
+            build(&rows(far, 1e-3, tf), 1e-3),
+            Err(SimError::ReferenceAngle { .. })
+        ));
     }
 }

@@ -21,10 +21,17 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     }
     let robot = load(path)?;
     let motors = robot.spec().motors();
-    if sim.profile.is_some() && args.time == Some(flatarm_cli::motion::TimeArg::Min) {
-        bail!("--time min plans the law's torques; with --profile give the profile's motion time");
-    }
-    let planned = args.job(&robot)?;
+    let planned = if sim.profile.is_some() {
+        // The profile is what runs: the law at this time need not fit the limits; the profile
+        // is checked against them after the run.
+        crate::args::Planned {
+            job: args.frame(&robot)?,
+            note: None,
+            optimised: None,
+        }
+    } else {
+        args.job(&robot)?
+    };
     if let Some(note) = &planned.note {
         // JSON output stays one document; the note then goes to stderr.
         if sim.json {
@@ -126,6 +133,27 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
             eprint!("{warning}");
         } else {
             out(&warning)?;
+        }
+    }
+    if let Some(p) = profile.as_ref().filter(|_| planned_optimised.is_none()) {
+        let limits = args.limits.resolve(&robot)?;
+        let usage = flatarm::limits::Usage::of_run(p, &result.trajectory);
+        let line = match usage.binding(&limits) {
+            Some(b) if b.ratio() > 1.0 => format!(
+                "warning: the profile exceeds the motor limits: {b}, {:.1} % of it; a real motor \
+                 saturates there\n",
+                100.0 * b.ratio()
+            ),
+            Some(b) => format!(
+                "the profile is within the motor limits; closest: {b}, {:.1} % of it\n",
+                100.0 * b.ratio()
+            ),
+            None => String::new(),
+        };
+        if sim.json || line.starts_with("warning") {
+            eprint!("{line}");
+        } else {
+            out(&line)?;
         }
     }
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);

@@ -9,7 +9,8 @@ mod paths;
 pub use files::{FileError, MAX_FILE_BYTES, MAX_LINE_BYTES, read_text, write_atomic};
 pub use paths::{Output, check_folder, check_outputs};
 
-use flatarm::job::Metrics;
+use flatarm::fmt::Sig;
+use flatarm::job::{self, Metrics};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -290,43 +291,51 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
         t_end
     );
     for p in &m.passive {
-        let freq = p
-            .frequency_hz
-            .map_or("no oscillation".to_string(), |f| format!("{f:.4} Hz"));
+        let freq = match p.frequency_hz {
+            Some(f) => format!("{} Hz", Sig(f)),
+            None if p.peak_to_peak < job::RESOLVED_RESIDUAL => format!(
+                "below the simulation's resolution ({} deg) for a frequency",
+                Sig(job::RESOLVED_RESIDUAL.to_degrees())
+            ),
+            None => "no oscillation".to_string(),
+        };
         let _ = writeln!(
             s,
-            "  passive joint {}: residual {:.4} deg max, {:.4} deg peak-to-peak, {freq}",
+            "  passive joint {}: residual {} deg max, {} deg peak-to-peak, {freq}",
             p.joint,
-            p.max_deviation.to_degrees(),
-            p.peak_to_peak.to_degrees()
+            Sig(p.max_deviation.to_degrees()),
+            Sig(p.peak_to_peak.to_degrees())
         );
     }
     let settle = m
         .settle_time
         .map_or(format!("not within {} mm in the window", m.band_mm), |t| {
-            format!("within {} mm {:.4} s after t_f", m.band_mm, t)
+            format!("within {} mm {} s after t_f", m.band_mm, Sig(t))
         });
     let _ = writeln!(
         s,
-        "  end effector: error at t_f {:.4} mm, residual {:.4} mm max ({:.4} mm peak-to-peak), {settle}, {:.4} mm from the target at the end",
-        m.tip_error_mm, m.tip_residual_mm, m.tip_residual_pp_mm, m.tip_final_mm
+        "  end effector: error at t_f {} mm, residual {} mm max ({} mm peak-to-peak), {settle}, {} mm from the target at the end",
+        Sig(m.tip_error_mm),
+        Sig(m.tip_residual_mm),
+        Sig(m.tip_residual_pp_mm),
+        Sig(m.tip_final_mm)
     );
     for tr in &m.tracking {
         let _ = writeln!(
             s,
-            "  motor joint {}: tracking error max {:.5} deg during the motion, {:.5} deg after",
+            "  motor joint {}: tracking error max {} deg during the motion, {} deg after",
             tr.joint,
-            tr.during.to_degrees(),
-            tr.after.to_degrees()
+            Sig(tr.during.to_degrees()),
+            Sig(tr.after.to_degrees())
         );
     }
     for (i, (pk, rms)) in m.peak_torque.iter().zip(&m.rms_torque).enumerate() {
         let _ = writeln!(
             s,
-            "  motor {}: peak {:.5} N m, RMS {:.5} N m",
+            "  motor {}: peak {} N m, RMS {} N m",
             i + 1,
-            pk,
-            rms
+            Sig(*pk),
+            Sig(*rms)
         );
     }
     s
