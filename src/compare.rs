@@ -37,9 +37,10 @@ impl std::fmt::Display for Method {
     }
 }
 
-/// The methods of `flatarm compare` in `mode`: rigid, ZV, ZVD, EI (V = 0.05), frictionless,
-/// first order, exact, and robust of order 2 and 3 in `mode`.
-pub fn default_methods(mode: Mode) -> Vec<Method> {
+/// The methods of `flatarm compare` in `mode` for an arm with `p` passive joints: rigid, ZV,
+/// ZVD, EI (V = 0.05), frictionless, first order, exact, and robust of order 2 and 3 in `mode`,
+/// less the laws that cannot be planned with `p` passive joints ([`Law::plannable`]).
+pub fn default_methods(mode: Mode, p: usize) -> Vec<Method> {
     let mut m = vec![
         Method::Rigid,
         Method::Shaped(ShaperKind::Zv),
@@ -50,6 +51,10 @@ pub fn default_methods(mode: Mode) -> Vec<Method> {
         Method::Law(Law::Exact),
     ];
     m.extend((2..=3).map(|r| Method::Law(Law::Robust { order: r, mode })));
+    m.retain(|method| match method {
+        Method::Law(law) => law.plannable(p).is_ok(),
+        _ => true,
+    });
     m
 }
 
@@ -306,4 +311,25 @@ pub fn worst_within(curve: &Curve, span: f64) -> f64 {
         .filter(|(e, _)| e.abs() <= span + 1e-12)
         .map(|(_, r)| r.passive)
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compare_leaves_out_the_laws_that_cannot_be_planned() {
+        let robust = |order| {
+            Method::Law(Law::Robust {
+                order,
+                mode: Mode::Position,
+            })
+        };
+        let one = default_methods(Mode::Position, 1);
+        assert!(one.contains(&robust(2)) && one.contains(&robust(3)));
+        // Two passive joints: R = 3 needs degree 29 > 25; R = 2 needs 21.
+        let two = default_methods(Mode::Position, 2);
+        assert!(two.contains(&robust(2)) && !two.contains(&robust(3)));
+        assert_eq!(one.len(), two.len() + 1);
+    }
 }

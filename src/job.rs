@@ -266,6 +266,9 @@ impl Job {
         robot: &'r R,
     ) -> Result<Motion<'r, R>, LawError> {
         let p = robot.spec().passive_count();
+        // The law's own rule first: beyond the planner's degree the plan would only say that
+        // its degree is out of range.
+        self.law.plannable(p)?;
         let plan = Plan::through(
             &self.start,
             &self.via,

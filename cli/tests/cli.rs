@@ -327,9 +327,10 @@ fn compare_puts_the_shapers_beside_the_laws() {
             "{which}"
         );
     }
+    // Off a terminal there is no bar: at most plain progress lines, if the run is slow.
     assert!(
-        !err.contains("simulations"),
-        "no progress bar when stderr is not a terminal: {err}"
+        !err.contains('\r') && !err.contains('\x1b'),
+        "no progress bar when stderr is not a terminal: {err:?}"
     );
 }
 

@@ -579,3 +579,45 @@ fn a_long_run_off_a_terminal_prints_plain_progress_lines() {
     // No bar's control characters in a log.
     assert!(!err.contains('\r') && !err.contains('\x1b'), "{err:?}");
 }
+
+#[test]
+fn what_can_be_planned_is_one_rule_at_every_entry() {
+    // R = 5 on one passive joint: least degree 25, the planner's cap; the default stays there.
+    let o = flatarm(&[
+        "simulate",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "90,0",
+        "--time",
+        "2",
+        "--robust",
+        "5",
+    ]);
+    exited(&o, 0);
+    // R = 3 on two passive joints needs 29: refused by the law's rule, not by the planner's.
+    let o = flatarm(&[
+        "plan",
+        "robots/3dof_two_springs.yaml",
+        "--from",
+        "0,0,0",
+        "--to",
+        "90,0,0",
+        "--time",
+        "2",
+        "--robust",
+        "3",
+        "--csv",
+        s(&folder("caps").join("x.csv")),
+    ]);
+    let err = exited(&o, 1);
+    assert!(
+        err.contains("degree at least 29") && err.contains("lower robustness order"),
+        "{err}"
+    );
+    // order:M is capped where core caps it.
+    let o = simulate(&["--law", "order:12"]);
+    let err = exited(&o, 2);
+    assert!(err.contains("at most 8"), "{err}");
+}

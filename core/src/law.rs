@@ -39,6 +39,14 @@ pub const MAX_ROBUSTNESS: usize = 5;
 /// Most truncation order of [`Law::Order`].
 pub const MAX_TRUNCATION: usize = 8;
 
+/// Highest degree of a planned polynomial. The condition number of the rest-to-rest
+/// boundary-condition system grows about a thousandfold every 4 degrees (1.6e14 at degree 21,
+/// 1.3e17 at degree 25); with compensated iterative refinement the coefficients are still
+/// correctly rounded at 25, beyond that `f64` cannot resolve the system. With the law's least
+/// degree `2 d + 1` ([`Law::min_degree`]) this bounds what can be planned: for the exact law
+/// `4p + 5 <= 25`, so at most 5 passive joints; for a robust law `4pR + 5 <= 25`.
+pub const MAX_DEGREE: usize = 25;
+
 /// A torque law for the passive tail.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Law {
@@ -77,6 +85,27 @@ pub enum LawChoiceError {
     RobustnessTooHigh {
         /// The order asked for.
         order: usize,
+    },
+    /// The law's least degree with this many passive joints is beyond [`MAX_DEGREE`].
+    #[error(
+        "the {law} law with {passive} passive joint(s) needs a polynomial of degree at least \
+         {degree}, and the planner goes to {MAX_DEGREE} (its boundary conditions cannot be \
+         resolved in f64 beyond){hint}",
+        hint = if law.robustness().is_some_and(|r| r > 1) {
+            "; use a lower robustness order or the exact law"
+        } else if law.robustness().is_none() {
+            "; use a lower truncation order or the exact law"
+        } else {
+            ": the exact law plans up to 5 passive joints"
+        }
+    )]
+    DegreeTooHigh {
+        /// The law.
+        law: Law,
+        /// Passive joints.
+        passive: usize,
+        /// Its least degree.
+        degree: usize,
     },
     /// A truncation order beyond [`MAX_TRUNCATION`].
     #[error("truncation order {order} is too high: at most {MAX_TRUNCATION}; use the exact law")]
@@ -167,18 +196,33 @@ impl Law {
         self.derivatives(p).saturating_mul(2).saturating_add(1)
     }
 
+    /// Whether the law can be planned with `p` passive joints: its least degree within
+    /// [`MAX_DEGREE`]. The one rule every entry point (the robot file's `robust_orders`, the
+    /// command line, the planner, `compare`) applies.
+    pub fn plannable(self, p: usize) -> Result<(), LawChoiceError> {
+        let degree = self.min_degree(p);
+        if degree > MAX_DEGREE {
+            return Err(LawChoiceError::DegreeTooHigh {
+                law: self.normalized(),
+                passive: p,
+                degree,
+            });
+        }
+        Ok(())
+    }
+
     /// The planned polynomial's degree when none is given: the least the law accepts for the
-    /// paper's laws (the paper's own choices, 9 and 11), two more for the laws on the damped flat
-    /// output, so that the torque's first derivative also starts and ends at zero and a sampled
-    /// profile replays without exciting the tail (docs/results.md, "The exact law as a motor
+    /// paper's laws (the paper's own choices, 9 and 11), two more (up to [`MAX_DEGREE`]) for the
+    /// laws on the damped flat output, so that the torque's first derivative also starts and ends
+    /// at zero and a sampled profile replays without exciting the tail (docs/results.md, "The exact law as a motor
     /// drive replays it": 0.0017 deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of
     /// the paper's 2-DOF).
     pub fn default_degree(self, p: usize) -> usize {
         let min = self.min_degree(p);
-        if self.plans_y1() {
+        if self.plans_y1() || min >= MAX_DEGREE {
             min
         } else {
-            min.saturating_add(2)
+            (min + 2).min(MAX_DEGREE)
         }
     }
 
@@ -308,6 +352,30 @@ mod tests {
             Err(LawChoiceError::ZeroRobustness)
         );
         assert!(Law::robust(6, Mode::Torque).is_err());
+    }
+
+    #[test]
+    fn what_can_be_planned_is_the_least_degree_within_the_cap() {
+        // Exact: 4p + 5 <= 25 up to p = 5; R = 5 on one joint is 25 exactly, R = 3 on two 29.
+        assert!(Law::Exact.plannable(5).is_ok());
+        assert_eq!(
+            Law::Exact.plannable(6),
+            Err(LawChoiceError::DegreeTooHigh {
+                law: Law::Exact,
+                passive: 6,
+                degree: 29
+            })
+        );
+        let r = |order| Law::robust(order, Mode::Torque).unwrap();
+        assert!(r(5).plannable(1).is_ok());
+        assert!(r(2).plannable(2).is_ok());
+        assert!(r(3).plannable(2).is_err());
+        // Order 8 of the paper's series on one joint: 2 (4 + 8) + 1 = 25.
+        assert!(Law::Order(8).plannable(1).is_ok());
+        // The default degree stays within the cap: R = 5 on one joint plans at 25, not 27.
+        assert_eq!(r(5).default_degree(1), 25);
+        assert_eq!(Law::Exact.default_degree(1), 11);
+        assert_eq!(Law::Exact.default_degree(5), 25);
     }
 
     #[test]

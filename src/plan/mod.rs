@@ -30,11 +30,7 @@ pub use rest_to_rest::RestToRest;
 /// `q`, `qd` and `qdd` of the proximal joints are continuous and at rest at both ends.
 pub const DEFAULT_PROXIMAL_DEGREE: usize = 5;
 
-/// Highest polynomial degree accepted. The condition number of the boundary-condition system
-/// grows about a thousandfold every 4 degrees (1.6e14 at degree 21, 1.3e17 at degree 25); with
-/// the compensated iterative refinement used here the coefficients are still correctly rounded
-/// at 25, beyond that `f64` cannot resolve the system.
-pub const MAX_DEGREE: usize = 25;
+pub use flatarm_core::law::MAX_DEGREE;
 
 /// A passive joint angle at either end larger than this (rad) is not "at rest".
 pub const REST_TOLERANCE: f64 = 1e-12;

@@ -123,7 +123,30 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             ..SweepOptions::default()
         },
     };
-    let methods = compare::default_methods(mode);
+    // The exact law at this time against the motor limits first: a time no law can make is
+    // refused before every method is swept.
+    let limits = args.limits.resolve(&robot)?;
+    let mut job = flatarm::job::Job::new(
+        setup.start.clone(),
+        setup.end.clone(),
+        time,
+        flatarm::Law::Exact,
+    );
+    crate::args::within_limits(&robot, &mut job, &limits, TimeArg::Fixed(time))?;
+    let methods = compare::default_methods(mode, spec.passive_count());
+    let dropped: Vec<String> = compare::default_methods(mode, 0)
+        .iter()
+        .filter(|m| !methods.contains(m))
+        .map(ToString::to_string)
+        .collect();
+    if !dropped.is_empty() {
+        eprintln!(
+            "note: {} left out: with {} passive joints their polynomials need a degree above {}",
+            dropped.join(", "),
+            spec.passive_count(),
+            flatarm::plan::MAX_DEGREE
+        );
+    }
     let total = (methods.len() * 2 * args.points) as u64;
     let bar = SweepBar::new("compare", total);
     let update = |done: usize, all: usize| bar.update(done, all);

@@ -378,12 +378,16 @@ fn settle(c: &mut Collector, raw: Option<&SettleFile>) -> Option<Settle> {
     }
 }
 
-fn robust_orders(c: &mut Collector, orders: &[usize]) {
-    // The range is Law::robust's; R = 1 is a valid law but not a list entry here.
+fn robust_orders(c: &mut Collector, orders: &[usize], passive: usize) {
+    // The range is Law::robust's, the degree Law::plannable's; R = 1 is a valid law but not a
+    // list entry here.
     for (i, &r) in orders.iter().enumerate() {
         let why = match Law::robust(r, Mode::Torque) {
             Ok(Law::Exact) => "R = 1 is the exact law, always emitted".to_string(),
-            Ok(_) => continue,
+            Ok(law) => match law.plannable(passive) {
+                Ok(()) => continue,
+                Err(e) => e.to_string(),
+            },
             Err(e) => e.to_string(),
         };
         c.push(format!("robust_orders[{i}]"), why);
@@ -412,7 +416,7 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
     if let Some(m) = &raw.motion {
         motion(&mut c, m, raw.links.len(), raw.passive_joints.len());
     }
-    robust_orders(&mut c, &raw.robust_orders);
+    robust_orders(&mut c, &raw.robust_orders, raw.passive_joints.len());
     let motor_count = raw.links.len().saturating_sub(raw.passive_joints.len());
     let motor_limits = motors(&mut c, raw.motors.as_deref(), motor_count);
     let max_deflection = deflections(&mut c, &raw.passive_joints);
@@ -441,4 +445,38 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
             time: m.time,
         }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    /// The shipped two-spring arm, with its `robust_orders` replaced.
+    fn two_springs(orders: &str) -> Result<super::Robot, crate::error::Error> {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../robots/3dof_two_springs.yaml"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        assert!(text.contains("robust_orders: [2]"));
+        let text = text.replace("robust_orders: [2]", &format!("robust_orders: {orders}"));
+        super::super::parse(&text, "3dof_two_springs.yaml")
+    }
+
+    #[test]
+    fn robust_orders_follow_the_laws_rules() {
+        // R = 2 on two passive joints needs degree 4 * 2 * 2 + 5 = 21: plannable.
+        assert!(two_springs("[2]").is_ok());
+        // R = 3 needs 29, beyond the planner's 25: refused at its entry, with Law::plannable's
+        // message; R = 6 is beyond Law::robust's range; R = 1 is the exact law.
+        for (orders, words) in [
+            ("[3]", "degree at least 29"),
+            ("[6]", "at most 5"),
+            ("[1]", "the exact law, always emitted"),
+        ] {
+            let e = two_springs(orders).unwrap_err().to_string();
+            assert!(
+                e.contains("robust_orders[0]") && e.contains(words),
+                "{orders}: {e}"
+            );
+        }
+    }
 }
