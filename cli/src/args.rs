@@ -335,6 +335,22 @@ impl MotionArgs {
                 );
             }
         }
+        // In the user's degrees: past this the plan refuses in radians, which the user did not
+        // type.
+        let limit = flatarm::plan::MAX_ANGLE.to_degrees();
+        let angles = [("--from", &given.from), ("--to", &given.to)]
+            .into_iter()
+            .chain(given.waypoints.iter().map(|w| ("a via point", &w.angles)));
+        for (what, v) in angles {
+            if let Some((j, a)) = v.iter().enumerate().find(|(_, a)| a.abs() > limit) {
+                bail!(
+                    "{what}: joint {} is {} deg; flatarm plans joint angles within +-{limit:.0} \
+                     deg (100 turns), so this is a unit or typing error",
+                    j + 1,
+                    flatarm::fmt::Sig(*a)
+                );
+            }
+        }
         let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
         let time = match given.time {
             TimeArg::Fixed(t) => t,

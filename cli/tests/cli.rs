@@ -639,7 +639,7 @@ fn absurd_requests_are_refused_instead_of_writing_inf() {
     let cases: [(&[&str], &str); 3] = [
         (
             &["--to", "1e306,0", "--time", "0.6"],
-            "within +-628 rad (100 turns)",
+            "joint 1 is 1.000e306 deg; flatarm plans joint angles within +-36000 deg (100 turns)",
         ),
         (&["--to", "180,0", "--time", "1e-9"], "at least 0.001 s"),
         (

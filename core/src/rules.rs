@@ -132,6 +132,24 @@ impl Field {
         }
     }
 
+    /// The largest value a description may hold, in SI units, for the fields where a larger one
+    /// can only be a typing error (`stiffness: 1e308` passes every sign rule, and then the
+    /// tail's modes come out as nonsense). Far above what the generator warns about as a likely
+    /// unit slip (a length over 10 m, a frequency over 1 kHz: values in mm or N mm still build,
+    /// with a warning): a 1000 t link 10 km long, a spring of 1e12 N m/rad. The motor limits
+    /// have none: a huge limit means none.
+    pub fn ceiling(self) -> Option<f64> {
+        match self {
+            Field::Mass | Field::CounterweightMass => Some(1e6),
+            Field::Inertia => Some(1e9),
+            Field::Length | Field::Com | Field::CounterweightDistance => Some(1e4),
+            Field::Stiffness | Field::Damping => Some(1e12),
+            Field::Gravity => Some(1e3),
+            Field::BalanceTolerance => Some(1.0),
+            _ => None,
+        }
+    }
+
     /// Whether `value` is valid: finite and in the field's range.
     pub fn accepts(self, value: f64) -> bool {
         let strictly_positive = matches!(
@@ -153,6 +171,7 @@ impl Field {
         };
         value.is_finite()
             && below
+            && self.ceiling().is_none_or(|c| value <= c)
             && if strictly_positive {
                 value > 0.0
             } else {
@@ -190,9 +209,21 @@ impl fmt::Display for Requirement {
         } else {
             "a finite number "
         };
+        let ceiling = match self.field.ceiling() {
+            Some(c) if self.value.is_finite() && self.value > c => {
+                return write!(
+                    f,
+                    "must be {} and at most {c:e} (got {:e}): flatarm expects SI units of a \
+                     physical arm, and more is a unit or typing error",
+                    self.field.requirement(),
+                    self.value
+                );
+            }
+            _ => "",
+        };
         write!(
             f,
-            "must be {finite}{} (got {})",
+            "must be {finite}{}{ceiling} (got {})",
             self.field.requirement(),
             self.value
         )
@@ -277,6 +308,20 @@ pub enum ParamError {
         /// The last link, 1-based.
         link: usize,
     },
+    /// A link's centre of mass beyond its length.
+    #[error(
+        "link {link}: com {com} m is beyond the link's length {length} m; com is measured from \
+         the link's own joint, and a link's centre of mass lies on it (a mass beyond the next \
+         joint belongs to the next link)"
+    )]
+    ComBeyondLength {
+        /// The link, 1-based.
+        link: usize,
+        /// Its `com`, m.
+        com: f64,
+        /// Its length, m.
+        length: f64,
+    },
     /// Values that pass one by one overflow or underflow double precision when combined.
     #[error(
         "{quantity}_{link} = {value}: the description's numbers overflow or underflow double \
@@ -337,6 +382,13 @@ pub fn link_violations(k: usize, l: &Link) -> impl Iterator<Item = ParamError> +
     ]
     .into_iter()
     .filter_map(move |(field, value)| field.check(Item::Link(k), value).err())
+    .chain(
+        (l.com > l.length && l.length > 0.0).then_some(ParamError::ComBeyondLength {
+            link: k,
+            com: l.com,
+            length: l.length,
+        }),
+    )
 }
 
 /// Every value rule broken by passive joint `j` (1-based joint number).
@@ -424,4 +476,34 @@ pub fn check(spec: &Spec) -> Result<(), ParamError> {
 /// that format their own messages in the same style).
 pub fn sig(x: f64) -> Sig {
     Sig(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absurd_values_and_a_com_off_the_link_are_refused() {
+        let link = |com: f64| Link {
+            mass: 0.028,
+            inertia: 3.9e-5,
+            length: 0.13,
+            com,
+            counterweight_mass: 0.0,
+            counterweight_distance: 0.0,
+        };
+        assert_eq!(link_violations(1, &link(0.071)).count(), 0);
+        let far = link_violations(1, &link(0.5)).next();
+        assert!(
+            matches!(far, Some(ParamError::ComBeyondLength { link: 1, .. })),
+            "{far:?}"
+        );
+        // Sign rules pass 1e308; the ceiling does not.
+        assert!(Field::Stiffness.accepts(1e12) && !Field::Stiffness.accepts(1e308));
+        assert!(!Field::BalanceTolerance.accepts(1e308));
+        // Far above the generator's unit warnings: lengths in mm still build.
+        assert!(Field::Length.accepts(130.0));
+        // The motor limits have no ceiling: a huge limit means none.
+        assert!(Field::MaxTorque.accepts(1e300));
+    }
 }

@@ -270,7 +270,9 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
             });
         }
         let count = steps as usize + 1;
-        let t: Vec<f64> = (0..count).map(|i| i as f64 * dt).collect();
+        // i / rate rather than i * dt: the times then print as they read (0.0006, not
+        // 0.0006000000000000001).
+        let t: Vec<f64> = (0..count).map(|i| i as f64 / rate_hz).collect();
         let mut tau = Vec::with_capacity(count);
         for &ti in &t {
             let mut row = vec![0.0; self.plan.motors()];

@@ -129,6 +129,8 @@ fn links(c: &mut Collector, raw: &[LinkFile]) -> Vec<Link> {
                 && let Some(r) = e.requirement()
             {
                 c.push(format!("links[{i}].{}", field.key()), r.to_string());
+            } else if let ParamError::ComBeyondLength { .. } = e {
+                c.push(format!("links[{i}].com"), e.to_string());
             }
         }
     }
