@@ -184,10 +184,10 @@ impl SettleArgs {
 #[derive(Args)]
 pub struct LimitArgs {
     /// Torque limit, N m: one value for every motor, or a comma list, one per motor.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_torque: Option<String>,
     /// Speed limit of each motor's joint, rad/s: one value, or a comma list, one per motor.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_speed: Option<String>,
 }
 
@@ -335,21 +335,17 @@ impl MotionArgs {
                 );
             }
         }
-        // In the user's degrees: past this the plan refuses in radians, which the user did not
-        // type.
-        let limit = flatarm::plan::MAX_ANGLE.to_degrees();
-        let angles = [("--from", &given.from), ("--to", &given.to)]
-            .into_iter()
-            .chain(given.waypoints.iter().map(|w| ("a via point", &w.angles)));
+        let angles = [
+            ("--from".to_string(), &given.from),
+            ("--to".to_string(), &given.to),
+        ]
+        .into_iter()
+        .chain(
+            (given.waypoints.iter().enumerate())
+                .map(|(i, w)| (format!("via point {}", i + 1), &w.angles)),
+        );
         for (what, v) in angles {
-            if let Some((j, a)) = v.iter().enumerate().find(|(_, a)| a.abs() > limit) {
-                bail!(
-                    "{what}: joint {} is {} deg; flatarm plans joint angles within +-{limit:.0} \
-                     deg (100 turns), so this is a unit or typing error",
-                    j + 1,
-                    flatarm::fmt::Sig(*a)
-                );
-            }
+            motion::check_degrees(&what, v, spec.motors()).map_err(anyhow::Error::msg)?;
         }
         let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
         let time = match given.time {
@@ -457,10 +453,10 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub hold: bool,
     /// How long to watch after t_f, s.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub window: f64,
     /// End-effector settling band, mm.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub band: f64,
     /// Print JSON instead of a table.
     #[arg(long)]

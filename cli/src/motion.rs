@@ -27,6 +27,36 @@ pub enum TimeArg {
     Best,
 }
 
+/// Checks joint angles given in degrees (`what` names the flag) before they become radians, so
+/// that the message is in the unit the user typed: each within +-100 turns (the plan's
+/// `MAX_ANGLE`, a larger one is a unit or typing error), and the passive joints (after the first
+/// `motors`) at 0, their springs unloaded.
+pub fn check_degrees(what: &str, angles: &[f64], motors: usize) -> Result<(), String> {
+    let limit = flatarm::plan::MAX_ANGLE.to_degrees();
+    if let Some((j, a)) = angles.iter().enumerate().find(|(_, a)| !(a.abs() <= limit)) {
+        return Err(format!(
+            "{what}: joint {} is {} deg; flatarm plans joint angles within +-{limit:.0} deg (100 \
+             turns), so this is a unit or typing error",
+            j + 1,
+            flatarm::fmt::Sig(*a)
+        ));
+    }
+    if let Some((j, a)) = angles
+        .iter()
+        .enumerate()
+        .skip(motors)
+        .find(|(_, a)| **a != 0.0)
+    {
+        return Err(format!(
+            "{what}: passive joint {} is {} deg; give it as 0: a rest-to-rest motion starts, \
+             passes its via points and ends with the springs unloaded",
+            j + 1,
+            flatarm::fmt::Sig(*a)
+        ));
+    }
+    Ok(())
+}
+
 /// Parses `0.6`, `min` or `best`.
 pub fn parse_time(s: &str) -> Result<TimeArg, String> {
     match s.trim() {

@@ -82,7 +82,8 @@ pub enum LawError {
     },
     /// Sampling would produce too many samples.
     #[error(
-        "sampling would produce {samples:e} samples, more than the {MAX_SAMPLES} allowed: lower the rate"
+        "sampling would produce {} samples, more than the {MAX_SAMPLES} allowed: lower the rate",
+        flatarm_core::fmt::Sig(*samples)
     )]
     TooManySamples {
         /// Samples requested.

@@ -57,8 +57,10 @@ pub enum SimError {
     /// rate of its `q`, or a `qdd` that is not the rate of its `qd`.
     #[error(
         "the reference's {column} of motor {motor} does not agree with its {of} between samples \
-         {sample} and {next}: the step changes {of} by {found:e} where the samples' {column} \
-         give {expected:e}; give each column as the rate of the one before it"
+         {sample} and {next}: the step changes {of} by {} where the samples' {column} give {}; \
+         give each column as the rate of the one before it",
+        flatarm_core::fmt::Sig(*found),
+        flatarm_core::fmt::Sig(*expected)
     )]
     InconsistentReference {
         /// `qd` or `qdd`.
@@ -90,6 +92,20 @@ pub enum SimError {
         value: f64,
         /// The bound, rad.
         limit: f64,
+    },
+    /// More output samples than [`super::MAX_SAMPLES`].
+    #[error(
+        "simulating to {} s with a sample every {} s gives more than {} samples: shorten the \
+         run (the watch window after t_f, for one) or sample less often",
+        flatarm_core::fmt::Sig(*t_end),
+        flatarm_core::fmt::Sig(*dt),
+        super::MAX_SAMPLES
+    )]
+    TooManyOutputs {
+        /// The end of the run, s.
+        t_end: f64,
+        /// The output step, s.
+        dt: f64,
     },
     /// A gain of a [`Servo`](super::Servo) is not finite or is negative.
     #[error("servo gain {gain} of joint {joint} is {value}; it must be finite and >= 0")]

@@ -90,10 +90,7 @@ pub(super) fn output_times(t_end: f64, dt: f64) -> Result<Vec<f64>, SimError> {
     }
     let steps = (t_end / dt * (1.0 + 1e-12)).floor();
     if steps.is_nan() || steps >= MAX_SAMPLES as f64 {
-        return Err(SimError::InvalidArgument {
-            what: "output_dt (too small for t_end: more than MAX_SAMPLES samples)",
-            value: dt,
-        });
+        return Err(SimError::TooManyOutputs { t_end, dt });
     }
     let mut times: Vec<f64> = (0..=steps as usize)
         .map(|i| (i as f64 * dt).min(t_end))

@@ -36,6 +36,9 @@ pub enum FiguresError {
         /// `from`, `to` or `time`.
         what: &'static str,
     },
+    /// A start or end angle out of range, or a passive joint not at 0.
+    #[error("{0}")]
+    Angles(String),
     /// A start, end or via configuration has the wrong number of angles.
     #[error("--{what} needs {expected} joint angles in degrees for {robot} (got {got})")]
     AngleCount {
@@ -271,7 +274,7 @@ pub fn motion_of(
         file: r.file.clone(),
         what,
     };
-    Ok(MotionSpec::rest_to_rest(
+    let spec = MotionSpec::rest_to_rest(
         from.or_else(|| given.map(|m| m.from_deg.clone()))
             .ok_or_else(|| missing("from"))?,
         to.or_else(|| given.map(|m| m.to_deg.clone()))
@@ -279,7 +282,11 @@ pub fn motion_of(
         time.or_else(|| given.map(|m| m.time))
             .ok_or_else(|| missing("time"))?,
         window,
-    ))
+    );
+    for (what, v) in [("--from", &spec.from_deg), ("--to", &spec.to_deg)] {
+        crate::motion::check_degrees(what, v, r.motors()).map_err(FiguresError::Angles)?;
+    }
+    Ok(spec)
 }
 
 /// What goes into a report besides the scenarios.

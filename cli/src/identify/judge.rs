@@ -92,11 +92,16 @@ pub fn judge(fit: &DecayFit, dt: f64, (k, c): (f64, f64), file: FileValues) -> V
     }
     let disagreement = fit.crossing_omega / fit.omega_d - 1.0;
     let agree = disagreement.abs() <= MAX_FREQUENCY_DISAGREEMENT;
-    if !agree {
+    if fit.crossing_omega.is_nan() {
+        v.refusals.push(
+            "fewer than three zero crossings stand above the noise: nothing in the record \
+             confirms the fitted frequency"
+                .to_string(),
+        );
+    } else if !agree {
         v.refusals.push(format!(
             "the zero crossings above the noise give {:.4} Hz and the fit {:.4} Hz ({:+.1} % \
-             apart, more than {:.0} %; NaN: too few crossings above the noise): the record is \
-             not one decaying mode",
+             apart, more than {:.0} %): the record is not one decaying mode",
             fit.crossing_omega / core::f64::consts::TAU,
             fit.omega_d / core::f64::consts::TAU,
             100.0 * disagreement,

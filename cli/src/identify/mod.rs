@@ -38,8 +38,11 @@ pub enum IdentifyError {
     },
     /// The sample times are not uniform.
     #[error(
-        "the samples are not uniform in time: step {step:e} s at t = {t} s against a mean of \
-         {mean:e} s (more than 1 % apart); resample the record at a constant rate"
+        "the samples are not uniform in time: step {} s at t = {} s against a mean of \
+         {} s (more than 1 % apart); resample the record at a constant rate",
+        flatarm::fmt::Sig(*step),
+        flatarm::fmt::Sig(*t),
+        flatarm::fmt::Sig(*mean)
     )]
     NonUniform {
         /// The odd step, s.

@@ -209,8 +209,8 @@ fn read_uniform(
             return Err(format!(
                 "{name}:{}: the time step must be uniform ({} s, got {} s)",
                 i + 3,
-                dt,
-                w[1] - w[0]
+                Sig(dt),
+                Sig(w[1] - w[0])
             )
             .into());
         }
