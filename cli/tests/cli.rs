@@ -396,7 +396,7 @@ fn bad_commands_are_refused_with_a_clear_message() {
                 "--time",
                 "0.6",
             ],
-            "passive joints must be at rest",
+            "--from: passive joint 2 is 10 deg; give it as 0",
         ),
         (
             &[

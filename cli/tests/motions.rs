@@ -237,7 +237,7 @@ fn via_points_from_flags_and_from_a_motion_file() {
             &["--via", "60,0@1.5"],
             "must lie after 0 s and before 1.2 s",
         ),
-        (&["--via", "60,5@0.4"], "passive joint 2 must be given as 0"),
+        (&["--via", "60,5@0.4"], "via point 1: passive joint 2 is 5 deg; give it as 0"),
         (&["--via", "60,0"], "no `@TIME`"),
     ];
     for (extra, want) in cases {
