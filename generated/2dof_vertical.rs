@@ -69,6 +69,8 @@ impl Paper2dofVertical {
         ::flatarm::PassiveJoint {
             stiffness: 0.0026,
             damping: 1.87e-5,
+            coulomb: 0.0,
+            stiction: 0.0,
         },
     ];
     /// Static moments `S_k = m_k a_Gk - m_ck a_ck + D_k a_k`, kg m, as the model uses them:

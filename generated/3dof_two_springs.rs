@@ -91,10 +91,14 @@ impl TwoSprings3dof {
         ::flatarm::PassiveJoint {
             stiffness: 0.01,
             damping: 3e-5,
+            coulomb: 0.0,
+            stiction: 0.0,
         },
         ::flatarm::PassiveJoint {
             stiffness: 0.003,
             damping: 1e-5,
+            coulomb: 0.0,
+            stiction: 0.0,
         },
     ];
     /// Static moments `S_k = m_k a_Gk - m_ck a_ck + D_k a_k`, kg m, as the model uses them:

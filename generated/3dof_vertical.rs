@@ -81,6 +81,8 @@ impl Vertical3dof {
         ::flatarm::PassiveJoint {
             stiffness: 0.01,
             damping: 5e-5,
+            coulomb: 0.0,
+            stiction: 0.0,
         },
     ];
     /// Static moments `S_k = m_k a_Gk - m_ck a_ck + D_k a_k`, kg m, as the model uses them:

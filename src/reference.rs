@@ -906,10 +906,7 @@ mod tests {
     #[test]
     fn motor_torques_match_full_inverse_dynamics() {
         let mut rng = Rng(19);
-        let pj = PassiveJoint {
-            stiffness: 2.0,
-            damping: 0.1,
-        };
+        let pj = PassiveJoint::new(2.0, 0.1);
         for &(n, p, grav) in &[
             (3, 1, G),
             (3, 1, 0.0),
@@ -972,10 +969,7 @@ mod tests {
     fn motor_torques_along_a_flat_motion() {
         let mut rng = Rng(31);
         let k = 1.7;
-        let pj = [PassiveJoint {
-            stiffness: k,
-            damping: 0.0,
-        }];
+        let pj = [PassiveJoint::new(k, 0.0)];
         for grav in [G, 0.0] {
             let links = flat_links(&mut rng, 3, 1);
             let s = spec(&links, &pj, grav);
@@ -1053,16 +1047,7 @@ mod tests {
     #[test]
     fn elastic_energy_uses_last_joints() {
         let links = [link(1.0, 0.1, 1.0, 0.5, 0.0, 0.0); 3];
-        let passive = [
-            PassiveJoint {
-                stiffness: 2.0,
-                damping: 0.0,
-            },
-            PassiveJoint {
-                stiffness: 4.0,
-                damping: 0.0,
-            },
-        ];
+        let passive = [PassiveJoint::new(2.0, 0.0), PassiveJoint::new(4.0, 0.0)];
         let s = spec(&links, &passive, G);
         let e = elastic_energy(&s, &[10.0, 0.5, -0.25]);
         assert!((e - (0.5 * 2.0 * 0.25 + 0.5 * 4.0 * 0.0625)).abs() < 1e-15);
@@ -1087,10 +1072,7 @@ mod tests {
     #[test]
     fn bad_input_is_an_error_not_a_panic() {
         let good = link(1.0, 0.1, 1.0, 0.5, 0.0, 0.0);
-        let pj = PassiveJoint {
-            stiffness: 1.0,
-            damping: 0.0,
-        };
+        let pj = PassiveJoint::new(1.0, 0.0);
         assert_eq!(
             ReferenceRobot::new(&spec(&[], &[], G)),
             Err(ReferenceError::NoLinks)
@@ -1113,10 +1095,7 @@ mod tests {
             validate(&spec(&[bad], &[], G)),
             Err(ReferenceError::Param(_))
         ));
-        let neg_k = PassiveJoint {
-            stiffness: -1.0,
-            damping: 0.0,
-        };
+        let neg_k = PassiveJoint::new(-1.0, 0.0);
         let e = validate(&spec(&[good, good], &[neg_k], G)).unwrap_err();
         assert!(e.to_string().contains("joint 2 stiffness"), "{e}");
         assert!(matches!(

@@ -283,6 +283,7 @@ pub fn residual<R: FlatRobot + ?Sized>(
         .map(|pj| PassiveJoint {
             stiffness: pj.stiffness * (1.0 + k_error),
             damping: pj.damping * (1.0 + c_error),
+            ..*pj
         })
         .collect();
     residual_with(trial, passive)
@@ -573,10 +574,7 @@ mod tests {
             link(0.0255, 4.5e-5, 0.13, 0.071),
             link(0.0174, 3.5e-5, 0.08, 0.0),
         ];
-        let passive = [PassiveJoint {
-            stiffness: 2.6e-3,
-            damping: 1.87e-5,
-        }];
+        let passive = [PassiveJoint::new(2.6e-3, 1.87e-5)];
         ReferenceRobot::new(&Spec {
             name: "paper_2dof",
             links: &links,

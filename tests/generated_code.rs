@@ -18,6 +18,9 @@ mod checked_in {
     pub mod vertical_2dof {
         include!("../generated/2dof_vertical.rs");
     }
+    pub mod coulomb_2dof {
+        include!("../generated/2dof_coulomb.rs");
+    }
     pub mod two_springs_3dof {
         include!("../generated/3dof_two_springs.rs");
     }
@@ -36,6 +39,9 @@ mod expanded {
     }
     pub mod vertical_2dof {
         flatarm::flat_robot!("robots/2dof_vertical.yaml");
+    }
+    pub mod coulomb_2dof {
+        flatarm::flat_robot!("robots/2dof_coulomb.yaml");
     }
     pub mod two_springs_3dof {
         flatarm::flat_robot!("robots/3dof_two_springs.yaml");
@@ -157,6 +163,15 @@ identical!(
     Vertical3dof,
     3,
     2,
+    4,
+    5
+);
+identical!(
+    coulomb_2dof_macro_equals_file,
+    coulomb_2dof,
+    Paper2dofCoulomb,
+    2,
+    1,
     4,
     5
 );

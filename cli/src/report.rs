@@ -9,6 +9,28 @@ use flatarm_codegen::derive::Shape;
 use flatarm_codegen::formula::{Formula, name_mathml};
 use std::fmt::Write;
 
+/// One passive joint's dry friction and its stick band, as `check` prints it: a joint that comes
+/// to rest within `+-F/k` of its spring's rest stays there.
+pub fn friction_line(joint: usize, pj: &flatarm::PassiveJoint) -> String {
+    let band = |f: f64| (f / pj.stiffness).to_degrees();
+    let stiction = if pj.stiction > pj.coulomb {
+        format!(
+            ", stiction F_s = {} N m (breakaway band F_s/k = +-{:.4} deg)",
+            fmt_num(pj.stiction),
+            band(pj.stiction)
+        )
+    } else {
+        " (F_s = F)".to_string()
+    };
+    format!(
+        "passive joint {joint}: Coulomb friction F = {} N m{stiction}; stick band F/k = +-{:.4} deg \
+         (+-{:.4e} rad)",
+        fmt_num(pj.coulomb),
+        band(pj.coulomb),
+        pj.coulomb / pj.stiffness
+    )
+}
+
 /// The balance report and derived constants of `model`, as plain text.
 pub fn check_report(model: &Model) -> String {
     let r = &model.robot;
@@ -122,6 +144,11 @@ pub fn check_report(model: &Model) -> String {
             fmt_num(100.0 * u.stiffness),
             fmt_num(100.0 * u.damping)
         );
+    }
+    for (i, pj) in r.passive.iter().enumerate() {
+        if pj.has_friction() {
+            let _ = writeln!(s, "  {}", friction_line(r.passive_joint(i), pj));
+        }
     }
     if let Some(settle) = r.settle {
         let _ = writeln!(

@@ -5,14 +5,16 @@
 use flatarm::FlatRobot;
 
 flatarm::flat_robot!("../../robots/2dof.yaml");
+flatarm::flat_robot!("../../robots/2dof_coulomb.yaml");
 flatarm::flat_robot!("../../robots/2dof_vertical.yaml");
 flatarm::flat_robot!("../../robots/3dof_two_springs.yaml");
 flatarm::flat_robot!("../../robots/3dof_vertical.yaml");
 flatarm::flat_robot!("../../robots/4dof.yaml");
 
 /// Every compiled robot with its file name in `robots/`.
-pub const ALL: [(&str, &(dyn FlatRobot + Sync)); 5] = [
+pub const ALL: [(&str, &(dyn FlatRobot + Sync)); 6] = [
     ("2dof.yaml", &Paper2dof),
+    ("2dof_coulomb.yaml", &Paper2dofCoulomb),
     ("2dof_vertical.yaml", &Paper2dofVertical),
     ("3dof_two_springs.yaml", &TwoSprings3dof),
     ("3dof_vertical.yaml", &Vertical3dof),

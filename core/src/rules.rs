@@ -48,6 +48,11 @@ pub enum Field {
     Stiffness,
     /// Passive-joint viscous damping, N m s/rad: `>= 0`.
     Damping,
+    /// Passive-joint kinetic Coulomb friction `F`, N m: `>= 0`.
+    Coulomb,
+    /// Passive-joint static friction `F_s`, N m: `>= 0` and `>= F` (checked with the joint,
+    /// [`ParamError::StictionBelowCoulomb`]).
+    Stiction,
     /// Gravitational acceleration along -y, m/s^2: `>= 0`.
     Gravity,
     /// Balance tolerance, m: `> 0`.
@@ -81,6 +86,8 @@ impl Field {
             Field::CounterweightDistance => "counterweight distance",
             Field::Stiffness => "stiffness",
             Field::Damping => "damping",
+            Field::Coulomb => "coulomb",
+            Field::Stiction => "stiction",
             Field::Gravity => "gravity",
             Field::BalanceTolerance => "balance tolerance",
             Field::MaxTorque => "max_torque",
@@ -118,6 +125,8 @@ impl Field {
             Field::CounterweightDistance => ">= 0 m (behind the joint)",
             Field::Stiffness => "> 0 N m/rad",
             Field::Damping => ">= 0 N m s/rad",
+            Field::Coulomb => ">= 0 N m (the kinetic friction torque; 0 for none)",
+            Field::Stiction => ">= 0 N m (the static friction torque, at least `coulomb`)",
             Field::Gravity => ">= 0 m/s^2",
             Field::BalanceTolerance => "> 0 m (a centre-of-mass offset)",
             Field::MaxTorque => "> 0 N m",
@@ -294,6 +303,20 @@ pub enum ParamError {
     /// A link that flatness needs balanced is not.
     #[error("link {link}: {0}", link = .0.link)]
     Unbalanced(Unbalanced),
+    /// A passive joint's static friction is below its kinetic friction.
+    #[error(
+        "joint {joint} stiction: must be >= its coulomb friction {} N m (static friction is \
+         at least the kinetic level; leave `stiction` out for F_s = F; got {stiction})",
+        Sig(*coulomb)
+    )]
+    StictionBelowCoulomb {
+        /// The joint, 1-based.
+        joint: usize,
+        /// Its kinetic friction `F`, N m.
+        coulomb: f64,
+        /// Its static friction `F_s`, N m.
+        stiction: f64,
+    },
 }
 
 impl ParamError {
@@ -341,12 +364,23 @@ pub fn link_violations(k: usize, l: &Link) -> impl Iterator<Item = ParamError> +
 
 /// Every value rule broken by passive joint `j` (1-based joint number).
 pub fn passive_violations(j: usize, pj: &PassiveJoint) -> impl Iterator<Item = ParamError> + '_ {
+    let below = (Field::Coulomb.accepts(pj.coulomb)
+        && Field::Stiction.accepts(pj.stiction)
+        && pj.stiction < pj.coulomb)
+        .then_some(ParamError::StictionBelowCoulomb {
+            joint: j,
+            coulomb: pj.coulomb,
+            stiction: pj.stiction,
+        });
     [
         (Field::Stiffness, pj.stiffness),
         (Field::Damping, pj.damping),
+        (Field::Coulomb, pj.coulomb),
+        (Field::Stiction, pj.stiction),
     ]
     .into_iter()
     .filter_map(move |(field, value)| field.check(Item::Joint(j), value).err())
+    .chain(below)
 }
 
 /// Every value rule broken by the limits of the motor of joint `j` (1-based): each limit given

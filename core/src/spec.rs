@@ -42,13 +42,52 @@ impl Link {
     }
 }
 
-/// A passive joint: torsional spring and viscous damper, torque `-k q - c qd`.
+/// A passive joint: torsional spring, viscous damper and, optionally, Coulomb friction: torque
+/// `-k q - c qd - F sgn(qd)` while it slips; while it sticks (`qd = 0`) the friction holds it with
+/// any torque up to the static level `F_s` (docs/friction.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PassiveJoint {
     /// Stiffness `k`, N m/rad.
     pub stiffness: f64,
     /// Viscous damping `c`, N m s/rad.
     pub damping: f64,
+    /// Kinetic Coulomb friction `F`, N m (0: none).
+    pub coulomb: f64,
+    /// Static friction `F_s >= F`, N m: the most the joint holds while it sticks (`coulomb` when
+    /// the description gives none).
+    pub stiction: f64,
+}
+
+impl PassiveJoint {
+    /// A spring and a viscous damper, no Coulomb friction.
+    pub const fn new(stiffness: f64, damping: f64) -> Self {
+        PassiveJoint {
+            stiffness,
+            damping,
+            coulomb: 0.0,
+            stiction: 0.0,
+        }
+    }
+
+    /// The same joint with kinetic Coulomb friction `coulomb` and static friction `stiction`.
+    pub const fn with_friction(self, coulomb: f64, stiction: f64) -> Self {
+        PassiveJoint {
+            coulomb,
+            stiction,
+            ..self
+        }
+    }
+
+    /// Whether the joint has dry friction (kinetic or static), so that it can stick.
+    pub fn has_friction(&self) -> bool {
+        self.coulomb > 0.0 || self.stiction > 0.0
+    }
+
+    /// The stick band `F / k`, rad: a joint at rest anywhere within it stays there (with the
+    /// static level, `F_s / k`).
+    pub fn stick_band(&self) -> f64 {
+        self.coulomb / self.stiffness
+    }
 }
 
 /// A motor's limits, as its datasheet gives them; `None` where the description gives none (no

@@ -326,6 +326,7 @@ impl Requirement {
                 PassiveJoint {
                     stiffness: pj.stiffness * (1.0 + ek),
                     damping: pj.damping * (1.0 + ec),
+                    ..*pj
                 }
             })
             .collect()

@@ -52,7 +52,7 @@ fn three_dof_links() -> [Link; 3] {
 }
 
 fn pj(stiffness: f64, damping: f64) -> PassiveJoint {
-    PassiveJoint { stiffness, damping }
+    PassiveJoint::new(stiffness, damping)
 }
 
 fn rel(a: f64, b: f64) -> f64 {

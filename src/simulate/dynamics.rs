@@ -20,6 +20,28 @@ pub(super) struct Model<'r, R: FlatRobot + ?Sized> {
     pub(super) b: Vec<f64>,
     /// Gravity vector of the last evaluation.
     pub(super) g: Vec<f64>,
+    /// The passive joints with dry friction.
+    pub(super) dry: Vec<DryJoint>,
+}
+
+/// A passive joint with dry friction, as the simulator sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct DryJoint {
+    /// Its index among all joints (0-based).
+    pub(super) joint: usize,
+    /// Kinetic friction `F`, N m.
+    pub(super) kinetic: f64,
+    /// Static friction `F_s`, N m.
+    pub(super) stiction: f64,
+}
+
+/// What a joint with dry friction is doing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Contact {
+    /// Slipping in the direction of the sign (`+1` or `-1`): friction `-F sign`.
+    Slip(f64),
+    /// Stuck: `qd = 0` and `qdd = 0`, held by whatever friction torque that takes (up to `F_s`).
+    Stuck,
 }
 
 impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
@@ -34,9 +56,17 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
         }
         let mut k = vec![0.0; n];
         let mut c = vec![0.0; n];
+        let mut dry = Vec::new();
         for (i, pj) in spec.passive.iter().enumerate() {
             k[n - p + i] = pj.stiffness;
             c[n - p + i] = pj.damping;
+            if pj.has_friction() {
+                dry.push(DryJoint {
+                    joint: n - p + i,
+                    kinetic: pj.coulomb,
+                    stiction: pj.stiction.max(pj.coulomb),
+                });
+            }
         }
         Ok(Self {
             robot,
@@ -47,6 +77,7 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
             m: vec![0.0; n * n],
             b: vec![0.0; n],
             g: vec![0.0; n],
+            dry,
         })
     }
 
@@ -144,6 +175,116 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
             *t = inertial + self.b[i] + self.g[i];
         }
         Ok(())
+    }
+
+    /// The accelerations of the joints `first..n` from their rows of the model, `M_bb qdd_b =
+    /// rhs`, with the dry friction of `contacts` (one per [`Model::dry`] joint): a slipping joint
+    /// adds `-F sign` to its row; a stuck one has `qdd = 0`, and the torque that holds it,
+    /// `(M_bb qdd_b - rhs)_j`, goes to `hold` (0 for the slipping ones). `M` is the last
+    /// evaluation's. Returns `qdd_b`.
+    fn solve_dry(
+        &self,
+        first: usize,
+        mut rhs: Vec<f64>,
+        contacts: &[Contact],
+        hold: &mut [f64],
+    ) -> Result<Vec<f64>, MassMatrixProblem> {
+        let n = self.n;
+        let mut stuck = vec![false; n - first];
+        for (d, c) in self.dry.iter().zip(contacts) {
+            match c {
+                Contact::Slip(sign) => rhs[d.joint - first] -= d.kinetic * sign,
+                Contact::Stuck => stuck[d.joint - first] = true,
+            }
+        }
+        let free: Vec<usize> = (0..n - first).filter(|&i| !stuck[i]).collect();
+        let mut qdd = vec![0.0; n - first];
+        if !free.is_empty() {
+            let mat = DMatrix::from_fn(free.len(), free.len(), |r, c| {
+                self.m[(first + free[r]) * n + first + free[c]]
+            });
+            let chol = Cholesky::new(mat).ok_or(MassMatrixProblem::NotPositiveDefinite)?;
+            let mut x = DVector::from_fn(free.len(), |r, _| rhs[free[r]]);
+            chol.solve_mut(&mut x);
+            for (r, &i) in free.iter().enumerate() {
+                qdd[i] = x[r];
+            }
+        }
+        for ((d, c), h) in self.dry.iter().zip(contacts).zip(hold.iter_mut()) {
+            *h = match c {
+                Contact::Slip(_) => 0.0,
+                Contact::Stuck => {
+                    let row = &self.m[d.joint * n + first..(d.joint + 1) * n];
+                    let inertial: f64 = row.iter().zip(&qdd).map(|(a, b)| a * b).sum();
+                    inertial - rhs[d.joint - first]
+                }
+            };
+        }
+        Ok(qdd)
+    }
+
+    /// [`Model::accel`] with the dry friction of `contacts`; the torques holding the stuck joints
+    /// into `hold` (see [`Model::solve_dry`]).
+    pub(super) fn accel_dry(
+        &mut self,
+        (q, qd, tau): (&[f64], &[f64], &[f64]),
+        contacts: &[Contact],
+        qdd: &mut [f64],
+        hold: &mut [f64],
+    ) -> Result<(), MassMatrixProblem> {
+        self.evaluate(q, qd)?;
+        self.factor(0..self.n)?;
+        let rhs = (0..self.n)
+            .map(|i| {
+                let t = if i < self.motors { tau[i] } else { 0.0 };
+                t + self.passive_force(i, q, qd)
+            })
+            .collect();
+        qdd.copy_from_slice(&self.solve_dry(0, rhs, contacts, hold)?);
+        Ok(())
+    }
+
+    /// [`Model::accel_prescribed`] with the dry friction of `contacts`; the torques holding the
+    /// stuck joints into `hold`.
+    pub(super) fn accel_prescribed_dry(
+        &mut self,
+        (q, qd): (&[f64], &[f64]),
+        contacts: &[Contact],
+        (qdd, tau): (&mut [f64], &mut [f64]),
+        hold: &mut [f64],
+    ) -> Result<(), MassMatrixProblem> {
+        self.evaluate(q, qd)?;
+        let (n, m) = (self.n, self.motors);
+        let row = |i: usize| &self.m[i * n..(i + 1) * n];
+        if m < n {
+            self.factor(m..n)?;
+            let rhs = (m..n)
+                .map(|i| {
+                    let coupling: f64 = row(i)[..m].iter().zip(&qdd[..m]).map(|(a, b)| a * b).sum();
+                    self.passive_force(i, q, qd) - coupling
+                })
+                .collect();
+            let passive = self.solve_dry(m, rhs, contacts, hold)?;
+            qdd[m..].copy_from_slice(&passive);
+        }
+        for (i, t) in tau.iter_mut().enumerate().take(m) {
+            let inertial: f64 = row(i).iter().zip(&*qdd).map(|(a, b)| a * b).sum();
+            *t = inertial + self.b[i] + self.g[i];
+        }
+        Ok(())
+    }
+
+    /// The power the dry friction of `contacts` dissipates at the joint velocities `qd`,
+    /// `sum F |qd_j|` over the slipping joints.
+    pub(super) fn friction_power(&self, qd: &[f64], contacts: &[Contact]) -> f64 {
+        self.dry
+            .iter()
+            .zip(contacts)
+            .map(|(d, c)| match c {
+                Contact::Slip(sign) => d.kinetic * sign * qd[d.joint],
+                Contact::Stuck => 0.0,
+            })
+            .sum()
     }
 }
 
@@ -287,16 +428,7 @@ mod tests {
             link(0.4, 0.004, 0.2, 0.07, 0.1, 0.03),
         ];
         let (k, c) = ([3.0, 1.5], [0.02, 0.05]);
-        let springs = [
-            PassiveJoint {
-                stiffness: k[0],
-                damping: c[0],
-            },
-            PassiveJoint {
-                stiffness: k[1],
-                damping: c[1],
-            },
-        ];
+        let springs = [PassiveJoint::new(k[0], c[0]), PassiveJoint::new(k[1], c[1])];
         let (q, qd) = ([0.3, -0.7, 0.4], [1.1, -0.4, 2.0]);
         // p = 0, 1, 2: fully actuated, one and two passive joints.
         for p in 0..=2 {

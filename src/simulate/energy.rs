@@ -22,6 +22,8 @@ pub struct Energy {
     pub damper_dissipation: f64,
     /// `∫ qd . g dt` since the start, J.
     pub gravity_work: f64,
+    /// Dry-friction dissipation since the start, J.
+    pub friction_dissipation: f64,
 }
 
 impl Energy {
@@ -34,12 +36,12 @@ impl Energy {
 /// How well a trajectory satisfies the energy ledger.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EnergyBalance {
-    /// Largest `|(W_motor - D_damper) - Δ(T + V_el + V_g)|` over the samples, J.
+    /// Largest `|(W_motor - D_damper - D_friction) - Δ(T + V_el + V_g)|` over the samples, J.
     pub max_residual: f64,
     /// Largest `|ΔV_g - W_gravity|` over the samples, J.
     pub gravity_mismatch: f64,
-    /// Energy scale: the largest `|T| + |V_el| + |ΔV_g| + |W_motor| + |D_damper|` over the
-    /// samples, J.
+    /// Energy scale: the largest `|T| + |V_el| + |ΔV_g| + |W_motor| + |D_damper| +
+    /// |D_friction|` over the samples, J.
     pub scale: f64,
 }
 
@@ -68,11 +70,12 @@ impl Trajectory {
                 motor_work: s.motor_work,
                 damper_dissipation: s.damper_dissipation,
                 gravity_work: s.gravity_work,
+                friction_dissipation: s.friction_dissipation,
             })
             .collect()
     }
 
-    /// Checks `W_motor - D_damper = Δ(T + V_el + V_g)` over the whole trajectory.
+    /// Checks `W_motor - D_damper - D_friction = Δ(T + V_el + V_g)` over the whole trajectory.
     pub fn energy_balance<R: FlatRobot + ?Sized>(&self, robot: &R) -> EnergyBalance {
         let e = self.energies(robot);
         let mut out = EnergyBalance {
@@ -85,14 +88,16 @@ impl Trajectory {
         };
         for x in &e {
             let dv = x.potential - e0.potential;
-            let r = (x.motor_work - x.damper_dissipation) - (x.mechanical() - e0.mechanical());
+            let r = (x.motor_work - x.damper_dissipation - x.friction_dissipation)
+                - (x.mechanical() - e0.mechanical());
             out.max_residual = out.max_residual.max(r.abs());
             out.gravity_mismatch = out.gravity_mismatch.max((dv - x.gravity_work).abs());
             let s = x.kinetic.abs()
                 + x.elastic.abs()
                 + dv.abs()
                 + x.motor_work.abs()
-                + x.damper_dissipation.abs();
+                + x.damper_dissipation.abs()
+                + x.friction_dissipation.abs();
             out.scale = out.scale.max(s);
         }
         out

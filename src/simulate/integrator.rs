@@ -145,17 +145,81 @@ const FAC_MAX: f64 = 10.0;
 /// integrated as two smooth pieces. Errors from `rhs` are passed through; a step whose error
 /// estimate is not finite is rejected and retried with a smaller step.
 pub fn integrate<F, O>(
-    mut rhs: F,
+    rhs: F,
     t0: f64,
     y0: &[f64],
     outputs: &[f64],
     breakpoints: &[f64],
     options: &IntegratorOptions,
-    mut observer: O,
+    observer: O,
 ) -> Result<Stats, SimError>
 where
     F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
     O: FnMut(f64, &[f64]),
+{
+    integrate_with_events(
+        rhs,
+        (t0, y0),
+        (outputs, breakpoints),
+        options,
+        observer,
+        &mut NoEvents,
+    )
+}
+
+/// State events: discontinuities of the right-hand side that depend on the state (a friction
+/// joint that stops, or breaks away), located by the integrator.
+///
+/// Between events the right-hand side is smooth in the current *mode*, which the implementation
+/// keeps. An event fires where one of the functions [`Events::values`] goes from `>= 0` to
+/// `< 0` within a step: the integrator locates the earliest such time on the step's dense output
+/// (bisection to rounding), takes a step that ends exactly there, and calls [`Events::switch`],
+/// which may change the mode and the state; then it restarts with a fresh derivative, as at a
+/// breakpoint. `switch` is also called (with no event) at the start and at every breakpoint, where
+/// an input that jumps may change the mode (a torque step that breaks a stuck joint away).
+pub(crate) trait Events {
+    /// Number of event functions.
+    fn count(&self) -> usize;
+    /// The event functions of the current mode at `(t, y)` into `g` (length [`Events::count`]).
+    fn values(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SimError>;
+    /// Switches the mode at `t` after event function `fired` crossed zero (`None`: the start or a
+    /// breakpoint), and adjusts the state `y` if the new mode needs it.
+    fn switch(&mut self, t: f64, y: &mut [f64], fired: Option<usize>) -> Result<(), SimError>;
+}
+
+/// No state events.
+pub(crate) struct NoEvents;
+
+impl Events for NoEvents {
+    fn count(&self) -> usize {
+        0
+    }
+    fn values(&mut self, _: f64, _: &[f64], _: &mut [f64]) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn switch(&mut self, _: f64, _: &mut [f64], _: Option<usize>) -> Result<(), SimError> {
+        Ok(())
+    }
+}
+
+/// Most state events one integration handles before it reports [`SimError::MaxSteps`] (a mode
+/// that chatters).
+const MAX_EVENTS: usize = 1_000_000;
+
+/// [`integrate`] with state events ([`Events`]); `start` is `(t0, y0)`, `times` the outputs and
+/// the breakpoints.
+pub(crate) fn integrate_with_events<F, O, E>(
+    mut rhs: F,
+    (t0, y0): (f64, &[f64]),
+    (outputs, breakpoints): (&[f64], &[f64]),
+    options: &IntegratorOptions,
+    mut observer: O,
+    events: &mut E,
+) -> Result<Stats, SimError>
+where
+    F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+    O: FnMut(f64, &[f64]),
+    E: Events + ?Sized,
 {
     options.validate()?;
     check_times(t0, outputs)?;
@@ -167,6 +231,9 @@ where
         times: outputs,
         next: 0,
     };
+    if events.count() > 0 {
+        events.switch(t0, &mut dp.y, None)?;
+    }
     // Outputs at the initial time (the checks above exclude earlier ones).
     while out.next < outputs.len() && outputs[out.next] <= t0 {
         observer(t0, &dp.y);
@@ -174,7 +241,7 @@ where
     }
     if out.next < outputs.len() {
         for tb in hard_stops(t0, t_final, breakpoints) {
-            dp.segment(&mut rhs, tb, &mut out, &mut observer)?;
+            dp.segment(&mut rhs, tb, &mut out, &mut observer, events)?;
         }
     }
     Ok(dp.stats)
@@ -248,6 +315,8 @@ struct Dopri<'o> {
     /// Proposed size of the next step (`None`: not chosen yet).
     h: Option<f64>,
     attempts: usize,
+    /// State events handled.
+    events: usize,
     last_rejected: bool,
     stats: Stats,
 }
@@ -266,22 +335,25 @@ impl<'o> Dopri<'o> {
             dense: std::array::from_fn(|_| vec![0.0; dim]),
             h: options.initial_step,
             attempts: 0,
+            events: 0,
             last_rejected: false,
             stats: Stats::default(),
         }
     }
 
     /// Integrates from the current time to the stop `tb`, delivering the outputs on the way.
-    fn segment<F, O>(
+    fn segment<F, O, E>(
         &mut self,
         rhs: &mut F,
         tb: f64,
         out: &mut Outputs<'_>,
         observer: &mut O,
+        events: &mut E,
     ) -> Result<(), SimError>
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
         O: FnMut(f64, &[f64]),
+        E: Events + ?Sized,
     {
         // Evaluate only inside (ta, tb): nudge by one ulp off each breakpoint.
         let lo = if self.t == self.t0 {
@@ -293,6 +365,15 @@ impl<'o> Dopri<'o> {
             lo,
             hi: tb.next_down().max(lo),
         };
+        let count = events.count();
+        let (mut g_old, mut g_new) = (vec![0.0; count], vec![0.0; count]);
+        if count > 0 {
+            if self.t != self.t0 {
+                // A breakpoint: the input may have jumped.
+                events.switch(win.clamp(self.t), &mut self.y, None)?;
+            }
+            events.values(win.clamp(self.t), &self.y, &mut g_old)?;
+        }
         rhs(win.clamp(self.t), &self.y, &mut self.k[0])?;
         self.stats.evaluations += 1;
         let mut hprop = match self.h {
@@ -326,6 +407,17 @@ impl<'o> Dopri<'o> {
                 // A step shortened to land on a stop says little about the right step size.
                 hprop = if landing { hnext.max(hprop) } else { hnext };
                 let t_new = if landing { tb } else { t + hs };
+                if count > 0 {
+                    events.values(win.clamp(t_new), &self.ynew, &mut g_new)?;
+                    if let Some((theta, fired)) =
+                        self.locate(hs, win, events, &g_old, &mut g_new)?
+                    {
+                        self.event(rhs, (theta, hs, fired), win, (out, observer), events)?;
+                        events.values(win.clamp(self.t), &self.y, &mut g_old)?;
+                        continue;
+                    }
+                    g_old.copy_from_slice(&g_new);
+                }
                 self.accept(t_new, hs, out, observer);
             } else {
                 self.stats.rejected += 1;
@@ -339,6 +431,77 @@ impl<'o> Dopri<'o> {
             }
         }
         self.h = Some(hprop);
+        Ok(())
+    }
+
+    /// The earliest zero crossing (`>= 0` to `< 0`) of an event function within the step of size
+    /// `hs` just attempted (`g_old` at its start, `g_new` at its end): `(theta, function)` with
+    /// `theta` in `(0, 1]` the fraction of the step, by bisection on the dense output.
+    fn locate<E: Events + ?Sized>(
+        &mut self,
+        hs: f64,
+        win: Window,
+        events: &mut E,
+        g_old: &[f64],
+        g_new: &mut [f64],
+    ) -> Result<Option<(f64, usize)>, SimError> {
+        let crossed = |g: &[f64]| g_old.iter().zip(g).position(|(a, b)| *a >= 0.0 && *b < 0.0);
+        if crossed(g_new).is_none() {
+            return Ok(None);
+        }
+        self.prepare_dense(hs);
+        let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+        let mut g = vec![0.0; g_old.len()];
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            self.interpolate(mid);
+            let state = self.ystage.clone();
+            events.values(win.clamp(self.t + mid * hs), &state, &mut g)?;
+            if crossed(&g).is_some() {
+                hi = mid;
+                g_new.copy_from_slice(&g);
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(crossed(g_new).map(|i| (hi, i)))
+    }
+
+    /// Ends the step at the located event `theta` of the step of size `hs` (a new step from the
+    /// same state, of size `theta hs`), delivers the outputs up to it, switches the mode and
+    /// restarts with a fresh derivative.
+    fn event<F, O, E>(
+        &mut self,
+        rhs: &mut F,
+        (theta, hs, fired): (f64, f64, usize),
+        win: Window,
+        (out, observer): (&mut Outputs<'_>, &mut O),
+        events: &mut E,
+    ) -> Result<(), SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+        O: FnMut(f64, &[f64]),
+        E: Events + ?Sized,
+    {
+        self.events += 1;
+        if self.events > MAX_EVENTS {
+            return Err(SimError::MaxSteps {
+                t: self.t,
+                steps: self.attempts,
+            });
+        }
+        let h_event = theta * hs;
+        let t_event = self.t + h_event;
+        if t_event > self.t {
+            self.attempt(rhs, h_event, win)?;
+            self.accept(t_event, h_event, out, observer);
+        }
+        events.switch(win.clamp(self.t), &mut self.y, Some(fired))?;
+        rhs(win.clamp(self.t), &self.y, &mut self.k[0])?;
+        self.stats.evaluations += 1;
         Ok(())
     }
 

@@ -56,6 +56,7 @@
 mod dynamics;
 mod energy;
 mod error;
+mod friction;
 mod input;
 mod integrator;
 mod prescribed;

@@ -1,10 +1,13 @@
 //! [`simulate_prescribed`]: ideal position control. The motor joints follow a given motion
 //! exactly; the passive joints respond through the full nonlinear model.
 
-use super::dynamics::Model;
+use std::cell::RefCell;
+
+use super::dynamics::{Contact, Model};
 use super::error::{SimError, check_len};
+use super::friction::{Contacts, DryEvents};
 use super::input::MotorReference;
-use super::integrator::integrate;
+use super::integrator::integrate_with_events;
 use super::run::{
     Sample, SimOptions, Trajectory, initial_state, ledger_rates, mass_matrix_at, output_times,
 };
@@ -35,8 +38,15 @@ impl<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> Prescribed<'a, R, M>
     }
 
     /// Fills `q`, `qd`, `qdd` and `tau` at time `t` from the motion and the passive state
-    /// `y = [q_p, qd_p, ..]`.
-    fn evaluate(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+    /// `y = [q_p, qd_p, ..]`, with the dry friction of `contacts` (one per [`Model::dry`]
+    /// joint; none without dry friction) and the torques that hold the stuck joints into `hold`.
+    fn evaluate_dry(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        contacts: &[Contact],
+        hold: &mut [f64],
+    ) -> Result<(), SimError> {
         let (n, m) = (self.model.n, self.model.motors);
         let p = n - m;
         self.q[..m].fill(0.0);
@@ -46,9 +56,20 @@ impl<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> Prescribed<'a, R, M>
             .motor_state(t, &mut self.q[..m], &mut self.qd[..m], &mut self.qdd[..m]);
         self.q[m..].copy_from_slice(&y[..p]);
         self.qd[m..].copy_from_slice(&y[p..2 * p]);
-        self.model
-            .accel_prescribed(&self.q, &self.qd, &mut self.qdd, &mut self.tau)
-            .map_err(mass_matrix_at(t))?;
+        if self.model.dry.is_empty() {
+            self.model
+                .accel_prescribed(&self.q, &self.qd, &mut self.qdd, &mut self.tau)
+                .map_err(mass_matrix_at(t))?;
+        } else {
+            self.model
+                .accel_prescribed_dry(
+                    (&self.q, &self.qd),
+                    contacts,
+                    (&mut self.qdd, &mut self.tau),
+                    hold,
+                )
+                .map_err(mass_matrix_at(t))?;
+        }
         let all = [&self.q, &self.qd, &self.qdd, &self.tau];
         if all.iter().all(|v| v.iter().all(|x| x.is_finite())) {
             Ok(())
@@ -89,14 +110,25 @@ pub fn simulate_prescribed<R: FlatRobot + ?Sized, M: MotorReference + ?Sized>(
         check_len("reference motors", m, k)?;
     }
     let times = output_times(t_end, options.output_dt)?;
-    let y0 = initial_state(&[passive_q0, passive_qd0])?;
+    let mut y0 = initial_state(&[passive_q0, passive_qd0])?;
+    let joints = rhs_work.model.dry.clone();
+    let dry = !joints.is_empty();
+    if dry {
+        y0.push(0.0);
+    }
+    let contacts = RefCell::new(Contacts::initial(&joints, |j| passive_qd0[j - m]));
+    let mut hold_all = vec![0.0; joints.len()];
     let rhs = |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), SimError> {
         let w = &mut rhs_work;
-        w.evaluate(t, y)?;
+        let contacts = &contacts.borrow().0;
+        w.evaluate_dry(t, y, contacts, &mut hold_all)?;
         dy[..p].copy_from_slice(&w.qd[m..]);
         dy[p..2 * p].copy_from_slice(&w.qdd[m..]);
         let rates = ledger_rates(&w.tau, &w.qd, &w.model.c, &w.model.g);
-        dy[2 * p..].copy_from_slice(&rates);
+        dy[2 * p..2 * p + 3].copy_from_slice(&rates);
+        if dry {
+            dy[2 * p + 3] = w.model.friction_power(&w.qd, contacts);
+        }
         if dy.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
@@ -111,7 +143,8 @@ pub fn simulate_prescribed<R: FlatRobot + ?Sized, M: MotorReference + ?Sized>(
             return;
         }
         let w = &mut out_work;
-        match w.evaluate(t, y) {
+        let mut hold = vec![0.0; w.model.dry.len()];
+        match w.evaluate_dry(t, y, &contacts.borrow().0, &mut hold) {
             Ok(()) => samples.push(Sample {
                 t,
                 q: w.q.clone(),
@@ -120,18 +153,24 @@ pub fn simulate_prescribed<R: FlatRobot + ?Sized, M: MotorReference + ?Sized>(
                 motor_work: y[2 * p],
                 damper_dissipation: y[2 * p + 1],
                 gravity_work: y[2 * p + 2],
+                friction_dissipation: if dry { y[2 * p + 3] } else { 0.0 },
             }),
             Err(e) => sample_error = Some(e),
         }
     };
-    let stats = integrate(
+    let hold_work = RefCell::new(Prescribed::new(robot, motion)?);
+    let hold = |t: f64, y: &[f64], contacts: &[Contact], out: &mut [f64]| {
+        hold_work.borrow_mut().evaluate_dry(t, y, contacts, out)
+    };
+    let velocity = joints.iter().map(|d| p + d.joint - m).collect();
+    let mut events = DryEvents::new(&contacts, &joints, velocity, hold);
+    let stats = integrate_with_events(
         rhs,
-        0.0,
-        &y0,
-        &times,
-        motion.breakpoints(),
+        (0.0, &y0),
+        (&times, motion.breakpoints()),
         &options.integrator,
         observer,
+        &mut events,
     )?;
     match sample_error {
         Some(e) => Err(e),

@@ -1,10 +1,13 @@
 //! [`simulate`]: the model integrated from an initial state under a [`TorqueInput`]; the options,
 //! output grid and samples it shares with [`simulate_prescribed`](super::simulate_prescribed).
 
-use super::dynamics::Model;
+use std::cell::RefCell;
+
+use super::dynamics::{Contact, Model};
 use super::error::{MassMatrixProblem, SimError, check_len};
+use super::friction::{Contacts, DryEvents};
 use super::input::TorqueInput;
-use super::integrator::{IntegratorOptions, Stats, integrate};
+use super::integrator::{IntegratorOptions, Stats, integrate, integrate_with_events};
 use crate::robot::FlatRobot;
 
 /// Options of [`simulate`] and [`simulate_prescribed`](super::simulate_prescribed).
@@ -48,6 +51,9 @@ pub struct Sample {
     /// `∫ qd . g(q) dt` with the robot's gravity vector, J: the rise of gravitational potential
     /// energy as the robot's `g` implies it.
     pub gravity_work: f64,
+    /// Energy dissipated by the passive joints' dry friction, `∫ sum F_j |qd_j| dt` while they
+    /// slip (0 without dry friction), J.
+    pub friction_dissipation: f64,
 }
 
 /// The result of [`simulate`] or [`simulate_prescribed`](super::simulate_prescribed).
@@ -160,6 +166,9 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     if let Some(m) = input.motors() {
         check_len("input torques", motors, m)?;
     }
+    if !model.dry.is_empty() {
+        return simulate_dry(model, input, (q0, qd0), t_end, options);
+    }
     let times = output_times(t_end, options.output_dt)?;
     let y0 = initial_state(&[q0, qd0])?;
     let mut tau = vec![0.0; motors];
@@ -191,6 +200,7 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
             motor_work: y[2 * n],
             damper_dissipation: y[2 * n + 1],
             gravity_work: y[2 * n + 2],
+            friction_dissipation: 0.0,
         });
     };
     let stats = integrate(
@@ -201,6 +211,90 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
         input.breakpoints(),
         &options.integrator,
         observer,
+    )?;
+    Ok(Trajectory { samples, stats })
+}
+
+/// [`simulate`] of an arm with dry friction at its passive joints: the stick-slip switches
+/// located as state events ([`super::friction`]), the friction's dissipation as a fourth ledger
+/// integral.
+fn simulate_dry<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
+    model: Model<'_, R>,
+    input: &I,
+    (q0, qd0): (&[f64], &[f64]),
+    t_end: f64,
+    options: &SimOptions,
+) -> Result<Trajectory, SimError> {
+    let (n, motors) = (model.n, model.motors);
+    let times = output_times(t_end, options.output_dt)?;
+    let mut y0 = initial_state(&[q0, qd0])?;
+    y0.push(0.0);
+    let joints = model.dry.clone();
+    let contacts = RefCell::new(Contacts::initial(&joints, |j| qd0[j]));
+    let model = RefCell::new(model);
+    let torques = |t: f64, q: &[f64], qd: &[f64]| {
+        let mut tau = vec![0.0; motors];
+        input.torques_with_state(t, q, qd, &mut tau);
+        tau
+    };
+    let mut hold_all = vec![0.0; joints.len()];
+    let rhs = |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), SimError> {
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        let tau = torques(t, q, qd);
+        let contacts = &contacts.borrow().0;
+        let mut model = model.borrow_mut();
+        let (dq, rest) = dy.split_at_mut(n);
+        let (dqd, ledger) = rest.split_at_mut(n);
+        model
+            .accel_dry((q, qd, &tau), contacts, dqd, &mut hold_all)
+            .map_err(mass_matrix_at(t))?;
+        dq.copy_from_slice(qd);
+        for (d, c) in model.dry.iter().zip(contacts) {
+            if *c == Contact::Stuck {
+                dq[d.joint] = 0.0;
+            }
+        }
+        let rates = ledger_rates(&tau, qd, &model.c, &model.g);
+        ledger[..3].copy_from_slice(&rates);
+        ledger[3] = model.friction_power(qd, contacts);
+        if dy.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(SimError::NonFinite { t })
+        }
+    };
+    let hold = |t: f64, y: &[f64], contacts: &[Contact], out: &mut [f64]| {
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        let tau = torques(t, q, qd);
+        let mut qdd = vec![0.0; n];
+        model
+            .borrow_mut()
+            .accel_dry((q, qd, &tau), contacts, &mut qdd, out)
+            .map_err(mass_matrix_at(t))
+    };
+    let velocity = joints.iter().map(|d| n + d.joint).collect();
+    let mut events = DryEvents::new(&contacts, &joints, velocity, hold);
+    let mut samples = Vec::with_capacity(times.len());
+    let observer = |t: f64, y: &[f64]| {
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        samples.push(Sample {
+            t,
+            q: q.to_vec(),
+            qd: qd.to_vec(),
+            tau: torques(t, q, qd),
+            motor_work: y[2 * n],
+            damper_dissipation: y[2 * n + 1],
+            gravity_work: y[2 * n + 2],
+            friction_dissipation: y[2 * n + 3],
+        });
+    };
+    let stats = integrate_with_events(
+        rhs,
+        (0.0, &y0),
+        (&times, input.breakpoints()),
+        &options.integrator,
+        observer,
+        &mut events,
     )?;
     Ok(Trajectory { samples, stats })
 }

@@ -55,15 +55,30 @@ pub(super) fn linear_arm(damping: f64) -> (ReferenceRobot, f64, f64, f64) {
             link(m1, i1, a1, ag1, 0.0, 0.0),
             link(m2, i2, 0.2, 0.0, 0.0, 0.0),
         ],
-        &[PassiveJoint {
-            stiffness: k,
-            damping,
-        }],
+        &[PassiveJoint::new(k, damping)],
         0.0,
     );
     let j1 = i1 + m1 * ag1 * ag1 + m2 * a1 * a1;
     let j2 = i2;
     (r, j1, j2, k)
+}
+
+/// [`linear_arm`] without viscous damping and with dry friction `F` (kinetic) and `F_s` (static)
+/// at its passive joint. Returns the robot, the reduced inertia `mu = J1 J2 / (J1 + J2)` of the
+/// joint's relative motion and `k`.
+pub(super) fn coulomb_arm(kinetic: f64, stiction: f64) -> (ReferenceRobot, f64, f64) {
+    let (_, j1, j2, k) = linear_arm(0.0);
+    let (m1, i1, a1, ag1) = (0.4, 3e-3, 0.3, 0.12);
+    let (m2, i2) = (0.15, 2e-3);
+    let r = robot(
+        &[
+            link(m1, i1, a1, ag1, 0.0, 0.0),
+            link(m2, i2, 0.2, 0.0, 0.0, 0.0),
+        ],
+        &[PassiveJoint::new(k, 0.0).with_friction(kinetic, stiction)],
+        0.0,
+    );
+    (r, j1 * j2 / (j1 + j2), k)
 }
 
 /// Times where `x` crosses zero, from cubic Hermite interpolation between samples.
@@ -101,10 +116,7 @@ pub(super) fn three_link_vertical() -> ReferenceRobot {
             link(0.8, 0.01, 0.3, 0.12, 0.3, 0.05),
             link(0.4, 0.004, 0.2, 0.07, 0.1, 0.03),
         ],
-        &[PassiveJoint {
-            stiffness: 3.0,
-            damping: 0.02,
-        }],
+        &[PassiveJoint::new(3.0, 0.02)],
         9.81,
     )
 }

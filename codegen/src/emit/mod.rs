@@ -83,7 +83,8 @@ fn parts(model: &Model) -> Parts {
         .iter()
         .map(|pj| {
             let (k, c) = (float_lit(pj.stiffness), float_lit(pj.damping));
-            quote!(::flatarm::PassiveJoint { stiffness: #k, damping: #c })
+            let (f, fs) = (float_lit(pj.coulomb), float_lit(pj.stiction));
+            quote!(::flatarm::PassiveJoint { stiffness: #k, damping: #c, coulomb: #f, stiction: #fs })
         })
         .collect();
     let (n_lit, p_lit, motors_lit) = (int(n), int(p), int(motors));

@@ -94,6 +94,12 @@ pub(crate) struct PassiveFile {
     pub(crate) joint: usize,
     pub(crate) stiffness: f64,
     pub(crate) damping: f64,
+    /// Kinetic Coulomb friction `F`, N m.
+    #[serde(default)]
+    pub(crate) coulomb: Option<f64>,
+    /// Static friction `F_s >= F`, N m (`coulomb` when not given).
+    #[serde(default)]
+    pub(crate) stiction: Option<f64>,
     /// The spring's range, deg.
     #[serde(default)]
     pub(crate) max_deflection: Option<f64>,
@@ -154,7 +160,7 @@ pub(crate) fn yaml_error(file: &str, e: &serde_yaml::Error) -> Error {
         .replace("expected struct RobotFile", "expected a robot description: a YAML mapping with `name`, `plane`, `links` and `passive_joints`")
         .replace("expected struct LinkFile", "expected a link: a mapping with `mass`, `inertia`, `length`, `com` and optionally `counterweight`")
         .replace("expected struct CounterweightFile", "expected a counterweight: a mapping with `mass` and `distance`")
-        .replace("expected struct PassiveFile", "expected a passive joint: a mapping with `joint`, `stiffness` and `damping`")
+        .replace("expected struct PassiveFile", "expected a passive joint: a mapping with `joint`, `stiffness`, `damping` and optionally `coulomb`, `stiction`, `max_deflection`, `uncertainty`")
         .replace("expected struct MotorFile", "expected a motor: a mapping with `max_torque` (N m) and/or `max_speed` (rad/s)")
         .replace("expected struct UncertaintyFile", "expected an uncertainty: a mapping with `stiffness` and/or `damping`, relative half-widths (0.1 for +-10 %)")
         .replace("expected struct SettleFile", "expected a settling requirement: a mapping with `residual` (deg) or `tip` (mm)")

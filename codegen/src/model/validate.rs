@@ -143,20 +143,33 @@ fn passive_joints(c: &mut Collector, raw: &[PassiveFile], n: usize) -> Vec<Passi
     let passive: Vec<PassiveJoint> = raw
         .iter()
         .take(MAX_LINKS)
-        .map(|pj| PassiveJoint {
-            stiffness: pj.stiffness,
-            damping: pj.damping,
+        .map(|pj| {
+            let coulomb = pj.coulomb.unwrap_or(0.0);
+            PassiveJoint::new(pj.stiffness, pj.damping)
+                .with_friction(coulomb, pj.stiction.unwrap_or(coulomb))
         })
         .collect();
     for (i, pj) in passive.iter().enumerate() {
         for e in rules::passive_violations(i + 1, pj) {
-            if let ParamError::Invalid { field, .. } = e
-                && let Some(r) = e.requirement()
-            {
-                c.push(
-                    format!("passive_joints[{i}].{}", field.key()),
-                    r.to_string(),
-                );
+            match e {
+                ParamError::Invalid { field, .. } => {
+                    if let Some(r) = e.requirement() {
+                        c.push(
+                            format!("passive_joints[{i}].{}", field.key()),
+                            r.to_string(),
+                        );
+                    }
+                }
+                ParamError::StictionBelowCoulomb {
+                    coulomb, stiction, ..
+                } => c.push(
+                    format!("passive_joints[{i}].stiction"),
+                    format!(
+                        "must be >= coulomb ({coulomb} N m): static friction is at least the \
+                         kinetic level; leave `stiction` out for F_s = F (got {stiction})"
+                    ),
+                ),
+                _ => {}
             }
         }
     }
@@ -443,4 +456,64 @@ pub(crate) fn validate(raw: RobotFile, file: &str) -> Result<Robot, Error> {
             time: m.time,
         }),
     })
+}
+
+#[cfg(test)]
+mod friction_tests {
+    use crate::model::parse;
+
+    fn robot(friction: &str) -> String {
+        format!(
+            "name: arm\nplane: horizontal\nlinks:\n  - {{ mass: 0.03, inertia: 4.0e-5, length: 0.13, com: 0.07 }}\n  - {{ mass: 0.02, inertia: 3.5e-5, length: 0.08, com: 0.0 }}\npassive_joints:\n  - {{ joint: 2, stiffness: 2.6e-3, damping: 1.87e-5{friction} }}\n"
+        )
+    }
+
+    #[test]
+    fn coulomb_and_stiction_are_read_with_their_defaults() {
+        let r = parse(&robot(""), "arm.yaml").unwrap();
+        assert_eq!((r.passive[0].coulomb, r.passive[0].stiction), (0.0, 0.0));
+        let r = parse(&robot(", coulomb: 2.0e-4"), "arm.yaml").unwrap();
+        assert_eq!((r.passive[0].coulomb, r.passive[0].stiction), (2e-4, 2e-4));
+        let r = parse(&robot(", coulomb: 2.0e-4, stiction: 2.6e-4"), "arm.yaml").unwrap();
+        assert_eq!(
+            (r.passive[0].coulomb, r.passive[0].stiction),
+            (2e-4, 2.6e-4)
+        );
+    }
+
+    #[test]
+    fn bad_friction_names_the_field_and_what_is_valid() {
+        let e = parse(&robot(", coulomb: -2.0e-4"), "arm.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("passive_joints[0].coulomb: must be >= 0 N m") && e.contains("-0.0002"),
+            "{e}"
+        );
+        let e = parse(&robot(", coulomb: 2.0e-4, stiction: 1.0e-4"), "arm.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("passive_joints[0].stiction: must be >= coulomb (0.0002 N m)")
+                && e.contains("got 0.0001"),
+            "{e}"
+        );
+        let e = parse(&robot(", stiction: .nan"), "arm.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("passive_joints[0].stiction: must be a finite number"),
+            "{e}"
+        );
+        // The same rule at run time, through flatarm-core.
+        let pj = flatarm_core::PassiveJoint::new(1.0, 0.0).with_friction(2e-4, 1e-4);
+        let e = flatarm_core::rules::passive_violations(2, &pj)
+            .next()
+            .unwrap();
+        assert!(
+            e.to_string()
+                .starts_with("joint 2 stiction: must be >= its coulomb friction"),
+            "{e}"
+        );
+    }
 }
