@@ -43,6 +43,10 @@ pub struct Job {
     pub drive: Drive,
     /// The simulation's integrator tolerances and limits.
     pub integrator: IntegratorOptions,
+    /// The `coulomb` law's stiction margin ([`crate::laws::coulomb::CoulombOptions`]): with
+    /// `F_s > F`, the breakaway and every reversal are planned with at least `(1 + margin) F_s`;
+    /// `None` plans as if `F_s = F`.
+    pub stiction_margin: Option<f64>,
 }
 
 /// How the motors are driven in a job.
@@ -92,6 +96,7 @@ impl Job {
             output_dt: 1e-3,
             drive: Drive::OpenLoop,
             integrator: IntegratorOptions::default(),
+            stiction_margin: Some(crate::laws::coulomb::DEFAULT_STICTION_MARGIN),
         }
     }
 }
@@ -103,7 +108,11 @@ impl Job {
 /// deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of the paper's 2-DOF).
 pub fn default_degree(law: Law, passive: usize) -> usize {
     let min = law.min_degree(passive);
-    if law.plans_y1() { min } else { min + 2 }
+    if law.plans_y1() || law == Law::Coulomb {
+        min
+    } else {
+        min + 2
+    }
 }
 
 /// Why a job could not run.
@@ -248,6 +257,12 @@ impl Job {
             self.time,
             (self.y1_degree(p), self.proximal_degree),
         )?;
+        if self.law.normalized() == Law::Coulomb {
+            let options = crate::laws::coulomb::CoulombOptions {
+                stiction_margin: self.stiction_margin,
+            };
+            return Motion::coulomb(robot, plan, options, true);
+        }
         crate::laws::through_via(robot, plan, self.law)
     }
 

@@ -61,6 +61,14 @@ pub enum Law {
         /// The actuation mode whose modes get the zeros.
         mode: Mode,
     },
+    /// Exact compensation of Coulomb friction at the one passive joint (docs/physics.md,
+    /// "Coulomb friction at the passive joint"): the deflection `q_n` is planned as a polynomial
+    /// of degree `2m + 1 >= 7`, the rest-to-rest conditions solved by Newton's method on its free
+    /// coefficients; the torque steps where `q_n'` reverses.
+    Coulomb,
+    /// The paper's equivalent viscous damper: the exact law with `c_eq = c + 4 F / (pi w A)`, `w`
+    /// the tail's natural frequency (torque mode) and `A` the exact law's planned peak deflection.
+    EquivalentViscous,
 }
 
 /// A law that cannot be planned.
@@ -124,15 +132,21 @@ impl Law {
             Law::Frictionless => Some(0),
             Law::FirstOrder => Some(1),
             Law::Order(m) => Some(m),
-            Law::Exact | Law::Robust { .. } => None,
+            Law::Exact | Law::Robust { .. } | Law::Coulomb | Law::EquivalentViscous => None,
         }
+    }
+
+    /// Whether the law is for a passive joint with Coulomb friction ([`Law::Coulomb`],
+    /// [`Law::EquivalentViscous`]): it reads the joint's `F` and plans differently.
+    pub fn is_friction(self) -> bool {
+        matches!(self, Law::Coulomb | Law::EquivalentViscous)
     }
 
     /// The robustness order `R` of the laws on `W` (1 for [`Law::Exact`]); `None` for the
     /// paper's laws.
     pub fn robustness(self) -> Option<usize> {
         match self.normalized() {
-            Law::Exact => Some(1),
+            Law::Exact | Law::EquivalentViscous => Some(1),
             Law::Robust { order, .. } => Some(order),
             _ => None,
         }
@@ -149,6 +163,10 @@ impl Law {
     /// The highest derivative of the planned flat output that the law's torque uses with `p`
     /// passive joints: `2p + 2 + M` for the paper's laws, `2pR + 2` on `W`.
     pub fn derivatives(self, p: usize) -> usize {
+        if self == Law::Coulomb {
+            // The deflection q_n, its velocity and its acceleration.
+            return 2;
+        }
         let base = p.saturating_mul(2).saturating_add(2);
         match (self.truncation_order(), self.robustness()) {
             (Some(m), _) => base.saturating_add(m),
@@ -164,6 +182,10 @@ impl Law {
     /// starts and ends at zero. `p = 1`: 9 (frictionless), 11 (first order), 9 (exact),
     /// 13 and 17 (R = 2, 3).
     pub fn min_degree(self, p: usize) -> usize {
+        if self == Law::Coulomb {
+            // q_n, q_n' and q_n'' zero at both ends, and two coefficients for rest-to-rest.
+            return 7;
+        }
         self.derivatives(p).saturating_mul(2).saturating_add(1)
     }
 
@@ -192,6 +214,8 @@ impl fmt::Display for Suffix {
             Law::Order(m) => write!(f, "order{m}"),
             Law::Exact => f.write_str("exact"),
             Law::Robust { order, mode } => write!(f, "robust{order}_{mode}"),
+            Law::Coulomb => f.write_str("coulomb"),
+            Law::EquivalentViscous => f.write_str("equivalent_viscous"),
         }
     }
 }
@@ -204,6 +228,8 @@ impl fmt::Display for Law {
             Law::Order(m) => write!(f, "order-{m} friction compensation"),
             Law::Exact => f.write_str("exact (damped flat output)"),
             Law::Robust { order, mode } => write!(f, "robust R = {order} ({mode} mode)"),
+            Law::Coulomb => f.write_str("coulomb (exact Coulomb compensation)"),
+            Law::EquivalentViscous => f.write_str("equivalent viscous damper"),
         }
     }
 }

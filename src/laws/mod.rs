@@ -11,6 +11,7 @@
 //! orders"). Each plans one signal `z` with a rest-to-rest
 //! polynomial of degree at least [`Law::min_degree`], which starts and ends where `y1` does.
 
+pub mod coulomb;
 mod modes;
 mod motion;
 mod replay;
@@ -104,6 +105,9 @@ pub enum LawError {
     /// The linear model of the tail (for a replay estimate) could not be integrated.
     #[error("the linear model of the tail could not be integrated: {0}")]
     Tail(SimError),
+    /// The `coulomb` law cannot be planned.
+    #[error(transparent)]
+    Coulomb(#[from] coulomb::CoulombError),
     /// An output slice has the wrong length.
     #[error("{what} has length {found}, but {expected} is needed")]
     WrongLength {

@@ -7,9 +7,10 @@ use flatarm_core::Law;
 use flatarm_core::tail::TailLaw;
 
 use super::LawError;
+use super::coulomb::{CoulombOptions, CoulombState, CoulombTail};
 use super::tail::{TailState, tail_law};
-use crate::FlatRobot;
 use crate::plan::Plan;
+use crate::{FlatRobot, PassiveJoint, Spec};
 
 /// Most samples [`Motion::sample`] produces.
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -45,9 +46,27 @@ pub struct Profile {
 pub struct Motion<'r, R: FlatRobot + ?Sized> {
     robot: &'r R,
     plan: Plan,
+    law: Law,
     tail: TailLaw<f64>,
+    coulomb: Option<CoulombTail>,
+    equivalent_damping: Option<EquivalentDamping>,
     generated: bool,
     breakpoints: Vec<f64>,
+}
+
+/// The equivalent viscous damper of [`Law::EquivalentViscous`]: `c_eq = c + 4 F / (pi w A)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EquivalentDamping {
+    /// The joint's own viscous damping `c`, N m s/rad.
+    pub damping: f64,
+    /// The Coulomb friction `F`, N m.
+    pub coulomb: f64,
+    /// `w`, the tail's natural frequency in torque mode (paper eq. 19), rad/s.
+    pub frequency: f64,
+    /// `A`, the exact law's planned peak deflection for this motion, rad.
+    pub amplitude: f64,
+    /// `c_eq`, N m s/rad.
+    pub equivalent: f64,
 }
 
 impl<R: FlatRobot + ?Sized> Clone for Motion<'_, R> {
@@ -55,7 +74,10 @@ impl<R: FlatRobot + ?Sized> Clone for Motion<'_, R> {
         Motion {
             robot: self.robot,
             plan: self.plan.clone(),
+            law: self.law,
             tail: self.tail.clone(),
+            coulomb: self.coulomb.clone(),
+            equivalent_damping: self.equivalent_damping,
             generated: self.generated,
             breakpoints: self.breakpoints.clone(),
         }
@@ -67,7 +89,7 @@ impl<R: FlatRobot + ?Sized> fmt::Debug for Motion<'_, R> {
         f.debug_struct("Motion")
             .field("robot", &self.robot.spec().name)
             .field("plan", &self.plan)
-            .field("law", &self.tail.law)
+            .field("law", &self.law)
             .field("generated", &self.generated)
             .finish_non_exhaustive()
     }
@@ -84,7 +106,103 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
     pub fn new(robot: &'r R, plan: Plan, law: Law) -> Result<Self, LawError> {
         let law = law.normalized();
         let generated = robot.emitted_laws().contains(&law);
-        Self::build(robot, plan, law, generated)
+        match law {
+            Law::Coulomb => Self::coulomb(robot, plan, CoulombOptions::default(), generated),
+            Law::EquivalentViscous => Self::equivalent_viscous(robot, plan),
+            _ => Self::build(robot, plan, law, generated),
+        }
+    }
+
+    /// The `coulomb` law along `plan` (a single rest-to-rest motion; its `y1` degree is the
+    /// deflection's), planned with `options`, through the robot's generated
+    /// `motor_torques_coulomb` when `generated` and the robot emits it.
+    ///
+    /// # Errors
+    /// [`LawError::PlanMismatch`], the errors of [`CoulombTail::plan`], and
+    /// [`super::coulomb::CoulombError::ViaPoints`] for a plan with via points.
+    pub fn coulomb(
+        robot: &'r R,
+        plan: Plan,
+        options: CoulombOptions,
+        generated: bool,
+    ) -> Result<Self, LawError> {
+        let spec = robot.spec();
+        check_plan(&spec, &plan)?;
+        if !plan.waypoints().is_empty() {
+            return Err(super::coulomb::CoulombError::ViaPoints.into());
+        }
+        let tf = plan.duration();
+        let (th0, th1) = (plan.y1_at(0.0, 0)[0], plan.y1_at(tf, 0)[0]);
+        let tail = CoulombTail::plan(&spec, (th0, th1 - th0, tf), plan.y1().degree(), options)?;
+        let mut breakpoints = tail.steps();
+        breakpoints.retain(|&t| t > 0.0);
+        Ok(Motion {
+            robot,
+            plan,
+            law: Law::Coulomb,
+            tail: tail_law(&spec, Law::Exact)?,
+            coulomb: Some(tail),
+            equivalent_damping: None,
+            generated: generated && robot.emitted_laws().contains(&Law::Coulomb),
+            breakpoints,
+        })
+    }
+
+    /// The paper's equivalent viscous damper along `plan`: the exact law for
+    /// `c_eq = c + 4 F / (pi w A)`, with `w` the tail's natural frequency in torque mode and `A`
+    /// the peak deflection the exact law plans for this motion (one passive joint with friction;
+    /// other joints keep their `c`). Evaluated by the run-time derivation.
+    ///
+    /// # Errors
+    /// As [`Motion::new`] for the exact law.
+    pub fn equivalent_viscous(robot: &'r R, plan: Plan) -> Result<Self, LawError> {
+        let spec = robot.spec();
+        let exact = Self::build(robot, plan.clone(), Law::Exact, false)?;
+        let p = spec.passive_count();
+        let m0 = spec.motors() - 1;
+        let tf = plan.duration();
+        let amplitude = (0..=2000)
+            .map(|i| {
+                let js = exact.joint_state(tf * i as f64 / 2000.0);
+                js.q[m0 + p].abs()
+            })
+            .fold(0.0, f64::max);
+        let frequency = super::modes(&spec, flatarm_core::Mode::Torque)?
+            .first()
+            .map_or(0.0, |m| m.natural);
+        let last = spec.passive[p - 1];
+        let equivalent = if last.coulomb > 0.0 && amplitude > 0.0 && frequency > 0.0 {
+            last.damping + 4.0 * last.coulomb / (std::f64::consts::PI * frequency * amplitude)
+        } else {
+            last.damping
+        };
+        let mut passive: Vec<PassiveJoint> = spec.passive.to_vec();
+        passive[p - 1].damping = equivalent;
+        let eq_spec = Spec {
+            passive: &passive,
+            ..spec
+        };
+        let mut motion = Self::build(robot, plan, Law::Exact, false)?;
+        motion.tail = tail_law(&eq_spec, Law::Exact)?;
+        motion.law = Law::EquivalentViscous;
+        motion.equivalent_damping = Some(EquivalentDamping {
+            damping: last.damping,
+            coulomb: last.coulomb,
+            frequency,
+            amplitude,
+            equivalent,
+        });
+        Ok(motion)
+    }
+
+    /// The `coulomb` law's planned tail (`None` for the other laws).
+    pub fn coulomb_tail(&self) -> Option<&CoulombTail> {
+        self.coulomb.as_ref()
+    }
+
+    /// The equivalent damper of [`Law::EquivalentViscous`] (`None` for the other laws).
+    pub fn equivalent_damping(&self) -> Option<EquivalentDamping> {
+        self.equivalent_damping
     }
 
     /// As [`Motion::new`], but always through the numeric derivation, even for a law the robot
@@ -98,14 +216,7 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
 
     fn build(robot: &'r R, plan: Plan, law: Law, generated: bool) -> Result<Self, LawError> {
         let spec = robot.spec();
-        if plan.dof() != spec.dof() || plan.passive_count() != spec.passive_count() {
-            return Err(LawError::PlanMismatch {
-                plan_joints: plan.dof(),
-                plan_passive: plan.passive_count(),
-                robot_joints: spec.dof(),
-                robot_passive: spec.passive_count(),
-            });
-        }
+        check_plan(&spec, &plan)?;
         let tail = tail_law(&spec, law)?;
         let minimum = law.min_degree(spec.passive_count());
         let degree = plan.y1().degree();
@@ -122,7 +233,10 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         Ok(Motion {
             robot,
             plan,
+            law,
             tail,
+            coulomb: None,
+            equivalent_damping: None,
             generated,
             breakpoints,
         })
@@ -140,10 +254,12 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
 
     /// The torque law.
     pub fn law(&self) -> Law {
-        self.tail.law
+        self.law
     }
 
-    /// The law's tail polynomials (numeric).
+    /// The law's tail polynomials (numeric): for [`Law::EquivalentViscous`] the exact law's with
+    /// `c_eq`, for [`Law::Coulomb`] the exact law's (its viscous part; the law itself is
+    /// [`Motion::coulomb_tail`]).
     pub fn tail_law(&self) -> &TailLaw<f64> {
         &self.tail
     }
@@ -187,6 +303,24 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         if !t.is_finite() {
             return Err(LawError::BadTime { t });
         }
+        if let Some(c) = &self.coulomb {
+            let proximal = self.plan.proximal_at(t);
+            let st = c.state(t);
+            tau.fill(0.0);
+            if !(self.generated
+                && self
+                    .robot
+                    .law_motor_torques(Law::Coulomb, &coulomb_inputs(&st), &proximal, tau))
+            {
+                self.robot
+                    .motor_torques(&proximal, st.torque, st.th_prev[0], tau);
+            }
+            return if tau.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(LawError::NonFinite { t })
+            };
+        }
         let z = self.z(t);
         let proximal = self.plan.proximal_at(t);
         tau.fill(0.0);
@@ -220,9 +354,27 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
     /// truncated ones, which the passive joints follow only approximately when damped).
     pub fn joint_state(&self, t: f64) -> JointState {
         let n = self.plan.dof();
-        let z = self.z(t);
         let proximal = self.plan.proximal_at(t);
         let mut rows = vec![[0.0; 3]; n];
+        if let Some(c) = &self.coulomb {
+            let st = c.state(t);
+            let m0 = proximal.len();
+            let mut before = [0.0; 3];
+            for (row, pr) in rows.iter_mut().zip(&proximal) {
+                *row = *pr;
+                for (b, v) in before.iter_mut().zip(pr) {
+                    *b += v;
+                }
+            }
+            rows[m0] = std::array::from_fn(|d| st.th_prev[d] - before[d]);
+            rows[m0 + 1] = st.q;
+            return JointState {
+                q: rows.iter().map(|r| r[0]).collect(),
+                qd: rows.iter().map(|r| r[1]).collect(),
+                qdd: rows.iter().map(|r| r[2]).collect(),
+            };
+        }
+        let z = self.z(t);
         if !(self.generated
             && self
                 .robot
@@ -279,6 +431,27 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         }
         Ok(Profile { dt, t, tau })
     }
+}
+
+/// The inputs of a generated `motor_torques_coulomb` (through
+/// [`FlatRobot::law_motor_torques`] with [`Law::Coulomb`]): `[q_n, qd_n, qdd_n, slip, th_(n-1)]`,
+/// the planned deflection, the direction the joint slips in (`+1`, `-1`, 0 at rest) and the last
+/// motor link's absolute angle.
+pub fn coulomb_inputs(st: &CoulombState) -> [f64; 5] {
+    [st.q[0], st.q[1], st.q[2], st.slip, st.th_prev[0]]
+}
+
+/// The plan must be for the robot's numbers of joints and passive joints.
+fn check_plan(spec: &Spec, plan: &Plan) -> Result<(), LawError> {
+    if plan.dof() != spec.dof() || plan.passive_count() != spec.passive_count() {
+        return Err(LawError::PlanMismatch {
+            plan_joints: plan.dof(),
+            plan_passive: plan.passive_count(),
+            robot_joints: spec.dof(),
+            robot_passive: spec.passive_count(),
+        });
+    }
+    Ok(())
 }
 
 /// A motion drives the simulator directly; the via points and `t_f` are breakpoints (the

@@ -105,6 +105,15 @@ fn law_text(law: Law, robot: &Robot) -> LawText {
                 }
             ),
         },
+        // Not derived through the tail polynomials (`motor_torques_coulomb` is emitted on its
+        // own); the text is for completeness.
+        Law::Coulomb | Law::EquivalentViscous => LawText {
+            arg: "z",
+            arg_doc: damped,
+            source:
+                "the friction laws (docs/physics.md, \"Coulomb friction at the passive joint\")"
+                    .into(),
+        },
     }
 }
 

@@ -57,6 +57,8 @@ fn law_path(law: Law) -> TokenStream {
             };
             quote!(::flatarm::Law::Robust { order: #order, mode: #mode })
         }
+        Law::Coulomb => quote!(::flatarm::Law::Coulomb),
+        Law::EquivalentViscous => quote!(::flatarm::Law::EquivalentViscous),
     }
 }
 
