@@ -32,10 +32,11 @@ impl Paper2dofCoulomb {
     ];
     /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
     /// `joints_from_flat_<law>`); others are evaluated by the runtime.
-    pub const LAWS: [::flatarm::Law; 3] = [
+    pub const LAWS: [::flatarm::Law; 4] = [
         ::flatarm::Law::Frictionless,
         ::flatarm::Law::FirstOrder,
         ::flatarm::Law::Exact,
+        ::flatarm::Law::Coulomb,
     ];
     /// Highest derivative of the planned flat output that the law `frictionless` needs.
     pub const FRICTIONLESS_DERIVATIVES: usize = 4;
@@ -97,6 +98,8 @@ impl Paper2dofCoulomb {
     pub const K_2: f64 = 0.0026;
     /// `c_2`: viscous damping of passive joint 2, N m s/rad.
     pub const C_2: f64 = 1.87e-5;
+    /// `F_2`: kinetic Coulomb friction of passive joint 2, N m.
+    pub const F_2: f64 = 0.0002;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and
     /// columns are constant (paper eq. 2).
@@ -353,6 +356,40 @@ impl Paper2dofCoulomb {
             ],
         ]
     }
+    /// Torque motor 1 passes to the balanced tail under the coulomb law (exact Coulomb
+    /// compensation, docs/physics.md, "Coulomb friction at the passive joint"): `(I*_1 / J_2) T_2 -
+    /// J_1 qdd_2` with `T_2 = -(K_2 q + C_2 qd + F_2 slip)`; it steps where `slip` changes.
+    ///
+    /// `deflection`: `[q_2, qd_2, qdd_2, slip, th_1]`: the planned deflection of passive joint 2
+    /// and its derivatives, the direction it slips in (`+1.0`, `-1.0`, `0.0` at rest: the sign of
+    /// `qd_2` while it moves, and at a reversal the direction it moves next) and the last motor
+    /// link's absolute angle `th_1 = q_1`.
+    #[inline]
+    #[must_use]
+    pub fn tail_torque_coulomb(deflection: &[f64; 5]) -> f64 {
+        let [deflection_0, deflection_1, deflection_2, deflection_3, _] = *deflection;
+        -(Self::J_1 + Self::J_2) / Self::J_2
+            * (Self::K_2 * deflection_0 + Self::F_2 * deflection_3
+                + Self::C_2 * deflection_1) - Self::J_1 * deflection_2
+    }
+    /// Open-loop motor torque `tau_1` under the coulomb law from the planned deflection
+    /// (`flatarm::laws::coulomb::CoulombTail`): the tail torque, then the recursion from the tip.
+    ///
+    /// `deflection`: `[q_2, qd_2, qdd_2, slip, th_1]`: the planned deflection of passive joint 2
+    /// and its derivatives, the direction it slips in (`+1.0`, `-1.0`, `0.0` at rest: the sign of
+    /// `qd_2` while it moves, and at a reversal the direction it moves next) and the last motor
+    /// link's absolute angle `th_1 = q_1`.
+    ///
+    /// `proximal`: none: every motor but the last drives a proximal joint, and this arm has one
+    /// motor.
+    #[inline]
+    #[must_use]
+    pub fn motor_torques_coulomb(
+        deflection: &[f64; 5],
+        proximal: &[[f64; 3]; 0],
+    ) -> [f64; 1] {
+        Self::proximal_torques(proximal, Self::tail_torque_coulomb(deflection), 0.0)
+    }
 }
 impl ::flatarm::FlatRobot for Paper2dofCoulomb {
     fn spec(&self) -> ::flatarm::Spec<'_> {
@@ -426,6 +463,12 @@ impl ::flatarm::FlatRobot for Paper2dofCoulomb {
                 ::flatarm::math::copy_into(
                     tau,
                     &Self::motor_torques_exact(&::flatarm::math::array(z), &prox),
+                )
+            }
+            ::flatarm::Law::Coulomb => {
+                ::flatarm::math::copy_into(
+                    tau,
+                    &Self::motor_torques_coulomb(&::flatarm::math::array(z), &prox),
                 )
             }
             _ => return false,

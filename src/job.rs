@@ -43,10 +43,9 @@ pub struct Job {
     pub drive: Drive,
     /// The simulation's integrator tolerances and limits.
     pub integrator: IntegratorOptions,
-    /// The `coulomb` law's stiction margin ([`crate::laws::coulomb::CoulombOptions`]): with
-    /// `F_s > F`, the breakaway and every reversal are planned with at least `(1 + margin) F_s`;
-    /// `None` plans as if `F_s = F`.
-    pub stiction_margin: Option<f64>,
+    /// How the `coulomb` law plans: its stiction margin and whether its reversals fall between
+    /// the samples of a profile ([`crate::laws::coulomb::CoulombOptions`]).
+    pub coulomb: crate::laws::coulomb::CoulombOptions,
 }
 
 /// How the motors are driven in a job.
@@ -96,7 +95,7 @@ impl Job {
             output_dt: 1e-3,
             drive: Drive::OpenLoop,
             integrator: IntegratorOptions::default(),
-            stiction_margin: Some(crate::laws::coulomb::DEFAULT_STICTION_MARGIN),
+            coulomb: crate::laws::coulomb::CoulombOptions::default(),
         }
     }
 }
@@ -258,10 +257,7 @@ impl Job {
             (self.y1_degree(p), self.proximal_degree),
         )?;
         if self.law.normalized() == Law::Coulomb {
-            let options = crate::laws::coulomb::CoulombOptions {
-                stiction_margin: self.stiction_margin,
-            };
-            return Motion::coulomb(robot, plan, options, true);
+            return Motion::coulomb(robot, plan, self.coulomb, true);
         }
         crate::laws::through_via(robot, plan, self.law)
     }

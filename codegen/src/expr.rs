@@ -69,6 +69,8 @@ pub enum Role {
     Stiffness(usize),
     /// `c_j` of passive joint j.
     Damping(usize),
+    /// `F_j`, the kinetic Coulomb friction of passive joint j.
+    Coulomb(usize),
     /// Anything else (tests).
     Other,
 }

@@ -157,15 +157,37 @@ impl Signs {
         }
     }
 
-    /// The interval holding `x` (right-continuous: a break starts the interval after it).
-    fn interval(&self, x: f64) -> usize {
-        let i = self.breaks.partition_point(|&b| b <= x);
+    /// From given breaks (`0`, the reversals, `1`) and the sign on each interval.
+    fn fixed(breaks: Vec<f64>, signs: Vec<f64>) -> Signs {
+        let mut s1 = vec![0.0];
+        let mut s2 = vec![0.0];
+        for (i, w) in breaks.windows(2).enumerate() {
+            let h = w[1] - w[0];
+            s2.push(s2[i] + s1[i] * h + 0.5 * signs[i] * h * h);
+            s1.push(s1[i] + signs[i] * h);
+        }
+        Signs {
+            breaks,
+            signs,
+            s1,
+            s2,
+        }
+    }
+
+    /// The interval holding `x`: right-continuous (a break starts the interval after it), or
+    /// left-continuous (a break ends the interval before it).
+    fn interval(&self, x: f64, left: bool) -> usize {
+        let i = if left {
+            self.breaks.partition_point(|&b| b < x)
+        } else {
+            self.breaks.partition_point(|&b| b <= x)
+        };
         i.saturating_sub(1).min(self.signs.len() - 1)
     }
 
-    /// `[s, ∫ s, ∫∫ s]` at `x`.
-    fn at(&self, x: f64) -> [f64; 3] {
-        let i = self.interval(x);
+    /// `[s, ∫ s, ∫∫ s]` at `x` (the sign's left limit with `left`).
+    fn at(&self, x: f64, left: bool) -> [f64; 3] {
+        let i = self.interval(x, left);
         let (b, s) = (self.breaks[i], self.signs[i]);
         let h = x - b;
         [
@@ -179,6 +201,94 @@ impl Signs {
     fn integrals(&self) -> [f64; 2] {
         let last = self.breaks.len() - 1;
         [self.s1[last], self.s2[last]]
+    }
+}
+
+/// What snapping the reversals to half-sample times needs of the plan.
+struct Snap<'a> {
+    k: f64,
+    c: f64,
+    f: f64,
+    t_f: f64,
+    rhs2: f64,
+    beta: f64,
+    phi: &'a Poly,
+    psi0: &'a Poly,
+}
+
+impl Snap<'_> {
+    /// The deflection whose reversals are those of `free` moved to the nearest midpoints between
+    /// samples of step `h` (in `tau`: `(i + 1/2) h / t_f`), with one more coefficient per
+    /// reversal: `q = beta phi + psi0 (a_0 + a_1 tau + ... + a_(K+1) tau^(K+1))` with
+    /// `q'(r_i) = 0` at the moved reversals and the two rest-to-rest conditions, linear once the
+    /// sign's breaks are fixed. The new deflection must have no other reversal.
+    fn snapped(&self, free: &Signs, h: f64) -> Result<Poly, CoulombError> {
+        let inner = &free.breaks[1..free.breaks.len() - 1];
+        let cell = h / self.t_f;
+        let moved: Vec<f64> = inner
+            .iter()
+            .map(|&r| ((r / cell - 0.5).round() + 0.5) * cell)
+            .collect();
+        if !(cell > 0.0 && cell < 1.0)
+            || moved.windows(2).any(|w| w[1] <= w[0])
+            || moved.iter().any(|&r| r <= 0.0 || r >= 1.0)
+        {
+            return Err(CoulombError::Snap { step: h });
+        }
+        let mut breaks = vec![0.0];
+        breaks.extend(&moved);
+        breaks.push(1.0);
+        let signs = Signs::fixed(breaks.clone(), free.signs.clone());
+        let [s0, s1] = signs.integrals();
+        let unknowns = moved.len() + 2;
+        let basis: Vec<Poly> = (0..unknowns)
+            .map(|j| {
+                let mut mono = vec![0.0; j + 1];
+                mono[j] = 1.0;
+                mul(self.psi0, &mono)
+            })
+            .collect();
+        let weighted = |p: &Poly| -> [f64; 2] {
+            let i1 = integ(p);
+            [eval(&i1, 1.0), eval(&integ(&i1), 1.0)]
+        };
+        let wphi = weighted(self.phi);
+        let (k, c, tf) = (self.k, self.c, self.t_f);
+        let mut a = nalgebra::DMatrix::<f64>::zeros(unknowns, unknowns);
+        let mut r = nalgebra::DVector::<f64>::zeros(unknowns);
+        for (j, b) in basis.iter().enumerate() {
+            let w = weighted(b);
+            a[(0, j)] = k * w[0];
+            a[(1, j)] = k * w[1] + c / tf * w[0];
+            let bt = deriv(b);
+            for (i, &x) in moved.iter().enumerate() {
+                a[(2 + i, j)] = eval(&bt, x);
+            }
+        }
+        r[0] = -(k * self.beta * wphi[0] + self.f * s0);
+        r[1] = self.rhs2 - (k * self.beta * wphi[1] + c / tf * self.beta * wphi[0] + self.f * s1);
+        let phit = deriv(self.phi);
+        for (i, &x) in moved.iter().enumerate() {
+            r[2 + i] = -self.beta * eval(&phit, x);
+        }
+        let sol = a.lu().solve(&r).ok_or(CoulombError::Snap { step: h })?;
+        let mut q = combine(&[(self.beta, self.phi)]);
+        for (j, b) in basis.iter().enumerate() {
+            q = combine(&[(1.0, &q), (sol[j], b)]);
+        }
+        let check = Signs::of(&deriv(&q));
+        let same = check.breaks.len() == breaks.len()
+            && check.signs == signs.signs
+            && check
+                .breaks
+                .iter()
+                .zip(&breaks)
+                .all(|(x, y)| (x - y).abs() < 1e-9);
+        if same {
+            Ok(q)
+        } else {
+            Err(CoulombError::Snap { step: h })
+        }
     }
 }
 
@@ -258,6 +368,15 @@ pub enum CoulombError {
         /// The friction, N m.
         f: f64,
     },
+    /// The reversals cannot be moved to half-sample times.
+    #[error(
+        "the coulomb law cannot put its reversals half-way between samples {step} s apart (the \
+         moved deflection reverses elsewhere too): sample faster, or plan without --rate"
+    )]
+    Snap {
+        /// The sample step, s.
+        step: f64,
+    },
     /// The plan has via points.
     #[error("the coulomb law plans a single rest-to-rest motion: it takes no via points")]
     ViaPoints,
@@ -276,12 +395,19 @@ pub struct CoulombOptions {
     /// `None` plans as if `F_s = F` (the joint then sticks at the start until the torque builds
     /// up to `F_s`).
     pub stiction_margin: Option<f64>,
+    /// Plan the reversals half-way between the samples of a profile of this step, s (`None`: where
+    /// they fall). A profile replayed with linear interpolation then ramps each torque step over
+    /// the one sample interval centred on it, which keeps its impulse and its moment; with `t_f`
+    /// a multiple of the step, the breakaway at 0 and the stop at `t_f` are on samples. The
+    /// deflection gains one coefficient per reversal (its degree `2m + 1 + K`).
+    pub sample_step: Option<f64>,
 }
 
 impl Default for CoulombOptions {
     fn default() -> Self {
         CoulombOptions {
             stiction_margin: Some(DEFAULT_STICTION_MARGIN),
+            sample_step: None,
         }
     }
 }
@@ -418,7 +544,20 @@ impl CoulombTail {
                 lambda *= 0.5;
             }
         }
-        let q = combine(&[(beta, &phi), (x[0], &psi0), (x[1], &psi1)]);
+        let mut q = combine(&[(beta, &phi), (x[0], &psi0), (x[1], &psi1)]);
+        if let Some(h) = options.sample_step {
+            let ctx = Snap {
+                k,
+                c,
+                f,
+                t_f,
+                rhs2,
+                beta,
+                phi: &phi,
+                psi0: &psi0,
+            };
+            q = ctx.snapped(&Signs::of(&deriv(&q)), h)?;
+        }
         let qt = deriv(&q);
         let qtt = deriv(&qt);
         let qi1 = integ(&q);
@@ -451,9 +590,10 @@ impl CoulombTail {
         self.t_f
     }
 
-    /// The planned deflection's degree, `2m + 1`.
+    /// The planned deflection's degree (`2m + 1`, plus one per reversal moved to half-sample
+    /// times).
     pub fn degree(&self) -> usize {
-        2 * self.m + 1
+        self.q.len() - 1
     }
 
     /// Newton steps the rest-to-rest conditions took.
@@ -496,10 +636,25 @@ impl CoulombTail {
         self.signs.breaks.iter().map(|x| x * self.t_f).collect()
     }
 
-    /// The tail at time `t` (right-continuous at the steps; at rest before 0 and after `t_f`).
+    /// The tail at time `t` (right-continuous at the steps; at rest before 0 and from `t_f` on).
     pub fn state(&self, t: f64) -> CoulombState {
+        self.state_at(t, false)
+    }
+
+    /// The tail just before time `t` (left-continuous at the steps: at `t_f`, the motion's last
+    /// instant, not the rest after it; at rest up to 0).
+    pub fn state_before(&self, t: f64) -> CoulombState {
+        self.state_at(t, true)
+    }
+
+    fn state_at(&self, t: f64, left: bool) -> CoulombState {
         let tf = self.t_f;
-        if t >= tf || t < 0.0 {
+        let outside = if left {
+            t > tf || t <= 0.0
+        } else {
+            t >= tf || t < 0.0
+        };
+        if outside {
             let th = if t >= tf {
                 self.th0 + self.delta
             } else {
@@ -519,7 +674,7 @@ impl CoulombTail {
             eval(&self.qt, x) / tf,
             eval(&self.qtt, x) / (tf * tf),
         ];
-        let [s, s1, s2] = self.signs.at(x);
+        let [s, s1, s2] = self.signs.at(x, left);
         let (k, c, f) = (self.k, self.c, self.f);
         let (qi1, qi2) = (eval(&self.qi1, x), eval(&self.qi2, x));
         let th_n = [
@@ -645,6 +800,7 @@ mod tests {
         );
         let ignore = CoulombOptions {
             stiction_margin: None,
+            sample_step: None,
         };
         let plain = CoulombTail::plan(&s, (0.0, pi, 1.0), 7, ignore).unwrap();
         assert_eq!(plain.state(0.0).q[2], 0.0);

@@ -424,9 +424,20 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         let count = steps as usize + 1;
         let t: Vec<f64> = (0..count).map(|i| i as f64 * dt).collect();
         let mut tau = Vec::with_capacity(count);
+        let end = self.end_time();
         for &ti in &t {
             let mut row = vec![0.0; self.plan.motors()];
-            self.motor_torques(ti, &mut row)?;
+            match &self.coulomb {
+                // The sample at t_f holds the motion's last torque: a replay that switches off
+                // after its last sample then steps down exactly at t_f.
+                Some(c) if (ti - end).abs() <= 1e-9 * end => {
+                    let st = c.state_before(end);
+                    let proximal = self.plan.proximal_at(end);
+                    self.robot
+                        .motor_torques(&proximal, st.torque, st.th_prev[0], &mut row);
+                }
+                _ => self.motor_torques(ti, &mut row)?,
+            }
             tau.push(row);
         }
         Ok(Profile { dt, t, tau })

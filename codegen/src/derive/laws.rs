@@ -261,3 +261,99 @@ fn joint_states(
     }
     states
 }
+
+/// Whether `robot` gets the `coulomb` law as straight-line code: one passive joint, with Coulomb
+/// friction, in a robot with fixed parameters.
+pub(crate) fn emits_coulomb(robot: &Robot) -> bool {
+    robot.passive_count() == 1 && robot.passive[0].coulomb > 0.0 && !robot.parametric
+}
+
+/// `tail_torque_coulomb` and `motor_torques_coulomb`: the torque the last motor passes to the tail
+/// under the `coulomb` law, `T_m0 = (I*_m0 / J_n) T_n - J_m0 qdd_n` with the passive joint's torque
+/// `T_n = -(K_n q_n + C_n qd_n + F_n slip)`, from the planned deflection and the direction it
+/// slips in (docs/physics.md, "Coulomb friction at the passive joint"); then the recursion. The
+/// sign is an input, a factor of `F_n`: no branch.
+pub(crate) fn coulomb_functions(
+    g: &mut Graph,
+    robot: &Robot,
+    syms: &Symbols,
+    rec: &Recursion,
+) -> Vec<Function> {
+    let m0 = rec.m0();
+    let n = robot.dof();
+    let joint = robot.passive_joint(0);
+    let friction = g.symbol(
+        &format!("F_{joint}"),
+        robot.passive[0].coulomb,
+        &format!("`F_{joint}`: kinetic Coulomb friction of passive joint {joint}, N m."),
+        crate::expr::Role::Coulomb(0),
+    );
+    let d: Vec<Id> = (0..5).map(|i| g.var(&format!("deflection_{i}"))).collect();
+    let arg = Arg {
+        name: "deflection".into(),
+        shape: Shape::Vector(5),
+        vars: d.clone(),
+        doc: format!(
+            "`[q_{n}, qd_{n}, qdd_{n}, slip, th_{m}]`: the planned deflection of passive joint {n} \
+             and its derivatives, the direction it slips in (`+1.0`, `-1.0`, `0.0` at rest: the \
+             sign of `qd_{n}` while it moves, and at a reversal the direction it moves next) and the \
+             last motor link's absolute angle `th_{m} = {sum}`",
+            m = m0 + 1,
+            sum = if m0 == 0 {
+                "q_1".to_string()
+            } else {
+                format!("q_1 + ... + q_{}", m0 + 1)
+            }
+        ),
+    };
+    let (j_m0, j_n, k) = (syms.j[m0], syms.j[n - 1], syms.stiffness[0]);
+    let spring = g.mul(&[k, d[0]]);
+    let kinetic = g.mul(&[friction, d[3]]);
+    let mut terms = vec![spring, kinetic];
+    if let Some(c) = syms.damping[0] {
+        terms.push(g.mul(&[c, d[1]]));
+    }
+    let restoring = g.add(&terms);
+    // T_m0 = -(J_m0 + J_n) / J_n (K q + C qd + F slip) - J_m0 qdd.
+    let inertia = g.add(&[j_m0, j_n]);
+    let ratio = g.div(inertia, j_n);
+    let passed = g.mul(&[ratio, restoring]);
+    let passed = g.neg(passed);
+    let inertial = g.mul(&[j_m0, d[2]]);
+    let torque = g.sub(passed, inertial);
+    let tail = Function {
+        name: "tail_torque_coulomb".into(),
+        doc: format!(
+            "Torque motor {} passes to the balanced tail under the coulomb law (exact Coulomb \
+             compensation, docs/physics.md, \"Coulomb friction at the passive joint\"): \
+             `(I*_{} / J_{n}) T_{n} - J_{} qdd_{n}` with `T_{n} = -(K_{n} q + C_{n} qd + F_{n} slip)`; \
+             it steps where `slip` changes.",
+            m0 + 1,
+            m0 + 1,
+            m0 + 1
+        ),
+        args: vec![arg.clone()],
+        result: Shape::Scalar,
+        outputs: vec![torque],
+        composed: None,
+    };
+    let outputs = rec.torques(g, torque, d[4]);
+    let motors = Function {
+        name: "motor_torques_coulomb".into(),
+        doc: format!(
+            "Open-loop {} under the coulomb law from the planned deflection \
+             (`flatarm::laws::coulomb::CoulombTail`): the tail torque, then the recursion from the \
+             tip.",
+            super::motor_torques_text(m0 + 1)
+        ),
+        args: vec![arg, rec.proximal.clone()],
+        result: Shape::Vector(m0 + 1),
+        outputs,
+        composed: Some(Composed::Recursion {
+            tail: tail.name.clone(),
+            flat: "deflection".into(),
+            tail_angle: rec.needs_tail_angle().then_some(d[4]),
+        }),
+    };
+    vec![tail, motors]
+}

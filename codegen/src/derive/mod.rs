@@ -204,6 +204,9 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// How M, b and the motor-torque recursion are written.
     pub form: Form,
+    /// Whether the `coulomb` law is emitted (`tail_torque_coulomb`, `motor_torques_coulomb`):
+    /// one passive joint with Coulomb friction, fixed parameters.
+    pub coulomb: bool,
 }
 
 impl Model {
@@ -212,7 +215,8 @@ impl Model {
         self.functions.iter().find(|f| f.name == name)
     }
 
-    /// The emitted laws, in emission order.
+    /// The emitted laws on a planned flat output, in emission order (the `coulomb` law, on the
+    /// planned deflection, is [`Model::coulomb`]).
     pub fn laws(&self) -> impl Iterator<Item = Law> + '_ {
         self.tail.iter().map(|t| t.law)
     }
@@ -281,6 +285,10 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     for t in &tail {
         functions.extend(laws::functions(&mut g, robot, &syms, &vars, &recursion, t));
     }
+    let coulomb = laws::emits_coulomb(robot);
+    if coulomb {
+        functions.extend(laws::coulomb_functions(&mut g, robot, &syms, &recursion));
+    }
     let m0 = robot.motors() - 1;
     let tail_inertias: Vec<f64> = (m0..robot.dof())
         .map(|k| props[k..].iter().map(|p| p.inertia).sum())
@@ -302,6 +310,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
         natural_frequency,
         warnings,
         form: syms.form,
+        coulomb,
     })
 }
 

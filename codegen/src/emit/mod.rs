@@ -103,7 +103,11 @@ fn parts(model: &Model) -> Parts {
         let (t, s) = (limit(l.max_torque), limit(l.max_speed));
         quote!(::flatarm::MotorLimit { max_torque: #t, max_speed: #s })
     });
-    let laws: Vec<TokenStream> = model.laws().map(law_path).collect();
+    let laws: Vec<TokenStream> = model
+        .laws()
+        .chain(model.coulomb.then_some(Law::Coulomb))
+        .map(law_path)
+        .collect();
     let law_count = int(laws.len());
     let law_derivs = model.tail.iter().map(|t| {
         let c = format_ident!("{}_DERIVATIVES", t.law.suffix().to_string().to_uppercase());
@@ -183,6 +187,10 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
         let f = call(&format!("motor_torques_{}", law.suffix()));
         quote!(#path => ::flatarm::math::copy_into(tau, &#f(&::flatarm::math::array(z), &prox)),)
     });
+    let coulomb_arm = model.coulomb.then(|| {
+        let f = call("motor_torques_coulomb");
+        quote!(::flatarm::Law::Coulomb => ::flatarm::math::copy_into(tau, &#f(&::flatarm::math::array(z), &prox)),)
+    });
     let joint_arms = model.laws().map(|law| {
         let path = law_path(law);
         let f = call(&format!("joints_from_flat_{}", law.suffix()));
@@ -233,6 +241,7 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
                 let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
                 match law.normalized() {
                     #(#torque_arms)*
+                    #coulomb_arm
                     _ => return false,
                 }
                 true
@@ -367,6 +376,7 @@ fn parametric_new(model: &Model) -> TokenStream {
         Role::Length(k) => quote!(links[#k].length),
         Role::Stiffness(i) => quote!(passive_joints[#i].stiffness),
         Role::Damping(i) => quote!(passive_joints[#i].damping),
+        Role::Coulomb(i) => quote!(passive_joints[#i].coulomb),
         Role::Other => quote!(0.0),
     });
     let tail_sums = (m0..n).map(|k| {
