@@ -145,6 +145,8 @@ pub struct PassiveResidual {
     pub max_deviation: f64,
     /// Dominant frequency of `q_j` over the window, Hz (`None`: it does not oscillate).
     pub frequency_hz: Option<f64>,
+    /// `q_j` at the end of the simulation, rad: where a joint with dry friction ends stuck.
+    pub final_deflection: f64,
 }
 
 /// What a user reads after a job.
@@ -183,6 +185,9 @@ pub struct Metrics {
     /// How closely each motor joint followed its reference; empty when there was no reference
     /// (a replayed torque profile alone).
     pub tracking: Vec<Tracking>,
+    /// Each motor joint's distance from its target at the end of the simulation, `q_j - q_end,j`,
+    /// rad.
+    pub motor_final: Vec<f64>,
 }
 
 /// How closely one motor joint followed its reference `q_ref`.
@@ -447,6 +452,7 @@ fn measure<R: FlatRobot + ?Sized>(
                 peak_to_peak: r.peak_to_peak,
                 max_deviation: r.max_deviation,
                 frequency_hz: metrics::dominant_frequency(tw, xw)?,
+                final_deflection: x.last().copied().unwrap_or(0.0) - end[j],
             })
         })
         .collect::<Result<Vec<_>, MetricsError>>()?;
@@ -485,5 +491,8 @@ fn measure<R: FlatRobot + ?Sized>(
         peak_torque,
         rms_torque,
         tracking,
+        motor_final: (0..motors)
+            .map(|j| trajectory.samples.last().map_or(0.0, |s| s.q[j]) - end[j])
+            .collect(),
     })
 }

@@ -140,7 +140,7 @@ fn explore_sampling() {
                     }
                 };
                 let prof = motion.sample(rate).unwrap();
-                let sp = SampledProfile::from_samples(prof.dt, &prof.tau, AfterEnd::Zero).unwrap();
+                let sp = SampledProfile::from_samples(prof.dt, &prof.tau, AfterEnd::Hold).unwrap();
                 let o =
                     job::run_input(&Paper2dofCoulomb, &sp, prof.t[prof.t.len() - 1], &j).unwrap();
                 let last = o.trajectory.samples.last().unwrap();

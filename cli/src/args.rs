@@ -70,7 +70,8 @@ pub struct MotionArgs {
     pub motion: Option<PathBuf>,
     /// Torque law: exact (the damped flat output, for any damping), robust:R or
     /// robust:R:position (R = 2..5, the exact law made robust), frictionless, first-order or
-    /// order:M (the paper's laws, M = 0..8).
+    /// order:M (the paper's laws, M = 0..8); for a passive joint with Coulomb friction coulomb
+    /// (its exact compensation) or equivalent-viscous (the paper's equivalent damper).
     #[arg(long, default_value = "exact")]
     pub law: Law,
     /// Robustness order R of the exact law to errors in k and c (R = 1: the exact law itself):
@@ -88,6 +89,83 @@ pub struct MotionArgs {
     pub limits: LimitArgs,
     #[command(flatten)]
     pub settle: SettleArgs,
+    #[command(flatten)]
+    pub friction: FrictionArgs,
+}
+
+/// The passive joints' dry friction over the robot file's, and how the `coulomb` law plans for
+/// stiction (docs/friction.md).
+#[derive(Args)]
+pub struct FrictionArgs {
+    /// Kinetic Coulomb friction F of every passive joint, N m, over the robot file's `coulomb`
+    /// (the laws and the simulation both see it).
+    #[arg(long)]
+    pub coulomb: Option<f64>,
+    /// Static friction F_s (>= F) of every passive joint, N m, over the robot file's `stiction`
+    /// (default: F).
+    #[arg(long)]
+    pub stiction: Option<f64>,
+    /// The coulomb law's stiction margin M: with F_s > F it plans the breakaway and every
+    /// reversal with at least (1 + M) F_s; `off` plans as if F_s = F (the joint then sticks at
+    /// the start until the torque builds up to F_s).
+    #[arg(long, default_value = "0.1", value_parser = parse_margin)]
+    pub stiction_margin: Margin,
+}
+
+/// A stiction margin, or none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Margin(pub Option<f64>);
+
+fn parse_margin(s: &str) -> Result<Margin, String> {
+    if s == "off" {
+        return Ok(Margin(None));
+    }
+    match s.parse::<f64>() {
+        Ok(m) if m.is_finite() && m >= 0.0 => Ok(Margin(Some(m))),
+        _ => Err(format!(
+            "invalid stiction margin `{s}`: a fraction >= 0 (0.1: plan the breakaway at 1.1 F_s), \
+             or `off`"
+        )),
+    }
+}
+
+impl FrictionArgs {
+    /// Whether a flag overrides the file's friction.
+    fn overrides(&self) -> bool {
+        self.coulomb.is_some() || self.stiction.is_some()
+    }
+
+    /// `robot` with the flags' friction at every passive joint, checked by flatarm's rules (a
+    /// new run-time model when a flag is given).
+    pub fn apply(&self, robot: DynamicRobot) -> Result<DynamicRobot> {
+        if !self.overrides() {
+            return Ok(robot);
+        }
+        let mut file = robot.model().robot.clone();
+        let motors = file.motors();
+        for (i, pj) in file.passive.iter_mut().enumerate() {
+            let coulomb = self.coulomb.unwrap_or(pj.coulomb);
+            // A new kinetic level without a static one sets F_s = F.
+            let stiction = match (self.stiction, self.coulomb) {
+                (Some(fs), _) => fs,
+                (None, Some(f)) => f,
+                (None, None) => pj.stiction,
+            };
+            *pj = pj.with_friction(coulomb, stiction);
+            if let Some(e) = flatarm::rules::passive_violations(motors + i + 1, pj).next() {
+                let flag = match e {
+                    flatarm::ParamError::Invalid {
+                        field: Field::Coulomb,
+                        ..
+                    } => "--coulomb",
+                    _ => "--stiction",
+                };
+                bail!("{flag}: {e}");
+            }
+        }
+        let model = flatarm_codegen::derive(&file)?;
+        Ok(DynamicRobot::new(model))
+    }
 }
 
 /// What `--time best` must meet, over the robot file's `uncertainty` and `settle`.
@@ -248,6 +326,11 @@ impl MotionArgs {
             .collect()
     }
 
+    /// The robot at `path` with the friction flags over its file's.
+    pub fn robot(&self, path: &Path) -> Result<DynamicRobot> {
+        self.friction.apply(crate::commands::load(path)?)
+    }
+
     /// The law the arguments ask for.
     pub fn law(&self) -> Result<Law> {
         match self.robust {
@@ -326,6 +409,7 @@ impl MotionArgs {
             .collect();
         job.via_kind = given.kind;
         job.degree = self.degree;
+        job.coulomb.stiction_margin = self.friction.stiction_margin.0;
         let limits = self.limits.resolve(robot)?;
         if given.time == TimeArg::Best {
             let requirement = self.settle.requirement(robot, limits, self.mode.into())?;

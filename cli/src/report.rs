@@ -31,6 +31,68 @@ pub fn friction_line(joint: usize, pj: &flatarm::PassiveJoint) -> String {
     )
 }
 
+/// What a friction law planned, for `plan` and `simulate`: the `coulomb` law's reversals (and the
+/// force that turns the joint at each, against the static friction), the `equivalent-viscous`
+/// law's damper; `None` for the other laws.
+pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
+    motion: &flatarm::laws::Motion<'_, R>,
+) -> Option<String> {
+    let mut s = String::new();
+    if let Some(tail) = motion.coulomb_tail() {
+        let reversals: Vec<String> = tail
+            .reversals()
+            .iter()
+            .map(|r| {
+                format!(
+                    "t = {:.4} s at {:.2} deg (turned by {:.3e} N m)",
+                    r.t,
+                    r.q.to_degrees(),
+                    r.force
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "  coulomb law: deflection of degree {} (Newton: {} steps), F = {} N m, breakaway at \
+             {:.3e} N m; {} reversal(s): {}",
+            tail.degree(),
+            tail.newton_steps(),
+            fmt_num(tail.friction()),
+            tail.breakaway(),
+            tail.reversals().len(),
+            reversals.join("; ")
+        );
+        if let Some(r) = tail
+            .reversals()
+            .iter()
+            .find(|r| r.force <= tail.stiction() && tail.stiction() > tail.friction())
+        {
+            let _ = writeln!(
+                s,
+                "  warning: at t = {:.4} s only {:.3e} N m turns the joint, not above its static \
+                 friction {} N m: it may stick there; give the motion less time",
+                r.t,
+                r.force,
+                fmt_num(tail.stiction())
+            );
+        }
+    }
+    if let Some(e) = motion.equivalent_damping() {
+        let _ = writeln!(
+            s,
+            "  equivalent viscous damper: c_eq = c + 4 F / (pi w A) = {:.4e} N m s/rad (c = {}, F = \
+             {} N m, w = {:.4} rad/s the tail's natural frequency, A = {:.2} deg the exact law's \
+             planned peak deflection)",
+            e.equivalent,
+            fmt_num(e.damping),
+            fmt_num(e.coulomb),
+            e.frequency,
+            e.amplitude.to_degrees()
+        );
+    }
+    (!s.is_empty()).then_some(s)
+}
+
 /// The balance report and derived constants of `model`, as plain text.
 pub fn check_report(model: &Model) -> String {
     let r = &model.robot;

@@ -197,7 +197,9 @@ impl Law {
     /// the paper's 2-DOF).
     pub fn default_degree(self, p: usize) -> usize {
         let min = self.min_degree(p);
-        // The coulomb law's deflection at its least degree, 7, as the prototype of issue 21.
+        // The coulomb law's deflection at its least degree, 7: its peak torque is then within the
+        // exact law's plus the friction's share (at 9 it is not, at 0.6 s on the paper's 2-DOF);
+        // a profile sampled for a drive is better at 9 (docs/friction.md).
         if self.plans_y1() || self == Law::Coulomb {
             min
         } else {

@@ -395,11 +395,13 @@ pub struct CoulombOptions {
     /// `None` plans as if `F_s = F` (the joint then sticks at the start until the torque builds
     /// up to `F_s`).
     pub stiction_margin: Option<f64>,
-    /// Plan the reversals half-way between the samples of a profile of this step, s (`None`: where
-    /// they fall). A profile replayed with linear interpolation then ramps each torque step over
-    /// the one sample interval centred on it, which keeps its impulse and its moment; with `t_f`
-    /// a multiple of the step, the breakaway at 0 and the stop at `t_f` are on samples. The
-    /// deflection gains one coefficient per reversal (its degree `2m + 1 + K`).
+    /// Plan the torque steps half-way between the samples of a profile of this step, s (`None`:
+    /// where they fall). A profile replayed with linear interpolation then ramps each step over
+    /// the one sample interval centred on it, which keeps its impulse and its first moment: the
+    /// reversals move to the nearest midpoints (the deflection gains one coefficient per
+    /// reversal, its degree `2m + 1 + K`), and [`crate::laws::Motion::coulomb`] brings the tail to
+    /// rest at the midpoint before the last sample at or before `t_f`. The breakaway at 0 is on
+    /// the first sample, which a replay applies from 0.
     pub sample_step: Option<f64>,
 }
 

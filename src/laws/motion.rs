@@ -133,9 +133,22 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         }
         let tf = plan.duration();
         let (th0, th1) = (plan.y1_at(0.0, 0)[0], plan.y1_at(tf, 0)[0]);
-        let tail = CoulombTail::plan(&spec, (th0, th1 - th0, tf), plan.y1().degree(), options)?;
+        // For a sampled profile the tail comes to rest half a sample before the last sample at or
+        // before t_f, so that the interpolation's ramp is centred on that step too.
+        let tail_time = match options.sample_step {
+            Some(h) if h > 0.0 && h < tf => ((tf / h - 0.5 + 1e-9).floor() + 0.5) * h,
+            _ => tf,
+        };
+        let tail = CoulombTail::plan(
+            &spec,
+            (th0, th1 - th0, tail_time),
+            plan.y1().degree(),
+            options,
+        )?;
         let mut breakpoints = tail.steps();
+        breakpoints.push(tf);
         breakpoints.retain(|&t| t > 0.0);
+        breakpoints.dedup();
         Ok(Motion {
             robot,
             plan,
@@ -424,20 +437,9 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         let count = steps as usize + 1;
         let t: Vec<f64> = (0..count).map(|i| i as f64 * dt).collect();
         let mut tau = Vec::with_capacity(count);
-        let end = self.end_time();
         for &ti in &t {
             let mut row = vec![0.0; self.plan.motors()];
-            match &self.coulomb {
-                // The sample at t_f holds the motion's last torque: a replay that switches off
-                // after its last sample then steps down exactly at t_f.
-                Some(c) if (ti - end).abs() <= 1e-9 * end => {
-                    let st = c.state_before(end);
-                    let proximal = self.plan.proximal_at(end);
-                    self.robot
-                        .motor_torques(&proximal, st.torque, st.th_prev[0], &mut row);
-                }
-                _ => self.motor_torques(ti, &mut row)?,
-            }
+            self.motor_torques(ti, &mut row)?;
             tau.push(row);
         }
         Ok(Profile { dt, t, tau })

@@ -56,7 +56,7 @@ pub fn run() -> Result<()> {
         if model.robot.motion.is_some() {
             let motion =
                 figures::motion_of(&model.robot, None, None, None, 2.0).map_err(|e| anyhow!(e))?;
-            let scenarios = figures::default_scenarios(robot.spec().passive_count());
+            let scenarios = figures::scenarios_for(&robot.spec());
             reports.push(
                 figures::report(robot, model, &motion, &scenarios, Path::new("out"))
                     .map_err(|e| anyhow!(e))?,

@@ -2,7 +2,7 @@
 //! motor joints' references and the end-effector path through the via points), with its price and
 //! what replaying it at its rate costs.
 
-use super::{load, out};
+use super::out;
 use crate::args::MotionArgs;
 use anyhow::{Result, bail};
 use flatarm::FlatRobot;
@@ -34,7 +34,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     outputs.extend(output.references.map(|p| ("--references", Output::File(p))));
     outputs.extend(output.svg.map(|p| ("--svg", Output::File(p))));
     check_outputs(&args.inputs(path), &outputs).map_err(anyhow::Error::msg)?;
-    let robot = load(path)?;
+    let robot = args.robot(path)?;
     let planned = args.job(&robot)?;
     let job = &planned.job;
     if let Some(note) = &planned.note {
@@ -44,11 +44,22 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         return write_optimised(optimised, output);
     }
     let degree = job.y1_degree(robot.spec().passive_count());
-    let motion = job.motion(&robot)?;
-    let (rate, chosen) = match output.rate {
-        Some(r) => (r, false),
-        None => (laws::default_rate(&motion)?.rate, true),
+    let mut job = job.clone();
+    let (motion, rate, chosen) = if job.law == laws::Law::Coulomb {
+        // The coulomb law's torque steps go half-way between the samples of the profile, so the
+        // plan depends on the rate.
+        coulomb_at_rate(&robot, &mut job, output.rate)?
+    } else {
+        let motion = job.motion(&robot)?;
+        match output.rate {
+            Some(r) => (motion, r, false),
+            None => {
+                let rate = laws::default_rate(&motion)?.rate;
+                (motion, rate, true)
+            }
+        }
     };
+    let job = &job;
     let profile = motion.sample(rate)?;
     flatarm_cli::io::write_profile(output.csv, &profile.t, &profile.tau)?;
     let via = match job.via.len() {
@@ -93,6 +104,9 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         let _ = writeln!(s, "wrote {}: the end-effector path", svg.display());
     }
     s += &price(&profile.t, &profile.tau, motion.end_time())?;
+    if let Some(line) = flatarm_cli::report::friction_plan(&motion) {
+        s += &line;
+    }
     let (line, deflection_warning) = deflection(&motion, &profile.t);
     s += &line;
     let (line, warning) = replay_note(&motion, rate)?;
@@ -109,6 +123,33 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         eprintln!("warning: {w}");
     }
     Ok(())
+}
+
+/// The coulomb law planned for a profile at `rate` (its torque steps half-way between samples),
+/// or at the lowest standard rate whose replay on the stick-slip simulation
+/// ([`laws::replay_sampled`]) leaves less than [`laws::REPLAY_THRESHOLD`].
+fn coulomb_at_rate<'r>(
+    robot: &'r flatarm_cli::dynamic::DynamicRobot,
+    job: &mut flatarm::job::Job,
+    rate: Option<f64>,
+) -> Result<(Motion<'r, flatarm_cli::dynamic::DynamicRobot>, f64, bool)> {
+    let candidates: Vec<f64> = match rate {
+        Some(r) => vec![r],
+        None => laws::STANDARD_RATES.to_vec(),
+    };
+    let mut last = None;
+    for &r in &candidates {
+        job.coulomb.sample_step = Some(1.0 / r);
+        let motion = job.motion(robot)?;
+        // Judged by replaying the profile on the stick-slip simulation of the Newton-Euler
+        // model (the linear model of the tail, without the friction, misses the switching).
+        if rate.is_some() || laws::replay_sampled(&motion, r, 2.0)?.max < laws::REPLAY_THRESHOLD {
+            return Ok((motion, r, rate.is_none()));
+        }
+        last = Some((motion, r));
+    }
+    let (motion, r) = last.ok_or_else(|| anyhow::anyhow!("no sampling rate to try"))?;
+    Ok((motion, r, true))
 }
 
 /// A warning when the CSV written at `path` is larger than `simulate` reads back
@@ -189,11 +230,23 @@ fn replay_note<R: FlatRobot + ?Sized>(
     motion: &Motion<'_, R>,
     rate: f64,
 ) -> Result<(String, Option<String>)> {
-    let replay = laws::replay_residual(motion, rate)?;
+    // The coulomb law's replay is judged on the stick-slip simulation: the tail's linear model
+    // has no friction to switch.
+    let (replay, model) = if motion.coulomb_tail().is_some() {
+        (
+            laws::replay_sampled(motion, rate, 2.0)?.max,
+            "on the stick-slip simulation of the Newton-Euler model",
+        )
+    } else {
+        (
+            laws::replay_residual(motion, rate)?,
+            "on the tail's linear model",
+        )
+    };
     let own = laws::law_residual(motion)?;
     let line = format!(
         "  replayed with linear interpolation at {rate} Hz: {:.2e} deg of residual vibration \
-         from the sampling (on the tail's linear model), against {:.2e} deg from the law itself\n",
+         from the sampling ({model}), against {:.2e} deg from the law itself\n",
         replay.to_degrees(),
         own.to_degrees()
     );

@@ -98,7 +98,7 @@ pub fn run(
         };
         out(&format!("{note}{law}\n"))?;
     }
-    let scenarios = figures::default_scenarios(robot.spec().passive_count());
+    let scenarios = figures::scenarios_for(&robot.spec());
     let options = figures::ReportOptions {
         recommend: !quick,
         race: !quick,

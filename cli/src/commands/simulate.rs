@@ -2,7 +2,7 @@
 //! torques (or a CSV profile), servoed around them, or held on the planned joints (ideal
 //! position control), and what is left after the motion.
 
-use super::{load, out};
+use super::out;
 use crate::args::{ModeArg, MotionArgs, SimulateArgs};
 use anyhow::{Context, Result, bail};
 use flatarm::FlatRobot;
@@ -19,7 +19,7 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
              --profile only (the law's torques are defined after t_f)"
         );
     }
-    let robot = load(path)?;
+    let robot = args.robot(path)?;
     let motors = robot.spec().motors();
     if sim.profile.is_some() && args.time == Some(flatarm_cli::motion::TimeArg::Min) {
         bail!("--time min plans the law's torques; with --profile give the profile's motion time");
@@ -126,6 +126,15 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
             eprint!("{warning}");
         } else {
             out(&warning)?;
+        }
+    }
+    if profile.is_none()
+        && let Some(line) = flatarm_cli::report::friction_plan(&motion)
+    {
+        if sim.json {
+            eprint!("{line}");
+        } else {
+            out(&line)?;
         }
     }
     let t_end = result.trajectory.samples.last().map_or(0.0, |s| s.t);

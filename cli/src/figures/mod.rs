@@ -212,6 +212,20 @@ pub fn default_scenarios(p: usize) -> Vec<Scenario> {
     out
 }
 
+/// The scenarios of a report for the arm `spec`: [`default_scenarios`], and for a passive joint
+/// with Coulomb friction (one passive joint) the `equivalent-viscous` law (the paper's equivalent
+/// damper) and the `coulomb` law (its exact compensation), each at [`Law::default_degree`].
+pub fn scenarios_for(spec: &flatarm::Spec) -> Vec<Scenario> {
+    let p = spec.passive_count();
+    let mut out = default_scenarios(p);
+    if p == 1 && spec.passive[0].has_friction() {
+        for law in [Law::EquivalentViscous, Law::Coulomb] {
+            out.push(Scenario::new(law, law.default_degree(p)));
+        }
+    }
+    out
+}
+
 /// A motion to report on, in degrees and seconds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotionSpec {

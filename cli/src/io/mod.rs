@@ -295,10 +295,12 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
             .map_or("no oscillation".to_string(), |f| format!("{f:.4} Hz"));
         let _ = writeln!(
             s,
-            "  passive joint {}: residual {:.4} deg max, {:.4} deg peak-to-peak, {freq}",
+            "  passive joint {}: residual {:.4} deg max, {:.4} deg peak-to-peak, {freq}, {:.3e} \
+             deg at the end",
             p.joint,
             p.max_deviation.to_degrees(),
-            p.peak_to_peak.to_degrees()
+            p.peak_to_peak.to_degrees(),
+            p.final_deflection.to_degrees()
         );
     }
     let settle = m
@@ -318,6 +320,16 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
             tr.joint,
             tr.during.to_degrees(),
             tr.after.to_degrees()
+        );
+    }
+    let finals: Vec<String> = (m.motor_final.iter().enumerate())
+        .map(|(j, e)| format!("joint {} {:.3e} deg", j + 1, e.to_degrees()))
+        .collect();
+    if !finals.is_empty() {
+        let _ = writeln!(
+            s,
+            "  motor joints from their targets at the end: {}",
+            finals.join(", ")
         );
     }
     for (i, (pk, rms)) in m.peak_torque.iter().zip(&m.rms_torque).enumerate() {
@@ -350,7 +362,9 @@ pub fn metrics_json(name: &str, m: &Metrics, profile: Option<&str>) -> serde_jso
             "residual_max_rad": p.max_deviation,
             "residual_peak_to_peak_rad": p.peak_to_peak,
             "frequency_hz": p.frequency_hz,
+            "final_rad": p.final_deflection,
         })).collect::<Vec<_>>(),
+        "motor_final_rad": m.motor_final,
         "tip_error_at_tf_mm": m.tip_error_mm,
         "tip_residual_max_mm": m.tip_residual_mm,
         "tip_residual_peak_to_peak_mm": m.tip_residual_pp_mm,
