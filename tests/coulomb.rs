@@ -159,6 +159,36 @@ fn a_2khz_profile_with_its_steps_between_samples() {
     }
 }
 
+/// The same 2 kHz replay with the steps where the plan puts them (not between samples), against
+/// the steps between samples: the figures of docs/results.md (printed with `--nocapture`).
+#[test]
+fn steps_between_samples_bring_the_motor_joint_home() {
+    let rate = 2000.0;
+    for (tf, degree) in [(0.6, 7), (0.6, 9), (1.0, 7), (1.0, 9)] {
+        let mut worst = Vec::new();
+        for snapped in [false, true] {
+            let mut j = job(Law::Coulomb, tf);
+            j.degree = Some(degree);
+            j.coulomb.sample_step = snapped.then_some(1.0 / rate);
+            let motion = j.motion(&Paper2dofCoulomb).unwrap();
+            let profile = motion.sample(rate).unwrap();
+            let input =
+                SampledProfile::from_samples(profile.dt, &profile.tau, AfterEnd::Hold).unwrap();
+            let o = job::run_input(&Paper2dofCoulomb, &input, tf, &j).unwrap();
+            let (res, fin, motor) = figures(&o);
+            println!(
+                "t_f {tf} s, degree {degree}, steps {}: residual {res:.2e} deg, final {fin:.2e} \
+                 deg, motor joint {motor:.2e} deg from its target",
+                if snapped { "between samples" } else { "where they fall" }
+            );
+            worst.push(motor);
+        }
+        if degree == 9 {
+            assert!(worst[1] * 100.0 < worst[0], "t_f {tf}: {worst:?}");
+        }
+    }
+}
+
 #[test]
 fn the_generated_coulomb_law_is_the_run_time_one() {
     assert!(Paper2dofCoulomb.emitted_laws().contains(&Law::Coulomb));

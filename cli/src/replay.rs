@@ -26,6 +26,18 @@ pub fn default_rows(p: usize) -> Vec<(Law, usize)> {
     ]
 }
 
+/// The rows for the arm `spec`: [`default_rows`], and for one passive joint with Coulomb friction
+/// the `coulomb` law at degree 9 with its torque steps half-way between the samples (what `plan`
+/// writes for it).
+pub fn rows_for(spec: &flatarm::Spec) -> Vec<(Law, usize)> {
+    let p = spec.passive_count();
+    let mut rows = default_rows(p);
+    if p == 1 && spec.passive[0].has_friction() {
+        rows.push((Law::Coulomb, 9));
+    }
+    rows
+}
+
 /// The table of replays, per robot name.
 pub fn table(rows: &[(String, ReplayRow)]) -> String {
     let mut s = String::from(
@@ -34,14 +46,14 @@ pub fn table(rows: &[(String, ReplayRow)]) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<20} {:<44} {:>8} {:>14} {:>14} {:>15} {:>11}",
+        "{:<20} {:<48} {:>8} {:>14} {:>14} {:>15} {:>11}",
         "robot", "law", "rate", "p-p (deg)", "max (deg)", "computed (deg)", "peak (N m)"
     );
     for (name, row) in rows {
         let r = &row.replay;
         let _ = writeln!(
             s,
-            "{:<20} {:<44} {:>8} {:>14.3e} {:>14.3e} {:>15.3e} {:>11.5}",
+            "{:<20} {:<48} {:>8} {:>14.3e} {:>14.3e} {:>15.3e} {:>11.5}",
             name,
             format!("{}, degree {}", row.law, row.degree),
             format!("{} Hz", r.rate),

@@ -63,10 +63,19 @@ pub fn run() -> Result<()> {
             );
             let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
             let (from, to) = (rad(&motion.from_deg), rad(&motion.to_deg));
-            for (law, degree) in replay::default_rows(robot.spec().passive_count()) {
+            for (law, degree) in replay::rows_for(&robot.spec()) {
                 let p = robot.spec().passive_count();
                 let plan = Plan::new(&from, &to, p, motion.time, degree)?;
-                let m = Motion::new(robot, plan, law)?;
+                let m = if law == flatarm::laws::Law::Coulomb {
+                    // Its torque steps half-way between the 2 kHz samples, as `plan` writes it.
+                    let options = flatarm::laws::coulomb::CoulombOptions {
+                        sample_step: Some(1.0 / 2000.0),
+                        ..Default::default()
+                    };
+                    Motion::coulomb(robot, plan, options, true)?
+                } else {
+                    Motion::new(robot, plan, law)?
+                };
                 let row = replay::ReplayRow {
                     law,
                     degree,
