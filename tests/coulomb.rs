@@ -179,7 +179,11 @@ fn steps_between_samples_bring_the_motor_joint_home() {
             println!(
                 "t_f {tf} s, degree {degree}, steps {}: residual {res:.2e} deg, final {fin:.2e} \
                  deg, motor joint {motor:.2e} deg from its target",
-                if snapped { "between samples" } else { "where they fall" }
+                if snapped {
+                    "between samples"
+                } else {
+                    "where they fall"
+                }
             );
             worst.push(motor);
         }

@@ -112,6 +112,9 @@ pub struct FrictionArgs {
     pub stiction_margin: Margin,
 }
 
+/// The coulomb law's deflection degree in a sampled profile when `--degree` is not given.
+pub const SAMPLED_COULOMB_DEGREE: usize = 9;
+
 /// A stiction margin, or none.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Margin(pub Option<f64>);
@@ -362,6 +365,17 @@ impl MotionArgs {
     /// The job for `robot`, with angles in radians and `--time min` and `--time best` resolved;
     /// a fixed time is checked against the motor limits.
     pub fn job(&self, robot: &DynamicRobot) -> Result<Planned> {
+        self.job_with(robot, None)
+    }
+
+    /// As [`MotionArgs::job`], for a sampled profile: the coulomb law's degree is 9 unless
+    /// `--degree` says otherwise (its torque's slope then starts and ends at zero, which a
+    /// linearly interpolated profile needs; docs/friction.md, "Sampled profiles").
+    pub fn job_for_profile(&self, robot: &DynamicRobot) -> Result<Planned> {
+        self.job_with(robot, Some(SAMPLED_COULOMB_DEGREE))
+    }
+
+    fn job_with(&self, robot: &DynamicRobot, coulomb_degree: Option<usize>) -> Result<Planned> {
         let spec: Spec = robot.spec();
         let n = spec.dof();
         let given = self.given()?;
@@ -409,6 +423,9 @@ impl MotionArgs {
             .collect();
         job.via_kind = given.kind;
         job.degree = self.degree;
+        if job.law == Law::Coulomb && job.degree.is_none() {
+            job.degree = coulomb_degree;
+        }
         job.coulomb.stiction_margin = self.friction.stiction_margin.0;
         let limits = self.limits.resolve(robot)?;
         if given.time == TimeArg::Best {

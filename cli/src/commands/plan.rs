@@ -35,7 +35,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     outputs.extend(output.svg.map(|p| ("--svg", Output::File(p))));
     check_outputs(&args.inputs(path), &outputs).map_err(anyhow::Error::msg)?;
     let robot = args.robot(path)?;
-    let planned = args.job(&robot)?;
+    let planned = args.job_for_profile(&robot)?;
     let job = &planned.job;
     if let Some(note) = &planned.note {
         out(&format!("{note}\n"))?;
@@ -44,12 +44,6 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         return write_optimised(optimised, output);
     }
     let mut job = job.clone();
-    if job.law == laws::Law::Coulomb && job.degree.is_none() {
-        // A sampled profile of the coulomb law wants its torque's slope zero at both ends:
-        // degree 9, not the law's least, 7, whose interpolation error leaves the arm drifting
-        // (docs/friction.md, "Sampled profiles").
-        job.degree = Some(SAMPLED_COULOMB_DEGREE);
-    }
     let degree = job.y1_degree(robot.spec().passive_count());
     let (motion, rate, chosen) = if job.law == laws::Law::Coulomb {
         // The coulomb law's torque steps go half-way between the samples of the profile, so the
@@ -130,9 +124,6 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     }
     Ok(())
 }
-
-/// The coulomb law's deflection degree in a sampled profile when none is given.
-const SAMPLED_COULOMB_DEGREE: usize = 9;
 
 /// The coulomb law planned for a profile at `rate` (its torque steps half-way between samples),
 /// or at the lowest standard rate whose replay on the stick-slip simulation
