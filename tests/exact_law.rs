@@ -277,7 +277,9 @@ fn the_default_rate_meets_its_threshold() {
     assert_eq!(smooth.rate, laws::STANDARD_RATES[0]);
 }
 
-/// Every robot of robots/ with its reference motion.
+/// Every robot of robots/ with its reference motion, but those with dry friction at a passive
+/// joint: the laws on the damped flat output are for springs and viscous dampers (the friction
+/// laws have tests/coulomb.rs).
 fn robots_with_motions() -> Vec<(ReferenceRobot, Vec<f64>, Vec<f64>, f64)> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots");
     let mut files: Vec<_> = std::fs::read_dir(&root)
@@ -288,8 +290,9 @@ fn robots_with_motions() -> Vec<(ReferenceRobot, Vec<f64>, Vec<f64>, f64)> {
     files.sort();
     files
         .iter()
-        .map(|f| {
-            let robot = flatarm_codegen::model::load(f, &f.display().to_string()).unwrap();
+        .map(|f| flatarm_codegen::model::load(f, &f.display().to_string()).unwrap())
+        .filter(|robot| !robot.passive.iter().any(|pj| pj.has_friction()))
+        .map(|robot| {
             let motion = robot.motion.clone().expect("every robot has a motion");
             (
                 ReferenceRobot::new(&robot.spec()).unwrap(),

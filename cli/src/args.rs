@@ -99,11 +99,11 @@ pub struct MotionArgs {
 pub struct FrictionArgs {
     /// Kinetic Coulomb friction F of every passive joint, N m, over the robot file's `coulomb`
     /// (the laws and the simulation both see it).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub coulomb: Option<f64>,
     /// Static friction F_s (>= F) of every passive joint, N m, over the robot file's `stiction`
     /// (default: F).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub stiction: Option<f64>,
     /// The coulomb law's stiction margin M: with F_s > F it plans the breakaway and every
     /// reversal with at least (1 + M) F_s; `off` plans as if F_s = F (the joint then sticks at

@@ -54,7 +54,8 @@ pub struct DynamicRobot {
     gravity: Compiled,
     tip: Compiled,
     proximal_torques: Compiled,
-    /// The emitted laws, with their `motor_torques_<law>` and `joints_from_flat_<law>`.
+    /// The emitted laws, with their `motor_torques_<law>` and `joints_from_flat_<law>` (the
+    /// `coulomb` law, last when emitted, has no joint states).
     laws: Vec<Law>,
     law_torques: Vec<Compiled>,
     law_joints: Vec<Compiled>,
@@ -85,14 +86,18 @@ impl DynamicRobot {
                 .unwrap_or_else(|| unreachable!("the generator always derives `{name}`"));
             Compiled::new(&model, f)
         };
-        let laws: Vec<Law> = model.laws().collect();
-        let law_torques = laws
-            .iter()
-            .map(|l| compile(&format!("motor_torques_{}", l.suffix())))
-            .collect();
+        let mut laws: Vec<Law> = model.laws().collect();
         let law_joints = laws
             .iter()
             .map(|l| compile(&format!("joints_from_flat_{}", l.suffix())))
+            .collect();
+        // The coulomb law has motor torques from the planned deflection, and no joint states.
+        if model.coulomb {
+            laws.push(Law::Coulomb);
+        }
+        let law_torques = laws
+            .iter()
+            .map(|l| compile(&format!("motor_torques_{}", l.suffix())))
             .collect();
         let nvars = model.graph.vars().len();
         DynamicRobot {
@@ -208,11 +213,10 @@ impl FlatRobot for DynamicRobot {
         let Some(i) = self.law_index(law) else {
             return false;
         };
-        self.run(
-            &self.law_joints[i],
-            &[z, proximal.as_flattened()],
-            joints.as_flattened_mut(),
-        );
+        let Some(f) = self.law_joints.get(i) else {
+            return false;
+        };
+        self.run(f, &[z, proximal.as_flattened()], joints.as_flattened_mut());
         true
     }
 }

@@ -224,7 +224,11 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
     /// # Errors
     /// As [`Motion::new`].
     pub fn numeric(robot: &'r R, plan: Plan, law: Law) -> Result<Self, LawError> {
-        Self::build(robot, plan, law.normalized(), false)
+        match law.normalized() {
+            Law::Coulomb => Self::coulomb(robot, plan, CoulombOptions::default(), false),
+            Law::EquivalentViscous => Self::equivalent_viscous(robot, plan),
+            law => Self::build(robot, plan, law, false),
+        }
     }
 
     fn build(robot: &'r R, plan: Plan, law: Law, generated: bool) -> Result<Self, LawError> {

@@ -98,7 +98,7 @@ pub struct LinkRow {
     pub counterweight_distance: f64,
 }
 
-/// A passive joint: a torsional spring and a viscous damper.
+/// A passive joint: a torsional spring, a viscous damper and, optionally, dry friction.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PassiveRow {
     /// The joint number, 1-based.
@@ -107,6 +107,10 @@ pub struct PassiveRow {
     pub stiffness: f64,
     /// The damping coefficient (N m s/rad).
     pub damping: f64,
+    /// The kinetic Coulomb friction F (N m; 0: none).
+    pub coulomb: f64,
+    /// The static friction F_s (N m).
+    pub stiction: f64,
 }
 
 /// The balance check of one link.

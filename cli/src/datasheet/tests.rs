@@ -58,6 +58,7 @@ fn sample() -> Datasheet {
             joint: 2,
             stiffness: 0.0026,
             damping: 1.9e-5,
+            ..Default::default()
         }],
         balance: vec![
             BalanceRow {

@@ -25,6 +25,8 @@ pub(super) struct Page<'a> {
     s: &'a Datasheet,
     links: Vec<Vec<String>>,
     passive: Vec<Vec<String>>,
+    /// Whether a passive joint has dry friction: the table then has F, F_s and the stick band.
+    friction: bool,
     balance: Vec<BalanceView>,
     all_balanced: bool,
     unbalanced: usize,
@@ -79,6 +81,10 @@ struct FigureView<'a> {
 impl<'a> Page<'a> {
     /// The views of `s`, its markup checked.
     pub(super) fn of(s: &'a Datasheet) -> Result<Self, DatasheetError> {
+        let friction = s
+            .passive
+            .iter()
+            .any(|p| p.coulomb > 0.0 || p.stiction > 0.0);
         let unbalanced = s
             .balance
             .iter()
@@ -106,8 +112,19 @@ impl<'a> Page<'a> {
             passive: s
                 .passive
                 .iter()
-                .map(|p| vec![p.joint.to_string(), num(p.stiffness), num(p.damping)])
+                .map(|p| {
+                    let mut row = vec![p.joint.to_string(), num(p.stiffness), num(p.damping)];
+                    if friction {
+                        row.extend([
+                            num(p.coulomb),
+                            num(p.stiction),
+                            num((p.coulomb / p.stiffness).to_degrees()),
+                        ]);
+                    }
+                    row
+                })
                 .collect(),
+            friction,
             balance: balance(s),
             all_balanced: unbalanced == 0,
             unbalanced,

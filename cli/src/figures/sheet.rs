@@ -54,6 +54,8 @@ pub(super) fn sheet(
                 joint: r.passive_joint(i),
                 stiffness: p.stiffness,
                 damping: p.damping,
+                coulomb: p.coulomb,
+                stiction: p.stiction,
             })
             .collect(),
         balance: model

@@ -1,0 +1,138 @@
+//! The friction laws and flags on the command line (docs/friction.md).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn flatarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flatarm"))
+        .args(args)
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+const MOTION: [&str; 6] = ["--from", "0,0", "--to", "180,0", "--time", "1.0"];
+
+#[test]
+fn check_prints_the_stick_band() {
+    let (out, err) = text(&flatarm(&["check", "robots/2dof_coulomb.yaml"]));
+    assert!(
+        out.contains("Coulomb friction F = 2.000e-4 N m (F_s = F); stick band F/k = +-4.4074 deg"),
+        "{out}{err}"
+    );
+}
+
+#[test]
+fn simulate_runs_both_friction_laws() {
+    let mut args = vec!["simulate", "robots/2dof_coulomb.yaml"];
+    args.extend(MOTION);
+    args.extend(["--window", "3", "--law", "coulomb"]);
+    let o = flatarm(&args);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("coulomb law: deflection of degree 7"), "{out}");
+    assert!(out.contains("2 reversal(s)"), "{out}");
+    // At rest to the integrator's tolerance: the table's residual reads 0.0000 deg.
+    assert!(
+        out.contains("passive joint 2: residual 0.0000 deg max"),
+        "{out}"
+    );
+    args.pop();
+    args.push("equivalent-viscous");
+    let o = flatarm(&args);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("c_eq = c + 4 F / (pi w A) = 7.8511e-5 N m s/rad"),
+        "{out}"
+    );
+}
+
+#[test]
+fn plan_puts_the_steps_between_its_samples() {
+    let csv = tmp("coulomb_2k.csv");
+    let mut args = vec!["plan", "robots/2dof_coulomb.yaml"];
+    args.extend(MOTION);
+    args.extend([
+        "--law",
+        "coulomb",
+        "--rate",
+        "2000",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let o = flatarm(&args);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("coulomb (exact Coulomb compensation) law, degree 9"),
+        "{out}"
+    );
+    assert!(out.contains("on the stick-slip simulation"), "{out}");
+    let mut sim = vec!["simulate", "robots/2dof_coulomb.yaml"];
+    sim.extend(MOTION);
+    sim.extend(["--window", "3", "--profile", csv.to_str().unwrap()]);
+    let o = flatarm(&sim);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("passive joint 2: residual 0.0004 deg max"),
+        "{out}"
+    );
+}
+
+#[test]
+fn friction_flags_are_checked_and_the_law_needs_one_passive_joint() {
+    let mut args = vec!["simulate", "robots/2dof_coulomb.yaml"];
+    args.extend(MOTION);
+    args.extend(["--law", "coulomb", "--stiction", "1e-4"]);
+    let (_, err) = text(&flatarm(&args));
+    assert!(
+        err.contains("--stiction: joint 2 stiction: must be >= its coulomb friction 2.000e-4 N m"),
+        "{err}"
+    );
+    let mut args = vec!["simulate", "robots/2dof_coulomb.yaml"];
+    args.extend(MOTION);
+    args.extend(["--law", "coulomb", "--coulomb", "-1"]);
+    let (_, err) = text(&flatarm(&args));
+    assert!(
+        err.contains("--coulomb: joint 2 coulomb: must be >= 0 N m"),
+        "{err}"
+    );
+    let mut args = vec!["simulate", "robots/2dof_coulomb.yaml"];
+    args.extend(MOTION);
+    args.extend(["--stiction-margin", "lots"]);
+    let (_, err) = text(&flatarm(&args));
+    assert!(err.contains("invalid stiction margin `lots`"), "{err}");
+    let o = flatarm(&[
+        "simulate",
+        "robots/3dof_two_springs.yaml",
+        "--from",
+        "0,0,0",
+        "--to",
+        "90,0,0",
+        "--time",
+        "1.5",
+        "--law",
+        "coulomb",
+        "--coulomb",
+        "1e-4",
+    ]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("the coulomb law compensates one passive joint at the tip"),
+        "{err}"
+    );
+}
