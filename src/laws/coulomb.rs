@@ -432,7 +432,7 @@ impl CoulombTail {
         if sym.p() != 1 {
             return Err(CoulombError::PassiveJoints { passive: sym.p() }.into());
         }
-        if degree < 2 * MIN_HALF_DEGREE + 1 || degree % 2 == 0 {
+        if degree < 2 * MIN_HALF_DEGREE + 1 || degree.is_multiple_of(2) {
             return Err(CoulombError::Degree { degree }.into());
         }
         let pj = spec.passive[0];

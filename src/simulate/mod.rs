@@ -22,6 +22,15 @@
 //! [`simulate`] uses it on the state `[q, qd, W_motor, D_damper, W_gravity]`: the energy
 //! integrals are integrated as extra ODE states, so they are as accurate as the motion itself.
 //!
+//! # Dry friction
+//! A passive joint with Coulomb friction `F` (and stiction `F_s >= F`, [`crate::PassiveJoint`])
+//! adds `-F sgn(qd_j)` to its row while it slips, and sticks (`qd_j = qdd_j = 0`, held by up to
+//! `F_s`) while the rest of the arm pulls on it with less. Both simulators integrate each mode as
+//! a smooth ODE and locate the switches as state events on the dense output: a slipping joint
+//! that stops sticks or reverses, a stuck one breaks away when its holding torque exceeds `F_s`
+//! (docs/friction.md, "How the simulator models it"). The friction's dissipation
+//! `D_friction = ∫ sum F_j |qd_j| dt` is a fourth ledger integral.
+//!
 //! # Feedback and prescribed motion
 //! An input may depend on the state: the simulator asks for torques through
 //! [`TorqueInput::torques_with_state`]. [`Servo`] is such an input, a PD loop on the motor joints
@@ -39,7 +48,8 @@
 //! d/dt (T + V_el + V_g) = tau . qd - sum c_j qd_j^2        (T = 1/2 qd^T M qd)
 //! ```
 //!
-//! so `W_motor - D_damper = Δ(T + V_el + V_g)` with `W_motor = ∫ tau . qd dt` over the motors and
+//! (less `sum F_j |qd_j|` with dry friction), so `W_motor - D_damper - D_friction =
+//! Δ(T + V_el + V_g)` with `W_motor = ∫ tau . qd dt` over the motors and
 //! `D_damper = ∫ sum c_j qd_j^2 dt` over the passive joints. [`Trajectory::energies`] evaluates
 //! `T` with the robot's own `M`, `V_el = 1/2 sum k_j q_j^2`, and `V_g` with
 //! [`reference::potential_energy`] computed from the [`Spec`] (the trait exposes `g = dV/dq`, not
