@@ -39,9 +39,10 @@ pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
 ) -> Option<String> {
     let mut s = String::new();
     if let Some(tail) = motion.coulomb_tail() {
-        let reversals: Vec<String> = tail
-            .reversals()
+        let all = tail.reversals();
+        let mut reversals: Vec<String> = all
             .iter()
+            .take(6)
             .map(|r| {
                 format!(
                     "t = {:.4} s at {:.2} deg (turned by {:.3e} N m)",
@@ -51,6 +52,9 @@ pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
                 )
             })
             .collect();
+        if all.len() > 6 {
+            reversals.push(format!("... ({} more)", all.len() - 6));
+        }
         let _ = writeln!(
             s,
             "  coulomb law: deflection of degree {} (Newton: {} steps), F = {} N m, breakaway at \

@@ -104,6 +104,10 @@ impl Signs {
         const GRID: usize = 4096;
         // The roots at 0 and 1 are known (q' vanishes there); the grid brackets the others.
         let f = |x: f64| eval(qt, x);
+        if qt.iter().all(|c| *c == 0.0) {
+            // No deflection (a motion that does not move the passive link): never slipping.
+            return Signs::fixed(vec![0.0, 1.0], vec![0.0]);
+        }
         let mut roots = Vec::new();
         let xs: Vec<f64> = (0..=GRID).map(|i| i as f64 / GRID as f64).collect();
         // Skip the ends, where q' is 0 to high order; the first and last grid points inside.
@@ -111,7 +115,9 @@ impl Signs {
         for w in inner.windows(2) {
             let (a, b) = (f(w[0]), f(w[1]));
             if a == 0.0 {
-                roots.push(w[0]);
+                if roots.last() != Some(&w[0]) {
+                    roots.push(w[0]);
+                }
             } else if a.signum() != b.signum() && b != 0.0 {
                 let (mut lo, mut hi) = (w[0], w[1]);
                 for _ in 0..80 {
@@ -783,6 +789,18 @@ mod tests {
         let end = tail.state(0.8 - 1e-12);
         assert!((end.th_n[0] - (0.2 - 1.0)).abs() < 1e-9, "{end:?}");
         assert!(tail.state(0.0).torque.abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_motion_that_does_not_move_the_passive_link_plans_nothing() {
+        let (links, passive) = paper(2e-4, 2e-4);
+        let s = spec(&links, &passive);
+        let tail = CoulombTail::plan(&s, (0.3, 0.0, 1.0), 7, CoulombOptions::default()).unwrap();
+        assert!(tail.reversals().is_empty());
+        for i in 0..=10 {
+            let st = tail.state(0.1 * i as f64);
+            assert_eq!((st.q, st.slip, st.torque), ([0.0; 3], 0.0, 0.0));
+        }
     }
 
     #[test]
