@@ -162,9 +162,10 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
     }
 
     /// The paper's equivalent viscous damper along `plan`: the exact law for
-    /// `c_eq = c + 4 F / (pi w A)`, with `w` the tail's natural frequency in torque mode and `A`
-    /// the peak deflection the exact law plans for this motion (one passive joint with friction;
-    /// other joints keep their `c`). Evaluated by the run-time derivation.
+    /// `c_eq = c + 4 F / (pi w A)` at every passive joint with Coulomb friction, with `w` the
+    /// tail's lowest natural frequency in torque mode and `A` the joint's peak deflection that
+    /// the exact law plans for this motion (the others keep their `c`). Evaluated by the run-time
+    /// derivation.
     ///
     /// # Errors
     /// As [`Motion::new`] for the exact law.
@@ -174,23 +175,33 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         let p = spec.passive_count();
         let m0 = spec.motors() - 1;
         let tf = plan.duration();
-        let amplitude = (0..=2000)
-            .map(|i| {
-                let js = exact.joint_state(tf * i as f64 / 2000.0);
-                js.q[m0 + p].abs()
-            })
-            .fold(0.0, f64::max);
+        // Each passive joint's planned peak deflection under the exact law.
+        let mut amplitudes = vec![0.0f64; p];
+        for i in 0..=2000 {
+            let js = exact.joint_state(tf * i as f64 / 2000.0);
+            for (a, q) in amplitudes.iter_mut().zip(&js.q[m0 + 1..]) {
+                *a = a.max(q.abs());
+            }
+        }
         let frequency = super::modes(&spec, flatarm_core::Mode::Torque)?
             .first()
             .map_or(0.0, |m| m.natural);
-        let last = spec.passive[p - 1];
-        let equivalent = if last.coulomb > 0.0 && amplitude > 0.0 && frequency > 0.0 {
-            last.damping + 4.0 * last.coulomb / (std::f64::consts::PI * frequency * amplitude)
-        } else {
-            last.damping
-        };
         let mut passive: Vec<PassiveJoint> = spec.passive.to_vec();
-        passive[p - 1].damping = equivalent;
+        let mut reported = None;
+        for (pj, &amplitude) in passive.iter_mut().zip(&amplitudes) {
+            if pj.coulomb > 0.0 && amplitude > 0.0 && frequency > 0.0 {
+                let equivalent =
+                    pj.damping + 4.0 * pj.coulomb / (std::f64::consts::PI * frequency * amplitude);
+                reported = Some(EquivalentDamping {
+                    damping: pj.damping,
+                    coulomb: pj.coulomb,
+                    frequency,
+                    amplitude,
+                    equivalent,
+                });
+                pj.damping = equivalent;
+            }
+        }
         let eq_spec = Spec {
             passive: &passive,
             ..spec
@@ -198,13 +209,7 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         let mut motion = Self::build(robot, plan, Law::Exact, false)?;
         motion.tail = tail_law(&eq_spec, Law::Exact)?;
         motion.law = Law::EquivalentViscous;
-        motion.equivalent_damping = Some(EquivalentDamping {
-            damping: last.damping,
-            coulomb: last.coulomb,
-            frequency,
-            amplitude,
-            equivalent,
-        });
+        motion.equivalent_damping = reported;
         Ok(motion)
     }
 
@@ -213,7 +218,8 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
         self.coulomb.as_ref()
     }
 
-    /// The equivalent damper of [`Law::EquivalentViscous`] (`None` for the other laws).
+    /// The equivalent damper of [`Law::EquivalentViscous`] at the last passive joint with
+    /// Coulomb friction (`None` for the other laws, or without friction).
     pub fn equivalent_damping(&self) -> Option<EquivalentDamping> {
         self.equivalent_damping
     }
