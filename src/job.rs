@@ -43,6 +43,9 @@ pub struct Job {
     pub drive: Drive,
     /// The simulation's integrator tolerances and limits.
     pub integrator: IntegratorOptions,
+    /// How the `coulomb` law plans: its stiction margin and whether its reversals fall between
+    /// the samples of a profile ([`crate::laws::coulomb::CoulombOptions`]).
+    pub coulomb: crate::laws::coulomb::CoulombOptions,
 }
 
 /// How the motors are driven in a job.
@@ -92,6 +95,7 @@ impl Job {
             output_dt: 1e-3,
             drive: Drive::OpenLoop,
             integrator: IntegratorOptions::default(),
+            coulomb: crate::laws::coulomb::CoulombOptions::default(),
         }
     }
 }
@@ -178,6 +182,8 @@ pub struct PassiveResidual {
     /// Dominant frequency of `q_j` over the window, Hz (`None`: it does not oscillate, or its
     /// peak-to-peak is below [`RESOLVED_RESIDUAL`], where a frequency would be the noise's).
     pub frequency_hz: Option<f64>,
+    /// `q_j` at the end of the simulation, rad: where a joint with dry friction ends stuck.
+    pub final_deflection: f64,
 }
 
 /// What a user reads after a job.
@@ -216,6 +222,9 @@ pub struct Metrics {
     /// How closely each motor joint followed its reference; empty when there was no reference
     /// (a replayed torque profile alone).
     pub tracking: Vec<Tracking>,
+    /// Each motor joint's distance from its target at the end of the simulation, `q_j - q_end,j`,
+    /// rad.
+    pub motor_final: Vec<f64>,
 }
 
 /// How closely one motor joint followed its reference `q_ref`.
@@ -278,6 +287,9 @@ impl Job {
             self.time,
             (self.y1_degree(p), self.proximal_degree),
         )?;
+        if self.law.normalized() == Law::Coulomb {
+            return Motion::coulomb(robot, plan, self.coulomb, true);
+        }
         crate::laws::through_via(robot, plan, self.law)
     }
 
@@ -484,6 +496,7 @@ fn measure<R: FlatRobot + ?Sized>(
                 } else {
                     None
                 },
+                final_deflection: x.last().copied().unwrap_or(0.0) - end[j],
             })
         })
         .collect::<Result<Vec<_>, MetricsError>>()?;
@@ -533,5 +546,8 @@ fn measure<R: FlatRobot + ?Sized>(
         peak_torque,
         rms_torque,
         tracking,
+        motor_final: (0..motors)
+            .map(|j| trajectory.samples.last().map_or(0.0, |s| s.q[j]) - end[j])
+            .collect(),
     })
 }

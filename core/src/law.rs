@@ -69,6 +69,14 @@ pub enum Law {
         /// The actuation mode whose modes get the zeros.
         mode: Mode,
     },
+    /// Exact compensation of Coulomb friction at the one passive joint (docs/physics.md,
+    /// "Coulomb friction at the passive joint"): the deflection `q_n` is planned as a polynomial
+    /// of degree `2m + 1 >= 7`, the rest-to-rest conditions solved by Newton's method on its free
+    /// coefficients; the torque steps where `q_n'` reverses.
+    Coulomb,
+    /// The paper's equivalent viscous damper: the exact law with `c_eq = c + 4 F / (pi w A)`, `w`
+    /// the tail's natural frequency (torque mode) and `A` the exact law's planned peak deflection.
+    EquivalentViscous,
 }
 
 /// A law that cannot be planned.
@@ -153,15 +161,21 @@ impl Law {
             Law::Frictionless => Some(0),
             Law::FirstOrder => Some(1),
             Law::Order(m) => Some(m),
-            Law::Exact | Law::Robust { .. } => None,
+            Law::Exact | Law::Robust { .. } | Law::Coulomb | Law::EquivalentViscous => None,
         }
+    }
+
+    /// Whether the law is for a passive joint with Coulomb friction ([`Law::Coulomb`],
+    /// [`Law::EquivalentViscous`]): it reads the joint's `F` and plans differently.
+    pub fn is_friction(self) -> bool {
+        matches!(self, Law::Coulomb | Law::EquivalentViscous)
     }
 
     /// The robustness order `R` of the laws on `W` (1 for [`Law::Exact`]); `None` for the
     /// paper's laws.
     pub fn robustness(self) -> Option<usize> {
         match self.normalized() {
-            Law::Exact => Some(1),
+            Law::Exact | Law::EquivalentViscous => Some(1),
             Law::Robust { order, .. } => Some(order),
             _ => None,
         }
@@ -178,6 +192,10 @@ impl Law {
     /// The highest derivative of the planned flat output that the law's torque uses with `p`
     /// passive joints: `2p + 2 + M` for the paper's laws, `2pR + 2` on `W`.
     pub fn derivatives(self, p: usize) -> usize {
+        if self == Law::Coulomb {
+            // The deflection q_n, its velocity and its acceleration.
+            return 2;
+        }
         let base = p.saturating_mul(2).saturating_add(2);
         match (self.truncation_order(), self.robustness()) {
             (Some(m), _) => base.saturating_add(m),
@@ -193,6 +211,10 @@ impl Law {
     /// starts and ends at zero. `p = 1`: 9 (frictionless), 11 (first order), 9 (exact),
     /// 13 and 17 (R = 2, 3).
     pub fn min_degree(self, p: usize) -> usize {
+        if self == Law::Coulomb {
+            // q_n, q_n' and q_n'' zero at both ends, and two coefficients for rest-to-rest.
+            return 7;
+        }
         self.derivatives(p).saturating_mul(2).saturating_add(1)
     }
 
@@ -219,7 +241,10 @@ impl Law {
     /// the paper's 2-DOF).
     pub fn default_degree(self, p: usize) -> usize {
         let min = self.min_degree(p);
-        if self.plans_y1() || min >= MAX_DEGREE {
+        // The coulomb law's deflection at its least degree, 7: its peak torque is then within the
+        // exact law's plus the friction's share (at 9 it is not, at 0.6 s on the paper's 2-DOF);
+        // a profile sampled for a drive is better at 9 (docs/friction.md).
+        if self.plans_y1() || self == Law::Coulomb || min >= MAX_DEGREE {
             min
         } else {
             (min + 2).min(MAX_DEGREE)
@@ -251,6 +276,8 @@ impl fmt::Display for Suffix {
             Law::Order(m) => write!(f, "order{m}"),
             Law::Exact => f.write_str("exact"),
             Law::Robust { order, mode } => write!(f, "robust{order}_{mode}"),
+            Law::Coulomb => f.write_str("coulomb"),
+            Law::EquivalentViscous => f.write_str("equivalent_viscous"),
         }
     }
 }
@@ -262,7 +289,8 @@ pub enum LawNameError {
     /// Not one of the names.
     #[error(
         "unknown law; valid: exact, frictionless, first-order, order:M (M = 0..={MAX_TRUNCATION}), \
-         robust:R (R = 1..={MAX_ROBUSTNESS}, torque mode) or robust:R:position"
+         robust:R (R = 1..={MAX_ROBUSTNESS}, torque mode), robust:R:position, and for a passive \
+         joint with Coulomb friction coulomb or equivalent-viscous"
     )]
     Unknown,
     /// A known form whose number is not a whole number.
@@ -279,7 +307,7 @@ pub enum LawNameError {
 }
 
 /// Parses the names the command line uses: `exact`, `frictionless`, `first-order`, `order:M`,
-/// `robust:R` and `robust:R:position` (or `:torque`), through [`Law::order`] and
+/// `robust:R` and `robust:R:position` (or `:torque`), `coulomb` and `equivalent-viscous`, through [`Law::order`] and
 /// [`Law::robust`], so that the ranges are theirs.
 impl core::str::FromStr for Law {
     type Err = LawNameError;
@@ -293,6 +321,8 @@ impl core::str::FromStr for Law {
             "frictionless" => Ok(Law::Frictionless),
             "first-order" => Ok(Law::FirstOrder),
             "exact" => Ok(Law::Exact),
+            "coulomb" => Ok(Law::Coulomb),
+            "equivalent-viscous" => Ok(Law::EquivalentViscous),
             _ => {
                 if let Some(m) = s.strip_prefix("order:") {
                     return Ok(Law::order(number(m, "order:M", "order:3")?)?);
@@ -318,6 +348,8 @@ impl fmt::Display for Law {
             Law::Order(m) => write!(f, "order-{m} friction compensation"),
             Law::Exact => f.write_str("exact (damped flat output)"),
             Law::Robust { order, mode } => write!(f, "robust R = {order} ({mode} mode)"),
+            Law::Coulomb => f.write_str("coulomb (exact Coulomb compensation)"),
+            Law::EquivalentViscous => f.write_str("equivalent viscous damper"),
         }
     }
 }

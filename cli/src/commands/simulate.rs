@@ -2,7 +2,7 @@
 //! torques (or a CSV profile), servoed around them, or held on the planned joints (ideal
 //! position control), and what is left after the motion.
 
-use super::{load, out};
+use super::out;
 use crate::args::{ModeArg, MotionArgs, SimulateArgs};
 use anyhow::{Context, Result, bail};
 use flatarm::FlatRobot;
@@ -19,7 +19,7 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
              --profile only (the law's torques are defined after t_f)"
         );
     }
-    let robot = load(path)?;
+    let robot = args.robot(path)?;
     let motors = robot.spec().motors();
     let planned = if sim.profile.is_some() {
         // The profile is what runs: the law at this time need not fit the limits; the profile
@@ -151,6 +151,15 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
             None => String::new(),
         };
         if sim.json || line.starts_with("warning") {
+            eprint!("{line}");
+        } else {
+            out(&line)?;
+        }
+    }
+    if profile.is_none()
+        && let Some(line) = flatarm_cli::report::friction_plan(&motion)
+    {
+        if sim.json {
             eprint!("{line}");
         } else {
             out(&line)?;

@@ -301,10 +301,12 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
         };
         let _ = writeln!(
             s,
-            "  passive joint {}: residual {} deg max, {} deg peak-to-peak, {freq}",
+            "  passive joint {}: residual {} deg max, {} deg peak-to-peak, {freq}, {} deg at the \
+             end",
             p.joint,
             Sig(p.max_deviation.to_degrees()),
-            Sig(p.peak_to_peak.to_degrees())
+            Sig(p.peak_to_peak.to_degrees()),
+            Sig(p.final_deflection.to_degrees())
         );
     }
     let settle = m
@@ -327,6 +329,16 @@ pub fn metrics_table(name: &str, m: &Metrics, t_end: f64, profile: Option<&str>)
             tr.joint,
             Sig(tr.during.to_degrees()),
             Sig(tr.after.to_degrees())
+        );
+    }
+    let finals: Vec<String> = (m.motor_final.iter().enumerate())
+        .map(|(j, e)| format!("joint {} {} deg", j + 1, Sig(e.to_degrees())))
+        .collect();
+    if !finals.is_empty() {
+        let _ = writeln!(
+            s,
+            "  motor joints from their targets at the end: {}",
+            finals.join(", ")
         );
     }
     for (i, (pk, rms)) in m.peak_torque.iter().zip(&m.rms_torque).enumerate() {
@@ -359,7 +371,9 @@ pub fn metrics_json(name: &str, m: &Metrics, profile: Option<&str>) -> serde_jso
             "residual_max_rad": p.max_deviation,
             "residual_peak_to_peak_rad": p.peak_to_peak,
             "frequency_hz": p.frequency_hz,
+            "final_rad": p.final_deflection,
         })).collect::<Vec<_>>(),
+        "motor_final_rad": m.motor_final,
         "tip_error_at_tf_mm": m.tip_error_mm,
         "tip_residual_max_mm": m.tip_residual_mm,
         "tip_residual_peak_to_peak_mm": m.tip_residual_pp_mm,
