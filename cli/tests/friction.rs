@@ -43,11 +43,9 @@ fn simulate_runs_both_friction_laws() {
     assert!(o.status.success(), "{err}");
     assert!(out.contains("coulomb law: deflection of degree 7"), "{out}");
     assert!(out.contains("2 reversal(s)"), "{out}");
-    // At rest to the integrator's tolerance: the table's residual reads 0.0000 deg.
-    assert!(
-        out.contains("passive joint 2: residual 0.0000 deg max"),
-        "{out}"
-    );
+    // At rest to the integrator's tolerance.
+    let r = residual_deg(&out);
+    assert!(r < 1e-6, "{r}: {out}");
     args.pop();
     args.push("equivalent-viscous");
     let o = flatarm(&args);
@@ -86,10 +84,9 @@ fn plan_puts_the_steps_between_its_samples() {
     let o = flatarm(&sim);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
-    assert!(
-        out.contains("passive joint 2: residual 0.0004 deg max"),
-        "{out}"
-    );
+    // The 2 kHz replay: 4.3e-4 deg (docs/results.md).
+    let r = residual_deg(&out);
+    assert!((3e-4..6e-4).contains(&r), "{r}: {out}");
 }
 
 #[test]
@@ -135,4 +132,13 @@ fn friction_flags_are_checked_and_the_law_needs_one_passive_joint() {
         err.contains("the coulomb law compensates one passive joint at the tip"),
         "{err}"
     );
+}
+
+/// The passive joint 2's largest residual that `simulate` prints, deg.
+fn residual_deg(table: &str) -> f64 {
+    let rest = table
+        .split("passive joint 2: residual ")
+        .nth(1)
+        .expect("a residual line");
+    rest.split(' ').next().unwrap().parse().unwrap()
 }
