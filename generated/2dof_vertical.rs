@@ -371,6 +371,65 @@ impl Paper2dofVertical {
             ],
         ]
     }
+    /// The proximal flat outputs of a measured state: none, this arm has one motor (the tail's flat
+    /// output is `flat_from_state_<law>`).
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torque `tau_1` applied now, N m (in position mode, the ones that realise
+    /// the motor joints' present accelerations).
+    #[inline]
+    #[must_use]
+    pub fn proximal_from_state(
+        _q: &[f64; 2],
+        _qd: &[f64; 2],
+        _tau: &[f64; 1],
+    ) -> [[f64; 3]; 0] {
+        []
+    }
+    /// The planned flat output's derivatives `[z, z', ..., z^(4)]` under the exact law: no
+    /// truncation, for any damping (docs/physics.md, "The damped flat output") from a measured
+    /// state (the angles `q`, velocities `qd` and the motor torques now): the inverse of
+    /// `joints_from_flat_exact` and `motor_torques_exact` at one instant, for a replan from any
+    /// state (docs/physics.md, "From a measured state to the flat outputs"). From the tip inward,
+    /// each passive joint's deflection rate and the torque into the next link give two more
+    /// derivatives; the proximal flat outputs are `proximal_from_state`.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torque `tau_1` applied now, N m (in position mode, the ones that realise
+    /// the motor joints' present accelerations).
+    #[inline]
+    #[must_use]
+    pub fn flat_from_state_exact(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        tau: &[f64; 1],
+    ) -> [f64; 5] {
+        use ::flatarm::math::cos;
+        let [q1, q2] = *q;
+        let [qd1, qd2] = *qd;
+        let [tau1] = *tau;
+        let c1 = cos(q1);
+        let t1 = -Self::K_2 * q2 - Self::C_2 * qd2;
+        let t2 = -Self::C_2 / Self::K_2 / Self::J_2 * t1;
+        let t3 = 1.0 / Self::J_2 * t1 + Self::C_2 / Self::J_2 * qd2;
+        [
+            q1 + q2 - Self::C_2 / Self::K_2 * (qd1 + qd2 + t2)
+                + Self::C_2 * Self::C_2 * Self::C_2 / Self::K_2 / Self::K_2 / Self::J_2
+                    * qd2,
+            qd1 + qd2 + t2 - Self::C_2 * Self::C_2 / Self::K_2 / Self::J_2 * qd2,
+            t3,
+            -Self::K_2 / Self::J_2 * qd2,
+            1.0 / (Self::J_1 * Self::J_2 / Self::K_2)
+                * (tau1 - Self::G_S_1 * c1 - (Self::J_1 + Self::J_2) * t3
+                    + Self::C_2 * (Self::J_1 + Self::J_2) / Self::J_2 * qd2),
+        ]
+    }
 }
 impl ::flatarm::FlatRobot for Paper2dofVertical {
     fn spec(&self) -> ::flatarm::Spec<'_> {
@@ -485,6 +544,47 @@ impl ::flatarm::FlatRobot for Paper2dofVertical {
             }
             _ => return false,
         }
+        true
+    }
+    fn law_flat_from_state(
+        &self,
+        law: ::flatarm::Law,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        free: &[f64],
+        z: &mut [f64],
+    ) -> bool {
+        let (q, qd): ([f64; 2], [f64; 2]) = (
+            ::flatarm::math::array(q),
+            ::flatarm::math::array(qd),
+        );
+        let tau: [f64; 1] = ::flatarm::math::array(tau);
+        let _ = free;
+        match law.normalized() {
+            ::flatarm::Law::Exact => {
+                ::flatarm::math::copy_into(
+                    z,
+                    &Self::flat_from_state_exact(&q, &qd, &tau),
+                )
+            }
+            _ => return false,
+        }
+        true
+    }
+    fn proximal_from_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        proximal: &mut [[f64; 3]],
+    ) -> bool {
+        let (q, qd): ([f64; 2], [f64; 2]) = (
+            ::flatarm::math::array(q),
+            ::flatarm::math::array(qd),
+        );
+        let tau: [f64; 1] = ::flatarm::math::array(tau);
+        ::flatarm::math::copy_rows(proximal, &Self::proximal_from_state(&q, &qd, &tau));
         true
     }
 }

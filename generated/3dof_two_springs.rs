@@ -802,6 +802,259 @@ impl TwoSprings3dof {
         };
         Self::joints_from_flat_exact(&w, proximal)
     }
+    /// The proximal flat outputs of a measured state: none, this arm has one motor (the tail's flat
+    /// output is `flat_from_state_<law>`).
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torque `tau_1` applied now, N m (in position mode, the ones that realise
+    /// the motor joints' present accelerations).
+    #[inline]
+    #[must_use]
+    pub fn proximal_from_state(
+        _q: &[f64; 3],
+        _qd: &[f64; 3],
+        _tau: &[f64; 1],
+    ) -> [[f64; 3]; 0] {
+        []
+    }
+    /// The planned flat output's derivatives `[z, z', ..., z^(6)]` under the exact law: no
+    /// truncation, for any damping (docs/physics.md, "The damped flat output") from a measured
+    /// state (the angles `q`, velocities `qd` and the motor torques now): the inverse of
+    /// `joints_from_flat_exact` and `motor_torques_exact` at one instant, for a replan from any
+    /// state (docs/physics.md, "From a measured state to the flat outputs"). From the tip inward,
+    /// each passive joint's deflection rate and the torque into the next link give two more
+    /// derivatives; the proximal flat outputs are `proximal_from_state`.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torque `tau_1` applied now, N m (in position mode, the ones that realise
+    /// the motor joints' present accelerations).
+    #[inline]
+    #[must_use]
+    pub fn flat_from_state_exact(
+        q: &[f64; 3],
+        qd: &[f64; 3],
+        tau: &[f64; 1],
+    ) -> [f64; 7] {
+        let [q1, q2, q3] = *q;
+        let [qd1, qd2, qd3] = *qd;
+        let [tau1] = *tau;
+        let w2 = qd1 + qd2;
+        let t1 = -Self::K_3 * q3 - Self::C_3 * qd3;
+        let t2 = 1.0 / Self::J_3 * t1;
+        let t3 = -Self::C_3 / Self::K_3 / Self::J_3 * t1;
+        let t4 = -Self::K_3 / Self::J_3 * qd3;
+        let t5 = -Self::C_3 * Self::C_3 / Self::K_3 / Self::J_3 * qd3;
+        let t6 = Self::C_3 / Self::J_3 * qd3;
+        let t7 = -Self::K_2 * q2 - Self::C_2 * qd2 - (Self::J_2 + Self::J_3) * (t2 + t6)
+            + Self::C_3 * (Self::J_2 + Self::J_3) / Self::J_3 * qd3;
+        let t8 = -Self::C_2 / Self::K_2 / (Self::J_2 * Self::J_3 / Self::K_3) * t7;
+        let t9 = t4 + t8;
+        let t10 = -Self::C_2 / Self::K_2 * t9;
+        let t11 = -Self::C_2 / Self::K_2 * (t2 + t6 + t10);
+        let t12 = -Self::K_2 * qd2 - (Self::J_2 + Self::J_3) * t9
+            - Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_3
+                / (Self::J_2 * Self::J_3 / Self::K_3) * t7;
+        let t13 = 1.0
+            / (Self::J_2 * Self::J_3 / Self::K_3
+                + Self::C_2 * (Self::J_2 + Self::J_3)
+                    * (-Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) / Self::K_2);
+        let t14 = t2 + t6 + t10
+            - Self::C_2 * Self::C_2 * Self::C_2 * t13 / Self::K_2 / Self::K_2 / Self::K_2
+                * t12;
+        let t15 = t4 + t8 + Self::C_2 * Self::C_2 * t13 / Self::K_2 / Self::K_2 * t12;
+        let t16 = 1.0 / (Self::J_2 * Self::J_3 / Self::K_3) * t7
+            - Self::C_2 * t13 / Self::K_2 * t12;
+        [
+            q3 + (q1 + q2) - Self::C_3 / Self::K_3 * (qd3 + w2 + t3)
+                + Self::C_3 * Self::C_3 * Self::C_3 / Self::K_3 / Self::K_3 / Self::J_3
+                    * qd3 - Self::C_2 / Self::K_2 * (qd3 + w2 + t3 + t5 + t11)
+                - Self::C_2 * Self::C_2 * Self::C_2 * Self::C_2 * Self::C_2 * t13
+                    / Self::K_2 / Self::K_2 / Self::K_2 / Self::K_2 / Self::K_2 * t12,
+            qd3 + w2 + t3 + t5 + t11
+                + Self::C_2 * Self::C_2 * Self::C_2 * Self::C_2 * t13 / Self::K_2
+                    / Self::K_2 / Self::K_2 / Self::K_2 * t12,
+            t14,
+            t15,
+            t16,
+            t13 * t12,
+            1.0 / (Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2)
+                * (tau1 - (Self::J_1 + Self::J_2 + Self::J_3) * t14
+                    - (Self::J_1 + Self::J_2 + Self::J_3)
+                        * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t15
+                    - ((Self::J_2 * Self::J_3
+                        + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
+                        / Self::K_3
+                        + Self::J_1
+                            * ((Self::J_2 + Self::J_3) / Self::K_2
+                                + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2)
+                                    / Self::K_3)) * t16
+                    - (Self::J_2 * Self::J_3 * Self::C_2
+                        + Self::J_1
+                            * (Self::J_3 * Self::C_2
+                                + Self::C_3 * (Self::J_2 + Self::J_3))) * t13 / Self::K_3
+                        / Self::K_2 * t12),
+        ]
+    }
+    /// The planned flat output's derivatives `[z, z', ..., z^(10)]` under the law robust of order 2
+    /// in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T`
+    /// (docs/physics.md, "Robustness orders") from a measured state (the angles `q`, velocities
+    /// `qd` and the motor torques now): the inverse of `joints_from_flat_robust2_torque` and
+    /// `motor_torques_robust2_torque` at one instant, for a replan from any state (docs/physics.md,
+    /// "From a measured state to the flat outputs"). From the tip inward, each passive joint's
+    /// deflection rate and the torque into the next link give two more derivatives; the proximal
+    /// flat outputs are `proximal_from_state`. The exact law's `w = (D(s) / D(0))^1 z` comes from
+    /// `flat_from_state_exact`; `z` then from `z^(j) = w^(j) - sum_(m >= 1) F_m z^(j+m)` downward,
+    /// `F` the pre-filter.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torque `tau_1` applied now, N m (in position mode, the ones that realise
+    /// the motor joints' present accelerations).
+    ///
+    /// `free`: `[z^(7), ..., z^(10)]`: the 4 highest derivatives, which a state leaves free (the
+    /// pre-filter's own state): a running plan's to continue it smoothly, or zeros.
+    #[inline]
+    #[must_use]
+    pub fn flat_from_state_robust2_torque(
+        q: &[f64; 3],
+        qd: &[f64; 3],
+        tau: &[f64; 1],
+        free: &[f64; 4],
+    ) -> [f64; 11] {
+        let w = &Self::flat_from_state_exact(q, qd, tau);
+        let [w_0, w_1, w_2, w_3, w_4, w_5, w_6] = *w;
+        let [z_7, z_8, z_9, z_10] = *free;
+        let t1 = (Self::J_2 * Self::J_3
+            + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2) / Self::K_3
+            + Self::J_1
+                * ((Self::J_2 + Self::J_3) / Self::K_2
+                    + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
+        let t2 = Self::J_2 * Self::J_3 * Self::C_2
+            + Self::J_1 * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3));
+        let t3 = w_6 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
+            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
+            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_9
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                / (Self::J_1 + Self::J_2 + Self::J_3) * z_10;
+        let t4 = w_5 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t3
+            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
+            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                / (Self::J_1 + Self::J_2 + Self::J_3) * z_9;
+        let t5 = w_4 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t4
+            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t3
+            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                / (Self::J_1 + Self::J_2 + Self::J_3) * z_8;
+        let t6 = w_3 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t5
+            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t4
+            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t3
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                / (Self::J_1 + Self::J_2 + Self::J_3) * z_7;
+        let t7 = w_2 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t6
+            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t5
+            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t4
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                / (Self::J_1 + Self::J_2 + Self::J_3) * t3;
+        let t8 = w_1 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t7
+            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t6
+            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t5
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                / (Self::J_1 + Self::J_2 + Self::J_3) * t4;
+        [
+            w_0 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t8
+                - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t7
+                - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t6
+                - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
+                    / (Self::J_1 + Self::J_2 + Self::J_3) * t5,
+            t8,
+            t7,
+            t6,
+            t5,
+            t4,
+            t3,
+            z_7,
+            z_8,
+            z_9,
+            z_10,
+        ]
+    }
+    /// The planned flat output's derivatives `[z, z', ..., z^(10)]` under the law robust of order 2
+    /// in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P`
+    /// (docs/physics.md, "Robustness orders") from a measured state (the angles `q`, velocities
+    /// `qd` and the motor torques now): the inverse of `joints_from_flat_robust2_position` and
+    /// `motor_torques_robust2_position` at one instant, for a replan from any state
+    /// (docs/physics.md, "From a measured state to the flat outputs"). From the tip inward, each
+    /// passive joint's deflection rate and the torque into the next link give two more derivatives;
+    /// the proximal flat outputs are `proximal_from_state`. The exact law's `w = (D(s) / D(0))^1 z`
+    /// comes from `flat_from_state_exact`; `z` then from `z^(j) = w^(j) - sum_(m >= 1) F_m z^(j+m)`
+    /// downward, `F` the pre-filter.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torque `tau_1` applied now, N m (in position mode, the ones that realise
+    /// the motor joints' present accelerations).
+    ///
+    /// `free`: `[z^(7), ..., z^(10)]`: the 4 highest derivatives, which a state leaves free (the
+    /// pre-filter's own state): a running plan's to continue it smoothly, or zeros.
+    #[inline]
+    #[must_use]
+    pub fn flat_from_state_robust2_position(
+        q: &[f64; 3],
+        qd: &[f64; 3],
+        tau: &[f64; 1],
+        free: &[f64; 4],
+    ) -> [f64; 11] {
+        let w = &Self::flat_from_state_exact(q, qd, tau);
+        let [w_0, w_1, w_2, w_3, w_4, w_5, w_6] = *w;
+        let [z_7, z_8, z_9, z_10] = *free;
+        let t1 = (Self::J_2 + Self::J_3) / Self::K_2
+            + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
+        let t2 = w_6 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 - t1 * z_8
+            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+                / Self::K_2 * z_9 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10;
+        let t3 = w_5 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t2 - t1 * z_7
+            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+                / Self::K_2 * z_8 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9;
+        let t4 = w_4 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t3 - t1 * t2
+            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+                / Self::K_2 * z_7 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8;
+        let t5 = w_3 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t4 - t1 * t3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+                / Self::K_2 * t2 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7;
+        let t6 = w_2 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t5 - t1 * t4
+            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+                / Self::K_2 * t3 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t2;
+        let t7 = w_1 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t6 - t1 * t5
+            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+                / Self::K_2 * t4 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t3;
+        [
+            w_0 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t7 - t1 * t6
+                - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
+                    / Self::K_3 / Self::K_2 * t5
+                - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t4,
+            t7,
+            t6,
+            t5,
+            t4,
+            t3,
+            t2,
+            z_7,
+            z_8,
+            z_9,
+            z_10,
+        ]
+    }
 }
 impl ::flatarm::FlatRobot for TwoSprings3dof {
     fn spec(&self) -> ::flatarm::Spec<'_> {
@@ -952,6 +1205,69 @@ impl ::flatarm::FlatRobot for TwoSprings3dof {
             }
             _ => return false,
         }
+        true
+    }
+    fn law_flat_from_state(
+        &self,
+        law: ::flatarm::Law,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        free: &[f64],
+        z: &mut [f64],
+    ) -> bool {
+        let (q, qd): ([f64; 3], [f64; 3]) = (
+            ::flatarm::math::array(q),
+            ::flatarm::math::array(qd),
+        );
+        let tau: [f64; 1] = ::flatarm::math::array(tau);
+        let _ = free;
+        match law.normalized() {
+            ::flatarm::Law::Exact => {
+                ::flatarm::math::copy_into(
+                    z,
+                    &Self::flat_from_state_exact(&q, &qd, &tau),
+                )
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
+                ::flatarm::math::copy_into(
+                    z,
+                    &Self::flat_from_state_robust2_torque(
+                        &q,
+                        &qd,
+                        &tau,
+                        &::flatarm::math::array(free),
+                    ),
+                )
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
+                ::flatarm::math::copy_into(
+                    z,
+                    &Self::flat_from_state_robust2_position(
+                        &q,
+                        &qd,
+                        &tau,
+                        &::flatarm::math::array(free),
+                    ),
+                )
+            }
+            _ => return false,
+        }
+        true
+    }
+    fn proximal_from_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        proximal: &mut [[f64; 3]],
+    ) -> bool {
+        let (q, qd): ([f64; 3], [f64; 3]) = (
+            ::flatarm::math::array(q),
+            ::flatarm::math::array(qd),
+        );
+        let tau: [f64; 1] = ::flatarm::math::array(tau);
+        ::flatarm::math::copy_rows(proximal, &Self::proximal_from_state(&q, &qd, &tau));
         true
     }
 }

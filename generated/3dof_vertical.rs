@@ -393,6 +393,76 @@ impl Vertical3dof {
             ],
         ]
     }
+    /// The proximal flat outputs `y_2..=y_2` of a measured state: `[q, qd, qdd]` of joints 1..=1,
+    /// the angles and velocities as measured, the accelerations that the present torques give by
+    /// the forward dynamics `M(q) qdd = [tau; passive torques] - b(q, qd) - g(q)` (a Cholesky
+    /// solve, `::flatarm::math::proximal_from_state`). With `flat_from_state_<law>` it inverts
+    /// `joints_from_flat_<law>` and `motor_torques_<law>` (docs/physics.md, "From a measured state
+    /// to the flat outputs").
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torques `tau_1..=tau_2` applied now, N m (in position mode, the ones that
+    /// realise the motor joints' present accelerations).
+    #[inline]
+    #[must_use]
+    pub fn proximal_from_state(
+        q: &[f64; 3],
+        qd: &[f64; 3],
+        tau: &[f64; 2],
+    ) -> [[f64; 3]; 1] {
+        ::flatarm::math::proximal_from_state(
+            Self::mass_matrix(q),
+            &Self::coriolis(q, qd),
+            &Self::gravity(q),
+            &Self::passive_torques(q, qd),
+            q,
+            qd,
+            tau,
+        )
+    }
+    /// The planned flat output's derivatives `[z, z', ..., z^(4)]` under the exact law: no
+    /// truncation, for any damping (docs/physics.md, "The damped flat output") from a measured
+    /// state (the angles `q`, velocities `qd` and the motor torques now): the inverse of
+    /// `joints_from_flat_exact` and `motor_torques_exact` at one instant, for a replan from any
+    /// state (docs/physics.md, "From a measured state to the flat outputs"). From the tip inward,
+    /// each passive joint's deflection rate and the torque into the next link give two more
+    /// derivatives; the proximal flat outputs are `proximal_from_state`.
+    ///
+    /// `q`: joint angles, rad.
+    ///
+    /// `qd`: joint velocities, rad/s.
+    ///
+    /// `tau`: the motor torques `tau_1..=tau_2` applied now, N m (in position mode, the ones that
+    /// realise the motor joints' present accelerations).
+    #[inline]
+    #[must_use]
+    pub fn flat_from_state_exact(
+        q: &[f64; 3],
+        qd: &[f64; 3],
+        tau: &[f64; 2],
+    ) -> [f64; 5] {
+        let [q1, q2, q3] = *q;
+        let [qd1, qd2, qd3] = *qd;
+        let [_, tau2] = *tau;
+        let w2 = qd1 + qd2;
+        let t1 = -Self::K_3 * q3 - Self::C_3 * qd3;
+        let t2 = -Self::C_3 / Self::K_3 / Self::J_3 * t1;
+        let t3 = 1.0 / Self::J_3 * t1 + Self::C_3 / Self::J_3 * qd3;
+        [
+            q3 + (q1 + q2) - Self::C_3 / Self::K_3 * (qd3 + w2 + t2)
+                + Self::C_3 * Self::C_3 * Self::C_3 / Self::K_3 / Self::K_3 / Self::J_3
+                    * qd3,
+            qd3 + w2 + t2 - Self::C_3 * Self::C_3 / Self::K_3 / Self::J_3 * qd3,
+            t3,
+            -Self::K_3 / Self::J_3 * qd3,
+            1.0 / (Self::J_2 * Self::J_3 / Self::K_3)
+                * (tau2 - (Self::J_2 + Self::J_3) * t3
+                    + Self::C_3 * (Self::J_2 + Self::J_3) / Self::J_3 * qd3),
+        ]
+    }
 }
 impl ::flatarm::FlatRobot for Vertical3dof {
     fn spec(&self) -> ::flatarm::Spec<'_> {
@@ -507,6 +577,47 @@ impl ::flatarm::FlatRobot for Vertical3dof {
             }
             _ => return false,
         }
+        true
+    }
+    fn law_flat_from_state(
+        &self,
+        law: ::flatarm::Law,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        free: &[f64],
+        z: &mut [f64],
+    ) -> bool {
+        let (q, qd): ([f64; 3], [f64; 3]) = (
+            ::flatarm::math::array(q),
+            ::flatarm::math::array(qd),
+        );
+        let tau: [f64; 2] = ::flatarm::math::array(tau);
+        let _ = free;
+        match law.normalized() {
+            ::flatarm::Law::Exact => {
+                ::flatarm::math::copy_into(
+                    z,
+                    &Self::flat_from_state_exact(&q, &qd, &tau),
+                )
+            }
+            _ => return false,
+        }
+        true
+    }
+    fn proximal_from_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        proximal: &mut [[f64; 3]],
+    ) -> bool {
+        let (q, qd): ([f64; 3], [f64; 3]) = (
+            ::flatarm::math::array(q),
+            ::flatarm::math::array(qd),
+        );
+        let tau: [f64; 2] = ::flatarm::math::array(tau);
+        ::flatarm::math::copy_rows(proximal, &Self::proximal_from_state(&q, &qd, &tau));
         true
     }
 }

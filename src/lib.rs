@@ -27,6 +27,9 @@ pub use robot::FlatRobot;
 // that generated code and users name them through `flatarm`.
 #[cfg(feature = "std")]
 #[doc(inline)]
+pub use flatarm_core::algebra;
+#[cfg(feature = "std")]
+#[doc(inline)]
 pub use flatarm_core::tail;
 pub use flatarm_core::{
     DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, MotorLimit, ParamError, PassiveJoint, Settle, Spec,

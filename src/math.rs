@@ -275,6 +275,82 @@ pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
     }
 }
 
+/// Solves `m x = rhs` in place for a symmetric positive definite `m` (Cholesky, `m`'s lower
+/// triangle overwritten by the factor); `false` when `m` is not positive definite (or not
+/// finite), and then `rhs` is unspecified.
+pub fn cholesky_solve<const N: usize>(m: &mut [[f64; N]; N], rhs: &mut [f64; N]) -> bool {
+    for j in 0..N {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = sqrt(d);
+        m[j][j] = d;
+        for i in j + 1..N {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= m[i][k] * m[j][k];
+            }
+            m[i][j] = v / d;
+        }
+    }
+    for i in 0..N {
+        let mut v = rhs[i];
+        for k in 0..i {
+            v -= m[i][k] * rhs[k];
+        }
+        rhs[i] = v / m[i][i];
+    }
+    for i in (0..N).rev() {
+        let mut v = rhs[i];
+        for k in i + 1..N {
+            v -= m[k][i] * rhs[k];
+        }
+        rhs[i] = v / m[i][i];
+    }
+    true
+}
+
+/// The proximal flat outputs of a state: `[q_k, qd_k, qdd_k]` for joints `1 ..= K`, the
+/// accelerations from the forward dynamics `M qdd = [tau; s] - b - g` (`s`: the passive joints'
+/// spring and damper torques). What the generated `proximal_from_state` calls; NaN accelerations
+/// where `m` is not positive definite.
+#[allow(clippy::too_many_arguments)]
+pub fn proximal_from_state<const N: usize, const P: usize, const M: usize, const K: usize>(
+    mut m: [[f64; N]; N],
+    b: &[f64; N],
+    g: &[f64; N],
+    s: &[f64; P],
+    q: &[f64; N],
+    qd: &[f64; N],
+    tau: &[f64; M],
+) -> [[f64; 3]; K] {
+    let mut rhs = [0.0; N];
+    for (i, r) in rhs.iter_mut().enumerate() {
+        let applied = if i < M {
+            tau[i]
+        } else {
+            s.get(i - M).copied().unwrap_or(0.0)
+        };
+        *r = applied - b[i] - g[i];
+    }
+    if !cholesky_solve(&mut m, &mut rhs) {
+        rhs = [f64::NAN; N];
+    }
+    let mut out = [[0.0; 3]; K];
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = [
+            q.get(k).copied().unwrap_or(f64::NAN),
+            qd.get(k).copied().unwrap_or(f64::NAN),
+            rhs.get(k).copied().unwrap_or(f64::NAN),
+        ];
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::{sin_cos, sin_cos_all};

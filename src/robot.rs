@@ -81,4 +81,37 @@ pub trait FlatRobot {
         let _ = (law, z, proximal, joints);
         false
     }
+
+    /// The planned flat output's derivatives `0 ..= law.derivatives(p)` under `law` from a
+    /// measured state (`q`, `qd`: length `n`; `tau`: the `n - p` motor torques now) into `z`, by
+    /// the type's generated `flat_from_state_<law>` (docs/physics.md, "From a measured state to
+    /// the flat outputs"). `free` holds the `2p (R - 1)` highest derivatives that a robust law's
+    /// state leaves free (empty for the exact law). `false` (and `z` untouched) when the type
+    /// does not emit the law's inverse (the paper's truncated laws have none).
+    fn law_flat_from_state(
+        &self,
+        law: Law,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        free: &[f64],
+        z: &mut [f64],
+    ) -> bool {
+        let _ = (law, q, qd, tau, free, z);
+        false
+    }
+
+    /// The proximal flat outputs `[q, qd, qdd]` of joints `1 ..= n-p-1` of a measured state, the
+    /// accelerations by the forward dynamics under the torques `tau`, by the type's generated
+    /// `proximal_from_state`; `false` when the type has none.
+    fn proximal_from_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        proximal: &mut [[f64; 3]],
+    ) -> bool {
+        let _ = (q, qd, tau, proximal);
+        false
+    }
 }

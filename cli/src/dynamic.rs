@@ -58,6 +58,8 @@ pub struct DynamicRobot {
     laws: Vec<Law>,
     law_torques: Vec<Compiled>,
     law_joints: Vec<Compiled>,
+    /// `flat_from_state_<law>` of the laws that have one (the exact and robust laws).
+    law_states: Vec<Option<Compiled>>,
     /// Number of tape variables.
     nvars: usize,
 }
@@ -94,6 +96,14 @@ impl DynamicRobot {
             .iter()
             .map(|l| compile(&format!("joints_from_flat_{}", l.suffix())))
             .collect();
+        let law_states = laws
+            .iter()
+            .map(|l| {
+                model
+                    .function(&format!("flat_from_state_{}", l.suffix()))
+                    .map(|f| Compiled::new(&model, f))
+            })
+            .collect();
         let nvars = model.graph.vars().len();
         DynamicRobot {
             mass_matrix: compile("mass_matrix"),
@@ -104,6 +114,7 @@ impl DynamicRobot {
             laws,
             law_torques,
             law_joints,
+            law_states,
             nvars,
             model,
         }
@@ -213,6 +224,40 @@ impl FlatRobot for DynamicRobot {
             &[z, proximal.as_flattened()],
             joints.as_flattened_mut(),
         );
+        true
+    }
+
+    fn law_flat_from_state(
+        &self,
+        law: Law,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        free: &[f64],
+        z: &mut [f64],
+    ) -> bool {
+        let Some(Some(f)) = self.law_index(law).map(|i| &self.law_states[i]) else {
+            return false;
+        };
+        self.run(f, &[q, qd, tau, free], z);
+        true
+    }
+
+    /// The forward dynamics by the model's M, b, g (the tapes) and a Cholesky solve.
+    fn proximal_from_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        proximal: &mut [[f64; 3]],
+    ) -> bool {
+        let mut qdd = vec![0.0; q.len()];
+        if flatarm::simulate::forward_dynamics(self, q, qd, tau, &mut qdd).is_err() {
+            qdd.fill(f64::NAN);
+        }
+        for (k, row) in proximal.iter_mut().enumerate() {
+            *row = [q[k], qd[k], qdd[k]];
+        }
         true
     }
 }

@@ -167,3 +167,47 @@ fn compiled_dynamics_equal_the_run_time_model() {
         }
     }
 }
+
+/// The inverse maps from a state (`flat_from_state_<law>`, `proximal_from_state`): the compiled
+/// code and the run-time model's tapes agree, for every emitted law that has one.
+#[test]
+fn compiled_inverse_maps_equal_the_run_time_model() {
+    let mut checked = 0;
+    for (file, robot) in flatarm_cli::robots::ALL {
+        let display = format!("robots/{file}");
+        let dynamic = DynamicRobot::load(&workspace().join(&display), &display).unwrap();
+        let spec = robot.spec();
+        let (n, p) = (spec.dof(), spec.passive_count());
+        let m = n - p;
+        for s in 0..50 {
+            let q: Vec<f64> = (0..n)
+                .map(|i| ((s * 7 + i * 3) as f64 * 0.37).sin())
+                .collect();
+            let qd: Vec<f64> = (0..n)
+                .map(|i| ((s * 5 + i) as f64 * 0.71).cos() * 4.0)
+                .collect();
+            let tau: Vec<f64> = (0..m).map(|i| ((s + i) as f64 * 0.3).sin() * 0.1).collect();
+            let (mut a, mut b) = (vec![[0.0; 3]; m - 1], vec![[0.0; 3]; m - 1]);
+            assert!(robot.proximal_from_state(&q, &qd, &tau, &mut a));
+            assert!(dynamic.proximal_from_state(&q, &qd, &tau, &mut b));
+            for (x, y) in a.as_flattened().iter().zip(b.as_flattened()) {
+                assert!(rel(*x, *y, 1e-3) < 1e-12, "{file}: proximal {x} vs {y}");
+            }
+            for &law in robot.emitted_laws() {
+                let Some(free) = flatarm::tail::free_derivatives(law, p) else {
+                    continue;
+                };
+                let free: Vec<f64> = (0..free).map(|i| i as f64 * 0.5).collect();
+                let d = law.derivatives(p) + 1;
+                let (mut za, mut zb) = (vec![0.0; d], vec![0.0; d]);
+                assert!(robot.law_flat_from_state(law, &q, &qd, &tau, &free, &mut za));
+                assert!(dynamic.law_flat_from_state(law, &q, &qd, &tau, &free, &mut zb));
+                for (x, y) in za.iter().zip(&zb) {
+                    assert!(rel(*x, *y, 1e-3) < 1e-12, "{file} {law}: {x} vs {y}");
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 50 * 10, "{checked}");
+}

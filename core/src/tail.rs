@@ -117,6 +117,11 @@ struct Damped<E> {
     th: Vec<Poly<E>>,
     t_m0: Poly<E>,
     g: Vec<Poly<E>>,
+    /// `t_i` for `i = 0 ..= p`: the torque into tail link `i` is `T_i = t_i zeta_i`, with
+    /// `zeta_i = (prod_(j <= i) f_j) z` (`t[0]` is `t_m0`, `t[p] = J_n s^2`).
+    t: Vec<Poly<E>>,
+    /// `1 / k_i` of passive joint `i` (index 0 unused).
+    rk: Vec<E>,
 }
 
 /// `(k + c s) / k = 1 + (c / k) s`, and `1 / k`.
@@ -136,7 +141,10 @@ fn damped_chain<A: Algebra>(a: &mut A, sym: &TailSymbols<A::E>) -> Damped<A::E> 
     let mut th = vec![Vec::new(); p + 1];
     th[p] = vec![one];
     let mut t = poly::times_s2(a, &[sym.j[p]]);
+    let mut ts = vec![Vec::new(); p + 1];
+    ts[p] = t.clone();
     let mut factors = vec![Vec::new(); p + 1];
+    let mut rks = vec![one; p + 1];
     for i in (1..=p).rev() {
         let (f, rk) = unit_spring(a, sym.k[i - 1], sym.c[i - 1]);
         let fth = poly::mul(a, &f, &th[i]);
@@ -146,14 +154,22 @@ fn damped_chain<A: Algebra>(a: &mut A, sym: &TailSymbols<A::E>) -> Damped<A::E> 
         let inertial = poly::times_s2(a, &th[i - 1]);
         let inertial = poly::scale(a, &inertial, sym.j[i - 1]);
         t = poly::add(a, &ft, &inertial);
+        ts[i - 1] = t.clone();
         factors[i] = f;
+        rks[i] = rk;
     }
     let mut g = vec![vec![one]];
     for f in factors.iter().skip(1) {
         let next = poly::mul(a, &g[g.len() - 1], f);
         g.push(next);
     }
-    Damped { th, t_m0: t, g }
+    Damped {
+        th,
+        t_m0: t,
+        g,
+        t: ts,
+        rk: rks,
+    }
 }
 
 /// The mode polynomial of the tail in `mode` (docs/physics.md, "Actuation modes"), up to a
@@ -228,6 +244,181 @@ fn damped<A: Algebra>(
         })
         .collect();
     (torque, angles)
+}
+
+/// What one instant of a measured state says about the tail (0-based tail indices: link `m0` is
+/// 0, link `n` is `p`; passive joint `i = 1 ..= p` joins tail links `i - 1` and `i`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TailMeasurement<E> {
+    /// The last link's absolute angle `th_n = q_1 + ... + q_n`.
+    pub th_n: E,
+    /// Its rate `thd_n`.
+    pub thd_n: E,
+    /// The passive deflections `q_(m0+1) ..= q_n` (`p` values).
+    pub q: Vec<E>,
+    /// Their rates.
+    pub qd: Vec<E>,
+    /// The torque `T_m0` that the last motor passes to the tail now (its motor torque less the
+    /// gravity term of an unbalanced link 1).
+    pub torque: E,
+}
+
+/// The inverse of the exact law's tail relations at one instant: from a measured state of the
+/// tail (and the torque now), the planned output `z = P(0) W` and its derivatives
+/// `0 ..= 2p + 2`, the derivatives the exact law's torque uses (docs/physics.md, "From a measured
+/// state to the flat outputs").
+///
+/// From the tip inward, `zeta_i = (prod_(j <= i) f_j) z` is the flat output of the sub-chain of
+/// links `i ..= p` (`f_j = 1 + (c_j / k_j) s`, `zeta_p = th_n`, `zeta_0 = z`); the torque into
+/// link `i` is `T_i = t_i zeta_i` and the passive deflection `q_i = -t_i zeta_(i-1) / k_i`. Each
+/// step inward knows `zeta_i` to derivative `N = 2 (p - i) + 2` and gets `zeta_(i-1)` to `N + 2`:
+/// every derivative below `N + 1` from `zeta_(i-1)^(j) = zeta_i^(j) - (c_i/k_i) zeta_(i-1)^(j+1)`
+/// taken downward (affine in the unknown `a = zeta_(i-1)^(N+1)`), `a` from the deflection rate
+/// `qd_i`, and the top one from the torque `T_(i-1)` (the spring torque of joint `i - 1`, or the
+/// motor's at `i = 1`). The divisions are by `k_i`, by the leading coefficients of the `t_i`
+/// (products of inertias over stiffnesses) and by `sum_m t_i[m] (-c_i/k_i)^(N-m)`, which is
+/// `t_i[N]` to first order in the damping: none by a damping alone.
+pub fn exact_from_measurement<A: Algebra>(
+    a: &mut A,
+    sym: &TailSymbols<A::E>,
+    m: &TailMeasurement<A::E>,
+) -> Vec<A::E> {
+    let p = sym.p();
+    let d = damped_chain(a, sym);
+    // T_i for the passive joints (from the state) and T_0 (the motor's).
+    let torque_into = |a: &mut A, i: usize| -> A::E {
+        if i == 0 {
+            return m.torque;
+        }
+        let kq = a.mul(sym.k[i - 1], m.q[i - 1]);
+        let spring = match sym.c[i - 1] {
+            Some(c) => {
+                let cqd = a.mul(c, m.qd[i - 1]);
+                a.add(kq, cqd)
+            }
+            None => kq,
+        };
+        a.neg(spring)
+    };
+    // The top derivative `n` of zeta_i from T_i = t_i zeta_i, given derivatives 0..n.
+    let top = |a: &mut A, t: &[A::E], zeta: &[A::E], ti: A::E| -> A::E {
+        let n = t.len() - 1;
+        let mut rest = ti;
+        for (c, z) in t[..n].iter().zip(zeta) {
+            if a.is_zero(*c) {
+                continue;
+            }
+            let term = a.mul(*c, *z);
+            rest = a.sub(rest, term);
+        }
+        let lead = a.recip(t[n]);
+        a.mul(rest, lead)
+    };
+    let mut zeta = vec![m.th_n, m.thd_n];
+    let tp = torque_into(a, p);
+    let z2 = top(a, &d.t[p], &zeta, tp);
+    zeta.push(z2);
+    for i in (1..=p).rev() {
+        let n = zeta.len() - 1; // N
+        // r = c_i / k_i: f_i = 1 + r s.
+        let r = match sym.c[i - 1] {
+            Some(c) => Some(a.mul(c, d.rk[i])),
+            None => None,
+        };
+        // zeta_(i-1)^(j) = alpha_j + beta_j a for j = 0 ..= N + 1 (beta_j = (-r)^(N+1-j)).
+        let zero = a.zero();
+        let one = a.one();
+        let mut alpha = vec![zero; n + 2];
+        let mut beta = vec![zero; n + 2];
+        beta[n + 1] = one;
+        for j in (0..=n).rev() {
+            match r {
+                Some(r) => {
+                    let ra = a.mul(r, alpha[j + 1]);
+                    alpha[j] = a.sub(zeta[j], ra);
+                    let rb = a.mul(r, beta[j + 1]);
+                    beta[j] = a.neg(rb);
+                }
+                None => alpha[j] = zeta[j],
+            }
+        }
+        // -k_i qd_i = sum_m t_i[m] zeta_(i-1)^(m+1).
+        let kqd = a.mul(sym.k[i - 1], m.qd[i - 1]);
+        let mut num = a.neg(kqd);
+        let mut den = zero;
+        for (mi, &c) in d.t[i].iter().enumerate() {
+            if a.is_zero(c) {
+                continue;
+            }
+            let ta = a.mul(c, alpha[mi + 1]);
+            num = a.sub(num, ta);
+            if !a.is_zero(beta[mi + 1]) {
+                let tb = a.mul(c, beta[mi + 1]);
+                den = a.add(den, tb);
+            }
+        }
+        let rden = a.recip(den);
+        let unknown = a.mul(num, rden);
+        let mut next: Vec<A::E> = (0..=n + 1)
+            .map(|j| {
+                if a.is_zero(beta[j]) {
+                    alpha[j]
+                } else {
+                    let b = a.mul(beta[j], unknown);
+                    a.add(alpha[j], b)
+                }
+            })
+            .collect();
+        let t_in = torque_into(a, i - 1);
+        let last = top(a, &d.t[i - 1], &next, t_in);
+        next.push(last);
+        zeta = next;
+    }
+    zeta
+}
+
+/// The robust law's planned signal `V` (`z = P(0) V`, derivatives `0 ..= 2pR + 2`) from the exact
+/// law's `w = (D(s) / D(0))^(R-1) z` at one instant (`w`, derivatives `0 ..= 2p + 2`, from
+/// [`exact_from_measurement`]) and the `2p (R - 1)` derivatives `2p + 3 ..= 2pR + 2` of `z` that
+/// the state leaves free (the pre-filter's own state: a running plan's, or zeros): the lower ones
+/// from `z^(j) = w^(j) - sum_(m >= 1) F_m z^(j+m)`, downward, `F` the pre-filter (`F_0 = 1`).
+pub fn robust_from_exact<A: Algebra>(
+    a: &mut A,
+    sym: &TailSymbols<A::E>,
+    order: usize,
+    mode: Mode,
+    w: &[A::E],
+    free: &[A::E],
+) -> Vec<A::E> {
+    let f = robust_prefilter(a, sym, order, mode);
+    let low = w.len();
+    let zero = a.zero();
+    let mut z = vec![zero; low + free.len()];
+    z[low..].copy_from_slice(free);
+    for j in (0..low).rev() {
+        let mut v = w[j];
+        for (mi, &c) in f.iter().enumerate().skip(1) {
+            if a.is_zero(c) || j + mi >= z.len() {
+                continue;
+            }
+            let term = a.mul(c, z[j + mi]);
+            v = a.sub(v, term);
+        }
+        z[j] = v;
+    }
+    z
+}
+
+/// How many derivatives of a law's planned signal a state leaves free: `2p (R - 1)` for the
+/// robust laws (the pre-filter's state), 0 for the exact law; `None` for the paper's truncated
+/// laws, whose relations between `y1` and the joints do not hold on the damped arm, so a
+/// measured state has no exact preimage under them.
+pub fn free_derivatives(law: Law, p: usize) -> Option<usize> {
+    match law.normalized() {
+        Law::Exact => Some(0),
+        Law::Robust { order, .. } => Some(2 * p * (order - 1)),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -358,5 +549,181 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A small deterministic generator for the round trips below.
+    struct Lcg(u64);
+    impl Lcg {
+        fn unit(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.unit()
+        }
+    }
+
+    fn random_tail(rng: &mut Lcg, p: usize, damped: bool) -> TailSymbols<f64> {
+        let j: std::vec::Vec<f64> = (0..=p).map(|_| 10f64.powf(rng.range(-5.0, -3.0))).collect();
+        let k = (1..=p)
+            .map(|i| {
+                let w = 10f64.powf(rng.range(0.3, 1.8));
+                j[i] * w * w
+            })
+            .collect();
+        let c = (0..p)
+            .map(|_| damped.then(|| 10f64.powf(rng.range(-6.0, -4.0))))
+            .collect();
+        TailSymbols { j, k, c }
+    }
+
+    /// What the tail's forward relations make of `z`: the measurement `exact_from_measurement`
+    /// inverts.
+    fn measure(law: &TailLaw<f64>, z: &[f64]) -> TailMeasurement<f64> {
+        let p = law.angles.len() - 1;
+        let th: std::vec::Vec<[f64; 2]> = law
+            .angles
+            .iter()
+            .map(|a| [poly::apply(a, z, 0), poly::apply(a, z, 1)])
+            .collect();
+        TailMeasurement {
+            th_n: th[p][0],
+            thd_n: th[p][1],
+            q: (1..=p).map(|i| th[i][0] - th[i - 1][0]).collect(),
+            qd: (1..=p).map(|i| th[i][1] - th[i - 1][1]).collect(),
+            torque: poly::apply(&law.torque, z, 0),
+        }
+    }
+
+    /// Each field of a measurement against another, relative to the magnitude of the terms that
+    /// make it up (`scale`), so that a deflection that is a small difference compares fairly.
+    fn same_measurement(
+        a: &TailMeasurement<f64>,
+        b: &TailMeasurement<f64>,
+        scale: &TailMeasurement<f64>,
+        tol: f64,
+        what: &str,
+    ) {
+        let pairs = [
+            (a.th_n, b.th_n, scale.th_n),
+            (a.thd_n, b.thd_n, scale.thd_n),
+            (a.torque, b.torque, scale.torque),
+        ]
+        .into_iter()
+        .chain(
+            a.q.iter()
+                .zip(&b.q)
+                .zip(&scale.q)
+                .map(|((x, y), s)| (*x, *y, *s)),
+        )
+        .chain(
+            a.qd.iter()
+                .zip(&b.qd)
+                .zip(&scale.qd)
+                .map(|((x, y), s)| (*x, *y, *s)),
+        );
+        for (i, (x, y, s)) in pairs.enumerate() {
+            assert!(
+                (x - y).abs() <= tol * s,
+                "{what}: field {i}: {x:e} vs {y:e} (scale {s:e})"
+            );
+        }
+    }
+
+    /// Field by field, the larger of two scales.
+    fn larger(a: &TailMeasurement<f64>, b: &TailMeasurement<f64>) -> TailMeasurement<f64> {
+        let v = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p.max(*q)).collect();
+        TailMeasurement {
+            th_n: a.th_n.max(b.th_n),
+            thd_n: a.thd_n.max(b.thd_n),
+            q: v(&a.q, &b.q),
+            qd: v(&a.qd, &b.qd),
+            torque: a.torque.max(b.torque),
+        }
+    }
+
+    /// The magnitudes of the terms of [`measure`].
+    fn measure_scale(law: &TailLaw<f64>, z: &[f64]) -> TailMeasurement<f64> {
+        let abs = |p: &[f64]| -> std::vec::Vec<f64> { p.iter().map(|c| c.abs()).collect() };
+        let za: std::vec::Vec<f64> = z.iter().map(|x| x.abs()).collect();
+        let angles: std::vec::Vec<std::vec::Vec<f64>> = law.angles.iter().map(|a| abs(a)).collect();
+        let p = angles.len() - 1;
+        let th: std::vec::Vec<[f64; 2]> = angles
+            .iter()
+            .map(|a| [poly::apply(a, &za, 0), poly::apply(a, &za, 1)])
+            .collect();
+        TailMeasurement {
+            th_n: th[p][0],
+            thd_n: th[p][1],
+            q: (1..=p).map(|i| th[i][0] + th[i - 1][0]).collect(),
+            qd: (1..=p).map(|i| th[i][1] + th[i - 1][1]).collect(),
+            torque: poly::apply(&abs(&law.torque), &za, 0),
+        }
+    }
+
+    /// The inverse is a right inverse of the tail's relations: a measurement made from any
+    /// derivatives maps to derivatives that make the same measurement, p = 1, 2, 3, with and
+    /// without damping, for the exact law and (with their free derivatives) the robust laws, for
+    /// motions slower and faster than the tail's slowest mode. (The other way round, derivatives
+    /// to a state and back, the highest derivatives of a slow motion are poorly determined: the
+    /// torque hardly depends on them.)
+    #[test]
+    fn measurement_round_trips() {
+        let mut rng = Lcg(7);
+        for p in 1..=3 {
+            for damped in [true, false] {
+                for _ in 0..50 {
+                    let sym = random_tail(&mut rng, p, damped);
+                    let exact = tail_law(&mut Numeric, &sym, Law::Exact);
+                    // The slowest mode's rate: `w` with `|F_m| w^m <= 1` for both modes' filters.
+                    let w = [Mode::Torque, Mode::Position]
+                        .iter()
+                        .flat_map(|&mode| {
+                            let f = robust_prefilter(&mut Numeric, &sym, 2, mode);
+                            f.into_iter()
+                                .enumerate()
+                                .skip(1)
+                                .filter(|(_, c)| *c != 0.0)
+                                .map(|(m, c)| c.abs().powf(-1.0 / m as f64))
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    for speed in [0.3, 3.0, 30.0] {
+                        let at = |i: usize| (speed * w).powi(i as i32);
+                        let z: std::vec::Vec<f64> = (0..=exact.derivatives)
+                            .map(|i| rng.range(-1.0, 1.0) * at(i))
+                            .collect();
+                        let m = measure(&exact, &z);
+                        let back = exact_from_measurement(&mut Numeric, &sym, &m);
+                        assert_eq!(back.len(), z.len());
+                        let scale =
+                            larger(&measure_scale(&exact, &z), &measure_scale(&exact, &back));
+                        let what = std::format!("exact, p {p}, damped {damped}, speed {speed}");
+                        // p = 3 at 30 times its slowest mode loses two more digits.
+                        let tol = if p < 3 { 1e-12 } else { 1e-10 };
+                        same_measurement(&measure(&exact, &back), &m, &scale, tol, &what);
+                        for (r, mode) in [(2, Mode::Torque), (2, Mode::Position), (3, Mode::Torque)]
+                        {
+                            let law = tail_law(&mut Numeric, &sym, Law::robust(r, mode).unwrap());
+                            let v: std::vec::Vec<f64> = (0..=law.derivatives)
+                                .map(|i| rng.range(-1.0, 1.0) * at(i))
+                                .collect();
+                            let m = measure(&law, &v);
+                            let w = exact_from_measurement(&mut Numeric, &sym, &m);
+                            let free = free_derivatives(law.law, p).unwrap();
+                            assert_eq!(w.len() + free, v.len());
+                            let back =
+                                robust_from_exact(&mut Numeric, &sym, r, mode, &w, &v[w.len()..]);
+                            let scale =
+                                larger(&measure_scale(&law, &v), &measure_scale(&law, &back));
+                            same_measurement(&measure(&law, &back), &m, &scale, 1e-10, "robust");
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(free_derivatives(Law::FirstOrder, 1), None);
     }
 }

@@ -2,7 +2,10 @@
 //! run on the expression graph, then for each law its tail torque, its motor torques (the tail
 //! torque through the recursion) and the joint states from the flat outputs.
 
-use flatarm_core::tail::{TailLaw, TailSymbols, robust_prefilter, tail_law};
+use flatarm_core::tail::{
+    TailLaw, TailMeasurement, TailSymbols, exact_from_measurement, free_derivatives,
+    robust_from_exact, robust_prefilter, tail_law,
+};
 
 use super::dynamics::Joints;
 use super::recursion::Recursion;
@@ -251,4 +254,146 @@ fn joint_states(
         }
     }
     states
+}
+
+/// The argument `tau: &[f64; n - p]`: the motor torques now.
+pub(crate) fn tau_arg(g: &mut Graph, robot: &Robot) -> Arg {
+    let m = robot.motors();
+    Arg {
+        name: "tau".into(),
+        shape: Shape::Vector(m),
+        vars: (0..m).map(|k| g.var(&format!("tau{}", k + 1))).collect(),
+        doc: format!(
+            "the {} applied now, N m (in position mode, the ones that realise the motor joints' \
+             present accelerations)",
+            super::motor_torques_text(m).replace('`', "`")
+        ),
+    }
+}
+
+/// `proximal_from_state(q, qd, tau)`: the proximal flat outputs `y_2 ..= y_(n-p)` of a state,
+/// their accelerations by the forward dynamics (a solve of `M(q) qdd = ...`, which no
+/// straight-line code of fixed size writes for every arm).
+pub(crate) fn proximal_from_state(robot: &Robot, v: &Joints, tau: &Arg) -> Function {
+    let m0 = robot.motors() - 1;
+    let doc = if m0 == 0 {
+        "The proximal flat outputs of a measured state: none, this arm has one motor (the \
+         tail's flat output is `flat_from_state_<law>`)."
+            .to_string()
+    } else {
+        format!(
+            "The proximal flat outputs `y_2..=y_{}` of a measured state: `[q, qd, qdd]` of joints \
+             1..={m0}, the angles and velocities as measured, the accelerations that the present \
+             torques give by the forward dynamics `M(q) qdd = [tau; passive torques] - b(q, qd) - \
+             g(q)` (a Cholesky solve, `::flatarm::math::proximal_from_state`). With \
+             `flat_from_state_<law>` it inverts `joints_from_flat_<law>` and `motor_torques_<law>` \
+             (docs/physics.md, \"From a measured state to the flat outputs\").",
+            m0 + 1
+        )
+    };
+    Function {
+        name: "proximal_from_state".into(),
+        doc,
+        args: vec![v.q_arg(), v.qd_arg(), tau.clone()],
+        result: Shape::Matrix(m0, 3),
+        outputs: Vec::new(),
+        composed: (m0 > 0).then_some(Composed::ForwardDynamics),
+    }
+}
+
+/// `flat_from_state_<law>(q, qd, tau[, free])` for the laws on the damped flat output: the
+/// inverse of the tail's relations at one instant (`flatarm_core::tail::exact_from_measurement`,
+/// docs/physics.md, "From a measured state to the flat outputs"); `None` for the paper's
+/// truncated laws, whose relations do not hold on the damped arm. A robust law's is the exact
+/// law's with the pre-filter undone (`exact` holds the exact law's outputs, derived first).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn flat_from_state(
+    g: &mut Graph,
+    robot: &Robot,
+    syms: &Symbols,
+    v: &Joints,
+    rec: &Recursion,
+    tl: &TailLaw<Id>,
+    tau: &Arg,
+    exact: &Option<Vec<Id>>,
+) -> Option<Function> {
+    let p = robot.passive_count();
+    let free = free_derivatives(tl.law, p)?;
+    let n = robot.dof();
+    let m0 = rec.m0();
+    let sym = tail_symbols(robot, syms);
+    let text = law_text(tl.law, robot);
+    let name = tl.law.suffix().to_string();
+    let d_exact = Law::Exact.derivatives(p);
+    let mut args = vec![v.q_arg(), v.qd_arg(), tau.clone()];
+    let doc_head = format!(
+        "The planned flat output's derivatives `[z, z', ..., z^({})]` under {} from a measured \
+         state (the angles `q`, velocities `qd` and the motor torques now): the inverse of \
+         `joints_from_flat_{name}` and `motor_torques_{name}` at one instant, for a replan from any \
+         state (docs/physics.md, \"From a measured state to the flat outputs\"). From the tip \
+         inward, each passive joint's deflection rate and the torque into the next link give two \
+         more derivatives; the proximal flat outputs are `proximal_from_state`.",
+        tl.derivatives, text.source
+    );
+    let (outputs, composed, doc) = match tl.law {
+        Law::Exact => {
+            let gravity = rec.tail_gravity(g, v.th[m0]);
+            let torque = g.sub(tau.vars[m0], gravity);
+            let m = TailMeasurement {
+                th_n: v.th[n - 1],
+                thd_n: v.w[n - 1],
+                q: v.q[m0 + 1..].to_vec(),
+                qd: v.qd[m0 + 1..].to_vec(),
+                torque,
+            };
+            (exact_from_measurement(g, &sym, &m), None, doc_head)
+        }
+        Law::Robust { order, mode } => {
+            let exact = exact.as_ref()?;
+            let free_vars: Vec<Id> = (d_exact + 1..=tl.derivatives)
+                .map(|i| g.var(&format!("z_{i}")))
+                .collect();
+            args.push(Arg {
+                name: "free".into(),
+                shape: Shape::Vector(free),
+                vars: free_vars.clone(),
+                doc: format!(
+                    "`[z^({}), ..., z^({})]`: the {free} highest derivatives, which a state leaves \
+                     free (the pre-filter's own state): a running plan's to continue it smoothly, \
+                     or zeros",
+                    d_exact + 1,
+                    tl.derivatives
+                ),
+            });
+            let w_vars: Vec<Id> = (0..=d_exact).map(|i| g.var(&format!("w_{i}"))).collect();
+            let over_w = robust_from_exact(g, &sym, order, mode, &w_vars, &free_vars);
+            let full = robust_from_exact(g, &sym, order, mode, exact, &free_vars);
+            let composed = Composed::FromExact {
+                callee: "flat_from_state_exact".into(),
+                w: Arg {
+                    name: "w".into(),
+                    shape: Shape::Vector(d_exact + 1),
+                    vars: w_vars,
+                    doc: String::new(),
+                },
+                outputs: over_w,
+            };
+            let doc = format!(
+                "{doc_head} The exact law's `w = (D(s) / D(0))^{} z` comes from \
+                 `flat_from_state_exact`; `z` then from `z^(j) = w^(j) - sum_(m >= 1) F_m \
+                 z^(j+m)` downward, `F` the pre-filter.",
+                order - 1
+            );
+            (full, Some(composed), doc)
+        }
+        _ => return None,
+    };
+    Some(Function {
+        name: format!("flat_from_state_{name}"),
+        doc,
+        args,
+        result: Shape::Vector(tl.derivatives + 1),
+        outputs,
+        composed,
+    })
 }

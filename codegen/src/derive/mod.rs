@@ -179,6 +179,19 @@ pub enum Composed {
         /// Whether the callee takes `proximal` too.
         with_proximal: bool,
     },
+    /// A robust law's flat outputs from a state: the exact law's, then the pre-filter undone,
+    /// `let w = &Self::<callee>(q, qd, tau);` and the body of `outputs` over `w` and `free`.
+    FromExact {
+        /// The exact law's `flat_from_state_exact`.
+        callee: String,
+        /// The argument `w`: the exact law's outputs as variables.
+        w: Arg,
+        /// The robust law's planned signal over `w` and the function's `free` argument.
+        outputs: Vec<Id>,
+    },
+    /// The proximal flat outputs from a state by the forward dynamics:
+    /// `::flatarm::math::proximal_from_state(M(q), b(q, qd), g(q), passive torques, q, qd, tau)`.
+    ForwardDynamics,
 }
 
 /// The derived model of one robot.
@@ -280,6 +293,26 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let tail = laws::tails(&mut g, robot, &syms);
     for t in &tail {
         functions.extend(laws::functions(&mut g, robot, &syms, &vars, &recursion, t));
+    }
+    let tau = laws::tau_arg(&mut g, robot);
+    functions.push(laws::proximal_from_state(robot, &vars, &tau));
+    let mut exact_state = None;
+    for t in &tail {
+        if let Some(f) = laws::flat_from_state(
+            &mut g,
+            robot,
+            &syms,
+            &vars,
+            &recursion,
+            t,
+            &tau,
+            &exact_state,
+        ) {
+            if t.law == Law::Exact {
+                exact_state = Some(f.outputs.clone());
+            }
+            functions.push(f);
+        }
     }
     let m0 = robot.motors() - 1;
     let tail_inertias: Vec<f64> = (m0..robot.dof())

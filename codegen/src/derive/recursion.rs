@@ -89,15 +89,21 @@ impl Recursion {
         self.gs_m0 != self.zero
     }
 
-    /// `tau_1 ..= tau_(m0+1)` for the tail torque `tail` and tail angle `tail_angle`.
-    pub(crate) fn torques(&self, g: &mut Graph, tail: Id, tail_angle: Id) -> Vec<Id> {
-        let m0 = self.m0;
-        let grav = if self.needs_tail_angle() {
+    /// `g S_m0 cos(th_m0)`, the gravity that the last motor carries on top of the tail torque
+    /// (zero unless link `m0` is link 1 and unbalanced in a vertical plane).
+    pub(crate) fn tail_gravity(&self, g: &mut Graph, tail_angle: Id) -> Id {
+        if self.needs_tail_angle() {
             let c = g.cos(tail_angle);
             g.mul(&[self.gs_m0, c])
         } else {
             self.zero
-        };
+        }
+    }
+
+    /// `tau_1 ..= tau_(m0+1)` for the tail torque `tail` and tail angle `tail_angle`.
+    pub(crate) fn torques(&self, g: &mut Graph, tail: Id, tail_angle: Id) -> Vec<Id> {
+        let m0 = self.m0;
+        let grav = self.tail_gravity(g, tail_angle);
         let mut out = vec![self.zero; m0 + 1];
         out[m0] = g.add(&[tail, grav]);
         g.name_hint(out[m0], &format!("tau{}", m0 + 1));

@@ -6,7 +6,8 @@ const TWO_DOF: &str = "name: t\nplane: horizontal\nlinks:\n  - { mass: 0.0255, i
 
 /// The generated code divides only by passive-joint stiffnesses and by the robust laws' sum of
 /// tail inertias `J_m0 + ... + J_n`, which validation keeps strictly positive (and a parametric
-/// robot's `new` checks again), and takes no square root.
+/// robot's `new` checks again), and takes no square root; the inverse maps from a state divide
+/// only by constants.
 #[test]
 fn generated_code_divides_only_by_stiffnesses() {
     use crate::expr::{Node, Role};
@@ -19,11 +20,27 @@ fn generated_code_divides_only_by_stiffnesses() {
         };
         let m = from_yaml(&text, "t.yaml").unwrap();
         let g = &m.graph;
-        let outputs: Vec<_> = m
+        let (inverses, forward): (Vec<_>, Vec<_>) = m
             .functions
+            .iter()
+            .partition(|f| f.name.starts_with("flat_from_state_"));
+        let outputs: Vec<_> = forward
             .iter()
             .flat_map(|f| f.outputs.iter().copied())
             .collect();
+        // The inverse maps also divide by inertias and by the constants of their triangular
+        // solve (docs/physics.md, "From a measured state to the flat outputs"), never by a
+        // variable of the state.
+        let inverse_outputs: Vec<_> = inverses
+            .iter()
+            .flat_map(|f| f.outputs.iter().copied())
+            .collect();
+        assert!(!inverse_outputs.is_empty());
+        for id in g.reachable(&inverse_outputs) {
+            if let Node::Recip(x) = g.node(id) {
+                assert!(g.is_constant(*x), "1/{:?} depends on the state", g.node(*x));
+            }
+        }
         let mut recips = 0;
         for id in g.reachable(&outputs) {
             if let Node::Recip(x) = g.node(id) {

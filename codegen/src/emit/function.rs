@@ -28,6 +28,36 @@ fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -
             w,
             with_proximal,
         } => return filtered(g, f, call, ident(callee), w, *with_proximal, n, parametric),
+        Composed::FromExact { callee, w, outputs } => {
+            // The robust law's signal over the exact law's outputs `w` and the free derivatives.
+            let over_w = Function {
+                name: String::new(),
+                doc: String::new(),
+                args: std::iter::once(w.clone())
+                    .chain(f.args.iter().skip(3).cloned())
+                    .collect(),
+                result: f.result,
+                outputs: outputs.clone(),
+                composed: None,
+            };
+            let b = body(g, &over_w, n, parametric);
+            let callee = ident(callee);
+            let c = call(quote!(#callee), quote!(q, qd, tau));
+            return quote! {
+                // w: the exact law's flat output, (D(s) / D(0))^(R-1) z.
+                let w = &#c;
+                #b
+            };
+        }
+        Composed::ForwardDynamics => {
+            let m = call(quote!(mass_matrix), quote!(q));
+            let b = call(quote!(coriolis), quote!(q, qd));
+            let gr = call(quote!(gravity), quote!(q));
+            let s = call(quote!(passive_torques), quote!(q, qd));
+            return quote! {
+                ::flatarm::math::proximal_from_state(#m, &#b, &#gr, &#s, q, qd, tau)
+            };
+        }
     };
     let tail_call = call(quote!(#tail), quote!(#flat));
     let angle = match tail_angle {

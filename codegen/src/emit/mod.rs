@@ -185,6 +185,21 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
         let f = call(&format!("joints_from_flat_{}", law.suffix()));
         quote!(#path => ::flatarm::math::copy_rows(joints, &#f(&::flatarm::math::array(z), &prox)),)
     });
+    let state_arms = model.laws().filter_map(|law| {
+        let f = format!("flat_from_state_{}", law.suffix());
+        let func = model.function(&f)?;
+        let path = law_path(law);
+        let f = call(&f);
+        let free = if func.args.len() > 3 {
+            quote!(, &::flatarm::math::array(free))
+        } else {
+            quote!()
+        };
+        Some(quote!(#path => ::flatarm::math::copy_into(z, &#f(&q, &qd, &tau #free)),))
+    });
+    let proximal_from_state = call("proximal_from_state");
+    let n_lit = int(r.dof());
+    let motors_lit = int(r.motors());
     // A large arm's mass matrix is written straight into the caller's slice (no copy of a
     // returned n x n array).
     let mass_matrix_body = if model.graph.fill("mass_matrix").is_some() {
@@ -240,6 +255,22 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
                     #(#joint_arms)*
                     _ => return false,
                 }
+                true
+            }
+            fn law_flat_from_state(&self, law: ::flatarm::Law, q: &[f64], qd: &[f64], tau: &[f64], free: &[f64], z: &mut [f64]) -> bool {
+                let (q, qd): ([f64; #n_lit], [f64; #n_lit]) = (::flatarm::math::array(q), ::flatarm::math::array(qd));
+                let tau: [f64; #motors_lit] = ::flatarm::math::array(tau);
+                let _ = free;
+                match law.normalized() {
+                    #(#state_arms)*
+                    _ => return false,
+                }
+                true
+            }
+            fn proximal_from_state(&self, q: &[f64], qd: &[f64], tau: &[f64], proximal: &mut [[f64; 3]]) -> bool {
+                let (q, qd): ([f64; #n_lit], [f64; #n_lit]) = (::flatarm::math::array(q), ::flatarm::math::array(qd));
+                let tau: [f64; #motors_lit] = ::flatarm::math::array(tau);
+                ::flatarm::math::copy_rows(proximal, &#proximal_from_state(&q, &qd, &tau));
                 true
             }
         }
