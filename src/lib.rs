@@ -52,6 +52,7 @@ pub mod laws;
 pub mod limits;
 #[cfg(feature = "std")]
 pub mod metrics;
+pub mod online;
 #[cfg(feature = "std")]
 pub mod plan;
 #[cfg(feature = "std")]

@@ -241,6 +241,10 @@ fn kernel(x: f64) -> (f64, f64) {
 /// the [`crate::FlatRobot`] implementations, which must not panic.
 #[inline(always)]
 pub fn array<const N: usize>(src: &[f64]) -> [f64; N] {
+    // The usual case first, a copy of fixed size (no call of `memcpy` for a few numbers).
+    if let Some(head) = src.first_chunk::<N>() {
+        return *head;
+    }
     let mut out = [0.0; N];
     for (o, s) in out.iter_mut().zip(src) {
         *o = *s;
@@ -252,6 +256,11 @@ pub fn array<const N: usize>(src: &[f64]) -> [f64; N] {
 /// [`crate::FlatRobot`] implementations.
 #[inline(always)]
 pub fn copy_into(dst: &mut [f64], src: &[f64]) {
+    // Inlined on an array `src`, its length is known: a copy of fixed size.
+    if let Some(d) = dst.get_mut(..src.len()) {
+        d.copy_from_slice(src);
+        return;
+    }
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
     }
@@ -260,6 +269,9 @@ pub fn copy_into(dst: &mut [f64], src: &[f64]) {
 /// Copies rows of `[q, qd, qdd]` into a fixed-size array, zero-filling what `src` lacks.
 #[inline(always)]
 pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
+    if let Some(head) = src.first_chunk::<N>() {
+        return *head;
+    }
     let mut out = [[0.0; 3]; N];
     for (o, s) in out.iter_mut().zip(src) {
         *o = *s;
@@ -270,6 +282,10 @@ pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
 /// Copies rows of `[q, qd, qdd]` into `dst` as far as both reach.
 #[inline(always)]
 pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
+    if let Some(d) = dst.get_mut(..src.len()) {
+        d.copy_from_slice(src);
+        return;
+    }
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
     }
@@ -349,6 +365,77 @@ pub fn proximal_from_state<const N: usize, const P: usize, const M: usize, const
         ];
     }
     out
+}
+
+/// The maximum of `f` on `[a, b]` by Brent's method (golden section with parabolic steps), to
+/// `rel` of the interval in `t` (`1e-10` puts the value at rounding level): `(t, f(t))`. The
+/// true extrema of the motor limits (`limits::extrema`) and of the online planner.
+pub fn brent_max(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, rel: f64) -> (f64, f64) {
+    const GOLDEN: f64 = 0.381_966_011_250_105;
+    let tol = rel * (b - a).abs().max(f64::MIN_POSITIVE);
+    let mut g = |t: f64| -f(t);
+    let mut x = a + GOLDEN * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = g(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol {
+            // Parabola through x, w, v.
+            let r = (x - w) * (fx - fv);
+            let q0 = (x - v) * (fx - fw);
+            let mut p = (x - v) * q0 - (x - w) * r;
+            let mut q = 2.0 * (q0 - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = if x < m { tol } else { -tol };
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x < m { b - x } else { a - x };
+            d = GOLDEN * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
+        } else {
+            x + tol.copysign(d)
+        };
+        let fu = g(u);
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, -fx)
 }
 
 #[cfg(test)]

@@ -167,6 +167,19 @@ impl Law {
         self.derivatives(p).saturating_mul(2).saturating_add(1)
     }
 
+    /// How many derivatives of the law's planned signal a state of the arm leaves free:
+    /// `2p (R - 1)` for the robust laws (the pre-filter's own state), 0 for the exact law;
+    /// `None` for the paper's truncated laws, whose relations between `y1` and the joints do not
+    /// hold on the damped arm, so that a measured state has no exact preimage under them
+    /// (docs/physics.md, "From a measured state to the flat outputs").
+    pub fn free_derivatives(self, p: usize) -> Option<usize> {
+        match self.normalized() {
+            Law::Exact => Some(0),
+            Law::Robust { order, .. } => Some(2 * p * (order - 1)),
+            _ => None,
+        }
+    }
+
     /// Whether the planned flat output is the paper's `y1 = th_n` (the truncated laws) rather
     /// than the damped flat output `W`, scaled to `y1`'s rest values.
     pub fn plans_y1(self) -> bool {

@@ -409,16 +409,10 @@ pub fn robust_from_exact<A: Algebra>(
     z
 }
 
-/// How many derivatives of a law's planned signal a state leaves free: `2p (R - 1)` for the
-/// robust laws (the pre-filter's state), 0 for the exact law; `None` for the paper's truncated
-/// laws, whose relations between `y1` and the joints do not hold on the damped arm, so a
-/// measured state has no exact preimage under them.
+/// [`Law::free_derivatives`]: how many derivatives of a law's planned signal a state leaves
+/// free (`None`: the law has no inverse).
 pub fn free_derivatives(law: Law, p: usize) -> Option<usize> {
-    match law.normalized() {
-        Law::Exact => Some(0),
-        Law::Robust { order, .. } => Some(2 * p * (order - 1)),
-        _ => None,
-    }
+    law.free_derivatives(p)
 }
 
 #[cfg(test)]

@@ -2,6 +2,8 @@
 //! brackets every local maximum of `|f|`, and Brent's parabolic search refines each candidate
 //! inside its bracket, so the peak is exact to rounding (not a sample's value).
 
+use crate::math::brent_max;
+
 /// A peak of `|f|`: its value and when.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Peak {
@@ -68,6 +70,7 @@ pub fn peaks<E>(
                 },
                 ts[i - 1],
                 ts[i + 1],
+                1e-10,
             );
             if let Some(e) = err {
                 return Err(e);
@@ -79,76 +82,6 @@ pub fn peaks<E>(
         out.push(peak);
     }
     Ok(out)
-}
-
-/// The maximum of `f` on `[a, b]` by Brent's method (golden section with parabolic steps), to
-/// about `1e-10` of the interval in `t`, which puts the value at rounding level: `(t, f(t))`.
-fn brent_max(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
-    const GOLDEN: f64 = 0.381_966_011_250_105;
-    let tol = 1e-10 * (b - a).abs().max(f64::MIN_POSITIVE);
-    let mut g = |t: f64| -f(t);
-    let mut x = a + GOLDEN * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = g(x);
-    let (mut fw, mut fv) = (fx, fx);
-    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
-    for _ in 0..100 {
-        let m = 0.5 * (a + b);
-        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden = true;
-        if e.abs() > tol {
-            // Parabola through x, w, v.
-            let r = (x - w) * (fx - fv);
-            let q0 = (x - v) * (fx - fw);
-            let mut p = (x - v) * q0 - (x - w) * r;
-            let mut q = 2.0 * (q0 - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
-                e = d;
-                d = p / q;
-                let u = x + d;
-                if u - a < 2.0 * tol || b - u < 2.0 * tol {
-                    d = if x < m { tol } else { -tol };
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x < m { b - x } else { a - x };
-            d = GOLDEN * e;
-        }
-        let u = if d.abs() >= tol {
-            x + d
-        } else {
-            x + tol.copysign(d)
-        };
-        let fu = g(u);
-        if fu <= fx {
-            if u < x {
-                b = x;
-            } else {
-                a = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
-    (x, -fx)
 }
 
 #[cfg(test)]

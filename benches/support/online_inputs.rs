@@ -1,0 +1,87 @@
+//! Random reachable states and targets for the online planner (`benches/online.rs`,
+//! `examples/online_states.rs`): a random walk of the planner itself, so that every state is
+//! one that a motion within the motor limits passes through.
+
+use flatarm::online::{Online, State};
+
+use flatarm::{FlatRobot, Law, MotorLimit};
+
+/// splitmix64.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// A random target: motor joints within half a turn either way, passive joints 0.
+pub fn target<const N: usize, const M: usize>(rng: &mut Rng) -> [f64; N] {
+    std::array::from_fn(|j| if j < M { rng.range(-3.2, 3.2) } else { 0.0 })
+}
+
+/// One input: a state, a target and a motion time for the fixed-time replan.
+pub struct Input<const N: usize, const M: usize> {
+    /// The state.
+    pub state: State<N, M>,
+    /// The target.
+    pub target: [f64; N],
+    /// The fixed time, s.
+    pub tf: f64,
+}
+
+/// `count` inputs along a random walk: from each state a shortest replan to a random target
+/// (every fourth step a shortest stop), the next state that plan at a random time. A state a
+/// step cannot leave (beyond a limit, or a spring beyond one turn) restarts the walk at rest.
+pub fn walk<R: FlatRobot, const N: usize, const M: usize>(
+    robot: &R,
+    limits: &[MotorLimit; M],
+    count: usize,
+    seed: u64,
+) -> Vec<Input<N, M>> {
+    let mut rng = Rng(seed);
+    let mut walker = Online::<_, N, M>::new(robot, Law::Exact, 11, 5).unwrap();
+    let mut state = State::<N, M>::rest([0.0; N], [0.0; M]);
+    let mut out = Vec::with_capacity(count);
+    let mut step = 0usize;
+    while out.len() < count {
+        step += 1;
+        let ok = if step % 4 == 0 {
+            walker.stop(&state, limits).is_ok()
+        } else {
+            walker
+                .replan_min_time(&state, &target::<N, M>(&mut rng), limits)
+                .is_ok()
+        };
+        if !ok {
+            state = State::rest([0.0; N], [0.0; M]);
+            continue;
+        }
+        let t = rng.range(0.0, walker.duration());
+        state = walker.sample(t).unwrap().state();
+        if state.q[M..]
+            .iter()
+            .any(|q| q.abs() > flatarm::online::MAX_DEFLECTION)
+        {
+            state = State::rest([0.0; N], [0.0; M]);
+            continue;
+        }
+        out.push(Input {
+            state,
+            target: target::<N, M>(&mut rng),
+            tf: rng.range(0.3, 2.0),
+        });
+    }
+    out
+}

@@ -1,0 +1,167 @@
+//! `flatarm::online` over many random reachable states: no failure and no non-finite output.
+//!
+//!     cargo run --release --example online_states [-- STATES]     # default 1e6 per arm
+//!
+//! The states are a random walk of the planner itself, so every one is reachable within the
+//! motor limits: from each, a shortest replan to a random target or a shortest stop (in turn),
+//! then the next state is that plan at a random time. From every state it also makes a
+//! fixed-time replan to a random target (in 0.05 to 3 s), a shortest replan and a stop, and
+//! samples each plan at 9 times; every torque and reference must be finite, and every error a
+//! typed one (counted). The figures are in docs/online.md.
+
+use flatarm::online::{Online, OnlineError, State};
+use flatarm::{FlatRobot, Law, MotorLimit};
+use std::time::Instant;
+
+flatarm::flat_robot!("robots/2dof.yaml");
+flatarm::flat_robot!("robots/4dof.yaml");
+
+/// splitmix64.
+struct Rng(u64);
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+#[derive(Default, Debug)]
+struct Count {
+    states: usize,
+    plans: usize,
+    samples: usize,
+    infeasible: usize,
+    other_errors: usize,
+    non_finite: usize,
+}
+
+fn finite<const N: usize, const M: usize>(o: &Online<'_, impl FlatRobot, N, M>, c: &mut Count) {
+    c.plans += 1;
+    let tf = o.duration();
+    for k in 0..=8 {
+        c.samples += 1;
+        match o.sample(tf * k as f64 / 8.0) {
+            Ok(s) => {
+                if !s
+                    .tau
+                    .iter()
+                    .chain(&s.q)
+                    .chain(&s.qd)
+                    .chain(&s.qdd)
+                    .all(|v| v.is_finite())
+                {
+                    c.non_finite += 1;
+                }
+            }
+            Err(_) => c.non_finite += 1,
+        }
+    }
+}
+
+fn tally<T>(r: Result<T, OnlineError>, c: &mut Count) -> bool {
+    match r {
+        Ok(_) => true,
+        Err(OnlineError::Infeasible { ratio, .. }) => {
+            c.infeasible += 1;
+            if std::env::var("SHOW").is_ok() && c.infeasible < 20 {
+                eprintln!("  infeasible: {ratio}");
+            }
+            false
+        }
+        Err(e) => {
+            c.other_errors += 1;
+            if c.other_errors < 5 {
+                eprintln!("  error: {e}");
+            }
+            false
+        }
+    }
+}
+
+fn walk<R: FlatRobot, const N: usize, const M: usize>(
+    robot: &R,
+    limits: &[MotorLimit; M],
+    states: usize,
+    seed: u64,
+) -> Count {
+    let mut rng = Rng(seed);
+    let mut walker = Online::<_, N, M>::new(robot, Law::Exact, 11, 5).unwrap();
+    let mut probe = walker.clone();
+    let mut c = Count::default();
+    let target = |rng: &mut Rng| -> [f64; N] {
+        std::array::from_fn(|j| if j < M { rng.range(-3.2, 3.2) } else { 0.0 })
+    };
+    let mut state = State::<N, M>::rest([0.0; N], [0.0; M]);
+    while c.states < states {
+        c.states += 1;
+        // From this state: a fixed-time replan, a shortest replan and a stop.
+        if tally(
+            probe.replan(&state, &target(&mut rng), rng.range(0.05, 3.0)),
+            &mut c,
+        ) {
+            finite(&probe, &mut c);
+        }
+        if tally(
+            probe.replan_min_time(&state, &target(&mut rng), limits),
+            &mut c,
+        ) {
+            finite(&probe, &mut c);
+        }
+        if tally(probe.stop(&state, limits), &mut c) {
+            finite(&probe, &mut c);
+        }
+        // The walk: a shortest replan or a stop, then the next state at a random time of it.
+        let ok = if c.states % 4 == 0 {
+            tally(walker.stop(&state, limits), &mut c)
+        } else {
+            tally(
+                walker.replan_min_time(&state, &target(&mut rng), limits),
+                &mut c,
+            )
+        };
+        if !ok {
+            state = State::rest([0.0; N], [0.0; M]);
+            walker.replan(&state, &[0.0; N], 1.0).unwrap();
+            continue;
+        }
+        let t = rng.range(0.0, walker.duration());
+        state = walker.sample(t).unwrap().state();
+    }
+    c
+}
+
+fn main() {
+    let states: usize = std::env::args()
+        .nth(1)
+        .map(|s| s.parse::<f64>().expect("a number of states") as usize)
+        .unwrap_or(1_000_000);
+    let start = Instant::now();
+    let c2 = walk::<_, 2, 1>(&Paper2dof, &Paper2dof::MOTOR_LIMITS, states, 1);
+    let t2 = start.elapsed();
+    println!("2-DOF: {c2:?} in {:.1} s", t2.as_secs_f64());
+    let start = Instant::now();
+    let c4 = walk::<_, 4, 3>(&Paper4dof, &Paper4dof::MOTOR_LIMITS, states, 2);
+    let t4 = start.elapsed();
+    println!("4-DOF: {c4:?} in {:.1} s", t4.as_secs_f64());
+    let bad = c2.non_finite + c4.non_finite + c2.other_errors + c4.other_errors;
+    if bad > 0 {
+        eprintln!("FAILED: {bad} non-finite outputs or untyped failures");
+        std::process::exit(1);
+    }
+    println!(
+        "no failure and no non-finite output over {} states ({} plans, {} samples); {} and {} \
+         typed Infeasible",
+        c2.states + c4.states,
+        c2.plans + c4.plans,
+        c2.samples + c4.samples,
+        c2.infeasible,
+        c4.infeasible
+    );
+}

@@ -1,0 +1,417 @@
+//! Online replanning (`flatarm::online`): a replan continues the state and the torque it starts
+//! from; a retarget at t_f / 2 and a stop from mid-motion, their whole torque profiles sampled at
+//! 2 kHz and replayed through the independent Newton-Euler model, leave at most 1e-5 deg after
+//! the new end, the stop within the motor limits; the shortest times are at the limits; random
+//! states never give a non-finite output, and states outside the model's range a typed error.
+
+mod common;
+use common::{Rng, largest_after, replay};
+
+use flatarm::online::{MAX_DEFLECTION, Online, OnlineError, Start, State};
+use flatarm::simulate::{AfterEnd, SampledProfile};
+use flatarm::{FlatRobot, Law, MotorLimit};
+
+mod robots {
+    flatarm::flat_robot!("robots/2dof.yaml");
+    flatarm::flat_robot!("robots/4dof.yaml");
+    flatarm::flat_robot!("robots/3dof_two_springs.yaml");
+}
+use robots::{Paper2dof, Paper4dof, TwoSprings3dof};
+
+const RATE: f64 = 2000.0;
+
+fn rad<const N: usize>(deg: [f64; N]) -> [f64; N] {
+    deg.map(f64::to_radians)
+}
+
+/// The torque profile of a plan followed by a replan at `switch` (s, on a sample), sampled at
+/// [`RATE`] until `end` (s).
+fn profile<R: FlatRobot, const N: usize, const M: usize>(
+    rate: f64,
+    first: &Online<'_, R, N, M>,
+    second: &Online<'_, R, N, M>,
+    switch: f64,
+    end: f64,
+) -> Vec<Vec<f64>> {
+    let dt = 1.0 / rate;
+    let count = (end * rate).ceil() as usize + 1;
+    (0..count)
+        .map(|i| {
+            let t = i as f64 * dt;
+            let s = if t < switch - 1e-12 {
+                first.sample(t)
+            } else {
+                second.sample(t - switch)
+            };
+            s.unwrap().tau.to_vec()
+        })
+        .collect()
+}
+
+/// The largest passive deflection (deg) of the Newton-Euler replay of `tau` from rest at `start`
+/// after `after` (s).
+fn residual_after(
+    rate: f64,
+    spec: &flatarm::Spec,
+    start: &[f64],
+    tau: &[Vec<f64>],
+    after: f64,
+) -> f64 {
+    let input = SampledProfile::from_samples(1.0 / rate, tau, AfterEnd::Hold).unwrap();
+    let traj = replay(spec, 0.0, &input, start, input.end_time());
+    let (n, p) = (spec.dof(), spec.passive_count());
+    (n - p..n)
+        .map(|j| largest_after(&traj, after, j))
+        .fold(0.0, f64::max)
+        .to_degrees()
+}
+
+#[test]
+fn a_replan_continues_the_state_and_the_torque() {
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    let start = rad([-20.0, -20.0, -20.0, 0.0]);
+    a.replan(
+        &State::rest(start, [0.0; 3]),
+        &rad([185.0, 35.0, 20.0, 0.0]),
+        0.8,
+    )
+    .unwrap();
+    for t in [0.1, 0.37, 0.55] {
+        let s = a.sample(t).unwrap();
+        let mut b = a.clone();
+        b.replan(&s.state(), &rad([60.0, -10.0, 5.0, 0.0]), 0.5)
+            .unwrap();
+        let s0 = b.sample(0.0).unwrap();
+        for (x, y) in
+            s.q.iter()
+                .chain(&s.qd)
+                .chain(&s.qdd)
+                .chain(&s.tau)
+                .zip(s0.q.iter().chain(&s0.qd).chain(&s0.qdd).chain(&s0.tau))
+        {
+            assert!(
+                (x - y).abs() <= 1e-10 * x.abs().max(1.0),
+                "t {t}: {x} vs {y}"
+            );
+        }
+        // At rest at the target from the new t_f on.
+        let end = b.sample(0.5).unwrap();
+        assert_eq!(end.qd, [0.0; 4]);
+        assert!((end.q[0] - 60f64.to_radians()).abs() < 1e-12);
+        assert!(end.q[3].abs() < 1e-15 && end.tau.iter().all(|t| t.abs() < 1e-12));
+    }
+}
+
+/// The state of the Newton-Euler replay of `tau` (from rest at `start`) at `t` (s, on the
+/// output grid), with the torque applied then: what an arm's encoders would read.
+fn measured<const N: usize, const M: usize>(
+    rate: f64,
+    spec: &flatarm::Spec,
+    start: &[f64; N],
+    tau: &[Vec<f64>],
+    t: f64,
+) -> State<N, M> {
+    let input = SampledProfile::from_samples(1.0 / rate, tau, AfterEnd::Hold).unwrap();
+    let truth = flatarm::reference::ReferenceRobot::new(spec).unwrap();
+    let traj = flatarm::simulate::simulate(
+        &truth,
+        &input,
+        start,
+        &[0.0; N],
+        t,
+        &flatarm::simulate::SimOptions::default(),
+    )
+    .unwrap();
+    let last = traj.samples.last().unwrap();
+    assert!((last.t - t).abs() < 1e-12);
+    State {
+        q: std::array::from_fn(|j| last.q[j]),
+        qd: std::array::from_fn(|j| last.qd[j]),
+        tau: std::array::from_fn(|j| last.tau[j]),
+    }
+}
+
+/// The issue's targets for a retarget at t_f / 2: on the 2-DOF (0 -> 180 deg in 0.6 s,
+/// retargeted to 90 deg) and the 4-DOF (section 5's motion in 0.8 s, retargeted), degree 11,
+/// 2 kHz, the Newton-Euler replay leaves <= 1e-5 deg after the new end, the plan continued
+/// (`Start::Plan`). From the state the replay measures at the switch, 2 kHz leaves up to 6e-4
+/// deg and 20 kHz <= 1e-5 (docs/online.md).
+#[test]
+fn a_retarget_at_half_time_leaves_nothing_after_the_new_end() {
+    let tf = 0.6;
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    a.replan(&State::rest([0.0; 2], [0.0]), &rad([180.0, 0.0]), tf)
+        .unwrap();
+    let at = tf / 2.0;
+    let target = rad([90.0, 0.0]);
+    let spec = Paper2dof.spec();
+    let mut b = a.clone();
+    b.replan(Start::Plan(at), &target, tf).unwrap();
+    let tau = profile(RATE, &a, &b, at, at + tf);
+    let r = residual_after(RATE, &spec, &[0.0; 2], &tau, at + tf);
+    eprintln!("2-DOF retarget at t_f/2 (the plan continued): {r:.2e} deg after the new end");
+    assert!(r <= 1e-5, "{r:e} deg");
+    // From what the replay measures at the switch (the bare state: the derivatives beyond it
+    // start at zero). At 2 kHz the profile's linear interpolation after the replan is no longer
+    // cancelled by what went before (as it is along one plan): 1e-4 to 6e-4 deg, falling as the
+    // square of the step; 20 kHz meets the target.
+    for (rate, bound) in [(RATE, 1e-3), (20_000.0, 1e-5)] {
+        for at in [0.1, 0.45] {
+            let first = profile(rate, &a, &a, 10.0, at);
+            let state = measured::<2, 1>(rate, &spec, &[0.0; 2], &first, at);
+            let mut c = a.clone();
+            c.replan(&state, &target, tf).unwrap();
+            let tau = profile(rate, &a, &c, at, at + tf);
+            let r = residual_after(rate, &spec, &[0.0; 2], &tau, at + tf);
+            eprintln!(
+                "2-DOF retarget at {at} s from the measured state, {rate} Hz: {r:.2e} deg after \
+                 the new end"
+            );
+            assert!(r <= bound, "{r:e} deg");
+        }
+    }
+
+    let tf = 0.8;
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    let start = rad([-20.0, -20.0, -20.0, 0.0]);
+    a.replan(
+        &State::rest(start, [0.0; 3]),
+        &rad([185.0, 35.0, 20.0, 0.0]),
+        tf,
+    )
+    .unwrap();
+    let mut b = a.clone();
+    let at = tf / 2.0;
+    b.replan(Start::Plan(at), &rad([120.0, -30.0, 40.0, 0.0]), tf)
+        .unwrap();
+    let tau = profile(RATE, &a, &b, at, at + tf);
+    let r = residual_after(RATE, &Paper4dof.spec(), &start, &tau, at + tf);
+    eprintln!("4-DOF retarget at t_f/2: {r:.2e} deg after the new end");
+    assert!(r <= 1e-5, "{r:e} deg");
+}
+
+/// A stop from mid-motion (the 2-DOF at its fastest, the 4-DOF): the shortest stop within the
+/// file's motor limits, its torques and speeds within them at their true extrema; replayed at
+/// 2 kHz, <= 1e-5 deg after it (the 4-DOF at degree 13; at 11, 5.6e-5).
+#[test]
+fn a_stop_from_mid_motion_rests_within_the_limits() {
+    let limits = Paper2dof::MOTOR_LIMITS;
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    let tf = a
+        .replan_min_time(&State::rest([0.0; 2], [0.0]), &rad([180.0, 0.0]), &limits)
+        .unwrap();
+    let at = (tf / 2.0 * RATE).round() / RATE;
+    let mut b = a.clone();
+    let t_stop = b.stop(Start::Plan(at), &limits).unwrap();
+    let u = b.usage(&limits).unwrap();
+    eprintln!(
+        "2-DOF: t_f {tf:.4} s, stop at {at:.4} s in {t_stop:.4} s, peak {:.4} N m, {:.3} rad/s (ratio {:.5})",
+        u.torque[0].value, u.speed[0].value, u.ratio
+    );
+    assert!(u.ratio <= 1.0 && u.ratio > 0.99, "{u:?}");
+    let tau = profile(RATE, &a, &b, at, at + t_stop);
+    let r = residual_after(RATE, &Paper2dof.spec(), &[0.0; 2], &tau, at + t_stop);
+    eprintln!("2-DOF stop: {r:.2e} deg after it");
+    assert!(r <= 1e-5, "{r:e} deg");
+    // The replayed torque profile stays within the limit too.
+    let peak = tau.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(peak <= limits[0].max_torque.unwrap(), "{peak}");
+
+    // The 4-DOF: a stop from mid-way through section 5's motion in 0.8 s, motor 3 at its limit.
+    // The stop is short (0.21 s), and at degree 11 a 2 kHz profile of so short a motion leaves
+    // more than the target: 5.6e-5 deg (the rest-to-rest motion at its own shortest time,
+    // 0.473 s, leaves 1.2e-5 by itself). Degree 13 leaves 1e-7 (docs/online.md).
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let start = rad([-20.0, -20.0, -20.0, 0.0]);
+    for (degree, bound) in [(11, 1e-4), (13, 1e-5)] {
+        let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, degree, 5).unwrap();
+        let tf = 0.8;
+        a.replan(
+            &State::rest(start, [0.0; 3]),
+            &rad([185.0, 35.0, 20.0, 0.0]),
+            tf,
+        )
+        .unwrap();
+        let at = tf / 2.0;
+        let mut b = a.clone();
+        let t_stop = b.stop(Start::Plan(at), &limits).unwrap();
+        let u = b.usage(&limits).unwrap();
+        assert!(u.ratio <= 1.0 && u.ratio > 0.99, "{u:?}");
+        let tau = profile(RATE, &a, &b, at, at + t_stop);
+        let r = residual_after(RATE, &Paper4dof.spec(), &start, &tau, at + t_stop);
+        eprintln!(
+            "4-DOF, degree {degree}: stop at {at:.4} s in {t_stop:.4} s (ratio {:.5}, motor {}): \
+             {r:.2e} deg after it",
+            u.ratio,
+            u.motor + 1
+        );
+        assert!(r <= bound, "{r:e} deg");
+        for (i, l) in limits.iter().enumerate() {
+            let peak = tau.iter().fold(0.0f64, |m, x| m.max(x[i].abs()));
+            assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
+        }
+    }
+}
+
+/// The shortest time is at the limits: feasible at it (ratio <= 1, within 1e-3 of 1), and a
+/// motion 0.1 % shorter exceeds them; from rest it agrees with `flatarm::limits::min_time`'s
+/// search over the planned motion (the same law and degree) to its tolerance.
+#[test]
+fn the_shortest_time_is_at_the_limits() {
+    let limits = Paper2dof::MOTOR_LIMITS;
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    let start = State::rest([0.0; 2], [0.0]);
+    let target = rad([180.0, 0.0]);
+    let tf = a.replan_min_time(&start, &target, &limits).unwrap();
+    let u = a.usage(&limits).unwrap();
+    assert!(u.ratio <= 1.0 && u.ratio > 0.999, "{u:?}");
+    let mut b = a.clone();
+    b.replan(&start, &target, tf * 0.999).unwrap();
+    assert!(b.usage(&limits).unwrap().ratio > 1.0);
+    let offline = flatarm::limits::min_time(
+        |t| {
+            let plan = flatarm::plan::Plan::new(&[0.0; 2], &target, 1, t, 11)?;
+            flatarm::laws::Motion::new(&Paper2dof, plan, Law::Exact)
+        },
+        &limits,
+        1.0,
+    )
+    .unwrap();
+    eprintln!(
+        "2-DOF min time: online {tf:.5} s, offline {:.5} s",
+        offline.tf
+    );
+    assert!(
+        (tf / offline.tf - 1.0).abs() < 3e-4,
+        "{tf} vs {}",
+        offline.tf
+    );
+}
+
+#[test]
+fn states_outside_the_model_get_typed_errors() {
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    assert_eq!(a.sample(0.0), Err(OnlineError::NoPlan));
+    let target = rad([90.0, 0.0]);
+    let mut bad = State::rest([0.0; 2], [0.0]);
+    bad.qd[1] = f64::NAN;
+    assert!(matches!(
+        a.replan(&bad, &target, 1.0),
+        Err(OnlineError::NonFinite { .. })
+    ));
+    let mut turns = State::rest([0.0; 2], [0.0]);
+    turns.q[1] = 3.0 * MAX_DEFLECTION;
+    assert!(matches!(
+        a.replan(&turns, &target, 1.0),
+        Err(OnlineError::OutOfRange {
+            what: "deflection",
+            joint: 2,
+            ..
+        })
+    ));
+    let rest = State::rest([0.0; 2], [0.0]);
+    assert!(matches!(
+        a.replan(&rest, &[1.0, 0.5], 1.0),
+        Err(OnlineError::PassiveTarget { joint: 2, .. })
+    ));
+    assert!(matches!(
+        a.replan(&rest, &target, 0.0),
+        Err(OnlineError::BadDuration { .. })
+    ));
+    assert!(matches!(
+        a.replan(&rest, &target, f64::INFINITY),
+        Err(OnlineError::NonFinite { .. })
+    ));
+    let none = [MotorLimit {
+        max_torque: None,
+        max_speed: None,
+    }];
+    assert!(matches!(
+        a.stop(&rest, &none),
+        Err(OnlineError::BadLimits { motor: 0 })
+    ));
+    // A state whose torque is beyond the limit already: no motion is within it.
+    let hot = State::rest([0.0; 2], [0.2]);
+    assert!(matches!(
+        a.stop(&hot, &Paper2dof::MOTOR_LIMITS),
+        Err(OnlineError::Infeasible { motor: 1, .. })
+    ));
+    // The wrong sizes, and a law without an inverse.
+    assert!(matches!(
+        Online::<_, 3, 1>::new(&Paper2dof, Law::Exact, 11, 5),
+        Err(OnlineError::WrongRobot { .. })
+    ));
+    assert!(matches!(
+        Online::<_, 2, 1>::new(&Paper2dof, Law::FirstOrder, 11, 5),
+        Err(OnlineError::LawNotSupported { .. })
+    ));
+    assert!(matches!(
+        Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 7, 5),
+        Err(OnlineError::BadDegree { minimum: 9, .. })
+    ));
+}
+
+/// Random states of a motion (any angles, deflections and speeds within the spring's range, the
+/// torques within the limits) and random targets: every replan, shortest replan and stop either
+/// succeeds with finite torques and references everywhere or returns a typed error; none panics.
+/// (The 1e6-state run is `cargo run --release --example online_states`.)
+#[test]
+fn random_states_give_finite_plans_or_typed_errors() {
+    let mut rng = Rng::new(11);
+    let limits = Paper2dof::MOTOR_LIMITS;
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    let mut two = Online::<_, 3, 1>::new(
+        &TwoSprings3dof,
+        Law::robust(2, flatarm::Mode::Torque).unwrap(),
+        21,
+        5,
+    )
+    .unwrap();
+    let mut ok = 0;
+    for i in 0..400 {
+        let state = State {
+            q: [rng.range(-7.0, 7.0), rng.range(-1.5, 1.5)],
+            qd: [rng.range(-25.0, 25.0), rng.range(-25.0, 25.0)],
+            tau: [rng.range(-0.15, 0.15)],
+        };
+        let target = [rng.range(-7.0, 7.0), 0.0];
+        let results = [
+            a.replan(&state, &target, rng.range(0.05, 2.0)).map(|_| 0.0),
+            a.replan_min_time(&state, &target, &limits),
+            a.stop(&state, &limits),
+        ];
+        for r in results {
+            match r {
+                Ok(_) => {
+                    ok += 1;
+                    let tf = a.duration();
+                    for k in 0..=20 {
+                        let s = a.sample(tf * k as f64 / 20.0).unwrap();
+                        assert!(
+                            s.tau.iter().chain(&s.q).chain(&s.qd).all(|v| v.is_finite()),
+                            "state {i}"
+                        );
+                    }
+                }
+                Err(OnlineError::Infeasible { .. }) => {}
+                Err(e) => panic!("state {i}: {e}"),
+            }
+        }
+        let s3 = State {
+            q: [
+                rng.range(-3.0, 3.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            ],
+            qd: [
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+            ],
+            tau: [rng.range(-0.2, 0.2)],
+        };
+        two.replan(&s3, &[1.0, 0.0, 0.0], 1.0).unwrap();
+        assert!(two.sample(0.5).unwrap().tau[0].is_finite());
+    }
+    assert!(ok > 600, "{ok} of 1200 succeeded");
+}
