@@ -58,6 +58,8 @@ enum Command {
         /// (s, rad, rad/s, rad/s^2).
         #[arg(long)]
         references: Option<PathBuf>,
+        #[command(flatten)]
+        online: commands::online::OnlineArgs,
     },
     /// Simulate the full nonlinear model under a planned motion's torques (or a CSV profile),
     /// open loop, with a servo (--servo, --kp/--kd) or in ideal position control (--mode
@@ -69,6 +71,8 @@ enum Command {
         motion: MotionArgs,
         #[command(flatten)]
         sim: SimulateArgs,
+        #[command(flatten)]
+        online: commands::online::OnlineArgs,
     },
     /// Estimate a passive joint's stiffness k and damping c from a free decay of its angle with
     /// the motors held still (a damped-sinusoid fit; k = J w_n^2, c = 2 zeta w_n J).
@@ -153,18 +157,31 @@ fn main() -> ExitCode {
             csv,
             references,
             svg,
-        }) => commands::plan::run(
-            &robot,
-            &motion,
-            &commands::plan::PlanOutput {
+            online,
+        }) => {
+            let output = commands::plan::PlanOutput {
                 rate,
                 csv: &csv,
                 references: references.as_deref(),
                 svg: svg.as_deref(),
-            },
-        ),
-        Some(Command::Simulate { robot, motion, sim }) => {
-            commands::simulate::run(&robot, &motion, &sim)
+            };
+            if online.any() {
+                commands::online::plan(&robot, &motion, &online, &output)
+            } else {
+                commands::plan::run(&robot, &motion, &output)
+            }
+        }
+        Some(Command::Simulate {
+            robot,
+            motion,
+            sim,
+            online,
+        }) => {
+            if online.any() {
+                commands::online::simulate(&robot, &motion, &sim, &online)
+            } else {
+                commands::simulate::run(&robot, &motion, &sim)
+            }
         }
         Some(Command::Compare { robot, args }) => commands::compare::run(&robot, &args),
         Some(Command::Report {

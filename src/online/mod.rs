@@ -21,6 +21,8 @@
 //! Brent's method refines it, as `flatarm::limits` does for planned motions).
 
 mod hermite;
+#[cfg(feature = "std")]
+pub mod run;
 mod search;
 mod segment;
 

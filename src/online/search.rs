@@ -190,11 +190,17 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             return peak;
         }
         let mut s = Sample::<N, M>::default();
-        for i in 1..last {
-            if !(g(i) >= g(i - 1) && g(i) >= g(i + 1) && g(i) >= CANDIDATE_SHARE * top) {
+        // Interior local maxima of the grid, and an end that is higher than its neighbour (the
+        // start of a replan from a moving state often is: its torque keeps rising from the
+        // state's), each bracketed by its grid neighbours.
+        for i in 0..=last {
+            let left = if i == 0 { 0.0 } else { g(i - 1) };
+            let right = if i == last { 0.0 } else { g(i + 1) };
+            if !(g(i) >= left && g(i) >= right && g(i) >= CANDIDATE_SHARE * top) {
                 continue;
             }
-            if acc.decide > 0.0 {
+            let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
+            if acc.decide > 0.0 && i > 0 && i < last {
                 // The parabola through the three grid values: when it is clearly on one side
                 // of the limit, the decision needs no more.
                 let (a, b, c) = (g(i - 1), g(i), g(i + 1));
@@ -227,8 +233,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                         f64::NEG_INFINITY
                     }
                 },
-                (i - 1) as f64 * dt,
-                (i + 1) as f64 * dt,
+                lo as f64 * dt,
+                hi as f64 * dt,
                 acc.tol,
             );
             if v > peak.value {
@@ -417,18 +423,24 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
         }
         let mut tf = libm::exp(xh);
-        // Confirmed with every candidate refined.
-        for _ in 0..8 {
+        // Confirmed with every candidate refined to rounding; where the search's coarser look
+        // was a little optimistic, a little longer (doubling steps from the tolerance).
+        let mut step = TIME_TOLERANCE;
+        for _ in 0..24 {
             let segs = self.segments(starts, ends, tf);
             let u = self.usage_of(&segs, limits, Accuracy::CONFIRM, &mut tabs);
             if u.ratio <= 1.0 {
                 self.guess = tf;
                 return self.keep(segs, tf);
             }
-            tf *= 1.0 + TIME_TOLERANCE;
+            worst = (u.motor, u.ratio);
+            tf *= 1.0 + step;
+            step *= 2.0;
+            if tf > MAX_DURATION {
+                break;
+            }
         }
-        let segs = self.segments(starts, ends, tf);
-        self.keep(segs, tf)
+        Err(infeasible(worst))
     }
 
     fn keep(&mut self, segs: [Segment; M], tf: f64) -> Result<f64, OnlineError> {

@@ -4,6 +4,7 @@ pub mod check;
 pub mod compare;
 pub mod identify;
 pub mod main_job;
+pub mod online;
 pub mod plan;
 pub mod report;
 pub mod simulate;
