@@ -278,12 +278,12 @@ impl Event {
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// A replan failed.
-    #[error("the replan at t = {t} s: {source}")]
+    #[error("the replan at t = {t} s: {error}")]
     Online {
         /// When, s from the start.
         t: f64,
         /// Why.
-        source: OnlineError,
+        error: OnlineError,
     },
     /// An event is not in order, or outside the motion.
     #[error("{0}")]
@@ -350,7 +350,7 @@ impl<'r> Timeline<'r> {
                 Timing::Fixed(tf) => p.replan(s, target, tf).map(|_| ()),
                 Timing::Min => p.replan_min_time(s, target, limits).map(|_| ()),
             }
-            .map_err(|source| RunError::Online { t, source })
+            .map_err(|error| RunError::Online { t, error })
         };
         go(&mut planner, rest, target, 0.0)?;
         let mut pieces: Vec<(f64, Box<dyn Planner<'r> + 'r>)> = vec![(0.0, planner)];
@@ -384,7 +384,7 @@ impl<'r> Timeline<'r> {
                 Event::Retarget { target, .. } => go(&mut next, s, target, at)?,
                 Event::Stop { .. } => {
                     next.stop(s, limits)
-                        .map_err(|source| RunError::Online { t: at, source })?;
+                        .map_err(|error| RunError::Online { t: at, error })?;
                 }
             }
             pieces.push((at, next));
@@ -545,7 +545,8 @@ pub struct Feedback {
     /// Each plant stiffness is the model's times `1 + k_error`.
     pub k_error: f64,
     /// The standard deviation of the noise on every measured angle, rad (the velocities are
-    /// measured exactly).
+    /// measured exactly; in position mode the motor joints are the servo's reference, and only
+    /// the passive joints are measured).
     pub noise: f64,
     /// The noise's seed.
     pub seed: u64,
@@ -622,7 +623,7 @@ pub fn open_loop_peaks(
         qd: &vec![0.0; n],
         tau: &tau,
     };
-    let e = |source| RunError::Online { t: 0.0, source };
+    let e = |error| RunError::Online { t: 0.0, error };
     planner.replan(s, target, tf).map_err(e)?;
     let loose: Vec<MotorLimit> = (0..m)
         .map(|_| MotorLimit {
@@ -694,8 +695,20 @@ pub fn feedback<R: FlatRobot + ?Sized>(
     let options = SimOptions::default();
     let mut t = 0.0;
     while t < end - 1e-12 {
-        // Measure and replan.
-        let measured: Vec<f64> = q.iter().map(|v| v + run.noise * noise.normal()).collect();
+        // Measure and replan. In position mode the motor joints are where the servo holds
+        // them, on the reference: only the passive encoders are read (with their noise).
+        let measured: Vec<f64> = q
+            .iter()
+            .enumerate()
+            .map(|(j, v)| {
+                let e = run.noise * noise.normal();
+                if run.mode == Mode::Position && j < m {
+                    *v
+                } else {
+                    v + e
+                }
+            })
+            .collect();
         let horizon = (run.tf - t).max(run.horizon);
         planner
             .replan(
@@ -707,7 +720,7 @@ pub fn feedback<R: FlatRobot + ?Sized>(
                 &run.target,
                 horizon,
             )
-            .map_err(|source| RunError::Online { t, source })?;
+            .map_err(|error| RunError::Online { t, error })?;
         if let Some(cap) = &run.torque_cap {
             let limits: Vec<MotorLimit> = cap
                 .iter()
@@ -718,7 +731,7 @@ pub fn feedback<R: FlatRobot + ?Sized>(
                 .collect();
             let (ratio, _, _) = planner
                 .usage(&limits)
-                .map_err(|source| RunError::Online { t, source })?;
+                .map_err(|error| RunError::Online { t, error })?;
             if ratio > 1.0 {
                 let state = DynStart::State {
                     q: &measured,
@@ -732,7 +745,7 @@ pub fn feedback<R: FlatRobot + ?Sized>(
                 {
                     planner
                         .replan(state, &run.target, horizon)
-                        .map_err(|source| RunError::Online { t, source })?;
+                        .map_err(|error| RunError::Online { t, error })?;
                 }
             }
         }
@@ -787,4 +800,150 @@ pub fn feedback<R: FlatRobot + ?Sized>(
         t += step;
     }
     Ok(out)
+}
+
+/// One feedback run's figures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeedbackFigures {
+    /// The plant's stiffness error.
+    pub k_error: f64,
+    /// Replan interval, s.
+    pub every: f64,
+    /// Encoder noise, rad.
+    pub noise: f64,
+    /// The mode.
+    pub mode: Mode,
+    /// The largest passive deflection from t_f + 1 s on, rad (`None`: a replan failed, the loop
+    /// diverged beyond the model's range).
+    pub residual: Option<f64>,
+    /// The largest motor torque, N m.
+    pub peak_torque: f64,
+}
+
+/// The figures of feedback by replanning on one motion (docs/results.md, "Feedback by
+/// replanning"): the issue's cases, the rate it needs, where it stops converging.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeedbackStudy {
+    /// The open-loop law's peak torque per motor, N m (the replans are held within it).
+    pub open_loop_peak: Vec<f64>,
+    /// Open loop (one plan at 0, no replans), for each of the issue's stiffness errors, in
+    /// torque and in position mode (whose torques are the plant's, so they depend on its
+    /// stiffness).
+    pub open_loop: Vec<FeedbackFigures>,
+    /// The issue's cases: k +10 %, -10 %, +20 %, without and with the noise, in torque and in
+    /// position mode, at the base rate.
+    pub cases: Vec<FeedbackFigures>,
+    /// The issue's three stiffness errors at each replan interval (torque mode, no noise).
+    pub rates: Vec<FeedbackFigures>,
+    /// Stiffness errors from -60 % to +100 % at the base rate (torque mode, no noise).
+    pub k_errors: Vec<FeedbackFigures>,
+}
+
+impl FeedbackStudy {
+    /// The slowest replan interval at which all three of the issue's cases leave at most
+    /// `tolerance` (rad) within the open-loop law's peak torque, s.
+    pub fn slowest_rate(&self, tolerance: f64) -> Option<f64> {
+        let peak = self.open_loop_peak.iter().fold(0.0f64, |a, x| a.max(*x));
+        let mut everies: Vec<f64> = self.rates.iter().map(|f| f.every).collect();
+        everies.dedup();
+        everies
+            .into_iter()
+            .filter(|&e| {
+                self.rates
+                    .iter()
+                    .filter(|f| f.every == e)
+                    .all(|f| f.residual.is_some_and(|r| r <= tolerance) && f.peak_torque <= peak)
+            })
+            .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |x| x.max(e))))
+    }
+
+    /// The largest stiffness errors, below and above the model's, within which every error of
+    /// the sweep leaves at most `tolerance` (rad).
+    pub fn k_range(&self, tolerance: f64) -> (f64, f64) {
+        let ok = |f: &FeedbackFigures| f.residual.is_some_and(|r| r <= tolerance);
+        let mut low = 0.0f64;
+        let mut high = 0.0f64;
+        let mut sorted = self.k_errors.clone();
+        sorted.sort_by(|a, b| a.k_error.total_cmp(&b.k_error));
+        for f in sorted.iter().filter(|f| f.k_error >= 0.0) {
+            if !ok(f) {
+                break;
+            }
+            high = f.k_error;
+        }
+        for f in sorted.iter().rev().filter(|f| f.k_error <= 0.0) {
+            if !ok(f) {
+                break;
+            }
+            low = f.k_error;
+        }
+        (low, high)
+    }
+}
+
+/// The [`FeedbackStudy`] of `base`'s motion on `robot` with `planner` (the issue's: the 2-DOF,
+/// 0 -> 180 deg in 1 s, every 20 ms, 0.01 deg of noise).
+///
+/// # Errors
+/// [`RunError::Online`] when the open-loop plan cannot be made.
+pub fn study<R: FlatRobot + ?Sized>(
+    robot: &R,
+    planner: &mut dyn Planner<'_>,
+    base: &Feedback,
+    noise: f64,
+) -> Result<FeedbackStudy, RunError> {
+    let peaks = open_loop_peaks(planner, &base.start, &base.target, base.tf)?;
+    let mut one = |k_error: f64, every: f64, noise: f64, mode: Mode, cap: bool| {
+        let run = Feedback {
+            k_error,
+            every,
+            noise,
+            mode,
+            torque_cap: cap.then(|| peaks.clone()),
+            ..base.clone()
+        };
+        let r = feedback(robot, planner, &run);
+        FeedbackFigures {
+            k_error,
+            every,
+            noise,
+            mode,
+            residual: r
+                .as_ref()
+                .ok()
+                .map(|r| r.residual(base.tf + 1.0, &base.target).0),
+            peak_torque: r.as_ref().map_or(f64::NAN, FeedbackRun::peak_torque),
+        }
+    };
+    let issue = [0.1, -0.1, 0.2];
+    let mut open_loop = Vec::new();
+    for mode in [Mode::Torque, Mode::Position] {
+        for &e in &issue {
+            open_loop.push(one(e, base.tf + base.watch, 0.0, mode, false));
+        }
+    }
+    let mut cases = Vec::new();
+    for mode in [Mode::Torque, Mode::Position] {
+        for n in [0.0, noise] {
+            for &e in &issue {
+                cases.push(one(e, base.every, n, mode, true));
+            }
+        }
+    }
+    let mut rates = Vec::new();
+    for every in [0.005, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
+        for &e in &issue {
+            rates.push(one(e, every, 0.0, Mode::Torque, true));
+        }
+    }
+    let k_errors = (-6..=10)
+        .map(|i| one(f64::from(i) * 0.1, base.every, 0.0, Mode::Torque, true))
+        .collect();
+    Ok(FeedbackStudy {
+        open_loop_peak: peaks,
+        open_loop,
+        cases,
+        rates,
+        k_errors,
+    })
 }
