@@ -27,6 +27,9 @@ pub use robot::FlatRobot;
 // that generated code and users name them through `flatarm`.
 #[cfg(feature = "std")]
 #[doc(inline)]
+pub use flatarm_core::algebra;
+#[cfg(feature = "std")]
+#[doc(inline)]
 pub use flatarm_core::tail;
 pub use flatarm_core::{
     DEFAULT_BALANCE_TOLERANCE, Law, Link, Mode, MotorLimit, ParamError, PassiveJoint, Settle, Spec,
@@ -49,6 +52,7 @@ pub mod laws;
 pub mod limits;
 #[cfg(feature = "std")]
 pub mod metrics;
+pub mod online;
 #[cfg(feature = "std")]
 pub mod plan;
 #[cfg(feature = "std")]

@@ -241,6 +241,10 @@ fn kernel(x: f64) -> (f64, f64) {
 /// the [`crate::FlatRobot`] implementations, which must not panic.
 #[inline(always)]
 pub fn array<const N: usize>(src: &[f64]) -> [f64; N] {
+    // The usual case first, a copy of fixed size (no call of `memcpy` for a few numbers).
+    if let Some(head) = src.first_chunk::<N>() {
+        return *head;
+    }
     let mut out = [0.0; N];
     for (o, s) in out.iter_mut().zip(src) {
         *o = *s;
@@ -252,6 +256,11 @@ pub fn array<const N: usize>(src: &[f64]) -> [f64; N] {
 /// [`crate::FlatRobot`] implementations.
 #[inline(always)]
 pub fn copy_into(dst: &mut [f64], src: &[f64]) {
+    // Inlined on an array `src`, its length is known: a copy of fixed size.
+    if let Some(d) = dst.get_mut(..src.len()) {
+        d.copy_from_slice(src);
+        return;
+    }
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
     }
@@ -260,6 +269,9 @@ pub fn copy_into(dst: &mut [f64], src: &[f64]) {
 /// Copies rows of `[q, qd, qdd]` into a fixed-size array, zero-filling what `src` lacks.
 #[inline(always)]
 pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
+    if let Some(head) = src.first_chunk::<N>() {
+        return *head;
+    }
     let mut out = [[0.0; 3]; N];
     for (o, s) in out.iter_mut().zip(src) {
         *o = *s;
@@ -270,9 +282,160 @@ pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
 /// Copies rows of `[q, qd, qdd]` into `dst` as far as both reach.
 #[inline(always)]
 pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
+    if let Some(d) = dst.get_mut(..src.len()) {
+        d.copy_from_slice(src);
+        return;
+    }
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
     }
+}
+
+/// Solves `m x = rhs` in place for a symmetric positive definite `m` (Cholesky, `m`'s lower
+/// triangle overwritten by the factor); `false` when `m` is not positive definite (or not
+/// finite), and then `rhs` is unspecified.
+pub fn cholesky_solve<const N: usize>(m: &mut [[f64; N]; N], rhs: &mut [f64; N]) -> bool {
+    for j in 0..N {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = sqrt(d);
+        m[j][j] = d;
+        for i in j + 1..N {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= m[i][k] * m[j][k];
+            }
+            m[i][j] = v / d;
+        }
+    }
+    for i in 0..N {
+        let mut v = rhs[i];
+        for k in 0..i {
+            v -= m[i][k] * rhs[k];
+        }
+        rhs[i] = v / m[i][i];
+    }
+    for i in (0..N).rev() {
+        let mut v = rhs[i];
+        for k in i + 1..N {
+            v -= m[k][i] * rhs[k];
+        }
+        rhs[i] = v / m[i][i];
+    }
+    true
+}
+
+/// The proximal flat outputs of a state: `[q_k, qd_k, qdd_k]` for joints `1 ..= K`, the
+/// accelerations from the forward dynamics `M qdd = [tau; s] - b - g` (`s`: the passive joints'
+/// spring and damper torques). What the generated `proximal_from_state` calls; NaN accelerations
+/// where `m` is not positive definite.
+#[allow(clippy::too_many_arguments)]
+pub fn proximal_from_state<const N: usize, const P: usize, const M: usize, const K: usize>(
+    mut m: [[f64; N]; N],
+    b: &[f64; N],
+    g: &[f64; N],
+    s: &[f64; P],
+    q: &[f64; N],
+    qd: &[f64; N],
+    tau: &[f64; M],
+) -> [[f64; 3]; K] {
+    let mut rhs = [0.0; N];
+    for (i, r) in rhs.iter_mut().enumerate() {
+        let applied = if i < M {
+            tau[i]
+        } else {
+            s.get(i - M).copied().unwrap_or(0.0)
+        };
+        *r = applied - b[i] - g[i];
+    }
+    if !cholesky_solve(&mut m, &mut rhs) {
+        rhs = [f64::NAN; N];
+    }
+    let mut out = [[0.0; 3]; K];
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = [
+            q.get(k).copied().unwrap_or(f64::NAN),
+            qd.get(k).copied().unwrap_or(f64::NAN),
+            rhs.get(k).copied().unwrap_or(f64::NAN),
+        ];
+    }
+    out
+}
+
+/// The maximum of `f` on `[a, b]` by Brent's method (golden section with parabolic steps), to
+/// `rel` of the interval in `t` (`1e-10` puts the value at rounding level): `(t, f(t))`. The
+/// true extrema of the motor limits (`limits::extrema`) and of the online planner.
+pub fn brent_max(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, rel: f64) -> (f64, f64) {
+    const GOLDEN: f64 = 0.381_966_011_250_105;
+    let tol = rel * (b - a).abs().max(f64::MIN_POSITIVE);
+    let mut g = |t: f64| -f(t);
+    let mut x = a + GOLDEN * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = g(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol {
+            // Parabola through x, w, v.
+            let r = (x - w) * (fx - fv);
+            let q0 = (x - v) * (fx - fw);
+            let mut p = (x - v) * q0 - (x - w) * r;
+            let mut q = 2.0 * (q0 - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = if x < m { tol } else { -tol };
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x < m { b - x } else { a - x };
+            d = GOLDEN * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
+        } else {
+            x + tol.copysign(d)
+        };
+        let fu = g(u);
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, -fx)
 }
 
 #[cfg(test)]

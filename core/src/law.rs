@@ -236,8 +236,8 @@ impl Law {
     /// The planned polynomial's degree when none is given: the least the law accepts for the
     /// paper's laws (the paper's own choices, 9 and 11), two more (up to [`MAX_DEGREE`]) for the
     /// laws on the damped flat output, so that the torque's first derivative also starts and ends
-    /// at zero and a sampled profile replays without exciting the tail (docs/results.md, "The exact law as a motor
-    /// drive replays it": 0.0017 deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of
+    /// at zero and a sampled profile replays without exciting the tail (docs/results.md, "The
+    /// exact law as a motor drive replays it": 0.0017 deg at degree 9 against 3.5e-9 deg at 11 for a 2 kHz profile of
     /// the paper's 2-DOF).
     pub fn default_degree(self, p: usize) -> usize {
         let min = self.min_degree(p);
@@ -248,6 +248,19 @@ impl Law {
             min
         } else {
             (min + 2).min(MAX_DEGREE)
+        }
+    }
+
+    /// How many derivatives of the law's planned signal a state of the arm leaves free:
+    /// `2p (R - 1)` for the robust laws (the pre-filter's own state), 0 for the exact law;
+    /// `None` for the paper's truncated laws, whose relations between `y1` and the joints do not
+    /// hold on the damped arm, so that a measured state has no exact preimage under them
+    /// (docs/physics.md, "From a measured state to the flat outputs").
+    pub fn free_derivatives(self, p: usize) -> Option<usize> {
+        match self.normalized() {
+            Law::Exact => Some(0),
+            Law::Robust { order, .. } => Some(2 * p * (order - 1)),
+            _ => None,
         }
     }
 
