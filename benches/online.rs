@@ -34,6 +34,8 @@ struct Times {
     wall: Vec<f64>,
     cpu_worst: f64,
     errors: usize,
+    /// The worst of the calls that succeeded (a search that ends in a typed error is longer).
+    ok_worst: f64,
 }
 
 impl Times {
@@ -43,12 +45,13 @@ impl Times {
         let mean = self.wall.iter().sum::<f64>() / n as f64;
         let pct = |p: f64| self.wall[((n as f64 * p) as usize).min(n - 1)];
         println!(
-            "  {what:<16} mean {:>8.2} us   median {:>8.2}   p99.9 {:>8.2}   worst {:>8.2} (cpu clock {:>8.2})   {} calls, {} typed errors",
+            "  {what:<16} mean {:>8.2} us   median {:>8.2}   p99.9 {:>8.2}   worst {:>8.2} (cpu clock {:>8.2}; of the successes {:>8.2})   {} calls, {} typed errors",
             mean * 1e6,
             pct(0.5) * 1e6,
             pct(0.999) * 1e6,
             self.wall[n - 1] * 1e6,
             self.cpu_worst * 1e6,
+            self.ok_worst * 1e6,
             n,
             self.errors
         );
@@ -78,6 +81,8 @@ fn timed<T>(times: &mut Times, overhead: f64, f: impl FnOnce() -> Result<T, Onli
     times.cpu_worst = times.cpu_worst.max(cpu);
     if r.is_err() {
         times.errors += 1;
+    } else {
+        times.ok_worst = times.ok_worst.max(cpu);
     }
 }
 

@@ -275,6 +275,10 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     planned: bool,
     /// The last shortest time found, the next search's first guess.
     guess: f64,
+    /// The last motor link's absolute angle as a polynomial in the planned signal,
+    /// `th_m0 = sum_i speed[i] z^(i)` (the law's, probed from its generated joints): its speed
+    /// without the other joints' states, for the limits' many samples.
+    th_m0: [f64; CAP],
 }
 
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Clone for Online<'_, R, N, M> {
@@ -355,11 +359,21 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         ) {
             return Err(OnlineError::LawNotSupported { law });
         }
+        // th_m0 = q_1 + ... + q_m0 from the law's joints at unit derivatives (a linear map).
+        let mut th_m0 = [0.0; CAP];
+        for (i, c) in th_m0.iter_mut().enumerate().take(d + 1) {
+            let mut unit = [0.0; CAP];
+            unit[i] = 1.0;
+            let mut joints = [[0.0; 3]; N];
+            robot.law_joints(law, &unit[..=d], &[[0.0; 3]; M][..M - 1], &mut joints);
+            *c = joints[..M].iter().map(|j| j[0]).sum();
+        }
         Ok(Online {
             robot,
             law,
             d,
             free,
+            th_m0,
             basis: Basis::new((degree - 1) / 2),
             proximal_basis: Basis::new((proximal_degree - 1) / 2),
             segs: [Segment::rest(0.0); M],
@@ -649,6 +663,28 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         for (k, (s, t)) in segs.iter().zip(tabs.iter_mut()).enumerate() {
             s.fill(if k == 0 { self.d + 1 } else { 3 }, t);
         }
+    }
+
+    /// The motor torques and the motor joints' speeds of `tabs` at `t`: what the limits look
+    /// at, without the joints' full states.
+    #[inline]
+    fn limited_into(&self, tabs: &[Table; M], t: f64, tau: &mut [f64; M], speed: &mut [f64; M]) {
+        let z = tabs[0].eval_all(t);
+        let mut prox = [[0.0; 3]; M];
+        let mut before = 0.0;
+        for k in 0..M - 1 {
+            let v = tabs[k + 1].eval_all(t);
+            prox[k] = [v[0], v[1], v[2]];
+            speed[k] = v[1];
+            before += v[1];
+        }
+        let mut thd = 0.0;
+        for i in 0..self.d {
+            thd += self.th_m0[i] * z[i + 1];
+        }
+        speed[M - 1] = thd - before;
+        self.robot
+            .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], tau);
     }
 
     /// The plan of `tabs` at `t` into `out`.

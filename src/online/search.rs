@@ -40,7 +40,7 @@ impl Accuracy {
     const CONFIRM: Accuracy = Accuracy {
         grid: GRID,
         decide: 0.9,
-        tol: 1e-10,
+        tol: 1e-8,
     };
     /// The exact usage: every candidate refined to rounding.
     pub(super) const EXACT: Accuracy = Accuracy {
@@ -121,15 +121,15 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let grid_n = acc.grid.clamp(2, GRID);
         let mut grid_t = [[0.0; M]; GRID + 1];
         let mut grid_s = [[0.0; M]; GRID + 1];
-        let mut s = Sample::<N, M>::default();
         let mut bad = false;
         for i in 0..=grid_n {
             let t = tf * i as f64 / grid_n as f64;
-            self.sample_into(tabs, t, &mut s);
-            grid_t[i] = s.tau;
+            let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
+            self.limited_into(tabs, t, &mut tau, &mut speed);
+            grid_t[i] = tau;
+            grid_s[i] = speed;
             for k in 0..M {
-                grid_s[i][k] = s.qd[k];
-                bad |= !(s.tau[k].is_finite() && s.qd[k].is_finite());
+                bad |= !(tau[k].is_finite() && speed[k].is_finite());
             }
         }
         let mut usage = Usage {
@@ -189,7 +189,6 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         if acc.decide > 0.0 && (inv == 0.0 || top * inv < acc.decide) {
             return peak;
         }
-        let mut s = Sample::<N, M>::default();
         // Interior local maxima of the grid, and an end that is higher than its neighbour (the
         // start of a replan from a moving state often is: its torque keeps rising from the
         // state's), each bracketed by its grid neighbours.
@@ -225,8 +224,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             let sign = grid[i][k].signum();
             let (t, v) = brent_max(
                 |t| {
-                    self.sample_into(tabs, t, &mut s);
-                    let v = if kind == 0 { s.tau[k] } else { s.qd[k] };
+                    let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
+                    self.limited_into(tabs, t, &mut tau, &mut speed);
+                    let v = if kind == 0 { tau[k] } else { speed[k] };
                     if v.is_finite() {
                         sign * v
                     } else {
@@ -311,14 +311,17 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 left = Some((xp, fp));
                 (xh, fh) = (xa, fa);
             } else {
+                // The least step grows, so that a flat ratio is crossed in a few steps.
+                let mut least = 0.05;
                 loop {
-                    // Aim at the crossing by the local slope, within [0.05, 2] in ln t_f.
+                    // Aim at the crossing by the local slope, within [least, 2] in ln t_f.
                     let slope = (fa - fp) / (xa - xp);
                     let step = if slope * dir < 0.0 {
-                        (fa / -(slope * dir)).clamp(0.05, 2.0)
+                        (fa / -(slope * dir)).clamp(least, 2.0_f64.max(least))
                     } else {
-                        0.5
+                        0.5_f64.max(least)
                     };
+                    least *= 1.6;
                     let xn = (xa + dir * step * 1.05).max(x_min).min(x_max);
                     if xn == xa {
                         return Err(infeasible(worst));
@@ -348,7 +351,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                                 found = Some((d, fd));
                                 break;
                             }
-                            if b - a < 1e-3 {
+                            if b - a < 1e-2 {
                                 break;
                             }
                             if fc < fd {
@@ -376,9 +379,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             Some(p) if p.0 < xh => p,
             _ => {
                 let (mut xa, mut fa) = (xh, fh);
+                let mut least = 0.02;
                 loop {
-                    // Torques fall as t_f^-2: the crossing by that slope, a little beyond.
-                    let step = (-fa / 2.0).clamp(0.02, 2.0) * 1.1;
+                    // Torques fall as t_f^-2: the crossing by that slope, a little beyond (the
+                    // least step growing, so that a flat ratio is crossed in a few steps).
+                    let step = (-fa / 2.0).clamp(least, 2.0_f64.max(least)) * 1.1;
+                    least *= 1.6;
                     let xn = (xa - step).max(x_min);
                     if xn >= xa {
                         // Feasible at the shortest time a replan makes.
@@ -399,6 +405,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         // nearly straight in these coordinates, the bracket closes from both sides.
         let tol = libm::log(1.0 + TIME_TOLERANCE);
         let mut side = 0i8;
+        // The widths of the last two brackets: where the secant does not halve the bracket
+        // in two steps (the ratio jumps where the binding peak changes), bisection does.
+        let mut widths = [f64::INFINITY; 2];
         for _ in 0..60 {
             let width = xh - xl;
             if width < tol {
@@ -410,9 +419,10 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 -1 => 0.4 * tol,
                 _ => 0.0,
             };
-            if !(x > xl + 0.05 * tol && x < xh - 0.05 * tol) {
+            if !(x > xl + 0.05 * tol && x < xh - 0.05 * tol) || width > 0.5 * widths[0] {
                 x = 0.5 * (xl + xh);
             }
+            widths = [widths[1], width];
             let fx = f(self, x);
             if fx <= 0.0 {
                 (xh, fh) = (x, fx);
