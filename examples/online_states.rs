@@ -7,7 +7,9 @@
 //! then the next state is that plan at a random time. From every state it also makes a
 //! fixed-time replan to a random target (in 0.05 to 3 s), a shortest replan and a stop, and
 //! samples each plan at 9 times; every torque and reference must be finite, and every error a
-//! typed one (counted). The figures are in docs/online.md.
+//! typed one (counted): `Infeasible` (no motion within the limits continues the state: a state
+//! at a limit whose torque is still rising), `OutOfRange` (a state the walk reached with a
+//! spring beyond one turn, outside the model). The figures are in docs/online.md.
 
 use flatarm::online::{Online, OnlineError, State};
 use flatarm::{FlatRobot, Law, MotorLimit};
@@ -38,6 +40,7 @@ struct Count {
     plans: usize,
     samples: usize,
     infeasible: usize,
+    out_of_range: usize,
     other_errors: usize,
     non_finite: usize,
 }
@@ -68,11 +71,13 @@ fn finite<const N: usize, const M: usize>(o: &Online<'_, impl FlatRobot, N, M>, 
 fn tally<T>(r: Result<T, OnlineError>, c: &mut Count) -> bool {
     match r {
         Ok(_) => true,
-        Err(OnlineError::Infeasible { ratio, .. }) => {
+        Err(OnlineError::Infeasible { .. }) => {
             c.infeasible += 1;
-            if std::env::var("SHOW").is_ok() && c.infeasible < 20 {
-                eprintln!("  infeasible: {ratio}");
-            }
+            false
+        }
+        Err(OnlineError::OutOfRange { .. }) => {
+            // A state the walk reached with a spring beyond one turn: outside the model.
+            c.out_of_range += 1;
             false
         }
         Err(e) => {
@@ -156,12 +161,14 @@ fn main() {
         std::process::exit(1);
     }
     println!(
-        "no failure and no non-finite output over {} states ({} plans, {} samples); {} and {} \
-         typed Infeasible",
+        "no failure and no non-finite output over {} states ({} plans, {} samples); typed \
+         errors: Infeasible {} and {}, OutOfRange {} and {}",
         c2.states + c4.states,
         c2.plans + c4.plans,
         c2.samples + c4.samples,
         c2.infeasible,
-        c4.infeasible
+        c4.infeasible,
+        c2.out_of_range,
+        c4.out_of_range
     );
 }

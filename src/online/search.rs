@@ -23,6 +23,9 @@ pub const TIME_TOLERANCE: f64 = 1e-4;
 /// `limits::extrema`).
 const CANDIDATE_SHARE: f64 = 0.8;
 
+/// Most candidate maxima refined per channel: the highest on the grid.
+const CANDIDATES: usize = 4;
+
 /// How exactly [`Online::usage_of`] finds the peaks.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Accuracy {
@@ -191,11 +194,31 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         }
         // Interior local maxima of the grid, and an end that is higher than its neighbour (the
         // start of a replan from a moving state often is: its torque keeps rising from the
-        // state's), each bracketed by its grid neighbours.
+        // state's), each bracketed by its grid neighbours: the [`CANDIDATES`] highest of them
+        // (a motion that swings many times has many about as high; a lower one cannot beat the
+        // highest by more than the grid's error).
+        let mut cands = [(0.0f64, usize::MAX); CANDIDATES];
         for i in 0..=last {
             let left = if i == 0 { 0.0 } else { g(i - 1) };
             let right = if i == last { 0.0 } else { g(i + 1) };
             if !(g(i) >= left && g(i) >= right && g(i) >= CANDIDATE_SHARE * top) {
+                continue;
+            }
+            // Keep the highest: replace the lowest kept if this one is higher.
+            let (slot, low) =
+                cands
+                    .iter()
+                    .enumerate()
+                    .fold((0, f64::INFINITY), |(si, sv), (j, c)| {
+                        let v = if c.1 == usize::MAX { -1.0 } else { c.0 };
+                        if v < sv { (j, v) } else { (si, sv) }
+                    });
+            if g(i) > low {
+                cands[slot] = (g(i), i);
+            }
+        }
+        for &(_, i) in &cands {
+            if i == usize::MAX {
                 continue;
             }
             let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
