@@ -52,7 +52,7 @@ fn main() {
         println!("{} (open loop)", row(f));
     }
     println!(
-        "the issue's cases (every 20 ms, horizon 0.4 s, degree 9, within the open-loop peak):"
+        "the studied cases (every 20 ms, horizon 0.4 s, degree 9, within the open-loop peak):"
     );
     for f in &s.cases {
         println!("{}", row(f));

@@ -85,7 +85,7 @@ fn the_coulomb_law_meets_the_issues_targets_on_the_2dof() {
                 > 0.0
         );
     }
-    // The issue's own figures for the viscous exact law at 1.0 s: 11.8 deg, stuck at 2.46 deg.
+    // An independent prototype's figures for the viscous exact law at 1.0 s: 11.8 deg, stuck at 2.46 deg.
     let exact = job::run(&Paper2dofCoulomb, &job(Law::Exact, 1.0)).unwrap();
     let (ex, ex_final, _) = figures(&exact);
     assert!(

@@ -131,7 +131,7 @@ fn measured<const N: usize, const M: usize>(
     }
 }
 
-/// The targets for a retarget at t_f / 2: on the 2-DOF (0 -> 180 deg in 0.6 s,
+/// The targets for a retarget at t_f / 2: on the 2-DOF (0 -> 180 deg in 0.6 s,
 /// retargeted to 90 deg) and the 4-DOF (section 5's motion in 0.8 s, retargeted), degree 11,
 /// 2 kHz, the Newton-Euler replay leaves <= 1e-5 deg after the new end, the plan continued
 /// (`Start::Plan`). From the state the replay measures at the switch, 2 kHz leaves up to 6e-4

@@ -1,7 +1,7 @@
 //! The command line's online replanning: `plan --retarget / --stop-at` write the whole torque
 //! profile and the references, which `simulate --profile` replays to rest at the new target;
 //! `simulate --retarget / --stop-at` run the timeline; `simulate --replan-every` is feedback by
-//! replanning against a plant whose stiffness is off, and meets the targets; bad online
+//! replanning against a plant whose stiffness is off, and meets its targets; bad online
 //! arguments get an error, not a panic.
 
 use std::path::PathBuf;
@@ -149,7 +149,7 @@ fn simulate_runs_retargets_and_stops_open_loop_and_in_position_mode() {
     assert!(peak3 <= 0.8 + 1e-9, "motor 3 within 0.8 N m: {out}");
 }
 
-/// The feedback targets on the 2-DOF (0 -> 180 deg in 1 s): <= 0.01 deg from 1 s after
+/// The feedback targets on the 2-DOF (0 -> 180 deg in 1 s): <= 0.01 deg from 1 s after
 /// t_f for a plant stiffness off by +10 %, -10 % and +20 %, <= 0.02 deg with 0.01 deg of encoder
 /// noise, at a peak torque no higher than the open-loop law's (0.0107 N m).
 #[test]

@@ -821,26 +821,26 @@ pub struct FeedbackFigures {
 }
 
 /// The figures of feedback by replanning on one motion (docs/results.md, "Feedback by
-/// replanning"): the issue's cases, the rate it needs, where it stops converging.
+/// replanning"): the cases of docs/results.md, the rate it needs, where it stops converging.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FeedbackStudy {
     /// The open-loop law's peak torque per motor, N m (the replans are held within it).
     pub open_loop_peak: Vec<f64>,
-    /// Open loop (one plan at 0, no replans), for each of the issue's stiffness errors, in
+    /// Open loop (one plan at 0, no replans), for each of the stiffness errors studied, in
     /// torque and in position mode (whose torques are the plant's, so they depend on its
     /// stiffness).
     pub open_loop: Vec<FeedbackFigures>,
-    /// The issue's cases: k +10 %, -10 %, +20 %, without and with the noise, in torque and in
+    /// The cases: k +10 %, -10 %, +20 %, without and with the noise, in torque and in
     /// position mode, at the base rate.
     pub cases: Vec<FeedbackFigures>,
-    /// The issue's three stiffness errors at each replan interval (torque mode, no noise).
+    /// The three stiffness errors at each replan interval (torque mode, no noise).
     pub rates: Vec<FeedbackFigures>,
     /// Stiffness errors from -60 % to +100 % at the base rate (torque mode, no noise).
     pub k_errors: Vec<FeedbackFigures>,
 }
 
 impl FeedbackStudy {
-    /// The slowest replan interval at which all three of the issue's cases leave at most
+    /// The slowest replan interval at which all three of the cases of docs/results.md leave at most
     /// `tolerance` (rad) within the open-loop law's peak torque, s.
     pub fn slowest_rate(&self, tolerance: f64) -> Option<f64> {
         let peak = self.open_loop_peak.iter().fold(0.0f64, |a, x| a.max(*x));
@@ -881,7 +881,7 @@ impl FeedbackStudy {
     }
 }
 
-/// The [`FeedbackStudy`] of `base`'s motion on `robot` with `planner` (the issue's: the 2-DOF,
+/// The [`FeedbackStudy`] of `base`'s motion on `robot` with `planner` (the studied one: the 2-DOF,
 /// 0 -> 180 deg in 1 s, every 20 ms, 0.01 deg of noise).
 ///
 /// # Errors
