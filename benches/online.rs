@@ -9,7 +9,7 @@
 //!
 //! Each call is timed by the wall clock (`Instant`, whose own cost, measured here, is taken off);
 //! the worst is also given on the thread's CPU clock, which leaves out the time the thread spent
-//! descheduled (the machine's other builds share its two cores). Targets (issue 20): `replan`
+//! descheduled (the machine's other builds share its two cores). Targets: `replan`
 //! mean <= 1 us (2-DOF) and <= 3 us (4-DOF), worst <= 20 us; `replan_min_time` and `stop` mean
 //! <= 50 us, worst <= 200 us. Figures in docs/performance.md.
 

@@ -1,4 +1,4 @@
-//! Feedback by replanning (issue 20's targets): the paper's 2-DOF, 0 -> 180 deg in 1 s, the
+//! Feedback by replanning: the paper's 2-DOF, 0 -> 180 deg in 1 s, the
 //! plant's stiffness off by +10 %, -10 % and +20 %; replans every 20 ms from the simulated,
 //! measured state (the independent Newton-Euler model as the plant) over max(t_f - t, 0.4 s) at
 //! degree 9, within the open-loop law's peak torque; with 0.01 deg of encoder noise; in position

@@ -1,11 +1,11 @@
 # The paper's 2-DOF (robots/2dof.yaml) with dry friction at its passive joint: a kinetic Coulomb
-# torque F = 2e-4 N m, about the viscous torque c qd at the 0.6 s motion's passive speed (issue 21).
+# torque F = 2e-4 N m, about the viscous torque c qd at the 0.6 s motion's passive speed.
 # Static friction equals the kinetic level (no `stiction` given, so F_s = F). `flatarm check`
 # prints the stick band F/k = +-4.4 deg, where a joint that stops stays; the laws `coulomb` (exact
 # compensation) and `equivalent-viscous` (the paper's equivalent damper) are for this joint
 # (docs/friction.md).
 name: paper_2dof_coulomb
-description: "The paper's 2-DOF with Coulomb friction F = 2e-4 N m at its passive joint (issue 21)."
+description: "The paper's 2-DOF with Coulomb friction F = 2e-4 N m at its passive joint."
 plane: horizontal
 links:
   - mass: 2.55e-2      # kg
@@ -24,7 +24,7 @@ passive_joints:
     max_deflection: 90 # deg: the spring's range
 motors:
   - { max_torque: 0.15, max_speed: 30.0 }
-motion:                # 0 -> 180 deg in 1.0 s (the issue's prototype; 0.6 s is the paper's)
+motion:                # 0 -> 180 deg in 1.0 s (an independent prototype's; 0.6 s is the paper's)
   from: [0, 0]
   to: [180, 0]
   time: 1.0

@@ -1,5 +1,5 @@
 //! The friction laws on the paper's 2-DOF with Coulomb friction (robots/2dof_coulomb.yaml) and
-//! on the 4-DOF, judged by the stick-slip simulation (issue 21; the figures are in
+//! on the 4-DOF, judged by the stick-slip simulation (the figures are in
 //! docs/results.md, "Coulomb friction at the passive joint").
 
 use flatarm::FlatRobot;
@@ -49,7 +49,7 @@ fn figures(o: &Outcome) -> (f64, f64, f64) {
 }
 
 #[test]
-fn the_coulomb_law_meets_the_issues_targets_on_the_2dof() {
+fn the_coulomb_law_meets_its_targets_on_the_2dof() {
     let spec = Paper2dofCoulomb.spec();
     let tails = flatarm::laws::tail_inertias(&spec).unwrap();
     let share = (tails[0] + tails[1]) / tails[1] * F;

@@ -915,24 +915,24 @@ pub fn study<R: FlatRobot + ?Sized>(
             peak_torque: r.as_ref().map_or(f64::NAN, FeedbackRun::peak_torque),
         }
     };
-    let issue = [0.1, -0.1, 0.2];
+    let errors = [0.1, -0.1, 0.2];
     let mut open_loop = Vec::new();
     for mode in [Mode::Torque, Mode::Position] {
-        for &e in &issue {
+        for &e in &errors {
             open_loop.push(one(e, base.tf + base.watch, 0.0, mode, false));
         }
     }
     let mut cases = Vec::new();
     for mode in [Mode::Torque, Mode::Position] {
         for n in [0.0, noise] {
-            for &e in &issue {
+            for &e in &errors {
                 cases.push(one(e, base.every, n, mode, true));
             }
         }
     }
     let mut rates = Vec::new();
     for every in [0.005, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
-        for &e in &issue {
+        for &e in &errors {
             rates.push(one(e, every, 0.0, Mode::Torque, true));
         }
     }

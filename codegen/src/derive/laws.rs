@@ -371,7 +371,7 @@ pub(crate) fn tau_arg(g: &mut Graph, robot: &Robot) -> Arg {
         doc: format!(
             "the {} applied now, N m (in position mode, the ones that realise the motor joints' \
              present accelerations)",
-            super::motor_torques_text(m).replace('`', "`")
+            super::motor_torques_text(m)
         ),
     }
 }
