@@ -294,6 +294,8 @@ pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
 /// Solves `m x = rhs` in place for a symmetric positive definite `m` (Cholesky, `m`'s lower
 /// triangle overwritten by the factor); `false` when `m` is not positive definite (or not
 /// finite), and then `rhs` is unspecified.
+// The factorisation indexes rows and columns as the textbook does.
+#[allow(clippy::needless_range_loop)]
 pub fn cholesky_solve<const N: usize>(m: &mut [[f64; N]; N], rhs: &mut [f64; N]) -> bool {
     for j in 0..N {
         let mut d = m[j][j];

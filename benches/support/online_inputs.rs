@@ -57,7 +57,7 @@ pub fn walk<R: FlatRobot, const N: usize, const M: usize>(
     let mut step = 0usize;
     while out.len() < count {
         step += 1;
-        let ok = if step % 4 == 0 {
+        let ok = if step.is_multiple_of(4) {
             walker.stop(&state, limits).is_ok()
         } else {
             walker

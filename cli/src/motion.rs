@@ -33,7 +33,11 @@ pub enum TimeArg {
 /// `motors`) at 0, their springs unloaded.
 pub fn check_degrees(what: &str, angles: &[f64], motors: usize) -> Result<(), String> {
     let limit = flatarm::plan::MAX_ANGLE.to_degrees();
-    if let Some((j, a)) = angles.iter().enumerate().find(|(_, a)| !(a.abs() <= limit)) {
+    if let Some((j, a)) = angles
+        .iter()
+        .enumerate()
+        .find(|(_, a)| !(-limit..=limit).contains(*a))
+    {
         return Err(format!(
             "{what}: joint {} is {} deg; flatarm plans joint angles within +-{limit:.0} deg (100 \
              turns), so this is a unit or typing error",

@@ -20,6 +20,10 @@
 //! limits at the limits' true extrema (a grid of [`GRID`] intervals brackets every local maximum,
 //! Brent's method refines it, as `flatarm::limits` does for planned motions).
 
+// The kernels index fixed-size arrays as the equations do (joint k, derivative i), and the
+// negated comparisons are NaN guards that must fail on NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 mod hermite;
 #[cfg(feature = "std")]
 pub mod run;
@@ -337,10 +341,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         };
         let d = law.derivatives(p);
         let minimum = law.min_degree(p);
-        if degree % 2 == 0 || degree < minimum || degree > MAX_DEGREE {
+        if degree.is_multiple_of(2) || degree < minimum || degree > MAX_DEGREE {
             return Err(OnlineError::BadDegree { degree, minimum });
         }
-        if proximal_degree % 2 == 0 || !(5..=MAX_DEGREE).contains(&proximal_degree) {
+        if proximal_degree.is_multiple_of(2) || !(5..=MAX_DEGREE).contains(&proximal_degree) {
             return Err(OnlineError::BadDegree {
                 degree: proximal_degree,
                 minimum: 5,

@@ -357,13 +357,13 @@ impl<'r> Timeline<'r> {
         let mut last = 0.0;
         for e in events {
             let at = e.at();
-            if let Event::Retarget { target, .. } = e {
-                if target.len() != n {
-                    return Err(RunError::Event(format!(
-                        "the target at {at} s has {} joint angles, but the arm has {n} joints",
-                        target.len()
-                    )));
-                }
+            if let Event::Retarget { target, .. } = e
+                && target.len() != n
+            {
+                return Err(RunError::Event(format!(
+                    "the target at {at} s has {} joint angles, but the arm has {n} joints",
+                    target.len()
+                )));
             }
             let (t0, current) = pieces.last().expect("a first piece");
             let end = t0 + current.duration();
