@@ -138,8 +138,9 @@ pub enum SimError {
     /// More step attempts than
     /// [`IntegratorOptions::max_steps`](super::IntegratorOptions::max_steps).
     #[error(
-        "gave up after {steps} step attempts at t = {t} s (raise max_steps or loosen the \
-         tolerances)"
+        "gave up after {steps} step attempts at t = {t} s: the motion is too fast or too long \
+         for the integrator at its tolerances (give more motion time or a shorter window; in \
+         Rust, IntegratorOptions::max_steps)"
     )]
     MaxSteps {
         /// Time reached.
@@ -251,8 +252,9 @@ mod tests {
             ),
             (
                 SimError::MaxSteps { t: 1.5, steps: 10 },
-                "gave up after 10 step attempts at t = 1.5 s (raise max_steps or loosen the \
-                 tolerances)",
+                "gave up after 10 step attempts at t = 1.5 s: the motion is too fast or too long \
+                 for the integrator at its tolerances (give more motion time or a shorter window; \
+                 in Rust, IntegratorOptions::max_steps)",
             ),
             (
                 SimError::StepTooSmall { t: 1.0, h: 1e-20 },
