@@ -6,8 +6,8 @@
 //! hundred bindings per function at most (the recursion over the links) and the mass matrix's
 //! entries come from one loop.
 //!
-//! The crate is built by the same cargo into `<target>/tmp/arm64` (a cold build compiles the
-//! proc macro's dependencies too: about 15 s of wall time on two cores, then incremental), and run
+//! The crate is built by the same cargo into `<target>/tmp/user-crates`, beside tests/no_std.rs's
+//! crate, so that the proc macro's dependencies are compiled once for both; it is then run
 //! on random states: its mass matrix, Coriolis and gravity vectors, tip and motor-torque recursion
 //! must match `flatarm::reference`'s Newton-Euler to 1e-12 relative, like tests/dynamics.rs.
 
@@ -24,7 +24,8 @@ fn manifest() -> PathBuf {
 }
 
 fn target_dir() -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join("arm64")
+    // Shared with tests/no_std.rs: the proc macro's dependencies are then compiled once.
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("user-crates")
 }
 
 fn text(bytes: &[u8]) -> String {

@@ -9,7 +9,8 @@
 //! `dependency_tree_is_no_std` that the only crates compiled for the target are flatarm and libm,
 //! with none of flatarm's features (no `std`, no nalgebra).
 //!
-//! The crate is built by the same cargo into `<target>/tmp/nostd`, so that it neither competes for
+//! The crate is built by the same cargo into `<target>/tmp/user-crates` (shared with
+//! tests/large_arm.rs's crate), so that it neither competes for
 //! the main build directory's lock nor leaves a `target/` in the source tree. A cold build compiles
 //! syn, serde and yaml_serde for the proc macro (timings in docs/performance.md, "no_std"); later
 //! runs are incremental.
@@ -22,7 +23,8 @@ fn manifest() -> PathBuf {
 }
 
 fn target_dir() -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join("nostd")
+    // Shared with tests/large_arm.rs: the proc macro's dependencies are then compiled once.
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("user-crates")
 }
 
 /// `cargo <args> --manifest-path tests/nostd/Cargo.toml`, with the cargo that runs these tests.

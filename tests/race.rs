@@ -60,58 +60,68 @@ fn shaped_residual(lap: &race::Lap, e: f64) -> f64 {
     common::largest_after(&traj, end, 1)
 }
 
+// One test per band, so that the three races run side by side. Each gives the band, the best
+// shaper's total time and the limit computed independently, and whether this race's shaper must
+// agree with it to 3 % or may only be faster: at +-20 % its scan finds a ZVDDD motion that settles
+// sooner, which the replay confirms.
+
 #[test]
-fn the_flat_motion_beats_the_best_shaper_at_every_band() {
+fn the_flat_motion_beats_the_best_shaper_at_5_percent() {
+    flat_beats_the_best_shaper(0.05, 1.200, 0.873, true);
+}
+
+#[test]
+fn the_flat_motion_beats_the_best_shaper_at_10_percent() {
+    flat_beats_the_best_shaper(0.10, 1.200, 0.985, true);
+}
+
+#[test]
+fn the_flat_motion_beats_the_best_shaper_at_20_percent() {
+    flat_beats_the_best_shaper(0.20, 1.702, 1.197, false);
+}
+
+fn flat_beats_the_best_shaper(band: f64, shaper_time: f64, limit: f64, agree: bool) {
     let job = Job::new(
         vec![0.0, 0.0],
         vec![std::f64::consts::PI, 0.0],
         1.0,
         Law::Exact,
     );
-    // (band, the best shaper's total time and the limit computed independently, and whether
-    // this race's shaper must agree with it to 3 % or may only be faster: at +-20 % its scan
-    // finds a ZVDDD motion that settles sooner, which the replay below confirms)
-    for (band, shaper_time, limit, agree) in [
-        (0.05, 1.200, 0.873, true),
-        (0.10, 1.200, 0.985, true),
-        (0.20, 1.702, 1.197, false),
-    ] {
-        let r = race::race(&Paper2dof, &job, &requirement(band), &no_progress).unwrap();
-        let shaped = r.fastest_shaped().unwrap();
-        let flat = r.fastest_flat().unwrap();
-        let ts = shaped.total.unwrap();
-        eprintln!(
-            "+-{band}: best shaper {} {ts:.4} s, best flat {} {:.4} s",
-            shaped.entrant,
-            flat.entrant,
-            flat.total.unwrap()
-        );
-        if agree {
-            assert!(
-                (ts / shaper_time - 1.0).abs() < 0.03,
-                "+-{band}: {ts} against {shaper_time}"
-            );
-        } else {
-            assert!(
-                ts <= shaper_time * 1.03,
-                "+-{band}: {ts} against {shaper_time}"
-            );
-        }
-        assert!(flat.total.unwrap() < ts, "+-{band}");
-        let l = r.limit.as_ref().unwrap().tf;
-        eprintln!("+-{band}: limit {l:.4} s against {limit}");
+    let r = race::race(&Paper2dof, &job, &requirement(band), &no_progress).unwrap();
+    let shaped = r.fastest_shaped().unwrap();
+    let flat = r.fastest_flat().unwrap();
+    let ts = shaped.total.unwrap();
+    eprintln!(
+        "+-{band}: best shaper {} {ts:.4} s, best flat {} {:.4} s",
+        shaped.entrant,
+        flat.entrant,
+        flat.total.unwrap()
+    );
+    if agree {
         assert!(
-            (l / limit - 1.0).abs() < 0.03,
-            "+-{band}: limit {l} against {limit}"
+            (ts / shaper_time - 1.0).abs() < 0.03,
+            "+-{band}: {ts} against {shaper_time}"
         );
-        // Every stiffness of the band, replayed on the reference model.
-        for i in 0..=8 {
-            let e = band * (-1.0 + 0.25 * i as f64);
-            let q = shaped_residual(shaped, e).to_degrees();
-            assert!(q <= 0.1 * 1.02, "+-{band}, k error {e}: {q} deg");
-        }
-        assert!(shaped.peak_torque.unwrap() <= 0.15 * (1.0 + 1e-9));
+    } else {
+        assert!(
+            ts <= shaper_time * 1.03,
+            "+-{band}: {ts} against {shaper_time}"
+        );
     }
+    assert!(flat.total.unwrap() < ts, "+-{band}");
+    let l = r.limit.as_ref().unwrap().tf;
+    eprintln!("+-{band}: limit {l:.4} s against {limit}");
+    assert!(
+        (l / limit - 1.0).abs() < 0.03,
+        "+-{band}: limit {l} against {limit}"
+    );
+    // Every stiffness of the band, replayed on the reference model.
+    for i in 0..=8 {
+        let e = band * (-1.0 + 0.25 * i as f64);
+        let q = shaped_residual(shaped, e).to_degrees();
+        assert!(q <= 0.1 * 1.02, "+-{band}, k error {e}: {q} deg");
+    }
+    assert!(shaped.peak_torque.unwrap() <= 0.15 * (1.0 + 1e-9));
 }
 
 /// The limit's command: piecewise-constant torques.

@@ -369,7 +369,7 @@ fn bad_commands_are_refused_with_a_clear_message() {
         ),
         (&["check", "README.md"], "README.md"),
         (
-            &["check", "tests/ui/paper_table_3_literal.yaml"],
+            &["check", "macros/tests/ui/paper_table_3_literal.yaml"],
             "counterweight of 0.3119 kg",
         ),
         (
