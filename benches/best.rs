@@ -6,10 +6,10 @@
 //!
 //!     cargo bench --bench best
 
-use flatarm::best::{self, Requirement};
-use flatarm::job::Job;
-use flatarm::laws::{Law, Mode};
-use flatarm::sweep::no_progress;
+use flatarm::experiments::best::{self, Requirement};
+use flatarm::experiments::job::Job;
+use flatarm::experiments::sweep::no_progress;
+use flatarm::motion::laws::{Law, Mode};
 use flatarm::{FlatRobot, Settle, Uncertainty};
 use std::time::Instant;
 

@@ -25,7 +25,7 @@
 //! at the end divide by the batch and give nanoseconds per sample, the ratio generated/generic
 //! and the growth exponent in n, once with criterion's slope estimate and once with the fastest
 //! sample. Before timing, every generated result is checked against the generic one, and the
-//! generic one against `flatarm::reference` (the independent, allocating Newton-Euler), on the
+//! generic one against `flatarm::model::newton_euler` (the independent, allocating Newton-Euler), on the
 //! same states (like with like).
 //!
 //! Times are this thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: the machine's two
@@ -43,7 +43,8 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput, measurement::WallTime};
-use flatarm::{FlatRobot, reference};
+use flatarm::FlatRobot;
+use flatarm::model::newton_euler;
 
 flatarm::flat_robot!("robots/2dof.yaml");
 flatarm::flat_robot!("robots/4dof.yaml");
@@ -236,7 +237,7 @@ macro_rules! motor_torques_for {
             let (mut tau, mut tau_fast, mut tau_ref) = ([0.0; N], [0.0; N], [0.0; N]);
             arm.rnea(q, qd, qdd, true, &mut tau, &mut scratch);
             fast.rnea(q, qd, qdd, true, &mut tau_fast, &mut scratch);
-            reference::inverse_dynamics(&spec, q, qd, qdd, &mut tau_ref);
+            newton_euler::inverse_dynamics(&spec, q, qd, qdd, &mut tau_ref);
             let scale = tau_ref.iter().fold(1e-6_f64, |m, x| m.max(x.abs()));
             for i in 0..$ty::MOTORS {
                 for (who, x) in [
@@ -342,7 +343,7 @@ macro_rules! dynamics_for {
         for (q, qd) in &states {
             let gm = *generated_mass_matrix!($mm, $ty, q, &mut kept);
             arm.crba(q, &mut m, &mut scratch);
-            reference::mass_matrix(&spec, q, &mut m_ref);
+            newton_euler::mass_matrix(&spec, q, &mut m_ref);
             let scale = m_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
             for i in 0..N * N {
                 for (who, x) in [("generic", m[i]), ("reference", m_ref[i])] {
@@ -356,7 +357,7 @@ macro_rules! dynamics_for {
             }
             let gb = $ty::coriolis(q, qd);
             arm.rnea(q, qd, &zero, false, &mut v, &mut scratch);
-            reference::coriolis(&spec, q, qd, &mut v_ref);
+            newton_euler::coriolis(&spec, q, qd, &mut v_ref);
             let scale = v_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
             for i in 0..N {
                 for (who, x) in [("generic", v[i]), ("reference", v_ref[i])] {
@@ -370,7 +371,7 @@ macro_rules! dynamics_for {
             }
             let gg = $ty::gravity(q);
             arm.rnea(q, &zero, &zero, true, &mut v, &mut scratch);
-            reference::gravity(&spec, q, &mut v_ref);
+            newton_euler::gravity(&spec, q, &mut v_ref);
             let scale = v_ref.iter().fold(1e-6_f64, |a, x| a.max(x.abs()));
             for i in 0..N {
                 for (who, x) in [("generic", v[i]), ("reference", v_ref[i])] {

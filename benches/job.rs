@@ -4,9 +4,9 @@
 //!
 //!     cargo bench --bench job
 
-use flatarm::laws::{Law, Motion};
-use flatarm::plan::Plan;
-use flatarm::simulate::{AfterEnd, SampledProfile, SimOptions, simulate};
+use flatarm::motion::laws::{Law, Motion};
+use flatarm::motion::plan::Plan;
+use flatarm::motion::simulate::{AfterEnd, SampledProfile, SimOptions, simulate};
 use std::time::Instant;
 
 flatarm::flat_robot!("robots/4dof.yaml");

@@ -19,7 +19,7 @@ mod clock;
 mod online_inputs;
 
 use clock::Clock;
-use flatarm::online::{Online, OnlineError};
+use flatarm::motion::online::{Online, OnlineError};
 use flatarm::{FlatRobot, Law, MotorLimit};
 use online_inputs::{Input, walk};
 use std::hint::black_box;

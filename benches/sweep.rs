@@ -13,9 +13,9 @@
 //! the same number of independent pure-arithmetic tasks on both pools, which is the speed-up any
 //! embarrassingly parallel work can get from the two cores at that moment.
 
-use flatarm::laws::{Law, Mode, Motion};
-use flatarm::plan::Plan;
-use flatarm::sweep::{self, SensitivityMap, SweepOptions};
+use flatarm::experiments::sweep::{self, SensitivityMap, SweepOptions};
+use flatarm::motion::laws::{Law, Mode, Motion};
+use flatarm::motion::plan::Plan;
 use std::time::Instant;
 
 flatarm::flat_robot!("robots/2dof.yaml");

@@ -8,7 +8,7 @@
 //!     cargo run --release --example feedback
 
 use flatarm::Law;
-use flatarm::online::run::{Feedback, FeedbackFigures, planner, study};
+use flatarm::motion::online::run::{Feedback, FeedbackFigures, planner, study};
 
 flatarm::flat_robot!("robots/2dof.yaml");
 

@@ -1,4 +1,4 @@
-//! `flatarm::online` over many random reachable states: no failure and no non-finite output.
+//! `flatarm::motion::online` over many random reachable states: no failure and no non-finite output.
 //!
 //!     cargo run --release --example online_states [-- STATES]     # default 1e6 per arm
 //!
@@ -11,7 +11,7 @@
 //! at a limit whose torque is still rising), `OutOfRange` (a state the walk reached with a
 //! spring beyond one turn, outside the model). The figures are in docs/online.md.
 
-use flatarm::online::{Online, OnlineError, State};
+use flatarm::motion::online::{Online, OnlineError, State};
 use flatarm::{FlatRobot, Law, MotorLimit};
 use std::time::Instant;
 

@@ -7,9 +7,9 @@
 //! compensation law (paper eq. 28), and a simulation of the full nonlinear model shows what is
 //! left of the passive joint's oscillation after the motion.
 
-use flatarm::laws::{Law, Motion};
-use flatarm::plan::Plan;
-use flatarm::simulate::{SimOptions, simulate};
+use flatarm::motion::laws::{Law, Motion};
+use flatarm::motion::plan::Plan;
+use flatarm::motion::simulate::{SimOptions, simulate};
 
 flatarm::flat_robot!("robots/2dof.yaml");
 

@@ -6,11 +6,17 @@
 //! `flat_robot!("robots/4dof.yaml")` reads a YAML description at compile time, checks that the
 //! design is balanced (differentially flat), and emits a type with its mass matrix, Coriolis and
 //! gravity terms, kinematics and motor-torque recursion as straight-line Rust. This crate holds
-//! the runtime those types implement ([`FlatRobot`]) and, with the `std` feature, planning
-//! ([`plan`]), the torque laws ([`laws`]), simulation ([`simulate`]), metrics, whole jobs, parallel
-//! sensitivity sweeps ([`sweep`]), input shaping ([`shaping`]) and the methods side by side
-//! ([`compare`]), and the numeric reference model that checks them
-//! ([`reference`](mod@reference)). The rules (parameter ranges, mass
+//! the runtime those types implement ([`FlatRobot`]) in three groups:
+//! - [`model`]: the trait and, with `std`, the independent Newton-Euler model that checks every
+//!   generated robot ([`model::newton_euler`]);
+//! - [`motion`]: planning ([`motion::plan`]), the torque laws ([`motion::laws`]), the motor limits
+//!   ([`motion::limits`]), simulation ([`motion::simulate`]) and online replanning
+//!   ([`motion::online`], also without `std`);
+//! - [`experiments`], with `std`: whole jobs, metrics, parallel sensitivity sweeps, input
+//!   shaping, the methods side by side, and the fastest motion that settles
+//!   ([`experiments::best`]).
+//!
+//! The rules (parameter ranges, mass
 //! properties, balance, the laws' derivation) are `flatarm-core`'s, re-exported here.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
@@ -19,9 +25,8 @@ pub use flatarm_macros::flat_robot;
 
 #[doc(hidden)]
 pub mod math;
-mod robot;
 
-pub use robot::FlatRobot;
+pub use model::FlatRobot;
 
 // The one copy of the description types and the rules (the `flatarm-core` crate), re-exported so
 // that generated code and users name them through `flatarm`.
@@ -38,28 +43,6 @@ pub use flatarm_core::{
 #[doc(inline)]
 pub use flatarm_core::{balance, fmt, law, mass, rules, spec};
 
-#[cfg(feature = "std")]
-pub mod amplification;
-#[cfg(feature = "std")]
-pub mod best;
-#[cfg(feature = "std")]
-pub mod compare;
-#[cfg(feature = "std")]
-pub mod job;
-#[cfg(feature = "std")]
-pub mod laws;
-#[cfg(feature = "std")]
-pub mod limits;
-#[cfg(feature = "std")]
-pub mod metrics;
-pub mod online;
-#[cfg(feature = "std")]
-pub mod plan;
-#[cfg(feature = "std")]
-pub mod reference;
-#[cfg(feature = "std")]
-pub mod shaping;
-#[cfg(feature = "std")]
-pub mod simulate;
-#[cfg(feature = "std")]
-pub mod sweep;
+pub mod experiments;
+pub mod model;
+pub mod motion;

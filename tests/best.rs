@@ -1,14 +1,14 @@
-//! The fastest motion that settles (`flatarm::best`), judged independently: the chosen motion's
+//! The fastest motion that settles (`flatarm::experiments::best`), judged independently: the chosen motion's
 //! torques sampled as `plan --csv` writes them, replayed through the numeric Newton-Euler model
 //! of arms whose stiffness is spread over the whole band, with its peaks taken from dense
 //! samples; one case each where the torque limit, the deflection range and the robustness
 //! decide; and the requirements that cannot be met.
 
-use flatarm::best::{self, BestError, Bound, Requirement};
-use flatarm::job::Job;
-use flatarm::laws::{self, Law, Mode};
-use flatarm::simulate::{AfterEnd, SampledProfile};
-use flatarm::sweep::no_progress;
+use flatarm::experiments::best::{self, BestError, Bound, Requirement};
+use flatarm::experiments::job::Job;
+use flatarm::experiments::sweep::no_progress;
+use flatarm::motion::laws::{self, Law, Mode};
+use flatarm::motion::simulate::{AfterEnd, SampledProfile};
 use flatarm::{FlatRobot, MotorLimit, Settle, Uncertainty};
 
 mod common;

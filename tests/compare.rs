@@ -1,12 +1,12 @@
 //! Input shaping against the robust laws, on the full nonlinear model of the paper's 2-DOF
 //! (the targets of docs/results.md), and the shaped rigid motions against the shapers' own theory.
 
-use flatarm::compare::{self, Method, Row, Setup};
-use flatarm::laws::{self, Law, Mode};
-use flatarm::reference::ReferenceRobot;
-use flatarm::shaping::{RigidMotion, Shaper, ShaperKind};
-use flatarm::simulate::{SimOptions, simulate_prescribed};
-use flatarm::sweep::{self, SweepOptions};
+use flatarm::experiments::compare::{self, Method, Row, Setup};
+use flatarm::experiments::shaping::{RigidMotion, Shaper, ShaperKind};
+use flatarm::experiments::sweep::{self, SweepOptions};
+use flatarm::model::newton_euler::ReferenceRobot;
+use flatarm::motion::laws::{self, Law, Mode};
+use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
 use flatarm::{FlatRobot, PassiveJoint, Spec};
 
 mod robots {

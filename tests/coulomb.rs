@@ -3,10 +3,10 @@
 //! docs/results.md, "Coulomb friction at the passive joint").
 
 use flatarm::FlatRobot;
-use flatarm::job::{self, Job, Outcome};
-use flatarm::laws::{Law, Motion};
-use flatarm::reference::ReferenceRobot;
-use flatarm::simulate::{AfterEnd, SampledProfile};
+use flatarm::experiments::job::{self, Job, Outcome};
+use flatarm::model::newton_euler::ReferenceRobot;
+use flatarm::motion::laws::{Law, Motion};
+use flatarm::motion::simulate::{AfterEnd, SampledProfile};
 use std::f64::consts::PI;
 
 mod robots {
@@ -51,7 +51,7 @@ fn figures(o: &Outcome) -> (f64, f64, f64) {
 #[test]
 fn the_coulomb_law_meets_its_targets_on_the_2dof() {
     let spec = Paper2dofCoulomb.spec();
-    let tails = flatarm::laws::tail_inertias(&spec).unwrap();
+    let tails = flatarm::motion::laws::tail_inertias(&spec).unwrap();
     let share = (tails[0] + tails[1]) / tails[1] * F;
     for tf in [0.6, 1.0] {
         let exact = job::run(&Paper2dofCoulomb, &job(Law::Exact, tf)).unwrap();

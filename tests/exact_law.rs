@@ -4,11 +4,11 @@
 //! code); the replay-error estimate of `plan` against that replay; and every new law on every
 //! robot of `robots/` (p = 1 and p = 2, horizontal and vertical), in torque and in position mode.
 
-use flatarm::laws::{self, Law, Mode, Motion};
-use flatarm::metrics;
-use flatarm::plan::Plan;
-use flatarm::reference::ReferenceRobot;
-use flatarm::simulate::{
+use flatarm::experiments::metrics;
+use flatarm::model::newton_euler::ReferenceRobot;
+use flatarm::motion::laws::{self, Law, Mode, Motion};
+use flatarm::motion::plan::Plan;
+use flatarm::motion::simulate::{
     AfterEnd, SampledProfile, SimOptions, Trajectory, simulate, simulate_prescribed,
 };
 use flatarm::{FlatRobot, Spec};

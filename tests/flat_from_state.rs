@@ -78,7 +78,7 @@ fn round_trip(robot: &dyn FlatRobot, states: usize, seed: u64) -> Vec<(Law, f64)
             let mut tau_back = vec![f64::NAN; m];
             assert!(robot.law_motor_torques(law, &z, &prox, &mut tau_back));
             let mut qdd = vec![0.0; n];
-            flatarm::simulate::forward_dynamics(robot, &q, &qd, &tau, &mut qdd).unwrap();
+            flatarm::motion::simulate::forward_dynamics(robot, &q, &qd, &tau, &mut qdd).unwrap();
             let scale = |xs: &[f64]| xs.iter().fold(1e-3f64, |a, x| a.max(x.abs()));
             // Torques relative to the range drawn (0.5 N m), the rest to the largest entry.
             let (sq, sqd, sqdd, st) = (scale(&q), scale(&qd), scale(&qdd), scale(&tau).max(0.5));
@@ -152,7 +152,7 @@ fn a_parametric_robot_round_trips() {
 fn generated_and_numeric_inverses_agree() {
     use flatarm::tail::{TailMeasurement, exact_from_measurement};
     let robot = robots::TwoSprings3dof;
-    let sym = flatarm::laws::tail_symbols(&robot.spec()).unwrap();
+    let sym = flatarm::motion::laws::tail_symbols(&robot.spec()).unwrap();
     let mut rng = Rng::new(9);
     for _ in 0..200 {
         let q: [f64; 3] = rng.array(-1.0, 1.0);

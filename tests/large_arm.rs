@@ -9,11 +9,11 @@
 //! The crate is built by the same cargo into `<target>/tmp/user-crates`, beside tests/no_std.rs's
 //! crate, so that the proc macro's dependencies are compiled once for both; it is then run
 //! on random states: its mass matrix, Coriolis and gravity vectors, tip and motor-torque recursion
-//! must match `flatarm::reference`'s Newton-Euler to 1e-12 relative, like tests/dynamics.rs.
+//! must match `flatarm::model::newton_euler`'s Newton-Euler to 1e-12 relative, like tests/dynamics.rs.
 
 mod common;
 use common::{Rng, TOL, rel, root};
-use flatarm::reference;
+use flatarm::model::newton_euler;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -114,7 +114,7 @@ fn a_64_link_arm_builds_in_debug_and_matches_newton_euler() {
     assert_eq!(lines.len(), states.len());
 
     let mut m_ref = vec![0.0; n * n];
-    reference::mass_matrix(&spec, &vec![0.0; n], &mut m_ref);
+    newton_euler::mass_matrix(&spec, &vec![0.0; n], &mut m_ref);
     let j_scale = m_ref.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
     let mut worst: (f64, &str) = (0.0, "");
     for (([q, qd, qdd], &tail), got) in states.iter().zip(&tail_torques).zip(&lines) {
@@ -123,26 +123,26 @@ fn a_64_link_arm_builds_in_debug_and_matches_newton_euler() {
         let (b, rest) = rest.split_at(n);
         let (g, rest) = rest.split_at(n);
         let (tip, tau) = rest.split_at(2);
-        reference::mass_matrix(&spec, q, &mut m_ref);
+        newton_euler::mass_matrix(&spec, q, &mut m_ref);
         let mut v = vec![0.0; n];
         let mut checks: Vec<(&str, f64, f64, f64)> = Vec::new();
         for i in 0..n * n {
             checks.push(("M", m[i], m_ref[i], j_scale));
         }
-        reference::coriolis(&spec, q, qd, &mut v);
+        newton_euler::coriolis(&spec, q, qd, &mut v);
         for i in 0..n {
             checks.push(("b", b[i], v[i], 64.0 * j_scale));
         }
-        reference::gravity(&spec, q, &mut v);
+        newton_euler::gravity(&spec, q, &mut v);
         for i in 0..n {
             checks.push(("g", g[i], v[i], j_scale));
         }
-        let tip_ref = reference::tip(&spec, q);
+        let tip_ref = newton_euler::tip(&spec, q);
         checks.push(("tip x", tip[0], tip_ref[0], 1.0));
         checks.push(("tip y", tip[1], tip_ref[1], 1.0));
         let prox: Vec<[f64; 3]> = (0..m0).map(|k| [q[k], qd[k], qdd[k]]).collect();
         let mut tau_ref = vec![0.0; m0 + 1];
-        reference::motor_torques(&spec, &prox, tail, 0.0, &mut tau_ref);
+        newton_euler::motor_torques(&spec, &prox, tail, 0.0, &mut tau_ref);
         // The scales of tests/common: entries that cancel compare against the largest inertia.
         let g_scale = spec.gravity.max(1.0) * j_scale;
         for i in 0..=m0 {

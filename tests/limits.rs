@@ -4,9 +4,9 @@
 //! 3, its 4-DOF with the limits of robots/4dof.yaml, and the vertical 2-DOF, whose gravity torque
 //! does not scale with `t_f`.
 
-use flatarm::job::Job;
-use flatarm::laws::{Law, LawError, Mode, Motion};
-use flatarm::limits::{self, LimitError, LimitKind};
+use flatarm::experiments::job::Job;
+use flatarm::motion::laws::{Law, LawError, Mode, Motion};
+use flatarm::motion::limits::{self, LimitError, LimitKind};
 use flatarm::{FlatRobot, MotorLimit};
 
 mod robots {
@@ -31,8 +31,8 @@ impl Case<'_> {
         let mut job = self.job.clone();
         job.time = tf;
         job.motion(self.robot).map_err(|e| match e {
-            flatarm::job::JobError::Law(e) => e,
-            flatarm::job::JobError::Plan(e) => LawError::Plan(e),
+            flatarm::experiments::job::JobError::Law(e) => e,
+            flatarm::experiments::job::JobError::Plan(e) => LawError::Plan(e),
             other => panic!("{other}"),
         })
     }

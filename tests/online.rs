@@ -1,4 +1,4 @@
-//! Online replanning (`flatarm::online`): a replan continues the state and the torque it starts
+//! Online replanning (`flatarm::motion::online`): a replan continues the state and the torque it starts
 //! from; a retarget at t_f / 2 and a stop from mid-motion, their whole torque profiles sampled at
 //! 2 kHz and replayed through the independent Newton-Euler model, leave at most 1e-5 deg after
 //! the new end, the stop within the motor limits; the shortest times are at the limits; random
@@ -7,8 +7,8 @@
 mod common;
 use common::{Rng, largest_after, replay};
 
-use flatarm::online::{MAX_DEFLECTION, Online, OnlineError, Start, State};
-use flatarm::simulate::{AfterEnd, SampledProfile};
+use flatarm::motion::online::{MAX_DEFLECTION, Online, OnlineError, Start, State};
+use flatarm::motion::simulate::{AfterEnd, SampledProfile};
 use flatarm::{FlatRobot, Law, MotorLimit};
 
 mod robots {
@@ -112,14 +112,14 @@ fn measured<const N: usize, const M: usize>(
     t: f64,
 ) -> State<N, M> {
     let input = SampledProfile::from_samples(1.0 / rate, tau, AfterEnd::Hold).unwrap();
-    let truth = flatarm::reference::ReferenceRobot::new(spec).unwrap();
-    let traj = flatarm::simulate::simulate(
+    let truth = flatarm::model::newton_euler::ReferenceRobot::new(spec).unwrap();
+    let traj = flatarm::motion::simulate::simulate(
         &truth,
         &input,
         start,
         &[0.0; N],
         t,
-        &flatarm::simulate::SimOptions::default(),
+        &flatarm::motion::simulate::SimOptions::default(),
     )
     .unwrap();
     let last = traj.samples.last().unwrap();
@@ -254,7 +254,7 @@ fn a_stop_from_mid_motion_rests_within_the_limits() {
 }
 
 /// The shortest time is at the limits: feasible at it (ratio <= 1, within 1e-3 of 1), and a
-/// motion 0.1 % shorter exceeds them; from rest it agrees with `flatarm::limits::min_time`'s
+/// motion 0.1 % shorter exceeds them; from rest it agrees with `flatarm::motion::limits::min_time`'s
 /// search over the planned motion (the same law and degree) to its tolerance.
 #[test]
 fn the_shortest_time_is_at_the_limits() {
@@ -268,10 +268,10 @@ fn the_shortest_time_is_at_the_limits() {
     let mut b = a.clone();
     b.replan(&start, &target, tf * 0.999).unwrap();
     assert!(b.usage(&limits).unwrap().ratio > 1.0);
-    let offline = flatarm::limits::min_time(
+    let offline = flatarm::motion::limits::min_time(
         |t| {
-            let plan = flatarm::plan::Plan::new(&[0.0; 2], &target, 1, t, 11)?;
-            flatarm::laws::Motion::new(&Paper2dof, plan, Law::Exact)
+            let plan = flatarm::motion::plan::Plan::new(&[0.0; 2], &target, 1, t, 11)?;
+            flatarm::motion::laws::Motion::new(&Paper2dof, plan, Law::Exact)
         },
         &limits,
         1.0,

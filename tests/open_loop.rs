@@ -1,4 +1,4 @@
-//! `flatarm::amplification`: an open-loop run whose tracking error is the integrator's own error
+//! `flatarm::experiments::amplification`: an open-loop run whose tracking error is the integrator's own error
 //! grown by an unstable open loop is told apart from a run whose error is the law's.
 //!
 //! The 16-link bench arm (14 light links ahead of the 4-DOF's heavy balanced tail) moving every
@@ -9,10 +9,11 @@
 //! 2-DOF under the first-order law (a truncated law on a damped joint) has a real error of the
 //! law's, which a looser run reproduces, and must not be flagged.
 
-use flatarm::amplification::{self, FLOOR};
-use flatarm::job::{self, Drive, Job, Outcome};
-use flatarm::laws::Law;
-use flatarm::{FlatRobot, reference};
+use flatarm::FlatRobot;
+use flatarm::experiments::amplification::{self, FLOOR};
+use flatarm::experiments::job::{self, Drive, Job, Outcome};
+use flatarm::model::newton_euler;
+use flatarm::motion::laws::Law;
 
 mod robots {
     flatarm::flat_robot!("benches/robots/16dof.yaml");
@@ -56,7 +57,7 @@ fn the_torques_are_exact_but_the_open_loop_amplifies_the_integrators_error() {
         let t = 0.1 * f64::from(i);
         let js = motion.joint_state(t);
         let tau = motion.torques(t);
-        let id = reference::inverse_dynamics_checked(&robot.spec(), &js.q, &js.qd, &js.qdd)
+        let id = newton_euler::inverse_dynamics_checked(&robot.spec(), &js.q, &js.qd, &js.qdd)
             .expect("reference");
         for (a, b) in tau.iter().zip(&id) {
             assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "t {t}: {a} vs {b}");

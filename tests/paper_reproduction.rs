@@ -4,8 +4,8 @@
 //! friction-compensating law the residual is at least 10 times smaller; the exact law smaller
 //! still; the degree (9 vs 11) matters little.
 
-use flatarm::job::{self, Job, Metrics};
-use flatarm::laws::Law;
+use flatarm::experiments::job::{self, Job, Metrics};
+use flatarm::motion::laws::Law;
 
 mod robots {
     flatarm::flat_robot!("robots/2dof.yaml");

@@ -6,7 +6,7 @@ use common::{Rng, rel};
 use flatarm::FlatRobot;
 use flatarm::ParamError;
 use flatarm::balance::Fix;
-use flatarm::reference;
+use flatarm::model::newton_euler;
 use flatarm::rules::{Field, Item};
 
 mod concrete {
@@ -76,19 +76,19 @@ fn perturbed_parameters_match_newton_euler() {
         let q: [f64; 3] = rng.array(-3.0, 3.0);
         let qd: [f64; 3] = rng.array(-5.0, 5.0);
         let mut m = [0.0; 9];
-        reference::mass_matrix(&spec, &q, &mut m);
+        newton_euler::mass_matrix(&spec, &q, &mut m);
         let mm = robot.mass_matrix(&q);
         for i in 0..9 {
             assert!(rel(mm[i / 3][i % 3], m[i], 1e-6) < 1e-12);
         }
         let mut g = [0.0; 3];
-        reference::gravity(&spec, &q, &mut g);
+        newton_euler::gravity(&spec, &q, &mut g);
         let gg = robot.gravity(&q);
         for i in 0..3 {
             assert!(rel(gg[i], g[i], 1e-3) < 1e-12);
         }
         let mut b = [0.0; 3];
-        reference::coriolis(&spec, &q, &qd, &mut b);
+        newton_euler::coriolis(&spec, &q, &qd, &mut b);
         let bb = robot.coriolis(&q, &qd);
         for i in 0..3 {
             assert!(rel(bb[i], b[i], 1e-3) < 1e-12);
@@ -153,9 +153,9 @@ fn parametric_constants_equal_the_fixed_robots() {
 /// are in docs/results.md.
 #[test]
 fn ten_percent_error_in_k_or_c() {
-    use flatarm::laws::{Law, Motion};
-    use flatarm::plan::Plan;
-    use flatarm::simulate::{SimOptions, simulate};
+    use flatarm::motion::laws::{Law, Motion};
+    use flatarm::motion::plan::Plan;
+    use flatarm::motion::simulate::{SimOptions, simulate};
     let nominal = parametric::Paper2dof::nominal().unwrap();
     let (start, end) = ([0.0, 0.0], [std::f64::consts::PI, 0.0]);
     let residual = |plant: &parametric::Paper2dof, law: Law, degree: usize| {

@@ -1,4 +1,4 @@
-//! The race to a specification (`flatarm::best::race`) on the paper's 2-DOF, torque mode,
+//! The race to a specification (`flatarm::experiments::best::race`) on the paper's 2-DOF, torque mode,
 //! 0 -> 180 deg within 0.15 N m and 30 rad/s, settled within 0.1 deg for every stiffness within
 //! the band: the shapers' times against an independent computation of the same race (the best
 //! shaper's total time, to 3 %), and the chosen flat law faster than the best shaper; with the
@@ -6,13 +6,13 @@
 //! limit against the same computation and replayed, and the optimised continuous torque.
 
 use flatarm::FlatRobot;
-use flatarm::best::Requirement;
-use flatarm::best::race::{self, Base, Entrant};
-use flatarm::job::Job;
-use flatarm::laws;
-use flatarm::laws::{Law, Mode};
-use flatarm::shaping::{RigidMotion, RigidTorques, Shaper};
-use flatarm::sweep::no_progress;
+use flatarm::experiments::best::Requirement;
+use flatarm::experiments::best::race::{self, Base, Entrant};
+use flatarm::experiments::job::Job;
+use flatarm::experiments::shaping::{RigidMotion, RigidTorques, Shaper};
+use flatarm::experiments::sweep::no_progress;
+use flatarm::motion::laws;
+use flatarm::motion::laws::{Law, Mode};
 use flatarm::{MotorLimit, Settle, Uncertainty};
 
 mod common;
@@ -133,7 +133,7 @@ struct Steps {
 }
 
 #[cfg(feature = "optimise")]
-impl flatarm::simulate::TorqueInput for Steps {
+impl flatarm::motion::simulate::TorqueInput for Steps {
     fn torques(&self, t: f64, tau: &mut [f64]) {
         let i = (t / self.h).floor();
         tau[0] = if t < 0.0 || i as usize >= self.tau.len() {
@@ -165,8 +165,9 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
         Law::Exact,
     );
     let req = requirement(0.10);
-    let coarse = flatarm::best::limit::limit(&Paper2dof, &job, &req, 400, 1.07).unwrap();
-    let fine = flatarm::best::limit::limit(&Paper2dof, &job, &req, 800, 1.07).unwrap();
+    let coarse =
+        flatarm::experiments::best::limit::limit(&Paper2dof, &job, &req, 400, 1.07).unwrap();
+    let fine = flatarm::experiments::best::limit::limit(&Paper2dof, &job, &req, 800, 1.07).unwrap();
     assert!(
         (fine.tf / coarse.tf - 1.0).abs() < 0.005,
         "{} against {}",
@@ -192,7 +193,11 @@ fn the_limit_is_a_command_that_meets_the_requirement() {
 /// `errors`, leaves at most 0.1 deg after `end`, keeps the motor joint within 30 rad/s, and
 /// ends about the target (the rigid angle pi, the oscillation within the tolerance).
 #[cfg(feature = "optimise")]
-fn settles_within_the_limits(input: &dyn flatarm::simulate::TorqueInput, end: f64, errors: &[f64]) {
+fn settles_within_the_limits(
+    input: &dyn flatarm::motion::simulate::TorqueInput,
+    end: f64,
+    errors: &[f64],
+) {
     for &e in errors {
         let traj = common::replay(&Paper2dof.spec(), e, input, &[0.0, 0.0], end);
         let q2 = common::largest_after(&traj, end, 1).to_degrees();
@@ -215,8 +220,8 @@ fn settles_within_the_limits(input: &dyn flatarm::simulate::TorqueInput, end: f6
 #[cfg(feature = "optimise")]
 #[test]
 fn the_optimised_ramps_replay_exactly_and_settle() {
-    use flatarm::best::limit::{self, Shape};
-    use flatarm::simulate::{AfterEnd, SampledProfile};
+    use flatarm::experiments::best::limit::{self, Shape};
+    use flatarm::motion::simulate::{AfterEnd, SampledProfile};
     let job = Job::new(
         vec![0.0, 0.0],
         vec![std::f64::consts::PI, 0.0],

@@ -4,9 +4,9 @@
 //! followed.
 
 use flatarm::FlatRobot;
-use flatarm::job::{self, Commands, Drive, Job};
-use flatarm::laws::{Law, Motion};
-use flatarm::simulate::{AfterEnd, SampledProfile, SampledReference};
+use flatarm::experiments::job::{self, Commands, Drive, Job};
+use flatarm::motion::laws::{Law, Motion};
+use flatarm::motion::simulate::{AfterEnd, SampledProfile, SampledReference};
 
 mod robots {
     flatarm::flat_robot!("benches/robots/8dof.yaml");

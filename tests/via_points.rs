@@ -1,12 +1,12 @@
-//! Motions through via points, judged by the full nonlinear simulation (`flatarm::job::run`): the
+//! Motions through via points, judged by the full nonlinear simulation (`flatarm::experiments::job::run`): the
 //! flat outputs pass every via point at its time, the passive joints are deflected there when
 //! passing through and at rest when stopping, and after the last point the residual vibration is
 //! what a single rest-to-rest motion leaves (the exact law: next to nothing).
 
 use flatarm::FlatRobot;
-use flatarm::job::{self, Job};
-use flatarm::laws::Law;
-use flatarm::plan::{ViaKind, Waypoint};
+use flatarm::experiments::job::{self, Job};
+use flatarm::motion::laws::Law;
+use flatarm::motion::plan::{ViaKind, Waypoint};
 
 mod robots {
     flatarm::flat_robot!("robots/2dof.yaml");

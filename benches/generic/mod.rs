@@ -10,7 +10,7 @@
 //! it does not use). Nothing here knows about balance or flatness: every link is treated alike,
 //! the balanced tail included.
 //!
-//! `flatarm::reference` stays the independent check (it is written for clarity and allocates);
+//! `flatarm::model::newton_euler` stays the independent check (it is written for clarity and allocates);
 //! the benchmark checks this module against it before timing.
 
 use flatarm::Spec;

@@ -2,7 +2,7 @@
 //! `examples/online_states.rs`): a random walk of the planner itself, so that every state is
 //! one that a motion within the motor limits passes through.
 
-use flatarm::online::{Online, State};
+use flatarm::motion::online::{Online, State};
 
 use flatarm::{FlatRobot, Law, MotorLimit};
 
@@ -72,7 +72,7 @@ pub fn walk<R: FlatRobot, const N: usize, const M: usize>(
         state = walker.sample(t).unwrap().state();
         if state.q[M..]
             .iter()
-            .any(|q| q.abs() > flatarm::online::MAX_DEFLECTION)
+            .any(|q| q.abs() > flatarm::motion::online::MAX_DEFLECTION)
         {
             state = State::rest([0.0; N], [0.0; M]);
             continue;

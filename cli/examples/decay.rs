@@ -5,7 +5,7 @@
 //!     cargo run -p flatarm-cli --example decay -- robots/2dof.yaml decay.csv [DEFLECTION_DEG] [SECONDS] [NOISE_DEG]
 
 use flatarm::FlatRobot;
-use flatarm::simulate::{SimOptions, simulate_prescribed};
+use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
 use flatarm_cli::dynamic::DynamicRobot;
 use std::fmt::Write as _;
 

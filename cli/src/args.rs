@@ -2,11 +2,11 @@
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
-use flatarm::best::{Choice, Requirement};
-use flatarm::job::Job;
-use flatarm::laws::{Law, Mode};
-use flatarm::limits::LimitError;
-use flatarm::plan::ViaKind;
+use flatarm::experiments::best::{Choice, Requirement};
+use flatarm::experiments::job::Job;
+use flatarm::motion::laws::{Law, Mode};
+use flatarm::motion::limits::LimitError;
+use flatarm::motion::plan::ViaKind;
 use flatarm::rules::{Field, Item};
 use flatarm::{FlatRobot, MotorLimit, Settle, Spec};
 use flatarm_cli::dynamic::DynamicRobot;
@@ -317,7 +317,7 @@ pub struct Planned {
     pub note: Option<String>,
     /// The optimised torque of `--time best`, when it is faster than every law: what to apply
     /// instead of the job's law.
-    pub optimised: Option<flatarm::best::limit::Limit>,
+    pub optimised: Option<flatarm::experiments::best::limit::Limit>,
 }
 
 impl MotionArgs {
@@ -488,7 +488,7 @@ pub fn choose_best(robot: &DynamicRobot, job: &Job, requirement: &Requirement) -
     let laws = requirement.laws().len() as u64;
     let bar = flatarm_cli::progress::SweepBar::new("choosing the law and the time", laws);
     let progress = |done: usize, total: usize| bar.update(done, total);
-    let result = flatarm::best::choose(robot, job, requirement, &progress);
+    let result = flatarm::experiments::best::choose(robot, job, requirement, &progress);
     bar.finish();
     result.map_err(|e| anyhow::anyhow!(flatarm_cli::choice::error_text(requirement, &e)))
 }
@@ -515,7 +515,7 @@ pub fn within_limits(
             Ok(Some(format!(
                 "shortest t_f within the motor limits: {:.4} s (to {:.2} %); active limit: {}",
                 best.tf,
-                100.0 * flatarm::limits::TIME_TOLERANCE,
+                100.0 * flatarm::motion::limits::TIME_TOLERANCE,
                 best.binding
             )))
         }
@@ -523,7 +523,7 @@ pub fn within_limits(
         TimeArg::Fixed(_) if !limited => Ok(None),
         TimeArg::Fixed(_) => {
             let motion = job.motion(robot)?;
-            match flatarm::limits::check(&motion, limits) {
+            match flatarm::motion::limits::check(&motion, limits) {
                 Ok((_, binding)) => Ok(binding.map(|b| {
                     format!(
                         "within the motor limits; closest: {b}, {:.1} % of it",

@@ -1,11 +1,13 @@
 //! The decision of `--time best` as text (every candidate law's row, then the choice) and the
 //! race of `compare --time best` as text and as a bar chart. The decision and the race are the
-//! runtime's ([`flatarm::best::choose`], [`flatarm::best::race::race`]); this only renders them.
+//! runtime's ([`flatarm::experiments::best::choose`], [`flatarm::experiments::best::race::race`]); this only renders them.
 
 use crate::plot::Bars;
 use flatarm::Settle;
-use flatarm::best::race::{Lap, Race};
-use flatarm::best::{BestError, BoxPoint, Candidate, Choice, Requirement, settle_text};
+use flatarm::experiments::best::race::{Lap, Race};
+use flatarm::experiments::best::{
+    BestError, BoxPoint, Candidate, Choice, Requirement, settle_text,
+};
 use flatarm::rules::sig;
 use std::fmt::Write as _;
 

@@ -2,9 +2,9 @@
 //! price as a table, and the sensitivity curves as SVG plots.
 
 use crate::plot::{self, Plot, PlotError, Series};
-use flatarm::compare::{Row, worst_within};
-use flatarm::laws::Mode;
-use flatarm::sweep::Curve;
+use flatarm::experiments::compare::{Row, worst_within};
+use flatarm::experiments::sweep::Curve;
+use flatarm::motion::laws::Mode;
 use std::fmt::Write as _;
 
 /// The residual (deg) of `curve` at the relative error `e`, if it was swept.

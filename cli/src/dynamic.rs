@@ -257,7 +257,7 @@ impl FlatRobot for DynamicRobot {
         proximal: &mut [[f64; 3]],
     ) -> bool {
         let mut qdd = vec![0.0; q.len()];
-        if flatarm::simulate::forward_dynamics(self, q, qd, tau, &mut qdd).is_err() {
+        if flatarm::motion::simulate::forward_dynamics(self, q, qd, tau, &mut qdd).is_err() {
             qdd.fill(f64::NAN);
         }
         for (k, row) in proximal.iter_mut().enumerate() {

@@ -131,7 +131,7 @@ enum Command {
         via: Option<flatarm_cli::motion::ViaList>,
         /// How the via points are passed: pass-through or stop-and-go.
         #[arg(long, default_value = "pass-through", value_parser = flatarm_cli::motion::parse_kind)]
-        via_kind: flatarm::plan::ViaKind,
+        via_kind: flatarm::motion::plan::ViaKind,
         /// How long to watch after t_f, s.
         #[arg(long, default_value_t = 2.0)]
         window: f64,

@@ -11,7 +11,7 @@
 //!   - { angles: [90, 0], time: 0.5 }
 //! ```
 
-use flatarm::plan::ViaKind;
+use flatarm::motion::plan::ViaKind;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -32,7 +32,7 @@ pub enum TimeArg {
 /// `MAX_ANGLE`, a larger one is a unit or typing error), and the passive joints (after the first
 /// `motors`) at 0, their springs unloaded.
 pub fn check_degrees(what: &str, angles: &[f64], motors: usize) -> Result<(), String> {
-    let limit = flatarm::plan::MAX_ANGLE.to_degrees();
+    let limit = flatarm::motion::plan::MAX_ANGLE.to_degrees();
     if let Some((j, a)) = angles
         .iter()
         .enumerate()
@@ -102,8 +102,8 @@ pub struct ViaDeg {
 
 impl ViaDeg {
     /// The planner's via point: the angles in radians.
-    pub fn waypoint(&self) -> flatarm::plan::Waypoint {
-        flatarm::plan::Waypoint {
+    pub fn waypoint(&self) -> flatarm::motion::plan::Waypoint {
+        flatarm::motion::plan::Waypoint {
             angles: self.angles.iter().map(|d| d.to_radians()).collect(),
             time: self.time,
         }

@@ -3,7 +3,7 @@
 //! such as `simulate: 42 % (1.3 of 3.0 s simulated)`, at most one every [`LINE_EVERY`] and none
 //! in the first [`LINE_EVERY`] ([`Throttle`]), so that a short run prints nothing.
 
-use flatarm::simulate::TorqueInput;
+use flatarm::motion::simulate::TorqueInput;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::cell::Cell;
 use std::io::IsTerminal;
@@ -263,7 +263,7 @@ mod tests {
             "compare: 41 % (120 of 286 simulations)"
         );
     }
-    use flatarm::simulate::{AfterEnd, SampledProfile, TorqueInput};
+    use flatarm::motion::simulate::{AfterEnd, SampledProfile, TorqueInput};
 
     /// The bar passes the input through unchanged: torques, with and without the state, its
     /// breakpoints and its number of motors.

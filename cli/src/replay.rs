@@ -1,8 +1,8 @@
 //! The main job's table of profiles as a motor drive replays them (computed by
-//! [`flatarm::laws::replay_sampled`]): each law's torques sampled at a rate, linearly
+//! [`flatarm::motion::laws::replay_sampled`]): each law's torques sampled at a rate, linearly
 //! interpolated, through the Newton-Euler model of the description.
 
-use flatarm::laws::{Law, SampledReplay};
+use flatarm::motion::laws::{Law, SampledReplay};
 use std::fmt::Write as _;
 
 /// One law at one degree, replayed.

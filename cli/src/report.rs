@@ -2,7 +2,7 @@
 //! constants and the laws' smoothness needs, as the `check` command and the main job print it.
 
 use crate::datasheet::Equation;
-use flatarm::laws::{self, Mode};
+use flatarm::motion::laws::{self, Mode};
 use flatarm_codegen::Model;
 use flatarm_codegen::balance::fmt_num;
 use flatarm_codegen::derive::Shape;
@@ -35,7 +35,7 @@ pub fn friction_line(joint: usize, pj: &flatarm::PassiveJoint) -> String {
 /// force that turns the joint at each, against the static friction), the `equivalent-viscous`
 /// law's damper; `None` for the other laws.
 pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
-    motion: &flatarm::laws::Motion<'_, R>,
+    motion: &flatarm::motion::laws::Motion<'_, R>,
 ) -> Option<String> {
     let mut s = String::new();
     if let Some(tail) = motion.coulomb_tail() {
@@ -220,7 +220,7 @@ pub fn check_report(model: &Model) -> String {
         let _ = writeln!(
             s,
             "  settled (for --time best): within {}",
-            flatarm::best::settle_text(settle)
+            flatarm::experiments::best::settle_text(settle)
         );
     }
     let p = model.robot.spec().passive_count();

@@ -3,7 +3,7 @@
 
 use crate::plot::{Plot, Series};
 use flatarm::FlatRobot;
-use flatarm::laws::Motion;
+use flatarm::motion::laws::Motion;
 
 /// A cross of half-width `d` at `(x, y)`, drawn as one polyline.
 fn cross(label: String, x: f64, y: f64, d: f64) -> Series {

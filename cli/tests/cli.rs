@@ -700,13 +700,13 @@ fn plan_prints_the_passive_deflection_and_warns_beyond_a_full_turn() {
         "robots/2dof.yaml",
     )
     .unwrap();
-    let job = flatarm::job::Job::new(
+    let job = flatarm::experiments::job::Job::new(
         vec![0.0, 0.0],
         vec![std::f64::consts::PI, 0.0],
         0.6,
-        flatarm::laws::Law::Exact,
+        flatarm::motion::laws::Law::Exact,
     );
-    let run = flatarm::job::run(&robot, &job).unwrap();
+    let run = flatarm::experiments::job::run(&robot, &job).unwrap();
     let simulated = (run.trajectory.samples.iter())
         .filter(|s| s.t <= 0.6)
         .map(|s| s.q[1].abs().to_degrees())

@@ -1,5 +1,5 @@
 //! The CLI's run-time models (derived from any YAML and evaluated through expression tapes)
-//! against the independent recursive Newton-Euler of `flatarm::reference`: the robots in robots/
+//! against the independent recursive Newton-Euler of `flatarm::model::newton_euler`: the robots in robots/
 //! and random balanced arms, at many random states, to 1e-12 relative. Arms of 2 to 8 links take
 //! the closed form or the recursion depending on their coupled pairs; those of 32 and 64 links
 //! the recursion.

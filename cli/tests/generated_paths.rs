@@ -6,8 +6,8 @@
 //! Every emitted law, p = 1 and p = 2 robots, horizontal and vertical.
 
 use flatarm::FlatRobot;
-use flatarm::laws::{Law, Mode, Motion};
-use flatarm::plan::Plan;
+use flatarm::motion::laws::{Law, Mode, Motion};
+use flatarm::motion::plan::Plan;
 use flatarm_cli::dynamic::DynamicRobot;
 use std::path::Path;
 
@@ -76,7 +76,7 @@ fn generated_laws_equal_the_run_time_derivation() {
         let extra = [Law::Order(3), Law::robust(2, Mode::Position).unwrap()];
         for law in emitted.iter().copied().chain(extra) {
             let p = robot.spec().passive_count();
-            if law.min_degree(p) + 2 > flatarm::plan::MAX_DEGREE {
+            if law.min_degree(p) + 2 > flatarm::motion::plan::MAX_DEGREE {
                 continue;
             }
             let plan = plan(robot, &dynamic, law);

@@ -94,7 +94,7 @@ impl Drop for Tmpfs {
 
 /// A free decay of robots/2dof.yaml's passive joint (k 2.6e-3), as `identify` reads it.
 fn decay_csv(path: &Path) {
-    use flatarm::simulate::{SimOptions, simulate_prescribed};
+    use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
     let robot = flatarm_cli::robots::compiled("2dof.yaml").unwrap();
     let hold = |_t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]| {};
     let options = SimOptions {

@@ -268,7 +268,7 @@ fn via_points_from_flags_and_from_a_motion_file() {
 
 #[test]
 fn identify_writes_k_and_c_back_into_the_robot_file() {
-    use flatarm::simulate::{SimOptions, simulate_prescribed};
+    use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
     // The truth: the full model of robots/2dof.yaml (k 2.6e-3, c 1.87e-5), motor held.
     let robot = flatarm_cli::robots::compiled("2dof.yaml").unwrap();
     let hold = |_t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]| {};

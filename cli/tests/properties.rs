@@ -7,11 +7,11 @@
 mod common;
 use common::{Rng, random_arm, rel};
 use flatarm::FlatRobot;
-use flatarm::job::{self, Job};
-use flatarm::laws::{Law, Motion};
-use flatarm::plan::Plan;
-use flatarm::reference;
-use flatarm::simulate::{self, SimOptions};
+use flatarm::experiments::job::{self, Job};
+use flatarm::model::newton_euler;
+use flatarm::motion::laws::{Law, Motion};
+use flatarm::motion::plan::Plan;
+use flatarm::motion::simulate::{self, SimOptions};
 use flatarm_cli::dynamic::DynamicRobot;
 use proptest::prelude::*;
 
@@ -65,7 +65,7 @@ proptest! {
         for _ in 0..10 {
             let q: Vec<f64> = (0..n).map(|_| rng.range(-3.2, 3.2)).collect();
             robot.mass_matrix(&q, &mut m);
-            reference::mass_matrix(&spec, &q, &mut m_ref);
+            newton_euler::mass_matrix(&spec, &q, &mut m_ref);
             let scale = m_ref.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
             for i in 0..n * n {
                 prop_assert!(rel(m[i], m_ref[i], scale) < 1e-12, "M[{}] {} vs {}", i, m[i], m_ref[i]);

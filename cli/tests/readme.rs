@@ -46,7 +46,7 @@ fn words(line: &str) -> Vec<String> {
 /// A free decay of robots/2dof.yaml's passive joint, as the README's `decay` example writes it
 /// (motor held, the joint deflected and let go, sampled at 100 Hz).
 fn decay_csv(path: &Path) {
-    use flatarm::simulate::{SimOptions, simulate_prescribed};
+    use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
     let robot = flatarm_cli::robots::compiled("2dof.yaml").unwrap();
     let hold = |_t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]| {};
     let options = SimOptions {

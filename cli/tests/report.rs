@@ -1,7 +1,7 @@
 //! Reports: the files are produced, the plots contain the data they claim, the HTML has
 //! every section and embeds every plot, and the datasheet's numbers are the simulation's.
 
-use flatarm::job::{self, Job};
+use flatarm::experiments::job::{self, Job};
 use flatarm_cli::datasheet::fmt_sig;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec, ReportOptions, SensitivityOptions};
@@ -253,7 +253,7 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     let truth = DynamicRobot::load(&path, "stiffer.yaml").unwrap();
 
     let motion = figures::motion_of(&nominal.model().robot, None, None, None, 1.0).unwrap();
-    let exact = figures::Scenario::new(flatarm::laws::Law::Exact, 11);
+    let exact = figures::Scenario::new(flatarm::motion::laws::Law::Exact, 11);
     let options = ReportOptions {
         recommend: false,
         race: false,

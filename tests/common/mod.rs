@@ -107,7 +107,7 @@ pub fn random_arm(rng: &mut Rng, n: usize, p: usize, vertical: bool, damping_sca
 }
 
 use flatarm::FlatRobot;
-use flatarm::reference;
+use flatarm::model::newton_euler;
 
 /// Agreement asked of the generated dynamics with the Newton-Euler reference.
 pub const TOL: f64 = 1e-12;
@@ -126,7 +126,7 @@ pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64
     // zero by symmetry compare absolutely.
     let j_scale: f64 = {
         let q = vec![0.0; n];
-        reference::mass_matrix(&spec, &q, &mut m_ref);
+        newton_euler::mass_matrix(&spec, &q, &mut m_ref);
         m_ref.iter().fold(0.0, |a: f64, x| a.max(x.abs()))
     };
     let g_scale = spec.gravity.max(1.0) * j_scale;
@@ -134,7 +134,7 @@ pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64
         let q: Vec<f64> = (0..n).map(|_| rng.range(-3.2, 3.2)).collect();
         let qd: Vec<f64> = (0..n).map(|_| rng.range(-8.0, 8.0)).collect();
         robot.mass_matrix(&q, &mut m);
-        reference::mass_matrix(&spec, &q, &mut m_ref);
+        newton_euler::mass_matrix(&spec, &q, &mut m_ref);
         for i in 0..n * n {
             let e = rel(m[i], m_ref[i], j_scale);
             assert!(
@@ -154,7 +154,7 @@ pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64
             }
         }
         robot.coriolis(&q, &qd, &mut v);
-        reference::coriolis(&spec, &q, &qd, &mut v_ref);
+        newton_euler::coriolis(&spec, &q, &qd, &mut v_ref);
         for i in 0..n {
             let e = rel(v[i], v_ref[i], 64.0 * j_scale);
             assert!(
@@ -167,7 +167,7 @@ pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64
             worst = worst.max(e);
         }
         robot.gravity(&q, &mut v);
-        reference::gravity(&spec, &q, &mut v_ref);
+        newton_euler::gravity(&spec, &q, &mut v_ref);
         for i in 0..n {
             let e = rel(v[i], v_ref[i], g_scale);
             assert!(
@@ -180,7 +180,7 @@ pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64
             worst = worst.max(e);
         }
         let tip = robot.tip(&q);
-        let tip_ref = reference::tip(&spec, &q);
+        let tip_ref = newton_euler::tip(&spec, &q);
         for i in 0..2 {
             assert!((tip[i] - tip_ref[i]).abs() < 1e-15 * 8.0, "tip");
         }
@@ -200,7 +200,7 @@ pub fn compare_with_newton_euler(robot: &dyn FlatRobot, states: usize, seed: u64
         let mut tau = vec![0.0; m0];
         let mut tau_ref = vec![0.0; m0];
         robot.motor_torques(&prox, tail_torque, tail_angle, &mut tau);
-        reference::motor_torques(&spec, &prox, tail_torque, tail_angle, &mut tau_ref);
+        newton_euler::motor_torques(&spec, &prox, tail_torque, tail_angle, &mut tau_ref);
         for i in 0..m0 {
             let e = rel(tau[i], tau_ref[i], g_scale.max(1e-3));
             assert!(
@@ -231,7 +231,7 @@ pub fn assert_positive_definite(robot: &dyn FlatRobot, seed: u64) {
 
 /// The Newton-Euler model of `spec`'s arm with every passive joint's stiffness times `1 + e`:
 /// the true arm of a stiffness error, for replays.
-pub fn stiffer(spec: &flatarm::Spec, e: f64) -> reference::ReferenceRobot {
+pub fn stiffer(spec: &flatarm::Spec, e: f64) -> newton_euler::ReferenceRobot {
     let passive: Vec<flatarm::PassiveJoint> = spec
         .passive
         .iter()
@@ -240,7 +240,7 @@ pub fn stiffer(spec: &flatarm::Spec, e: f64) -> reference::ReferenceRobot {
             ..*pj
         })
         .collect();
-    reference::ReferenceRobot::new(&flatarm::Spec {
+    newton_euler::ReferenceRobot::new(&flatarm::Spec {
         passive: &passive,
         ..*spec
     })
@@ -248,7 +248,7 @@ pub fn stiffer(spec: &flatarm::Spec, e: f64) -> reference::ReferenceRobot {
 }
 
 /// The largest `|q_j|` of a simulation's samples from `from` (s) on.
-pub fn largest_after(traj: &flatarm::simulate::Trajectory, from: f64, j: usize) -> f64 {
+pub fn largest_after(traj: &flatarm::motion::simulate::Trajectory, from: f64, j: usize) -> f64 {
     traj.samples
         .iter()
         .filter(|s| s.t >= from)
@@ -261,13 +261,13 @@ pub fn largest_after(traj: &flatarm::simulate::Trajectory, from: f64, j: usize) 
 pub fn replay(
     spec: &flatarm::Spec,
     e: f64,
-    input: &dyn flatarm::simulate::TorqueInput,
+    input: &dyn flatarm::motion::simulate::TorqueInput,
     start: &[f64],
     end: f64,
-) -> flatarm::simulate::Trajectory {
+) -> flatarm::motion::simulate::Trajectory {
     let truth = stiffer(spec, e);
     let rest = vec![0.0; start.len()];
-    let options = flatarm::simulate::SimOptions::default();
-    flatarm::simulate::simulate(&truth, input, start, &rest, end + 2.0, &options)
+    let options = flatarm::motion::simulate::SimOptions::default();
+    flatarm::motion::simulate::simulate(&truth, input, start, &rest, end + 2.0, &options)
         .expect("the replay runs")
 }

@@ -7,9 +7,9 @@ use crate::args::{LimitArgs, ModeArg, SettleArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use flatarm::FlatRobot;
-use flatarm::compare::{self, Setup};
-use flatarm::laws::Mode;
-use flatarm::sweep::{self, SweepOptions};
+use flatarm::experiments::compare::{self, Setup};
+use flatarm::experiments::sweep::{self, SweepOptions};
+use flatarm::motion::laws::Mode;
 use flatarm_cli::comparison;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::io::{Output, check_folder, check_outputs};
@@ -126,7 +126,7 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
     // The exact law at this time against the motor limits first: a time no law can make is
     // refused before every method is swept.
     let limits = args.limits.resolve(&robot)?;
-    let mut job = flatarm::job::Job::new(
+    let mut job = flatarm::experiments::job::Job::new(
         setup.start.clone(),
         setup.end.clone(),
         time,
@@ -144,7 +144,7 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             "note: {} left out: with {} passive joints their polynomials need a degree above {}",
             dropped.join(", "),
             spec.passive_count(),
-            flatarm::plan::MAX_DEGREE
+            flatarm::motion::plan::MAX_DEGREE
         );
     }
     let total = (methods.len() * 2 * args.points) as u64;
@@ -177,11 +177,17 @@ fn race(robot: &DynamicRobot, args: &CompareArgs, dir: &Path, path: &Path) -> Re
     let limits = args.limits.resolve(robot)?;
     let requirement = args.settle.requirement(robot, limits, args.mode.into())?;
     let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-    let job = flatarm::job::Job::new(rad(&args.from), rad(&args.to), 1.0, flatarm::Law::Exact);
-    let entrants = requirement.laws().len() + 2 + 2 * flatarm::shaping::ShaperKind::ALL.len();
+    let job = flatarm::experiments::job::Job::new(
+        rad(&args.from),
+        rad(&args.to),
+        1.0,
+        flatarm::Law::Exact,
+    );
+    let entrants =
+        requirement.laws().len() + 2 + 2 * flatarm::experiments::shaping::ShaperKind::ALL.len();
     let bar = SweepBar::new("racing every method to the specification", entrants as u64);
     let update = |done: usize, all: usize| bar.update(done, all);
-    let result = flatarm::best::race::race(robot, &job, &requirement, &update);
+    let result = flatarm::experiments::best::race::race(robot, &job, &requirement, &update);
     bar.finish();
     let race =
         result.map_err(|e| anyhow::anyhow!(flatarm_cli::choice::error_text(&requirement, &e)))?;

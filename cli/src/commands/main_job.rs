@@ -8,8 +8,8 @@
 use super::{load, out};
 use anyhow::{Context, Result, anyhow, bail};
 use flatarm::FlatRobot;
-use flatarm::laws::{self, Motion};
-use flatarm::plan::Plan;
+use flatarm::motion::laws::{self, Motion};
+use flatarm::motion::plan::Plan;
 use flatarm_cli::{figures, replay};
 use std::path::{Path, PathBuf};
 
@@ -66,9 +66,9 @@ pub fn run() -> Result<()> {
             for (law, degree) in replay::rows_for(&robot.spec()) {
                 let p = robot.spec().passive_count();
                 let plan = Plan::new(&from, &to, p, motion.time, degree)?;
-                let m = if law == flatarm::laws::Law::Coulomb {
+                let m = if law == flatarm::motion::laws::Law::Coulomb {
                     // Its torque steps half-way between the 2 kHz samples, as `plan` writes it.
-                    let options = flatarm::laws::coulomb::CoulombOptions {
+                    let options = flatarm::motion::laws::coulomb::CoulombOptions {
                         sample_step: Some(1.0 / 2000.0),
                         ..Default::default()
                     };

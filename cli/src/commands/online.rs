@@ -1,16 +1,16 @@
-//! `plan` and `simulate` with online replanning (`flatarm::online`): new targets while the arm
+//! `plan` and `simulate` with online replanning (`flatarm::motion::online`): new targets while the arm
 //! moves (`--retarget`), a stop (`--stop-at`), and feedback by replanning from the simulated,
 //! measured state at a fixed rate against a plant whose stiffness differs from the model's
 //! (`--replan-every`, `--encoder-noise`, `--plant-k-error`). The logic is the runtime's
-//! (`flatarm::online::run`); this file parses and renders.
+//! (`flatarm::motion::online::run`); this file parses and renders.
 
 use super::{load, out};
 use crate::args::{ModeArg, MotionArgs, SimulateArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use flatarm::FlatRobot;
-use flatarm::job::{self, Commands, Drive};
-use flatarm::online::run::{self, Event, Feedback, Timeline, Timing};
+use flatarm::experiments::job::{self, Commands, Drive};
+use flatarm::motion::online::run::{self, Event, Feedback, Timeline, Timing};
 use flatarm_cli::io::{Output, check_outputs};
 use flatarm_cli::motion::TimeArg;
 use std::fmt::Write as _;
@@ -92,7 +92,7 @@ fn parse_retarget(s: &str) -> Result<(Vec<f64>, f64), String> {
 /// The robot, the motion and its timeline.
 struct Setup {
     robot: flatarm_cli::dynamic::DynamicRobot,
-    job: flatarm::job::Job,
+    job: flatarm::experiments::job::Job,
     limits: Vec<flatarm::MotorLimit>,
     timing: Timing,
 }
@@ -357,6 +357,6 @@ fn feedback(path: &Path, args: &MotionArgs, sim: &SimulateArgs, online: &OnlineA
 
 impl ModeArg {
     fn into_name(self) -> &'static str {
-        flatarm::laws::Mode::from(self).name()
+        flatarm::motion::laws::Mode::from(self).name()
     }
 }

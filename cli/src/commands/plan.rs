@@ -6,8 +6,8 @@ use super::out;
 use crate::args::MotionArgs;
 use anyhow::{Result, bail};
 use flatarm::FlatRobot;
-use flatarm::laws::{self, Motion};
-use flatarm::metrics;
+use flatarm::experiments::metrics;
+use flatarm::motion::laws::{self, Motion};
 use flatarm_cli::io::{MAX_FILE_BYTES, Output, check_outputs};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -130,7 +130,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
 /// ([`laws::replay_sampled`]) leaves less than [`laws::REPLAY_THRESHOLD`].
 fn coulomb_at_rate<'r>(
     robot: &'r flatarm_cli::dynamic::DynamicRobot,
-    job: &mut flatarm::job::Job,
+    job: &mut flatarm::experiments::job::Job,
     rate: Option<f64>,
 ) -> Result<(Motion<'r, flatarm_cli::dynamic::DynamicRobot>, f64, bool)> {
     let candidates: Vec<f64> = match rate {
@@ -271,7 +271,10 @@ fn replay_note<R: FlatRobot + ?Sized>(
 
 /// Writes the optimised torque of `--time best` (its knots: linear interpolation replays them
 /// exactly) and its price.
-fn write_optimised(optimised: &flatarm::best::limit::Limit, output: &PlanOutput) -> Result<()> {
+fn write_optimised(
+    optimised: &flatarm::experiments::best::limit::Limit,
+    output: &PlanOutput,
+) -> Result<()> {
     if output.references.is_some() || output.svg.is_some() {
         bail!(
             "the optimised torque of --time best is a torque-mode command with no planned joint \

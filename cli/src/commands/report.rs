@@ -4,8 +4,8 @@ use super::{load, out};
 use crate::args::{LimitArgs, SettleArgs, within_limits};
 use anyhow::{Result, anyhow, bail};
 use flatarm::FlatRobot;
-use flatarm::laws::Law;
-use flatarm::plan::ViaKind;
+use flatarm::motion::laws::Law;
+use flatarm::motion::plan::ViaKind;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::figures::{self, MotionSpec};
 use flatarm_cli::io::{Output, check_folder, check_outputs};
@@ -79,7 +79,7 @@ pub fn run(
         // The chosen motion's time: each law then runs at it, or at its own shortest time
         // within the arm's limits.
         let limits = limits.resolve(&robot)?;
-        let mode = flatarm::laws::Mode::Torque;
+        let mode = flatarm::motion::laws::Mode::Torque;
         let requirement = settle.requirement(&robot, limits, mode)?;
         let choice = crate::args::choose_best(&robot, &motion.job(Law::Exact), &requirement)?;
         (

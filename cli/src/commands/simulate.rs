@@ -6,8 +6,10 @@ use super::out;
 use crate::args::{ModeArg, MotionArgs, SimulateArgs};
 use anyhow::{Context, Result, bail};
 use flatarm::FlatRobot;
-use flatarm::job::{self, Commands, Drive};
-use flatarm::simulate::{AfterEnd, MotorReference, SampledProfile, SampledReference, TorqueInput};
+use flatarm::experiments::job::{self, Commands, Drive};
+use flatarm::motion::simulate::{
+    AfterEnd, MotorReference, SampledProfile, SampledReference, TorqueInput,
+};
 use flatarm_cli::progress::SimulationBar;
 use std::path::Path;
 
@@ -114,7 +116,7 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     let amplified = match &result {
         Ok(outcome) => {
             bar.set_message("checking with looser tolerances");
-            flatarm::amplification::check(&robot, &commands, &job, outcome)
+            flatarm::experiments::amplification::check(&robot, &commands, &job, outcome)
         }
         Err(_) => Ok(None),
     };
@@ -137,7 +139,7 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
     }
     if let Some(p) = profile.as_ref().filter(|_| planned_optimised.is_none()) {
         let limits = args.limits.resolve(&robot)?;
-        let usage = flatarm::limits::Usage::of_run(p, &result.trajectory);
+        let usage = flatarm::motion::limits::Usage::of_run(p, &result.trajectory);
         let line = match usage.binding(&limits) {
             Some(b) if b.ratio() > 1.0 => format!(
                 "warning: the profile exceeds the motor limits: {b}, {:.1} % of it; a real motor \

@@ -18,9 +18,9 @@ pub use sensitivity::SensitivityOptions;
 use crate::datasheet::{self, DatasheetError, Figure};
 use crate::plot::{self, Plot, PlotError};
 use flatarm::FlatRobot;
-use flatarm::job::{self, JobError, Metrics};
-use flatarm::laws::{Law, Mode};
-use flatarm::plan::{MAX_DEGREE, PlanError, ViaKind};
+use flatarm::experiments::job::{self, JobError, Metrics};
+use flatarm::motion::laws::{Law, Mode};
+use flatarm::motion::plan::{MAX_DEGREE, PlanError, ViaKind};
 use flatarm_codegen::Model;
 use flatarm_codegen::model::Robot;
 use std::path::{Path, PathBuf};
@@ -69,7 +69,7 @@ pub enum FiguresError {
         /// The scenario's label.
         scenario: String,
         /// Why.
-        source: Box<flatarm::best::BestError>,
+        source: Box<flatarm::experiments::best::BestError>,
     },
     /// A sensitivity sweep failed.
     #[error("{robot}, {scenario}: {source}")]
@@ -79,7 +79,7 @@ pub enum FiguresError {
         /// The scenario's label.
         scenario: String,
         /// Why.
-        source: Box<flatarm::sweep::SweepError>,
+        source: Box<flatarm::experiments::sweep::SweepError>,
     },
     /// A grid of relative errors for the sensitivity figures is unusable.
     #[error(
@@ -160,7 +160,7 @@ impl Scenario {
 
 /// `scenarios` as the arm can run them: each at `motion`'s time where that keeps the motors
 /// within `limits` and the passive joints within `max_deflection` (rad), else at the law's own
-/// shortest time that does ([`flatarm::best::executable`]).
+/// shortest time that does ([`flatarm::experiments::best::executable`]).
 ///
 /// # Errors
 /// [`FiguresError::Executable`] when a law cannot fit at any time.
@@ -176,13 +176,12 @@ pub fn executable(
         .map(|s| {
             let mut job = motion.job(s.law);
             job.degree = Some(s.degree);
-            let e = flatarm::best::executable(robot, &job, limits, max_deflection).map_err(
-                |source| FiguresError::Executable {
+            let e = flatarm::experiments::best::executable(robot, &job, limits, max_deflection)
+                .map_err(|source| FiguresError::Executable {
                     robot: name.to_string(),
                     scenario: s.label(),
                     source: Box::new(source),
-                },
-            )?;
+                })?;
             Ok(Scenario {
                 slowed_to: e.slowed.then_some(e.tf),
                 ..s.clone()
@@ -340,9 +339,9 @@ pub struct Report {
     /// Whether the robot file gives any motor limit or spring range to run the laws within.
     pub limited: bool,
     /// Runs whose open-loop error is the integrator's own, grown by an unstable open loop
-    /// (`flatarm::amplification`), with the scenario's label: checked for the laws on the damped
+    /// (`flatarm::experiments::amplification`), with the scenario's label: checked for the laws on the damped
     /// flat output, whose torques are exact, so that a stable arm costs no second run.
-    pub amplified: Vec<(String, flatarm::amplification::Amplification)>,
+    pub amplified: Vec<(String, flatarm::experiments::amplification::Amplification)>,
 }
 
 /// Plans and simulates every scenario and writes `out/<name>/` (SVGs and `datasheet.html`),
@@ -447,12 +446,12 @@ fn amplified(
     robot: &(dyn FlatRobot + Sync),
     motion: &MotionSpec,
     runs: &[runs::Run],
-) -> Vec<(String, flatarm::amplification::Amplification)> {
+) -> Vec<(String, flatarm::experiments::amplification::Amplification)> {
     runs.iter()
         .filter(|(s, _)| !s.law.plans_y1())
         .filter_map(|(s, outcome)| {
             let job = runs::job_of(motion, s);
-            let verdict = flatarm::amplification::check_run(robot, &job, outcome);
+            let verdict = flatarm::experiments::amplification::check_run(robot, &job, outcome);
             verdict.ok().flatten().map(|a| (s.label(), a))
         })
         .collect()
@@ -466,7 +465,7 @@ fn recommended(
     motion: &MotionSpec,
 ) -> Option<crate::datasheet::Recommended> {
     let r = &model.robot;
-    let requirement = flatarm::best::Requirement {
+    let requirement = flatarm::experiments::best::Requirement {
         limits: r.motor_limits.clone(),
         max_deflection: r.max_deflection.clone(),
         uncertainty: r.uncertainty.clone(),
@@ -474,9 +473,9 @@ fn recommended(
         mode: Mode::Torque,
     };
     let job = motion.job(Law::Exact);
-    let progress = flatarm::sweep::no_progress;
+    let progress = flatarm::experiments::sweep::no_progress;
     Some(
-        match flatarm::best::choose(robot, &job, &requirement, &progress) {
+        match flatarm::experiments::best::choose(robot, &job, &requirement, &progress) {
             Ok(choice) => crate::datasheet::Recommended {
                 requirement: crate::choice::requirement_text(&requirement),
                 rows: crate::choice::rows(&requirement, &choice.candidates),
@@ -486,7 +485,7 @@ fn recommended(
             Err(e) => crate::datasheet::Recommended {
                 requirement: crate::choice::requirement_text(&requirement),
                 rows: match &e {
-                    flatarm::best::BestError::CannotMeet { candidates, .. } => {
+                    flatarm::experiments::best::BestError::CannotMeet { candidates, .. } => {
                         crate::choice::rows(&requirement, candidates)
                     }
                     _ => Vec::new(),
@@ -511,17 +510,20 @@ fn race(
     let Some(settle) = r.settle else {
         return Ok(None);
     };
-    let requirement = flatarm::best::Requirement {
+    let requirement = flatarm::experiments::best::Requirement {
         limits: r.motor_limits.clone(),
         max_deflection: r.max_deflection.clone(),
         uncertainty: r.uncertainty.clone(),
         settle,
         mode: Mode::Torque,
     };
-    let progress = flatarm::sweep::no_progress;
-    let Ok(race) =
-        flatarm::best::race::race(robot, &motion.job(Law::Exact), &requirement, &progress)
-    else {
+    let progress = flatarm::experiments::sweep::no_progress;
+    let Ok(race) = flatarm::experiments::best::race::race(
+        robot,
+        &motion.job(Law::Exact),
+        &requirement,
+        &progress,
+    ) else {
         return Ok(None);
     };
     let title = format!("{}: time to settle within spec, torque mode", r.name);
@@ -660,7 +662,7 @@ pub fn summary(reports: &[Report]) -> String {
 #[cfg(test)]
 mod tests {
     use super::{Report, amplification_warnings};
-    use flatarm::amplification::Amplification;
+    use flatarm::experiments::amplification::Amplification;
     use std::path::PathBuf;
 
     /// One line per amplified run, naming the robot and the scenario and asking for a servo;

@@ -8,8 +8,8 @@ use super::{FiguresError, MotionSpec, figure};
 use crate::datasheet::Figure;
 use crate::plot::{Plot, Series};
 use flatarm::FlatRobot;
-use flatarm::job::Outcome;
-use flatarm::plan::Plan;
+use flatarm::experiments::job::Outcome;
+use flatarm::motion::plan::Plan;
 
 /// A named figure: its file stem and the figure.
 pub(super) type Named = (String, Figure);

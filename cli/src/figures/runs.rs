@@ -3,7 +3,7 @@
 
 use super::{FiguresError, MotionSpec, Scenario};
 use flatarm::FlatRobot;
-use flatarm::job::{self, Job, Outcome};
+use flatarm::experiments::job::{self, Job, Outcome};
 
 /// A scenario and what its job gave.
 pub(super) type Run = (Scenario, Outcome);

@@ -2,7 +2,7 @@
 //! curves of the residual against a relative error in every stiffness `k` and, apart, in every
 //! damping coefficient `c`, for each law on the damped flat output, and a heat map over both
 //! errors for one law. Each point simulates the true arm under the torques planned on the nominal
-//! one, through `flatarm::sweep`, in parallel.
+//! one, through `flatarm::experiments::sweep`, in parallel.
 
 use super::paper::Named;
 use super::runs::{Run, job_of};
@@ -10,10 +10,10 @@ use super::{FiguresError, MotionSpec, figure};
 use crate::datasheet::Figure;
 use crate::plot::{self, HeatMap, Plot, Series};
 use flatarm::FlatRobot;
-use flatarm::job::{Job, JobError};
-use flatarm::laws::Law;
-use flatarm::simulate::SimOptions;
-use flatarm::sweep::{self, Command, SweepError, SweepOptions, Trial};
+use flatarm::experiments::job::{Job, JobError};
+use flatarm::experiments::sweep::{self, Command, SweepError, SweepOptions, Trial};
+use flatarm::motion::laws::Law;
+use flatarm::motion::simulate::SimOptions;
 
 /// The grids of the sensitivity figures.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,7 +86,7 @@ impl From<JobError> for Failure {
 }
 
 /// The largest passive-joint residual after `t_f` (deg) of `job` when the real stiffnesses and
-/// damping coefficients are the model's times each `(k_scale, c_scale)`: `flatarm::sweep`'s
+/// damping coefficients are the model's times each `(k_scale, c_scale)`: `flatarm::experiments::sweep`'s
 /// trials (the true arm driven by the nominal plan's torques, open loop), on every core.
 fn residuals(
     robot: &(dyn FlatRobot + Sync),

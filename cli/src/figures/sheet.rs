@@ -8,7 +8,7 @@ use crate::datasheet::{
     VibrationRow,
 };
 use flatarm::FlatRobot;
-use flatarm::laws::{self, Mode};
+use flatarm::motion::laws::{self, Mode};
 use flatarm_codegen::Model;
 use flatarm_codegen::model::Plane;
 

@@ -5,7 +5,7 @@
 use super::*;
 use crate::robots;
 use flatarm::FlatRobot;
-use flatarm::simulate::{SimOptions, simulate_prescribed};
+use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
 
 /// A small seeded generator (xorshift64*) and Gaussian noise by Box-Muller.
 struct Rng(u64);

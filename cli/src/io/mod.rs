@@ -9,8 +9,8 @@ mod paths;
 pub use files::{FileError, MAX_FILE_BYTES, MAX_LINE_BYTES, read_text, write_atomic};
 pub use paths::{Output, check_folder, check_outputs};
 
+use flatarm::experiments::job::{self, Metrics};
 use flatarm::fmt::Sig;
-use flatarm::job::{self, Metrics};
 use std::fmt::Write as _;
 use std::path::Path;
 

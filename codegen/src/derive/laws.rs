@@ -345,8 +345,8 @@ pub(crate) fn coulomb_functions(
         name: "motor_torques_coulomb".into(),
         doc: format!(
             "Open-loop {} under the coulomb law from the planned deflection \
-             (`flatarm::laws::coulomb::CoulombTail`): the tail torque, then the recursion from the \
-             tip.",
+             (`flatarm::motion::laws::coulomb::CoulombTail`): the tail torque, then the recursion \
+             from the tip.",
             super::motor_torques_text(m0 + 1)
         ),
         args: vec![arg, rec.proximal.clone()],

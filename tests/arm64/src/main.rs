@@ -1,5 +1,5 @@
 //! Evaluates the 64-link arm's generated functions on the states read from stdin and prints the
-//! results, for tests/large_arm.rs to compare with `flatarm::reference`.
+//! results, for tests/large_arm.rs to compare with `flatarm::model::newton_euler`.
 //!
 //! Input: whitespace-separated numbers, in groups of `3 n + 1`: `q` (n), `qd` (n), `qdd` (n) and
 //! `tail_torque` (the proximal joints' `[q, qd, qdd]` are the first `n - 2` entries). Output: one

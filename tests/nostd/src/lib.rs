@@ -43,7 +43,7 @@ pub fn natural_frequency() -> f64 {
 }
 
 /// An online replan of the 4-DOF from a measured state, a stop from half-way, and its torques
-/// half-way through the stop (no_std, no allocation: `flatarm::online`).
+/// half-way through the stop (no_std, no allocation: `flatarm::motion::online`).
 pub fn replan_and_stop(
     q: [f64; 4],
     qd: [f64; 4],
@@ -51,12 +51,12 @@ pub fn replan_and_stop(
     target: [f64; 4],
 ) -> Option<[f64; 3]> {
     let mut online =
-        flatarm::online::Online::<_, 4, 3>::new(&Paper4dof, flatarm::Law::Exact, 11, 5).ok()?;
+        flatarm::motion::online::Online::<_, 4, 3>::new(&Paper4dof, flatarm::Law::Exact, 11, 5).ok()?;
     online
-        .replan(&flatarm::online::State { q, qd, tau }, &target, 1.0)
+        .replan(&flatarm::motion::online::State { q, qd, tau }, &target, 1.0)
         .ok()?;
     let stop = online
-        .stop(flatarm::online::Start::Plan(0.5), &Paper4dof::MOTOR_LIMITS)
+        .stop(flatarm::motion::online::Start::Plan(0.5), &Paper4dof::MOTOR_LIMITS)
         .ok()?;
     online.sample(stop / 2.0).ok().map(|s| s.tau)
 }
