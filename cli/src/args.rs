@@ -10,7 +10,7 @@ use flatarm::motion::plan::ViaKind;
 use flatarm::rules::{Field, Item};
 use flatarm::{FlatRobot, MotorLimit, Settle, Spec};
 use flatarm_cli::dynamic::DynamicRobot;
-use flatarm_cli::motion::{self, MotionFile, TimeArg, ViaList};
+use flatarm_cli::motion::{self, MotionDeg, TimeArg, ViaList};
 use std::path::{Path, PathBuf};
 
 /// The actuation mode, as the command line spells it.
@@ -32,29 +32,22 @@ impl From<ModeArg> for Mode {
     }
 }
 
-/// A motion and the law that drives it: `--from`, `--to`, `--time` and optional `--via`, or a
-/// motion file (`--motion`).
-#[derive(Args)]
-pub struct MotionArgs {
+/// The motion's flags, one declaration for every command that takes a motion: `--from`, `--to`,
+/// `--time`, `--via` and `--via-kind`. Each command says which are required and where a missing
+/// one comes from ([`MotionFlags::motion`]).
+#[derive(Args, Clone)]
+pub struct MotionFlags {
     /// Start joint angles, degrees, comma-separated (passive joints 0).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required_unless_present = "motion"
-    )]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub from: Option<Vec<f64>>,
     /// End joint angles, degrees, comma-separated (passive joints 0).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required_unless_present = "motion"
-    )]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub to: Option<Vec<f64>>,
-    /// Motion time t_f, s, or `min`: the shortest t_f that keeps every motor within its limits
-    /// (the robot file's `motors`, or --max-torque / --max-speed).
-    #[arg(long, allow_hyphen_values = true, value_parser = motion::parse_time, required_unless_present = "motion")]
+    /// Motion time t_f, s; `min`: the shortest t_f that keeps every motor within its limits
+    /// (the robot file's `motors`, or --max-torque / --max-speed) under the law; `best`: the law
+    /// and the shortest time that settle within the tolerance for every k and c of the
+    /// uncertainty (--k-error, --c-error, --residual or --tip), within the limits.
+    #[arg(long, allow_hyphen_values = true, value_parser = motion::parse_time)]
     pub time: Option<TimeArg>,
     /// Via points `ANGLES@TIME;ANGLES@TIME`: degrees for every joint (passive ones 0), comma-
     /// separated, and the time in s from the start, e.g. `90,0@0.3;150,0@0.5`.
@@ -64,6 +57,39 @@ pub struct MotionArgs {
     /// the end) or stop-and-go (at rest at each).
     #[arg(long, default_value = "pass-through", value_parser = motion::parse_kind)]
     pub via_kind: ViaKind,
+}
+
+impl MotionFlags {
+    /// The motion the flags give; a flag left out comes from `fallback` (a robot file's
+    /// `motion` section), else it is an error that says to give it, or `alternative`.
+    pub fn motion(&self, fallback: Option<&MotionDeg>, alternative: &str) -> Result<MotionDeg> {
+        let missing = |f: &str| anyhow::anyhow!("give {f}{alternative}");
+        let via = match &self.via {
+            Some(v) => v.0.clone(),
+            None => fallback.map(|m| m.via.clone()).unwrap_or_default(),
+        };
+        Ok(MotionDeg {
+            from: (self.from.clone())
+                .or_else(|| fallback.map(|m| m.from.clone()))
+                .ok_or_else(|| missing("--from"))?,
+            to: (self.to.clone())
+                .or_else(|| fallback.map(|m| m.to.clone()))
+                .ok_or_else(|| missing("--to"))?,
+            time: (self.time)
+                .or_else(|| fallback.map(|m| m.time))
+                .ok_or_else(|| missing("--time"))?,
+            via,
+            via_kind: self.via_kind,
+        })
+    }
+}
+
+/// A motion and the law that drives it: the motion's flags ([`MotionFlags`]) or a motion file
+/// (`--motion`).
+#[derive(Args)]
+pub struct MotionArgs {
+    #[command(flatten)]
+    pub flags: MotionFlags,
     /// A motion file (YAML: from, to, time, kind, waypoints: [{angles, time}]) instead of
     /// --from, --to, --time and --via.
     #[arg(long, conflicts_with_all = ["from", "to", "time", "via"])]
@@ -347,19 +373,12 @@ impl MotionArgs {
         }
     }
 
-    /// The start, end, time, via points and kind, from the flags or the motion file (degrees).
-    fn given(&self) -> Result<MotionFile> {
-        if let Some(path) = &self.motion {
-            return motion::read_motion_file(path).map_err(anyhow::Error::msg);
+    /// The motion, from the flags or the motion file (degrees).
+    fn given(&self) -> Result<MotionDeg> {
+        match &self.motion {
+            Some(path) => motion::read_motion_file(path).map_err(anyhow::Error::msg),
+            None => self.flags.motion(None, " (or a motion file with --motion)"),
         }
-        let missing = |f: &str| anyhow::anyhow!("give {f} (or a motion file with --motion)");
-        Ok(MotionFile {
-            from: self.from.clone().ok_or_else(|| missing("--from"))?,
-            to: self.to.clone().ok_or_else(|| missing("--to"))?,
-            time: self.time.ok_or_else(|| missing("--time"))?,
-            kind: self.via_kind,
-            waypoints: self.via.clone().map(|v| v.0).unwrap_or_default(),
-        })
     }
 
     /// The job for `robot`, with angles in radians and `--time min` and `--time best` resolved;
@@ -417,43 +436,8 @@ impl MotionArgs {
         coulomb_degree: Option<usize>,
     ) -> Result<(Job, TimeArg)> {
         let spec: Spec = robot.spec();
-        let n = spec.dof();
         let given = self.given()?;
-        for (what, v) in [("--from", &given.from), ("--to", &given.to)] {
-            if v.len() != n {
-                bail!(
-                    "{what} needs {n} joint angles in degrees for {} (got {})",
-                    spec.name,
-                    v.len()
-                );
-            }
-        }
-        for (i, w) in given.waypoints.iter().enumerate() {
-            if w.angles.len() != n {
-                bail!(
-                    "via point {} has {} angles: give {n}, in degrees, one per joint (passive ones 0)",
-                    i + 1,
-                    w.angles.len()
-                );
-            }
-        }
-        let angles = [
-            ("--from".to_string(), &given.from),
-            ("--to".to_string(), &given.to),
-        ]
-        .into_iter()
-        .chain(
-            (given.waypoints.iter().enumerate())
-                .map(|(i, w)| (format!("via point {}", i + 1), &w.angles)),
-        );
-        for (what, v) in angles {
-            motion::check_degrees(&what, v, spec.motors()).map_err(anyhow::Error::msg)?;
-        }
-        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-        let time = match given.time {
-            TimeArg::Fixed(t) => t,
-            TimeArg::Min | TimeArg::Best => 1.0,
-        };
+        (given.check(spec.name, spec.dof(), spec.motors())).map_err(anyhow::Error::msg)?;
         if given.time == TimeArg::Best {
             if self.robust.is_some() || self.law != Law::Exact || self.degree.is_some() {
                 bail!(
@@ -467,13 +451,7 @@ impl MotionArgs {
                  --time best, or drop them"
             );
         }
-        let mut job = Job::new(rad(&given.from), rad(&given.to), time, self.law()?);
-        job.via = given
-            .waypoints
-            .iter()
-            .map(motion::ViaDeg::waypoint)
-            .collect();
-        job.via_kind = given.kind;
+        let mut job = given.job(self.law()?);
         job.degree = self.degree;
         if job.law == Law::Coulomb && job.degree.is_none() {
             job.degree = coulomb_degree;
@@ -504,12 +482,7 @@ pub fn within_limits(
     let limited = limits.iter().any(MotorLimit::is_limited);
     match time {
         TimeArg::Min => {
-            if !job.via.is_empty() {
-                bail!(
-                    "--time min plans a single rest-to-rest motion; with via points give the \
-                     motion time and the via points' times"
-                );
-            }
+            // `MotionDeg::check` has refused via points with `min`.
             let best = job.min_time(robot, limits)?;
             job.time = best.tf;
             Ok(Some(format!(

@@ -5,9 +5,8 @@
 mod args;
 mod commands;
 
-use args::{LimitArgs, MotionArgs, SimulateArgs};
+use args::{MotionArgs, SimulateArgs};
 use clap::{Parser, Subcommand};
-use flatarm_cli::motion::TimeArg;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -111,37 +110,8 @@ enum Command {
     Report {
         /// The robot description (YAML).
         robot: PathBuf,
-        /// Start joint angles, degrees, comma-separated (passive joints 0).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        from: Option<Vec<f64>>,
-        /// End joint angles, degrees, comma-separated (passive joints 0).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        to: Option<Vec<f64>>,
-        /// Motion time t_f, s; `min`: the shortest within the motor limits under the exact law;
-        /// `best`: the chosen motion's time (`plan --time best`), with its decision printed.
-        #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_time)]
-        time: Option<TimeArg>,
         #[command(flatten)]
-        limits: LimitArgs,
-        #[command(flatten)]
-        settle: args::SettleArgs,
-        /// Via points `ANGLES@TIME;ANGLES@TIME` (degrees for every joint, passive ones 0; s from
-        /// the start): the report then also draws the end-effector path through them.
-        #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_via)]
-        via: Option<flatarm_cli::motion::ViaList>,
-        /// How the via points are passed: pass-through or stop-and-go.
-        #[arg(long, default_value = "pass-through", value_parser = flatarm_cli::motion::parse_kind)]
-        via_kind: flatarm::motion::plan::ViaKind,
-        /// How long to watch after t_f, s.
-        #[arg(long, default_value_t = 2.0)]
-        window: f64,
-        /// Output folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Leave out the recommended motion and the race to the robot file's `settle`
-        /// tolerance (a few seconds per robot in a release build, minutes unoptimised).
-        #[arg(long)]
-        quick: bool,
+        args: commands::report::ReportArgs,
     },
 }
 
@@ -191,29 +161,7 @@ fn main() -> ExitCode {
             }
         }
         Some(Command::Compare { robot, args }) => commands::compare::run(&robot, &args),
-        Some(Command::Report {
-            robot,
-            from,
-            to,
-            time,
-            limits,
-            settle,
-            via,
-            via_kind,
-            window,
-            out,
-            quick,
-        }) => commands::report::run(
-            &robot,
-            commands::report::Given {
-                from,
-                to,
-                via: via.map(|v| (v.0, via_kind)),
-            },
-            (time, &limits, &settle),
-            window,
-            (&out, quick),
-        ),
+        Some(Command::Report { robot, args }) => commands::report::run(&robot, &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

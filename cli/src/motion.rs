@@ -11,8 +11,11 @@
 //!   - { angles: [90, 0], time: 0.5 }
 //! ```
 
+use flatarm::Law;
+use flatarm::experiments::job::Job;
 use flatarm::motion::plan::ViaKind;
 use serde::Deserialize;
+use std::fmt;
 use std::path::Path;
 
 /// The motion time: a number of seconds, or the shortest within the motor limits.
@@ -25,6 +28,109 @@ pub enum TimeArg {
     /// `best`: the law and the shortest `t_f` that settle within the tolerance for every `k` and
     /// `c` of the uncertainty, within the motor limits and the springs' range.
     Best,
+}
+
+impl fmt::Display for TimeArg {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TimeArg::Fixed(t) => write!(f, "{t}"),
+            TimeArg::Min => f.write_str("min"),
+            TimeArg::Best => f.write_str("best"),
+        }
+    }
+}
+
+/// Where the searches of `--time min` and `--time best` start, s, before they resolve the time.
+pub const SEARCH_START: f64 = 1.0;
+
+/// One point-to-point motion as a user gives it, from the flags, a motion file or a robot
+/// file's `motion` section: every joint's angles in degrees (passive joints 0), the time, and
+/// the via points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionDeg {
+    /// Start angles, degrees.
+    pub from: Vec<f64>,
+    /// End angles, degrees.
+    pub to: Vec<f64>,
+    /// The motion time.
+    pub time: TimeArg,
+    /// The via points, in order of time; empty for a single rest-to-rest motion.
+    pub via: Vec<ViaDeg>,
+    /// How the via points are passed.
+    pub via_kind: ViaKind,
+}
+
+impl MotionDeg {
+    /// A single rest-to-rest motion.
+    pub fn rest_to_rest(from: Vec<f64>, to: Vec<f64>, time: TimeArg) -> Self {
+        MotionDeg {
+            from,
+            to,
+            time,
+            via: Vec::new(),
+            via_kind: ViaKind::PassThrough,
+        }
+    }
+
+    /// The motion time in seconds: the fixed time, or [`SEARCH_START`] for `min` and `best`,
+    /// which the caller resolves.
+    pub fn seconds(&self) -> f64 {
+        match self.time {
+            TimeArg::Fixed(t) => t,
+            TimeArg::Min | TimeArg::Best => SEARCH_START,
+        }
+    }
+
+    /// Checks the motion against an arm of `joints` joints, `motors` of them driven, named
+    /// `robot`, in the degrees the user typed: one angle per joint in the start, the end and
+    /// every via point, each within range and the passive ones 0 ([`check_degrees`]), and no
+    /// via points with `--time min` or `best` (their searches plan one rest-to-rest motion).
+    ///
+    /// # Errors
+    /// A message that names the flag (or via point) and what would be valid.
+    pub fn check(&self, robot: &str, joints: usize, motors: usize) -> Result<(), String> {
+        for (what, v) in [("--from", &self.from), ("--to", &self.to)] {
+            if v.len() != joints {
+                return Err(format!(
+                    "{what} needs {joints} joint angles in degrees for {robot} (got {})",
+                    v.len()
+                ));
+            }
+        }
+        for (i, w) in self.via.iter().enumerate() {
+            if w.angles.len() != joints {
+                return Err(format!(
+                    "via point {} has {} angles: give {joints}, in degrees, one per joint \
+                     (passive ones 0)",
+                    i + 1,
+                    w.angles.len()
+                ));
+            }
+        }
+        check_degrees("--from", &self.from, motors)?;
+        check_degrees("--to", &self.to, motors)?;
+        for (i, w) in self.via.iter().enumerate() {
+            check_degrees(&format!("via point {}", i + 1), &w.angles, motors)?;
+        }
+        if !self.via.is_empty() && matches!(self.time, TimeArg::Min | TimeArg::Best) {
+            return Err(format!(
+                "--time {} plans a single rest-to-rest motion; with via points give the motion \
+                 time and the via points' times",
+                self.time
+            ));
+        }
+        Ok(())
+    }
+
+    /// The job of this motion under `law`: the angles in radians, the time [`Self::seconds`],
+    /// the via points; the law's default degree and the job's default watch.
+    pub fn job(&self, law: Law) -> Job {
+        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect();
+        let mut job = Job::new(rad(&self.from), rad(&self.to), self.seconds(), law);
+        job.via = self.via.iter().map(ViaDeg::waypoint).collect();
+        job.via_kind = self.via_kind;
+        job
+    }
 }
 
 /// Checks joint angles given in degrees (`what` names the flag) before they become radians, so
@@ -190,21 +296,6 @@ struct MotionFileText {
     waypoints: Vec<ViaDeg>,
 }
 
-/// A motion file, read.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MotionFile {
-    /// Start angles, degrees.
-    pub from: Vec<f64>,
-    /// End angles, degrees.
-    pub to: Vec<f64>,
-    /// The motion time.
-    pub time: TimeArg,
-    /// How the via points are passed.
-    pub kind: ViaKind,
-    /// The via points.
-    pub waypoints: Vec<ViaDeg>,
-}
-
 /// Parses `pass-through` or `stop-and-go`.
 pub fn parse_kind(s: &str) -> Result<ViaKind, String> {
     match s {
@@ -221,7 +312,7 @@ pub fn parse_kind(s: &str) -> Result<ViaKind, String> {
 ///
 /// # Errors
 /// A message naming the file (and the field, where the parser gives one).
-pub fn read_motion_file(path: &Path) -> Result<MotionFile, String> {
+pub fn read_motion_file(path: &Path) -> Result<MotionDeg, String> {
     let name = path.display();
     let text = crate::io::read_text(path).map_err(|e| e.to_string())?;
     let raw: MotionFileText = serde_yaml::from_str(&text).map_err(|e| {
@@ -240,12 +331,12 @@ pub fn read_motion_file(path: &Path) -> Result<MotionFile, String> {
         None => ViaKind::PassThrough,
         Some(k) => parse_kind(k).map_err(|e| format!("{name}: kind: {e}"))?,
     };
-    Ok(MotionFile {
+    Ok(MotionDeg {
         from: raw.from,
         to: raw.to,
         time,
-        kind,
-        waypoints: raw.waypoints,
+        via: raw.waypoints,
+        via_kind: kind,
     })
 }
 

@@ -323,7 +323,7 @@ fn every_figure_and_equation_renders_in_chromium() {
     };
     for file in ["robots/2dof.yaml", "robots/3dof_two_springs.yaml"] {
         let robot = DynamicRobot::load(&root.join(file), file).unwrap_or_else(|e| panic!("{e}"));
-        let motion = figures::motion_of(&robot.model().robot, None, None, None, 1.0).unwrap();
+        let motion = figures::motion_of(&robot.model().robot, &robot, 1.0).unwrap();
         let scenarios = figures::default_scenarios(robot.spec().passive_count());
         let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, &out)
             .unwrap_or_else(|e| panic!("{e}"));

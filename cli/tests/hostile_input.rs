@@ -402,7 +402,8 @@ const CASES: &[(&str, i32, &str)] = &[
     (
         "simulate robots/2dof.yaml --from 0,0 --to 180,0 --time 0.6 --profile /dev/urandom",
         1,
-        "/dev/urandom:1: not UTF-8 text",
+        // Which line is the first that is not UTF-8 is up to the random bytes.
+        "/dev/urandom: && : not UTF-8 text",
     ),
     (
         "simulate robots/2dof.yaml --from 0,0 --to 180,0 --time 0.6 --profile {d}/p_ok.csv --mode position",
@@ -456,6 +457,21 @@ const CASES: &[(&str, i32, &str)] = &[
         "--to",
     ),
     ("report {d}/unbalanced.yaml --out {d}/rep", 1, "links[1]"),
+    (
+        "compare robots/2dof.yaml --from 0,5 --to 180,0 --time 1.2 --out {d}/cmp",
+        1,
+        "--from: passive joint 2 is 5 deg; give it as 0",
+    ),
+    (
+        "compare robots/2dof.yaml --from 0,0 --to 180,0 --time 1.2 --via 90,0@0.5 --out {d}/cmp",
+        1,
+        "compare runs one rest-to-rest motion",
+    ),
+    (
+        "compare robots/2dof.yaml --to 180,0 --time 1.2 --out {d}/cmp",
+        1,
+        "give --from",
+    ),
     (
         "compare robots/2dof.yaml --from 0,0 --to 180,0 --time 0.6 --span 0 --out {d}/cmp",
         1,
@@ -742,6 +758,8 @@ fn make_files(dir: &Path) {
     );
 }
 
+/// Each case: the command line, the exit code, and what the message must contain (every part of
+/// it, where parts are separated by ` && `).
 #[test]
 fn hostile_inputs_are_refused_with_a_message_that_names_them() {
     assert!(CASES.len() >= 100, "{}", CASES.len());
@@ -765,7 +783,7 @@ fn hostile_inputs_are_refused_with_a_message_that_names_them() {
         let ok = o.status.code() == Some(*code)
             && !err.contains("panicked")
             && !err.contains("memory allocation")
-            && err.contains(&names.replace("{d}", at))
+            && (names.split(" && ")).all(|n| err.contains(&n.replace("{d}", at)))
             && !out.contains("NaN")
             && !out.contains(" inf");
         if !ok {

@@ -208,8 +208,8 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     for (s, m) in &rep.rows {
         // At the law's own time where it is slowed to fit the arm.
         let mut j = Job::new(
-            motion.from_deg.iter().map(|d| d.to_radians()).collect(),
-            motion.to_deg.iter().map(|d| d.to_radians()).collect(),
+            motion.motion.from.iter().map(|d| d.to_radians()).collect(),
+            motion.motion.to.iter().map(|d| d.to_radians()).collect(),
             s.slowed_to.unwrap_or(0.5),
             s.law,
         );
@@ -252,7 +252,7 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     let nominal = DynamicRobot::load(&root.join("robots/2dof.yaml"), "robots/2dof.yaml").unwrap();
     let truth = DynamicRobot::load(&path, "stiffer.yaml").unwrap();
 
-    let motion = figures::motion_of(&nominal.model().robot, None, None, None, 1.0).unwrap();
+    let motion = figures::motion_of(&nominal.model().robot, &nominal, 1.0).unwrap();
     let exact = figures::Scenario::new(flatarm::motion::laws::Law::Exact, 11);
     let options = ReportOptions {
         recommend: false,
@@ -277,9 +277,9 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     let table = &table[..table.find("</section>").unwrap()];
 
     let mut j = Job::new(
-        motion.from_deg.iter().map(|d| d.to_radians()).collect(),
-        motion.to_deg.iter().map(|d| d.to_radians()).collect(),
-        motion.time,
+        motion.motion.from.iter().map(|d| d.to_radians()).collect(),
+        motion.motion.to.iter().map(|d| d.to_radians()).collect(),
+        motion.time(),
         exact.law,
     );
     j.degree = Some(exact.degree);
@@ -385,10 +385,7 @@ fn a_report_through_via_points_draws_the_path() {
     let bad = run(&["--time", "1.2", "--via", "60@0.4"]);
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success());
-    assert!(
-        err.contains("via point 1") && err.contains("the arm has 2 joints"),
-        "{err}"
-    );
+    assert!(err.contains("via point 1 has 1 angles: give 2"), "{err}");
     let min = run(&["--time", "min", "--via", "60,0@0.4"]);
     let err = String::from_utf8_lossy(&min.stderr);
     assert!(

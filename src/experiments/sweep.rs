@@ -249,7 +249,12 @@ impl SensitivityMap {
     }
 }
 
-fn check_error(parameter: Parameter, value: f64) -> Result<(), SweepError> {
+/// Checks one relative error in `parameter`: finite, and above -1 for a stiffness (the spring
+/// stays a spring), at least -1 for a damping coefficient (`c` stays `>= 0`).
+///
+/// # Errors
+/// [`SweepError::BadError`].
+pub fn check_error(parameter: Parameter, value: f64) -> Result<(), SweepError> {
     let ok = value.is_finite()
         && match parameter {
             Parameter::Stiffness => value > -1.0,

@@ -3,7 +3,7 @@
 //! errors in k and c, and the price. Prints a table and writes two SVG plots.
 
 use super::{load, out};
-use crate::args::{LimitArgs, ModeArg, SettleArgs};
+use crate::args::{LimitArgs, ModeArg, MotionFlags, SettleArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use flatarm::FlatRobot;
@@ -13,35 +13,20 @@ use flatarm::motion::laws::Mode;
 use flatarm_cli::comparison;
 use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::io::{Output, check_folder, check_outputs};
-use flatarm_cli::motion::TimeArg;
+use flatarm_cli::motion::{MotionDeg, TimeArg};
 use flatarm_cli::progress::SweepBar;
 use std::path::{Path, PathBuf};
 
 /// The arguments of `compare`.
 #[derive(Args)]
 pub struct CompareArgs {
-    /// Start joint angles, degrees, comma-separated (passive joints 0).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required = true
-    )]
-    pub from: Vec<f64>,
-    /// End joint angles, degrees, comma-separated (passive joints 0).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required = true
-    )]
-    pub to: Vec<f64>,
-    /// The total time every method takes, s (a shaper longer than this is reported as not
-    /// fitting); or `best`: the race, each method's shortest total time that settles within
-    /// --residual (or --tip) for every k and c within --k-error and --c-error, within the motor
-    /// limits.
-    #[arg(long, allow_hyphen_values = true, value_parser = flatarm_cli::motion::parse_time)]
-    pub time: TimeArg,
+    /// The motion: --from and --to, and --time, the total time every method takes, s (a shaper
+    /// longer than this is reported as not fitting), or `best`: the race, each method's shortest
+    /// total time that settles within --residual (or --tip) for every k and c within --k-error
+    /// and --c-error, within the motor limits. No via points: the shapers shape one rest-to-rest
+    /// motion.
+    #[command(flatten)]
+    pub motion: MotionFlags,
     /// torque: every method's torques applied open loop (shapers on the roots of D_T);
     /// position: ideal position control along every method's motor angles (shapers on D_P).
     #[arg(long, value_enum, default_value_t = ModeArg::Position)]
@@ -80,15 +65,15 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
     let outputs = files.each_ref().map(|f| ("--out", Output::File(f)));
     check_outputs(&[("ROBOT", path)], &outputs).map_err(anyhow::Error::msg)?;
     let spec = robot.spec();
-    let n = spec.dof();
-    for (what, v) in [("--from", &args.from), ("--to", &args.to)] {
-        if v.len() != n {
-            bail!(
-                "{what} needs {n} joint angles in degrees for {} (got {})",
-                spec.name,
-                v.len()
-            );
-        }
+    let motion = args.motion.motion(None, "")?;
+    motion
+        .check(spec.name, spec.dof(), spec.motors())
+        .map_err(anyhow::Error::msg)?;
+    if !motion.via.is_empty() {
+        bail!(
+            "compare runs one rest-to-rest motion (the shapers shape it whole): drop --via, or \
+             see the via points' motion with `simulate` or `report`"
+        );
     }
     if !(args.span.is_finite() && args.span > 0.0 && args.span < 1.0) {
         bail!("--span must be a number in (0, 1) (got {})", args.span);
@@ -99,20 +84,24 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             args.points
         );
     }
-    let time = match args.time {
+    let time = match motion.time {
         TimeArg::Fixed(t) if t.is_finite() && t > 0.0 => t,
         TimeArg::Fixed(t) => bail!("--time must be a finite number of seconds > 0 (got {t})"),
         TimeArg::Min => bail!(
             "compare runs every method in one time: give it in seconds, or `best` for each \
              method's shortest time to the same specification"
         ),
-        TimeArg::Best => return race(&robot, args, &dir, path),
+        TimeArg::Best => return race(&robot, args, &motion, (&dir, path)),
     };
     let errors = sweep::symmetric_errors(args.span, args.points);
-    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
+    // The exact law at this time against the motor limits first: a time no law can make is
+    // refused before every method is swept.
+    let limits = args.limits.resolve(&robot)?;
+    let mut job = motion.job(flatarm::Law::Exact);
+    crate::args::within_limits(&robot, &mut job, &limits, TimeArg::Fixed(time))?;
     let setup = Setup {
-        start: rad(&args.from),
-        end: rad(&args.to),
+        start: job.start.clone(),
+        end: job.end.clone(),
         time,
         mode,
         k_errors: errors.clone(),
@@ -123,16 +112,6 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             ..SweepOptions::default()
         },
     };
-    // The exact law at this time against the motor limits first: a time no law can make is
-    // refused before every method is swept.
-    let limits = args.limits.resolve(&robot)?;
-    let mut job = flatarm::experiments::job::Job::new(
-        setup.start.clone(),
-        setup.end.clone(),
-        time,
-        flatarm::Law::Exact,
-    );
-    crate::args::within_limits(&robot, &mut job, &limits, TimeArg::Fixed(time))?;
     let methods = compare::default_methods(mode, spec.passive_count());
     let dropped: Vec<String> = compare::default_methods(mode, 0)
         .iter()
@@ -170,19 +149,18 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
 }
 
 /// `compare --time best`: the race to one specification, as a table and a bar chart.
-fn race(robot: &DynamicRobot, args: &CompareArgs, dir: &Path, path: &Path) -> Result<()> {
+fn race(
+    robot: &DynamicRobot,
+    args: &CompareArgs,
+    motion: &MotionDeg,
+    (dir, path): (&Path, &Path),
+) -> Result<()> {
     let file = dir.join(format!("race_{}.svg", Mode::from(args.mode)));
     check_outputs(&[("ROBOT", path)], &[("--out", Output::File(&file))])
         .map_err(anyhow::Error::msg)?;
     let limits = args.limits.resolve(robot)?;
     let requirement = args.settle.requirement(robot, limits, args.mode.into())?;
-    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-    let job = flatarm::experiments::job::Job::new(
-        rad(&args.from),
-        rad(&args.to),
-        1.0,
-        flatarm::Law::Exact,
-    );
+    let job = motion.job(flatarm::Law::Exact);
     let entrants =
         requirement.laws().len() + 2 + 2 * flatarm::experiments::shaping::ShaperKind::ALL.len();
     let bar = SweepBar::new("racing every method to the specification", entrants as u64);

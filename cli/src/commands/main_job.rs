@@ -54,18 +54,16 @@ pub fn run() -> Result<()> {
             }
         };
         if model.robot.motion.is_some() {
-            let motion =
-                figures::motion_of(&model.robot, None, None, None, 2.0).map_err(|e| anyhow!(e))?;
+            let motion = figures::motion_of(&model.robot, robot, 2.0).map_err(|e| anyhow!(e))?;
             let scenarios = figures::scenarios_for(&robot.spec());
             reports.push(
                 figures::report(robot, model, &motion, &scenarios, Path::new("out"))
                     .map_err(|e| anyhow!(e))?,
             );
-            let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-            let (from, to) = (rad(&motion.from_deg), rad(&motion.to_deg));
+            let job = motion.job(flatarm::motion::laws::Law::Exact);
             for (law, degree) in replay::rows_for(&robot.spec()) {
                 let p = robot.spec().passive_count();
-                let plan = Plan::new(&from, &to, p, motion.time, degree)?;
+                let plan = Plan::new(&job.start, &job.end, p, job.time, degree)?;
                 let m = if law == flatarm::motion::laws::Law::Coulomb {
                     // Its torque steps half-way between the 2 kHz samples, as `plan` writes it.
                     let options = flatarm::motion::laws::coulomb::CoulombOptions {

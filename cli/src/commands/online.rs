@@ -100,13 +100,13 @@ struct Setup {
 /// The robot and the motion; `json`: the planner's note goes to stderr (the output stays one
 /// JSON document).
 fn setup(path: &Path, args: &MotionArgs, json: bool) -> Result<Setup> {
-    if args.via.is_some() || args.motion.is_some() {
+    if args.flags.via.is_some() || args.motion.is_some() {
         bail!(
             "--retarget, --stop-at and --replan-every replan a single motion: give --from, --to \
              and --time (no --via or --motion)"
         );
     }
-    if args.time == Some(TimeArg::Best) {
+    if args.flags.time == Some(TimeArg::Best) {
         bail!(
             "--time best chooses a law for the uncertainty; online replanning takes a fixed time or min"
         );
@@ -121,7 +121,7 @@ fn setup(path: &Path, args: &MotionArgs, json: bool) -> Result<Setup> {
         }
     }
     let limits = args.limits.resolve(&robot)?;
-    let timing = match args.time {
+    let timing = match args.flags.time {
         Some(TimeArg::Min) => Timing::Min,
         _ => Timing::Fixed(planned.job.time),
     };

@@ -16,11 +16,12 @@ mod sheet;
 pub use sensitivity::SensitivityOptions;
 
 use crate::datasheet::{self, DatasheetError, Figure};
+use crate::motion::{MotionDeg, TimeArg};
 use crate::plot::{self, Plot, PlotError};
 use flatarm::FlatRobot;
 use flatarm::experiments::job::{self, JobError, Metrics};
 use flatarm::motion::laws::{Law, Mode};
-use flatarm::motion::plan::{MAX_DEGREE, PlanError, ViaKind};
+use flatarm::motion::plan::{MAX_DEGREE, PlanError};
 use flatarm_codegen::Model;
 use flatarm_codegen::model::Robot;
 use std::path::{Path, PathBuf};
@@ -28,29 +29,16 @@ use std::path::{Path, PathBuf};
 /// Why a report could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum FiguresError {
-    /// The motion is not given on the command line nor in the description.
-    #[error("{file}: give --{what} (or a `motion` section in the YAML, see docs/robot-format.md)")]
+    /// The description has no `motion` section to report on.
+    #[error("{file}: has no `motion` section to report on (see docs/robot-format.md)")]
     MissingMotion {
         /// The description file.
         file: String,
-        /// `from`, `to` or `time`.
-        what: &'static str,
     },
-    /// A start or end angle out of range, or a passive joint not at 0.
+    /// A start, end or via configuration with the wrong number of angles, one out of range,
+    /// or a passive joint not at 0.
     #[error("{0}")]
     Angles(String),
-    /// A start, end or via configuration has the wrong number of angles.
-    #[error("--{what} needs {expected} joint angles in degrees for {robot} (got {got})")]
-    AngleCount {
-        /// `from`, `to` or `via` (each via point).
-        what: &'static str,
-        /// The robot's name.
-        robot: String,
-        /// Its number of joints.
-        expected: usize,
-        /// The number of angles given.
-        got: usize,
-    },
     /// A scenario's job failed.
     #[error("{robot}, {scenario}: {source}")]
     Job {
@@ -228,78 +216,75 @@ pub fn scenarios_for(spec: &flatarm::Spec) -> Vec<Scenario> {
     out
 }
 
-/// A motion to report on, in degrees and seconds.
+/// A motion to report on, and how long to watch after it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotionSpec {
-    /// Start joint angles, degrees.
-    pub from_deg: Vec<f64>,
-    /// End joint angles, degrees.
-    pub to_deg: Vec<f64>,
-    /// Motion time, s.
-    pub time: f64,
+    /// The motion in degrees, its time fixed (`min` and `best` are resolved before a report).
+    pub motion: MotionDeg,
     /// How long to watch after `t_f`, s.
     pub window: f64,
-    /// Via points (degrees and s), empty for a single rest-to-rest motion.
-    pub via: Vec<crate::motion::ViaDeg>,
-    /// How the via points are passed.
-    pub via_kind: ViaKind,
 }
 
 impl MotionSpec {
-    /// A single rest-to-rest motion (no via points).
-    pub fn rest_to_rest(from_deg: Vec<f64>, to_deg: Vec<f64>, time: f64, window: f64) -> Self {
+    /// `motion` checked against the arm `robot` (one angle per joint, in range, the passive
+    /// joints 0: [`MotionDeg::check`]), watched for `window` s after `t_f`.
+    ///
+    /// # Errors
+    /// [`FiguresError::Angles`] with the check's message.
+    pub fn checked(
+        motion: MotionDeg,
+        robot: &dyn FlatRobot,
+        window: f64,
+    ) -> Result<Self, FiguresError> {
+        let spec = robot.spec();
+        (motion.check(spec.name, spec.dof(), spec.motors())).map_err(FiguresError::Angles)?;
+        Ok(MotionSpec { motion, window })
+    }
+
+    /// A single rest-to-rest motion from `from` to `to` (degrees) in `time` s, watched for
+    /// `window` s; [`report`] checks it against the arm.
+    pub fn rest_to_rest(from: Vec<f64>, to: Vec<f64>, time: f64, window: f64) -> Self {
         MotionSpec {
-            from_deg,
-            to_deg,
-            time,
+            motion: MotionDeg::rest_to_rest(from, to, TimeArg::Fixed(time)),
             window,
-            via: Vec::new(),
-            via_kind: ViaKind::PassThrough,
         }
+    }
+
+    /// The motion time, s.
+    pub fn time(&self) -> f64 {
+        self.motion.seconds()
     }
 
     /// The job of this motion under `law` (angles in radians), at the law's default degree.
     pub fn job(&self, law: Law) -> job::Job {
-        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect();
-        let mut j = job::Job::new(rad(&self.from_deg), rad(&self.to_deg), self.time, law);
+        let mut j = self.motion.job(law);
         j.window = self.window;
-        j.via = self
-            .via
-            .iter()
-            .map(crate::motion::ViaDeg::waypoint)
-            .collect();
-        j.via_kind = self.via_kind;
         j
     }
 }
 
-/// The motion to report on: the one given, else the description's `motion` section, each of
-/// `from`, `to` and `time` on its own.
+/// The motion of a description's `motion` section, if it has one.
+pub fn motion_section(r: &Robot) -> Option<MotionDeg> {
+    (r.motion.as_ref()).map(|m| {
+        MotionDeg::rest_to_rest(m.from_deg.clone(), m.to_deg.clone(), TimeArg::Fixed(m.time))
+    })
+}
+
+/// The motion of the description's `motion` section, checked against `robot` and watched for
+/// `window` s.
+///
+/// # Errors
+/// [`FiguresError::MissingMotion`] when the description has none; [`FiguresError::Angles`] when
+/// it does not fit the arm.
 pub fn motion_of(
     r: &Robot,
-    from: Option<Vec<f64>>,
-    to: Option<Vec<f64>>,
-    time: Option<f64>,
+    robot: &dyn FlatRobot,
     window: f64,
 ) -> Result<MotionSpec, FiguresError> {
-    let given = r.motion.as_ref();
-    let missing = |what: &'static str| FiguresError::MissingMotion {
+    let motion = motion_section(r).ok_or_else(|| FiguresError::MissingMotion {
         file: r.file.clone(),
-        what,
-    };
-    let spec = MotionSpec::rest_to_rest(
-        from.or_else(|| given.map(|m| m.from_deg.clone()))
-            .ok_or_else(|| missing("from"))?,
-        to.or_else(|| given.map(|m| m.to_deg.clone()))
-            .ok_or_else(|| missing("to"))?,
-        time.or_else(|| given.map(|m| m.time))
-            .ok_or_else(|| missing("time"))?,
-        window,
-    );
-    for (what, v) in [("--from", &spec.from_deg), ("--to", &spec.to_deg)] {
-        crate::motion::check_degrees(what, v, r.motors()).map_err(FiguresError::Angles)?;
-    }
-    Ok(spec)
+    })?;
+    MotionSpec::checked(motion, robot, window)
 }
 
 /// What goes into a report besides the scenarios.
@@ -382,7 +367,7 @@ pub fn report_with(
     let scenarios = &executable(robot, &name, motion, scenarios, ranges)?;
     let runs = runs::run(robot, &name, motion, scenarios)?;
     let mut figures = paper::figures(robot, &name, motion, &runs)?;
-    if !motion.via.is_empty() {
+    if !motion.motion.via.is_empty() {
         figures.push(via_figure(robot, &name, motion, scenarios)?);
     }
     let mut sensitivity = None;
@@ -598,9 +583,13 @@ fn via_figure(
         "The end effector's path as {} plans it, through {} via point{} ({}); crosses mark the \
          start, each via point's configuration and the end.",
         scenario.label(),
-        motion.via.len(),
-        if motion.via.len() == 1 { "" } else { "s" },
-        motion.via_kind.name()
+        motion.motion.via.len(),
+        if motion.motion.via.len() == 1 {
+            ""
+        } else {
+            "s"
+        },
+        motion.motion.via_kind.name()
     );
     Ok(("via_path".to_string(), figure(&plot, &caption)?))
 }

@@ -54,9 +54,9 @@ fn tip_path(
     let spec = robot.spec();
     let (n, m) = (spec.dof(), spec.motors());
     let (start, end, tf) = (
-        radians(&motion.from_deg),
-        radians(&motion.to_deg),
-        motion.time,
+        radians(&motion.motion.from),
+        radians(&motion.motion.to),
+        motion.time(),
     );
     let degree = runs.first().map_or(9, |(s, _)| s.degree);
     let plan = Plan::new(&start, &end, spec.passive_count(), tf, degree).map_err(|source| {
@@ -110,7 +110,7 @@ fn tip_zoom(
     motion: &MotionSpec,
     runs: &[Run],
 ) -> Result<Named, FiguresError> {
-    let target = robot.tip(&radians(&motion.to_deg));
+    let target = robot.tip(&radians(&motion.motion.to));
     let worst = runs
         .iter()
         .map(|(_, o)| o.metrics.tip_residual_mm.max(o.metrics.tip_error_mm))
@@ -212,7 +212,7 @@ fn residuals(
     runs: &[Run],
 ) -> Result<Vec<Named>, FiguresError> {
     let spec = robot.spec();
-    let tf = motion.time;
+    let tf = motion.time();
     (spec.motors()..spec.dof())
         .map(|k| {
             let mut pl = Plot::new(

@@ -30,21 +30,10 @@ pub(super) fn run(
     motion: &MotionSpec,
     scenarios: &[Scenario],
 ) -> Result<Vec<Run>, FiguresError> {
-    let n = robot.spec().dof();
-    let via = motion.via.iter().map(|w| ("via", &w.angles));
-    for (what, v) in [("from", &motion.from_deg), ("to", &motion.to_deg)]
-        .into_iter()
-        .chain(via)
-    {
-        if v.len() != n {
-            return Err(FiguresError::AngleCount {
-                what,
-                robot: name.to_string(),
-                expected: n,
-                got: v.len(),
-            });
-        }
-    }
+    let spec = robot.spec();
+    (motion.motion)
+        .check(name, spec.dof(), spec.motors())
+        .map_err(FiguresError::Angles)?;
     scenarios
         .iter()
         .map(|s| {

@@ -11,8 +11,9 @@ use crate::datasheet::Figure;
 use crate::plot::{self, HeatMap, Plot, Series};
 use flatarm::FlatRobot;
 use flatarm::experiments::job::{Job, JobError};
-use flatarm::experiments::sweep::{self, Command, SweepError, SweepOptions, Trial};
+use flatarm::experiments::sweep::{self, Command, Parameter, SweepError, SweepOptions, Trial};
 use flatarm::motion::laws::Law;
+use flatarm::motion::laws::Motion;
 use flatarm::motion::simulate::SimOptions;
 
 /// The grids of the sensitivity figures.
@@ -43,15 +44,15 @@ impl Default for SensitivityOptions {
 
 /// The residual of one law against the stiffness and the damping errors.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Curve {
+pub struct LawSensitivity {
     /// The index of the law's scenario (its colour).
     pub scenario: usize,
     /// The scenario's label.
     pub label: String,
-    /// The largest passive-joint residual after `t_f` (deg) at each curve error in `k`.
-    pub k: Vec<f64>,
+    /// The residuals at each curve error in `k`.
+    pub k: sweep::Curve,
     /// The same at each curve error in `c`.
-    pub c: Vec<f64>,
+    pub c: sweep::Curve,
     /// The largest `e` such that every stiffness error in `-e..=e` leaves at most the accepted
     /// residual (linear between grid points); `None` when not even the nominal arm does.
     pub k_tolerance: Option<f64>,
@@ -62,15 +63,14 @@ pub struct Curve {
 pub struct Sensitivity {
     /// The options it was computed with.
     pub options: SensitivityOptions,
-    /// One curve per law on the damped flat output (or the heat map's law alone).
-    pub curves: Vec<Curve>,
+    /// One entry per law on the damped flat output (or the heat map's law alone).
+    pub curves: Vec<LawSensitivity>,
     /// The index of the heat map's scenario.
     pub map_scenario: usize,
     /// The heat map's law, as its scenario's label.
     pub map_label: String,
-    /// The residual (deg) at each `(k error, c error)`: row `r` is `c` error `r`, column `j` the
-    /// `k` error `j`.
-    pub map: Vec<f64>,
+    /// The residuals over `map_errors` in `k` times `map_errors` in `c`; `None` without runs.
+    pub map: Option<sweep::SensitivityMap>,
 }
 
 /// Why a point of the sensitivity could not be computed: the plan, or a simulation.
@@ -85,18 +85,20 @@ impl From<JobError> for Failure {
     }
 }
 
-/// The largest passive-joint residual after `t_f` (deg) of `job` when the real stiffnesses and
-/// damping coefficients are the model's times each `(k_scale, c_scale)`: `flatarm::experiments::sweep`'s
-/// trials (the true arm driven by the nominal plan's torques, open loop), on every core.
-fn residuals(
-    robot: &(dyn FlatRobot + Sync),
-    job: &Job,
-    scales: &[(f64, f64)],
-) -> Result<Vec<f64>, Failure> {
-    let motion = job.motion(robot)?;
-    let trial = Trial {
+/// The passive residuals of a sweep, deg.
+pub(crate) fn degrees(residuals: &[sweep::Residual]) -> Vec<f64> {
+    residuals.iter().map(|r| r.passive.to_degrees()).collect()
+}
+
+/// The trial of `job` on `robot`: the true arm driven by the nominal plan's torques, open loop.
+fn trial<'a, R: FlatRobot + Sync + ?Sized>(
+    robot: &'a R,
+    job: &'a Job,
+    motion: &'a Motion<'a, R>,
+) -> Trial<'a, R> {
+    Trial {
         robot,
-        command: Command::Torques(&motion),
+        command: Command::Torques(motion),
         start: &job.start,
         target: &job.end,
         end_time: motion.end_time(),
@@ -108,24 +110,19 @@ fn residuals(
                 ..SimOptions::default()
             },
         },
-    };
-    let errors: Vec<[f64; 2]> = scales.iter().map(|&(k, c)| [k - 1.0, c - 1.0]).collect();
-    Ok(sweep::residuals(&trial, &errors, &sweep::no_progress)
-        .map_err(Failure::Sweep)?
-        .iter()
-        .map(|r| r.passive.to_degrees())
-        .collect())
+    }
 }
 
-/// Each grid of relative errors must be non-empty, increasing and finite, each error above -1.
+/// Each grid of relative errors must be non-empty and increasing (the plots' axes), and each
+/// error one the sweeps take ([`sweep::check_error`]: a stiffness error is the stricter).
 fn check_grids(options: &SensitivityOptions) -> Result<(), FiguresError> {
     for (grid, errors) in [
         ("curve_errors", &options.curve_errors),
         ("map_errors", &options.map_errors),
     ] {
         let increasing = errors.windows(2).all(|w| w[0] < w[1]);
-        if errors.is_empty() || !increasing || errors.iter().any(|e| !(e.is_finite() && *e > -1.0))
-        {
+        let valid = |e: &f64| sweep::check_error(Parameter::Stiffness, *e).is_ok();
+        if errors.is_empty() || !increasing || !errors.iter().all(valid) {
             return Err(FiguresError::Grid {
                 grid,
                 errors: errors.clone(),
@@ -153,14 +150,11 @@ impl Sensitivity {
         let mut on_w: Vec<usize> = (0..runs.len())
             .filter(|&i| runs[i].0.law.robustness().is_some())
             .collect();
-        if on_w.is_empty() {
+        if on_w.is_empty() && !runs.is_empty() {
             on_w.push(map_scenario);
         }
         let fail = |i: usize| {
-            let scenario = format!(
-                "sensitivity of {}",
-                runs.get(i).map(|r| r.0.label()).unwrap_or_default()
-            );
+            let scenario = format!("sensitivity of {}", runs[i].0.label());
             let robot = name.to_string();
             move |source| match source {
                 Failure::Job(e) => FiguresError::Job {
@@ -175,23 +169,17 @@ impl Sensitivity {
                 },
             }
         };
+        let errors = &options.curve_errors;
         let mut curves = Vec::new();
         for i in on_w {
             let job = job_of(motion, &runs[i].0);
-            let ks: Vec<(f64, f64)> = options
-                .curve_errors
-                .iter()
-                .map(|e| (1.0 + e, 1.0))
-                .collect();
-            let cs: Vec<(f64, f64)> = options
-                .curve_errors
-                .iter()
-                .map(|e| (1.0, 1.0 + e))
-                .collect();
-            let k = residuals(robot, &job, &ks).map_err(fail(i))?;
-            let c = residuals(robot, &job, &cs).map_err(fail(i))?;
-            let k_tolerance = tolerance(&options.curve_errors, &k, options.tolerance_deg);
-            curves.push(Curve {
+            let planned = job.motion(robot).map_err(|e| fail(i)(e.into()))?;
+            let trial = trial(robot, &job, &planned);
+            let curve = |parameter| sweep::curve(&trial, parameter, errors, &sweep::no_progress);
+            let k = curve(Parameter::Stiffness).map_err(|e| fail(i)(Failure::Sweep(e)))?;
+            let c = curve(Parameter::Damping).map_err(|e| fail(i)(Failure::Sweep(e)))?;
+            let k_tolerance = tolerance(errors, &degrees(&k.residuals), options.tolerance_deg);
+            curves.push(LawSensitivity {
                 scenario: i,
                 label: runs[i].0.label(),
                 k,
@@ -201,23 +189,21 @@ impl Sensitivity {
         }
         let (map_label, map) = match runs.get(map_scenario) {
             Some((s, _)) => {
-                let grid: Vec<(f64, f64)> = options
-                    .map_errors
-                    .iter()
-                    .flat_map(|ec| {
-                        options
-                            .map_errors
-                            .iter()
-                            .map(move |ek| (1.0 + ek, 1.0 + ec))
-                    })
-                    .collect();
                 let job = job_of(motion, s);
-                (
-                    s.label(),
-                    residuals(robot, &job, &grid).map_err(fail(map_scenario))?,
+                let planned = job
+                    .motion(robot)
+                    .map_err(|e| fail(map_scenario)(e.into()))?;
+                let grid = &options.map_errors;
+                let map = sweep::map(
+                    &trial(robot, &job, &planned),
+                    grid,
+                    grid,
+                    &sweep::no_progress,
                 )
+                .map_err(|e| fail(map_scenario)(Failure::Sweep(e)))?;
+                (s.label(), Some(map))
             }
-            None => (String::new(), Vec::new()),
+            None => (String::new(), None),
         };
         Ok(Sensitivity {
             options: options.clone(),
@@ -267,7 +253,7 @@ pub(super) fn figures(
     s: &Sensitivity,
 ) -> Result<Vec<Named>, FiguresError> {
     let percent: Vec<f64> = s.options.curve_errors.iter().map(|e| 100.0 * e).collect();
-    let tf = motion.time;
+    let tf = motion.time();
     let mut out = Vec::new();
     for (what, symbol, file) in [
         ("stiffness", "k", "sensitivity_k"),
@@ -279,9 +265,9 @@ pub(super) fn figures(
             "largest passive residual (deg)",
         );
         for c in &s.curves {
-            let v = if symbol == "k" { &c.k } else { &c.c };
+            let v = degrees(&if symbol == "k" { &c.k } else { &c.c }.residuals);
             pl = pl.with_series(
-                Series::new(c.label.clone(), percent.clone(), v.clone()).with_style(c.scenario),
+                Series::new(c.label.clone(), percent.clone(), v).with_style(c.scenario),
             );
         }
         let caption = format!(
@@ -306,6 +292,14 @@ fn spans_decades(values: &[f64]) -> bool {
 
 fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError> {
     let percent: Vec<f64> = s.options.map_errors.iter().map(|e| 100.0 * e).collect();
+    // The runtime's map has a row per error in k; the plot a row per error in c (its y axis).
+    let values: Vec<f64> = match &s.map {
+        Some(m) => (0..m.c_errors.len())
+            .flat_map(|r| (0..m.k_errors.len()).map(move |j| (j, r)))
+            .map(|(j, r)| m.at(j, r).map_or(f64::NAN, |x| x.passive.to_degrees()))
+            .collect(),
+        None => Vec::new(),
+    };
     let map = HeatMap {
         title: format!("{name}: residual over the errors in k and c"),
         x_label: "error in k (%)".into(),
@@ -313,8 +307,8 @@ fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError
         value_label: "residual (deg)".into(),
         x: percent.clone(),
         y: percent,
-        values: s.map.clone(),
-        log: spans_decades(&s.map),
+        log: spans_decades(&values),
+        values,
     };
     let svg =
         plot::heatmap_svg(&map, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT).map_err(|source| {

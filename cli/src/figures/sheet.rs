@@ -2,7 +2,7 @@
 
 use super::MotionSpec;
 use super::runs::Run;
-use super::sensitivity::Sensitivity;
+use super::sensitivity::{Sensitivity, degrees};
 use crate::datasheet::{
     BalanceRow, Constant, Datasheet, Figure, LinkRow, ModeRow, PassiveRow, SensitivityRow,
     VibrationRow,
@@ -87,7 +87,10 @@ pub(super) fn sheet(
              applied open loop to a simulation of the full nonlinear model (adaptive \
              Dormand-Prince, rtol 1e-10) with the spring and the viscous damper, watched for {} s \
              after t_f. Residuals are measured from t_f on.",
-            motion.from_deg, motion.to_deg, motion.time, motion.window
+            motion.motion.from,
+            motion.motion.to,
+            motion.time(),
+            motion.window
         ),
         vibration: runs.iter().map(vibration_row).collect(),
         // `figures::report` adds it: the choice is computed once, with the runs.
@@ -214,17 +217,16 @@ fn sensitivity_rows(s: &Sensitivity) -> Vec<SensitivityRow> {
     let at = |v: &[f64], want: f64| e.iter().position(|x| (x - want).abs() < 1e-9).map(|i| v[i]);
     s.curves
         .iter()
-        .map(|c| SensitivityRow {
-            law: c.label.clone(),
-            nominal_deg: at(&c.k, 0.0),
-            k_minus_10_deg: at(&c.k, -0.1),
-            k_plus_10_deg: at(&c.k, 0.1),
-            c_extremes_deg: c
-                .c
-                .iter()
-                .copied()
-                .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v)))),
-            k_tolerance_pct: c.k_tolerance.map(|t| 100.0 * t),
+        .map(|c| {
+            let k = degrees(&c.k.residuals);
+            SensitivityRow {
+                law: c.label.clone(),
+                nominal_deg: at(&k, 0.0),
+                k_minus_10_deg: at(&k, -0.1),
+                k_plus_10_deg: at(&k, 0.1),
+                c_extremes_deg: (!c.c.residuals.is_empty()).then(|| c.c.worst().to_degrees()),
+                k_tolerance_pct: c.k_tolerance.map(|t| 100.0 * t),
+            }
         })
         .collect()
 }
