@@ -1,7 +1,7 @@
 //! The generated dynamics against an independent truth: the runtime's recursive Newton-Euler over
 //! the rigid bodies (src/model/newton_euler.rs), which never uses the generator's closed forms. Checked for
 //! the robots in robots/ (through `flat_robot!`) at many random states, to 1e-12 relative. The
-//! run-time models of the CLI and random balanced arms: cli/tests/dynamic_models.rs.
+//! run-time models of the CLI and random balanced arms: cli/tests/tape_robots.rs.
 
 mod common;
 use common::{Rng, assert_positive_definite, compare_with_newton_euler as compare, rel};

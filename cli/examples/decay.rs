@@ -6,7 +6,7 @@
 
 use flatarm::FlatRobot;
 use flatarm::motion::simulate::{SimOptions, simulate_prescribed};
-use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::tape_robot::TapeRobot;
 use std::fmt::Write as _;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -18,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let num = |i: usize, default: f64| rest.get(i).map_or(Ok(default), |s| s.parse::<f64>());
     let (deflection, seconds, noise) = (num(0, 10.0)?, num(1, 15.0)?, num(2, 0.0)?);
-    let robot = DynamicRobot::load(std::path::Path::new(robot), robot)?;
+    let robot = TapeRobot::load(std::path::Path::new(robot), robot)?;
     let spec = robot.spec();
     let (m, p) = (spec.motors(), spec.passive_count());
     let hold = |_t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]| {};

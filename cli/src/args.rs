@@ -9,8 +9,8 @@ use flatarm::motion::limits::LimitError;
 use flatarm::motion::plan::ViaKind;
 use flatarm::rules::{Field, Item};
 use flatarm::{FlatRobot, MotorLimit, Settle, Spec};
-use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::motion::{self, MotionDeg, TimeArg, ViaList};
+use flatarm_cli::tape_robot::TapeRobot;
 use std::path::{Path, PathBuf};
 
 /// The actuation mode, as the command line spells it.
@@ -166,7 +166,7 @@ impl FrictionArgs {
 
     /// `robot` with the flags' friction at every passive joint, checked by flatarm's rules (a
     /// new run-time model when a flag is given).
-    pub fn apply(&self, robot: DynamicRobot) -> Result<DynamicRobot> {
+    pub fn apply(&self, robot: TapeRobot) -> Result<TapeRobot> {
         if !self.overrides() {
             return Ok(robot);
         }
@@ -193,7 +193,7 @@ impl FrictionArgs {
             }
         }
         let model = flatarm_codegen::derive(&file)?;
-        Ok(DynamicRobot::new(model))
+        Ok(TapeRobot::new(model))
     }
 }
 
@@ -229,7 +229,7 @@ impl SettleArgs {
     /// settling tolerance, with these flags over them, the motor limits and the mode.
     pub fn requirement(
         &self,
-        robot: &DynamicRobot,
+        robot: &TapeRobot,
         limits: Vec<MotorLimit>,
         mode: Mode,
     ) -> Result<Requirement> {
@@ -356,7 +356,7 @@ impl MotionArgs {
     }
 
     /// The robot at `path` with the friction flags over its file's.
-    pub fn robot(&self, path: &Path) -> Result<DynamicRobot> {
+    pub fn robot(&self, path: &Path) -> Result<TapeRobot> {
         self.friction.apply(crate::commands::load(path)?)
     }
 
@@ -383,25 +383,25 @@ impl MotionArgs {
 
     /// The job for `robot`, with angles in radians and `--time min` and `--time best` resolved;
     /// a fixed time is checked against the motor limits.
-    pub fn job(&self, robot: &DynamicRobot) -> Result<Planned> {
+    pub fn job(&self, robot: &TapeRobot) -> Result<Planned> {
         self.job_with(robot, None)
     }
 
     /// As [`MotionArgs::job`], for a sampled profile: the coulomb law's degree is 9 unless
     /// `--degree` says otherwise (its torque's slope then starts and ends at zero, which a
     /// linearly interpolated profile needs; docs/friction.md, "Sampled profiles").
-    pub fn job_for_profile(&self, robot: &DynamicRobot) -> Result<Planned> {
+    pub fn job_for_profile(&self, robot: &TapeRobot) -> Result<Planned> {
         self.job_with(robot, Some(SAMPLED_COULOMB_DEGREE))
     }
 
-    fn job_with(&self, robot: &DynamicRobot, coulomb_degree: Option<usize>) -> Result<Planned> {
+    fn job_with(&self, robot: &TapeRobot, coulomb_degree: Option<usize>) -> Result<Planned> {
         let (mut job, time) = self.prepare(robot, coulomb_degree)?;
         let limits = self.limits.resolve(robot)?;
         if time == TimeArg::Best {
             let requirement = self.settle.requirement(robot, limits, self.mode.into())?;
             let choice = choose_best(robot, &job, &requirement)?;
             return Ok(Planned {
-                note: Some(flatarm_cli::choice::decision(&choice)),
+                note: Some(flatarm_cli::render::choice::decision(&choice)),
                 optimised: choice.optimised.map(|o| o.command),
                 job: choice.job,
             });
@@ -417,7 +417,7 @@ impl MotionArgs {
     /// The job for `robot` as a frame for a command that is not the law's (a replayed profile):
     /// its motion, with a fixed time, and no check of the law against the motor limits (the
     /// command that runs is checked instead).
-    pub fn frame(&self, robot: &DynamicRobot) -> Result<Job> {
+    pub fn frame(&self, robot: &TapeRobot) -> Result<Job> {
         let (job, time) = self.prepare(robot, None)?;
         if !matches!(time, TimeArg::Fixed(_)) {
             bail!(
@@ -430,11 +430,7 @@ impl MotionArgs {
 
     /// The job before its time is resolved or checked, and the time asked for; the coulomb
     /// law's degree is `coulomb_degree` unless `--degree` says otherwise.
-    fn prepare(
-        &self,
-        robot: &DynamicRobot,
-        coulomb_degree: Option<usize>,
-    ) -> Result<(Job, TimeArg)> {
+    fn prepare(&self, robot: &TapeRobot, coulomb_degree: Option<usize>) -> Result<(Job, TimeArg)> {
         let spec: Spec = robot.spec();
         let given = self.given()?;
         (given.check(spec.name, spec.dof(), spec.motors())).map_err(anyhow::Error::msg)?;
@@ -462,13 +458,13 @@ impl MotionArgs {
 }
 
 /// The choice of `--time best` for `job`'s motion, with a progress bar once it takes a second.
-pub fn choose_best(robot: &DynamicRobot, job: &Job, requirement: &Requirement) -> Result<Choice> {
+pub fn choose_best(robot: &TapeRobot, job: &Job, requirement: &Requirement) -> Result<Choice> {
     let laws = requirement.laws().len() as u64;
     let bar = flatarm_cli::progress::SweepBar::new("choosing the law and the time", laws);
     let progress = |done: usize, total: usize| bar.update(done, total);
     let result = flatarm::experiments::best::choose(robot, job, requirement, &progress);
     bar.finish();
-    result.map_err(|e| anyhow::anyhow!(flatarm_cli::choice::error_text(requirement, &e)))
+    result.map_err(|e| anyhow::anyhow!(flatarm_cli::render::choice::error_text(requirement, &e)))
 }
 
 /// Resolves `--time min` (the job gets the shortest time) or checks a fixed time against the

@@ -9,8 +9,8 @@
 //! `chromium` on the `PATH` (Debian's `chromium` package; `.ci/run` installs it).
 
 use flatarm::FlatRobot;
-use flatarm_cli::dynamic::DynamicRobot;
-use flatarm_cli::figures::{self, ReportOptions, SensitivityOptions};
+use flatarm_cli::report::{self, ReportOptions, SensitivityOptions};
+use flatarm_cli::tape_robot::TapeRobot;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -322,12 +322,12 @@ fn every_figure_and_equation_renders_in_chromium() {
         }),
     };
     for file in ["robots/2dof.yaml", "robots/3dof_two_springs.yaml"] {
-        let robot = DynamicRobot::load(&root.join(file), file).unwrap_or_else(|e| panic!("{e}"));
-        let motion = figures::motion_of(&robot.model().robot, &robot, 1.0).unwrap();
-        let scenarios = figures::default_scenarios(robot.spec().passive_count());
-        let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, &out)
+        let robot = TapeRobot::load(&root.join(file), file).unwrap_or_else(|e| panic!("{e}"));
+        let motion = report::motion_of(&robot.model().robot, &robot, 1.0).unwrap();
+        let scenarios = report::default_scenarios(robot.spec().passive_count());
+        let rep = report::report_with(&robot, robot.model(), &motion, &scenarios, &options, &out)
             .unwrap_or_else(|e| panic!("{e}"));
-        let equations = flatarm_cli::report::equations(robot.model()).len();
+        let equations = flatarm_cli::render::check::equations(robot.model()).len();
         check_in_browser(&browser, &rep.html, rep.svgs.len(), equations);
     }
 }

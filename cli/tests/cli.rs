@@ -695,7 +695,7 @@ fn plan_prints_the_passive_deflection_and_warns_beyond_a_full_turn() {
         })
         .and_then(|r| r.trim_end_matches(" deg").parse().ok())
         .unwrap_or_else(|| panic!("{out}"));
-    let robot = flatarm_cli::dynamic::DynamicRobot::load(
+    let robot = flatarm_cli::tape_robot::TapeRobot::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/2dof.yaml"),
         "robots/2dof.yaml",
     )

@@ -8,7 +8,7 @@
 use flatarm::FlatRobot;
 use flatarm::motion::laws::{Law, Mode, Motion};
 use flatarm::motion::plan::Plan;
-use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::tape_robot::TapeRobot;
 use std::path::Path;
 
 fn workspace() -> std::path::PathBuf {
@@ -44,7 +44,7 @@ fn every_robot_in_robots_is_compiled_in() {
 }
 
 /// A plan for `robot` under `law`: the YAML's reference motion, at the law's default degree.
-fn plan(robot: &dyn FlatRobot, dynamic: &DynamicRobot, law: Law) -> Plan {
+fn plan(robot: &dyn FlatRobot, dynamic: &TapeRobot, law: Law) -> Plan {
     let m = dynamic
         .model()
         .robot
@@ -69,7 +69,7 @@ fn generated_laws_equal_the_run_time_derivation() {
     for (file, robot) in flatarm_cli::robots::ALL {
         let robot: &dyn FlatRobot = robot;
         let display = format!("robots/{file}");
-        let dynamic = DynamicRobot::load(&workspace().join(&display), &display).unwrap();
+        let dynamic = TapeRobot::load(&workspace().join(&display), &display).unwrap();
         let emitted = robot.emitted_laws().to_vec();
         assert!(emitted.contains(&Law::Exact) && emitted.contains(&Law::FirstOrder));
         // Every emitted law, and one the robot does not emit (which must fall back).
@@ -137,7 +137,7 @@ fn itertools<'a>(
 fn compiled_dynamics_equal_the_run_time_model() {
     for (file, robot) in flatarm_cli::robots::ALL {
         let display = format!("robots/{file}");
-        let dynamic = DynamicRobot::load(&workspace().join(&display), &display).unwrap();
+        let dynamic = TapeRobot::load(&workspace().join(&display), &display).unwrap();
         assert_eq!(robot.spec(), dynamic.spec(), "{file}");
         let n = robot.spec().dof();
         let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
@@ -175,7 +175,7 @@ fn compiled_inverse_maps_equal_the_run_time_model() {
     let mut checked = 0;
     for (file, robot) in flatarm_cli::robots::ALL {
         let display = format!("robots/{file}");
-        let dynamic = DynamicRobot::load(&workspace().join(&display), &display).unwrap();
+        let dynamic = TapeRobot::load(&workspace().join(&display), &display).unwrap();
         let spec = robot.spec();
         let (n, p) = (spec.dof(), spec.passive_count());
         let m = n - p;

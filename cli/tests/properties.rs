@@ -12,14 +12,14 @@ use flatarm::model::newton_euler;
 use flatarm::motion::laws::{Law, Motion};
 use flatarm::motion::plan::Plan;
 use flatarm::motion::simulate::{self, SimOptions};
-use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::tape_robot::TapeRobot;
 use proptest::prelude::*;
 
-fn arm(n: usize, p: usize, vertical: bool, damping: f64, seed: u64) -> DynamicRobot {
+fn arm(n: usize, p: usize, vertical: bool, damping: f64, seed: u64) -> TapeRobot {
     let yaml = random_arm(&mut Rng::new(seed), n, p, vertical, damping);
     let model =
         flatarm_codegen::from_yaml(&yaml, "random.yaml").unwrap_or_else(|e| panic!("{e}\n{yaml}"));
-    DynamicRobot::new(model)
+    TapeRobot::new(model)
 }
 
 /// Random rest-to-rest end points: motor joints within `reach` rad, passive joints at rest.
@@ -28,7 +28,7 @@ fn arm(n: usize, p: usize, vertical: bool, damping: f64, seed: u64) -> DynamicRo
 /// 4 g link between 0.2 kg ones, say) the centrifugal coupling makes the tracking error grow
 /// exponentially, and an error of 1e-12 reaches radians within a second (the simulator shows it;
 /// the passive joint itself stays exact). The properties below use moderate motions.
-fn ends(robot: &DynamicRobot, seed: u64, reach: f64) -> (Vec<f64>, Vec<f64>) {
+fn ends(robot: &TapeRobot, seed: u64, reach: f64) -> (Vec<f64>, Vec<f64>) {
     let spec = robot.spec();
     let mut rng = Rng::new(seed ^ 0x5eed);
     let mut pick = || {

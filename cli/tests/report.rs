@@ -3,8 +3,8 @@
 
 use flatarm::experiments::job::{self, Job};
 use flatarm_cli::datasheet::fmt_sig;
-use flatarm_cli::dynamic::DynamicRobot;
-use flatarm_cli::figures::{self, MotionSpec, ReportOptions, SensitivityOptions};
+use flatarm_cli::report::{self, MotionSpec, ReportOptions, SensitivityOptions};
+use flatarm_cli::tape_robot::TapeRobot;
 use std::path::PathBuf;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -42,14 +42,14 @@ fn stroke(svg: &str, i: usize) -> String {
 #[test]
 fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
     let root = workspace();
-    let robot = DynamicRobot::load(&root.join("robots/4dof.yaml"), "robots/4dof.yaml").unwrap();
+    let robot = TapeRobot::load(&root.join("robots/4dof.yaml"), "robots/4dof.yaml").unwrap();
     let motion = MotionSpec::rest_to_rest(
         vec![-20.0, -20.0, -20.0, 0.0],
         vec![185.0, 35.0, 20.0, 0.0],
         0.5,
         1.5,
     );
-    let scenarios = figures::default_scenarios(1);
+    let scenarios = report::default_scenarios(1);
     let dir = out_dir("report_4dof");
     // Few sensitivity points: the report has every figure all the same.
     let options = ReportOptions {
@@ -61,7 +61,7 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
             ..SensitivityOptions::default()
         }),
     };
-    let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, &dir)
+    let rep = report::report_with(&robot, robot.model(), &motion, &scenarios, &options, &dir)
         .unwrap_or_else(|e| panic!("{e}"));
     let html = std::fs::read_to_string(&rep.html).unwrap();
     // Only motions the arm can make are shown: the paper's 0.5 s motion deflects the passive
@@ -99,7 +99,7 @@ fn a_report_has_every_plot_and_section_and_the_simulations_numbers() {
             assert!(state.q[3].abs() <= range * (1.0 + 1e-6), "{}", s.label());
         }
     }
-    let scenarios: Vec<figures::Scenario> = rep.rows.iter().map(|(s, _)| s.clone()).collect();
+    let scenarios: Vec<report::Scenario> = rep.rows.iter().map(|(s, _)| s.clone()).collect();
     // The YAML's motor limits are among the constants (robots/4dof.yaml: motor 3, 0.8 N m and
     // 60 rad/s).
     for name in ["tau_max_1", "qd_max_1", "tau_max_3", "qd_max_3"] {
@@ -249,11 +249,11 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("stiffer.yaml");
     std::fs::write(&path, stiffer).unwrap();
-    let nominal = DynamicRobot::load(&root.join("robots/2dof.yaml"), "robots/2dof.yaml").unwrap();
-    let truth = DynamicRobot::load(&path, "stiffer.yaml").unwrap();
+    let nominal = TapeRobot::load(&root.join("robots/2dof.yaml"), "robots/2dof.yaml").unwrap();
+    let truth = TapeRobot::load(&path, "stiffer.yaml").unwrap();
 
-    let motion = figures::motion_of(&nominal.model().robot, &nominal, 1.0).unwrap();
-    let exact = figures::Scenario::new(flatarm::motion::laws::Law::Exact, 11);
+    let motion = report::motion_of(&nominal.model().robot, &nominal, 1.0).unwrap();
+    let exact = report::Scenario::new(flatarm::motion::laws::Law::Exact, 11);
     let options = ReportOptions {
         recommend: false,
         race: false,
@@ -263,7 +263,7 @@ fn the_sensitivity_is_the_residual_of_the_true_arm() {
             ..SensitivityOptions::default()
         }),
     };
-    let rep = figures::report_with(
+    let rep = report::report_with(
         &nominal,
         nominal.model(),
         &motion,

@@ -10,11 +10,11 @@ use flatarm::FlatRobot;
 use flatarm::experiments::compare::{self, Setup};
 use flatarm::experiments::sweep::{self, SweepOptions};
 use flatarm::motion::laws::Mode;
-use flatarm_cli::comparison;
-use flatarm_cli::dynamic::DynamicRobot;
 use flatarm_cli::io::{Output, check_folder, check_outputs};
 use flatarm_cli::motion::{MotionDeg, TimeArg};
 use flatarm_cli::progress::SweepBar;
+use flatarm_cli::render::compare as render;
+use flatarm_cli::tape_robot::TapeRobot;
 use std::path::{Path, PathBuf};
 
 /// The arguments of `compare`.
@@ -137,20 +137,20 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
     let mut written = Vec::new();
     for ((stiffness, which), file) in [(true, "k"), (false, "c")].into_iter().zip(&files) {
         let title = format!("{name}: residual against the error in {which}, {mode} mode, {time} s");
-        let svg = comparison::curves_svg(&rows, stiffness, &title)?;
+        let svg = render::curves_svg(&rows, stiffness, &title)?;
         flatarm_cli::io::write_atomic(file, svg.as_bytes())?;
         written.push(file.display().to_string());
     }
     out(&format!(
         "{name}: {}\nwrote {}\n",
-        comparison::table(&rows, mode, time, args.span),
+        render::table(&rows, mode, time, args.span),
         written.join(" and ")
     ))
 }
 
 /// `compare --time best`: the race to one specification, as a table and a bar chart.
 fn race(
-    robot: &DynamicRobot,
+    robot: &TapeRobot,
     args: &CompareArgs,
     motion: &MotionDeg,
     (dir, path): (&Path, &Path),
@@ -167,20 +167,24 @@ fn race(
     let update = |done: usize, all: usize| bar.update(done, all);
     let result = flatarm::experiments::best::race::race(robot, &job, &requirement, &update);
     bar.finish();
-    let race =
-        result.map_err(|e| anyhow::anyhow!(flatarm_cli::choice::error_text(&requirement, &e)))?;
+    let race = result
+        .map_err(|e| anyhow::anyhow!(flatarm_cli::render::choice::error_text(&requirement, &e)))?;
     let name = &robot.model().robot.name;
     let title = format!(
         "{name}: time to settle within spec, {} mode",
         Mode::from(args.mode)
     );
-    let svg = flatarm_cli::plot::bars_svg(&flatarm_cli::choice::race_bars(&race, &title), 900, 700)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let svg = flatarm_cli::plot::bars_svg(
+        &flatarm_cli::render::choice::race_bars(&race, &title),
+        900,
+        700,
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     flatarm_cli::io::write_atomic(&file, svg.as_bytes())?;
     out(&format!(
         "{name}: {}wrote {}\n",
-        flatarm_cli::choice::race_table(&race),
+        flatarm_cli::render::choice::race_table(&race),
         file.display()
     ))
 }

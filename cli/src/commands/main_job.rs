@@ -10,7 +10,8 @@ use anyhow::{Context, Result, anyhow, bail};
 use flatarm::FlatRobot;
 use flatarm::motion::laws::{self, Motion};
 use flatarm::motion::plan::Plan;
-use flatarm_cli::{figures, replay};
+use flatarm_cli::render::replay;
+use flatarm_cli::report;
 use std::path::{Path, PathBuf};
 
 /// Runs the main job from the repository root.
@@ -40,7 +41,7 @@ pub fn run() -> Result<()> {
             }
         };
         let model = dynamic.model();
-        out(&(flatarm_cli::report::check_report(model) + "\n"))?;
+        out(&(flatarm_cli::render::check::check_report(model) + "\n"))?;
         let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
         let compiled = flatarm_cli::robots::compiled(name);
         let robot: &(dyn FlatRobot + Sync) = match compiled {
@@ -54,10 +55,10 @@ pub fn run() -> Result<()> {
             }
         };
         if model.robot.motion.is_some() {
-            let motion = figures::motion_of(&model.robot, robot, 2.0).map_err(|e| anyhow!(e))?;
-            let scenarios = figures::scenarios_for(&robot.spec());
+            let motion = report::motion_of(&model.robot, robot, 2.0).map_err(|e| anyhow!(e))?;
+            let scenarios = report::scenarios_for(&robot.spec());
             reports.push(
-                figures::report(robot, model, &motion, &scenarios, Path::new("out"))
+                report::report(robot, model, &motion, &scenarios, Path::new("out"))
                     .map_err(|e| anyhow!(e))?,
             );
             let job = motion.job(flatarm::motion::laws::Law::Exact);
@@ -84,8 +85,8 @@ pub fn run() -> Result<()> {
             }
         }
     }
-    out(&figures::summary(&reports))?;
-    out(&figures::amplification_warnings(&reports))?;
+    out(&report::summary(&reports))?;
+    out(&report::amplification_warnings(&reports))?;
     out(&format!("\n{}", replay::table(&replays)))?;
     for r in &reports {
         out(&format!(

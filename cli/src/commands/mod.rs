@@ -10,7 +10,7 @@ pub mod report;
 pub mod simulate;
 
 use anyhow::{Context, Result};
-use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::tape_robot::TapeRobot;
 use std::path::Path;
 
 /// Writes to stdout; a closed pipe (`flatarm ... | head`) ends the output quietly, not a panic.
@@ -25,6 +25,6 @@ pub fn out(text: &str) -> Result<()> {
 }
 
 /// The run-time model of the robot YAML at `path`.
-pub fn load(path: &Path) -> Result<DynamicRobot> {
-    Ok(DynamicRobot::load(path, &path.display().to_string())?)
+pub fn load(path: &Path) -> Result<TapeRobot> {
+    Ok(TapeRobot::load(path, &path.display().to_string())?)
 }

@@ -91,7 +91,7 @@ fn parse_retarget(s: &str) -> Result<(Vec<f64>, f64), String> {
 
 /// The robot, the motion and its timeline.
 struct Setup {
-    robot: flatarm_cli::dynamic::DynamicRobot,
+    robot: flatarm_cli::tape_robot::TapeRobot,
     job: flatarm::experiments::job::Job,
     limits: Vec<flatarm::MotorLimit>,
     timing: Timing,

@@ -104,7 +104,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         let _ = writeln!(s, "wrote {}: the end-effector path", svg.display());
     }
     s += &price(&profile.t, &profile.tau, motion.end_time())?;
-    if let Some(line) = flatarm_cli::report::friction_plan(&motion) {
+    if let Some(line) = flatarm_cli::render::check::friction_plan(&motion) {
         s += &line;
     }
     let (line, deflection_warning) = deflection(&motion, &profile.t);
@@ -129,10 +129,10 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
 /// or at the lowest standard rate whose replay on the stick-slip simulation
 /// ([`laws::replay_sampled`]) leaves less than [`laws::REPLAY_THRESHOLD`].
 fn coulomb_at_rate<'r>(
-    robot: &'r flatarm_cli::dynamic::DynamicRobot,
+    robot: &'r flatarm_cli::tape_robot::TapeRobot,
     job: &mut flatarm::experiments::job::Job,
     rate: Option<f64>,
-) -> Result<(Motion<'r, flatarm_cli::dynamic::DynamicRobot>, f64, bool)> {
+) -> Result<(Motion<'r, flatarm_cli::tape_robot::TapeRobot>, f64, bool)> {
     let candidates: Vec<f64> = match rate {
         Some(r) => vec![r],
         None => laws::STANDARD_RATES.to_vec(),

@@ -6,10 +6,10 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use flatarm::FlatRobot;
 use flatarm::motion::laws::Law;
-use flatarm_cli::dynamic::DynamicRobot;
-use flatarm_cli::figures::{self, MotionSpec};
 use flatarm_cli::io::{Output, check_folder, check_outputs};
 use flatarm_cli::motion::{MotionDeg, TimeArg};
+use flatarm_cli::report::{self, MotionSpec};
+use flatarm_cli::tape_robot::TapeRobot;
 use std::path::{Path, PathBuf};
 
 /// The arguments of `report`.
@@ -41,7 +41,7 @@ pub struct ReportArgs {
 /// run), and any time checked against the motor limits (through the via points, if any); with a
 /// note to print.
 fn resolve_time(
-    robot: &DynamicRobot,
+    robot: &TapeRobot,
     motion: &MotionDeg,
     limits: &LimitArgs,
 ) -> Result<(f64, Option<String>)> {
@@ -63,7 +63,7 @@ pub fn run(path: &Path, args: &ReportArgs) -> Result<()> {
         extensions: &["svg", "html"],
     };
     check_outputs(&[("ROBOT", path)], &[("--out", written)]).map_err(anyhow::Error::msg)?;
-    let section = figures::motion_section(&robot.model().robot);
+    let section = report::motion_section(&robot.model().robot);
     let mut motion = (args.motion).motion(
         section.as_ref(),
         " (or a `motion` section in the YAML, see docs/robot-format.md)",
@@ -80,7 +80,7 @@ pub fn run(path: &Path, args: &ReportArgs) -> Result<()> {
         let choice = crate::args::choose_best(&robot, &motion.job(Law::Exact), &requirement)?;
         (
             choice.job.time,
-            Some(flatarm_cli::choice::decision(&choice)),
+            Some(flatarm_cli::render::choice::decision(&choice)),
         )
     } else {
         resolve_time(&robot, &motion, &args.limits)?
@@ -90,20 +90,20 @@ pub fn run(path: &Path, args: &ReportArgs) -> Result<()> {
         let law = if best { "" } else { " (exact law)" };
         out(&format!("{note}{law}\n"))?;
     }
-    let scenarios = figures::scenarios_for(&spec);
-    let options = figures::ReportOptions {
+    let scenarios = report::scenarios_for(&spec);
+    let options = report::ReportOptions {
         recommend: !args.quick,
         race: !args.quick,
-        ..figures::ReportOptions::default()
+        ..report::ReportOptions::default()
     };
     let motion = MotionSpec::checked(motion, &robot, args.window).map_err(|e| anyhow!(e))?;
-    let rep = figures::report_with(&robot, robot.model(), &motion, &scenarios, &options, dir)
+    let rep = report::report_with(&robot, robot.model(), &motion, &scenarios, &options, dir)
         .map_err(|e| anyhow!(e))?;
     let reports = std::slice::from_ref(&rep);
     out(&format!(
         "{}{}\nwrote {} and {} SVG plots\n",
-        figures::summary(reports),
-        figures::amplification_warnings(reports),
+        report::summary(reports),
+        report::amplification_warnings(reports),
         rep.html.display(),
         rep.svgs.len()
     ))

@@ -159,7 +159,7 @@ pub fn run(path: &Path, args: &MotionArgs, sim: &SimulateArgs) -> Result<()> {
         }
     }
     if profile.is_none()
-        && let Some(line) = flatarm_cli::report::friction_plan(&motion)
+        && let Some(line) = flatarm_cli::render::check::friction_plan(&motion)
     {
         if sim.json {
             eprint!("{line}");

@@ -7,7 +7,7 @@
 #[path = "../../tests/common/mod.rs"]
 mod common;
 use common::{Rng, assert_positive_definite, compare_with_newton_euler as compare};
-use flatarm_cli::dynamic::DynamicRobot;
+use flatarm_cli::tape_robot::TapeRobot;
 
 #[test]
 fn run_time_models_match_newton_euler() {
@@ -17,7 +17,7 @@ fn run_time_models_match_newton_euler() {
         "robots/3dof_vertical.yaml",
     ] {
         let robot =
-            DynamicRobot::load(&common::root().join(file), file).unwrap_or_else(|e| panic!("{e}"));
+            TapeRobot::load(&common::root().join(file), file).unwrap_or_else(|e| panic!("{e}"));
         compare(&robot, 500, 4);
     }
 }
@@ -33,7 +33,7 @@ fn random_balanced_arms_match_newton_euler() {
         let yaml = common::random_arm(&mut rng, n, p, vertical, 1.0);
         let model = flatarm_codegen::from_yaml(&yaml, "random.yaml")
             .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
-        let robot = DynamicRobot::new(model);
+        let robot = TapeRobot::new(model);
         compare(&robot, 100, case as u64);
         assert_positive_definite(&robot, case as u64);
     }
@@ -50,7 +50,7 @@ fn long_random_arms_match_newton_euler() {
         let model = flatarm_codegen::from_yaml(&yaml, "random.yaml")
             .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
         assert_eq!(model.form, flatarm_codegen::derive::Form::Recursive);
-        let robot = DynamicRobot::new(model);
+        let robot = TapeRobot::new(model);
         compare(&robot, 50, 100 + case as u64);
         assert_positive_definite(&robot, case as u64);
     }

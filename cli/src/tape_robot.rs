@@ -47,7 +47,7 @@ impl Compiled {
 
 /// A robot whose dynamics are evaluated from its derived model at run time.
 #[derive(Debug)]
-pub struct DynamicRobot {
+pub struct TapeRobot {
     model: Model,
     mass_matrix: Compiled,
     coriolis: Compiled,
@@ -65,7 +65,7 @@ pub struct DynamicRobot {
     nvars: usize,
 }
 
-impl DynamicRobot {
+impl TapeRobot {
     /// Loads, checks and derives the robot in `path` (`display` names it in messages); the file
     /// is read within [`crate::io::read_text`]'s bounds.
     pub fn load(path: &Path, display: &str) -> Result<Self, Error> {
@@ -111,7 +111,7 @@ impl DynamicRobot {
             })
             .collect();
         let nvars = model.graph.vars().len();
-        DynamicRobot {
+        TapeRobot {
             mass_matrix: compile("mass_matrix"),
             coriolis: compile("coriolis"),
             gravity: compile("gravity"),
@@ -155,7 +155,7 @@ impl DynamicRobot {
     }
 }
 
-impl FlatRobot for DynamicRobot {
+impl FlatRobot for TapeRobot {
     fn spec(&self) -> Spec<'_> {
         self.model.robot.spec()
     }

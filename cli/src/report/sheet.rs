@@ -81,7 +81,7 @@ pub(super) fn sheet(
             .collect(),
         constants: constants(robot, model),
         modes: modes(robot),
-        equations: crate::report::equations(model),
+        equations: crate::render::check::equations(model),
         motion: format!(
             "Rest to rest from q = {:?} deg to q = {:?} deg in t_f = {} s; each law's torques \
              applied open loop to a simulation of the full nonlinear model (adaptive \
@@ -93,9 +93,9 @@ pub(super) fn sheet(
             motion.window
         ),
         vibration: runs.iter().map(vibration_row).collect(),
-        // `figures::report` adds it: the choice is computed once, with the runs.
+        // `report::report` adds it: the choice is computed once, with the runs.
         recommended: None,
-        // `figures::report` adds the amplification check's, which needs the runs again.
+        // `report::report` adds the amplification check's, which needs the runs again.
         warnings: Vec::new(),
         sensitivity: sensitivity.map(sensitivity_rows).unwrap_or_default(),
         sensitivity_note: sensitivity.map(sensitivity_note).unwrap_or_default(),

@@ -462,16 +462,16 @@ fn recommended(
     Some(
         match flatarm::experiments::best::choose(robot, &job, &requirement, &progress) {
             Ok(choice) => crate::datasheet::Recommended {
-                requirement: crate::choice::requirement_text(&requirement),
-                rows: crate::choice::rows(&requirement, &choice.candidates),
-                verdict: crate::choice::verdict(&choice),
+                requirement: crate::render::choice::requirement_text(&requirement),
+                rows: crate::render::choice::rows(&requirement, &choice.candidates),
+                verdict: crate::render::choice::verdict(&choice),
                 race: Vec::new(),
             },
             Err(e) => crate::datasheet::Recommended {
-                requirement: crate::choice::requirement_text(&requirement),
+                requirement: crate::render::choice::requirement_text(&requirement),
                 rows: match &e {
                     flatarm::experiments::best::BestError::CannotMeet { candidates, .. } => {
-                        crate::choice::rows(&requirement, candidates)
+                        crate::render::choice::rows(&requirement, candidates)
                     }
                     _ => Vec::new(),
                 },
@@ -512,7 +512,7 @@ fn race(
         return Ok(None);
     };
     let title = format!("{}: time to settle within spec, torque mode", r.name);
-    let bars = crate::choice::race_bars(&race, &title);
+    let bars = crate::render::choice::race_bars(&race, &title);
     let svg = plot::bars_svg(&bars, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT + 200).map_err(
         |source| FiguresError::Plot {
             title: title.clone(),
@@ -522,7 +522,7 @@ fn race(
     let caption = format!(
         "Each method's shortest total time that {}, within the motor limits, fastest first; the \
          fastest flat motion and the fastest shaped one are darker.",
-        crate::choice::requirement_text(&requirement)
+        crate::render::choice::requirement_text(&requirement)
     );
     let rows = bars
         .bars

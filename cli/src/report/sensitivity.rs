@@ -333,12 +333,12 @@ fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamic::DynamicRobot;
+    use crate::tape_robot::TapeRobot;
 
     #[test]
     fn bad_grids_are_clear_errors() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/2dof.yaml");
-        let robot = DynamicRobot::load(&root, "robots/2dof.yaml").unwrap();
+        let robot = TapeRobot::load(&root, "robots/2dof.yaml").unwrap();
         let motion = MotionSpec::rest_to_rest(vec![0.0, 0.0], vec![90.0, 0.0], 1.0, 0.5);
         for (curve, map) in [
             (vec![], vec![0.0]),
