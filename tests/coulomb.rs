@@ -51,7 +51,7 @@ fn figures(o: &Outcome) -> (f64, f64, f64) {
 #[test]
 fn the_coulomb_law_meets_its_targets_on_the_2dof() {
     let spec = Paper2dofCoulomb.spec();
-    let tails = flatarm::motion::laws::tail_inertias(&spec).unwrap();
+    let tails = flatarm::motion::laws::tail_link_inertias(&spec).unwrap();
     let share = (tails[0] + tails[1]) / tails[1] * F;
     for tf in [0.6, 1.0] {
         let exact = job::run(&Paper2dofCoulomb, &job(Law::Exact, tf)).unwrap();

@@ -28,12 +28,13 @@ pub fn tail_symbols(spec: &Spec) -> Result<TailSymbols<f64>, LawError> {
     })
 }
 
-/// The inertias `J_m0 ..= J_n` of the tail links about their joints (with the distal mass lumped
-/// at the next joint), kg m^2. For `p = 1` the paper's `I*_n = J_n` and `I*_(n-1) = J_(n-1) + J_n`.
+/// The inertias `J_m0 ..= J_n` of the tail links, each about its own joint (with the distal mass
+/// lumped at the next joint), kg m^2: not the paper's tail inertias `I*_k = J_k + ... + J_n`
+/// (the generated `TAIL_INERTIAS`), though for `p = 1` `I*_n = J_n`.
 ///
 /// # Errors
 /// As [`tail_symbols`].
-pub fn tail_inertias(spec: &Spec) -> Result<Vec<f64>, LawError> {
+pub fn tail_link_inertias(spec: &Spec) -> Result<Vec<f64>, LawError> {
     Ok(tail_symbols(spec)?.j)
 }
 

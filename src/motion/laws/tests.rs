@@ -63,7 +63,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn inertias_of_the_paper_2dof() {
     let links = two_dof_links();
     let passive = [pj(K2, C2)];
-    let j = tail_inertias(&spec(&links, &passive)).unwrap();
+    let j = tail_link_inertias(&spec(&links, &passive)).unwrap();
     let j1 = 4.5e-5 + 0.0255 * 0.071 * 0.071 + 0.0174 * 0.13 * 0.13;
     assert!(rel(j[0], j1) < 1e-15 && j[1] == 3.5e-5, "{j:?}");
 }
@@ -74,7 +74,7 @@ fn natural_frequency_matches_eq_19_and_1_4_hz() {
     let passive = [pj(K2, C2)];
     let s = spec(&links, &passive);
     let w = tail_natural_frequencies(&s).unwrap();
-    let j = tail_inertias(&s).unwrap();
+    let j = tail_link_inertias(&s).unwrap();
     let (i_n, i_n1) = (j[1], j[0] + j[1]);
     let eq19 = (K2 * i_n1 / (i_n * (i_n1 - i_n))).sqrt();
     assert_eq!(w.len(), 1);
@@ -101,7 +101,7 @@ fn damped_modes_of_one_passive_joint() {
     let c = 2.0e-4; // heavier than the paper's, so the damping ratios are well above rounding
     let passive = [pj(K2, c)];
     let s = spec(&links, &passive);
-    let j = tail_inertias(&s).unwrap();
+    let j = tail_link_inertias(&s).unwrap();
     let (j1, j2) = (j[0], j[1]);
     let torque = modes(&s, Mode::Torque).unwrap();
     let wt = (K2 * (j1 + j2) / (j1 * j2)).sqrt();
@@ -136,7 +136,7 @@ fn natural_frequencies_p2_solve_the_characteristic_equation() {
     let passive = [pj(0.01, 0.0), pj(0.003, 0.0)];
     let s = spec(&links, &passive);
     let w = tail_natural_frequencies(&s).unwrap();
-    let j = tail_inertias(&s).unwrap();
+    let j = tail_link_inertias(&s).unwrap();
     assert_eq!(w.len(), 2);
     let (ka, kb) = (0.01, 0.003);
     for wi in &w {
@@ -160,7 +160,7 @@ fn p1_polynomials_match_eqs_5_and_14() {
     let links = two_dof_links();
     let passive = [pj(K2, C2)];
     let s = spec(&links, &passive);
-    let j = tail_inertias(&s).unwrap();
+    let j = tail_link_inertias(&s).unwrap();
     let (i_n, i_n1) = (j[1], j[0] + j[1]);
     let a4 = i_n * (i_n1 - i_n) / K2;
     let a5 = -C2 * i_n * (i_n1 - i_n) / (K2 * K2);
@@ -215,7 +215,7 @@ fn p2_polynomials_follow_the_chain() {
     let (k, c) = ([0.01, 0.003], [3e-5, 1e-5]);
     let passive = [pj(k[0], c[0]), pj(k[1], c[1])];
     let s = spec(&links, &passive);
-    let j = tail_inertias(&s).unwrap();
+    let j = tail_link_inertias(&s).unwrap();
     // Frictionless: exactly the chain with c = 0, a polynomial of degree 2p+2 = 6.
     let f = tail_law(&s, Law::Frictionless).unwrap();
     assert_eq!(f.torque.len(), 7);
@@ -262,12 +262,12 @@ fn p2_polynomials_follow_the_chain() {
 fn spec_errors() {
     let links = two_dof_links();
     assert!(matches!(
-        tail_inertias(&spec(&links, &[])),
+        tail_link_inertias(&spec(&links, &[])),
         Err(LawError::Param(ParamError::NoPassiveJoint))
     ));
     let passive = [pj(K2, C2), pj(K2, C2)];
     assert!(matches!(
-        tail_inertias(&spec(&links, &passive)),
+        tail_link_inertias(&spec(&links, &passive)),
         Err(LawError::Param(ParamError::NoMotor { .. }))
     ));
     for (k, c, text) in [
@@ -279,14 +279,14 @@ fn spec_errors() {
             "joint 2 damping: must be a finite number >= 0 N m s/rad (got NaN)",
         ),
     ] {
-        let e = tail_inertias(&spec(&links, &[pj(k, c)])).unwrap_err();
+        let e = tail_link_inertias(&spec(&links, &[pj(k, c)])).unwrap_err();
         assert_eq!(e.to_string(), text);
     }
     // The paper's literal table: link 2 has m 8.7 g with a_G = 0 and a counterweight of 8.7 g
     // at 0.08 m, which moves its centre of mass off joint 2; the message is the generator's.
     let literal = [links[0], link(8.7e-3, 3.5e-5, 0.08, 0.0, 8.7e-3, 0.08)];
     let passive = [pj(K2, C2)];
-    let e = tail_inertias(&spec(&literal, &passive)).unwrap_err();
+    let e = tail_link_inertias(&spec(&literal, &passive)).unwrap_err();
     let msg = e.to_string();
     assert!(
         msg.starts_with(
@@ -296,19 +296,19 @@ fn spec_errors() {
     );
     // Within the tolerance is accepted (and treated as balanced); the spec's tolerance holds.
     let near = [links[0], link(0.0174, 3.5e-5, 0.08, 0.5e-4, 0.0, 0.0)];
-    assert!(tail_inertias(&spec(&near, &passive)).is_ok());
+    assert!(tail_link_inertias(&spec(&near, &passive)).is_ok());
     let off = [links[0], link(0.0174, 3.5e-5, 0.08, 2e-3, 0.0, 0.0)];
-    let e = tail_inertias(&spec(&off, &passive)).unwrap_err();
+    let e = tail_link_inertias(&spec(&off, &passive)).unwrap_err();
     assert!(e.to_string().contains("tolerance 0.1 mm"), "{e}");
     let loose = Spec {
         balance_tolerance: 5e-3,
         ..spec(&off, &passive)
     };
-    assert!(tail_inertias(&loose).is_ok());
+    assert!(tail_link_inertias(&loose).is_ok());
     // A massless last link is refused.
     let massless = [links[0], link(1e-3, 0.0, 0.08, 0.0, 0.0, 0.0)];
     assert!(matches!(
-        tail_inertias(&spec(&massless, &passive)),
+        tail_link_inertias(&spec(&massless, &passive)),
         Err(LawError::Param(ParamError::NoTailInertia { link: 2 }))
     ));
 }
