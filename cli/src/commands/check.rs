@@ -7,5 +7,5 @@ use std::path::Path;
 /// Prints the check report of the robot at `path`.
 pub fn run(path: &Path) -> Result<()> {
     let robot = load(path)?;
-    out(&flatarm_cli::render::check::check_report(robot.model()))
+    out(&flatarm_cli::render::check::check_text(robot.model()))
 }

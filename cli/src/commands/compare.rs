@@ -65,25 +65,7 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
     let outputs = files.each_ref().map(|f| ("--out", Output::File(f)));
     check_outputs(&[("ROBOT", path)], &outputs).map_err(anyhow::Error::msg)?;
     let spec = robot.spec();
-    let motion = args.motion.motion(None, "")?;
-    motion
-        .check(spec.name, spec.dof(), spec.motors())
-        .map_err(anyhow::Error::msg)?;
-    if !motion.via.is_empty() {
-        bail!(
-            "compare runs one rest-to-rest motion (the shapers shape it whole): drop --via, or \
-             see the via points' motion with `simulate` or `report`"
-        );
-    }
-    if !(args.span.is_finite() && args.span > 0.0 && args.span < 1.0) {
-        bail!("--span must be a number in (0, 1) (got {})", args.span);
-    }
-    if args.points < 3 || args.points.is_multiple_of(2) {
-        bail!(
-            "--points must be odd and at least 3, so that 0 is swept (got {})",
-            args.points
-        );
-    }
+    let motion = checked_motion(&spec, args)?;
     let time = match motion.time {
         TimeArg::Fixed(t) if t.is_finite() && t > 0.0 => t,
         TimeArg::Fixed(t) => bail!("--time must be a finite number of seconds > 0 (got {t})"),
@@ -112,20 +94,7 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
             ..SweepOptions::default()
         },
     };
-    let methods = compare::default_methods(mode, spec.passive_count());
-    let dropped: Vec<String> = compare::default_methods(mode, 0)
-        .iter()
-        .filter(|m| !methods.contains(m))
-        .map(ToString::to_string)
-        .collect();
-    if !dropped.is_empty() {
-        eprintln!(
-            "note: {} left out: with {} passive joints their polynomials need a degree above {}",
-            dropped.join(", "),
-            spec.passive_count(),
-            flatarm::motion::plan::MAX_DEGREE
-        );
-    }
+    let methods = methods_for(mode, spec.passive_count());
     let total = (methods.len() * 2 * args.points) as u64;
     let bar = SweepBar::new("compare", total);
     let update = |done: usize, all: usize| bar.update(done, all);
@@ -146,6 +115,51 @@ pub fn run(path: &Path, args: &CompareArgs) -> Result<()> {
         render::table(&rows, mode, time, args.span),
         written.join(" and ")
     ))
+}
+
+/// The motion of `args` checked against the arm (one rest-to-rest motion), and the sweep's span
+/// and points.
+fn checked_motion(spec: &flatarm::Spec, args: &CompareArgs) -> Result<MotionDeg> {
+    let motion = args.motion.motion(None, "")?;
+    motion
+        .check(spec.name, spec.dof(), spec.motors())
+        .map_err(anyhow::Error::msg)?;
+    if !motion.via.is_empty() {
+        bail!(
+            "compare runs one rest-to-rest motion (the shapers shape it whole): drop --via, or \
+             see the via points' motion with `simulate` or `report`"
+        );
+    }
+    if !(args.span.is_finite() && args.span > 0.0 && args.span < 1.0) {
+        bail!("--span must be a number in (0, 1) (got {})", args.span);
+    }
+    if args.points < 3 || args.points.is_multiple_of(2) {
+        bail!(
+            "--points must be odd and at least 3, so that 0 is swept (got {})",
+            args.points
+        );
+    }
+    Ok(motion)
+}
+
+/// The methods compared in `mode` on an arm with `passive` passive joints; a note on stderr
+/// names those left out because their polynomials would need too high a degree.
+fn methods_for(mode: Mode, passive: usize) -> Vec<compare::Method> {
+    let methods = compare::default_methods(mode, passive);
+    let dropped: Vec<String> = compare::default_methods(mode, 0)
+        .iter()
+        .filter(|m| !methods.contains(m))
+        .map(ToString::to_string)
+        .collect();
+    if !dropped.is_empty() {
+        eprintln!(
+            "note: {} left out: with {passive} passive joints their polynomials need a degree \
+             above {}",
+            dropped.join(", "),
+            flatarm::motion::plan::MAX_DEGREE
+        );
+    }
+    methods
 }
 
 /// `compare --time best`: the race to one specification, as a table and a bar chart.

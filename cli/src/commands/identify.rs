@@ -3,7 +3,7 @@
 use super::{load, out};
 use anyhow::{Result, bail};
 use flatarm::FlatRobot;
-use flatarm_cli::identify;
+use flatarm_cli::identify::{self, Decay, Identified};
 use std::path::Path;
 
 /// Fits the decay in `csv`, prints `k` and `c` with their uncertainty and the fit's verdict on
@@ -15,6 +15,47 @@ pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool, force: bo
     let joint = joint.unwrap_or(spec.dof());
     let decay = identify::read_decay(csv)?;
     let id = identify::identify(&spec, joint, &decay)?;
+    let (k, c) = (id.stiffness.0, id.damping.0);
+    let mut text = fit_text(&spec, joint, &id, &decay);
+    let verdict = &id.verdict;
+    if !verdict.accepted() {
+        // The fit is shown so that the record can be judged, but it is not a result.
+        out(&text)?;
+        bail!(
+            "the decay in {} cannot support k and c ({} reason(s) above); nothing was written",
+            csv.display(),
+            verdict.refusals.len()
+        );
+    }
+    if write && !verdict.suspicions.is_empty() && !force {
+        out(&text)?;
+        bail!(
+            "not writing {}: the fit disagrees with the file as a bad record would (see the \
+             warnings); check the record, or pass --force if the file's values were only a guess",
+            path.display()
+        );
+    }
+    if write {
+        // The fit is printed before the file is touched, so that a failed write loses nothing.
+        out(&text)?;
+        let file = path.display().to_string();
+        let yaml = flatarm_cli::io::read_text(path)?;
+        let edited = identify::set_passive_joint(&yaml, &file, joint, k, c)?;
+        flatarm_cli::io::write_atomic(path, edited.as_bytes())?;
+        return out(&format!(
+            "wrote {file}: stiffness and damping of joint {joint} (comments and layout kept)\n"
+        ));
+    }
+    text += &format!(
+        "paste into passive_joints (or run again with --write):\n  - {{ joint: {joint}, \
+         stiffness: {k:.4e}, damping: {c:.4e} }}\n"
+    );
+    out(&text)
+}
+
+/// The fit as a user reads it: the record, `k` and `c` with their uncertainty against the file's,
+/// and the fit's verdict on itself.
+fn fit_text(spec: &flatarm::Spec, joint: usize, id: &Identified, decay: &Decay) -> String {
     let fit = &id.fit;
     let (k, sk) = id.stiffness;
     let (c, sc) = id.damping;
@@ -50,44 +91,11 @@ pub fn run(path: &Path, csv: &Path, joint: Option<usize>, write: bool, force: bo
         was.damping,
         100.0 * (c / was.damping - 1.0),
     );
-    let verdict = &id.verdict;
-    for why in &verdict.refusals {
+    for why in &id.verdict.refusals {
         text += &format!("  REFUSED: {why}\n");
     }
-    for why in &verdict.suspicions {
+    for why in &id.verdict.suspicions {
         text += &format!("  warning: {why}\n");
     }
-    if !verdict.accepted() {
-        // The fit is shown so that the record can be judged, but it is not a result.
-        out(&text)?;
-        bail!(
-            "the decay in {} cannot support k and c ({} reason(s) above); nothing was written",
-            csv.display(),
-            verdict.refusals.len()
-        );
-    }
-    if write && !verdict.suspicions.is_empty() && !force {
-        out(&text)?;
-        bail!(
-            "not writing {}: the fit disagrees with the file as a bad record would (see the \
-             warnings); check the record, or pass --force if the file's values were only a guess",
-            path.display()
-        );
-    }
-    if write {
-        // The fit is printed before the file is touched, so that a failed write loses nothing.
-        out(&text)?;
-        let file = path.display().to_string();
-        let yaml = flatarm_cli::io::read_text(path)?;
-        let edited = identify::set_passive_joint(&yaml, &file, joint, k, c)?;
-        flatarm_cli::io::write_atomic(path, edited.as_bytes())?;
-        return out(&format!(
-            "wrote {file}: stiffness and damping of joint {joint} (comments and layout kept)\n"
-        ));
-    }
-    text += &format!(
-        "paste into passive_joints (or run again with --write):\n  - {{ joint: {joint}, \
-         stiffness: {k:.4e}, damping: {c:.4e} }}\n"
-    );
-    out(&text)
+    text
 }

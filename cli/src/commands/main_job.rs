@@ -16,18 +16,7 @@ use std::path::{Path, PathBuf};
 
 /// Runs the main job from the repository root.
 pub fn run() -> Result<()> {
-    let dir = Path::new("robots");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| {
-            format!(
-                "cannot read {} (run from the repository root)",
-                dir.display()
-            )
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
-        .collect();
-    files.sort();
+    let files = robot_files(Path::new("robots"))?;
     let mut failures = 0;
     let mut reports = Vec::new();
     let mut replays = Vec::new();
@@ -41,7 +30,7 @@ pub fn run() -> Result<()> {
             }
         };
         let model = dynamic.model();
-        out(&(flatarm_cli::render::check::check_report(model) + "\n"))?;
+        out(&(flatarm_cli::render::check::check_text(model) + "\n"))?;
         let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
         let compiled = flatarm_cli::robots::compiled(name);
         let robot: &(dyn FlatRobot + Sync) = match compiled {
@@ -61,26 +50,7 @@ pub fn run() -> Result<()> {
                 report::report(robot, model, &motion, &scenarios, Path::new("out"))
                     .map_err(|e| anyhow!(e))?,
             );
-            let job = motion.job(flatarm::motion::laws::Law::Exact);
-            for (law, degree) in replay::rows_for(&robot.spec()) {
-                let p = robot.spec().passive_count();
-                let plan = Plan::new(&job.start, &job.end, p, job.time, degree)?;
-                let m = if law == flatarm::motion::laws::Law::Coulomb {
-                    // Its torque steps half-way between the 2 kHz samples, as `plan` writes it.
-                    let options = flatarm::motion::laws::coulomb::CoulombOptions {
-                        sample_step: Some(1.0 / 2000.0),
-                        ..Default::default()
-                    };
-                    Motion::coulomb(robot, plan, options, true)?
-                } else {
-                    Motion::new(robot, plan, law)?
-                };
-                let row = replay::ReplayRow {
-                    law,
-                    degree,
-                    replay: laws::replay_sampled(&m, 2000.0, motion.window)
-                        .map_err(|e| anyhow!("{}: {e}", f.display()))?,
-                };
+            for row in replay_rows(robot, &motion).map_err(|e| anyhow!("{}: {e}", f.display()))? {
                 replays.push((model.robot.name.clone(), row));
             }
         }
@@ -99,4 +69,50 @@ pub fn run() -> Result<()> {
         bail!("{failures} robot(s) failed their checks");
     }
     Ok(())
+}
+
+/// The robot descriptions (`*.yaml`) in `dir`, sorted.
+fn robot_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| {
+            format!(
+                "cannot read {} (run from the repository root)",
+                dir.display()
+            )
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Each law of the replay table, planned for `motion` and its torques replayed at 2 kHz as a
+/// motor drive would (linear interpolation) on the Newton-Euler model.
+fn replay_rows(
+    robot: &(dyn FlatRobot + Sync),
+    motion: &report::MotionSpec,
+) -> Result<Vec<replay::ReplayRow>> {
+    let job = motion.job(flatarm::motion::laws::Law::Exact);
+    let p = robot.spec().passive_count();
+    let mut rows = Vec::new();
+    for (law, degree) in replay::rows_for(&robot.spec()) {
+        let plan = Plan::new(&job.start, &job.end, p, job.time, degree)?;
+        let m = if law == flatarm::motion::laws::Law::Coulomb {
+            // Its torque steps half-way between the 2 kHz samples, as `plan` writes it.
+            let options = flatarm::motion::laws::coulomb::CoulombOptions {
+                sample_step: Some(1.0 / 2000.0),
+                ..Default::default()
+            };
+            Motion::coulomb(robot, plan, options, true)?
+        } else {
+            Motion::new(robot, plan, law)?
+        };
+        rows.push(replay::ReplayRow {
+            law,
+            degree,
+            replay: laws::replay_sampled(&m, 2000.0, motion.window)?,
+        });
+    }
+    Ok(rows)
 }

@@ -6,9 +6,11 @@ use super::out;
 use crate::args::MotionArgs;
 use anyhow::{Result, bail};
 use flatarm::FlatRobot;
+use flatarm::experiments::job::Job;
 use flatarm::experiments::metrics;
 use flatarm::motion::laws::{self, Motion};
 use flatarm_cli::io::{MAX_FILE_BYTES, Output, check_outputs};
+use flatarm_cli::tape_robot::TapeRobot;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -45,20 +47,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     }
     let mut job = job.clone();
     let degree = job.y1_degree(robot.spec().passive_count());
-    let (motion, rate, chosen) = if job.law == laws::Law::Coulomb {
-        // The coulomb law's torque steps go half-way between the samples of the profile, so the
-        // plan depends on the rate.
-        coulomb_at_rate(&robot, &mut job, output.rate)?
-    } else {
-        let motion = job.motion(&robot)?;
-        match output.rate {
-            Some(r) => (motion, r, false),
-            None => {
-                let rate = laws::default_rate(&motion)?.rate;
-                (motion, rate, true)
-            }
-        }
-    };
+    let (motion, rate, chosen) = motion_at_rate(&robot, &mut job, output.rate)?;
     let job = &job;
     let profile = motion.sample(rate)?;
     flatarm_cli::io::write_profile(output.csv, &profile.t, &profile.tau)?;
@@ -76,25 +65,7 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
         motion.end_time()
     );
     if let Some(refs) = output.references {
-        let m = robot.spec().motors();
-        let rows: Vec<[Vec<f64>; 3]> = profile
-            .t
-            .iter()
-            .map(|&t| {
-                let js = motion.joint_state(t);
-                [
-                    js.q[..m].to_vec(),
-                    js.qd[..m].to_vec(),
-                    js.qdd[..m].to_vec(),
-                ]
-            })
-            .collect();
-        flatarm_cli::io::write_references(refs, &profile.t, &rows)?;
-        let _ = writeln!(
-            s,
-            "wrote {}: q, qd, qdd of the {m} motor joint(s) at the same times",
-            refs.display()
-        );
+        s += &write_references(&motion, &profile.t, refs)?;
     }
     if let Some(svg) = output.svg {
         let plot = flatarm_cli::via::via_path(&motion, 600);
@@ -125,14 +96,58 @@ pub fn run(path: &Path, args: &MotionArgs, output: &PlanOutput) -> Result<()> {
     Ok(())
 }
 
+/// The job's motion and the profile's rate: `rate` if given, else the law's default rate
+/// (`true`: chosen); the coulomb law is planned for the rate.
+fn motion_at_rate<'r>(
+    robot: &'r TapeRobot,
+    job: &mut Job,
+    rate: Option<f64>,
+) -> Result<(Motion<'r, TapeRobot>, f64, bool)> {
+    if job.law == laws::Law::Coulomb {
+        // The coulomb law's torque steps go half-way between the samples of the profile, so the
+        // plan depends on the rate.
+        return coulomb_at_rate(robot, job, rate);
+    }
+    let motion = job.motion(robot)?;
+    Ok(match rate {
+        Some(r) => (motion, r, false),
+        None => {
+            let rate = laws::default_rate(&motion)?.rate;
+            (motion, rate, true)
+        }
+    })
+}
+
+/// Writes the motor joints' planned angle, velocity and acceleration at the profile's times
+/// `t` to `path`; the line that says so.
+fn write_references(motion: &Motion<'_, TapeRobot>, t: &[f64], path: &Path) -> Result<String> {
+    let m = motion.robot().spec().motors();
+    let rows: Vec<[Vec<f64>; 3]> = t
+        .iter()
+        .map(|&t| {
+            let js = motion.joint_state(t);
+            [
+                js.q[..m].to_vec(),
+                js.qd[..m].to_vec(),
+                js.qdd[..m].to_vec(),
+            ]
+        })
+        .collect();
+    flatarm_cli::io::write_references(path, t, &rows)?;
+    Ok(format!(
+        "wrote {}: q, qd, qdd of the {m} motor joint(s) at the same times\n",
+        path.display()
+    ))
+}
+
 /// The coulomb law planned for a profile at `rate` (its torque steps half-way between samples),
 /// or at the lowest standard rate whose replay on the stick-slip simulation
 /// ([`laws::replay_sampled`]) leaves less than [`laws::REPLAY_THRESHOLD`].
 fn coulomb_at_rate<'r>(
-    robot: &'r flatarm_cli::tape_robot::TapeRobot,
-    job: &mut flatarm::experiments::job::Job,
+    robot: &'r TapeRobot,
+    job: &mut Job,
     rate: Option<f64>,
-) -> Result<(Motion<'r, flatarm_cli::tape_robot::TapeRobot>, f64, bool)> {
+) -> Result<(Motion<'r, TapeRobot>, f64, bool)> {
     let candidates: Vec<f64> = match rate {
         Some(r) => vec![r],
         None => laws::STANDARD_RATES.to_vec(),

@@ -92,38 +92,8 @@ impl<'a> Page<'a> {
             .count();
         Ok(Page {
             s,
-            links: s
-                .links
-                .iter()
-                .map(|l| {
-                    let v = [
-                        l.mass,
-                        l.inertia,
-                        l.length,
-                        l.com,
-                        l.counterweight_mass,
-                        l.counterweight_distance,
-                    ];
-                    std::iter::once(l.index.to_string())
-                        .chain(v.map(num))
-                        .collect()
-                })
-                .collect(),
-            passive: s
-                .passive
-                .iter()
-                .map(|p| {
-                    let mut row = vec![p.joint.to_string(), num(p.stiffness), num(p.damping)];
-                    if friction {
-                        row.extend([
-                            num(p.coulomb),
-                            num(p.stiction),
-                            num((p.coulomb / p.stiffness).to_degrees()),
-                        ]);
-                    }
-                    row
-                })
-                .collect(),
+            links: link_rows(s),
+            passive: passive_rows(s, friction),
             friction,
             balance: balance(s),
             all_balanced: unbalanced == 0,
@@ -150,43 +120,85 @@ impl<'a> Page<'a> {
                 })
                 .collect(),
             equations: equations(s)?,
-            vibration: s
-                .vibration
-                .iter()
-                .map(|v| {
-                    let cells = [
-                        num(v.tf_s),
-                        if v.slowed { "yes, slowed" } else { "yes" }.to_string(),
-                        num(v.passive_pp_deg),
-                        num(v.passive_max_deg),
-                        opt(v.frequency_hz),
-                        num(v.tip_error_mm),
-                        num(v.tip_residual_mm),
-                        opt(v.settle_time_s),
-                        num(v.peak_torque),
-                        num(v.rms_torque),
-                    ];
-                    (v.law.as_str(), cells.to_vec())
-                })
-                .collect(),
+            vibration: vibration_rows(s),
             recommended: s.recommended.as_ref(),
-            sensitivity: s
-                .sensitivity
-                .iter()
-                .map(|r| {
-                    let cells = [
-                        r.nominal_deg,
-                        r.k_minus_10_deg,
-                        r.k_plus_10_deg,
-                        r.c_extremes_deg,
-                        r.k_tolerance_pct,
-                    ];
-                    (r.law.as_str(), cells.map(opt).to_vec())
-                })
-                .collect(),
+            sensitivity: sensitivity_rows(s),
             figures: figures(s)?,
         })
     }
+}
+
+/// Each link's row: its index, mass, inertia, length, centre of mass and counterweight.
+fn link_rows(s: &Datasheet) -> Vec<Vec<String>> {
+    (s.links.iter())
+        .map(|l| {
+            let v = [
+                l.mass,
+                l.inertia,
+                l.length,
+                l.com,
+                l.counterweight_mass,
+                l.counterweight_distance,
+            ];
+            std::iter::once(l.index.to_string())
+                .chain(v.map(num))
+                .collect()
+        })
+        .collect()
+}
+
+/// Each passive joint's row: `k` and `c`, and with `friction` its dry friction and stick band.
+fn passive_rows(s: &Datasheet, friction: bool) -> Vec<Vec<String>> {
+    (s.passive.iter())
+        .map(|p| {
+            let mut row = vec![p.joint.to_string(), num(p.stiffness), num(p.damping)];
+            if friction {
+                row.extend([
+                    num(p.coulomb),
+                    num(p.stiction),
+                    num((p.coulomb / p.stiffness).to_degrees()),
+                ]);
+            }
+            row
+        })
+        .collect()
+}
+
+/// Each law's run: its time, residual, tip errors, settling and torques.
+fn vibration_rows(s: &Datasheet) -> Vec<(&str, Vec<String>)> {
+    (s.vibration.iter())
+        .map(|v| {
+            let cells = [
+                num(v.tf_s),
+                if v.slowed { "yes, slowed" } else { "yes" }.to_string(),
+                num(v.passive_pp_deg),
+                num(v.passive_max_deg),
+                opt(v.frequency_hz),
+                num(v.tip_error_mm),
+                num(v.tip_residual_mm),
+                opt(v.settle_time_s),
+                num(v.peak_torque),
+                num(v.rms_torque),
+            ];
+            (v.law.as_str(), cells.to_vec())
+        })
+        .collect()
+}
+
+/// Each law's sensitivity to errors in `k` and `c`.
+fn sensitivity_rows(s: &Datasheet) -> Vec<(&str, Vec<String>)> {
+    (s.sensitivity.iter())
+        .map(|r| {
+            let cells = [
+                r.nominal_deg,
+                r.k_minus_10_deg,
+                r.k_plus_10_deg,
+                r.c_extremes_deg,
+                r.k_tolerance_pct,
+            ];
+            (r.law.as_str(), cells.map(opt).to_vec())
+        })
+        .collect()
 }
 
 fn balance(s: &Datasheet) -> Vec<BalanceView> {

@@ -7,6 +7,7 @@ use flatarm_codegen::Model;
 use flatarm_codegen::balance::fmt_num;
 use flatarm_codegen::derive::Shape;
 use flatarm_codegen::formula::{Formula, name_mathml};
+use flatarm_codegen::model::Robot;
 use std::fmt::Write;
 
 /// One passive joint's dry friction and its stick band, as `check` prints it: a joint that comes
@@ -98,11 +99,33 @@ pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
 }
 
 /// The balance report and derived constants of `model`, as plain text.
-pub fn check_report(model: &Model) -> String {
-    let r = &model.robot;
-    let n = r.dof();
-    let p = r.passive_count();
+pub fn check_text(model: &Model) -> String {
     let mut s = String::new();
+    balance_table(&mut s, model);
+    derived_lines(&mut s, model);
+    range_lines(&mut s, &model.robot);
+    let p = model.robot.spec().passive_count();
+    for t in &model.tail {
+        let _ = writeln!(
+            s,
+            "  emitted law `{}`: planned flat output up to derivative {} (rest-to-rest degree >= {})",
+            t.law.suffix(),
+            t.derivatives,
+            t.law.min_degree(p)
+        );
+    }
+    s
+}
+
+/// Whether link `k`'s static moment is zero but for the rounding of its terms: it then reads as
+/// 0, in the check and in the datasheet.
+pub fn is_rounding_zero(model: &Model, k: usize) -> bool {
+    (model.robot.links.get(k)).is_some_and(|l| model.props[k].static_moment_is_rounding(l))
+}
+
+/// The robot's line, and each link's static moment, centre-of-mass offset, inertia and balance.
+fn balance_table(s: &mut String, model: &Model) {
+    let r = &model.robot;
     let plane = match r.plane {
         flatarm_codegen::model::Plane::Horizontal => "horizontal plane".to_string(),
         flatarm_codegen::model::Plane::Vertical => {
@@ -111,10 +134,12 @@ pub fn check_report(model: &Model) -> String {
     };
     let _ = writeln!(
         s,
-        "{} ({}): {n} links, {} motor(s), {p} passive joint(s), {plane}",
+        "{} ({}): {} links, {} motor(s), {} passive joint(s), {plane}",
         r.name,
         r.file,
-        r.motors()
+        r.dof(),
+        r.motors(),
+        r.passive_count()
     );
     let _ = writeln!(
         s,
@@ -133,12 +158,7 @@ pub fn check_report(model: &Model) -> String {
             (false, true) => "balanced",
             (false, false) => "not required",
         };
-        // A moment that is zero but for the rounding of its terms reads as 0.
-        let exact = r
-            .links
-            .get(k)
-            .is_some_and(|l| model.props[k].static_moment_is_rounding(l));
-        let (moment, offset) = if exact {
+        let (moment, offset) = if is_rounding_zero(model, k) {
             ("0".to_string(), "0".to_string())
         } else {
             (
@@ -155,7 +175,12 @@ pub fn check_report(model: &Model) -> String {
             format!("{:.4e}", model.props[k].inertia),
         );
     }
-    let m0 = r.motors();
+}
+
+/// The tail inertias, the natural frequency, the generator's warnings and the tail's modes in
+/// both actuation modes.
+fn derived_lines(s: &mut String, model: &Model) {
+    let m0 = model.robot.motors();
     let stars: Vec<String> = model
         .tail_inertias
         .iter()
@@ -187,6 +212,11 @@ pub fn check_report(model: &Model) -> String {
             let _ = writeln!(s, "  {mode}-mode modes ({polynomial}): {}", list.join(", "));
         }
     }
+}
+
+/// What the arm allows and how well it is known: the motor limits, each passive joint's range,
+/// uncertainty and dry friction, and what "settled" means.
+fn range_lines(s: &mut String, r: &Robot) {
     let limits: Vec<String> = (r.motor_limits.iter().enumerate())
         .filter(|(_, l)| l.max_torque.is_some() || l.max_speed.is_some())
         .map(|(i, l)| {
@@ -223,17 +253,6 @@ pub fn check_report(model: &Model) -> String {
             flatarm::experiments::best::settle_text(settle)
         );
     }
-    let p = model.robot.spec().passive_count();
-    for t in &model.tail {
-        let _ = writeln!(
-            s,
-            "  emitted law `{}`: planned flat output up to derivative {} (rest-to-rest degree >= {})",
-            t.law.suffix(),
-            t.derivatives,
-            t.law.min_degree(p)
-        );
-    }
-    s
 }
 
 /// Characters of plain text per line of a long formula in the datasheet.

@@ -7,6 +7,7 @@ use crate::datasheet::{
     BalanceRow, Constant, Datasheet, Figure, LinkRow, ModeRow, PassiveRow, SensitivityRow,
     VibrationRow,
 };
+use crate::render::check::is_rounding_zero;
 use flatarm::FlatRobot;
 use flatarm::motion::laws::{self, Mode};
 use flatarm_codegen::Model;
@@ -32,66 +33,13 @@ pub(super) fn sheet(
         file: r.file.clone(),
         description: r.description.clone(),
         plane,
-        links: spec
-            .links
-            .iter()
-            .enumerate()
-            .map(|(i, l)| LinkRow {
-                index: i + 1,
-                mass: l.mass,
-                inertia: l.inertia,
-                length: l.length,
-                com: l.com,
-                counterweight_mass: l.counterweight_mass,
-                counterweight_distance: l.counterweight_distance,
-            })
-            .collect(),
-        passive: r
-            .passive
-            .iter()
-            .enumerate()
-            .map(|(i, p)| PassiveRow {
-                joint: r.passive_joint(i),
-                stiffness: p.stiffness,
-                damping: p.damping,
-                coulomb: p.coulomb,
-                stiction: p.stiction,
-            })
-            .collect(),
-        balance: model
-            .balance
-            .iter()
-            .map(|b| {
-                // A moment that is zero but for the rounding of its terms shows as 0.
-                let rounding = (model.robot.links.get(b.link))
-                    .is_some_and(|l| model.props[b.link].static_moment_is_rounding(l));
-                let (static_moment, offset_mm) = if rounding {
-                    (0.0, 0.0)
-                } else {
-                    (b.static_moment, b.offset * 1e3)
-                };
-                BalanceRow {
-                    link: b.link + 1,
-                    static_moment,
-                    offset_mm,
-                    required: b.required,
-                    balanced: b.balanced,
-                }
-            })
-            .collect(),
+        links: link_rows(&spec),
+        passive: passive_rows(r),
+        balance: balance_rows(model),
         constants: constants(robot, model),
         modes: modes(robot),
         equations: crate::render::check::equations(model),
-        motion: format!(
-            "Rest to rest from q = {:?} deg to q = {:?} deg in t_f = {} s; each law's torques \
-             applied open loop to a simulation of the full nonlinear model (adaptive \
-             Dormand-Prince, rtol 1e-10) with the spring and the viscous damper, watched for {} s \
-             after t_f. Residuals are measured from t_f on.",
-            motion.motion.from,
-            motion.motion.to,
-            motion.time(),
-            motion.window
-        ),
+        motion: motion_text(motion),
         vibration: runs.iter().map(vibration_row).collect(),
         // `report::report` adds it: the choice is computed once, with the runs.
         recommended: None,
@@ -101,6 +49,65 @@ pub(super) fn sheet(
         sensitivity_note: sensitivity.map(sensitivity_note).unwrap_or_default(),
         plots,
     }
+}
+
+fn link_rows(spec: &flatarm::Spec) -> Vec<LinkRow> {
+    (spec.links.iter().enumerate())
+        .map(|(i, l)| LinkRow {
+            index: i + 1,
+            mass: l.mass,
+            inertia: l.inertia,
+            length: l.length,
+            com: l.com,
+            counterweight_mass: l.counterweight_mass,
+            counterweight_distance: l.counterweight_distance,
+        })
+        .collect()
+}
+
+fn passive_rows(r: &flatarm_codegen::model::Robot) -> Vec<PassiveRow> {
+    (r.passive.iter().enumerate())
+        .map(|(i, p)| PassiveRow {
+            joint: r.passive_joint(i),
+            stiffness: p.stiffness,
+            damping: p.damping,
+            coulomb: p.coulomb,
+            stiction: p.stiction,
+        })
+        .collect()
+}
+
+fn balance_rows(model: &Model) -> Vec<BalanceRow> {
+    (model.balance.iter())
+        .map(|b| {
+            let (static_moment, offset_mm) = if is_rounding_zero(model, b.link) {
+                (0.0, 0.0)
+            } else {
+                (b.static_moment, b.offset * 1e3)
+            };
+            BalanceRow {
+                link: b.link + 1,
+                static_moment,
+                offset_mm,
+                required: b.required,
+                balanced: b.balanced,
+            }
+        })
+        .collect()
+}
+
+/// What the report's runs are: the motion, and how each law's torques are applied and watched.
+fn motion_text(motion: &MotionSpec) -> String {
+    format!(
+        "Rest to rest from q = {:?} deg to q = {:?} deg in t_f = {} s; each law's torques \
+         applied open loop to a simulation of the full nonlinear model (adaptive \
+         Dormand-Prince, rtol 1e-10) with the spring and the viscous damper, watched for {} s \
+         after t_f. Residuals are measured from t_f on.",
+        motion.motion.from,
+        motion.motion.to,
+        motion.time(),
+        motion.window
+    )
 }
 
 fn constants(robot: &(dyn FlatRobot + Sync), model: &Model) -> Vec<Constant> {
