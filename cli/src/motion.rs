@@ -125,12 +125,16 @@ impl MotionDeg {
     /// The job of this motion under `law`: the angles in radians, the time [`Self::seconds`],
     /// the via points; the law's default degree and the job's default watch.
     pub fn job(&self, law: Law) -> Job {
-        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect();
-        let mut job = Job::new(rad(&self.from), rad(&self.to), self.seconds(), law);
+        let mut job = Job::new(radians(&self.from), radians(&self.to), self.seconds(), law);
         job.via = self.via.iter().map(ViaDeg::waypoint).collect();
         job.via_kind = self.via_kind;
         job
     }
+}
+
+/// Angles typed in degrees, in radians: the one conversion the command line makes.
+pub fn radians(degrees: &[f64]) -> Vec<f64> {
+    degrees.iter().map(|d| d.to_radians()).collect()
 }
 
 /// Checks joint angles given in degrees (`what` names the flag) before they become radians, so
@@ -210,7 +214,7 @@ impl ViaDeg {
     /// The planner's via point: the angles in radians.
     pub fn waypoint(&self) -> flatarm::motion::plan::Waypoint {
         flatarm::motion::plan::Waypoint {
-            angles: self.angles.iter().map(|d| d.to_radians()).collect(),
+            angles: radians(&self.angles),
             time: self.time,
         }
     }

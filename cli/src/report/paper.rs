@@ -3,9 +3,10 @@
 //! motor torques and the passive joints' residual oscillation after `t_f`. Series `i` is
 //! scenario `i` in every plot, so each law keeps its colour.
 
-use super::runs::{Run, radians};
+use super::runs::Run;
 use super::{FiguresError, MotionSpec, figure};
 use crate::datasheet::Figure;
+use crate::motion::radians;
 use crate::plot::{Plot, Series};
 use flatarm::FlatRobot;
 use flatarm::experiments::job::Outcome;

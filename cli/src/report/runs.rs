@@ -8,11 +8,6 @@ use flatarm::experiments::job::{self, Job, Outcome};
 /// A scenario and what its job gave.
 pub(super) type Run = (Scenario, Outcome);
 
-/// Degrees to radians.
-pub(super) fn radians(v: &[f64]) -> Vec<f64> {
-    v.iter().map(|d| d.to_radians()).collect()
-}
-
 /// The job of `scenario` for `motion`, at the scenario's own time where it has one.
 pub(super) fn job_of(motion: &MotionSpec, scenario: &Scenario) -> Job {
     let mut j = motion.job(scenario.law);
