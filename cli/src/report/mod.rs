@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 
 /// Why a report could not be made.
 #[derive(Debug, thiserror::Error)]
-pub enum FiguresError {
+pub enum ReportError {
     /// The description has no `motion` section to report on.
     #[error("{file}: has no `motion` section to report on (see docs/robot-format.md)")]
     MissingMotion {
@@ -151,21 +151,21 @@ impl Scenario {
 /// shortest time that does ([`flatarm::experiments::best::executable`]).
 ///
 /// # Errors
-/// [`FiguresError::Executable`] when a law cannot fit at any time.
+/// [`ReportError::Executable`] when a law cannot fit at any time.
 pub fn executable(
     robot: &(dyn FlatRobot + Sync),
     name: &str,
     motion: &MotionSpec,
     scenarios: &[Scenario],
     (limits, max_deflection): (&[flatarm::MotorLimit], &[Option<f64>]),
-) -> Result<Vec<Scenario>, FiguresError> {
+) -> Result<Vec<Scenario>, ReportError> {
     scenarios
         .iter()
         .map(|s| {
             let mut job = motion.job(s.law);
             job.degree = Some(s.degree);
             let e = flatarm::experiments::best::executable(robot, &job, limits, max_deflection)
-                .map_err(|source| FiguresError::Executable {
+                .map_err(|source| ReportError::Executable {
                     robot: name.to_string(),
                     scenario: s.label(),
                     source: Box::new(source),
@@ -230,14 +230,14 @@ impl MotionSpec {
     /// joints 0: [`MotionDeg::check`]), watched for `window` s after `t_f`.
     ///
     /// # Errors
-    /// [`FiguresError::Angles`] with the check's message.
+    /// [`ReportError::Angles`] with the check's message.
     pub fn checked(
         motion: MotionDeg,
         robot: &dyn FlatRobot,
         window: f64,
-    ) -> Result<Self, FiguresError> {
+    ) -> Result<Self, ReportError> {
         let spec = robot.spec();
-        (motion.check(spec.name, spec.dof(), spec.motors())).map_err(FiguresError::Angles)?;
+        (motion.check(spec.name, spec.dof(), spec.motors())).map_err(ReportError::Angles)?;
         Ok(MotionSpec { motion, window })
     }
 
@@ -274,14 +274,14 @@ pub fn motion_section(r: &Robot) -> Option<MotionDeg> {
 /// `window` s.
 ///
 /// # Errors
-/// [`FiguresError::MissingMotion`] when the description has none; [`FiguresError::Angles`] when
+/// [`ReportError::MissingMotion`] when the description has none; [`ReportError::Angles`] when
 /// it does not fit the arm.
 pub fn motion_of(
     r: &Robot,
     robot: &dyn FlatRobot,
     window: f64,
-) -> Result<MotionSpec, FiguresError> {
-    let motion = motion_section(r).ok_or_else(|| FiguresError::MissingMotion {
+) -> Result<MotionSpec, ReportError> {
+    let motion = motion_section(r).ok_or_else(|| ReportError::MissingMotion {
         file: r.file.clone(),
     })?;
     MotionSpec::checked(motion, robot, window)
@@ -337,7 +337,7 @@ pub fn report(
     motion: &MotionSpec,
     scenarios: &[Scenario],
     out: &Path,
-) -> Result<Report, FiguresError> {
+) -> Result<Report, ReportError> {
     report_with(
         robot,
         model,
@@ -356,7 +356,7 @@ pub fn report_with(
     scenarios: &[Scenario],
     options: &ReportOptions,
     out: &Path,
-) -> Result<Report, FiguresError> {
+) -> Result<Report, ReportError> {
     let name = model.robot.name.clone();
     // Only motions the arm can make: a law too fast for the motors or the springs runs at its
     // own shortest time that fits them.
@@ -390,7 +390,7 @@ pub fn report_with(
     let dir = out.join(&name);
     let io = |path: &Path| {
         let path = path.to_path_buf();
-        move |source| FiguresError::Io { path, source }
+        move |source| ReportError::Io { path, source }
     };
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     let mut svgs = Vec::new();
@@ -490,7 +490,7 @@ fn race(
     robot: &(dyn FlatRobot + Sync),
     model: &Model,
     motion: &MotionSpec,
-) -> Result<Option<(Vec<(String, Vec<String>)>, Figure)>, FiguresError> {
+) -> Result<Option<(Vec<(String, Vec<String>)>, Figure)>, ReportError> {
     let r = &model.robot;
     let Some(settle) = r.settle else {
         return Ok(None);
@@ -514,7 +514,7 @@ fn race(
     let title = format!("{}: time to settle within spec, torque mode", r.name);
     let bars = crate::render::choice::race_bars(&race, &title);
     let svg = plot::bars_svg(&bars, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT + 200).map_err(
-        |source| FiguresError::Plot {
+        |source| ReportError::Plot {
             title: title.clone(),
             source,
         },
@@ -563,7 +563,7 @@ fn via_figure(
     name: &str,
     motion: &MotionSpec,
     scenarios: &[Scenario],
-) -> Result<(String, Figure), FiguresError> {
+) -> Result<(String, Figure), ReportError> {
     let exact = Scenario::new(
         Law::Exact,
         Law::Exact.default_degree(robot.spec().passive_count()),
@@ -573,7 +573,7 @@ fn via_figure(
         .cloned()
         .unwrap_or(exact);
     let job = runs::job_of(motion, &scenario);
-    let planned = job.motion(robot).map_err(|source| FiguresError::Job {
+    let planned = job.motion(robot).map_err(|source| ReportError::Job {
         robot: name.to_string(),
         scenario: scenario.label(),
         source: Box::new(source),
@@ -595,9 +595,9 @@ fn via_figure(
 }
 
 /// A plot as a datasheet figure with its caption.
-fn figure(p: &Plot, caption: &str) -> Result<Figure, FiguresError> {
+fn figure(p: &Plot, caption: &str) -> Result<Figure, ReportError> {
     let svg = plot::to_svg(p, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT).map_err(|source| {
-        FiguresError::Plot {
+        ReportError::Plot {
             title: p.title.clone(),
             source,
         }

@@ -4,7 +4,7 @@
 //! scenario `i` in every plot, so each law keeps its colour.
 
 use super::runs::Run;
-use super::{FiguresError, MotionSpec, figure};
+use super::{ReportError, MotionSpec, figure};
 use crate::datasheet::Figure;
 use crate::motion::radians;
 use crate::plot::{Plot, Series};
@@ -21,7 +21,7 @@ pub(super) fn figures(
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
-) -> Result<Vec<Named>, FiguresError> {
+) -> Result<Vec<Named>, ReportError> {
     let mut out = vec![
         tip_path(robot, name, motion, runs)?,
         tip_zoom(robot, name, motion, runs)?,
@@ -51,7 +51,7 @@ fn tip_path(
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
-) -> Result<Named, FiguresError> {
+) -> Result<Named, ReportError> {
     let spec = robot.spec();
     let (n, m) = (spec.dof(), spec.motors());
     let (start, end, tf) = (
@@ -61,7 +61,7 @@ fn tip_path(
     );
     let degree = runs.first().map_or(9, |(s, _)| s.degree);
     let plan = Plan::new(&start, &end, spec.passive_count(), tf, degree).map_err(|source| {
-        FiguresError::Plan {
+        ReportError::Plan {
             robot: name.to_string(),
             source,
         }
@@ -110,7 +110,7 @@ fn tip_zoom(
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
-) -> Result<Named, FiguresError> {
+) -> Result<Named, ReportError> {
     let target = robot.tip(&radians(&motion.motion.to));
     let worst = runs
         .iter()
@@ -152,7 +152,7 @@ fn joints(
     robot: &(dyn FlatRobot + Sync),
     name: &str,
     runs: &[Run],
-) -> Result<Vec<Named>, FiguresError> {
+) -> Result<Vec<Named>, ReportError> {
     let spec = robot.spec();
     (0..spec.dof())
         .map(|k| {
@@ -184,7 +184,7 @@ fn torques(
     robot: &(dyn FlatRobot + Sync),
     name: &str,
     runs: &[Run],
-) -> Result<Vec<Named>, FiguresError> {
+) -> Result<Vec<Named>, ReportError> {
     (0..robot.spec().motors())
         .map(|k| {
             let mut pl = Plot::new(
@@ -211,7 +211,7 @@ fn residuals(
     name: &str,
     motion: &MotionSpec,
     runs: &[Run],
-) -> Result<Vec<Named>, FiguresError> {
+) -> Result<Vec<Named>, ReportError> {
     let spec = robot.spec();
     let tf = motion.time();
     (spec.motors()..spec.dof())

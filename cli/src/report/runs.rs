@@ -1,7 +1,7 @@
 //! Every scenario of a report planned and simulated: one job per scenario, run as the `simulate`
 //! command would run it.
 
-use super::{FiguresError, MotionSpec, Scenario};
+use super::{ReportError, MotionSpec, Scenario};
 use flatarm::FlatRobot;
 use flatarm::experiments::job::{self, Job, Outcome};
 
@@ -24,15 +24,15 @@ pub(super) fn run(
     name: &str,
     motion: &MotionSpec,
     scenarios: &[Scenario],
-) -> Result<Vec<Run>, FiguresError> {
+) -> Result<Vec<Run>, ReportError> {
     let spec = robot.spec();
     (motion.motion)
         .check(name, spec.dof(), spec.motors())
-        .map_err(FiguresError::Angles)?;
+        .map_err(ReportError::Angles)?;
     scenarios
         .iter()
         .map(|s| {
-            let o = job::run(robot, &job_of(motion, s)).map_err(|source| FiguresError::Job {
+            let o = job::run(robot, &job_of(motion, s)).map_err(|source| ReportError::Job {
                 robot: name.to_string(),
                 scenario: s.label(),
                 source: Box::new(source),

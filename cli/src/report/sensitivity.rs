@@ -6,7 +6,7 @@
 
 use super::paper::Named;
 use super::runs::{Run, job_of};
-use super::{FiguresError, MotionSpec, figure};
+use super::{ReportError, MotionSpec, figure};
 use crate::datasheet::Figure;
 use crate::plot::{self, HeatMap, Plot, Series};
 use flatarm::FlatRobot;
@@ -115,7 +115,7 @@ fn trial<'a, R: FlatRobot + Sync + ?Sized>(
 
 /// Each grid of relative errors must be non-empty and increasing (the plots' axes), and each
 /// error one the sweeps take ([`sweep::check_error`]: a stiffness error is the stricter).
-fn check_grids(options: &SensitivityOptions) -> Result<(), FiguresError> {
+fn check_grids(options: &SensitivityOptions) -> Result<(), ReportError> {
     for (grid, errors) in [
         ("curve_errors", &options.curve_errors),
         ("map_errors", &options.map_errors),
@@ -123,7 +123,7 @@ fn check_grids(options: &SensitivityOptions) -> Result<(), FiguresError> {
         let increasing = errors.windows(2).all(|w| w[0] < w[1]);
         let valid = |e: &f64| sweep::check_error(Parameter::Stiffness, *e).is_ok();
         if errors.is_empty() || !increasing || !errors.iter().all(valid) {
-            return Err(FiguresError::Grid {
+            return Err(ReportError::Grid {
                 grid,
                 errors: errors.clone(),
             });
@@ -140,7 +140,7 @@ impl Sensitivity {
         motion: &MotionSpec,
         runs: &[Run],
         options: &SensitivityOptions,
-    ) -> Result<Sensitivity, FiguresError> {
+    ) -> Result<Sensitivity, ReportError> {
         check_grids(options)?;
         let map_scenario = options
             .law
@@ -157,12 +157,12 @@ impl Sensitivity {
             let scenario = format!("sensitivity of {}", runs[i].0.label());
             let robot = name.to_string();
             move |source| match source {
-                Failure::Job(e) => FiguresError::Job {
+                Failure::Job(e) => ReportError::Job {
                     robot,
                     scenario,
                     source: Box::new(e),
                 },
-                Failure::Sweep(e) => FiguresError::Sweep {
+                Failure::Sweep(e) => ReportError::Sweep {
                     robot,
                     scenario,
                     source: Box::new(e),
@@ -251,7 +251,7 @@ pub(super) fn figures(
     name: &str,
     motion: &MotionSpec,
     s: &Sensitivity,
-) -> Result<Vec<Named>, FiguresError> {
+) -> Result<Vec<Named>, ReportError> {
     let percent: Vec<f64> = s.options.curve_errors.iter().map(|e| 100.0 * e).collect();
     let tf = motion.time();
     let mut out = Vec::new();
@@ -290,7 +290,7 @@ fn spans_decades(values: &[f64]) -> bool {
     lo.is_finite() && hi > 10.0 * lo
 }
 
-fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError> {
+fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, ReportError> {
     let percent: Vec<f64> = s.options.map_errors.iter().map(|e| 100.0 * e).collect();
     // The runtime's map has a row per error in k; the plot a row per error in c (its y axis).
     let values: Vec<f64> = match &s.map {
@@ -312,7 +312,7 @@ fn heat_map(name: &str, tf: f64, s: &Sensitivity) -> Result<Figure, FiguresError
     };
     let svg =
         plot::heatmap_svg(&map, plot::DEFAULT_WIDTH, plot::DEFAULT_HEIGHT).map_err(|source| {
-            FiguresError::Plot {
+            ReportError::Plot {
                 title: map.title.clone(),
                 source,
             }
@@ -352,7 +352,7 @@ mod tests {
                 ..SensitivityOptions::default()
             };
             let e = Sensitivity::compute(&robot, "paper_2dof", &motion, &[], &options).unwrap_err();
-            assert!(matches!(e, FiguresError::Grid { .. }), "{e}");
+            assert!(matches!(e, ReportError::Grid { .. }), "{e}");
             assert!(
                 e.to_string()
                     .contains("increasing relative errors above -1"),
