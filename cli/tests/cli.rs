@@ -1,28 +1,8 @@
 //! The `flatarm` command line, run as a user runs it: every command works on any robot YAML at
 //! run time, and bad arguments get a usage message and a non-zero exit, never a panic.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn flatarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(o: &Output) -> (String, String) {
-    (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-    dir.join(name)
-}
+mod support;
+use support::{flatarm, text, tmp};
 
 #[test]
 fn check_prints_the_balance_report() {
@@ -657,11 +637,6 @@ fn absurd_requests_are_refused_instead_of_writing_inf() {
         assert!(err.contains(want), "{args:?}: expected {want:?} in:\n{err}");
         assert!(!csv.exists(), "{args:?} wrote a file");
     }
-}
-
-/// The workspace root, where robots/ is.
-fn workspace() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
 /// `plan` prints each passive joint's planned deflection: for the paper's 2-DOF (0 -> 180 deg in

@@ -1,26 +1,7 @@
 //! The friction laws and flags on the command line (docs/friction.md).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn flatarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .output()
-        .expect("the binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
-}
-
-fn text(o: &Output) -> (String, String) {
-    (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
+mod support;
+use support::{flatarm, text, tmp};
 
 const MOTION: [&str; 6] = ["--from", "0,0", "--to", "180,0", "--time", "1.0"];
 

@@ -9,11 +9,9 @@ use flatarm::FlatRobot;
 use flatarm::motion::laws::{Law, Mode, Motion};
 use flatarm::motion::plan::Plan;
 use flatarm_cli::tape_robot::TapeRobot;
-use std::path::Path;
 
-fn workspace() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod support;
+use support::workspace;
 
 fn rel(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(scale)

@@ -9,9 +9,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod support;
+use support::workspace;
 
 /// `(command line with {d} for the scratch folder, exit code, what the message must name)`.
 const CASES: &[(&str, i32, &str)] = &[

@@ -4,16 +4,10 @@
 //! is refused before anything is planned, and an open-loop run that only shows the integrator's
 //! error grown by an unstable open loop says so.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
-fn flatarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .output()
-        .expect("the binary runs")
-}
+mod support;
+use support::flatarm;
 
 #[test]
 fn help_says_what_the_main_job_does() {

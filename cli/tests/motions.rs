@@ -2,27 +2,11 @@
 //! limits it must respect (read back from the CSV it writes), limits from the file and from the
 //! flags, the error for a fixed time above a limit, via points and motion files.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn flatarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(args)
-        .current_dir(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(o: &Output) -> (String, String) {
-    (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
-}
+mod support;
+use support::{flatarm, text, tmp};
 
 /// The CSV's duration and each motor's largest |tau|.
 fn profile(path: &Path) -> (f64, Vec<f64>) {

@@ -1,20 +1,10 @@
 //! One copy of every rule: the command line's `check`, `plan` and `simulate` judge a design by the
 //! same rules (flatarm-core's), with the same words.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
-fn flatarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .output()
-        .expect("the binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
-}
+mod support;
+use support::{flatarm, tmp};
 
 /// The paper's 2-DOF with link 2's centre of mass 2 mm off joint 2, and `tolerance` (m) as its
 /// balance tolerance.

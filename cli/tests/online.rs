@@ -4,31 +4,8 @@
 //! replanning against a plant whose stiffness is off, and meets its targets; bad online
 //! arguments get an error, not a panic.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn flatarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatarm"))
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(o: &Output) -> (String, String) {
-    (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
-}
+mod support;
+use support::{flatarm, text, tmp};
 
 /// The number after `key` in `text` (the first one).
 fn number_after(text: &str, key: &str) -> f64 {

@@ -7,6 +7,9 @@ use flatarm_cli::report::{self, MotionSpec, ReportOptions, SensitivityOptions};
 use flatarm_cli::tape_robot::TapeRobot;
 use std::path::PathBuf;
 
+mod support;
+use support::workspace;
+
 fn out_dir(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&d);
@@ -392,9 +395,4 @@ fn a_report_through_via_points_draws_the_path() {
         !min.status.success() && err.contains("with via points give the motion time"),
         "{err}"
     );
-}
-
-/// The workspace root, where robots/ is.
-fn workspace() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }

@@ -276,11 +276,7 @@ pub fn motion_section(r: &Robot) -> Option<MotionDeg> {
 /// # Errors
 /// [`ReportError::MissingMotion`] when the description has none; [`ReportError::Angles`] when
 /// it does not fit the arm.
-pub fn motion_of(
-    r: &Robot,
-    robot: &dyn FlatRobot,
-    window: f64,
-) -> Result<MotionSpec, ReportError> {
+pub fn motion_of(r: &Robot, robot: &dyn FlatRobot, window: f64) -> Result<MotionSpec, ReportError> {
     let motion = motion_section(r).ok_or_else(|| ReportError::MissingMotion {
         file: r.file.clone(),
     })?;

@@ -4,7 +4,7 @@
 //! scenario `i` in every plot, so each law keeps its colour.
 
 use super::runs::Run;
-use super::{ReportError, MotionSpec, figure};
+use super::{MotionSpec, ReportError, figure};
 use crate::datasheet::Figure;
 use crate::motion::radians;
 use crate::plot::{Plot, Series};

@@ -1,7 +1,7 @@
 //! Every scenario of a report planned and simulated: one job per scenario, run as the `simulate`
 //! command would run it.
 
-use super::{ReportError, MotionSpec, Scenario};
+use super::{MotionSpec, ReportError, Scenario};
 use flatarm::FlatRobot;
 use flatarm::experiments::job::{self, Job, Outcome};
 

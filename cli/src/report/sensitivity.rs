@@ -6,7 +6,7 @@
 
 use super::paper::Named;
 use super::runs::{Run, job_of};
-use super::{ReportError, MotionSpec, figure};
+use super::{MotionSpec, ReportError, figure};
 use crate::datasheet::Figure;
 use crate::plot::{self, HeatMap, Plot, Series};
 use flatarm::FlatRobot;
