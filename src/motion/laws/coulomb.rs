@@ -254,10 +254,6 @@ impl Snap<'_> {
                 mul(self.psi0, &mono)
             })
             .collect();
-        let weighted = |p: &Poly| -> [f64; 2] {
-            let i1 = integ(p);
-            [eval(&i1, 1.0), eval(&integ(&i1), 1.0)]
-        };
         let wphi = weighted(self.phi);
         let (k, c, tf) = (self.k, self.c, self.t_f);
         let mut a = nalgebra::DMatrix::<f64>::zeros(unknowns, unknowns);
@@ -294,6 +290,184 @@ impl Snap<'_> {
             Ok(q)
         } else {
             Err(CoulombError::Snap { step: h })
+        }
+    }
+}
+
+/// `[∫ p, ∫ (1 - tau) p]` over `[0, 1]`.
+fn weighted(p: &Poly) -> [f64; 2] {
+    let i1 = integ(p);
+    [eval(&i1, 1.0), eval(&integ(&i1), 1.0)]
+}
+
+/// The solution of the 2 x 2 linear system `a x = r` (Cramer's rule).
+fn solve2(a: [[f64; 2]; 2], r: [f64; 2]) -> [f64; 2] {
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    [
+        (r[0] * a[1][1] - a[0][1] * r[1]) / det,
+        (a[0][0] * r[1] - a[1][0] * r[0]) / det,
+    ]
+}
+
+/// The residual's size: its larger component.
+fn max_abs(r: [f64; 2]) -> f64 {
+    r[0].abs().max(r[1].abs())
+}
+
+/// The two rest-to-rest conditions on the deflection `q = beta phi + a psi0 + b psi1`, as
+/// functions of its free coefficients `x = (a, b)`.
+struct Conditions {
+    k: f64,
+    c: f64,
+    f: f64,
+    t_f: f64,
+    /// The second condition's right-hand side, `-J_n Delta / t_f^2`.
+    rhs2: f64,
+    /// The breakaway's coefficient of `phi` (0 until the breakaway is planned).
+    beta: f64,
+    phi: Poly,
+    psi0: Poly,
+    psi1: Poly,
+    /// `[Q0, Q1]` of `psi0`, `psi1` and `phi`.
+    w0: [f64; 2],
+    w1: [f64; 2],
+    wphi: [f64; 2],
+}
+
+impl Conditions {
+    /// The conditions for the tail `(k, c, F)` over `t_f` with a deflection of half-degree `m`.
+    fn new((k, c, f): (f64, f64, f64), t_f: f64, rhs2: f64, m: usize) -> Conditions {
+        let one_minus = [1.0, -1.0];
+        let psi0 = mul(&pow(&[0.0, 1.0], m), &pow(&one_minus, m));
+        let psi1 = mul(&psi0, &[0.0, 1.0]);
+        let phi = mul(&[0.0, 0.0, 0.5], &pow(&one_minus, m));
+        let (w0, w1, wphi) = (weighted(&psi0), weighted(&psi1), weighted(&phi));
+        Conditions {
+            k,
+            c,
+            f,
+            t_f,
+            rhs2,
+            beta: 0.0,
+            phi,
+            psi0,
+            psi1,
+            w0,
+            w1,
+            wphi,
+        }
+    }
+
+    /// The conditions' part linear in `x` and `beta`: `[k Q0, k Q1 + (c / t_f) Q0]`.
+    fn linear(&self, x: [f64; 2], beta: f64) -> [f64; 2] {
+        let (w0, w1, wphi) = (self.w0, self.w1, self.wphi);
+        let q0 = beta * wphi[0] + x[0] * w0[0] + x[1] * w1[0];
+        let q1 = beta * wphi[1] + x[0] * w0[1] + x[1] * w1[1];
+        [self.k * q0, self.k * q1 + self.c / self.t_f * q0]
+    }
+
+    /// The frictionless solution (no breakaway): a 2 x 2 linear system.
+    fn frictionless(&self) -> [f64; 2] {
+        let col0 = self.linear([1.0, 0.0], 0.0);
+        let col1 = self.linear([0.0, 1.0], 0.0);
+        let lin_mat = [[col0[0], col1[0]], [col0[1], col1[1]]];
+        solve2(lin_mat, [0.0, self.rhs2])
+    }
+
+    /// The `beta` that breaks the joint away with `breakaway` in the direction the frictionless
+    /// deflection `x` first goes.
+    fn breakaway_beta(&self, x: [f64; 2], delta: f64, breakaway: f64, mu: f64) -> f64 {
+        let start_sign = if x[0] != 0.0 {
+            x[0].signum()
+        } else {
+            x[1].signum()
+        };
+        if delta == 0.0 || self.f == 0.0 && breakaway == 0.0 {
+            0.0
+        } else {
+            start_sign * self.t_f * self.t_f * (breakaway - self.f) / mu
+        }
+    }
+
+    /// The deflection `q` of coefficients `x`.
+    fn deflection(&self, x: [f64; 2]) -> Poly {
+        combine(&[
+            (self.beta, &self.phi),
+            (x[0], &self.psi0),
+            (x[1], &self.psi1),
+        ])
+    }
+
+    /// Both conditions' residuals at `x`, friction included.
+    fn residual(&self, x: [f64; 2]) -> [f64; 2] {
+        let signs = Signs::of(&deriv(&self.deflection(x)));
+        let [s0, s1] = signs.integrals();
+        let l = self.linear(x, self.beta);
+        [l[0] + self.f * s0, l[1] + self.f * s1 - self.rhs2]
+    }
+
+    /// Newton's method from `x`: the root and the steps it took.
+    fn newton(&self, mut x: [f64; 2]) -> Result<([f64; 2], usize), CoulombError> {
+        let scale = self.rhs2.abs().max(self.f).max(f64::MIN_POSITIVE);
+        let mut r = self.residual(x);
+        let mut steps = 0;
+        while max_abs(r) > 1e-13 * scale {
+            if steps >= 100 {
+                return Err(CoulombError::NoConvergence {
+                    residual: max_abs(r) / scale,
+                    steps,
+                    f: self.f,
+                });
+            }
+            steps += 1;
+            let dx = solve2(self.jacobian(x), [-r[0], -r[1]]);
+            (x, r) = self.damped(x, r, dx);
+        }
+        Ok((x, steps))
+    }
+
+    /// The residual's Jacobian at `x` by central differences (the sign integrals move with the
+    /// roots of q').
+    fn jacobian(&self, x: [f64; 2]) -> [[f64; 2]; 2] {
+        let mut jac = [[0.0; 2]; 2];
+        for col in 0..2 {
+            let h = 1e-7 * (x[0].abs() + x[1].abs()).max(1e-12);
+            let (mut xp, mut xm) = (x, x);
+            xp[col] += h;
+            xm[col] -= h;
+            let (rp, rm) = (self.residual(xp), self.residual(xm));
+            for row in 0..2 {
+                jac[row][col] = (rp[row] - rm[row]) / (2.0 * h);
+            }
+        }
+        jac
+    }
+
+    /// The Newton step `dx` from `x` (residual `r`), halved until the residual falls: the new
+    /// point and its residual.
+    fn damped(&self, x: [f64; 2], r: [f64; 2], dx: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+        let mut lambda = 1.0;
+        loop {
+            let trial = [x[0] + lambda * dx[0], x[1] + lambda * dx[1]];
+            let rt = self.residual(trial);
+            if max_abs(rt) < max_abs(r) || lambda < 1e-6 {
+                return (trial, rt);
+            }
+            lambda *= 0.5;
+        }
+    }
+
+    /// What snapping the reversals to half-sample times needs of these conditions.
+    fn snap(&self) -> Snap<'_> {
+        Snap {
+            k: self.k,
+            c: self.c,
+            f: self.f,
+            t_f: self.t_f,
+            rhs2: self.rhs2,
+            beta: self.beta,
+            phi: &self.phi,
+            psi0: &self.psi0,
         }
     }
 }
@@ -451,6 +625,7 @@ impl CoulombTail {
         )
     }
 
+    /// Solves the rest-to-rest conditions for a deflection of half-degree `m` and builds the tail.
     fn solve(
         sym: &TailSymbols<f64>,
         (f, stiction): (f64, f64),
@@ -466,105 +641,13 @@ impl CoulombTail {
             Some(margin) if stiction > f => (1.0 + margin.max(0.0)) * stiction,
             _ => f,
         };
-        let one_minus = [1.0, -1.0];
-        let psi0 = mul(&pow(&[0.0, 1.0], m), &pow(&one_minus, m));
-        let psi1 = mul(&psi0, &[0.0, 1.0]);
-        let phi = mul(&[0.0, 0.0, 0.5], &pow(&one_minus, m));
-        let weighted = |p: &Poly| -> [f64; 2] {
-            let i1 = integ(p);
-            [eval(&i1, 1.0), eval(&integ(&i1), 1.0)]
-        };
-        let (w0, w1, wphi) = (weighted(&psi0), weighted(&psi1), weighted(&phi));
-        let rhs2 = -j_n * delta / (t_f * t_f);
-        let lin = |x: [f64; 2], beta: f64| -> [f64; 2] {
-            let q0 = beta * wphi[0] + x[0] * w0[0] + x[1] * w1[0];
-            let q1 = beta * wphi[1] + x[0] * w0[1] + x[1] * w1[1];
-            [k * q0, k * q1 + c / t_f * q0]
-        };
-        // The frictionless solution: a 2 x 2 linear system.
-        let solve2 = |a: [[f64; 2]; 2], r: [f64; 2]| -> [f64; 2] {
-            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-            [
-                (r[0] * a[1][1] - a[0][1] * r[1]) / det,
-                (a[0][0] * r[1] - a[1][0] * r[0]) / det,
-            ]
-        };
-        let col0 = lin([1.0, 0.0], 0.0);
-        let col1 = lin([0.0, 1.0], 0.0);
-        let lin_mat = [[col0[0], col1[0]], [col0[1], col1[1]]];
-        let mut x = solve2(lin_mat, [0.0, rhs2]);
-        let velocity =
-            |x: [f64; 2], beta: f64| deriv(&combine(&[(beta, &phi), (x[0], &psi0), (x[1], &psi1)]));
-        // The direction of the breakaway: where the frictionless deflection first goes.
-        let start_sign = if x[0] != 0.0 {
-            x[0].signum()
-        } else {
-            x[1].signum()
-        };
-        let beta = if delta == 0.0 || f == 0.0 && breakaway == 0.0 {
-            0.0
-        } else {
-            start_sign * t_f * t_f * (breakaway - f) / mu
-        };
-        let residual = |x: [f64; 2]| -> [f64; 2] {
-            let signs = Signs::of(&velocity(x, beta));
-            let [s0, s1] = signs.integrals();
-            let l = lin(x, beta);
-            [l[0] + f * s0, l[1] + f * s1 - rhs2]
-        };
-        let scale = rhs2.abs().max(f).max(f64::MIN_POSITIVE);
-        let mut r = residual(x);
-        let mut steps = 0;
-        while r[0].abs().max(r[1].abs()) > 1e-13 * scale {
-            if steps >= 100 {
-                return Err(CoulombError::NoConvergence {
-                    residual: r[0].abs().max(r[1].abs()) / scale,
-                    steps,
-                    f,
-                }
-                .into());
-            }
-            steps += 1;
-            // Jacobian by central differences (the sign integrals move with the roots of q').
-            let mut jac = [[0.0; 2]; 2];
-            for col in 0..2 {
-                let h = 1e-7 * (x[0].abs() + x[1].abs()).max(1e-12);
-                let (mut xp, mut xm) = (x, x);
-                xp[col] += h;
-                xm[col] -= h;
-                let (rp, rm) = (residual(xp), residual(xm));
-                for row in 0..2 {
-                    jac[row][col] = (rp[row] - rm[row]) / (2.0 * h);
-                }
-            }
-            let dx = solve2(jac, [-r[0], -r[1]]);
-            // Damped: halve the step until the residual falls.
-            let norm = |r: [f64; 2]| r[0].abs().max(r[1].abs());
-            let mut lambda = 1.0;
-            loop {
-                let trial = [x[0] + lambda * dx[0], x[1] + lambda * dx[1]];
-                let rt = residual(trial);
-                if norm(rt) < norm(r) || lambda < 1e-6 {
-                    x = trial;
-                    r = rt;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-        }
-        let mut q = combine(&[(beta, &phi), (x[0], &psi0), (x[1], &psi1)]);
+        let mut cond = Conditions::new((k, c, f), t_f, -j_n * delta / (t_f * t_f), m);
+        let x = cond.frictionless();
+        cond.beta = cond.breakaway_beta(x, delta, breakaway, mu);
+        let (x, steps) = cond.newton(x)?;
+        let mut q = cond.deflection(x);
         if let Some(h) = options.sample_step {
-            let ctx = Snap {
-                k,
-                c,
-                f,
-                t_f,
-                rhs2,
-                beta,
-                phi: &phi,
-                psi0: &psi0,
-            };
-            q = ctx.snapped(&Signs::of(&deriv(&q)), h)?;
+            q = cond.snap().snapped(&Signs::of(&deriv(&q)), h)?;
         }
         let qt = deriv(&q);
         let qtt = deriv(&qt);
