@@ -160,128 +160,188 @@ fn feasible(
     (tf, n, shape): (f64, usize, Shape),
 ) -> Option<Vec<f64>> {
     let h = tf / n as f64;
-    let inputs = match shape {
-        Shape::Steps => n,
-        Shape::Ramps => n + 1,
-    };
-    let vars = inputs + 4 * n;
-    let state = |step: usize, entry: usize| inputs + 4 * step + entry;
-    // Step i's input weights: (u_i, coefficient of the step's start), (u_(i+1), of its end).
-    let weights = |g0: &[f64], g1: &[f64], r: usize| match shape {
-        Shape::Steps => [(g0[r], 0), (0.0, 0)],
-        Shape::Ramps => [(g0[r] - g1[r], 0), (g1[r], 1)],
-    };
-    let (mut rows, mut cols, mut vals, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut row = 0;
-    let mut push = |r: usize, c: usize, v: f64| {
+    let mut program = Program::new(n, shape);
+    // Zero cone: the nominal dynamics, the rigid motion's end, a ramp's zero ends.
+    program.dynamics(j, box_points[0], h);
+    program.rigid_end(j, distance);
+    let zero = program.row;
+    program.bounds(tau_max, speed_max);
+    let nonnegative = program.row - zero;
+    for &point in box_points {
+        program.oscillation(j, point, h, tol);
+    }
+    program.solve(zero, nonnegative, box_points.len())
+}
+
+/// The conic program of [`feasible`] as it is built: the layout of its variables, the triplets
+/// of its constraint matrix, its right-hand side and its rows so far.
+struct Program {
+    n: usize,
+    shape: Shape,
+    /// The torque variables: one per interval, or one per knot.
+    inputs: usize,
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    b: Vec<f64>,
+    row: usize,
+}
+
+impl Program {
+    fn new(n: usize, shape: Shape) -> Program {
+        let inputs = match shape {
+            Shape::Steps => n,
+            Shape::Ramps => n + 1,
+        };
+        Program {
+            n,
+            shape,
+            inputs,
+            rows: Vec::new(),
+            cols: Vec::new(),
+            vals: Vec::new(),
+            b: Vec::new(),
+            row: 0,
+        }
+    }
+
+    /// The variable of the nominal state's `entry` at the end of interval `step`.
+    fn state(&self, step: usize, entry: usize) -> usize {
+        self.inputs + 4 * step + entry
+    }
+
+    /// Step i's input weights: (u_i, coefficient of the step's start), (u_(i+1), of its end).
+    fn weights(&self, g0: &[f64], g1: &[f64], r: usize) -> [(f64, usize); 2] {
+        match self.shape {
+            Shape::Steps => [(g0[r], 0), (0.0, 0)],
+            Shape::Ramps => [(g0[r] - g1[r], 0), (g1[r], 1)],
+        }
+    }
+
+    /// Entry `(r, c)` of the constraint matrix (zeros are left out).
+    fn push(&mut self, r: usize, c: usize, v: f64) {
         if v != 0.0 {
-            rows.push(r);
-            cols.push(c);
-            vals.push(v);
-        }
-    };
-    // Zero cone: the nominal dynamics x_(i+1) = Phi x_i + (input terms) from x_0 = 0; the
-    // rigid motion ends at the target (its momentum and its mean angle, which no k or c
-    // changes); a ramped torque starts and ends at 0.
-    let nominal = box_points[0];
-    let (a, bb) = tail(j, nominal.0, nominal.1);
-    let (phi, g0, g1) = discretise(&a, &bb, h);
-    for i in 0..n {
-        for r in 0..4 {
-            push(row + r, state(i, r), 1.0);
-            if i > 0 {
-                for c in 0..4 {
-                    push(row + r, state(i - 1, c), -phi[(r, c)]);
-                }
-            }
-            for (w, shift) in weights(&g0, &g1, r) {
-                push(row + r, i + shift, -w);
-            }
-            b.push(0.0);
-        }
-        row += 4;
-    }
-    let last = n - 1;
-    push(row, state(last, 2), j[0]);
-    push(row, state(last, 3), j[1]);
-    push(row + 1, state(last, 0), j[0]);
-    push(row + 1, state(last, 1), j[1]);
-    b.extend([0.0, (j[0] + j[1]) * distance]);
-    row += 2;
-    if shape == Shape::Ramps {
-        push(row, 0, 1.0);
-        push(row + 1, n, 1.0);
-        b.extend([0.0, 0.0]);
-        row += 2;
-    }
-    let zero = row;
-    // Nonnegative cone: the torque limit (a ramp's extremes are at its knots), and the speed
-    // limit at every interval's end.
-    for i in 0..inputs {
-        push(row, i, 1.0);
-        push(row + 1, i, -1.0);
-        b.extend([tau_max, tau_max]);
-        row += 2;
-    }
-    if let Some(v) = speed_max {
-        for i in 0..n {
-            push(row, state(i, 2), 1.0);
-            push(row + 1, state(i, 2), -1.0);
-            b.extend([v, v]);
-            row += 2;
+            self.rows.push(r);
+            self.cols.push(c);
+            self.vals.push(v);
         }
     }
-    let nonnegative = row - zero;
-    // One second-order cone per point of the box: (tol, q, (qd + sigma q) / w_d) at the end.
-    for &(k, c) in box_points {
+
+    /// The nominal dynamics `x_(i+1) = Phi x_i + (input terms)` from `x_0 = 0`, at `(k, c)`.
+    fn dynamics(&mut self, j: [f64; 2], (k, c): (f64, f64), h: f64) {
         let (a, bb) = tail(j, k, c);
         let (phi, g0, g1) = discretise(&a, &bb, h);
-        let w0: Vec<f64> = (0..4).map(|r| weights(&g0, &g1, r)[0].0).collect();
-        let w1: Vec<f64> = (0..4).map(|r| weights(&g0, &g1, r)[1].0).collect();
+        for i in 0..self.n {
+            let row = self.row;
+            for r in 0..4 {
+                self.push(row + r, self.state(i, r), 1.0);
+                if i > 0 {
+                    for c in 0..4 {
+                        self.push(row + r, self.state(i - 1, c), -phi[(r, c)]);
+                    }
+                }
+                for (w, shift) in self.weights(&g0, &g1, r) {
+                    self.push(row + r, i + shift, -w);
+                }
+                self.b.push(0.0);
+            }
+            self.row += 4;
+        }
+    }
+
+    /// The rigid motion ends at the target (its momentum and its mean angle, which no k or c
+    /// changes); a ramped torque starts and ends at 0.
+    fn rigid_end(&mut self, j: [f64; 2], distance: f64) {
+        let (row, last) = (self.row, self.n - 1);
+        self.push(row, self.state(last, 2), j[0]);
+        self.push(row, self.state(last, 3), j[1]);
+        self.push(row + 1, self.state(last, 0), j[0]);
+        self.push(row + 1, self.state(last, 1), j[1]);
+        self.b.extend([0.0, (j[0] + j[1]) * distance]);
+        self.row += 2;
+        if self.shape == Shape::Ramps {
+            self.push(self.row, 0, 1.0);
+            self.push(self.row + 1, self.n, 1.0);
+            self.b.extend([0.0, 0.0]);
+            self.row += 2;
+        }
+    }
+
+    /// Nonnegative cone: the torque limit (a ramp's extremes are at its knots), and the speed
+    /// limit at every interval's end.
+    fn bounds(&mut self, tau_max: f64, speed_max: Option<f64>) {
+        for i in 0..self.inputs {
+            self.push(self.row, i, 1.0);
+            self.push(self.row + 1, i, -1.0);
+            self.b.extend([tau_max, tau_max]);
+            self.row += 2;
+        }
+        if let Some(v) = speed_max {
+            for i in 0..self.n {
+                self.push(self.row, self.state(i, 2), 1.0);
+                self.push(self.row + 1, self.state(i, 2), -1.0);
+                self.b.extend([v, v]);
+                self.row += 2;
+            }
+        }
+    }
+
+    /// The second-order cone of the box point `(k, c)`: (tol, q, (qd + sigma q) / w_d) at the
+    /// end.
+    fn oscillation(&mut self, j: [f64; 2], (k, c): (f64, f64), h: f64, tol: f64) {
+        let (a, bb) = tail(j, k, c);
+        let (phi, g0, g1) = discretise(&a, &bb, h);
+        let w0: Vec<f64> = (0..4).map(|r| self.weights(&g0, &g1, r)[0].0).collect();
+        let w1: Vec<f64> = (0..4).map(|r| self.weights(&g0, &g1, r)[1].0).collect();
+        let n = self.n;
         let (r0, r1) = (responses(&phi, &w0, n), responses(&phi, &w1, n));
         let inertia = j[0] * j[1] / (j[0] + j[1]);
         let sigma = c / (2.0 * inertia);
         let wd = (k / inertia - sigma * sigma).max(1e-300).sqrt();
-        b.extend([tol, 0.0, 0.0]);
-        let mut coef = vec![[0.0; 4]; inputs];
+        self.b.extend([tol, 0.0, 0.0]);
+        let mut coef = vec![[0.0; 4]; self.inputs];
         for i in 0..n {
             for r in 0..4 {
                 coef[i][r] += r0[n - 1 - i][r];
-                if shape == Shape::Ramps {
+                if self.shape == Shape::Ramps {
                     coef[i + 1][r] += r1[n - 1 - i][r];
                 }
             }
         }
+        let row = self.row;
         for (i, x) in coef.iter().enumerate() {
             let (q, qd) = (x[1] - x[0], x[3] - x[2]);
-            push(row + 1, i, -q);
-            push(row + 2, i, -(qd + sigma * q) / wd);
+            self.push(row + 1, i, -q);
+            self.push(row + 2, i, -(qd + sigma * q) / wd);
         }
-        row += 3;
+        self.row += 3;
     }
-    let a = CscMatrix::new_from_triplets(row, vars, rows, cols, vals);
-    let p = CscMatrix::zeros((vars, vars));
-    let mut cones = vec![
-        SupportedConeT::ZeroConeT(zero),
-        SupportedConeT::NonnegativeConeT(nonnegative),
-    ];
-    cones.extend(
-        box_points
-            .iter()
-            .map(|_| SupportedConeT::SecondOrderConeT(3)),
-    );
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .build()
-        .ok()?;
-    let mut solver = DefaultSolver::new(&p, &vec![0.0; vars], &a, &b, &cones, settings).ok()?;
-    solver.solve();
-    matches!(
-        solver.solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    )
-    .then(|| solver.solution.x[..inputs].to_vec())
+
+    /// Solves the program (`zero` equality rows, then `nonnegative` inequality rows, then
+    /// `second_order` cones of 3): the torques if it is feasible.
+    fn solve(self, zero: usize, nonnegative: usize, second_order: usize) -> Option<Vec<f64>> {
+        let vars = self.inputs + 4 * self.n;
+        let a = CscMatrix::new_from_triplets(self.row, vars, self.rows, self.cols, self.vals);
+        let p = CscMatrix::zeros((vars, vars));
+        let mut cones = vec![
+            SupportedConeT::ZeroConeT(zero),
+            SupportedConeT::NonnegativeConeT(nonnegative),
+        ];
+        cones.extend((0..second_order).map(|_| SupportedConeT::SecondOrderConeT(3)));
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(200)
+            .build()
+            .ok()?;
+        let mut solver =
+            DefaultSolver::new(&p, &vec![0.0; vars], &a, &self.b, &cones, settings).ok()?;
+        solver.solve();
+        matches!(
+            solver.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        )
+        .then(|| solver.solution.x[..self.inputs].to_vec())
+    }
 }
 
 /// The limit for `job`'s motion on `robot` under `requirement`, on `intervals` torque intervals,
