@@ -32,7 +32,7 @@ use crate::experiments::shaping::{RigidMotion, RigidTorques, Shaper, ShaperKind,
 use crate::experiments::sweep::{Command, Progress};
 use crate::motion::laws::{self, Law, Mode};
 use crate::motion::simulate::{MotorReference, TorqueInput};
-use crate::{FlatRobot, MotorLimit};
+use crate::{FlatRobot, MotorLimit, Spec};
 
 /// The degree of the smooth rigid polynomial (jerk zero at both ends, as industrial S-curves).
 pub const RIGID_DEGREE: usize = 7;
@@ -151,10 +151,7 @@ pub fn race<R: FlatRobot + Sync + ?Sized>(
         ..job.clone()
     };
     let laws = race_laws(&requirement);
-    let shaped: Vec<(ShaperKind, Base)> = ShaperKind::ALL
-        .iter()
-        .flat_map(|&k| [(k, Base::BangCoastBang), (k, Base::Polynomial)])
-        .collect();
+    let shaped = shaped_entrants();
     let total = laws.len() + shaped.len();
     let done = AtomicUsize::new(0);
     let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
@@ -180,45 +177,65 @@ pub fn race<R: FlatRobot + Sync + ?Sized>(
             lap
         })
         .collect::<Result<_, _>>()?;
-    let mut laps: Vec<Lap> = flat
-        .into_iter()
-        .map(|c| Lap {
-            entrant: Entrant::Flat(c.law),
-            total: c.tf,
-            peak_torque: c
-                .usage
-                .as_ref()
-                .map(|u| u.motors.iter().map(|m| m.torque.value).fold(0.0, f64::max)),
-            worst: c.confirmed,
-            parameter: None,
-            note: c
-                .tf
-                .is_none()
-                .then(|| format!("never (robustness allows {})", c.robustness)),
-        })
-        .collect();
+    let mut laps: Vec<Lap> = flat.into_iter().map(flat_lap).collect();
     laps.extend(shaped_laps);
     #[cfg(feature = "optimise")]
-    let fastest = laps
-        .iter()
-        .filter_map(|l| l.total)
-        .fold(f64::INFINITY, f64::min);
-    #[cfg(feature = "optimise")]
-    let limit = if fastest.is_finite() {
-        match super::limit::limit(robot, &job, &requirement, super::limit::INTERVALS, fastest) {
-            Ok(l) => Some(l),
-            Err(BestError::NotApplicable(_)) => None,
-            Err(e) => return Err(e),
-        }
-    } else {
-        None
-    };
+    let limit = race_limit(robot, &job, &requirement, &laps)?;
     Ok(Race {
         requirement,
         laps,
         #[cfg(feature = "optimise")]
         limit,
     })
+}
+
+/// The shaped entrants: every shaper on each base.
+fn shaped_entrants() -> Vec<(ShaperKind, Base)> {
+    ShaperKind::ALL
+        .iter()
+        .flat_map(|&k| [(k, Base::BangCoastBang), (k, Base::Polynomial)])
+        .collect()
+}
+
+/// A flat law's lap from its search.
+fn flat_lap(c: Candidate) -> Lap {
+    Lap {
+        entrant: Entrant::Flat(c.law),
+        total: c.tf,
+        peak_torque: c
+            .usage
+            .as_ref()
+            .map(|u| u.motors.iter().map(|m| m.torque.value).fold(0.0, f64::max)),
+        worst: c.confirmed,
+        parameter: None,
+        note: c
+            .tf
+            .is_none()
+            .then(|| format!("never (robustness allows {})", c.robustness)),
+    }
+}
+
+/// The limit, searched below the fastest of `laps` (`None` when no lap finishes or the arm is
+/// not of the kind the limit is computed for).
+#[cfg(feature = "optimise")]
+fn race_limit<R: FlatRobot + ?Sized>(
+    robot: &R,
+    job: &Job,
+    requirement: &Requirement,
+    laps: &[Lap],
+) -> Result<Option<super::limit::Limit>, BestError> {
+    let fastest = laps
+        .iter()
+        .filter_map(|l| l.total)
+        .fold(f64::INFINITY, f64::min);
+    if !fastest.is_finite() {
+        return Ok(None);
+    }
+    match super::limit::limit(robot, job, requirement, super::limit::INTERVALS, fastest) {
+        Ok(l) => Ok(Some(l)),
+        Err(BestError::NotApplicable(_)) => Ok(None),
+        Err(e) => Err(e),
+    }
 }
 
 /// The largest torque of each motor and the largest speed of each motor joint over `motion`,
@@ -262,46 +279,111 @@ fn shaped_lap<R: FlatRobot + Sync + ?Sized>(
     kind: ShaperKind,
     base: Base,
 ) -> Result<Lap, BestError> {
-    let spec = search.robot.spec();
-    let (m, p) = (spec.motors(), spec.passive_count());
-    let (start, end) = (&search.job.start[..m], &search.job.end[..m]);
-    let limits = &search.requirement.limits;
-    let mode = search.requirement.mode;
-    let entrant = Entrant::Shaped(kind, base);
-    let never = |why: String| Lap {
-        entrant,
-        total: None,
-        peak_torque: None,
-        worst: None,
-        parameter: None,
-        note: Some(why),
+    let run = ShapedRun::new(search, shaper, kind, base);
+    let Some((first, param)) = run.scan_start()? else {
+        return Ok(
+            run.never("the bang-coast-bang needs a torque limit to set its acceleration".into())
+        );
     };
-    // The joint that moves furthest leads a bang-coast-bang, at its motor's speed limit.
-    let lead = (0..m)
-        .max_by(|&a, &b| {
-            (end[a] - start[a])
-                .abs()
-                .total_cmp(&(end[b] - start[b]).abs())
-        })
-        .unwrap_or(0);
-    let speed = limits
-        .get(lead)
-        .and_then(|l| l.max_speed)
-        .unwrap_or(f64::INFINITY);
-    // The parameter: the total time of the polynomial, the lead joint's acceleration of the
-    // bang-coast-bang.
-    let motion_at = |x: f64| -> Result<RigidMotion, ShapingError> {
-        match base {
-            Base::Polynomial => RigidMotion::new(start, end, x, RIGID_DEGREE, Some(shaper.clone())),
-            Base::BangCoastBang => {
-                RigidMotion::bang_coast_bang(start, end, x, speed, Some(shaper.clone()))
-            }
+    let pass = |x: f64| -> Result<bool, BestError> { Ok(run.robust(&run.judge(param.at(x))?)) };
+    let super::Bound::At(x) = search.scan(first, first * super::SCAN_SPAN_RACE, pass)? else {
+        return Ok(run.never(format!(
+            "never within {} times its shortest",
+            super::SCAN_SPAN_RACE
+        )));
+    };
+    run.confirm(x, param)
+}
+
+/// How the scan's increasing variable maps to a shaped motion's parameter.
+#[derive(Clone, Copy)]
+enum Parameter {
+    /// The polynomial's total time: the variable itself.
+    Time,
+    /// The bang-coast-bang's acceleration `a_lim / x`: lowering it lengthens the motion.
+    Acceleration(f64),
+}
+
+impl Parameter {
+    fn at(self, x: f64) -> f64 {
+        match self {
+            Parameter::Time => x,
+            Parameter::Acceleration(a_lim) => a_lim / x,
         }
-    };
-    let judge = |x: f64| -> Result<Judged, BestError> {
-        let motion = motion_at(x)?;
-        let torques = RigidTorques::new(&spec, &motion)?;
+    }
+}
+
+/// One shaped entrant's search: its rigid motion at any value of its parameter (the total time
+/// of the polynomial, the lead joint's acceleration of the bang-coast-bang), judged.
+struct ShapedRun<'a, R: ?Sized> {
+    search: &'a Search<'a, R>,
+    spec: Spec<'a>,
+    shaper: Shaper,
+    base: Base,
+    entrant: Entrant,
+    /// The speed of a bang-coast-bang's coast: its lead joint's motor's limit.
+    speed: f64,
+}
+
+impl<'a, R: FlatRobot + Sync + ?Sized> ShapedRun<'a, R> {
+    fn new(search: &'a Search<'a, R>, shaper: Shaper, kind: ShaperKind, base: Base) -> Self {
+        let spec = search.robot.spec();
+        let m = spec.motors();
+        let (start, end) = (&search.job.start[..m], &search.job.end[..m]);
+        // The joint that moves furthest leads a bang-coast-bang, at its motor's speed limit.
+        let lead = (0..m)
+            .max_by(|&a, &b| {
+                (end[a] - start[a])
+                    .abs()
+                    .total_cmp(&(end[b] - start[b]).abs())
+            })
+            .unwrap_or(0);
+        let speed = search
+            .requirement
+            .limits
+            .get(lead)
+            .and_then(|l| l.max_speed)
+            .unwrap_or(f64::INFINITY);
+        ShapedRun {
+            search,
+            spec,
+            shaper,
+            base,
+            entrant: Entrant::Shaped(kind, base),
+            speed,
+        }
+    }
+
+    /// The lap of an entrant that never meets the requirement, for `why`.
+    fn never(&self, why: String) -> Lap {
+        Lap {
+            entrant: self.entrant,
+            total: None,
+            peak_torque: None,
+            worst: None,
+            parameter: None,
+            note: Some(why),
+        }
+    }
+
+    /// The shaped rigid motion at parameter `x`.
+    fn motion_at(&self, x: f64) -> Result<RigidMotion, ShapingError> {
+        let m = self.spec.motors();
+        let (start, end) = (&self.search.job.start[..m], &self.search.job.end[..m]);
+        let shaper = Some(self.shaper.clone());
+        match self.base {
+            Base::Polynomial => RigidMotion::new(start, end, x, RIGID_DEGREE, shaper),
+            Base::BangCoastBang => RigidMotion::bang_coast_bang(start, end, x, self.speed, shaper),
+        }
+    }
+
+    /// The command at parameter `x`, judged.
+    fn judge(&self, x: f64) -> Result<Judged, BestError> {
+        let (m, p) = (self.spec.motors(), self.spec.passive_count());
+        let motion = self.motion_at(x)?;
+        let torques = RigidTorques::new(&self.spec, &motion)?;
         let pk = peaks(&torques, &motion, m);
+        let mode = self.search.requirement.mode;
         let input = TailInput::sampled(mode, motion.total(), p, motion.breakpoints(), |t| {
             let mut tau = vec![0.0; m];
             torques.torques(t, &mut tau);
@@ -310,59 +392,65 @@ fn shaped_lap<R: FlatRobot + Sync + ?Sized>(
             [tau[m - 1], q.iter().sum(), qd.iter().sum()]
         });
         Ok(Judged {
-            within: within(limits, &pk),
+            within: within(&self.search.requirement.limits, &pk),
             peak: pk.0.iter().copied().fold(0.0, f64::max),
             input,
             total: motion.total(),
         })
-    };
-    let robust = |j: &Judged| j.within && search.robust_input(&j.input);
-    // The first parameter the scan tries, and how it maps the scan's increasing variable.
-    let (first, to_param): (f64, Box<dyn Fn(f64) -> f64 + Sync>) = match base {
-        Base::Polynomial => (shaper.duration() * 1.05 + 1e-3, Box::new(|x| x)),
-        Base::BangCoastBang => {
-            let Some(a_lim) = max_acceleration(&|a| Ok(judge(a)?.within))? else {
-                return Ok(never(
-                    "the bang-coast-bang needs a torque limit to set its acceleration".into(),
-                ));
-            };
-            // Lowering the acceleration lengthens the motion: scan x = a_lim / a upward.
-            (1.0, Box::new(move |x| a_lim / x))
-        }
-    };
-    let pass = |x: f64| -> Result<bool, BestError> { Ok(robust(&judge(to_param(x))?)) };
-    let super::Bound::At(mut x) = search.scan(first, first * super::SCAN_SPAN_RACE, pass)? else {
-        return Ok(never(format!(
-            "never within {} times its shortest",
-            super::SCAN_SPAN_RACE
-        )));
-    };
-    let tol = search.requirement.tolerance();
-    for _ in 0..super::CONFIRM_TRIES {
-        let j = judge(to_param(x))?;
-        let screened = search.refined_worst(&j.input);
-        if j.within && screened.residual <= tol {
-            let motion = motion_at(to_param(x))?;
-            let torques = RigidTorques::new(&spec, &motion)?;
-            let command = match mode {
-                Mode::Torque => Command::Torques(&torques),
-                Mode::Position => Command::Positions(&motion),
-            };
-            let confirmed = search.confirm_command(command, motion.total(), screened.at)?;
-            if confirmed.residual <= tol {
-                return Ok(Lap {
-                    entrant,
-                    total: Some(j.total),
-                    peak_torque: Some(j.peak),
-                    worst: Some(confirmed),
-                    parameter: Some(to_param(x)),
-                    note: None,
-                });
-            }
-        }
-        x *= CONFIRM_STEP;
     }
-    Ok(never("not confirmed on the nonlinear model".into()))
+
+    /// Within the limits, and robust on the linear tail's coarse grid.
+    fn robust(&self, j: &Judged) -> bool {
+        j.within && self.search.robust_input(&j.input)
+    }
+
+    /// The first parameter the scan tries and how it maps the scan's variable (`None`: a
+    /// bang-coast-bang without a torque limit to set its acceleration).
+    fn scan_start(&self) -> Result<Option<(f64, Parameter)>, BestError> {
+        Ok(match self.base {
+            Base::Polynomial => Some((self.shaper.duration() * 1.05 + 1e-3, Parameter::Time)),
+            Base::BangCoastBang => max_acceleration(&|a| Ok(self.judge(a)?.within))?
+                .map(|a_lim| (1.0, Parameter::Acceleration(a_lim))),
+        })
+    }
+
+    /// The lap from the scan's first pass `x` on: screened on the box and confirmed on the
+    /// nonlinear model, lengthening by [`CONFIRM_STEP`] until it is.
+    fn confirm(&self, mut x: f64, param: Parameter) -> Result<Lap, BestError> {
+        for _ in 0..super::CONFIRM_TRIES {
+            if let Some(lap) = self.confirmed(param.at(x))? {
+                return Ok(lap);
+            }
+            x *= CONFIRM_STEP;
+        }
+        Ok(self.never("not confirmed on the nonlinear model".into()))
+    }
+
+    /// The lap at parameter `x` if it meets the requirement on the box and on the nonlinear model.
+    fn confirmed(&self, x: f64) -> Result<Option<Lap>, BestError> {
+        let search = self.search;
+        let tol = search.requirement.tolerance();
+        let j = self.judge(x)?;
+        let screened = search.refined_worst(&j.input);
+        if !(j.within && screened.residual <= tol) {
+            return Ok(None);
+        }
+        let motion = self.motion_at(x)?;
+        let torques = RigidTorques::new(&self.spec, &motion)?;
+        let command = match search.requirement.mode {
+            Mode::Torque => Command::Torques(&torques),
+            Mode::Position => Command::Positions(&motion),
+        };
+        let confirmed = search.confirm_command(command, motion.total(), screened.at)?;
+        Ok((confirmed.residual <= tol).then(|| Lap {
+            entrant: self.entrant,
+            total: Some(j.total),
+            peak_torque: Some(j.peak),
+            worst: Some(confirmed),
+            parameter: Some(x),
+            note: None,
+        }))
+    }
 }
 
 /// The largest acceleration whose command `within` accepts, by doubling or halving then
