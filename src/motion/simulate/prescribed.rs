@@ -77,6 +77,51 @@ impl<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> Prescribed<'a, R, M>
             Err(SimError::NonFinite { t })
         }
     }
+
+    /// The derivative of the integrated state `y = [q_p, qd_p, ledger]` at `t` into `dy`, with
+    /// the dry friction of `contacts` (the torques that hold the stuck joints into `hold`).
+    #[inline]
+    fn derivative(
+        &mut self,
+        (t, y): (f64, &[f64]),
+        contacts: &[Contact],
+        hold: &mut [f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        let m = self.model.motors;
+        let p = self.model.n - m;
+        self.evaluate_dry(t, y, contacts, hold)?;
+        dy[..p].copy_from_slice(&self.qd[m..]);
+        dy[p..2 * p].copy_from_slice(&self.qdd[m..]);
+        let rates = ledger_rates(&self.tau, &self.qd, &self.model.c, &self.model.g);
+        dy[2 * p..2 * p + 3].copy_from_slice(&rates);
+        if !self.model.dry.is_empty() {
+            dy[2 * p + 3] = self.model.friction_power(&self.qd, contacts);
+        }
+        if dy.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(SimError::NonFinite { t })
+        }
+    }
+
+    /// The sample at `t` of the integrated state `y`, with the dry friction of `contacts`.
+    fn sample(&mut self, t: f64, y: &[f64], contacts: &[Contact]) -> Result<Sample, SimError> {
+        let p = self.model.n - self.model.motors;
+        let dry = !self.model.dry.is_empty();
+        let mut hold = vec![0.0; self.model.dry.len()];
+        self.evaluate_dry(t, y, contacts, &mut hold)?;
+        Ok(Sample {
+            t,
+            q: self.q.clone(),
+            qd: self.qd.clone(),
+            tau: self.tau.clone(),
+            motor_work: y[2 * p],
+            damper_dissipation: y[2 * p + 1],
+            gravity_work: y[2 * p + 2],
+            friction_dissipation: if dry { y[2 * p + 3] } else { 0.0 },
+        })
+    }
 }
 
 /// Simulates ideal position control of `robot`: the motor joints `1..=n-p` follow `motion`
@@ -112,28 +157,13 @@ pub fn simulate_prescribed<R: FlatRobot + ?Sized, M: MotorReference + ?Sized>(
     let times = output_times(t_end, options.output_dt)?;
     let mut y0 = initial_state(&[passive_q0, passive_qd0])?;
     let joints = rhs_work.model.dry.clone();
-    let dry = !joints.is_empty();
-    if dry {
+    if !joints.is_empty() {
         y0.push(0.0);
     }
     let contacts = RefCell::new(Contacts::initial(&joints, |j| passive_qd0[j - m]));
     let mut hold_all = vec![0.0; joints.len()];
     let rhs = |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), SimError> {
-        let w = &mut rhs_work;
-        let contacts = &contacts.borrow().0;
-        w.evaluate_dry(t, y, contacts, &mut hold_all)?;
-        dy[..p].copy_from_slice(&w.qd[m..]);
-        dy[p..2 * p].copy_from_slice(&w.qdd[m..]);
-        let rates = ledger_rates(&w.tau, &w.qd, &w.model.c, &w.model.g);
-        dy[2 * p..2 * p + 3].copy_from_slice(&rates);
-        if dry {
-            dy[2 * p + 3] = w.model.friction_power(&w.qd, contacts);
-        }
-        if dy.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(SimError::NonFinite { t })
-        }
+        rhs_work.derivative((t, y), &contacts.borrow().0, &mut hold_all, dy)
     };
     let mut samples = Vec::with_capacity(times.len());
     // The observer cannot fail; the first error at a sample is returned afterwards.
@@ -142,19 +172,8 @@ pub fn simulate_prescribed<R: FlatRobot + ?Sized, M: MotorReference + ?Sized>(
         if sample_error.is_some() {
             return;
         }
-        let w = &mut out_work;
-        let mut hold = vec![0.0; w.model.dry.len()];
-        match w.evaluate_dry(t, y, &contacts.borrow().0, &mut hold) {
-            Ok(()) => samples.push(Sample {
-                t,
-                q: w.q.clone(),
-                qd: w.qd.clone(),
-                tau: w.tau.clone(),
-                motor_work: y[2 * p],
-                damper_dissipation: y[2 * p + 1],
-                gravity_work: y[2 * p + 2],
-                friction_dissipation: if dry { y[2 * p + 3] } else { 0.0 },
-            }),
+        match out_work.sample(t, y, &contacts.borrow().0) {
+            Ok(sample) => samples.push(sample),
             Err(e) => sample_error = Some(e),
         }
     };
