@@ -469,6 +469,60 @@ fn tracking(
     out
 }
 
+/// The residual vibration of passive joint `j` (0-based, target `end_j`) after `tf`, to `after`.
+fn passive_residual(
+    trajectory: &Trajectory,
+    t: &[f64],
+    (j, end_j): (usize, f64),
+    (tf, after): (f64, f64),
+) -> Result<PassiveResidual, MetricsError> {
+    let x: Vec<f64> = trajectory.samples.iter().map(|s| s.q[j]).collect();
+    let r = metrics::residual_vibration(t, &x, end_j, tf, after)?;
+    let (tw, xw) = metrics::window(t, &x, tf, after)?;
+    Ok(PassiveResidual {
+        joint: j + 1,
+        peak_to_peak: r.peak_to_peak,
+        max_deviation: r.max_deviation,
+        frequency_hz: if r.peak_to_peak >= RESOLVED_RESIDUAL {
+            metrics::dominant_frequency(tw, xw)?
+        } else {
+            None
+        },
+        final_deflection: x.last().copied().unwrap_or(0.0) - end_j,
+    })
+}
+
+/// Each of the `motors` motors' peak torque (to `after`) and RMS torque (to the end of the
+/// torques).
+fn torque_figures(
+    trajectory: &Trajectory,
+    t: &[f64],
+    (commands, job): (&Commands, &Job),
+    (motors, after): (usize, f64),
+) -> Result<(Vec<f64>, Vec<f64>), MetricsError> {
+    let tf = job.time;
+    let mut peak_torque = vec![0.0; motors];
+    let mut rms_torque = vec![0.0; motors];
+    for m in 0..motors {
+        let x: Vec<f64> = trajectory.samples.iter().map(|s| s.tau[m]).collect();
+        peak_torque[m] = metrics::peak_abs(t, &x, 0.0, after)?;
+        rms_torque[m] = metrics::rms(t, &x, 0.0, tf.max(commands.torque_end))?;
+    }
+    if let (Drive::OpenLoop, Some(input)) = (&job.drive, commands.torques) {
+        // Open loop the torque is a function of time alone: its true peaks and its RMS on a
+        // grid far finer than the output's, so that a short motion is not judged by a few
+        // samples.
+        let end = tf.max(commands.torque_end);
+        let command = command_figures(input, motors, end)?;
+        for m in 0..motors {
+            peak_torque[m] = peak_torque[m].max(command.0[m]);
+            rms_torque[m] = command.1[m];
+        }
+    }
+    Ok((peak_torque, rms_torque))
+}
+
+/// The metrics of `trajectory`, simulated to `after` under `commands` for `job`.
 fn measure<R: FlatRobot + ?Sized>(
     robot: &R,
     trajectory: &Trajectory,
@@ -483,22 +537,7 @@ fn measure<R: FlatRobot + ?Sized>(
     let target = robot.tip(end);
     let tip: Vec<[f64; 2]> = trajectory.samples.iter().map(|s| robot.tip(&s.q)).collect();
     let passive = (motors..n)
-        .map(|j| {
-            let x: Vec<f64> = trajectory.samples.iter().map(|s| s.q[j]).collect();
-            let r = metrics::residual_vibration(&t, &x, end[j], tf, after)?;
-            let (tw, xw) = metrics::window(&t, &x, tf, after)?;
-            Ok(PassiveResidual {
-                joint: j + 1,
-                peak_to_peak: r.peak_to_peak,
-                max_deviation: r.max_deviation,
-                frequency_hz: if r.peak_to_peak >= RESOLVED_RESIDUAL {
-                    metrics::dominant_frequency(tw, xw)?
-                } else {
-                    None
-                },
-                final_deflection: x.last().copied().unwrap_or(0.0) - end[j],
-            })
-        })
+        .map(|j| passive_residual(trajectory, &t, (j, end[j]), (tf, after)))
         .collect::<Result<Vec<_>, MetricsError>>()?;
     let err = metrics::distances_mm(&tip, target);
     let at_tf = t
@@ -508,24 +547,8 @@ fn measure<R: FlatRobot + ?Sized>(
     let tip_residual = metrics::residual_vibration(&t, &err, 0.0, tf, after)?;
     // Already within the band at t_f counts as settled at once.
     let settle_time = metrics::settling_time(&t, &err, 0.0, job.band_mm, tf)?.map(|s| s.max(0.0));
-    let mut peak_torque = vec![0.0; motors];
-    let mut rms_torque = vec![0.0; motors];
-    for m in 0..motors {
-        let x: Vec<f64> = trajectory.samples.iter().map(|s| s.tau[m]).collect();
-        peak_torque[m] = metrics::peak_abs(&t, &x, 0.0, after)?;
-        rms_torque[m] = metrics::rms(&t, &x, 0.0, tf.max(commands.torque_end))?;
-    }
-    if let (Drive::OpenLoop, Some(input)) = (&job.drive, commands.torques) {
-        // Open loop the torque is a function of time alone: its true peaks and its RMS on a
-        // grid far finer than the output's, so that a short motion is not judged by a few
-        // samples.
-        let end = tf.max(commands.torque_end);
-        let command = command_figures(input, motors, end)?;
-        for m in 0..motors {
-            peak_torque[m] = peak_torque[m].max(command.0[m]);
-            rms_torque[m] = command.1[m];
-        }
-    }
+    let (peak_torque, rms_torque) =
+        torque_figures(trajectory, &t, (commands, job), (motors, after))?;
     let tracking = commands
         .reference
         .map(|r| tracking(r, trajectory, motors, tf))
