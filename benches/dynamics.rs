@@ -463,8 +463,27 @@ fn fmt_ns(x: Option<f64>) -> String {
     }
 }
 
+/// Nanoseconds per sample of one function at every size, in [`SIZES`] order.
+type Row = [Option<f64>; 6];
+
+/// Prints the tables with `estimator`'s times.
 fn summary(estimator: Estimator) {
     *ESTIMATOR.lock().expect("estimator") = estimator;
+    summary_heading(estimator);
+    motor_torque_targets();
+    let targets = [
+        ("motor_torques", 3.0),
+        ("mass_matrix", 2.0),
+        ("coriolis", 3.0),
+        ("gravity", 0.0),
+    ];
+    for (f, target) in targets {
+        table(f, target);
+    }
+}
+
+/// What the tables' times are.
+fn summary_heading(estimator: Estimator) {
     println!();
     match estimator {
         Estimator::Best => {
@@ -481,6 +500,10 @@ fn summary(estimator: Estimator) {
         }
     );
     println!();
+}
+
+/// The 4-DOF motor torques against their targets (speed-up and time per sample).
+fn motor_torque_targets() {
     let gen_t = ns_per_sample("motor_torques/generated/4");
     let ratio = gen_t
         .zip(ns_per_sample("motor_torques/generic/4"))
@@ -493,95 +516,112 @@ fn summary(estimator: Estimator) {
             if t < 30.0 { "met" } else { "MISSED" }
         );
     }
-    let targets = [
-        ("motor_torques", 3.0),
-        ("mass_matrix", 2.0),
-        ("coriolis", 3.0),
-        ("gravity", 0.0),
-    ];
-    for (f, target) in targets {
-        println!();
-        let head: Vec<String> = SIZES.iter().map(|n| format!("n = {n}")).collect();
-        println!(
-            "| {f} | {} | growth 4 -> 16 | growth 16 -> 64 |",
-            head.join(" | ")
-        );
-        println!("|---|{}---:|---:|", "---:|".repeat(SIZES.len()));
-        let row = |who: &str| SIZES.map(|n| ns_per_sample(&format!("{f}/{who}/{n}")));
-        let (generated, generic) = (row("generated"), row("generic"));
-        let growth = |v: &[Option<f64>; 6], i: usize, j: usize| match (v[i], v[j]) {
-            (Some(a), Some(b)) if a > 0.0 => {
-                format!(
-                    "n^{:.2}",
-                    (b / a).ln() / (SIZES[j] as f64 / SIZES[i] as f64).ln()
-                )
-            }
-            _ => "-".into(),
-        };
-        let line = |label: &str, v: &[Option<f64>; 6]| {
-            let cells: Vec<String> = v.iter().map(|x| fmt_ns(*x)).collect();
-            println!(
-                "| {label} | {} | {} | {} |",
-                cells.join(" | "),
-                growth(v, 1, 3),
-                growth(v, 3, 5)
-            )
-        };
-        line("generated", &generated);
-        line("generic", &generic);
-        if f == "motor_torques" {
-            line("generic (RNEA only)", &row("generic_rne_only"));
-            line("generic (flatarm sin_cos)", &row("generic_fast_trig"));
-        }
-        let speedups: Vec<String> = (0..SIZES.len())
-            .map(|i| match (generated[i], generic[i]) {
-                (Some(a), Some(b)) => format!("{:.1}x", b / a),
-                _ => "-".into(),
-            })
-            .collect();
-        println!(
-            "| speed-up (generic / generated) | {} | | |",
-            speedups.join(" | ")
-        );
-        if target > 0.0 {
-            let missed: Vec<String> = (0..SIZES.len())
-                .filter_map(|i| match (generated[i], generic[i]) {
-                    (Some(a), Some(b)) if b / a < target => Some(format!("n = {}", SIZES[i])),
-                    _ => None,
-                })
-                .collect();
-            println!(
-                "target >= {target}x faster at every n: {}",
-                if missed.is_empty() {
-                    "met".to_string()
-                } else {
-                    format!("MISSED at {}", missed.join(", "))
-                }
-            );
-        }
-        if f == "motor_torques"
-            && let (Some(a), Some(b)) = (generated[3], generated[5])
-        {
-            let e = (b / a).ln() / 4f64.ln();
-            println!(
-                "target: torque cost growing no faster than n^1.2 from 16 to 64: {} (n^{e:.2})",
-                if e <= 1.2 { "met" } else { "MISSED" }
-            );
-        }
-        if f == "gravity" {
-            let (a, b) = (
-                ns_per_sample("gravity/generated/3v"),
-                ns_per_sample("gravity/generic/3v"),
-            );
-            println!(
-                "vertical 3-DOF: generated {} generic {} speed-up {}",
-                fmt_ns(a),
-                fmt_ns(b),
-                a.zip(b)
-                    .map_or("-".into(), |(a, b)| format!("{:.1}x", b / a))
-            );
-        }
+}
+
+/// The table of function `f`, with its speed-up target (0: none).
+fn table(f: &str, target: f64) {
+    println!();
+    let head: Vec<String> = SIZES.iter().map(|n| format!("n = {n}")).collect();
+    println!(
+        "| {f} | {} | growth 4 -> 16 | growth 16 -> 64 |",
+        head.join(" | ")
+    );
+    println!("|---|{}---:|---:|", "---:|".repeat(SIZES.len()));
+    let row = |who: &str| SIZES.map(|n| ns_per_sample(&format!("{f}/{who}/{n}")));
+    let (generated, generic) = (row("generated"), row("generic"));
+    table_line("generated", &generated);
+    table_line("generic", &generic);
+    if f == "motor_torques" {
+        table_line("generic (RNEA only)", &row("generic_rne_only"));
+        table_line("generic (flatarm sin_cos)", &row("generic_fast_trig"));
     }
+    speedup_line(&generated, &generic);
+    if target > 0.0 {
+        target_line(target, &generated, &generic);
+    }
+    if f == "motor_torques"
+        && let (Some(a), Some(b)) = (generated[3], generated[5])
+    {
+        let e = (b / a).ln() / 4f64.ln();
+        println!(
+            "target: torque cost growing no faster than n^1.2 from 16 to 64: {} (n^{e:.2})",
+            if e <= 1.2 { "met" } else { "MISSED" }
+        );
+    }
+    if f == "gravity" {
+        vertical_gravity_line();
+    }
+}
+
+/// The growth exponent of `v` from size `i` to size `j`.
+fn growth(v: &Row, i: usize, j: usize) -> String {
+    match (v[i], v[j]) {
+        (Some(a), Some(b)) if a > 0.0 => {
+            format!(
+                "n^{:.2}",
+                (b / a).ln() / (SIZES[j] as f64 / SIZES[i] as f64).ln()
+            )
+        }
+        _ => "-".into(),
+    }
+}
+
+/// One row of a table: the times and the growth from 4 to 16 and from 16 to 64.
+fn table_line(label: &str, v: &Row) {
+    let cells: Vec<String> = v.iter().map(|x| fmt_ns(*x)).collect();
+    println!(
+        "| {label} | {} | {} | {} |",
+        cells.join(" | "),
+        growth(v, 1, 3),
+        growth(v, 3, 5)
+    )
+}
+
+/// The speed-up row of a table.
+fn speedup_line(generated: &Row, generic: &Row) {
+    let speedups: Vec<String> = (0..SIZES.len())
+        .map(|i| match (generated[i], generic[i]) {
+            (Some(a), Some(b)) => format!("{:.1}x", b / a),
+            _ => "-".into(),
+        })
+        .collect();
+    println!(
+        "| speed-up (generic / generated) | {} | | |",
+        speedups.join(" | ")
+    );
+}
+
+/// Whether the generated code is `target` times faster at every size.
+fn target_line(target: f64, generated: &Row, generic: &Row) {
+    let missed: Vec<String> = (0..SIZES.len())
+        .filter_map(|i| match (generated[i], generic[i]) {
+            (Some(a), Some(b)) if b / a < target => Some(format!("n = {}", SIZES[i])),
+            _ => None,
+        })
+        .collect();
+    println!(
+        "target >= {target}x faster at every n: {}",
+        if missed.is_empty() {
+            "met".to_string()
+        } else {
+            format!("MISSED at {}", missed.join(", "))
+        }
+    );
+}
+
+/// The vertical 3-DOF's gravity, where the generated `g` is not zero.
+fn vertical_gravity_line() {
+    let (a, b) = (
+        ns_per_sample("gravity/generated/3v"),
+        ns_per_sample("gravity/generic/3v"),
+    );
+    println!(
+        "vertical 3-DOF: generated {} generic {} speed-up {}",
+        fmt_ns(a),
+        fmt_ns(b),
+        a.zip(b)
+            .map_or("-".into(), |(a, b)| format!("{:.1}x", b / a))
+    );
 }
 
 fn main() {
