@@ -355,6 +355,55 @@ impl<'o> Dopri<'o> {
         O: FnMut(f64, &[f64]),
         E: Events + ?Sized,
     {
+        let count = events.count();
+        let (mut g_old, mut g_new) = (vec![0.0; count], vec![0.0; count]);
+        let win = self.restart(rhs, tb, events, &mut g_old)?;
+        let mut hprop = match self.h {
+            Some(h) => h,
+            None => self.initial_step(rhs, tb, win)?,
+        };
+        while self.t < tb {
+            let (hs, landing) = self.next_step(hprop, tb)?;
+            let err = self.attempt(rhs, hs, win)?;
+            if !(err.is_finite() && err <= 1.0) {
+                hprop = self.reject(hs, err);
+                continue;
+            }
+            let hnext = hs * self.grow(err);
+            // A step shortened to land on a stop says little about the right step size.
+            hprop = if landing { hnext.max(hprop) } else { hnext };
+            let t_new = if landing { tb } else { self.t + hs };
+            if count > 0
+                && self.step_events(
+                    rhs,
+                    (t_new, hs, win),
+                    (out, observer),
+                    events,
+                    (&mut g_old, &mut g_new),
+                )?
+            {
+                continue;
+            }
+            self.accept(t_new, hs, out, observer);
+        }
+        self.h = Some(hprop);
+        Ok(())
+    }
+
+    /// Starts a segment towards the stop `tb`: the window `rhs` may be evaluated in, the mode
+    /// switched at a breakpoint (where the input may have jumped), the event values into `g_old`
+    /// and `f(t, y)` into `k[0]`.
+    fn restart<F, E>(
+        &mut self,
+        rhs: &mut F,
+        tb: f64,
+        events: &mut E,
+        g_old: &mut [f64],
+    ) -> Result<Window, SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+        E: Events + ?Sized,
+    {
         // Evaluate only inside (ta, tb): nudge by one ulp off each breakpoint.
         let lo = if self.t == self.t0 {
             self.t0
@@ -365,73 +414,80 @@ impl<'o> Dopri<'o> {
             lo,
             hi: tb.next_down().max(lo),
         };
-        let count = events.count();
-        let (mut g_old, mut g_new) = (vec![0.0; count], vec![0.0; count]);
-        if count > 0 {
+        if !g_old.is_empty() {
             if self.t != self.t0 {
-                // A breakpoint: the input may have jumped.
                 events.switch(win.clamp(self.t), &mut self.y, None)?;
             }
-            events.values(win.clamp(self.t), &self.y, &mut g_old)?;
+            events.values(win.clamp(self.t), &self.y, g_old)?;
         }
         rhs(win.clamp(self.t), &self.y, &mut self.k[0])?;
         self.stats.evaluations += 1;
-        let mut hprop = match self.h {
-            Some(h) => h,
-            None => self.initial_step(rhs, tb, win)?,
-        };
-        while self.t < tb {
-            let remaining = tb - self.t;
-            let mut hs = hprop.min(self.options.max_step);
-            let landing = hs * 1.01 >= remaining;
-            if landing {
-                hs = remaining;
-            }
-            self.attempts += 1;
-            if self.attempts > self.options.max_steps {
-                return Err(SimError::MaxSteps {
-                    t: self.t,
-                    steps: self.attempts - 1,
-                });
-            }
-            // A step shortened to land on a stop may be as short as it likes.
-            let t = self.t;
-            if !landing
-                && (hs <= 4.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE) || t + hs == t)
-            {
-                return Err(SimError::StepTooSmall { t, h: hs });
-            }
-            let err = self.attempt(rhs, hs, win)?;
-            if err.is_finite() && err <= 1.0 {
-                let hnext = hs * self.grow(err);
-                // A step shortened to land on a stop says little about the right step size.
-                hprop = if landing { hnext.max(hprop) } else { hnext };
-                let t_new = if landing { tb } else { t + hs };
-                if count > 0 {
-                    events.values(win.clamp(t_new), &self.ynew, &mut g_new)?;
-                    if let Some((theta, fired)) =
-                        self.locate(hs, win, events, &g_old, &mut g_new)?
-                    {
-                        self.event(rhs, (theta, hs, fired), win, (out, observer), events)?;
-                        events.values(win.clamp(self.t), &self.y, &mut g_old)?;
-                        continue;
-                    }
-                    g_old.copy_from_slice(&g_new);
-                }
-                self.accept(t_new, hs, out, observer);
-            } else {
-                self.stats.rejected += 1;
-                self.last_rejected = true;
-                let fac = if err.is_finite() {
-                    (SAFETY * err.powf(-0.2)).clamp(FAC_MIN, 1.0)
-                } else {
-                    FAC_MIN
-                };
-                hprop = hs * fac;
-            }
+        Ok(win)
+    }
+
+    /// The size of the next attempt towards `tb` from the proposed `hprop`, and whether it lands
+    /// on `tb`; an error when the attempts run out or the step is too small.
+    #[inline]
+    fn next_step(&mut self, hprop: f64, tb: f64) -> Result<(f64, bool), SimError> {
+        let remaining = tb - self.t;
+        let mut hs = hprop.min(self.options.max_step);
+        let landing = hs * 1.01 >= remaining;
+        if landing {
+            hs = remaining;
         }
-        self.h = Some(hprop);
-        Ok(())
+        self.attempts += 1;
+        if self.attempts > self.options.max_steps {
+            return Err(SimError::MaxSteps {
+                t: self.t,
+                steps: self.attempts - 1,
+            });
+        }
+        // A step shortened to land on a stop may be as short as it likes.
+        let t = self.t;
+        if !landing && (hs <= 4.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE) || t + hs == t) {
+            return Err(SimError::StepTooSmall { t, h: hs });
+        }
+        Ok((hs, landing))
+    }
+
+    /// Rejects the attempted step of size `hs` with error `err`: the size to try next.
+    #[inline]
+    fn reject(&mut self, hs: f64, err: f64) -> f64 {
+        self.stats.rejected += 1;
+        self.last_rejected = true;
+        let fac = if err.is_finite() {
+            (SAFETY * err.powf(-0.2)).clamp(FAC_MIN, 1.0)
+        } else {
+            FAC_MIN
+        };
+        hs * fac
+    }
+
+    /// The state events of the accepted step of size `hs` to `t_new` (`g_old` at its start):
+    /// whether one fired, the step then ended at it and the values restarted there; else the
+    /// values at `t_new` move into `g_old`.
+    #[inline]
+    fn step_events<F, O, E>(
+        &mut self,
+        rhs: &mut F,
+        (t_new, hs, win): (f64, f64, Window),
+        (out, observer): (&mut Outputs<'_>, &mut O),
+        events: &mut E,
+        (g_old, g_new): (&mut [f64], &mut [f64]),
+    ) -> Result<bool, SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+        O: FnMut(f64, &[f64]),
+        E: Events + ?Sized,
+    {
+        events.values(win.clamp(t_new), &self.ynew, g_new)?;
+        if let Some((theta, fired)) = self.locate(hs, win, events, g_old, g_new)? {
+            self.event(rhs, (theta, hs, fired), win, (out, observer), events)?;
+            events.values(win.clamp(self.t), &self.y, g_old)?;
+            return Ok(true);
+        }
+        g_old.copy_from_slice(g_new);
+        Ok(false)
     }
 
     /// The earliest zero crossing (`>= 0` to `< 0`) of an event function within the step of size
