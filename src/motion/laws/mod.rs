@@ -27,7 +27,7 @@ pub use replay::{
     REPLAY_THRESHOLD, RateChoice, STANDARD_RATES, default_rate, law_residual, replay_residual,
 };
 pub use sampled_replay::{ReplayError, SampledReplay, replay_sampled};
-pub use tail::{TailState, tail_link_inertias, tail_law, tail_symbols};
+pub use tail::{TailState, tail_law, tail_link_inertias, tail_symbols};
 pub use via::through_via;
 
 use crate::motion::plan::PlanError;
