@@ -442,7 +442,7 @@ impl<'a, R: FlatRobot + Sync + ?Sized> ShapedRun<'a, R> {
             Mode::Position => Command::Positions(&motion),
         };
         let confirmed = search.confirm_command(command, motion.total(), screened.at)?;
-        Ok((confirmed.residual <= tol).then(|| Lap {
+        Ok((confirmed.residual <= tol).then_some(Lap {
             entrant: self.entrant,
             total: Some(j.total),
             peak_torque: Some(j.peak),
