@@ -8,7 +8,7 @@ use super::error::{MassMatrixProblem, SimError, check_len};
 use crate::FlatRobot;
 
 /// Evaluation workspace for `M qdd = tau - b - g - K q - C qd`.
-pub(super) struct Model<'r, R: FlatRobot + ?Sized> {
+pub(super) struct Dynamics<'r, R: FlatRobot + ?Sized> {
     pub(super) robot: &'r R,
     pub(super) n: usize,
     pub(super) motors: usize,
@@ -44,7 +44,7 @@ pub(super) enum Contact {
     Stuck,
 }
 
-impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
+impl<'r, R: FlatRobot + ?Sized> Dynamics<'r, R> {
     pub(super) fn new(robot: &'r R) -> Result<Self, SimError> {
         let spec = robot.spec();
         let (n, p) = (spec.dof(), spec.passive_count());
@@ -178,7 +178,7 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
     }
 
     /// The accelerations of the joints `first..n` from their rows of the model, `M_bb qdd_b =
-    /// rhs`, with the dry friction of `contacts` (one per [`Model::dry`] joint): a slipping joint
+    /// rhs`, with the dry friction of `contacts` (one per [`Dynamics::dry`] joint): a slipping joint
     /// adds `-F sign` to its row; a stuck one has `qdd = 0`, and the torque that holds it,
     /// `(M_bb qdd_b - rhs)_j`, goes to `hold` (0 for the slipping ones). `M` is the last
     /// evaluation's. Returns `qdd_b`.
@@ -223,8 +223,8 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
         Ok(qdd)
     }
 
-    /// [`Model::accel`] with the dry friction of `contacts`; the torques holding the stuck joints
-    /// into `hold` (see [`Model::solve_dry`]).
+    /// [`Dynamics::accel`] with the dry friction of `contacts`; the torques holding the stuck joints
+    /// into `hold` (see [`Dynamics::solve_dry`]).
     pub(super) fn accel_dry(
         &mut self,
         (q, qd, tau): (&[f64], &[f64], &[f64]),
@@ -244,7 +244,7 @@ impl<'r, R: FlatRobot + ?Sized> Model<'r, R> {
         Ok(())
     }
 
-    /// [`Model::accel_prescribed`] with the dry friction of `contacts`; the torques holding the
+    /// [`Dynamics::accel_prescribed`] with the dry friction of `contacts`; the torques holding the
     /// stuck joints into `hold`.
     pub(super) fn accel_prescribed_dry(
         &mut self,
@@ -297,7 +297,7 @@ pub fn forward_dynamics<R: FlatRobot + ?Sized>(
     tau_motor: &[f64],
     qdd: &mut [f64],
 ) -> Result<(), SimError> {
-    let mut model = Model::new(robot)?;
+    let mut model = Dynamics::new(robot)?;
     check_len("q", model.n, q.len())?;
     check_len("qd", model.n, qd.len())?;
     check_len("tau_motor", model.motors, tau_motor.len())?;
@@ -322,7 +322,7 @@ pub fn hybrid_dynamics<R: FlatRobot + ?Sized>(
     qdd: &mut [f64],
     tau_motor: &mut [f64],
 ) -> Result<(), SimError> {
-    let mut model = Model::new(robot)?;
+    let mut model = Dynamics::new(robot)?;
     check_len("q", model.n, q.len())?;
     check_len("qd", model.n, qd.len())?;
     check_len("qdd", model.n, qdd.len())?;

@@ -3,7 +3,7 @@
 
 use std::cell::RefCell;
 
-use super::dynamics::{Contact, Model};
+use super::dynamics::{Contact, Dynamics};
 use super::error::{SimError, check_len};
 use super::friction::{Contacts, DryEvents};
 use super::input::MotorReference;
@@ -15,7 +15,7 @@ use crate::FlatRobot;
 
 /// The full joint state of a prescribed motion at one time, and the model that completes it.
 struct Prescribed<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> {
-    model: Model<'a, R>,
+    model: Dynamics<'a, R>,
     motion: &'a M,
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -25,7 +25,7 @@ struct Prescribed<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> {
 
 impl<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> Prescribed<'a, R, M> {
     fn new(robot: &'a R, motion: &'a M) -> Result<Self, SimError> {
-        let model = Model::new(robot)?;
+        let model = Dynamics::new(robot)?;
         let (n, m) = (model.n, model.motors);
         Ok(Self {
             model,
@@ -38,7 +38,7 @@ impl<'a, R: FlatRobot + ?Sized, M: MotorReference + ?Sized> Prescribed<'a, R, M>
     }
 
     /// Fills `q`, `qd`, `qdd` and `tau` at time `t` from the motion and the passive state
-    /// `y = [q_p, qd_p, ..]`, with the dry friction of `contacts` (one per [`Model::dry`]
+    /// `y = [q_p, qd_p, ..]`, with the dry friction of `contacts` (one per [`Dynamics::dry`]
     /// joint; none without dry friction) and the torques that hold the stuck joints into `hold`.
     fn evaluate_dry(
         &mut self,

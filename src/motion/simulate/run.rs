@@ -3,7 +3,7 @@
 
 use std::cell::RefCell;
 
-use super::dynamics::{Contact, Model};
+use super::dynamics::{Contact, Dynamics};
 use super::error::{MassMatrixProblem, SimError, check_len};
 use super::friction::{Contacts, DryEvents};
 use super::input::TorqueInput;
@@ -156,7 +156,7 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
     t_end: f64,
     options: &SimOptions,
 ) -> Result<Trajectory, SimError> {
-    let mut model = Model::new(robot)?;
+    let mut model = Dynamics::new(robot)?;
     let (n, motors) = (model.n, model.motors);
     check_len("q0", n, q0.len())?;
     check_len("qd0", n, qd0.len())?;
@@ -216,7 +216,7 @@ pub fn simulate<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
 /// located as state events ([`super::friction`]), the friction's dissipation as a fourth ledger
 /// integral.
 fn simulate_dry<R: FlatRobot + ?Sized, I: TorqueInput + ?Sized>(
-    model: Model<'_, R>,
+    model: Dynamics<'_, R>,
     input: &I,
     (q0, qd0): (&[f64], &[f64]),
     t_end: f64,
