@@ -178,8 +178,8 @@ impl<'r, R: FlatRobot + ?Sized> Dynamics<'r, R> {
     }
 
     /// The accelerations of the joints `first..n` from their rows of the model, `M_bb qdd_b =
-    /// rhs`, with the dry friction of `contacts` (one per [`Dynamics::dry`] joint): a slipping joint
-    /// adds `-F sign` to its row; a stuck one has `qdd = 0`, and the torque that holds it,
+    /// rhs`, with the dry friction of `contacts` (one per [`Dynamics::dry`] joint): a slipping
+    /// joint adds `-F sign` to its row; a stuck one has `qdd = 0`, and the torque that holds it,
     /// `(M_bb qdd_b - rhs)_j`, goes to `hold` (0 for the slipping ones). `M` is the last
     /// evaluation's. Returns `qdd_b`.
     fn solve_dry(
@@ -223,8 +223,8 @@ impl<'r, R: FlatRobot + ?Sized> Dynamics<'r, R> {
         Ok(qdd)
     }
 
-    /// [`Dynamics::accel`] with the dry friction of `contacts`; the torques holding the stuck joints
-    /// into `hold` (see [`Dynamics::solve_dry`]).
+    /// [`Dynamics::accel`] with the dry friction of `contacts`; the torques holding the stuck
+    /// joints into `hold` (see [`Dynamics::solve_dry`]).
     pub(super) fn accel_dry(
         &mut self,
         (q, qd, tau): (&[f64], &[f64], &[f64]),

@@ -52,8 +52,8 @@
 //! Δ(T + V_el + V_g)` with `W_motor = ∫ tau . qd dt` over the motors and
 //! `D_damper = ∫ sum c_j qd_j^2 dt` over the passive joints. [`Trajectory::energies`] evaluates
 //! `T` with the robot's own `M`, `V_el = 1/2 sum k_j q_j^2`, and `V_g` with
-//! [`newton_euler::potential_energy`] computed from the [`Spec`] (the trait exposes `g = dV/dq`, not
-//! `V`). The integrated `W_gravity = ∫ qd . g(q) dt` uses the robot's `g` and must equal
+//! [`newton_euler::potential_energy`] computed from the [`Spec`] (the trait exposes `g = dV/dq`,
+//! not `V`). The integrated `W_gravity = ∫ qd . g(q) dt` uses the robot's `g` and must equal
 //! `ΔV_g`: [`EnergyBalance::gravity_mismatch`] flags a `g` that is not the gradient of the spec's
 //! potential. The balance as a whole holds only if `b` is consistent with `M` (`qd . b = 1/2
 //! qd^T Mdot qd`), so it is a check of the robot's dynamics as well as of the integrator.

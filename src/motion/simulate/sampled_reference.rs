@@ -70,8 +70,8 @@ impl SampledReference {
         Ok(reference)
     }
 
-    /// That the angles are within [`crate::motion::plan::MAX_ANGLE`] and that each column is the rate
-    /// of the one before it over every step, to [`CONSISTENCY`] of the column's largest step:
+    /// That the angles are within [`crate::motion::plan::MAX_ANGLE`] and that each column is the
+    /// rate of the one before it over every step, to [`CONSISTENCY`] of the column's largest step:
     /// by the trapezoidal rule with its end correction, `q_(i+1) - q_i = h (qd_i + qd_(i+1))/2 +
     /// h^2 (qdd_i - qdd_(i+1))/12` (exact for a quartic), and `qd_(i+1) - qd_i = h (qdd_i +
     /// qdd_(i+1))/2` (exact for a cubic `q`).
