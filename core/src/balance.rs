@@ -179,13 +179,18 @@ impl Imbalances<'_> {
         let l = self.links[k];
         let (given, fixed) = self.distal(k);
         let as_given = LinkMass::of(&l, given);
-        let balanced_as_given = as_given.offset().abs() <= self.tolerance;
-        // What a counterweight must cancel once the links beyond are fixed.
-        let moment = l.mass * l.com + fixed * l.length;
-        let s_after = moment - self.suggested[k] * l.counterweight_distance;
-        let mass_after = l.mass + self.suggested[k] + fixed;
-        let balanced_after = (s_after / mass_after).abs() <= self.tolerance;
-        if balanced_as_given && (!self.changed_beyond || balanced_after) {
+        let balanced_as_given = as_given.is_balanced(self.tolerance);
+        // The link with its suggested counterweight, once the links beyond are fixed.
+        let after = LinkMass::of(
+            &Link {
+                counterweight_mass: self.suggested[k],
+                ..l
+            },
+            fixed,
+        );
+        // What a counterweight must cancel.
+        let moment = after.forward_moment(&l);
+        if balanced_as_given && (!self.changed_beyond || after.is_balanced(self.tolerance)) {
             return None;
         }
         let fix = if l.has_counterweight() {
@@ -203,7 +208,7 @@ impl Imbalances<'_> {
             }
         };
         let (offset, static_moment) = if balanced_as_given {
-            (s_after / mass_after, s_after)
+            (after.offset(), after.static_moment)
         } else {
             (as_given.offset(), as_given.static_moment)
         };
@@ -239,6 +244,37 @@ impl Iterator for Imbalances<'_> {
         }
         None
     }
+}
+
+/// The outcome of the balance check for one link, as reports show it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkBalance {
+    /// 0-based link index.
+    pub link: usize,
+    /// Whether flatness requires `S_k = 0` for this link ([`must_balance`]).
+    pub required: bool,
+    /// `S_k`, kg m.
+    pub static_moment: f64,
+    /// Centre-of-mass offset of links k..n from joint k, m ([`LinkMass::offset`]).
+    pub offset: f64,
+    /// Whether `|offset| <= tolerance` ([`LinkMass::is_balanced`]).
+    pub balanced: bool,
+}
+
+/// The balance of every link of an arm with `motors` motors, from its mass properties
+/// (`props[k]` is link k+1) and the balance tolerance, m.
+pub fn link_balances<'a>(
+    motors: usize,
+    props: &'a [LinkMass],
+    tolerance: f64,
+) -> impl Iterator<Item = LinkBalance> + 'a {
+    props.iter().enumerate().map(move |(k, p)| LinkBalance {
+        link: k,
+        required: must_balance(motors, k),
+        static_moment: p.static_moment,
+        offset: p.offset(),
+        balanced: p.is_balanced(tolerance),
+    })
 }
 
 /// The static moment the models use for link `k` (0-based): exactly 0 for a link that flatness

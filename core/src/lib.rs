@@ -34,10 +34,10 @@ pub mod poly;
 #[cfg(feature = "alloc")]
 pub mod tail;
 
-pub use balance::{Fix, Unbalanced};
+pub use balance::{Fix, LinkBalance, Unbalanced};
 pub use law::{Law, LawChoiceError, LawNameError, Mode};
 pub use mass::LinkMass;
-pub use rules::{Field, Item, ParamError, check};
+pub use rules::{Field, Item, ParamError, WrongLength, check, check_len};
 pub use spec::{
     DEFAULT_BALANCE_TOLERANCE, Link, MAX_LINKS, MotorLimit, PassiveJoint, STANDARD_GRAVITY, Settle,
     Spec, Uncertainty,

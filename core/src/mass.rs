@@ -46,6 +46,12 @@ impl LinkMass {
         l.mass * l.com + self.distal_mass * l.length
     }
 
+    /// Whether the centre of mass of links k..n is within `tolerance` (m) of joint k: the
+    /// balance predicate of flatness (docs/physics.md, "Balance (flatness)").
+    pub fn is_balanced(&self, tolerance: f64) -> bool {
+        self.offset().abs() <= tolerance
+    }
+
     /// Whether `S_k` is zero up to the rounding of its three terms (a few ulps of the largest):
     /// a counterweight computed to cancel the link exactly leaves such a residue, like
     /// `-4.3e-19 kg m` for the paper's 4-DOF, which is no physical offset.
@@ -101,16 +107,65 @@ pub fn check_derived(links: &[Link]) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// The tail inertias `I*_k = J_k + ... + J_n` for `k = m0 ..= n` (1-based `m0 = n - p`, the last
-/// motor's link; paper eq. 2: `I*_(n-1)`, `I*_n` for one passive joint), from `J_m0 ..= J_n`.
+/// The tail inertia `I*_k = J_k + ... + J_n` (paper eq. 2) of the `i`-th of the links whose
+/// inertias `tail_j` lists, from the tip inward: `tail_j` is `J_m0 ..= J_n` (1-based `m0 = n - p`,
+/// the last motor's link) or any run of links ending at the tip; 0 past its end.
 pub fn tail_inertia(tail_j: &[f64], i: usize) -> f64 {
-    tail_j[i..].iter().sum()
+    tail_j.get(i..).map_or(0.0, |tail| tail.iter().sum())
+}
+
+/// The tail inertias `I*_k = J_k + ... + J_n` of the last `out.len()` links into `out`
+/// (`out[0]` is link `n - out.len() + 1`; for one passive joint, `out = [I*_(n-1), I*_n]`), from
+/// every link's mass properties. Entries beyond the links are 0.
+pub fn tail_inertias(props: &[LinkMass], out: &mut [f64]) {
+    let first = props.len().saturating_sub(out.len());
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = props
+            .get(first + k..)
+            .map_or(0.0, |tail| tail.iter().map(|p| p.inertia).sum());
+    }
+}
+
+/// [`tail_inertias`] of a fixed-size chain (`P1` = p + 1 tail links), for no_std callers
+/// without an allocator: a parametric robot's `new`.
+pub fn tail_inertias_of<const N: usize, const P1: usize>(props: &[LinkMass; N]) -> [f64; P1] {
+    let mut out = [0.0; P1];
+    tail_inertias(props, &mut out);
+    out
+}
+
+/// The square of the tail's natural frequency with the last motor's torque zero, paper eq. 19:
+/// `w_n^2 = k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n))`, (rad/s)^2, for one passive joint of
+/// stiffness `k_n` and tail inertias `[I*_(n-1), I*_n]`. (The square root is the caller's: this
+/// crate has no `libm`.)
+pub fn natural_frequency_squared(stiffness: f64, tail_inertias: [f64; 2]) -> f64 {
+    let [i1, i2] = tail_inertias;
+    stiffness * i1 / (i2 * (i1 - i2))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::LinkMass;
+    use super::{LinkMass, natural_frequency_squared, tail_inertia, tail_inertias_of};
     use crate::spec::Link;
+
+    /// `I*_k` by hand for three links, and eq. 19 against its two-body form
+    /// `w^2 = k (J_m0 + J_n) / (J_m0 J_n)` (docs/physics.md, "Actuation modes").
+    #[test]
+    fn tail_inertias_are_suffix_sums_and_eq_19_is_the_two_body_mode() {
+        let props = [1.0, 0.5, 0.25].map(|inertia| LinkMass {
+            inertia,
+            ..LinkMass::default()
+        });
+        assert_eq!(tail_inertias_of::<3, 2>(&props), [0.75, 0.25]);
+        assert_eq!(tail_inertias_of::<3, 3>(&props), [1.75, 0.75, 0.25]);
+        assert_eq!(tail_inertia(&[0.5, 0.25], 0), 0.75);
+        assert_eq!(tail_inertia(&[0.5, 0.25], 1), 0.25);
+        assert_eq!(tail_inertia(&[0.5, 0.25], 3), 0.0);
+        let (k, j_m0, j_n) = (2.6e-3, 5.22708e-4, 3.5e-5);
+        let w2 = natural_frequency_squared(k, [j_m0 + j_n, j_n]);
+        let two_body = k * (j_m0 + j_n) / (j_m0 * j_n);
+        assert!((w2 - two_body).abs() <= 1e-12 * two_body, "{w2} {two_body}");
+    }
 
     /// The paper's 4-DOF link 3 with the counterweight that cancels it (0.425 kg at 0.01 m):
     /// zero in exact arithmetic, a residue of rounding in floating point.

@@ -299,15 +299,8 @@ pub enum ParamError {
         passive: usize,
     },
     /// A slice's length does not fit the arm (a parametric robot's or the runtime's input).
-    #[error("{what}: expected {expected} values, got {found}")]
-    WrongLength {
-        /// What was given.
-        what: &'static str,
-        /// The length the arm needs.
-        expected: usize,
-        /// The length given.
-        found: usize,
-    },
+    #[error(transparent)]
+    WrongLength(#[from] WrongLength),
     /// The last link has no rotational inertia about its joint.
     #[error(
         "the last link has no rotational inertia about its joint (J_{link} = 0: inertia, com and \
@@ -372,6 +365,34 @@ impl ParamError {
             ParamError::Invalid { field, value, .. } => Some(Requirement { field, value }),
             _ => None,
         }
+    }
+}
+
+/// A slice whose length does not fit the robot it is given to: the one error for every such
+/// check of flatarm (the runtime's errors wrap it, [`ParamError::WrongLength`] is it as a
+/// parameter error). Displays as `q: expected 4 values, got 3`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{what}: expected {expected} values, got {found}")]
+pub struct WrongLength {
+    /// What the slice holds, as the caller names it (`"q"`, `"passive joints"`).
+    pub what: &'static str,
+    /// The length the robot needs.
+    pub expected: usize,
+    /// The length given.
+    pub found: usize,
+}
+
+/// `Ok` when `found == expected`, else [`WrongLength`] naming `what` the slice holds:
+/// `check_len("q", robot.dof(), q.len())?`.
+pub fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), WrongLength> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(WrongLength {
+            what,
+            expected,
+            found,
+        })
     }
 }
 
@@ -515,6 +536,27 @@ pub fn sig(x: f64) -> Sig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_wrong_length_names_the_slice_and_both_lengths() {
+        extern crate std;
+        use std::string::ToString;
+        assert_eq!(check_len("q", 4, 4), Ok(()));
+        let e = check_len("q", 4, 3).unwrap_err();
+        assert_eq!(
+            e,
+            WrongLength {
+                what: "q",
+                expected: 4,
+                found: 3
+            }
+        );
+        assert_eq!(e.to_string(), "q: expected 4 values, got 3");
+        assert_eq!(
+            ParamError::from(e).to_string(),
+            "q: expected 4 values, got 3"
+        );
+    }
 
     #[test]
     fn absurd_values_and_a_com_off_the_link_are_refused() {

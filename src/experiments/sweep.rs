@@ -314,11 +314,12 @@ pub fn residual_with<R: FlatRobot + ?Sized>(
     }
     if passive.len() != nominal.passive_count() {
         return Err(SweepError::Arm(ReferenceError::Param(
-            flatarm_core::ParamError::WrongLength {
+            flatarm_core::rules::WrongLength {
                 what: "passive joints",
                 expected: nominal.passive_count(),
                 found: passive.len(),
-            },
+            }
+            .into(),
         )));
     }
     let truth = Perturbed {
