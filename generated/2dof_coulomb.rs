@@ -373,7 +373,8 @@ impl Paper2dofCoulomb {
                 + Self::C_2 * deflection_1) - Self::J_1 * deflection_2
     }
     /// Open-loop motor torque `tau_1` under the coulomb law from the planned deflection
-    /// (`flatarm::laws::coulomb::CoulombTail`): the tail torque, then the recursion from the tip.
+    /// (`flatarm::motion::laws::coulomb::CoulombTail`): the tail torque, then the recursion from
+    /// the tip.
     ///
     /// `deflection`: `[q_2, qd_2, qdd_2, slip, th_1]`: the planned deflection of passive joint 2
     /// and its derivatives, the direction it slips in (`+1.0`, `-1.0`, `0.0` at rest: the sign of

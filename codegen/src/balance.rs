@@ -3,28 +3,14 @@
 //! as diagnostics at the YAML fields.
 
 use flatarm_core::ParamError;
-use flatarm_core::balance::{self as rule, must_balance};
+use flatarm_core::balance as rule;
 use flatarm_core::mass::{self, LinkMass};
 
 use crate::error::{Diagnostic, Error};
 use crate::model::Robot;
 
+pub use flatarm_core::balance::LinkBalance;
 pub use flatarm_core::fmt::Sig;
-
-/// The outcome of the balance check for one link.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LinkBalance {
-    /// 0-based link index.
-    pub link: usize,
-    /// Whether flatness requires `S_k = 0` for this link.
-    pub required: bool,
-    /// `S_k`, kg m.
-    pub static_moment: f64,
-    /// Centre-of-mass offset of links k..n from joint k, m.
-    pub offset: f64,
-    /// Whether `|offset| <= tolerance`.
-    pub balanced: bool,
-}
 
 /// The mass properties of `robot`'s links (index 0 is link 1).
 pub fn mass_properties(robot: &Robot) -> Vec<LinkMass> {
@@ -33,20 +19,9 @@ pub fn mass_properties(robot: &Robot) -> Vec<LinkMass> {
     out
 }
 
-/// Balance of every link.
+/// Balance of every link (`flatarm-core`'s predicate).
 pub fn report(robot: &Robot, props: &[LinkMass]) -> Vec<LinkBalance> {
-    let motors = robot.motors();
-    props
-        .iter()
-        .enumerate()
-        .map(|(k, p)| LinkBalance {
-            link: k,
-            required: must_balance(motors, k),
-            static_moment: p.static_moment,
-            offset: p.offset(),
-            balanced: p.offset().abs() <= robot.tolerance,
-        })
-        .collect()
+    rule::link_balances(robot.motors(), props, robot.tolerance).collect()
 }
 
 /// Checks the derived mass properties and the flatness conditions; an unbalanced design is an
@@ -82,7 +57,9 @@ pub fn check(robot: &Robot) -> Result<Vec<LinkMass>, Error> {
     }
 }
 
-/// Four significant digits, as a human reads a design value.
+/// Four significant digits, as a human reads a design value: [`Sig`] as a `String`. Kept for
+/// the command line's report only (the generator formats through [`Sig`]); its callers are to
+/// move to `flatarm_core::fmt::Sig`, after which this goes.
 pub fn fmt_num(x: f64) -> String {
     Sig(x).to_string()
 }

@@ -4,7 +4,7 @@
 use flatarm_core::mass::LinkMass;
 use flatarm_core::tail::TailLaw;
 
-use crate::balance::fmt_num;
+use flatarm_core::fmt::Sig;
 use crate::error::Error;
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
@@ -93,7 +93,7 @@ pub(crate) fn plausibility(
             out.push(format!(
                 "{}: {what} is {} Hz, outside the plausible {lo} to {hi} Hz; {units}",
                 robot.file,
-                fmt_num(hz)
+                Sig(hz)
             ));
         }
     }
@@ -102,14 +102,14 @@ pub(crate) fn plausibility(
             out.push(format!(
                 "{}: links[{k}].length is {} m; {units}",
                 robot.file,
-                fmt_num(l.length)
+                Sig(l.length)
             ));
         }
         if l.mass > 1000.0 {
             out.push(format!(
                 "{}: links[{k}].mass is {} kg; {units}",
                 robot.file,
-                fmt_num(l.mass)
+                Sig(l.mass)
             ));
         }
     }

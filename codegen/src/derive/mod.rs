@@ -322,15 +322,16 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             functions.push(f);
         }
     }
-    let m0 = robot.motors() - 1;
-    let tail_inertias: Vec<f64> = (m0..robot.dof())
-        .map(|k| props[k..].iter().map(|p| p.inertia).sum())
-        .collect();
+    let mut tail_inertias = vec![0.0; robot.passive_count() + 1];
+    flatarm_core::mass::tail_inertias(&props, &mut tail_inertias);
     checks::finite(robot, &g, &tail, &tail_inertias)?;
-    let natural_frequency = (robot.passive_count() == 1).then(|| {
-        let (i1, i2) = (tail_inertias[0], tail_inertias[1]);
-        (robot.passive[0].stiffness * i1 / (i2 * (i1 - i2))).sqrt()
-    });
+    let natural_frequency = match tail_inertias[..] {
+        [i1, i2] => Some(
+            flatarm_core::mass::natural_frequency_squared(robot.passive[0].stiffness, [i1, i2])
+                .sqrt(),
+        ),
+        _ => None,
+    };
     let warnings = checks::plausibility(robot, &props, natural_frequency);
     Ok(Model {
         robot: robot.clone(),

@@ -7,7 +7,7 @@ use flatarm_core::balance::model_static_moment;
 use flatarm_core::mass::LinkMass;
 
 use super::Form;
-use crate::balance::fmt_num;
+use flatarm_core::fmt::Sig;
 use crate::expr::{Graph, Id, Role};
 use crate::model::Robot;
 
@@ -131,7 +131,7 @@ fn couplings(
                     "`h_{0}{1} = a_{0} S_{1}`: coupling of links {0} and {1} (S_{1} = {2} kg m), kg m^2.",
                     i + 1,
                     l + 1,
-                    fmt_num(s_eff[l])
+                    Sig(s_eff[l])
                 ),
                 Role::Coupling(i, l),
             );

@@ -8,7 +8,7 @@ mod printer;
 
 pub use printer::float_lit;
 
-use crate::balance::fmt_num;
+use flatarm_core::fmt::Sig;
 use crate::derive::{Law, Mode, Model};
 use crate::expr::Role;
 use flatarm_core::balance::model_static_moment;
@@ -295,7 +295,7 @@ fn type_doc(model: &Model) -> String {
     let plane = match r.plane {
         crate::model::Plane::Horizontal => "a horizontal plane".to_string(),
         crate::model::Plane::Vertical => {
-            format!("a vertical plane (g = {} m/s^2)", fmt_num(r.gravity))
+            format!("a vertical plane (g = {} m/s^2)", Sig(r.gravity))
         }
     };
     let what = if r.parametric {
@@ -355,7 +355,7 @@ fn fixed(model: &Model, parts: Parts) -> TokenStream {
         let doc = doc_attrs(&format!(
             "Natural frequency of the tail with the last motor's torque zero (paper eq. 19), rad/s: \
              `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))` = {} Hz.",
-            fmt_num(w / std::f64::consts::TAU)
+            Sig(w / std::f64::consts::TAU)
         ));
         quote!(#doc pub const NATURAL_FREQUENCY: f64 = #v;)
     });

@@ -8,7 +8,7 @@
 
 use super::Formula;
 use super::text::precedence;
-use crate::balance::fmt_num;
+use flatarm_core::fmt::Sig;
 use crate::expr::{Graph, Id};
 use std::fmt::Write;
 
@@ -196,7 +196,7 @@ fn paren(f: &Formula, min: u8, depth: usize, out: &mut String) {
 
 /// A number as `<mn>`; `1.5e-3` as `1.5 × 10⁻³`.
 fn number(x: f64, out: &mut String) {
-    let s = fmt_num(x);
+    let s = Sig(x).to_string();
     match s.split_once('e') {
         Some((mantissa, exp)) => {
             let exp = exp.strip_prefix('-').map_or_else(

@@ -1,7 +1,7 @@
 //! Formulas as plain text: `J_1 + J_2 + 2 H_1_2 cos(q2)`, `x/(x + y)`.
 
 use super::Formula;
-use crate::balance::fmt_num;
+use flatarm_core::fmt::Sig;
 use crate::expr::{Graph, Id};
 
 /// Prints `id` as a formula, e.g. `J_1 + J_2 + 2 H_1_2 cos(q2)`, with like terms collected.
@@ -27,7 +27,7 @@ impl std::fmt::Display for Formula {
 
 fn text(f: &Formula) -> String {
     match f {
-        Formula::Num(x) => fmt_num(*x),
+        Formula::Num(x) => Sig(*x).to_string(),
         Formula::Sym(s) | Formula::Var(s) => s.clone(),
         Formula::Sin(x) => format!("sin({})", text(x)),
         Formula::Cos(x) => format!("cos({})", text(x)),
@@ -52,7 +52,7 @@ fn text(f: &Formula) -> String {
         } => {
             let mut parts: Vec<String> = Vec::new();
             if *coefficient != 1.0 || numerator.is_empty() {
-                parts.push(fmt_num(*coefficient));
+                parts.push(Sig(*coefficient).to_string());
             }
             parts.extend(numerator.iter().map(|x| paren(x, 2)));
             let mut out = parts.join(" ");
