@@ -106,8 +106,8 @@ impl TwoSprings3dof {
     /// (its links are within the balance tolerance).
     pub const STATIC_MOMENTS: [f64; 3] = [0.0174, 0.0, 0.0];
     /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links (paper eq. 2:
-    /// `I*_(n-1)`, `I*_n` for one passive joint), kg m^2.
-    pub const TAIL_INERTIAS: [f64; 3] = [0.00226, 0.00024000000000000003, 2e-5];
+    /// `I*_(n-1)`, `I*_n = J_n` for one passive joint), kg m^2.
+    pub const TAIL_INERTIAS: [f64; 3] = [Self::I_STAR_1, Self::I_STAR_2, Self::J_3];
     /// `J_1 = I_G1 + m_1 a_G1^2 + m_c1 a_c1^2 + D_1 a_1^2`: inertia of link 1 about joint 1 with
     /// the distal mass lumped at its far joint, kg m^2.
     pub const J_1: f64 = 0.0020199999999999997;
@@ -131,6 +131,12 @@ impl TwoSprings3dof {
     pub const C_2: f64 = 3e-5;
     /// `c_3`: viscous damping of passive joint 3, N m s/rad.
     pub const C_3: f64 = 1e-5;
+    /// `I*_1 = J_1 + ... + J_3`: inertia of links 1..=3 about joint 1 with the              tail
+    /// straight (paper eq. 2), kg m^2.
+    pub const I_STAR_1: f64 = Self::J_1 + Self::J_2 + Self::J_3;
+    /// `I*_2 = J_2 + ... + J_3`: inertia of links 2..=3 about joint 2 with the              tail
+    /// straight (paper eq. 2), kg m^2.
+    pub const I_STAR_2: f64 = Self::J_2 + Self::J_3;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and
     /// columns are constant (paper eq. 2).
@@ -143,8 +149,8 @@ impl TwoSprings3dof {
     #[must_use]
     pub fn mass_matrix(_q: &[f64; 3]) -> [[f64; 3]; 3] {
         [
-            [Self::J_1 + Self::J_2 + Self::J_3, Self::J_2 + Self::J_3, Self::J_3],
-            [Self::J_2 + Self::J_3, Self::J_2 + Self::J_3, Self::J_3],
+            [Self::I_STAR_1, Self::I_STAR_2, Self::J_3],
+            [Self::I_STAR_2, Self::I_STAR_2, Self::J_3],
             [Self::J_3, Self::J_3, Self::J_3],
         ]
     }
@@ -233,10 +239,9 @@ impl TwoSprings3dof {
     #[must_use]
     pub fn tail_torque_frictionless(y1: &[f64; 7]) -> f64 {
         let [_, _, y1_2, _, y1_4, _, y1_6] = *y1;
-        (Self::J_1 + Self::J_2 + Self::J_3) * y1_2
+        Self::I_STAR_1 * y1_2
             + (Self::J_2 * Self::J_3 / Self::K_3
-                + Self::J_1
-                    * (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2))
+                + Self::J_1 * (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2))
                 * y1_4 + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the frictionless law (paper eqs.
@@ -270,26 +275,23 @@ impl TwoSprings3dof {
         let [y1_0, y1_1, y1_2, y1_3, y1_4, y1_5, y1_6] = *y1;
         [
             [
-                y1_0
-                    + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4,
-                y1_1
-                    + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_3 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5,
-                y1_2
-                    + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_4 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6,
+                y1_0 + (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_2
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4,
+                y1_1 + (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_3
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5,
+                y1_2 + (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_4
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6,
             ],
             [
                 Self::J_3 / Self::K_3 * y1_2
-                    - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_2 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4,
+                    - (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_2
+                    - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4,
                 Self::J_3 / Self::K_3 * y1_3
-                    - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_3 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5,
+                    - (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_3
+                    - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5,
                 Self::J_3 / Self::K_3 * y1_4
-                    - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_4 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6,
+                    - (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_4
+                    - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6,
             ],
             [
                 -Self::J_3 / Self::K_3 * y1_2,
@@ -306,16 +308,14 @@ impl TwoSprings3dof {
     #[must_use]
     pub fn tail_torque_first_order(y1: &[f64; 8]) -> f64 {
         let [_, _, y1_2, _, y1_4, y1_5, y1_6, y1_7] = *y1;
-        (Self::J_1 + Self::J_2 + Self::J_3) * y1_2
+        Self::I_STAR_1 * y1_2
             + (Self::J_2 * Self::J_3 / Self::K_3
-                + Self::J_1
-                    * (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2))
+                + Self::J_1 * (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2))
                 * y1_4 + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
             + (-Self::J_2 * Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3
                 + Self::J_1
                     * (-Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3
-                        - Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2 / Self::K_2))
-                * y1_5
+                        - Self::C_2 * Self::I_STAR_2 / Self::K_2 / Self::K_2)) * y1_5
             + Self::J_1 * Self::J_2 * Self::J_3
                 * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
                 / Self::K_2 * y1_7
@@ -350,49 +350,43 @@ impl TwoSprings3dof {
     ) -> [[f64; 3]; 3] {
         let [y1_0, y1_1, y1_2, y1_3, y1_4, y1_5, y1_6, y1_7] = *y1;
         let t1 = -Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3
-            - Self::C_2 * (Self::J_2 + Self::J_3) / Self::K_2 / Self::K_2;
+            - Self::C_2 * Self::I_STAR_2 / Self::K_2 / Self::K_2;
         [
             [
-                y1_0
-                    + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4
-                    + t1 * y1_3
+                y1_0 + (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_2
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4 + t1 * y1_3
                     + Self::J_2 * Self::J_3
                         * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
                         / Self::K_2 * y1_5,
-                y1_1
-                    + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_3 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5
-                    + t1 * y1_4
+                y1_1 + (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_3
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5 + t1 * y1_4
                     + Self::J_2 * Self::J_3
                         * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
                         / Self::K_2 * y1_6,
-                y1_2
-                    + (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_4 + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
-                    + t1 * y1_5
+                y1_2 + (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_4
+                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6 + t1 * y1_5
                     + Self::J_2 * Self::J_3
                         * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
                         / Self::K_2 * y1_7,
             ],
             [
                 Self::J_3 / Self::K_3 * y1_2
-                    - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_2 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4
+                    - (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_2
+                    - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_4
                     - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_3 - t1 * y1_3
                     - Self::J_2 * Self::J_3
                         * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
                         / Self::K_2 * y1_5,
                 Self::J_3 / Self::K_3 * y1_3
-                    - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_3 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5
+                    - (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_3
+                    - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_5
                     - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_4 - t1 * y1_4
                     - Self::J_2 * Self::J_3
                         * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
                         / Self::K_2 * y1_6,
                 Self::J_3 / Self::K_3 * y1_4
-                    - (Self::J_3 / Self::K_3 + (Self::J_2 + Self::J_3) / Self::K_2)
-                        * y1_4 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
+                    - (Self::J_3 / Self::K_3 + Self::I_STAR_2 / Self::K_2) * y1_4
+                    - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * y1_6
                     - Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_5 - t1 * y1_5
                     - Self::J_2 * Self::J_3
                         * (-Self::C_3 / Self::K_3 - Self::C_2 / Self::K_2) / Self::K_3
@@ -419,19 +413,16 @@ impl TwoSprings3dof {
     #[must_use]
     pub fn tail_torque_exact(z: &[f64; 7]) -> f64 {
         let [_, _, z_2, z_3, z_4, z_5, z_6] = *z;
-        (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-            + (Self::J_1 + Self::J_2 + Self::J_3)
-                * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
+        Self::I_STAR_1 * z_2
+            + Self::I_STAR_1 * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
             + ((Self::J_2 * Self::J_3
-                + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
-                / Self::K_3
+                + Self::C_2 * Self::C_3 * Self::I_STAR_2 / Self::K_2) / Self::K_3
                 + Self::J_1
-                    * ((Self::J_2 + Self::J_3) / Self::K_2
+                    * (Self::I_STAR_2 / Self::K_2
                         + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3))
                 * z_4
             + (Self::J_2 * Self::J_3 * Self::C_2
-                + Self::J_1
-                    * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)))
+                + Self::J_1 * (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2))
                 / Self::K_3 / Self::K_2 * z_5
             + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6
     }
@@ -467,38 +458,38 @@ impl TwoSprings3dof {
         _proximal: &[[f64; 3]; 0],
     ) -> [[f64; 3]; 3] {
         let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
-        let t1 = (Self::J_2 + Self::J_3) / Self::K_2
+        let t1 = Self::I_STAR_2 / Self::K_2
             + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
         [
             [
                 z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1 + t1 * z_2
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_3
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                        / Self::K_2 * z_3
                     + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
                 z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2 + t1 * z_3
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_4
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                        / Self::K_2 * z_4
                     + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
                 z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3 + t1 * z_4
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_5
+                    + (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                        / Self::K_2 * z_5
                     + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
             ],
             [
                 (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_2
                     + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_3 - t1 * z_2
-                    - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_3
+                    - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                        / Self::K_2 * z_3
                     - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
                 (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_3
                     + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_4 - t1 * z_3
-                    - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_4
+                    - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                        / Self::K_2 * z_4
                     - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
                 (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3 * z_4
                     + Self::J_3 * Self::C_2 / Self::K_3 / Self::K_2 * z_5 - t1 * z_4
-                    - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_5
+                    - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                        / Self::K_2 * z_5
                     - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
             ],
             [
@@ -514,6 +505,39 @@ impl TwoSprings3dof {
             ],
         ]
     }
+    /// The coefficients `F_0 ..= F_4` of [`Self::prefilter_robust2_torque`]: the polynomial `(D(s)
+    /// / D(0))^(R-1)` in `s`, lowest power first.
+    pub const PREFILTER_ROBUST2_TORQUE: [f64; 5] = [
+        1.0,
+        Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2,
+        ((Self::J_2 * Self::J_3 + Self::C_2 * Self::C_3 * Self::I_STAR_2 / Self::K_2)
+            / Self::K_3
+            + Self::J_1
+                * (Self::I_STAR_2 / Self::K_2
+                    + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3))
+            / Self::I_STAR_1,
+        (Self::J_2 * Self::J_3 * Self::C_2
+            + Self::J_1 * (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2))
+            / Self::K_3 / Self::K_2 / Self::I_STAR_1,
+        Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1,
+    ];
+    /// The pre-filter of the law robust of order 2 in torque mode: the exact law's input `w =
+    /// (D_T(s) / D_T(0))^1 z` from the planned `z`, `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= 6`
+    /// (docs/physics.md, "Robustness orders").
+    ///
+    /// `z`: `[z, z', ..., z^(10)]`: the planned flat output `z = k_2 k_3 W`, where `W` is the
+    /// damped flat output, `TH_3 = (k_2 + c_2 s) (k_3 + c_3 s) W` (docs/physics.md, "The damped
+    /// flat output"); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law
+    /// `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered
+    /// `w = (D(s) / D(0))^1 z`.
+    #[inline]
+    #[must_use]
+    pub fn prefilter_robust2_torque(z: &[f64; 11]) -> [f64; 7] {
+        let f = Self::PREFILTER_ROBUST2_TORQUE;
+        ::core::array::from_fn(|i| {
+            z[i] + f[1] * z[i + 1] + f[2] * z[i + 2] + f[3] * z[i + 3] + f[4] * z[i + 4]
+        })
+    }
     /// Torque motor 1 passes to the balanced tail under the law robust of order 2 in torque mode:
     /// zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (docs/physics.md,
     /// "Robustness orders"), as a linear function of the derivatives of `z`.
@@ -526,63 +550,7 @@ impl TwoSprings3dof {
     #[inline]
     #[must_use]
     pub fn tail_torque_robust2_torque(z: &[f64; 11]) -> f64 {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = (Self::J_2 * Self::J_3
-                + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
-                / Self::K_3
-                + Self::J_1
-                    * ((Self::J_2 + Self::J_3) / Self::K_2
-                        + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
-            let t2 = Self::J_2 * Self::J_3 * Self::C_2
-                + Self::J_1
-                    * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3));
-            [
-                z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_3
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_4,
-                z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_4
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_5,
-                z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_5
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_6,
-                z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_6
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_7,
-                z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_7
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_8,
-                z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_8
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_9,
-                z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_9
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_10,
-            ]
-        };
-        Self::tail_torque_exact(&w)
+        Self::tail_torque_exact(&Self::prefilter_robust2_torque(z))
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the law robust of order 2 in
     /// torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T`
@@ -623,63 +591,34 @@ impl TwoSprings3dof {
         z: &[f64; 11],
         proximal: &[[f64; 3]; 0],
     ) -> [[f64; 3]; 3] {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = (Self::J_2 * Self::J_3
-                + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
-                / Self::K_3
-                + Self::J_1
-                    * ((Self::J_2 + Self::J_3) / Self::K_2
-                        + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
-            let t2 = Self::J_2 * Self::J_3 * Self::C_2
-                + Self::J_1
-                    * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3));
-            [
-                z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_2
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_3
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_4,
-                z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_3
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_4
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_5,
-                z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_4
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_5
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_6,
-                z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_5
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_6
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_7,
-                z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_6
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_7
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_8,
-                z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_8
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_9,
-                z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
-                    + t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
-                    + t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3)
-                        * z_9
-                    + Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                        / (Self::J_1 + Self::J_2 + Self::J_3) * z_10,
-            ]
-        };
-        Self::joints_from_flat_exact(&w, proximal)
+        Self::joints_from_flat_exact(&Self::prefilter_robust2_torque(z), proximal)
+    }
+    /// The coefficients `F_0 ..= F_4` of [`Self::prefilter_robust2_position`]: the polynomial
+    /// `(D(s) / D(0))^(R-1)` in `s`, lowest power first.
+    pub const PREFILTER_ROBUST2_POSITION: [f64; 5] = [
+        1.0,
+        Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2,
+        Self::I_STAR_2 / Self::K_2
+            + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3,
+        (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3 / Self::K_2,
+        Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2,
+    ];
+    /// The pre-filter of the law robust of order 2 in position mode: the exact law's input `w =
+    /// (D_P(s) / D_P(0))^1 z` from the planned `z`, `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= 6`
+    /// (docs/physics.md, "Robustness orders").
+    ///
+    /// `z`: `[z, z', ..., z^(10)]`: the planned flat output `z = k_2 k_3 W`, where `W` is the
+    /// damped flat output, `TH_3 = (k_2 + c_2 s) (k_3 + c_3 s) W` (docs/physics.md, "The damped
+    /// flat output"); `z` starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law
+    /// `W = (D(s) / D(0))^1 V` and `z` plans `V`, so the exact law's functions run on the filtered
+    /// `w = (D(s) / D(0))^1 z`.
+    #[inline]
+    #[must_use]
+    pub fn prefilter_robust2_position(z: &[f64; 11]) -> [f64; 7] {
+        let f = Self::PREFILTER_ROBUST2_POSITION;
+        ::core::array::from_fn(|i| {
+            z[i] + f[1] * z[i + 1] + f[2] * z[i + 2] + f[3] * z[i + 3] + f[4] * z[i + 4]
+        })
     }
     /// Torque motor 1 passes to the balanced tail under the law robust of order 2 in position mode:
     /// zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (docs/physics.md,
@@ -693,42 +632,7 @@ impl TwoSprings3dof {
     #[inline]
     #[must_use]
     pub fn tail_torque_robust2_position(z: &[f64; 11]) -> f64 {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = (Self::J_2 + Self::J_3) / Self::K_2
-                + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
-            [
-                z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1 + t1 * z_2
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_3
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
-                z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2 + t1 * z_3
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_4
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
-                z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3 + t1 * z_4
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_5
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
-                z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4 + t1 * z_5
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_6
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7,
-                z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5 + t1 * z_6
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_7
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8,
-                z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6 + t1 * z_7
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_8
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9,
-                z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 + t1 * z_8
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_9
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10,
-            ]
-        };
-        Self::tail_torque_exact(&w)
+        Self::tail_torque_exact(&Self::prefilter_robust2_position(z))
     }
     /// Open-loop motor torque `tau_1` from the flat outputs under the law robust of order 2 in
     /// position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P`
@@ -769,42 +673,7 @@ impl TwoSprings3dof {
         z: &[f64; 11],
         proximal: &[[f64; 3]; 0],
     ) -> [[f64; 3]; 3] {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8, z_9, z_10] = *z;
-            let t1 = (Self::J_2 + Self::J_3) / Self::K_2
-                + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
-            [
-                z_0 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_1 + t1 * z_2
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_3
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_4,
-                z_1 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_2 + t1 * z_3
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_4
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_5,
-                z_2 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_3 + t1 * z_4
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_5
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_6,
-                z_3 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_4 + t1 * z_5
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_6
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7,
-                z_4 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_5 + t1 * z_6
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_7
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8,
-                z_5 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_6 + t1 * z_7
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_8
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9,
-                z_6 + (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 + t1 * z_8
-                    + (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                        / Self::K_3 / Self::K_2 * z_9
-                    + Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10,
-            ]
-        };
-        Self::joints_from_flat_exact(&w, proximal)
+        Self::joints_from_flat_exact(&Self::prefilter_robust2_position(z), proximal)
     }
     /// The proximal flat outputs of a measured state: none, this arm has one motor (the tail's flat
     /// output is `flat_from_state_<law>`).
@@ -855,18 +724,18 @@ impl TwoSprings3dof {
         let t4 = -Self::K_3 / Self::J_3 * qd3;
         let t5 = -Self::C_3 * Self::C_3 / Self::K_3 / Self::J_3 * qd3;
         let t6 = Self::C_3 / Self::J_3 * qd3;
-        let t7 = -Self::K_2 * q2 - Self::C_2 * qd2 - (Self::J_2 + Self::J_3) * (t2 + t6)
-            + Self::C_3 * (Self::J_2 + Self::J_3) / Self::J_3 * qd3;
+        let t7 = -Self::K_2 * q2 - Self::C_2 * qd2 - Self::I_STAR_2 * (t2 + t6)
+            + Self::C_3 * Self::I_STAR_2 / Self::J_3 * qd3;
         let t8 = -Self::C_2 / Self::K_2 / (Self::J_2 * Self::J_3 / Self::K_3) * t7;
         let t9 = t4 + t8;
         let t10 = -Self::C_2 / Self::K_2 * t9;
         let t11 = -Self::C_2 / Self::K_2 * (t2 + t6 + t10);
-        let t12 = -Self::K_2 * qd2 - (Self::J_2 + Self::J_3) * t9
-            - Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_3
+        let t12 = -Self::K_2 * qd2 - Self::I_STAR_2 * t9
+            - Self::C_3 * Self::I_STAR_2 / Self::K_3
                 / (Self::J_2 * Self::J_3 / Self::K_3) * t7;
         let t13 = 1.0
             / (Self::J_2 * Self::J_3 / Self::K_3
-                + Self::C_2 * (Self::J_2 + Self::J_3)
+                + Self::C_2 * Self::I_STAR_2
                     * (-Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) / Self::K_2);
         let t14 = t2 + t6 + t10
             - Self::C_2 * Self::C_2 * Self::C_2 * t13 / Self::K_2 / Self::K_2 / Self::K_2
@@ -888,21 +757,19 @@ impl TwoSprings3dof {
             t16,
             t13 * t12,
             1.0 / (Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2)
-                * (tau1 - (Self::J_1 + Self::J_2 + Self::J_3) * t14
-                    - (Self::J_1 + Self::J_2 + Self::J_3)
-                        * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t15
+                * (tau1 - Self::I_STAR_1 * t14
+                    - Self::I_STAR_1 * (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2)
+                        * t15
                     - ((Self::J_2 * Self::J_3
-                        + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2)
-                        / Self::K_3
+                        + Self::C_2 * Self::C_3 * Self::I_STAR_2 / Self::K_2) / Self::K_3
                         + Self::J_1
-                            * ((Self::J_2 + Self::J_3) / Self::K_2
+                            * (Self::I_STAR_2 / Self::K_2
                                 + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2)
                                     / Self::K_3)) * t16
                     - (Self::J_2 * Self::J_3 * Self::C_2
                         + Self::J_1
-                            * (Self::J_3 * Self::C_2
-                                + Self::C_3 * (Self::J_2 + Self::J_3))) * t13 / Self::K_3
-                        / Self::K_2 * t12),
+                            * (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2)) * t13
+                        / Self::K_3 / Self::K_2 * t12),
         ]
     }
     /// The planned flat output's derivatives `[z, z', ..., z^(10)]` under the law robust of order 2
@@ -937,48 +804,45 @@ impl TwoSprings3dof {
         let [w_0, w_1, w_2, w_3, w_4, w_5, w_6] = *w;
         let [z_7, z_8, z_9, z_10] = *free;
         let t1 = (Self::J_2 * Self::J_3
-            + Self::C_2 * Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_2) / Self::K_3
+            + Self::C_2 * Self::C_3 * Self::I_STAR_2 / Self::K_2) / Self::K_3
             + Self::J_1
-                * ((Self::J_2 + Self::J_3) / Self::K_2
+                * (Self::I_STAR_2 / Self::K_2
                     + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
         let t2 = Self::J_2 * Self::J_3 * Self::C_2
-            + Self::J_1 * (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3));
+            + Self::J_1 * (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2);
         let t3 = w_6 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
-            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
-            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_9
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                / (Self::J_1 + Self::J_2 + Self::J_3) * z_10;
+            - t1 / Self::I_STAR_1 * z_8
+            - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * z_9
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
+                * z_10;
         let t4 = w_5 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t3
-            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_8
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                / (Self::J_1 + Self::J_2 + Self::J_3) * z_9;
+            - t1 / Self::I_STAR_1 * z_7
+            - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * z_8
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
+                * z_9;
         let t5 = w_4 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t4
-            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t3
-            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * z_7
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                / (Self::J_1 + Self::J_2 + Self::J_3) * z_8;
+            - t1 / Self::I_STAR_1 * t3
+            - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * z_7
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
+                * z_8;
         let t6 = w_3 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t5
-            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t4
-            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t3
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                / (Self::J_1 + Self::J_2 + Self::J_3) * z_7;
+            - t1 / Self::I_STAR_1 * t4 - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t3
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
+                * z_7;
         let t7 = w_2 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t6
-            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t5
-            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t4
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                / (Self::J_1 + Self::J_2 + Self::J_3) * t3;
+            - t1 / Self::I_STAR_1 * t5 - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t4
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
+                * t3;
         let t8 = w_1 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t7
-            - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t6
-            - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t5
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                / (Self::J_1 + Self::J_2 + Self::J_3) * t4;
+            - t1 / Self::I_STAR_1 * t6 - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t5
+            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
+                * t4;
         [
             w_0 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t8
-                - t1 / (Self::J_1 + Self::J_2 + Self::J_3) * t7
-                - t2 / Self::K_3 / Self::K_2 / (Self::J_1 + Self::J_2 + Self::J_3) * t6
+                - t1 / Self::I_STAR_1 * t7
+                - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t6
                 - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                    / (Self::J_1 + Self::J_2 + Self::J_3) * t5,
+                    / Self::I_STAR_1 * t5,
             t8,
             t7,
             t6,
@@ -1022,30 +886,30 @@ impl TwoSprings3dof {
         let w = &Self::flat_from_state_exact(q, qd, tau);
         let [w_0, w_1, w_2, w_3, w_4, w_5, w_6] = *w;
         let [z_7, z_8, z_9, z_10] = *free;
-        let t1 = (Self::J_2 + Self::J_3) / Self::K_2
+        let t1 = Self::I_STAR_2 / Self::K_2
             + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
         let t2 = w_6 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 - t1 * z_8
-            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
                 / Self::K_2 * z_9 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10;
         let t3 = w_5 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t2 - t1 * z_7
-            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
                 / Self::K_2 * z_8 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9;
         let t4 = w_4 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t3 - t1 * t2
-            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
                 / Self::K_2 * z_7 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8;
         let t5 = w_3 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t4 - t1 * t3
-            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
                 / Self::K_2 * t2 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7;
         let t6 = w_2 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t5 - t1 * t4
-            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
                 / Self::K_2 * t3 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t2;
         let t7 = w_1 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t6 - t1 * t5
-            - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3)) / Self::K_3
+            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
                 / Self::K_2 * t4 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t3;
         [
             w_0 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t7 - t1 * t6
-                - (Self::J_3 * Self::C_2 + Self::C_3 * (Self::J_2 + Self::J_3))
-                    / Self::K_3 / Self::K_2 * t5
+                - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
+                    / Self::K_2 * t5
                 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t4,
             t7,
             t6,
@@ -1058,6 +922,105 @@ impl TwoSprings3dof {
             z_9,
             z_10,
         ]
+    }
+}
+#[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+impl TwoSprings3dof {
+    /// The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor torques
+    /// (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; `None` for a
+    /// law on the planned deflection) and the flat outputs from a state (`q`, `qd`, `tau`, the free
+    /// derivatives, into `z`; `None` for the paper's truncated laws). `None` for a law not emitted,
+    /// which the runtime derives instead.
+    fn law_fns(
+        law: ::flatarm::Law,
+    ) -> ::core::option::Option<
+        (
+            fn(&Self, &[f64], &[[f64; 3]; 0], &mut [f64]),
+            ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; 0], &mut [[f64; 3]])>,
+            ::core::option::Option<
+                fn(&Self, &[f64; 3], &[f64; 3], &[f64; 1], &[f64], &mut [f64]),
+            >,
+        ),
+    > {
+        use ::core::option::Option::{None, Some};
+        use ::flatarm::math::{array, copy_into, copy_rows};
+        match law.normalized() {
+            ::flatarm::Law::Frictionless => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_frictionless(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_frictionless(&array(z), p),
+                    )),
+                    None,
+                ))
+            }
+            ::flatarm::Law::FirstOrder => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_first_order(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_first_order(&array(z), p),
+                    )),
+                    None,
+                ))
+            }
+            ::flatarm::Law::Exact => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_exact(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_exact(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, _, z| copy_into(
+                        z,
+                        &Self::flat_from_state_exact(q, qd, tau),
+                    )),
+                ))
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_robust2_torque(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_robust2_torque(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, free, z| copy_into(
+                        z,
+                        &Self::flat_from_state_robust2_torque(q, qd, tau, &array(free)),
+                    )),
+                ))
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_robust2_position(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_robust2_position(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, free, z| copy_into(
+                        z,
+                        &Self::flat_from_state_robust2_position(q, qd, tau, &array(free)),
+                    )),
+                ))
+            }
+            _ => None,
+        }
     }
 }
 impl ::flatarm::FlatRobot for TwoSprings3dof {
@@ -1095,10 +1058,13 @@ impl ::flatarm::FlatRobot for TwoSprings3dof {
         tail_angle: f64,
         tau: &mut [f64],
     ) {
-        let prox: [[f64; 3]; 0] = ::flatarm::math::rows(proximal);
         ::flatarm::math::copy_into(
             tau,
-            &Self::proximal_torques(&prox, tail_torque, tail_angle),
+            &Self::proximal_torques(
+                &::flatarm::math::rows(proximal),
+                tail_torque,
+                tail_angle,
+            ),
         );
     }
     fn motor_limits(&self) -> &[::flatarm::MotorLimit] {
@@ -1114,46 +1080,10 @@ impl ::flatarm::FlatRobot for TwoSprings3dof {
         proximal: &[[f64; 3]],
         tau: &mut [f64],
     ) -> bool {
-        let prox: [[f64; 3]; 0] = ::flatarm::math::rows(proximal);
-        match law.normalized() {
-            ::flatarm::Law::Frictionless => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_frictionless(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::FirstOrder => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_first_order(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_exact(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_robust2_torque(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_robust2_position(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            _ => return false,
-        }
+        let Some((torques, _, _)) = Self::law_fns(law) else {
+            return false;
+        };
+        torques(self, z, &::flatarm::math::rows(proximal), tau);
         true
     }
     fn law_joints(
@@ -1163,52 +1093,10 @@ impl ::flatarm::FlatRobot for TwoSprings3dof {
         proximal: &[[f64; 3]],
         joints: &mut [[f64; 3]],
     ) -> bool {
-        let prox: [[f64; 3]; 0] = ::flatarm::math::rows(proximal);
-        match law.normalized() {
-            ::flatarm::Law::Frictionless => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_frictionless(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::FirstOrder => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_first_order(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_exact(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_robust2_torque(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_robust2_position(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            _ => return false,
-        }
+        let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+            return false;
+        };
+        joints_of(self, z, &::flatarm::math::rows(proximal), joints);
         true
     }
     fn law_flat_from_state(
@@ -1220,43 +1108,11 @@ impl ::flatarm::FlatRobot for TwoSprings3dof {
         free: &[f64],
         z: &mut [f64],
     ) -> bool {
-        let (q, qd): ([f64; 3], [f64; 3]) = (
-            ::flatarm::math::array(q),
-            ::flatarm::math::array(qd),
-        );
-        let tau: [f64; 1] = ::flatarm::math::array(tau);
-        let _ = free;
-        match law.normalized() {
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_exact(&q, &qd, &tau),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_robust2_torque(
-                        &q,
-                        &qd,
-                        &tau,
-                        &::flatarm::math::array(free),
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_robust2_position(
-                        &q,
-                        &qd,
-                        &tau,
-                        &::flatarm::math::array(free),
-                    ),
-                )
-            }
-            _ => return false,
-        }
+        let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+            return false;
+        };
+        use ::flatarm::math::array;
+        from_state(self, &array(q), &array(qd), &array(tau), free, z);
         true
     }
     fn proximal_from_state(
@@ -1266,12 +1122,11 @@ impl ::flatarm::FlatRobot for TwoSprings3dof {
         tau: &[f64],
         proximal: &mut [[f64; 3]],
     ) -> bool {
-        let (q, qd): ([f64; 3], [f64; 3]) = (
-            ::flatarm::math::array(q),
-            ::flatarm::math::array(qd),
+        use ::flatarm::math::array;
+        ::flatarm::math::copy_rows(
+            proximal,
+            &Self::proximal_from_state(&array(q), &array(qd), &array(tau)),
         );
-        let tau: [f64; 1] = ::flatarm::math::array(tau);
-        ::flatarm::math::copy_rows(proximal, &Self::proximal_from_state(&q, &qd, &tau));
         true
     }
 }

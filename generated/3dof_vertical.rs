@@ -90,8 +90,8 @@ impl Vertical3dof {
     /// (its links are within the balance tolerance).
     pub const STATIC_MOMENTS: [f64; 3] = [0.05700000000000001, 0.0, 0.0];
     /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links (paper eq. 2:
-    /// `I*_(n-1)`, `I*_n` for one passive joint), kg m^2.
-    pub const TAIL_INERTIAS: [f64; 2] = [0.000955, 4e-5];
+    /// `I*_(n-1)`, `I*_n = J_n` for one passive joint), kg m^2.
+    pub const TAIL_INERTIAS: [f64; 2] = [Self::I_STAR_2, Self::J_3];
     /// Natural frequency of the tail with the last motor's torque zero (paper eq. 19), rad/s:
     /// `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))` = 2.571 Hz.
     pub const NATURAL_FREQUENCY: f64 = 16.153295693097242;
@@ -116,6 +116,9 @@ impl Vertical3dof {
     pub const K_3: f64 = 0.01;
     /// `c_3`: viscous damping of passive joint 3, N m s/rad.
     pub const C_3: f64 = 5e-5;
+    /// `I*_2 = J_2 + ... + J_3`: inertia of links 2..=3 about joint 2 with the              tail
+    /// straight (paper eq. 2), kg m^2.
+    pub const I_STAR_2: f64 = Self::J_2 + Self::J_3;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and
     /// columns are constant (paper eq. 2).
@@ -128,8 +131,8 @@ impl Vertical3dof {
     #[must_use]
     pub fn mass_matrix(_q: &[f64; 3]) -> [[f64; 3]; 3] {
         [
-            [Self::J_1 + Self::J_2 + Self::J_3, Self::J_2 + Self::J_3, Self::J_3],
-            [Self::J_2 + Self::J_3, Self::J_2 + Self::J_3, Self::J_3],
+            [Self::J_1 + Self::J_2 + Self::J_3, Self::I_STAR_2, Self::J_3],
+            [Self::I_STAR_2, Self::I_STAR_2, Self::J_3],
             [Self::J_3, Self::J_3, Self::J_3],
         ]
     }
@@ -224,7 +227,7 @@ impl Vertical3dof {
     #[must_use]
     pub fn tail_torque_frictionless(y1: &[f64; 5]) -> f64 {
         let [_, _, y1_2, _, y1_4] = *y1;
-        (Self::J_2 + Self::J_3) * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 * y1_4
+        Self::I_STAR_2 * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 * y1_4
     }
     /// Open-loop motor torques `tau_1..=tau_2` from the flat outputs under the frictionless law
     /// (paper eqs. 4, 5 and 6): the tail torque, then the recursion from the tip.
@@ -279,7 +282,7 @@ impl Vertical3dof {
     #[must_use]
     pub fn tail_torque_first_order(y1: &[f64; 6]) -> f64 {
         let [_, _, y1_2, _, y1_4, y1_5] = *y1;
-        (Self::J_2 + Self::J_3) * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 * y1_4
+        Self::I_STAR_2 * y1_2 + Self::J_2 * Self::J_3 / Self::K_3 * y1_4
             - Self::J_2 * Self::J_3 * Self::C_3 / Self::K_3 / Self::K_3 * y1_5
     }
     /// Open-loop motor torques `tau_1..=tau_2` from the flat outputs under the first-order law
@@ -344,8 +347,7 @@ impl Vertical3dof {
     #[must_use]
     pub fn tail_torque_exact(z: &[f64; 5]) -> f64 {
         let [_, _, z_2, z_3, z_4] = *z;
-        (Self::J_2 + Self::J_3) * z_2
-            + Self::C_3 * (Self::J_2 + Self::J_3) / Self::K_3 * z_3
+        Self::I_STAR_2 * z_2 + Self::C_3 * Self::I_STAR_2 / Self::K_3 * z_3
             + Self::J_2 * Self::J_3 / Self::K_3 * z_4
     }
     /// Open-loop motor torques `tau_1..=tau_2` from the flat outputs under the exact law: no
@@ -461,9 +463,76 @@ impl Vertical3dof {
             t3,
             -Self::K_3 / Self::J_3 * qd3,
             1.0 / (Self::J_2 * Self::J_3 / Self::K_3)
-                * (tau2 - (Self::J_2 + Self::J_3) * t3
-                    + Self::C_3 * (Self::J_2 + Self::J_3) / Self::J_3 * qd3),
+                * (tau2 - Self::I_STAR_2 * t3
+                    + Self::C_3 * Self::I_STAR_2 / Self::J_3 * qd3),
         ]
+    }
+}
+#[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+impl Vertical3dof {
+    /// The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor torques
+    /// (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; `None` for a
+    /// law on the planned deflection) and the flat outputs from a state (`q`, `qd`, `tau`, the free
+    /// derivatives, into `z`; `None` for the paper's truncated laws). `None` for a law not emitted,
+    /// which the runtime derives instead.
+    fn law_fns(
+        law: ::flatarm::Law,
+    ) -> ::core::option::Option<
+        (
+            fn(&Self, &[f64], &[[f64; 3]; 1], &mut [f64]),
+            ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; 1], &mut [[f64; 3]])>,
+            ::core::option::Option<
+                fn(&Self, &[f64; 3], &[f64; 3], &[f64; 2], &[f64], &mut [f64]),
+            >,
+        ),
+    > {
+        use ::core::option::Option::{None, Some};
+        use ::flatarm::math::{array, copy_into, copy_rows};
+        match law.normalized() {
+            ::flatarm::Law::Frictionless => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_frictionless(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_frictionless(&array(z), p),
+                    )),
+                    None,
+                ))
+            }
+            ::flatarm::Law::FirstOrder => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_first_order(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_first_order(&array(z), p),
+                    )),
+                    None,
+                ))
+            }
+            ::flatarm::Law::Exact => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_exact(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_exact(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, _, z| copy_into(
+                        z,
+                        &Self::flat_from_state_exact(q, qd, tau),
+                    )),
+                ))
+            }
+            _ => None,
+        }
     }
 }
 impl ::flatarm::FlatRobot for Vertical3dof {
@@ -501,10 +570,13 @@ impl ::flatarm::FlatRobot for Vertical3dof {
         tail_angle: f64,
         tau: &mut [f64],
     ) {
-        let prox: [[f64; 3]; 1] = ::flatarm::math::rows(proximal);
         ::flatarm::math::copy_into(
             tau,
-            &Self::proximal_torques(&prox, tail_torque, tail_angle),
+            &Self::proximal_torques(
+                &::flatarm::math::rows(proximal),
+                tail_torque,
+                tail_angle,
+            ),
         );
     }
     fn motor_limits(&self) -> &[::flatarm::MotorLimit] {
@@ -520,28 +592,10 @@ impl ::flatarm::FlatRobot for Vertical3dof {
         proximal: &[[f64; 3]],
         tau: &mut [f64],
     ) -> bool {
-        let prox: [[f64; 3]; 1] = ::flatarm::math::rows(proximal);
-        match law.normalized() {
-            ::flatarm::Law::Frictionless => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_frictionless(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::FirstOrder => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_first_order(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_exact(&::flatarm::math::array(z), &prox),
-                )
-            }
-            _ => return false,
-        }
+        let Some((torques, _, _)) = Self::law_fns(law) else {
+            return false;
+        };
+        torques(self, z, &::flatarm::math::rows(proximal), tau);
         true
     }
     fn law_joints(
@@ -551,34 +605,10 @@ impl ::flatarm::FlatRobot for Vertical3dof {
         proximal: &[[f64; 3]],
         joints: &mut [[f64; 3]],
     ) -> bool {
-        let prox: [[f64; 3]; 1] = ::flatarm::math::rows(proximal);
-        match law.normalized() {
-            ::flatarm::Law::Frictionless => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_frictionless(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::FirstOrder => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_first_order(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_exact(&::flatarm::math::array(z), &prox),
-                )
-            }
-            _ => return false,
-        }
+        let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+            return false;
+        };
+        joints_of(self, z, &::flatarm::math::rows(proximal), joints);
         true
     }
     fn law_flat_from_state(
@@ -590,21 +620,11 @@ impl ::flatarm::FlatRobot for Vertical3dof {
         free: &[f64],
         z: &mut [f64],
     ) -> bool {
-        let (q, qd): ([f64; 3], [f64; 3]) = (
-            ::flatarm::math::array(q),
-            ::flatarm::math::array(qd),
-        );
-        let tau: [f64; 2] = ::flatarm::math::array(tau);
-        let _ = free;
-        match law.normalized() {
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_exact(&q, &qd, &tau),
-                )
-            }
-            _ => return false,
-        }
+        let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+            return false;
+        };
+        use ::flatarm::math::array;
+        from_state(self, &array(q), &array(qd), &array(tau), free, z);
         true
     }
     fn proximal_from_state(
@@ -614,12 +634,11 @@ impl ::flatarm::FlatRobot for Vertical3dof {
         tau: &[f64],
         proximal: &mut [[f64; 3]],
     ) -> bool {
-        let (q, qd): ([f64; 3], [f64; 3]) = (
-            ::flatarm::math::array(q),
-            ::flatarm::math::array(qd),
+        use ::flatarm::math::array;
+        ::flatarm::math::copy_rows(
+            proximal,
+            &Self::proximal_from_state(&array(q), &array(qd), &array(tau)),
         );
-        let tau: [f64; 2] = ::flatarm::math::array(tau);
-        ::flatarm::math::copy_rows(proximal, &Self::proximal_from_state(&q, &qd, &tau));
         true
     }
 }

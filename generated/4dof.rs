@@ -129,8 +129,8 @@ impl Paper4dof {
     /// (its links are within the balance tolerance).
     pub const STATIC_MOMENTS: [f64; 4] = [0.06678000000000002, 0.06314, 0.0, 0.0];
     /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links (paper eq. 2:
-    /// `I*_(n-1)`, `I*_n` for one passive joint), kg m^2.
-    pub const TAIL_INERTIAS: [f64; 2] = [0.000557708, 3.5e-5];
+    /// `I*_(n-1)`, `I*_n = J_n` for one passive joint), kg m^2.
+    pub const TAIL_INERTIAS: [f64; 2] = [Self::I_STAR_3, Self::J_4];
     /// Natural frequency of the tail with the last motor's torque zero (paper eq. 19), rad/s:
     /// `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))` = 1.417 Hz.
     pub const NATURAL_FREQUENCY: f64 = 8.902797915372757;
@@ -160,6 +160,9 @@ impl Paper4dof {
     pub const K_4: f64 = 0.0026;
     /// `c_4`: viscous damping of passive joint 4, N m s/rad.
     pub const C_4: f64 = 1.87e-5;
+    /// `I*_3 = J_3 + ... + J_4`: inertia of links 3..=4 about joint 3 with the              tail
+    /// straight (paper eq. 2), kg m^2.
+    pub const I_STAR_3: f64 = Self::J_3 + Self::J_4;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and
     /// columns are constant (paper eq. 2).
@@ -178,14 +181,9 @@ impl Paper4dof {
         let t1 = Self::H_1_2 * c2;
         let t2 = t1 + (Self::J_2 + Self::J_3 + Self::J_4);
         [
-            [(Self::J_1 + t1) + t2, t2, Self::J_3 + Self::J_4, Self::J_4],
-            [t2, Self::J_2 + Self::J_3 + Self::J_4, Self::J_3 + Self::J_4, Self::J_4],
-            [
-                Self::J_3 + Self::J_4,
-                Self::J_3 + Self::J_4,
-                Self::J_3 + Self::J_4,
-                Self::J_4,
-            ],
+            [(Self::J_1 + t1) + t2, t2, Self::I_STAR_3, Self::J_4],
+            [t2, Self::J_2 + Self::J_3 + Self::J_4, Self::I_STAR_3, Self::J_4],
+            [Self::I_STAR_3, Self::I_STAR_3, Self::I_STAR_3, Self::J_4],
             [Self::J_4, Self::J_4, Self::J_4, Self::J_4],
         ]
     }
@@ -294,7 +292,7 @@ impl Paper4dof {
     #[must_use]
     pub fn tail_torque_frictionless(y1: &[f64; 5]) -> f64 {
         let [_, _, y1_2, _, y1_4] = *y1;
-        (Self::J_3 + Self::J_4) * y1_2 + Self::J_3 * Self::J_4 / Self::K_4 * y1_4
+        Self::I_STAR_3 * y1_2 + Self::J_3 * Self::J_4 / Self::K_4 * y1_4
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the frictionless law
     /// (paper eqs. 4, 5 and 6): the tail torque, then the recursion from the tip.
@@ -350,7 +348,7 @@ impl Paper4dof {
     #[must_use]
     pub fn tail_torque_first_order(y1: &[f64; 6]) -> f64 {
         let [_, _, y1_2, _, y1_4, y1_5] = *y1;
-        (Self::J_3 + Self::J_4) * y1_2 + Self::J_3 * Self::J_4 / Self::K_4 * y1_4
+        Self::I_STAR_3 * y1_2 + Self::J_3 * Self::J_4 / Self::K_4 * y1_4
             - Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * y1_5
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the first-order law
@@ -416,8 +414,7 @@ impl Paper4dof {
     #[must_use]
     pub fn tail_torque_exact(z: &[f64; 5]) -> f64 {
         let [_, _, z_2, z_3, z_4] = *z;
-        (Self::J_3 + Self::J_4) * z_2
-            + Self::C_4 * (Self::J_3 + Self::J_4) / Self::K_4 * z_3
+        Self::I_STAR_3 * z_2 + Self::C_4 * Self::I_STAR_3 / Self::K_4 * z_3
             + Self::J_3 * Self::J_4 / Self::K_4 * z_4
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the exact law: no
@@ -471,6 +468,28 @@ impl Paper4dof {
             ],
         ]
     }
+    /// The coefficients `F_0 ..= F_2` of [`Self::prefilter_robust2_torque`]: the polynomial `(D(s)
+    /// / D(0))^(R-1)` in `s`, lowest power first.
+    pub const PREFILTER_ROBUST2_TORQUE: [f64; 3] = [
+        1.0,
+        Self::C_4 / Self::K_4,
+        Self::J_3 * Self::J_4 / Self::K_4 / Self::I_STAR_3,
+    ];
+    /// The pre-filter of the law robust of order 2 in torque mode: the exact law's input `w =
+    /// (D_T(s) / D_T(0))^1 z` from the planned `z`, `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= 4`
+    /// (docs/physics.md, "Robustness orders").
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped
+    /// flat output, `TH_4 = (k_4 + c_4 s) W` (docs/physics.md, "The damped flat output"); `z`
+    /// starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1
+    /// V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1
+    /// z`.
+    #[inline]
+    #[must_use]
+    pub fn prefilter_robust2_torque(z: &[f64; 7]) -> [f64; 5] {
+        let f = Self::PREFILTER_ROBUST2_TORQUE;
+        ::core::array::from_fn(|i| z[i] + f[1] * z[i + 1] + f[2] * z[i + 2])
+    }
     /// Torque motor 3 passes to the balanced tail under the law robust of order 2 in torque mode:
     /// zeros of multiplicity 2 at the roots of the mode polynomial `D_T` (docs/physics.md,
     /// "Robustness orders"), as a linear function of the derivatives of `z`.
@@ -483,22 +502,7 @@ impl Paper4dof {
     #[inline]
     #[must_use]
     pub fn tail_torque_robust2_torque(z: &[f64; 7]) -> f64 {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
-            [
-                z_0 + Self::C_4 / Self::K_4 * z_1
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_2,
-                z_1 + Self::C_4 / Self::K_4 * z_2
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_3,
-                z_2 + Self::C_4 / Self::K_4 * z_3
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_4,
-                z_3 + Self::C_4 / Self::K_4 * z_4
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5,
-                z_4 + Self::C_4 / Self::K_4 * z_5
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6,
-            ]
-        };
-        Self::tail_torque_exact(&w)
+        Self::tail_torque_exact(&Self::prefilter_robust2_torque(z))
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order
     /// 2 in torque mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_T`
@@ -539,22 +543,29 @@ impl Paper4dof {
         z: &[f64; 7],
         proximal: &[[f64; 3]; 2],
     ) -> [[f64; 3]; 4] {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
-            [
-                z_0 + Self::C_4 / Self::K_4 * z_1
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_2,
-                z_1 + Self::C_4 / Self::K_4 * z_2
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_3,
-                z_2 + Self::C_4 / Self::K_4 * z_3
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_4,
-                z_3 + Self::C_4 / Self::K_4 * z_4
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5,
-                z_4 + Self::C_4 / Self::K_4 * z_5
-                    + Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6,
-            ]
-        };
-        Self::joints_from_flat_exact(&w, proximal)
+        Self::joints_from_flat_exact(&Self::prefilter_robust2_torque(z), proximal)
+    }
+    /// The coefficients `F_0 ..= F_2` of [`Self::prefilter_robust2_position`]: the polynomial
+    /// `(D(s) / D(0))^(R-1)` in `s`, lowest power first.
+    pub const PREFILTER_ROBUST2_POSITION: [f64; 3] = [
+        1.0,
+        Self::C_4 / Self::K_4,
+        Self::J_4 / Self::K_4,
+    ];
+    /// The pre-filter of the law robust of order 2 in position mode: the exact law's input `w =
+    /// (D_P(s) / D_P(0))^1 z` from the planned `z`, `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= 4`
+    /// (docs/physics.md, "Robustness orders").
+    ///
+    /// `z`: `[z, z', ..., z^(6)]`: the planned flat output `z = k_4 W`, where `W` is the damped
+    /// flat output, `TH_4 = (k_4 + c_4 s) W` (docs/physics.md, "The damped flat output"); `z`
+    /// starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^1
+    /// V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^1
+    /// z`.
+    #[inline]
+    #[must_use]
+    pub fn prefilter_robust2_position(z: &[f64; 7]) -> [f64; 5] {
+        let f = Self::PREFILTER_ROBUST2_POSITION;
+        ::core::array::from_fn(|i| z[i] + f[1] * z[i + 1] + f[2] * z[i + 2])
     }
     /// Torque motor 3 passes to the balanced tail under the law robust of order 2 in position mode:
     /// zeros of multiplicity 2 at the roots of the mode polynomial `D_P` (docs/physics.md,
@@ -568,17 +579,7 @@ impl Paper4dof {
     #[inline]
     #[must_use]
     pub fn tail_torque_robust2_position(z: &[f64; 7]) -> f64 {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
-            [
-                z_0 + Self::C_4 / Self::K_4 * z_1 + Self::J_4 / Self::K_4 * z_2,
-                z_1 + Self::C_4 / Self::K_4 * z_2 + Self::J_4 / Self::K_4 * z_3,
-                z_2 + Self::C_4 / Self::K_4 * z_3 + Self::J_4 / Self::K_4 * z_4,
-                z_3 + Self::C_4 / Self::K_4 * z_4 + Self::J_4 / Self::K_4 * z_5,
-                z_4 + Self::C_4 / Self::K_4 * z_5 + Self::J_4 / Self::K_4 * z_6,
-            ]
-        };
-        Self::tail_torque_exact(&w)
+        Self::tail_torque_exact(&Self::prefilter_robust2_position(z))
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order
     /// 2 in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P`
@@ -619,17 +620,35 @@ impl Paper4dof {
         z: &[f64; 7],
         proximal: &[[f64; 3]; 2],
     ) -> [[f64; 3]; 4] {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6] = *z;
-            [
-                z_0 + Self::C_4 / Self::K_4 * z_1 + Self::J_4 / Self::K_4 * z_2,
-                z_1 + Self::C_4 / Self::K_4 * z_2 + Self::J_4 / Self::K_4 * z_3,
-                z_2 + Self::C_4 / Self::K_4 * z_3 + Self::J_4 / Self::K_4 * z_4,
-                z_3 + Self::C_4 / Self::K_4 * z_4 + Self::J_4 / Self::K_4 * z_5,
-                z_4 + Self::C_4 / Self::K_4 * z_5 + Self::J_4 / Self::K_4 * z_6,
-            ]
-        };
-        Self::joints_from_flat_exact(&w, proximal)
+        Self::joints_from_flat_exact(&Self::prefilter_robust2_position(z), proximal)
+    }
+    /// The coefficients `F_0 ..= F_4` of [`Self::prefilter_robust3_torque`]: the polynomial `(D(s)
+    /// / D(0))^(R-1)` in `s`, lowest power first.
+    pub const PREFILTER_ROBUST3_TORQUE: [f64; 5] = [
+        1.0,
+        2.0 * Self::C_4 / Self::K_4,
+        (Self::C_4 * Self::C_4 / Self::K_4
+            + 2.0 * Self::J_3 * Self::J_4 / Self::I_STAR_3) / Self::K_4,
+        2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 / Self::I_STAR_3,
+        Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4
+            / Self::I_STAR_3 / Self::I_STAR_3,
+    ];
+    /// The pre-filter of the law robust of order 3 in torque mode: the exact law's input `w =
+    /// (D_T(s) / D_T(0))^2 z` from the planned `z`, `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= 4`
+    /// (docs/physics.md, "Robustness orders").
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped
+    /// flat output, `TH_4 = (k_4 + c_4 s) W` (docs/physics.md, "The damped flat output"); `z`
+    /// starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2
+    /// V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2
+    /// z`.
+    #[inline]
+    #[must_use]
+    pub fn prefilter_robust3_torque(z: &[f64; 9]) -> [f64; 5] {
+        let f = Self::PREFILTER_ROBUST3_TORQUE;
+        ::core::array::from_fn(|i| {
+            z[i] + f[1] * z[i + 1] + f[2] * z[i + 2] + f[3] * z[i + 3] + f[4] * z[i + 4]
+        })
     }
     /// Torque motor 3 passes to the balanced tail under the law robust of order 3 in torque mode:
     /// zeros of multiplicity 3 at the roots of the mode polynomial `D_T` (docs/physics.md,
@@ -643,44 +662,7 @@ impl Paper4dof {
     #[inline]
     #[must_use]
     pub fn tail_torque_robust3_torque(z: &[f64; 9]) -> f64 {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = Self::C_4 * Self::C_4 / Self::K_4
-                + 2.0 * Self::J_3 * Self::J_4 / (Self::J_3 + Self::J_4);
-            [
-                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 / Self::K_4 * z_2
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_3
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_4,
-                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 / Self::K_4 * z_3
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_4
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_5,
-                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 / Self::K_4 * z_4
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_5
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_6,
-                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 / Self::K_4 * z_5
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_6
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_7,
-                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 / Self::K_4 * z_6
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_7
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_8,
-            ]
-        };
-        Self::tail_torque_exact(&w)
+        Self::tail_torque_exact(&Self::prefilter_robust3_torque(z))
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order
     /// 3 in torque mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_T`
@@ -721,44 +703,33 @@ impl Paper4dof {
         z: &[f64; 9],
         proximal: &[[f64; 3]; 2],
     ) -> [[f64; 3]; 4] {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            let t1 = Self::C_4 * Self::C_4 / Self::K_4
-                + 2.0 * Self::J_3 * Self::J_4 / (Self::J_3 + Self::J_4);
-            [
-                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1 + t1 / Self::K_4 * z_2
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_3
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_4,
-                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2 + t1 / Self::K_4 * z_3
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_4
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_5,
-                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3 + t1 / Self::K_4 * z_4
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_5
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_6,
-                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4 + t1 / Self::K_4 * z_5
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_6
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_7,
-                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5 + t1 / Self::K_4 * z_6
-                    + 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                        / (Self::J_3 + Self::J_4) * z_7
-                    + Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4
-                        / Self::K_4 / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4)
-                        * z_8,
-            ]
-        };
-        Self::joints_from_flat_exact(&w, proximal)
+        Self::joints_from_flat_exact(&Self::prefilter_robust3_torque(z), proximal)
+    }
+    /// The coefficients `F_0 ..= F_4` of [`Self::prefilter_robust3_position`]: the polynomial
+    /// `(D(s) / D(0))^(R-1)` in `s`, lowest power first.
+    pub const PREFILTER_ROBUST3_POSITION: [f64; 5] = [
+        1.0,
+        2.0 * Self::C_4 / Self::K_4,
+        (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4,
+        2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4,
+        Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4,
+    ];
+    /// The pre-filter of the law robust of order 3 in position mode: the exact law's input `w =
+    /// (D_P(s) / D_P(0))^2 z` from the planned `z`, `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= 4`
+    /// (docs/physics.md, "Robustness orders").
+    ///
+    /// `z`: `[z, z', ..., z^(8)]`: the planned flat output `z = k_4 W`, where `W` is the damped
+    /// flat output, `TH_4 = (k_4 + c_4 s) W` (docs/physics.md, "The damped flat output"); `z`
+    /// starts and ends at rest where `y1 = q_1 + ... + q_n` does; for this law `W = (D(s) / D(0))^2
+    /// V` and `z` plans `V`, so the exact law's functions run on the filtered `w = (D(s) / D(0))^2
+    /// z`.
+    #[inline]
+    #[must_use]
+    pub fn prefilter_robust3_position(z: &[f64; 9]) -> [f64; 5] {
+        let f = Self::PREFILTER_ROBUST3_POSITION;
+        ::core::array::from_fn(|i| {
+            z[i] + f[1] * z[i + 1] + f[2] * z[i + 2] + f[3] * z[i + 3] + f[4] * z[i + 4]
+        })
     }
     /// Torque motor 3 passes to the balanced tail under the law robust of order 3 in position mode:
     /// zeros of multiplicity 3 at the roots of the mode polynomial `D_P` (docs/physics.md,
@@ -772,32 +743,7 @@ impl Paper4dof {
     #[inline]
     #[must_use]
     pub fn tail_torque_robust3_position(z: &[f64; 9]) -> f64 {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            [
-                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_2 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_4,
-                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_3 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_5,
-                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_4 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_6,
-                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_5 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_7,
-                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_6 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_8,
-            ]
-        };
-        Self::tail_torque_exact(&w)
+        Self::tail_torque_exact(&Self::prefilter_robust3_position(z))
     }
     /// Open-loop motor torques `tau_1..=tau_3` from the flat outputs under the law robust of order
     /// 3 in position mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_P`
@@ -838,32 +784,7 @@ impl Paper4dof {
         z: &[f64; 9],
         proximal: &[[f64; 3]; 2],
     ) -> [[f64; 3]; 4] {
-        let w = {
-            let [z_0, z_1, z_2, z_3, z_4, z_5, z_6, z_7, z_8] = *z;
-            [
-                z_0 + 2.0 * Self::C_4 / Self::K_4 * z_1
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_2 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_3
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_4,
-                z_1 + 2.0 * Self::C_4 / Self::K_4 * z_2
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_3 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_4
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_5,
-                z_2 + 2.0 * Self::C_4 / Self::K_4 * z_3
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_4 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_5
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_6,
-                z_3 + 2.0 * Self::C_4 / Self::K_4 * z_4
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_5 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_6
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_7,
-                z_4 + 2.0 * Self::C_4 / Self::K_4 * z_5
-                    + (Self::C_4 * Self::C_4 / Self::K_4 + 2.0 * Self::J_4) / Self::K_4
-                        * z_6 + 2.0 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4 * z_7
-                    + Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4 * z_8,
-            ]
-        };
-        Self::joints_from_flat_exact(&w, proximal)
+        Self::joints_from_flat_exact(&Self::prefilter_robust3_position(z), proximal)
     }
     /// The proximal flat outputs `y_2..=y_3` of a measured state: `[q, qd, qdd]` of joints 1..=2,
     /// the angles and velocities as measured, the accelerations that the present torques give by
@@ -931,8 +852,8 @@ impl Paper4dof {
             t3,
             -Self::K_4 / Self::J_4 * qd4,
             1.0 / (Self::J_3 * Self::J_4 / Self::K_4)
-                * (tau3 - (Self::J_3 + Self::J_4) * t3
-                    + Self::C_4 * (Self::J_3 + Self::J_4) / Self::J_4 * qd4),
+                * (tau3 - Self::I_STAR_3 * t3
+                    + Self::C_4 * Self::I_STAR_3 / Self::J_4 * qd4),
         ]
     }
     /// The planned flat output's derivatives `[z, z', ..., z^(6)]` under the law robust of order 2
@@ -967,16 +888,16 @@ impl Paper4dof {
         let [w_0, w_1, w_2, w_3, w_4] = *w;
         let [z_5, z_6] = *free;
         let t1 = w_4 - Self::C_4 / Self::K_4 * z_5
-            - Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_6;
+            - Self::J_3 * Self::J_4 / Self::K_4 / Self::I_STAR_3 * z_6;
         let t2 = w_3 - Self::C_4 / Self::K_4 * t1
-            - Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * z_5;
+            - Self::J_3 * Self::J_4 / Self::K_4 / Self::I_STAR_3 * z_5;
         let t3 = w_2 - Self::C_4 / Self::K_4 * t2
-            - Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * t1;
+            - Self::J_3 * Self::J_4 / Self::K_4 / Self::I_STAR_3 * t1;
         let t4 = w_1 - Self::C_4 / Self::K_4 * t3
-            - Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * t2;
+            - Self::J_3 * Self::J_4 / Self::K_4 / Self::I_STAR_3 * t2;
         [
             w_0 - Self::C_4 / Self::K_4 * t4
-                - Self::J_3 * Self::J_4 / Self::K_4 / (Self::J_3 + Self::J_4) * t3,
+                - Self::J_3 * Self::J_4 / Self::K_4 / Self::I_STAR_3 * t3,
             t4,
             t3,
             t2,
@@ -1062,33 +983,33 @@ impl Paper4dof {
         let [w_0, w_1, w_2, w_3, w_4] = *w;
         let [z_5, z_6, z_7, z_8] = *free;
         let t1 = Self::C_4 * Self::C_4 / Self::K_4
-            + 2.0 * Self::J_3 * Self::J_4 / (Self::J_3 + Self::J_4);
+            + 2.0 * Self::J_3 * Self::J_4 / Self::I_STAR_3;
         let t2 = w_4 - 2.0 * Self::C_4 / Self::K_4 * z_5 - t1 / Self::K_4 * z_6
             - 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) * z_7
+                / Self::I_STAR_3 * z_7
             - Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_8;
+                / Self::I_STAR_3 / Self::I_STAR_3 * z_8;
         let t3 = w_3 - 2.0 * Self::C_4 / Self::K_4 * t2 - t1 / Self::K_4 * z_5
             - 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) * z_6
+                / Self::I_STAR_3 * z_6
             - Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_7;
+                / Self::I_STAR_3 / Self::I_STAR_3 * z_7;
         let t4 = w_2 - 2.0 * Self::C_4 / Self::K_4 * t3 - t1 / Self::K_4 * t2
             - 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) * z_5
+                / Self::I_STAR_3 * z_5
             - Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_6;
+                / Self::I_STAR_3 / Self::I_STAR_3 * z_6;
         let t5 = w_1 - 2.0 * Self::C_4 / Self::K_4 * t4 - t1 / Self::K_4 * t3
             - 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) * t2
+                / Self::I_STAR_3 * t2
             - Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4
-                / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * z_5;
+                / Self::I_STAR_3 / Self::I_STAR_3 * z_5;
         [
             w_0 - 2.0 * Self::C_4 / Self::K_4 * t5 - t1 / Self::K_4 * t4
                 - 2.0 * Self::J_3 * Self::J_4 * Self::C_4 / Self::K_4 / Self::K_4
-                    / (Self::J_3 + Self::J_4) * t3
+                    / Self::I_STAR_3 * t3
                 - Self::J_3 * Self::J_3 * Self::J_4 * Self::J_4 / Self::K_4 / Self::K_4
-                    / (Self::J_3 + Self::J_4) / (Self::J_3 + Self::J_4) * t2,
+                    / Self::I_STAR_3 / Self::I_STAR_3 * t2,
             t5,
             t4,
             t3,
@@ -1162,6 +1083,137 @@ impl Paper4dof {
         ]
     }
 }
+#[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+impl Paper4dof {
+    /// The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor torques
+    /// (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; `None` for a
+    /// law on the planned deflection) and the flat outputs from a state (`q`, `qd`, `tau`, the free
+    /// derivatives, into `z`; `None` for the paper's truncated laws). `None` for a law not emitted,
+    /// which the runtime derives instead.
+    fn law_fns(
+        law: ::flatarm::Law,
+    ) -> ::core::option::Option<
+        (
+            fn(&Self, &[f64], &[[f64; 3]; 2], &mut [f64]),
+            ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; 2], &mut [[f64; 3]])>,
+            ::core::option::Option<
+                fn(&Self, &[f64; 4], &[f64; 4], &[f64; 3], &[f64], &mut [f64]),
+            >,
+        ),
+    > {
+        use ::core::option::Option::{None, Some};
+        use ::flatarm::math::{array, copy_into, copy_rows};
+        match law.normalized() {
+            ::flatarm::Law::Frictionless => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_frictionless(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_frictionless(&array(z), p),
+                    )),
+                    None,
+                ))
+            }
+            ::flatarm::Law::FirstOrder => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_first_order(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_first_order(&array(z), p),
+                    )),
+                    None,
+                ))
+            }
+            ::flatarm::Law::Exact => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_exact(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_exact(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, _, z| copy_into(
+                        z,
+                        &Self::flat_from_state_exact(q, qd, tau),
+                    )),
+                ))
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_robust2_torque(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_robust2_torque(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, free, z| copy_into(
+                        z,
+                        &Self::flat_from_state_robust2_torque(q, qd, tau, &array(free)),
+                    )),
+                ))
+            }
+            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_robust2_position(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_robust2_position(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, free, z| copy_into(
+                        z,
+                        &Self::flat_from_state_robust2_position(q, qd, tau, &array(free)),
+                    )),
+                ))
+            }
+            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Torque } => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_robust3_torque(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_robust3_torque(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, free, z| copy_into(
+                        z,
+                        &Self::flat_from_state_robust3_torque(q, qd, tau, &array(free)),
+                    )),
+                ))
+            }
+            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Position } => {
+                Some((
+                    |_, z, p, tau| copy_into(
+                        tau,
+                        &Self::motor_torques_robust3_position(&array(z), p),
+                    ),
+                    Some(|_, z, p, joints| copy_rows(
+                        joints,
+                        &Self::joints_from_flat_robust3_position(&array(z), p),
+                    )),
+                    Some(|_, q, qd, tau, free, z| copy_into(
+                        z,
+                        &Self::flat_from_state_robust3_position(q, qd, tau, &array(free)),
+                    )),
+                ))
+            }
+            _ => None,
+        }
+    }
+}
 impl ::flatarm::FlatRobot for Paper4dof {
     fn spec(&self) -> ::flatarm::Spec<'_> {
         ::flatarm::Spec {
@@ -1197,10 +1249,13 @@ impl ::flatarm::FlatRobot for Paper4dof {
         tail_angle: f64,
         tau: &mut [f64],
     ) {
-        let prox: [[f64; 3]; 2] = ::flatarm::math::rows(proximal);
         ::flatarm::math::copy_into(
             tau,
-            &Self::proximal_torques(&prox, tail_torque, tail_angle),
+            &Self::proximal_torques(
+                &::flatarm::math::rows(proximal),
+                tail_torque,
+                tail_angle,
+            ),
         );
     }
     fn motor_limits(&self) -> &[::flatarm::MotorLimit] {
@@ -1216,64 +1271,10 @@ impl ::flatarm::FlatRobot for Paper4dof {
         proximal: &[[f64; 3]],
         tau: &mut [f64],
     ) -> bool {
-        let prox: [[f64; 3]; 2] = ::flatarm::math::rows(proximal);
-        match law.normalized() {
-            ::flatarm::Law::Frictionless => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_frictionless(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::FirstOrder => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_first_order(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_exact(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_robust2_torque(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_robust2_position(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_robust3_torque(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_into(
-                    tau,
-                    &Self::motor_torques_robust3_position(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            _ => return false,
-        }
+        let Some((torques, _, _)) = Self::law_fns(law) else {
+            return false;
+        };
+        torques(self, z, &::flatarm::math::rows(proximal), tau);
         true
     }
     fn law_joints(
@@ -1283,70 +1284,10 @@ impl ::flatarm::FlatRobot for Paper4dof {
         proximal: &[[f64; 3]],
         joints: &mut [[f64; 3]],
     ) -> bool {
-        let prox: [[f64; 3]; 2] = ::flatarm::math::rows(proximal);
-        match law.normalized() {
-            ::flatarm::Law::Frictionless => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_frictionless(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::FirstOrder => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_first_order(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_exact(&::flatarm::math::array(z), &prox),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_robust2_torque(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_robust2_position(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_robust3_torque(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_rows(
-                    joints,
-                    &Self::joints_from_flat_robust3_position(
-                        &::flatarm::math::array(z),
-                        &prox,
-                    ),
-                )
-            }
-            _ => return false,
-        }
+        let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+            return false;
+        };
+        joints_of(self, z, &::flatarm::math::rows(proximal), joints);
         true
     }
     fn law_flat_from_state(
@@ -1358,65 +1299,11 @@ impl ::flatarm::FlatRobot for Paper4dof {
         free: &[f64],
         z: &mut [f64],
     ) -> bool {
-        let (q, qd): ([f64; 4], [f64; 4]) = (
-            ::flatarm::math::array(q),
-            ::flatarm::math::array(qd),
-        );
-        let tau: [f64; 3] = ::flatarm::math::array(tau);
-        let _ = free;
-        match law.normalized() {
-            ::flatarm::Law::Exact => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_exact(&q, &qd, &tau),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_robust2_torque(
-                        &q,
-                        &qd,
-                        &tau,
-                        &::flatarm::math::array(free),
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 2, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_robust2_position(
-                        &q,
-                        &qd,
-                        &tau,
-                        &::flatarm::math::array(free),
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Torque } => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_robust3_torque(
-                        &q,
-                        &qd,
-                        &tau,
-                        &::flatarm::math::array(free),
-                    ),
-                )
-            }
-            ::flatarm::Law::Robust { order: 3, mode: ::flatarm::Mode::Position } => {
-                ::flatarm::math::copy_into(
-                    z,
-                    &Self::flat_from_state_robust3_position(
-                        &q,
-                        &qd,
-                        &tau,
-                        &::flatarm::math::array(free),
-                    ),
-                )
-            }
-            _ => return false,
-        }
+        let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+            return false;
+        };
+        use ::flatarm::math::array;
+        from_state(self, &array(q), &array(qd), &array(tau), free, z);
         true
     }
     fn proximal_from_state(
@@ -1426,12 +1313,11 @@ impl ::flatarm::FlatRobot for Paper4dof {
         tau: &[f64],
         proximal: &mut [[f64; 3]],
     ) -> bool {
-        let (q, qd): ([f64; 4], [f64; 4]) = (
-            ::flatarm::math::array(q),
-            ::flatarm::math::array(qd),
+        use ::flatarm::math::array;
+        ::flatarm::math::copy_rows(
+            proximal,
+            &Self::proximal_from_state(&array(q), &array(qd), &array(tau)),
         );
-        let tau: [f64; 3] = ::flatarm::math::array(tau);
-        ::flatarm::math::copy_rows(proximal, &Self::proximal_from_state(&q, &qd, &tau));
         true
     }
 }

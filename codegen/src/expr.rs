@@ -96,6 +96,9 @@ pub struct Graph {
     /// Functions whose symmetric matrix result the emitter writes as one call of
     /// `::flatarm::math::symmetric_fill` (or `_into`) on per-column arrays (by function name).
     fills: Vec<(String, SymmetricFill)>,
+    /// The first link of the balanced tail (0-based `m0`), whose sums `J_k + ... + J_n` the
+    /// emitter names `I_STAR_k`.
+    tail_start: Option<usize>,
 }
 
 /// A symmetric `n x n` matrix given by O(n) values, `M_kk = diag_k` and, for `i < k`,
@@ -180,6 +183,48 @@ impl Graph {
             .iter()
             .find(|(f, _)| f == function)
             .map(|(_, fill)| fill)
+    }
+
+    /// Tells the emitter that links `m0 ..` (0-based) are the balanced tail, whose inertia sums
+    /// it prints as the paper's `I*_k`.
+    pub fn set_tail_start(&mut self, m0: usize) {
+        self.tail_start = Some(m0);
+    }
+
+    /// The first link of the balanced tail, if the derivation said.
+    pub fn tail_start(&self) -> Option<usize> {
+        self.tail_start
+    }
+
+    /// The tail link `k` (0-based, `m0 <= k < n - 1`) when `id` is the sum
+    /// `J_k + J_(k+1) + ... + J_n` of the inertia constants, in that order: the paper's `I*_k`.
+    pub fn tail_inertia_sum(&self, id: Id) -> Option<usize> {
+        let m0 = self.tail_start?;
+        let Node::Add(ts) = self.node(id) else {
+            return None;
+        };
+        let links = self
+            .symbols
+            .iter()
+            .filter(|s| matches!(s.role, Role::Inertia(_)))
+            .count();
+        let first = self.inertia_link(ts[0])?;
+        let run = ts
+            .iter()
+            .enumerate()
+            .all(|(i, &t)| self.inertia_link(t) == Some(first + i));
+        (run && first >= m0 && first + ts.len() == links).then_some(first)
+    }
+
+    /// The link whose `J_k` the node is, if it is one.
+    fn inertia_link(&self, id: Id) -> Option<usize> {
+        match self.node(id) {
+            Node::Sym(s) => match self.symbols[*s as usize].role {
+                Role::Inertia(k) => Some(k),
+                _ => None,
+            },
+            _ => None,
+        }
     }
 
     /// The preferred `let` name of a node, if any.

@@ -4,10 +4,10 @@
 use flatarm_core::mass::LinkMass;
 use flatarm_core::tail::TailLaw;
 
-use flatarm_core::fmt::Sig;
 use crate::error::Error;
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
+use flatarm_core::fmt::Sig;
 
 /// Every named constant, tail coefficient and tail inertia must be a finite number: values that
 /// pass validation one by one can still overflow (`com: 1e200` makes `J_1` infinite) or underflow

@@ -130,21 +130,42 @@ fn apply(g: &mut Graph, poly: &[Id], z: &[Id], shift: usize) -> Id {
     g.add(&terms)
 }
 
-/// For a robust law, the exact law's input `w = (D(s) / D(0))^(R-1) z`: its derivatives
-/// `0 ..= Law::Exact.derivatives(p)` as expressions of the planned `z`.
-fn filtered_signal(
+/// For a robust law, `prefilter_<law>`: the exact law's input `w = (D(s) / D(0))^(R-1) z`, its
+/// derivatives `0 ..= Law::Exact.derivatives(p)` as expressions of the planned `z` (the run-time
+/// tape's outputs) and the filter's coefficients (what the emitted code names once).
+fn prefilter(
     g: &mut Graph,
     robot: &Robot,
     syms: &Symbols,
     tl: &TailLaw<Id>,
-    z: &[Id],
-) -> Option<Vec<Id>> {
+    z_arg: &Arg,
+) -> Option<Function> {
     let Law::Robust { order, mode } = tl.law else {
         return None;
     };
     let filter = robust_prefilter(g, &tail_symbols(robot, syms), order, mode);
     let d = Law::Exact.derivatives(robot.passive_count());
-    Some((0..=d).map(|i| apply(g, &filter, z, i)).collect())
+    let outputs = (0..=d).map(|i| apply(g, &filter, &z_arg.vars, i)).collect();
+    let mode_poly = match mode {
+        flatarm_core::Mode::Torque => "D_T",
+        flatarm_core::Mode::Position => "D_P",
+    };
+    Some(Function {
+        name: format!("prefilter_{}", tl.law.suffix()),
+        doc: format!(
+            "The pre-filter of the law robust of order {order} in {mode} mode: the exact law's \
+             input `w = ({mode_poly}(s) / {mode_poly}(0))^{} z` from the planned `z`, \
+             `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= {d}` (docs/physics.md, \"Robustness \
+             orders\").",
+            order - 1
+        ),
+        args: vec![z_arg.clone()],
+        result: Shape::Vector(d + 1),
+        outputs,
+        composed: Some(Composed::Prefilter {
+            coefficients: filter,
+        }),
+    })
 }
 
 /// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>`.
@@ -172,11 +193,11 @@ pub(crate) fn functions(
     let torque = apply(g, &tl.torque, &z, 0);
     let tail_angle = apply(g, &tl.angles[0], &z, 0);
     let name = tl.law.suffix().to_string();
-    let filtered = filtered_signal(g, robot, syms, tl, &z);
+    let prefilter = prefilter(g, robot, syms, tl, &z_arg);
     let filter_call = |callee: &str, with_proximal: bool| {
-        filtered.as_ref().map(|w| Composed::Filtered {
+        prefilter.as_ref().map(|f| Composed::Filtered {
             callee: callee.into(),
-            w: w.clone(),
+            prefilter: f.name.clone(),
             with_proximal,
         })
     };
@@ -233,7 +254,10 @@ pub(crate) fn functions(
         outputs: states,
         composed: filter_call("joints_from_flat_exact", true),
     };
-    vec![tail, motors, joints]
+    prefilter
+        .into_iter()
+        .chain([tail, motors, joints])
+        .collect()
 }
 
 /// `[q, qd, qdd]` of every joint, row by row: the proximal joints are `y_2..`, the tail's
@@ -285,9 +309,10 @@ pub(crate) fn coulomb_functions(
     let m0 = rec.m0();
     let n = robot.dof();
     let joint = robot.passive_joint(0);
-    let friction = g.symbol(
+    let friction = syms.named(
+        g,
+        robot,
         &format!("F_{joint}"),
-        robot.passive[0].coulomb,
         &format!("`F_{joint}`: kinetic Coulomb friction of passive joint {joint}, N m."),
         crate::expr::Role::Coulomb(0),
     );

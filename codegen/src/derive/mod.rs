@@ -24,6 +24,7 @@ pub use checks::PLAUSIBLE_FREQUENCY_HZ;
 pub use flatarm_core::law::{Law, Mode};
 use flatarm_core::mass::LinkMass;
 use flatarm_core::tail::TailLaw;
+pub(crate) use symbols::Ingredients;
 
 use crate::balance::{self, LinkBalance};
 use crate::error::Error;
@@ -168,14 +169,21 @@ pub enum Composed {
         /// The tail's absolute angle from the flat output under the law, where gravity needs it.
         tail_angle: Option<Id>,
     },
+    /// A robust law's pre-filter `w = (D(s) / D(0))^(R-1) z`, the exact law's input, from the
+    /// polynomial's coefficients `F_0 ..= F_d`: `w^(i) = sum_m F_m z^(i+m)`, the coefficients a
+    /// named constant `PREFILTER_<LAW>` (a parametric robot computes them in the function).
+    Prefilter {
+        /// `F_0 ..= F_d`, constant expressions (`F_0 = 1`).
+        coefficients: Vec<Id>,
+    },
     /// A robust law's tail torque or joint states: the exact law's function applied to the
-    /// planned signal filtered by `(D(s) / D(0))^(R-1)`,
-    /// `let w = [...]; Self::<callee>(&w[, proximal])`.
+    /// planned signal through the law's pre-filter,
+    /// `Self::<callee>(&Self::<prefilter>(z)[, proximal])`.
     Filtered {
         /// The exact law's function.
         callee: String,
-        /// The filtered signal's derivatives `w_0 ..=` as expressions of the planned `z`.
-        w: Vec<Id>,
+        /// The law's `prefilter_<law>` function ([`Composed::Prefilter`]).
+        prefilter: String,
         /// Whether the callee takes `proximal` too.
         with_proximal: bool,
     },
@@ -289,6 +297,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let props = balance::check(robot)?;
     let balance = balance::report(robot, &props);
     let mut g = Graph::new();
+    g.set_tail_start(robot.motors() - 1);
     let syms = symbols::Symbols::new(&mut g, robot, &props);
     let vars = dynamics::Joints::new(&mut g, robot.dof());
     let mut functions = dynamics::functions(&mut g, robot, &syms, &vars);

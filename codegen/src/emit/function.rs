@@ -23,11 +23,23 @@ fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -
             flat,
             tail_angle,
         } => (ident(tail), ident(flat), *tail_angle),
+        Composed::Prefilter { coefficients } => {
+            return prefilter(g, f, coefficients, n, parametric);
+        }
         Composed::Filtered {
             callee,
-            w,
+            prefilter,
             with_proximal,
-        } => return filtered(g, f, call, ident(callee), w, *with_proximal, n, parametric),
+        } => {
+            let (callee, prefilter) = (ident(callee), ident(prefilter));
+            let w = call(quote!(#prefilter), quote!(z));
+            let args = if *with_proximal {
+                quote!(&#w, proximal)
+            } else {
+                quote!(&#w)
+            };
+            return call(quote!(#callee), args);
+        }
         Composed::FromExact { callee, w, outputs } => {
             // The robust law's signal over the exact law's outputs `w` and the free derivatives.
             let over_w = Function {
@@ -86,39 +98,87 @@ fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -
     }
 }
 
-/// `let w = [...]; Self::<callee>(&w[, proximal])`: a robust law as the exact law on the planned
-/// signal filtered by the law's polynomial.
-#[allow(clippy::too_many_arguments)]
-fn filtered(
+/// The name of the constant that holds a pre-filter's coefficients.
+fn prefilter_const(f: &Function) -> proc_macro2::Ident {
+    ident(&f.name.to_uppercase())
+}
+
+/// The coefficients `[F_0, ..., F_d]` of a pre-filter as one array expression (with the `let`s
+/// of their shared parts).
+fn coefficients_expr(g: &Graph, coefficients: &[Id], n: usize, parametric: bool) -> TokenStream {
+    let f = Function {
+        name: String::new(),
+        doc: String::new(),
+        args: Vec::new(),
+        result: Shape::Vector(coefficients.len()),
+        outputs: coefficients.to_vec(),
+        composed: None,
+    };
+    body(g, &f, n, parametric)
+}
+
+/// A pre-filter's body: `w^(i) = z^(i) + F_1 z^(i+1) + ... + F_d z^(i+d)` for every `i`, the
+/// coefficients `F` named once.
+fn prefilter(
     g: &Graph,
     f: &Function,
-    call: impl Fn(TokenStream, TokenStream) -> TokenStream,
-    callee: proc_macro2::Ident,
-    w: &[Id],
-    with_proximal: bool,
+    coefficients: &[Id],
     n: usize,
     parametric: bool,
 ) -> TokenStream {
-    let flat_only = Function {
-        name: String::new(),
-        doc: String::new(),
-        args: f.args.iter().take(1).cloned().collect(),
-        result: Shape::Vector(w.len()),
-        outputs: w.to_vec(),
-        composed: None,
-    };
-    let b = body(g, &flat_only, n, parametric);
-    let args = if with_proximal {
-        quote!(&w, proximal)
+    let coefficients_of = if parametric {
+        let c = coefficients_expr(g, coefficients, n, parametric);
+        quote!({ #c })
     } else {
-        quote!(&w)
+        let name = prefilter_const(f);
+        quote!(Self::#name)
     };
-    let c = call(quote!(#callee), args);
+    let terms = coefficients.iter().enumerate().filter_map(|(m, &c)| {
+        let at = if m == 0 {
+            quote!(z[i])
+        } else {
+            let m = proc_macro2::Literal::usize_unsuffixed(m);
+            quote!(z[i + #m])
+        };
+        match g.const_value(c) {
+            Some(0.0) => None,
+            Some(1.0) => Some(at),
+            _ => {
+                let m = proc_macro2::Literal::usize_unsuffixed(m);
+                Some(quote!(f[#m] * #at))
+            }
+        }
+    });
     quote! {
-        // w = (D(s) / D(0))^(R-1) z, the exact law's input.
-        let w = { #b };
-        #c
+        let f = #coefficients_of;
+        ::core::array::from_fn(|i| #(#terms)+*)
     }
+}
+
+/// The constant `PREFILTER_<LAW>` of a fixed robot's pre-filter, emitted before its function.
+fn prefilter_constant(g: &Graph, f: &Function, n: usize) -> Option<TokenStream> {
+    let Some(Composed::Prefilter { coefficients }) = &f.composed else {
+        return None;
+    };
+    let name = prefilter_const(f);
+    let len = proc_macro2::Literal::usize_unsuffixed(coefficients.len());
+    let value = coefficients_expr(g, coefficients, n, false);
+    let doc = doc_attrs(&format!(
+        "The coefficients `F_0 ..= F_{}` of [`Self::{}`]: the polynomial `(D(s) / D(0))^(R-1)` in \
+         `s`, lowest power first.",
+        coefficients.len() - 1,
+        f.name
+    ));
+    // A block only when shared parts are bound first.
+    let value = if value.to_string().starts_with("let ") {
+        quote!({ #value })
+    } else {
+        value
+    };
+    Some(quote! {
+        #doc
+        pub const #name: [f64; #len] = #value;
+    })
 }
 
 pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> TokenStream {
@@ -155,7 +215,9 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         return filled.emit(&name, receiver, &params, ret, body);
     }
     let doc = doc_attrs(&doc);
+    let constant = (!parametric).then(|| prefilter_constant(g, f, n)).flatten();
     quote! {
+        #constant
         #doc
         #[inline]
         #[must_use]

@@ -8,11 +8,10 @@ mod printer;
 
 pub use printer::float_lit;
 
-use flatarm_core::fmt::Sig;
-use crate::derive::{Law, Mode, Model};
-use crate::expr::Role;
+use crate::derive::{Ingredients, Law, Mode, Model};
 use flatarm_core::balance::model_static_moment;
-use printer::{doc_attrs, ident, int};
+use flatarm_core::fmt::Sig;
+use printer::{doc_attrs, ident, int, tail_inertia_name};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -155,77 +154,194 @@ fn parts(model: &Model) -> Parts {
     }
 }
 
-/// The `FlatRobot` impl: every method forwards to the generated functions (slices in, arrays
-/// out), and the emitted laws are dispatched by [`Law`].
-fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
-    let r = &model.robot;
-    let name = &r.name;
-    let parametric = r.parametric;
-    let m0_lit = int(r.motors() - 1);
-    let call = |f: &str| {
+/// How the emitted items call an emitted function: `self.f` in a parametric robot, `Self::f` in
+/// a fixed one.
+#[derive(Clone, Copy)]
+struct Caller {
+    parametric: bool,
+}
+
+impl Caller {
+    fn of(model: &Model) -> Self {
+        Caller {
+            parametric: model.robot.parametric,
+        }
+    }
+
+    /// The callee `f` (`self.f` or `Self::f`).
+    fn path(self, f: &str) -> TokenStream {
         let f = ident(f);
-        if parametric {
+        if self.parametric {
             quote!(self.#f)
         } else {
             quote!(Self::#f)
         }
+    }
+
+    /// `f` called on the receiver `r` of a table closure (`r.f` or `Self::f`).
+    fn on(self, f: &str) -> TokenStream {
+        let f = ident(f);
+        if self.parametric {
+            quote!(r.#f)
+        } else {
+            quote!(Self::#f)
+        }
+    }
+
+    /// The receiver pattern of a table closure.
+    fn receiver(self) -> TokenStream {
+        if self.parametric {
+            quote!(r)
+        } else {
+            quote!(_)
+        }
+    }
+}
+
+/// One row of the law table: the law's motor torques, joint states (`None` for the `coulomb`
+/// law, on the planned deflection) and flat outputs from a state (`None` for the paper's
+/// truncated laws), each on slices.
+fn law_row(model: &Model, law: Law, c: Caller) -> TokenStream {
+    let path = law_path(law);
+    let suffix = law.suffix();
+    let r = c.receiver();
+    let torques = c.on(&format!("motor_torques_{suffix}"));
+    let torques = quote!(|#r, z, p, tau| copy_into(tau, &#torques(&array(z), p)));
+    let joints = if law == Law::Coulomb {
+        quote!(None)
+    } else {
+        let f = c.on(&format!("joints_from_flat_{suffix}"));
+        quote!(Some(|#r, z, p, joints| copy_rows(joints, &#f(&array(z), p))))
     };
-    let (links, passive) = if parametric {
+    let name = format!("flat_from_state_{suffix}");
+    let from_state = match model.function(&name) {
+        None => quote!(None),
+        Some(func) => {
+            let f = c.on(&name);
+            if func.args.len() > 3 {
+                quote!(Some(|#r, q, qd, tau, free, z| copy_into(z, &#f(q, qd, tau, &array(free)))))
+            } else {
+                quote!(Some(|#r, q, qd, tau, _, z| copy_into(z, &#f(q, qd, tau))))
+            }
+        }
+    };
+    quote!(#path => Some((#torques, #joints, #from_state)),)
+}
+
+/// The law table, `law_fns`: every emitted law's functions on slices, one row per law, which
+/// the `FlatRobot` methods look a law up in (so that a law is one row, whatever the method).
+fn law_table(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
+    let r = &model.robot;
+    let c = Caller::of(model);
+    let rows = model
+        .laws()
+        .chain(model.coulomb.then_some(Law::Coulomb))
+        .map(|law| law_row(model, law, c));
+    let (n, motors, m0) = (int(r.dof()), int(r.motors()), int(r.motors() - 1));
+    let doc = doc_attrs(
+        "The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor \
+         torques (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; \
+         `None` for a law on the planned deflection) and the flat outputs from a state (`q`, `qd`, \
+         `tau`, the free derivatives, into `z`; `None` for the paper's truncated laws). `None` \
+         for a law not emitted, which the runtime derives instead.",
+    );
+    quote! {
+        #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
+        impl #ty {
+            #doc
+            fn law_fns(
+                law: ::flatarm::Law,
+            ) -> ::core::option::Option<(
+                fn(&Self, &[f64], &[[f64; 3]; #m0], &mut [f64]),
+                ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; #m0], &mut [[f64; 3]])>,
+                ::core::option::Option<
+                    fn(&Self, &[f64; #n], &[f64; #n], &[f64; #motors], &[f64], &mut [f64]),
+                >,
+            )> {
+                use ::core::option::Option::{None, Some};
+                use ::flatarm::math::{array, copy_into, copy_rows};
+                match law.normalized() {
+                    #(#rows)*
+                    _ => None,
+                }
+            }
+        }
+    }
+}
+
+/// The body of `FlatRobot::mass_matrix`: a large arm's mass matrix is written straight into the
+/// caller's slice (no copy of a returned n x n array).
+fn mass_matrix_body(model: &Model, c: Caller) -> TokenStream {
+    let mass_matrix = c.path("mass_matrix");
+    let copy = quote!(::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened()));
+    if model.graph.fill("mass_matrix").is_none() {
+        return quote!(#copy;);
+    }
+    let n = int(model.robot.dof());
+    let into = c.path("mass_matrix_into");
+    quote! {
+        match ::flatarm::math::square_mut::<#n>(m) {
+            Some(m) => #into(&::flatarm::math::array(q), m),
+            None => #copy,
+        }
+    }
+}
+
+/// The `FlatRobot` methods of the emitted laws: each looks the law up in the law table.
+fn law_methods() -> TokenStream {
+    quote! {
+        fn emitted_laws(&self) -> &[::flatarm::Law] {
+            &Self::LAWS
+        }
+        fn law_motor_torques(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], tau: &mut [f64]) -> bool {
+            let Some((torques, _, _)) = Self::law_fns(law) else {
+                return false;
+            };
+            torques(self, z, &::flatarm::math::rows(proximal), tau);
+            true
+        }
+        fn law_joints(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], joints: &mut [[f64; 3]]) -> bool {
+            let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+                return false;
+            };
+            joints_of(self, z, &::flatarm::math::rows(proximal), joints);
+            true
+        }
+        fn law_flat_from_state(&self, law: ::flatarm::Law, q: &[f64], qd: &[f64], tau: &[f64], free: &[f64], z: &mut [f64]) -> bool {
+            let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+                return false;
+            };
+            use ::flatarm::math::array;
+            from_state(self, &array(q), &array(qd), &array(tau), free, z);
+            true
+        }
+    }
+}
+
+/// The `FlatRobot` impl: every method forwards to the generated functions (slices in, arrays
+/// out), the emitted laws through the law table ([`law_table`]).
+fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
+    let r = &model.robot;
+    let name = &r.name;
+    let c = Caller::of(model);
+    let (links, passive) = if c.parametric {
         (quote!(&self.links), quote!(&self.passive_joints))
     } else {
         (quote!(&Self::LINKS), quote!(&Self::PASSIVE_JOINTS))
     };
-    let (mass_matrix, coriolis, gravity, tip, proximal) = (
-        call("mass_matrix"),
-        call("coriolis"),
-        call("gravity"),
-        call("tip"),
-        call("proximal_torques"),
+    let (coriolis, gravity, tip, proximal) = (
+        c.path("coriolis"),
+        c.path("gravity"),
+        c.path("tip"),
+        c.path("proximal_torques"),
     );
-    let torque_arms = model.laws().map(|law| {
-        let path = law_path(law);
-        let f = call(&format!("motor_torques_{}", law.suffix()));
-        quote!(#path => ::flatarm::math::copy_into(tau, &#f(&::flatarm::math::array(z), &prox)),)
-    });
-    let coulomb_arm = model.coulomb.then(|| {
-        let f = call("motor_torques_coulomb");
-        quote!(::flatarm::Law::Coulomb => ::flatarm::math::copy_into(tau, &#f(&::flatarm::math::array(z), &prox)),)
-    });
-    let joint_arms = model.laws().map(|law| {
-        let path = law_path(law);
-        let f = call(&format!("joints_from_flat_{}", law.suffix()));
-        quote!(#path => ::flatarm::math::copy_rows(joints, &#f(&::flatarm::math::array(z), &prox)),)
-    });
-    let state_arms = model.laws().filter_map(|law| {
-        let f = format!("flat_from_state_{}", law.suffix());
-        let func = model.function(&f)?;
-        let path = law_path(law);
-        let f = call(&f);
-        let free = if func.args.len() > 3 {
-            quote!(, &::flatarm::math::array(free))
-        } else {
-            quote!()
-        };
-        Some(quote!(#path => ::flatarm::math::copy_into(z, &#f(&q, &qd, &tau #free)),))
-    });
-    let proximal_from_state = call("proximal_from_state");
-    let n_lit = int(r.dof());
-    let motors_lit = int(r.motors());
-    // A large arm's mass matrix is written straight into the caller's slice (no copy of a
-    // returned n x n array).
-    let mass_matrix_body = if model.graph.fill("mass_matrix").is_some() {
-        let n = int(r.dof());
-        let into = call("mass_matrix_into");
-        quote! {
-            match ::flatarm::math::square_mut::<#n>(m) {
-                Some(m) => #into(&::flatarm::math::array(q), m),
-                None => ::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened()),
-            }
-        }
-    } else {
-        quote!(::flatarm::math::copy_into(m, #mass_matrix(&::flatarm::math::array(q)).as_flattened());)
-    };
+    let proximal_from_state = c.path("proximal_from_state");
+    let mass_matrix_body = mass_matrix_body(model, c);
+    let table = law_table(model, ty);
+    let laws = law_methods();
     quote! {
+        #table
+
         impl ::flatarm::FlatRobot for #ty {
             fn spec(&self) -> ::flatarm::Spec<'_> {
                 ::flatarm::Spec { name: #name, links: #links, passive: #passive, gravity: Self::GRAVITY, balance_tolerance: Self::BALANCE_TOLERANCE }
@@ -243,46 +359,15 @@ fn flat_robot_impl(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
                 #tip(&::flatarm::math::array(q))
             }
             fn motor_torques(&self, proximal: &[[f64; 3]], tail_torque: f64, tail_angle: f64, tau: &mut [f64]) {
-                let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
-                ::flatarm::math::copy_into(tau, &#proximal(&prox, tail_torque, tail_angle));
+                ::flatarm::math::copy_into(tau, &#proximal(&::flatarm::math::rows(proximal), tail_torque, tail_angle));
             }
             fn motor_limits(&self) -> &[::flatarm::MotorLimit] {
                 &Self::MOTOR_LIMITS
             }
-            fn emitted_laws(&self) -> &[::flatarm::Law] {
-                &Self::LAWS
-            }
-            fn law_motor_torques(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], tau: &mut [f64]) -> bool {
-                let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
-                match law.normalized() {
-                    #(#torque_arms)*
-                    #coulomb_arm
-                    _ => return false,
-                }
-                true
-            }
-            fn law_joints(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], joints: &mut [[f64; 3]]) -> bool {
-                let prox: [[f64; 3]; #m0_lit] = ::flatarm::math::rows(proximal);
-                match law.normalized() {
-                    #(#joint_arms)*
-                    _ => return false,
-                }
-                true
-            }
-            fn law_flat_from_state(&self, law: ::flatarm::Law, q: &[f64], qd: &[f64], tau: &[f64], free: &[f64], z: &mut [f64]) -> bool {
-                let (q, qd): ([f64; #n_lit], [f64; #n_lit]) = (::flatarm::math::array(q), ::flatarm::math::array(qd));
-                let tau: [f64; #motors_lit] = ::flatarm::math::array(tau);
-                let _ = free;
-                match law.normalized() {
-                    #(#state_arms)*
-                    _ => return false,
-                }
-                true
-            }
+            #laws
             fn proximal_from_state(&self, q: &[f64], qd: &[f64], tau: &[f64], proximal: &mut [[f64; 3]]) -> bool {
-                let (q, qd): ([f64; #n_lit], [f64; #n_lit]) = (::flatarm::math::array(q), ::flatarm::math::array(qd));
-                let tau: [f64; #motors_lit] = ::flatarm::math::array(tau);
-                ::flatarm::math::copy_rows(proximal, &#proximal_from_state(&q, &qd, &tau));
+                use ::flatarm::math::array;
+                ::flatarm::math::copy_rows(proximal, &#proximal_from_state(&array(q), &array(qd), &array(tau)));
                 true
             }
         }
@@ -343,7 +428,28 @@ fn fixed(model: &Model, parts: Parts) -> TokenStream {
         .iter()
         .enumerate()
         .map(|(k, p)| float_lit(model_static_moment(motors, k, p)));
-    let tail_inertias = model.tail_inertias.iter().map(|&x| float_lit(x));
+    let (n, m0) = (r.dof(), motors - 1);
+    // The paper's I*_k as named constants (the tip's I*_n is J_n itself), and the array of them.
+    let i_star = (m0..n - 1).map(|k| {
+        let name = ident(&tail_inertia_name(k));
+        let terms = (k..n).map(|l| {
+            let j = ident(&format!("J_{}", l + 1));
+            quote!(Self::#j)
+        });
+        let doc = doc_attrs(&format!(
+            "`I*_{0} = J_{0} + ... + J_{n}`: inertia of links {0}..={n} about joint {0} with the              tail straight (paper eq. 2), kg m^2.",
+            k + 1
+        ));
+        quote!(#doc pub const #name: f64 = #(#terms)+*;)
+    });
+    let tail_inertias = (m0..n).map(|k| {
+        let name = if k + 1 == n {
+            ident(&format!("J_{n}"))
+        } else {
+            ident(&tail_inertia_name(k))
+        };
+        quote!(Self::#name)
+    });
     let symbols = g.symbols().iter().map(|s| {
         let nm = ident(&s.name);
         let v = float_lit(s.value);
@@ -378,14 +484,50 @@ fn fixed(model: &Model, parts: Parts) -> TokenStream {
             /// (its links are within the balance tolerance).
             pub const STATIC_MOMENTS: [f64; #n_lit] = [#(#s_vals),*];
             /// Tail inertias `I*_k = J_k + ... + J_n` for the last p+1 links (paper eq. 2:
-            /// `I*_(n-1)`, `I*_n` for one passive joint), kg m^2.
+            /// `I*_(n-1)`, `I*_n = J_n` for one passive joint), kg m^2.
             pub const TAIL_INERTIAS: [f64; #np1] = [#(#tail_inertias),*];
             #freq
             #(#symbols)*
+            #(#i_star)*
             #(#fns)*
         }
 
         #flat
+    }
+}
+
+/// A parametric robot's run-time parameters in its `new` (`links`, `passive_joints` and their
+/// mass properties `props`): the named constants' formulas ([`crate::expr::Role::value`]) as code.
+struct RunTime;
+
+impl Ingredients for RunTime {
+    type V = TokenStream;
+    fn inertia(&mut self, k: usize) -> TokenStream {
+        quote!(props[#k].inertia)
+    }
+    fn static_moment(&mut self, k: usize) -> TokenStream {
+        quote!(props[#k].static_moment)
+    }
+    fn length(&mut self, k: usize) -> TokenStream {
+        quote!(links[#k].length)
+    }
+    fn gravity(&mut self) -> TokenStream {
+        quote!(Self::GRAVITY)
+    }
+    fn stiffness(&mut self, i: usize) -> TokenStream {
+        quote!(passive_joints[#i].stiffness)
+    }
+    fn damping(&mut self, i: usize) -> TokenStream {
+        quote!(passive_joints[#i].damping)
+    }
+    fn coulomb(&mut self, i: usize) -> TokenStream {
+        quote!(passive_joints[#i].coulomb)
+    }
+    fn zero(&mut self) -> TokenStream {
+        quote!(0.0)
+    }
+    fn mul(&mut self, a: TokenStream, b: TokenStream) -> TokenStream {
+        quote!(#a * #b)
     }
 }
 
@@ -395,25 +537,10 @@ fn parametric_new(model: &Model) -> TokenStream {
     let r = &model.robot;
     let g = &model.graph;
     let (n, p) = (r.dof(), r.passive_count());
-    let m0 = r.motors() - 1;
     let (n_lit, p_lit) = (int(n), int(p));
     let name = &r.name;
     let fields = g.symbols().iter().map(|s| ident(&s.name.to_lowercase()));
-    let values = g.symbols().iter().map(|s| match s.role {
-        Role::Inertia(k) => quote!(props[#k].inertia),
-        Role::Coupling(i, j) => quote!(links[#i].length * props[#j].static_moment),
-        Role::StaticMoment(k) => quote!(props[#k].static_moment),
-        Role::GravityMoment(k) => quote!(Self::GRAVITY * props[#k].static_moment),
-        Role::Length(k) => quote!(links[#k].length),
-        Role::Stiffness(i) => quote!(passive_joints[#i].stiffness),
-        Role::Damping(i) => quote!(passive_joints[#i].damping),
-        Role::Coulomb(i) => quote!(passive_joints[#i].coulomb),
-        Role::Other => quote!(0.0),
-    });
-    let tail_sums = (m0..n).map(|k| {
-        let terms = (k..n).map(|l| quote!(props[#l].inertia));
-        quote!(#(#terms)+*)
-    });
+    let values = g.symbols().iter().map(|s| s.role.value(&mut RunTime));
     quote! {
         /// The robot with the description's parameters.
         pub fn nominal() -> ::core::result::Result<Self, ::flatarm::ParamError> {
@@ -438,7 +565,7 @@ fn parametric_new(model: &Model) -> TokenStream {
             let props = ::flatarm::mass::mass_properties_of(&links);
             Ok(Self {
                 static_moments: ::core::array::from_fn(|k| props[k].static_moment),
-                tail_inertias: [#(#tail_sums),*],
+                tail_inertias: ::flatarm::mass::tail_inertias_of(&props),
                 #(#fields: #values,)*
                 links,
                 passive_joints,
@@ -469,8 +596,10 @@ fn parametric(model: &Model, parts: Parts) -> TokenStream {
             /// rad/s: `w_n = sqrt(k_n I*_(n-1) / (I*_n (I*_(n-1) - I*_n)))`.
             #[must_use]
             pub fn natural_frequency(&self) -> f64 {
-                let [i1, i2] = self.tail_inertias;
-                ::flatarm::math::sqrt(self.passive_joints[0].stiffness * i1 / (i2 * (i1 - i2)))
+                ::flatarm::math::sqrt(::flatarm::mass::natural_frequency_squared(
+                    self.passive_joints[0].stiffness,
+                    self.tail_inertias,
+                ))
             }
         }
     });

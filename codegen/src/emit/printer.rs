@@ -123,6 +123,11 @@ fn may_start_line(rest: &[char]) -> bool {
     !(block || ordered)
 }
 
+/// The name of the constant `I*_(k+1) = J_(k+1) + ... + J_n` for the 0-based link `k`.
+pub(crate) fn tail_inertia_name(k: usize) -> String {
+    format!("I_STAR_{}", k + 1)
+}
+
 /// An unsuffixed integer literal (`4`, not `4usize`).
 pub(crate) fn int(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
@@ -211,6 +216,9 @@ impl Printer<'_> {
 
     fn node(&self, id: Id) -> (TokenStream, Prec) {
         let g = self.g;
+        if let Some(k) = g.tail_inertia_sum(id) {
+            return (self.tail_inertia(k), Prec::Atom);
+        }
         match g.node(id) {
             Node::Const(b) => {
                 let x = f64::from_bits(*b);
@@ -263,6 +271,19 @@ impl Printer<'_> {
                 }
                 (out, Prec::Sum)
             }
+        }
+    }
+
+    /// The paper's `I*_(k+1)` for the 0-based tail link `k`: `Self::I_STAR_<k+1>`, or a parametric
+    /// robot's `self.tail_inertias[k - m0]`.
+    fn tail_inertia(&self, k: usize) -> TokenStream {
+        let m0 = self.g.tail_start().unwrap_or(0);
+        if self.parametric {
+            let i = int(k - m0);
+            quote!(self.tail_inertias[#i])
+        } else {
+            let name = ident(&tail_inertia_name(k));
+            quote!(Self::#name)
         }
     }
 

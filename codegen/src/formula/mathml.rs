@@ -8,8 +8,8 @@
 
 use super::Formula;
 use super::text::precedence;
-use flatarm_core::fmt::Sig;
 use crate::expr::{Graph, Id};
+use flatarm_core::fmt::Sig;
 use std::fmt::Write;
 
 /// The MathML namespace.

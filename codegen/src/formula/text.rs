@@ -1,8 +1,8 @@
 //! Formulas as plain text: `J_1 + J_2 + 2 H_1_2 cos(q2)`, `x/(x + y)`.
 
 use super::Formula;
-use flatarm_core::fmt::Sig;
 use crate::expr::{Graph, Id};
+use flatarm_core::fmt::Sig;
 
 /// Prints `id` as a formula, e.g. `J_1 + J_2 + 2 H_1_2 cos(q2)`, with like terms collected.
 pub fn formula(g: &Graph, id: Id) -> String {
