@@ -1,7 +1,7 @@
 //! The rigid-body dynamics in relative joint angles (paper eq. 1): the mass matrix, the Coriolis
 //! and gravity vectors, the passive joints' spring and damper torques and the tip position.
 
-use super::recursive;
+use super::recursive_form;
 use super::symbols::Symbols;
 use super::{Arg, Form, Function, Shape, suffix_sums, sum2};
 use crate::expr::{Graph, Id};
@@ -250,13 +250,13 @@ fn tip(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
 /// `mass_matrix`, `coriolis`, `gravity`, `passive_torques` and `tip`, in emission order.
 pub(crate) fn functions(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints) -> Vec<Function> {
     if syms.form == Form::Recursive {
-        recursive::name_trig(g, v);
+        recursive_form::name_trig(g, v);
     }
     let (mass_matrix, coriolis) = match syms.form {
         Form::Closed => (mass_matrix_closed(g, syms, v), coriolis_closed(g, syms, v)),
         Form::Recursive => (
-            recursive::mass_matrix(g, robot, syms, v),
-            recursive::coriolis(g, robot, syms, v),
+            recursive_form::mass_matrix(g, robot, syms, v),
+            recursive_form::coriolis(g, robot, syms, v),
         ),
     };
     vec![

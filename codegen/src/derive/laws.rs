@@ -8,7 +8,7 @@ use flatarm_core::tail::{
 };
 
 use super::dynamics::Joints;
-use super::recursion::Recursion;
+use super::motor_torques::Recursion;
 use super::symbols::Symbols;
 use super::{Arg, Composed, Function, Law, Shape, emitted_laws};
 use crate::expr::{Graph, Id};

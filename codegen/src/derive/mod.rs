@@ -8,16 +8,16 @@
 //! tip inward, `tau_k = tau_{k+1} + row_k` (the paper's Newton-Euler recursion, eqs. 6 and 15).
 //!
 //! The steps, one file each: `symbols` (the named constants), `dynamics` (M, b, g, the
-//! passive torques, the tip), `recursion` (the motor torques from the tip inward), `recursive`
-//! (M, b and the motor torques' rows as unrolled recursions, for long coupled chains: see
-//! [`Form`]), `laws` (every torque law, derived by `flatarm-core`'s `tail` on this crate's
+//! passive torques, the tip), `motor_torques` (the motor torques from the tip inward),
+//! `recursive_form` (M, b and the motor torques' rows as unrolled recursions, for long coupled
+//! chains: see [`Form`]), `laws` (every torque law, derived by `flatarm-core`'s `tail` on this crate's
 //! expression graph) and `checks` (values that overflow, designs that look wrong).
 
 mod checks;
 mod dynamics;
 mod laws;
-mod recursion;
-mod recursive;
+mod motor_torques;
+mod recursive_form;
 mod symbols;
 
 pub use checks::PLAUSIBLE_FREQUENCY_HZ;
@@ -301,7 +301,7 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let syms = symbols::Symbols::new(&mut g, robot, &props);
     let vars = dynamics::Joints::new(&mut g, robot.dof());
     let mut functions = dynamics::functions(&mut g, robot, &syms, &vars);
-    let recursion = recursion::Recursion::new(&mut g, robot, &syms, &vars);
+    let recursion = motor_torques::Recursion::new(&mut g, robot, &syms, &vars);
     functions.push(recursion.function(&mut g));
     let tail = laws::tails(&mut g, robot, &syms);
     for t in &tail {

@@ -188,7 +188,7 @@ fn recursive_code_is_linear_in_n() {
             let text = crate::generate(&m).to_string();
             // Beyond 16 links the mass matrix's work is in `mass_matrix_parts`, which both
             // `mass_matrix` and `mass_matrix_into` call.
-            let mass_matrix = if n > super::recursive::STRAIGHT_LINE_ENTRIES {
+            let mass_matrix = if n > super::recursive_form::STRAIGHT_LINE_ENTRIES {
                 for f in ["mass_matrix", "mass_matrix_into"] {
                     let wrapper = emitted(&text, f);
                     assert!(
@@ -214,7 +214,7 @@ fn recursive_code_is_linear_in_n() {
         .collect();
     for w in sizes.windows(2) {
         for (f, (a, b)) in w[0].1.iter().zip(&w[1].1).enumerate() {
-            if f == 2 && w[0].0 <= super::recursive::STRAIGHT_LINE_ENTRIES {
+            if f == 2 && w[0].0 <= super::recursive_form::STRAIGHT_LINE_ENTRIES {
                 continue; // up to 16 links the mass matrix's n^2 entries are straight-line,
                 // and from 16 to 32 it changes function
             }

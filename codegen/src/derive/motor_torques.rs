@@ -28,7 +28,7 @@ impl Recursion {
     pub(crate) fn new(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints) -> Self {
         let m0 = robot.motors() - 1;
         let rows = match syms.form {
-            Form::Recursive => super::recursive::rows(g, syms, v, m0, true),
+            Form::Recursive => super::recursive_form::rows(g, syms, v, m0, true),
             Form::Closed => Self::closed_rows(g, syms, v, m0),
         };
         let vars: Vec<Id> = (0..m0).flat_map(|k| [v.q[k], v.qd[k], v.qdd[k]]).collect();
@@ -42,7 +42,7 @@ impl Recursion {
             )
         };
         let form_doc = match syms.form {
-            Form::Recursive => super::recursive::torques_doc(),
+            Form::Recursive => super::recursive_form::torques_doc(),
             Form::Closed => "Each row is the closed form `sum_j h_kj (cos(th_k - th_j) thdd_j + \
                              sin(th_k - th_j) thd_j^2) + g S_k cos th_k`."
                 .to_string(),
