@@ -285,96 +285,140 @@ pub fn exact_from_measurement<A: Algebra>(
 ) -> Vec<A::E> {
     let p = sym.p();
     let d = damped_chain(a, sym);
-    // T_i for the passive joints (from the state) and T_0 (the motor's).
-    let torque_into = |a: &mut A, i: usize| -> A::E {
-        if i == 0 {
-            return m.torque;
-        }
-        let kq = a.mul(sym.k[i - 1], m.q[i - 1]);
-        let spring = match sym.c[i - 1] {
-            Some(c) => {
-                let cqd = a.mul(c, m.qd[i - 1]);
-                a.add(kq, cqd)
-            }
-            None => kq,
-        };
-        a.neg(spring)
-    };
-    // The top derivative `n` of zeta_i from T_i = t_i zeta_i, given derivatives 0..n.
-    let top = |a: &mut A, t: &[A::E], zeta: &[A::E], ti: A::E| -> A::E {
-        let n = t.len() - 1;
-        let mut rest = ti;
-        for (c, z) in t[..n].iter().zip(zeta) {
-            if a.is_zero(*c) {
-                continue;
-            }
-            let term = a.mul(*c, *z);
-            rest = a.sub(rest, term);
-        }
-        let lead = a.recip(t[n]);
-        a.mul(rest, lead)
-    };
+    // Link p: zeta_p = th_n, its rate, and its acceleration from T_p = J_n s^2 zeta_p.
     let mut zeta = vec![m.th_n, m.thd_n];
-    let tp = torque_into(a, p);
-    let z2 = top(a, &d.t[p], &zeta, tp);
+    let tp = torque_into(a, sym, m, p);
+    let z2 = top_derivative(a, &d.t[p], &zeta, tp);
     zeta.push(z2);
     for i in (1..=p).rev() {
-        let n = zeta.len() - 1; // N
-        // r = c_i / k_i: f_i = 1 + r s.
-        let r = match sym.c[i - 1] {
-            Some(c) => Some(a.mul(c, d.rk[i])),
-            None => None,
-        };
-        // zeta_(i-1)^(j) = alpha_j + beta_j a for j = 0 ..= N + 1 (beta_j = (-r)^(N+1-j)).
-        let zero = a.zero();
-        let one = a.one();
-        let mut alpha = vec![zero; n + 2];
-        let mut beta = vec![zero; n + 2];
-        beta[n + 1] = one;
-        for j in (0..=n).rev() {
-            match r {
-                Some(r) => {
-                    let ra = a.mul(r, alpha[j + 1]);
-                    alpha[j] = a.sub(zeta[j], ra);
-                    let rb = a.mul(r, beta[j + 1]);
-                    beta[j] = a.neg(rb);
-                }
-                None => alpha[j] = zeta[j],
-            }
-        }
-        // -k_i qd_i = sum_m t_i[m] zeta_(i-1)^(m+1).
-        let kqd = a.mul(sym.k[i - 1], m.qd[i - 1]);
-        let mut num = a.neg(kqd);
-        let mut den = zero;
-        for (mi, &c) in d.t[i].iter().enumerate() {
-            if a.is_zero(c) {
-                continue;
-            }
-            let ta = a.mul(c, alpha[mi + 1]);
-            num = a.sub(num, ta);
-            if !a.is_zero(beta[mi + 1]) {
-                let tb = a.mul(c, beta[mi + 1]);
-                den = a.add(den, tb);
-            }
-        }
-        let rden = a.recip(den);
-        let unknown = a.mul(num, rden);
-        let mut next: Vec<A::E> = (0..=n + 1)
-            .map(|j| {
-                if a.is_zero(beta[j]) {
-                    alpha[j]
-                } else {
-                    let b = a.mul(beta[j], unknown);
-                    a.add(alpha[j], b)
-                }
-            })
-            .collect();
-        let t_in = torque_into(a, i - 1);
-        let last = top(a, &d.t[i - 1], &next, t_in);
-        next.push(last);
-        zeta = next;
+        zeta = step_inward(a, sym, &d, m, &zeta, i);
     }
     zeta
+}
+
+/// `T_i`, the torque into tail link `i`: the spring and damper of passive joint `i` from the
+/// state, `-(k_i q_i + c_i qd_i)`, or the motor's `T_0`.
+fn torque_into<A: Algebra>(
+    a: &mut A,
+    sym: &TailSymbols<A::E>,
+    m: &TailMeasurement<A::E>,
+    i: usize,
+) -> A::E {
+    if i == 0 {
+        return m.torque;
+    }
+    let kq = a.mul(sym.k[i - 1], m.q[i - 1]);
+    let spring = match sym.c[i - 1] {
+        Some(c) => {
+            let cqd = a.mul(c, m.qd[i - 1]);
+            a.add(kq, cqd)
+        }
+        None => kq,
+    };
+    a.neg(spring)
+}
+
+/// The top derivative `n` of `zeta_i` from `T_i = t_i zeta_i`, given its derivatives `0 .. n`.
+fn top_derivative<A: Algebra>(a: &mut A, t: &[A::E], zeta: &[A::E], ti: A::E) -> A::E {
+    let n = t.len() - 1;
+    let mut rest = ti;
+    for (c, z) in t[..n].iter().zip(zeta) {
+        if a.is_zero(*c) {
+            continue;
+        }
+        let term = a.mul(*c, *z);
+        rest = a.sub(rest, term);
+    }
+    let lead = a.recip(t[n]);
+    a.mul(rest, lead)
+}
+
+/// One step inward, from `zeta_i` (derivatives `0 ..= N`) to `zeta_(i-1)` (`0 ..= N + 2`): the
+/// derivatives affine in the unknown `zeta_(i-1)^(N+1)`, the unknown from the deflection rate
+/// `qd_i`, the top derivative from the torque into link `i - 1`.
+fn step_inward<A: Algebra>(
+    a: &mut A,
+    sym: &TailSymbols<A::E>,
+    d: &Damped<A::E>,
+    m: &TailMeasurement<A::E>,
+    zeta: &[A::E],
+    i: usize,
+) -> Vec<A::E> {
+    // r = c_i / k_i: f_i = 1 + r s.
+    let r = sym.c[i - 1].map(|c| a.mul(c, d.rk[i]));
+    let (alpha, beta) = affine_below(a, zeta, r);
+    let unknown = from_deflection_rate(a, sym.k[i - 1], m.qd[i - 1], &d.t[i], &alpha, &beta);
+    let n = zeta.len() - 1;
+    let mut next: Vec<A::E> = (0..=n + 1)
+        .map(|j| {
+            if a.is_zero(beta[j]) {
+                alpha[j]
+            } else {
+                let b = a.mul(beta[j], unknown);
+                a.add(alpha[j], b)
+            }
+        })
+        .collect();
+    let t_in = torque_into(a, sym, m, i - 1);
+    let last = top_derivative(a, &d.t[i - 1], &next, t_in);
+    next.push(last);
+    next
+}
+
+/// `zeta_(i-1)^(j) = alpha_j + beta_j a` for `j = 0 ..= N + 1`, from
+/// `zeta_(i-1)^(j) = zeta_i^(j) - r zeta_(i-1)^(j+1)` taken downward (`beta_j = (-r)^(N+1-j)`;
+/// without damping, `zeta_(i-1)^(j) = zeta_i^(j)`).
+fn affine_below<A: Algebra>(
+    a: &mut A,
+    zeta: &[A::E],
+    r: Option<A::E>,
+) -> (Vec<A::E>, Vec<A::E>) {
+    let n = zeta.len() - 1;
+    let zero = a.zero();
+    let one = a.one();
+    let mut alpha = vec![zero; n + 2];
+    let mut beta = vec![zero; n + 2];
+    beta[n + 1] = one;
+    for j in (0..=n).rev() {
+        match r {
+            Some(r) => {
+                let ra = a.mul(r, alpha[j + 1]);
+                alpha[j] = a.sub(zeta[j], ra);
+                let rb = a.mul(r, beta[j + 1]);
+                beta[j] = a.neg(rb);
+            }
+            None => alpha[j] = zeta[j],
+        }
+    }
+    (alpha, beta)
+}
+
+/// The unknown `zeta_(i-1)^(N+1)` from the deflection rate,
+/// `-k_i qd_i = sum_m t_i[m] zeta_(i-1)^(m+1)` with `zeta_(i-1)^(j) = alpha_j + beta_j a`.
+fn from_deflection_rate<A: Algebra>(
+    a: &mut A,
+    k: A::E,
+    qd: A::E,
+    t: &[A::E],
+    alpha: &[A::E],
+    beta: &[A::E],
+) -> A::E {
+    let kqd = a.mul(k, qd);
+    let mut num = a.neg(kqd);
+    let mut den = a.zero();
+    for (mi, &c) in t.iter().enumerate() {
+        if a.is_zero(c) {
+            continue;
+        }
+        let ta = a.mul(c, alpha[mi + 1]);
+        num = a.sub(num, ta);
+        if !a.is_zero(beta[mi + 1]) {
+            let tb = a.mul(c, beta[mi + 1]);
+            den = a.add(den, tb);
+        }
+    }
+    let rden = a.recip(den);
+    a.mul(num, rden)
 }
 
 /// The robust law's planned signal `V` (`z = P(0) V`, derivatives `0 ..= 2pR + 2`) from the exact
