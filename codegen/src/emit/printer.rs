@@ -6,7 +6,7 @@ use crate::derive::{Function, Shape};
 use crate::expr::{Graph, Id, Node, SymmetricFill};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Operator precedence of a printed expression.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -601,8 +601,30 @@ fn destructure(g: &Graph, f: &Function, reach: &[Id]) -> TokenStream {
 /// its angles need.
 fn bindings(p: &Printer<'_>, order: &[Id]) -> (TokenStream, Vec<&'static str>) {
     let g = p.g;
-    // The angles, in order of first use, with their bound sine and cosine.
-    let mut angles: Vec<(Id, [Option<Id>; 2])> = Vec::new();
+    let angles = trig_angles(g, order);
+    // Batch only angles that do not themselves depend on a sine or cosine.
+    let angle_ids: Vec<Id> = angles.iter().map(|(a, _)| *a).collect();
+    let ancestors: HashSet<Id> = g.reachable(&angle_ids).into_iter().collect();
+    let nested = ancestors
+        .iter()
+        .any(|&a| matches!(g.node(a), Node::Sin(_) | Node::Cos(_)));
+    let (lets, mut fns) = if angles.len() >= TRIG_BATCH && !nested {
+        batched(p, order, &angles, &ancestors)
+    } else {
+        paired(p, order, &angles)
+    };
+    fns.sort_unstable();
+    fns.dedup();
+    (lets, fns)
+}
+
+/// A sine and cosine, each bound or not.
+type SinCos = [Option<Id>; 2];
+
+/// The angles whose sine or cosine is bound, in order of first use, with their bound sine and
+/// cosine.
+fn trig_angles(g: &Graph, order: &[Id]) -> Vec<(Id, SinCos)> {
+    let mut angles: Vec<(Id, SinCos)> = Vec::new();
     for &id in order {
         let (x, slot) = match g.node(id) {
             Node::Sin(x) => (*x, 0),
@@ -618,80 +640,92 @@ fn bindings(p: &Printer<'_>, order: &[Id]) -> (TokenStream, Vec<&'static str>) {
             }
         }
     }
-    // Batch only angles that do not themselves depend on a sine or cosine.
-    let angle_ids: Vec<Id> = angles.iter().map(|(a, _)| *a).collect();
-    let ancestors: std::collections::HashSet<Id> = g.reachable(&angle_ids).into_iter().collect();
-    let nested = ancestors
-        .iter()
-        .any(|&a| matches!(g.node(a), Node::Sin(_) | Node::Cos(_)));
-    let batch = angles.len() >= TRIG_BATCH && !nested;
-    let name = |id: Option<Id>| match id.and_then(|i| p.bound.get(&i)) {
+    angles
+}
+
+/// The pattern a bound node is destructured into (`_` if it is not bound).
+fn bound_name(p: &Printer<'_>, id: Option<Id>) -> TokenStream {
+    match id.and_then(|i| p.bound.get(&i)) {
         Some(nm) => quote!(#nm),
         None => quote!(_),
-    };
+    }
+}
+
+/// `let name = expr;` for the bound node `id`.
+fn emit_let(p: &Printer<'_>, lets: &mut TokenStream, id: Id) {
+    let nm = &p.bound[&id];
+    let (e, _) = p.node(id);
+    lets.extend(quote!(let #nm = #e;));
+}
+
+/// The bindings with every sine and cosine from one `sin_cos_all` call: the angles' own
+/// bindings first (creation order keeps them topological), then the call, then everything else.
+fn batched(
+    p: &Printer<'_>,
+    order: &[Id],
+    angles: &[(Id, SinCos)],
+    ancestors: &HashSet<Id>,
+) -> (TokenStream, Vec<&'static str>) {
+    let g = p.g;
     let mut lets = TokenStream::new();
-    let mut fns: Vec<&'static str> = Vec::new();
-    let emit = |lets: &mut TokenStream, id: Id| {
-        let nm = &p.bound[&id];
-        let (e, _) = p.node(id);
-        lets.extend(quote!(let #nm = #e;));
-    };
-    if batch {
-        // The angles' own bindings first (creation order keeps them topological), then the one
-        // call, then everything else.
-        for &id in order.iter().filter(|id| ancestors.contains(id)) {
-            emit(&mut lets, id);
-        }
-        let pats = angles.iter().map(|(_, [s, c])| {
-            let (s, c) = (name(*s), name(*c));
-            quote!([#s, #c])
-        });
-        let args = angles.iter().map(|(a, _)| p.expr(*a).0);
-        lets.extend(quote!(let [#(#pats),*] = sin_cos_all([#(#args),*]);));
-        fns.push("sin_cos_all");
-        for &id in order.iter().filter(|id| !ancestors.contains(id)) {
-            if !matches!(g.node(id), Node::Sin(_) | Node::Cos(_)) {
-                emit(&mut lets, id);
-            }
-        }
-    } else {
-        let mut done = std::collections::HashSet::new();
-        for &id in order {
-            if done.contains(&id) {
-                continue;
-            }
-            let pair = match g.node(id) {
-                Node::Sin(x) | Node::Cos(x) => {
-                    angles.iter().find(|(a, _)| a == x).map(|(_, sc)| *sc)
-                }
-                _ => None,
-            };
-            match pair {
-                Some([Some(s), Some(c)]) => {
-                    let (sn, cn) = (name(Some(s)), name(Some(c)));
-                    let a = match g.node(s) {
-                        Node::Sin(x) => p.expr(*x).0,
-                        _ => quote!(0.0),
-                    };
-                    lets.extend(quote!(let (#sn, #cn) = sin_cos(#a);));
-                    done.insert(s);
-                    done.insert(c);
-                    fns.push("sin_cos");
-                }
-                Some(_) => {
-                    emit(&mut lets, id);
-                    fns.push(if matches!(g.node(id), Node::Sin(_)) {
-                        "sin"
-                    } else {
-                        "cos"
-                    });
-                }
-                None => emit(&mut lets, id),
-            }
+    for &id in order.iter().filter(|id| ancestors.contains(id)) {
+        emit_let(p, &mut lets, id);
+    }
+    let pats = angles.iter().map(|(_, [s, c])| {
+        let (s, c) = (bound_name(p, *s), bound_name(p, *c));
+        quote!([#s, #c])
+    });
+    let args = angles.iter().map(|(a, _)| p.expr(*a).0);
+    lets.extend(quote!(let [#(#pats),*] = sin_cos_all([#(#args),*]);));
+    for &id in order.iter().filter(|id| !ancestors.contains(id)) {
+        if !matches!(g.node(id), Node::Sin(_) | Node::Cos(_)) {
+            emit_let(p, &mut lets, id);
         }
     }
-    fns.sort_unstable();
-    fns.dedup();
+    (lets, vec!["sin_cos_all"])
+}
+
+/// The bindings in order, the sine and cosine of one angle from one `sin_cos` call.
+fn paired(
+    p: &Printer<'_>,
+    order: &[Id],
+    angles: &[(Id, SinCos)],
+) -> (TokenStream, Vec<&'static str>) {
+    let g = p.g;
+    let mut lets = TokenStream::new();
+    let mut fns = Vec::new();
+    let mut done = HashSet::new();
+    for &id in order {
+        if done.contains(&id) {
+            continue;
+        }
+        let pair = match g.node(id) {
+            Node::Sin(x) | Node::Cos(x) => angles.iter().find(|(a, _)| a == x).map(|(_, sc)| *sc),
+            _ => None,
+        };
+        match pair {
+            Some([Some(s), Some(c)]) => {
+                let (sn, cn) = (bound_name(p, Some(s)), bound_name(p, Some(c)));
+                let a = match g.node(s) {
+                    Node::Sin(x) => p.expr(*x).0,
+                    _ => quote!(0.0),
+                };
+                lets.extend(quote!(let (#sn, #cn) = sin_cos(#a);));
+                done.insert(s);
+                done.insert(c);
+                fns.push("sin_cos");
+            }
+            Some(_) => {
+                emit_let(p, &mut lets, id);
+                fns.push(if matches!(g.node(id), Node::Sin(_)) {
+                    "sin"
+                } else {
+                    "cos"
+                });
+            }
+            None => emit_let(p, &mut lets, id),
+        }
+    }
     (lets, fns)
 }
 
