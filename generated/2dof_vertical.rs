@@ -99,8 +99,8 @@ impl Paper2dofVertical {
     pub const K_2: f64 = 0.0026;
     /// `c_2`: viscous damping of passive joint 2, N m s/rad.
     pub const C_2: f64 = 1.87e-5;
-    /// `I*_1 = J_1 + ... + J_2`: inertia of links 1..=2 about joint 1 with the              tail
-    /// straight (paper eq. 2), kg m^2.
+    /// `I*_1 = J_1 + ... + J_2`: inertia of links 1..=2 about joint 1 with the joints beyond
+    /// locked, the same in every configuration of the balanced tail (paper eq. 2), kg m^2.
     pub const I_STAR_1: f64 = Self::J_1 + Self::J_2;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and

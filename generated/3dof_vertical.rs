@@ -116,8 +116,8 @@ impl Vertical3dof {
     pub const K_3: f64 = 0.01;
     /// `c_3`: viscous damping of passive joint 3, N m s/rad.
     pub const C_3: f64 = 5e-5;
-    /// `I*_2 = J_2 + ... + J_3`: inertia of links 2..=3 about joint 2 with the              tail
-    /// straight (paper eq. 2), kg m^2.
+    /// `I*_2 = J_2 + ... + J_3`: inertia of links 2..=3 about joint 2 with the joints beyond
+    /// locked, the same in every configuration of the balanced tail (paper eq. 2), kg m^2.
     pub const I_STAR_2: f64 = Self::J_2 + Self::J_3;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and

@@ -160,8 +160,8 @@ impl Paper4dof {
     pub const K_4: f64 = 0.0026;
     /// `c_4`: viscous damping of passive joint 4, N m s/rad.
     pub const C_4: f64 = 1.87e-5;
-    /// `I*_3 = J_3 + ... + J_4`: inertia of links 3..=4 about joint 3 with the              tail
-    /// straight (paper eq. 2), kg m^2.
+    /// `I*_3 = J_3 + ... + J_4`: inertia of links 3..=4 about joint 3 with the joints beyond
+    /// locked, the same in every configuration of the balanced tail (paper eq. 2), kg m^2.
     pub const I_STAR_3: f64 = Self::J_3 + Self::J_4;
     /// Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with `H_kl = h_kl
     /// cos(th_k - th_l)`, so `M_ij = sum_{k >= i, l >= j} H_kl`. Symmetric; its last p+1 rows and

@@ -368,11 +368,7 @@ fn step_inward<A: Algebra>(
 /// `zeta_(i-1)^(j) = alpha_j + beta_j a` for `j = 0 ..= N + 1`, from
 /// `zeta_(i-1)^(j) = zeta_i^(j) - r zeta_(i-1)^(j+1)` taken downward (`beta_j = (-r)^(N+1-j)`;
 /// without damping, `zeta_(i-1)^(j) = zeta_i^(j)`).
-fn affine_below<A: Algebra>(
-    a: &mut A,
-    zeta: &[A::E],
-    r: Option<A::E>,
-) -> (Vec<A::E>, Vec<A::E>) {
+fn affine_below<A: Algebra>(a: &mut A, zeta: &[A::E], r: Option<A::E>) -> (Vec<A::E>, Vec<A::E>) {
     let n = zeta.len() - 1;
     let zero = a.zero();
     let one = a.one();

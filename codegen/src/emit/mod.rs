@@ -61,9 +61,14 @@ fn law_path(law: Law) -> TokenStream {
     }
 }
 
-fn parts(model: &Model) -> Parts {
-    let r = &model.robot;
-    let (n, p, motors) = (r.dof(), r.passive_count(), r.motors());
+/// Every law the robot emits, the `coulomb` law (on the planned deflection) last.
+fn all_laws(model: &Model) -> impl Iterator<Item = Law> + '_ {
+    model.laws().chain(model.coulomb.then_some(Law::Coulomb))
+}
+
+/// The description's links and passive joints as `::flatarm::Link` and
+/// `::flatarm::PassiveJoint` literals.
+fn description(r: &crate::model::Robot) -> (Vec<TokenStream>, Vec<TokenStream>) {
     let links = r
         .links
         .iter()
@@ -88,9 +93,11 @@ fn parts(model: &Model) -> Parts {
             quote!(::flatarm::PassiveJoint { stiffness: #k, damping: #c, coulomb: #f, stiction: #fs })
         })
         .collect();
-    let (n_lit, p_lit, motors_lit) = (int(n), int(p), int(motors));
-    let grav = float_lit(r.gravity);
-    let tol = float_lit(r.tolerance);
+    (links, passive)
+}
+
+/// The description's motor limits as `::flatarm::MotorLimit` literals.
+fn motor_limits(r: &crate::model::Robot) -> impl Iterator<Item = TokenStream> + '_ {
     let limit = |v: Option<f64>| match v {
         Some(x) => {
             let x = float_lit(x);
@@ -98,15 +105,15 @@ fn parts(model: &Model) -> Parts {
         }
         None => quote!(::core::option::Option::None),
     };
-    let motor_limits = r.motor_limits.iter().map(|l| {
+    r.motor_limits.iter().map(move |l| {
         let (t, s) = (limit(l.max_torque), limit(l.max_speed));
         quote!(::flatarm::MotorLimit { max_torque: #t, max_speed: #s })
-    });
-    let laws: Vec<TokenStream> = model
-        .laws()
-        .chain(model.coulomb.then_some(Law::Coulomb))
-        .map(law_path)
-        .collect();
+    })
+}
+
+/// `LAWS` and each law's `<LAW>_DERIVATIVES`.
+fn law_consts(model: &Model) -> TokenStream {
+    let laws: Vec<TokenStream> = all_laws(model).map(law_path).collect();
     let law_count = int(laws.len());
     let law_derivs = model.tail.iter().map(|t| {
         let c = format_ident!("{}_DERIVATIVES", t.law.suffix().to_string().to_uppercase());
@@ -117,6 +124,23 @@ fn parts(model: &Model) -> Parts {
         ));
         quote!(#doc pub const #c: usize = #d;)
     });
+    quote! {
+        /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
+        /// `joints_from_flat_<law>`); others are evaluated by the runtime.
+        pub const LAWS: [::flatarm::Law; #law_count] = [#(#laws),*];
+        #(#law_derivs)*
+    }
+}
+
+fn parts(model: &Model) -> Parts {
+    let r = &model.robot;
+    let (n, p, motors) = (r.dof(), r.passive_count(), r.motors());
+    let (links, passive) = description(r);
+    let (n_lit, p_lit, motors_lit) = (int(n), int(p), int(motors));
+    let grav = float_lit(r.gravity);
+    let tol = float_lit(r.tolerance);
+    let motor_limits = motor_limits(r);
+    let laws = law_consts(model);
     let consts = quote! {
         /// Number of joints `n`.
         pub const DOF: usize = #n_lit;
@@ -131,10 +155,7 @@ fn parts(model: &Model) -> Parts {
         /// The limits of the motors of joints `1..=n-p` (the description's `motors`; `None`: no
         /// limit): `max_torque` N m, `max_speed` rad/s of the joint.
         pub const MOTOR_LIMITS: [::flatarm::MotorLimit; #motors_lit] = [#(#motor_limits),*];
-        /// The torque laws emitted as straight-line code (`motor_torques_<law>` and
-        /// `joints_from_flat_<law>`); others are evaluated by the runtime.
-        pub const LAWS: [::flatarm::Law; #law_count] = [#(#laws),*];
-        #(#law_derivs)*
+        #laws
     };
     let g = &model.graph;
     let fns = model
@@ -233,10 +254,7 @@ fn law_row(model: &Model, law: Law, c: Caller) -> TokenStream {
 fn law_table(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
     let r = &model.robot;
     let c = Caller::of(model);
-    let rows = model
-        .laws()
-        .chain(model.coulomb.then_some(Law::Coulomb))
-        .map(|law| law_row(model, law, c));
+    let rows = all_laws(model).map(|law| law_row(model, law, c));
     let (n, motors, m0) = (int(r.dof()), int(r.motors()), int(r.motors() - 1));
     let doc = doc_attrs(
         "The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor \
@@ -408,6 +426,37 @@ fn type_doc(model: &Model) -> String {
     doc
 }
 
+/// The paper's `I*_k = J_k + ... + J_n` of the tail as named constants `I_STAR_k` (the tip's
+/// `I*_n` is `J_n` itself), and the entries of `TAIL_INERTIAS` that name them.
+fn tail_inertia_consts(r: &crate::model::Robot) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    let (n, m0) = (r.dof(), r.motors() - 1);
+    let j = |l: usize| ident(&format!("J_{}", l + 1));
+    let consts = (m0..n - 1)
+        .map(|k| {
+            let name = ident(&tail_inertia_name(k));
+            let terms = (k..n).map(j);
+            let doc = doc_attrs(&format!(
+                "`I*_{0} = J_{0} + ... + J_{n}`: inertia of links {0}..={n} about joint {0} with \
+                 the joints beyond locked, the same in every configuration of the balanced tail \
+                 (paper eq. 2), kg m^2.",
+                k + 1
+            ));
+            quote!(#doc pub const #name: f64 = #(Self::#terms)+*;)
+        })
+        .collect();
+    let entries = (m0..n)
+        .map(|k| {
+            let name = if k + 1 == n {
+                j(k)
+            } else {
+                ident(&tail_inertia_name(k))
+            };
+            quote!(Self::#name)
+        })
+        .collect();
+    (consts, entries)
+}
+
 /// The items of a robot with every parameter an associated constant.
 fn fixed(model: &Model, parts: Parts) -> TokenStream {
     let r = &model.robot;
@@ -428,28 +477,7 @@ fn fixed(model: &Model, parts: Parts) -> TokenStream {
         .iter()
         .enumerate()
         .map(|(k, p)| float_lit(model_static_moment(motors, k, p)));
-    let (n, m0) = (r.dof(), motors - 1);
-    // The paper's I*_k as named constants (the tip's I*_n is J_n itself), and the array of them.
-    let i_star = (m0..n - 1).map(|k| {
-        let name = ident(&tail_inertia_name(k));
-        let terms = (k..n).map(|l| {
-            let j = ident(&format!("J_{}", l + 1));
-            quote!(Self::#j)
-        });
-        let doc = doc_attrs(&format!(
-            "`I*_{0} = J_{0} + ... + J_{n}`: inertia of links {0}..={n} about joint {0} with the              tail straight (paper eq. 2), kg m^2.",
-            k + 1
-        ));
-        quote!(#doc pub const #name: f64 = #(#terms)+*;)
-    });
-    let tail_inertias = (m0..n).map(|k| {
-        let name = if k + 1 == n {
-            ident(&format!("J_{n}"))
-        } else {
-            ident(&tail_inertia_name(k))
-        };
-        quote!(Self::#name)
-    });
+    let (i_star, tail_inertias) = tail_inertia_consts(r);
     let symbols = g.symbols().iter().map(|s| {
         let nm = ident(&s.name);
         let v = float_lit(s.value);
