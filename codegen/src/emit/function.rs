@@ -2,98 +2,113 @@
 //! torques the call of the recursion on the law's tail torque.
 
 use super::printer::{body, doc_attrs, ident, ty};
-use crate::derive::{Composed, Function, Shape};
+use crate::derive::{Arg, Composed, Function, Shape};
 use crate::expr::{Graph, Id};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
-/// `proximal_torques(proximal, tail_torque_<law>(z), th_m0)`: the recursion written once, in
-/// `proximal_torques`, and the law's tail torque in its own function, both inlined by the compiler.
-fn composed(g: &Graph, f: &Function, c: &Composed, n: usize, parametric: bool) -> TokenStream {
-    let call = |name: TokenStream, args: TokenStream| {
-        if parametric {
+/// What every emitted body needs: the graph, the arm's size and whether the named constants are
+/// fields of `self`.
+#[derive(Clone, Copy)]
+struct Ctx<'a> {
+    g: &'a Graph,
+    n: usize,
+    parametric: bool,
+}
+
+impl Ctx<'_> {
+    /// `self.name(args)` or `Self::name(args)`.
+    fn call(self, name: &str, args: TokenStream) -> TokenStream {
+        let name = ident(name);
+        if self.parametric {
             quote!(self.#name(#args))
         } else {
             quote!(Self::#name(#args))
         }
-    };
-    let (tail, flat, tail_angle) = match c {
+    }
+
+    /// The bindings and result expression that compute `outputs` from `args` alone.
+    fn body_of(self, args: Vec<Arg>, result: Shape, outputs: Vec<Id>) -> TokenStream {
+        let f = Function {
+            name: String::new(),
+            doc: String::new(),
+            args,
+            result,
+            outputs,
+            composed: None,
+        };
+        body(self.g, &f, self.n, self.parametric)
+    }
+}
+
+/// The body of a function written as calls of others.
+fn composed(cx: Ctx<'_>, f: &Function, c: &Composed) -> TokenStream {
+    match c {
         Composed::Recursion {
             tail,
             flat,
             tail_angle,
-        } => (ident(tail), ident(flat), *tail_angle),
-        Composed::Prefilter { coefficients } => {
-            return prefilter(g, f, coefficients, n, parametric);
-        }
+        } => recursion(cx, f, tail, flat, *tail_angle),
+        Composed::Prefilter { coefficients } => prefilter(cx, f, coefficients),
         Composed::Filtered {
             callee,
             prefilter,
             with_proximal,
         } => {
-            let (callee, prefilter) = (ident(callee), ident(prefilter));
-            let w = call(quote!(#prefilter), quote!(z));
+            let w = cx.call(prefilter, quote!(z));
             let args = if *with_proximal {
                 quote!(&#w, proximal)
             } else {
                 quote!(&#w)
             };
-            return call(quote!(#callee), args);
+            cx.call(callee, args)
         }
         Composed::FromExact { callee, w, outputs } => {
             // The robust law's signal over the exact law's outputs `w` and the free derivatives.
-            let over_w = Function {
-                name: String::new(),
-                doc: String::new(),
-                args: std::iter::once(w.clone())
-                    .chain(f.args.iter().skip(3).cloned())
-                    .collect(),
-                result: f.result,
-                outputs: outputs.clone(),
-                composed: None,
-            };
-            let b = body(g, &over_w, n, parametric);
-            let callee = ident(callee);
-            let c = call(quote!(#callee), quote!(q, qd, tau));
-            return quote! {
+            let args = std::iter::once(w.clone())
+                .chain(f.args.iter().skip(3).cloned())
+                .collect();
+            let b = cx.body_of(args, f.result, outputs.clone());
+            let c = cx.call(callee, quote!(q, qd, tau));
+            quote! {
                 // w: the exact law's flat output, (D(s) / D(0))^(R-1) z.
                 let w = &#c;
                 #b
-            };
+            }
         }
         Composed::ForwardDynamics => {
-            let m = call(quote!(mass_matrix), quote!(q));
-            let b = call(quote!(coriolis), quote!(q, qd));
-            let gr = call(quote!(gravity), quote!(q));
-            let s = call(quote!(passive_torques), quote!(q, qd));
-            return quote! {
+            let m = cx.call("mass_matrix", quote!(q));
+            let b = cx.call("coriolis", quote!(q, qd));
+            let gr = cx.call("gravity", quote!(q));
+            let s = cx.call("passive_torques", quote!(q, qd));
+            quote! {
                 ::flatarm::math::proximal_from_state(#m, &#b, &#gr, &#s, q, qd, tau)
-            };
+            }
         }
+    }
+}
+
+/// `proximal_torques(proximal, tail_torque_<law>(z), th_m0)`: the recursion written once, in
+/// `proximal_torques`, and the law's tail torque in its own function, both inlined by the
+/// compiler; the tail angle only where gravity needs it.
+fn recursion(
+    cx: Ctx<'_>,
+    f: &Function,
+    tail: &str,
+    flat: &str,
+    tail_angle: Option<Id>,
+) -> TokenStream {
+    let flat_arg = ident(flat);
+    let tail_call = cx.call(tail, quote!(#flat_arg));
+    let Some(id) = tail_angle else {
+        return cx.call("proximal_torques", quote!(proximal, #tail_call, 0.0));
     };
-    let tail_call = call(quote!(#tail), quote!(#flat));
-    let angle = match tail_angle {
-        Some(id) => {
-            // The tail angle from the flat output alone, in a block of its own bindings.
-            let flat_only = Function {
-                name: String::new(),
-                doc: String::new(),
-                args: f.args.iter().filter(|a| flat == a.name).cloned().collect(),
-                result: Shape::Scalar,
-                outputs: vec![id],
-                composed: None,
-            };
-            let b = body(g, &flat_only, n, parametric);
-            quote!({ #b })
-        }
-        None => return call(quote!(proximal_torques), quote!(proximal, #tail_call, 0.0)),
-    };
-    let prox = call(
-        quote!(proximal_torques),
-        quote!(proximal, #tail_call, tail_angle),
-    );
+    // The tail angle from the flat output alone, in a block of its own bindings.
+    let args = f.args.iter().filter(|a| a.name == flat).cloned().collect();
+    let angle = cx.body_of(args, Shape::Scalar, vec![id]);
+    let prox = cx.call("proximal_torques", quote!(proximal, #tail_call, tail_angle));
     quote! {
-        let tail_angle = #angle;
+        let tail_angle = { #angle };
         #prox
     }
 }
@@ -105,29 +120,19 @@ fn prefilter_const(f: &Function) -> proc_macro2::Ident {
 
 /// The coefficients `[F_0, ..., F_d]` of a pre-filter as one array expression (with the `let`s
 /// of their shared parts).
-fn coefficients_expr(g: &Graph, coefficients: &[Id], n: usize, parametric: bool) -> TokenStream {
-    let f = Function {
-        name: String::new(),
-        doc: String::new(),
-        args: Vec::new(),
-        result: Shape::Vector(coefficients.len()),
-        outputs: coefficients.to_vec(),
-        composed: None,
-    };
-    body(g, &f, n, parametric)
+fn coefficients_expr(cx: Ctx<'_>, coefficients: &[Id]) -> TokenStream {
+    cx.body_of(
+        Vec::new(),
+        Shape::Vector(coefficients.len()),
+        coefficients.to_vec(),
+    )
 }
 
 /// A pre-filter's body: `w^(i) = z^(i) + F_1 z^(i+1) + ... + F_d z^(i+d)` for every `i`, the
 /// coefficients `F` named once.
-fn prefilter(
-    g: &Graph,
-    f: &Function,
-    coefficients: &[Id],
-    n: usize,
-    parametric: bool,
-) -> TokenStream {
-    let coefficients_of = if parametric {
-        let c = coefficients_expr(g, coefficients, n, parametric);
+fn prefilter(cx: Ctx<'_>, f: &Function, coefficients: &[Id]) -> TokenStream {
+    let coefficients_of = if cx.parametric {
+        let c = coefficients_expr(cx, coefficients);
         quote!({ #c })
     } else {
         let name = prefilter_const(f);
@@ -140,7 +145,7 @@ fn prefilter(
             let m = proc_macro2::Literal::usize_unsuffixed(m);
             quote!(z[i + #m])
         };
-        match g.const_value(c) {
+        match cx.g.const_value(c) {
             Some(0.0) => None,
             Some(1.0) => Some(at),
             _ => {
@@ -156,13 +161,13 @@ fn prefilter(
 }
 
 /// The constant `PREFILTER_<LAW>` of a fixed robot's pre-filter, emitted before its function.
-fn prefilter_constant(g: &Graph, f: &Function, n: usize) -> Option<TokenStream> {
+fn prefilter_constant(cx: Ctx<'_>, f: &Function) -> Option<TokenStream> {
     let Some(Composed::Prefilter { coefficients }) = &f.composed else {
         return None;
     };
     let name = prefilter_const(f);
     let len = proc_macro2::Literal::usize_unsuffixed(coefficients.len());
-    let value = coefficients_expr(g, coefficients, n, false);
+    let value = coefficients_expr(cx, coefficients);
     let doc = doc_attrs(&format!(
         "The coefficients `F_0 ..= F_{}` of [`Self::{}`]: the polynomial `(D(s) / D(0))^(R-1)` in \
          `s`, lowest power first.",
@@ -204,9 +209,10 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
     for a in &f.args {
         doc.push_str(&format!("\n\n`{}`: {}.", a.name, a.doc));
     }
+    let cx = Ctx { g, n, parametric };
     let body = match &f.composed {
         None => body(g, f, n, parametric),
-        Some(c) => composed(g, f, c, n, parametric),
+        Some(c) => composed(cx, f, c),
     };
     let receiver = if parametric { quote!(&self,) } else { quote!() };
     if let Some(filled) = filled_matrix(g, f, &doc, parametric) {
@@ -215,7 +221,7 @@ pub(crate) fn function(g: &Graph, f: &Function, n: usize, parametric: bool) -> T
         return filled.emit(&name, receiver, &params, ret, body);
     }
     let doc = doc_attrs(&doc);
-    let constant = (!parametric).then(|| prefilter_constant(g, f, n)).flatten();
+    let constant = (!parametric).then(|| prefilter_constant(cx, f)).flatten();
     quote! {
         #constant
         #doc
