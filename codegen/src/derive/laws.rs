@@ -168,7 +168,86 @@ fn prefilter(
     })
 }
 
-/// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>`.
+/// The planned flat output's argument (`y1` or `z`) of a law that needs derivatives `0 ..= d`.
+fn flat_arg(g: &mut Graph, text: &LawText, d: usize) -> Arg {
+    Arg {
+        name: text.arg.into(),
+        shape: Shape::Vector(d + 1),
+        vars: (0..=d)
+            .map(|i| g.var(&format!("{}_{i}", text.arg)))
+            .collect(),
+        doc: text.arg_doc.clone(),
+    }
+}
+
+/// `motor_torques_<suffix>`: the tail torque `torque` (the function `tail`) through the
+/// recursion from the tip, on the argument `flat`; `what` says under which law and from what.
+#[allow(clippy::too_many_arguments)]
+fn motor_torques_function(
+    g: &mut Graph,
+    rec: &Recursion,
+    suffix: &str,
+    what: &str,
+    flat: Arg,
+    tail: &Function,
+    torque: Id,
+    tail_angle: Id,
+) -> Function {
+    let m0 = rec.m0();
+    let outputs = rec.torques(g, torque, tail_angle);
+    Function {
+        name: format!("motor_torques_{suffix}"),
+        doc: format!(
+            "Open-loop {} {what}: the tail torque, then the recursion from the tip.",
+            super::motor_torques_text(m0 + 1),
+        ),
+        composed: Some(Composed::Recursion {
+            tail: tail.name.clone(),
+            flat: flat.name.clone(),
+            tail_angle: rec.needs_tail_angle().then_some(tail_angle),
+        }),
+        args: vec![flat, rec.proximal.clone()],
+        result: Shape::Vector(m0 + 1),
+        outputs,
+    }
+}
+
+/// `joints_from_flat_<law>`: the joint states from the flat outputs (`states`, from
+/// [`joint_states`]), through the exact law's function on the pre-filtered signal for a robust
+/// law (`filtered`).
+fn joints_function(
+    robot: &Robot,
+    text: &LawText,
+    suffix: &str,
+    args: Vec<Arg>,
+    states: Vec<Id>,
+    filtered: Option<Composed>,
+) -> Function {
+    let m0 = robot.motors() - 1;
+    let proximal_joints = if m0 == 0 {
+        "there are no proximal joints".to_string()
+    } else {
+        format!(
+            "the proximal joints 1..={m0} are the flat outputs y_2..=y_{}",
+            m0 + 1
+        )
+    };
+    Function {
+        name: format!("joints_from_flat_{suffix}"),
+        doc: format!(
+            "Joint states `[q, qd, qdd]` of every joint from the flat outputs under {}: {proximal_joints}, \
+             the tail follows from `{}`.",
+            text.source, text.arg
+        ),
+        args,
+        result: Shape::Matrix(robot.dof(), 3),
+        outputs: states,
+        composed: filtered,
+    }
+}
+
+/// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>` (and a robust law's
+/// `prefilter_<law>` first).
 pub(crate) fn functions(
     g: &mut Graph,
     robot: &Robot,
@@ -177,19 +256,10 @@ pub(crate) fn functions(
     rec: &Recursion,
     tl: &TailLaw<Id>,
 ) -> Vec<Function> {
-    let n = robot.dof();
     let m0 = rec.m0();
-    let d = tl.derivatives;
     let text = law_text(tl.law, robot);
-    let z: Vec<Id> = (0..=d)
-        .map(|i| g.var(&format!("{}_{i}", text.arg)))
-        .collect();
-    let z_arg = Arg {
-        name: text.arg.into(),
-        shape: Shape::Vector(d + 1),
-        vars: z.clone(),
-        doc: text.arg_doc.clone(),
-    };
+    let z_arg = flat_arg(g, &text, tl.derivatives);
+    let z = z_arg.vars.clone();
     let torque = apply(g, &tl.torque, &z, 0);
     let tail_angle = apply(g, &tl.angles[0], &z, 0);
     let name = tl.law.suffix().to_string();
@@ -215,45 +285,26 @@ pub(crate) fn functions(
         outputs: vec![torque],
         composed: filter_call("tail_torque_exact", false),
     };
-    let outputs = rec.torques(g, torque, tail_angle);
-    let motors = Function {
-        name: format!("motor_torques_{name}"),
-        doc: format!(
-            "Open-loop {} from the flat outputs under {}: the tail torque, then the recursion \
-             from the tip.",
-            super::motor_torques_text(m0 + 1),
-            text.source
-        ),
-        args: vec![z_arg.clone(), rec.proximal.clone()],
-        result: Shape::Vector(m0 + 1),
-        outputs,
-        composed: Some(Composed::Recursion {
-            tail: tail.name.clone(),
-            flat: text.arg.into(),
-            tail_angle: rec.needs_tail_angle().then_some(tail_angle),
-        }),
-    };
+    let what = format!("from the flat outputs under {}", text.source);
+    let motors = motor_torques_function(
+        g,
+        rec,
+        &name,
+        &what,
+        z_arg.clone(),
+        &tail,
+        torque,
+        tail_angle,
+    );
     let states = joint_states(g, v, tl, &z, m0, syms.zero);
-    let proximal_joints = if m0 == 0 {
-        "there are no proximal joints".to_string()
-    } else {
-        format!(
-            "the proximal joints 1..={m0} are the flat outputs y_2..=y_{}",
-            m0 + 1
-        )
-    };
-    let joints = Function {
-        name: format!("joints_from_flat_{name}"),
-        doc: format!(
-            "Joint states `[q, qd, qdd]` of every joint from the flat outputs under {}: {proximal_joints}, \
-             the tail follows from `{}`.",
-            text.source, text.arg
-        ),
-        args: vec![z_arg, rec.proximal.clone()],
-        result: Shape::Matrix(n, 3),
-        outputs: states,
-        composed: filter_call("joints_from_flat_exact", true),
-    };
+    let joints = joints_function(
+        robot,
+        &text,
+        &name,
+        vec![z_arg, rec.proximal.clone()],
+        states,
+        filter_call("joints_from_flat_exact", true),
+    );
     prefilter
         .into_iter()
         .chain([tail, motors, joints])
@@ -365,24 +416,9 @@ pub(crate) fn coulomb_functions(
         outputs: vec![torque],
         composed: None,
     };
-    let outputs = rec.torques(g, torque, d[4]);
-    let motors = Function {
-        name: "motor_torques_coulomb".into(),
-        doc: format!(
-            "Open-loop {} under the coulomb law from the planned deflection \
-             (`flatarm::motion::laws::coulomb::CoulombTail`): the tail torque, then the recursion \
-             from the tip.",
-            super::motor_torques_text(m0 + 1)
-        ),
-        args: vec![arg, rec.proximal.clone()],
-        result: Shape::Vector(m0 + 1),
-        outputs,
-        composed: Some(Composed::Recursion {
-            tail: tail.name.clone(),
-            flat: "deflection".into(),
-            tail_angle: rec.needs_tail_angle().then_some(d[4]),
-        }),
-    };
+    let what = "under the coulomb law from the planned deflection \
+                (`flatarm::motion::laws::coulomb::CoulombTail`)";
+    let motors = motor_torques_function(g, rec, "coulomb", what, arg, &tail, torque, d[4]);
     vec![tail, motors]
 }
 
@@ -431,6 +467,36 @@ pub(crate) fn proximal_from_state(robot: &Robot, v: &Joints, tau: &Arg) -> Funct
     }
 }
 
+/// The head of `flat_from_state_<law>`'s doc: what it computes and how.
+fn from_state_doc(tl: &TailLaw<Id>, text: &LawText, name: &str) -> String {
+    format!(
+        "The planned flat output's derivatives `[z, z', ..., z^({})]` under {} from a measured \
+         state (the angles `q`, velocities `qd` and the motor torques now): the inverse of \
+         `joints_from_flat_{name}` and `motor_torques_{name}` at one instant, for a replan from any \
+         state (docs/physics.md, \"From a measured state to the flat outputs\"). From the tip \
+         inward, each passive joint's deflection rate and the torque into the next link give two \
+         more derivatives; the proximal flat outputs are `proximal_from_state`.",
+        tl.derivatives, text.source
+    )
+}
+
+/// A robust law's argument `free`: the derivatives `d_exact + 1 ..= derivatives` of `z` that a
+/// state leaves free.
+fn free_arg(free_vars: &[Id], d_exact: usize, derivatives: usize) -> Arg {
+    let free = free_vars.len();
+    Arg {
+        name: "free".into(),
+        shape: Shape::Vector(free),
+        vars: free_vars.to_vec(),
+        doc: format!(
+            "`[z^({}), ..., z^({derivatives})]`: the {free} highest derivatives, which a state \
+             leaves free (the pre-filter's own state): a running plan's to continue it smoothly, \
+             or zeros",
+            d_exact + 1,
+        ),
+    }
+}
+
 /// `flat_from_state_<law>(q, qd, tau[, free])` for the laws on the damped flat output: the
 /// inverse of the tail's relations at one instant (`flatarm_core::tail::exact_from_measurement`,
 /// docs/physics.md, "From a measured state to the flat outputs"); `None` for the paper's
@@ -448,7 +514,8 @@ pub(crate) fn flat_from_state(
     exact: &Option<Vec<Id>>,
 ) -> Option<Function> {
     let p = robot.passive_count();
-    let free = free_derivatives(tl.law, p)?;
+    // Only the laws on the damped flat output have an inverse.
+    free_derivatives(tl.law, p)?;
     let n = robot.dof();
     let m0 = rec.m0();
     let sym = tail_symbols(robot, syms);
@@ -456,15 +523,7 @@ pub(crate) fn flat_from_state(
     let name = tl.law.suffix().to_string();
     let d_exact = Law::Exact.derivatives(p);
     let mut args = vec![v.q_arg(), v.qd_arg(), tau.clone()];
-    let doc_head = format!(
-        "The planned flat output's derivatives `[z, z', ..., z^({})]` under {} from a measured \
-         state (the angles `q`, velocities `qd` and the motor torques now): the inverse of \
-         `joints_from_flat_{name}` and `motor_torques_{name}` at one instant, for a replan from any \
-         state (docs/physics.md, \"From a measured state to the flat outputs\"). From the tip \
-         inward, each passive joint's deflection rate and the torque into the next link give two \
-         more derivatives; the proximal flat outputs are `proximal_from_state`.",
-        tl.derivatives, text.source
-    );
+    let doc_head = from_state_doc(tl, &text, &name);
     let (outputs, composed, doc) = match tl.law {
         Law::Exact => {
             let gravity = rec.tail_gravity(g, v.th[m0]);
@@ -483,18 +542,7 @@ pub(crate) fn flat_from_state(
             let free_vars: Vec<Id> = (d_exact + 1..=tl.derivatives)
                 .map(|i| g.var(&format!("z_{i}")))
                 .collect();
-            args.push(Arg {
-                name: "free".into(),
-                shape: Shape::Vector(free),
-                vars: free_vars.clone(),
-                doc: format!(
-                    "`[z^({}), ..., z^({})]`: the {free} highest derivatives, which a state leaves \
-                     free (the pre-filter's own state): a running plan's to continue it smoothly, \
-                     or zeros",
-                    d_exact + 1,
-                    tl.derivatives
-                ),
-            });
+            args.push(free_arg(&free_vars, d_exact, tl.derivatives));
             let w_vars: Vec<Id> = (0..=d_exact).map(|i| g.var(&format!("w_{i}"))).collect();
             let over_w = robust_from_exact(g, &sym, order, mode, &w_vars, &free_vars);
             let full = robust_from_exact(g, &sym, order, mode, exact, &free_vars);
