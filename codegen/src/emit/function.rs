@@ -121,19 +121,24 @@ fn prefilter_const(f: &Function) -> proc_macro2::Ident {
 /// The coefficients `[F_0, ..., F_d]` of a pre-filter as one array expression (with the `let`s
 /// of their shared parts).
 fn coefficients_expr(cx: Ctx<'_>, coefficients: &[Id]) -> TokenStream {
-    cx.body_of(
+    let value = cx.body_of(
         Vec::new(),
         Shape::Vector(coefficients.len()),
         coefficients.to_vec(),
-    )
+    );
+    // A block only when shared parts are bound first.
+    if value.to_string().starts_with("let ") {
+        quote!({ #value })
+    } else {
+        value
+    }
 }
 
 /// A pre-filter's body: `w^(i) = z^(i) + F_1 z^(i+1) + ... + F_d z^(i+d)` for every `i`, the
 /// coefficients `F` named once.
 fn prefilter(cx: Ctx<'_>, f: &Function, coefficients: &[Id]) -> TokenStream {
     let coefficients_of = if cx.parametric {
-        let c = coefficients_expr(cx, coefficients);
-        quote!({ #c })
+        coefficients_expr(cx, coefficients)
     } else {
         let name = prefilter_const(f);
         quote!(Self::#name)
@@ -174,12 +179,6 @@ fn prefilter_constant(cx: Ctx<'_>, f: &Function) -> Option<TokenStream> {
         coefficients.len() - 1,
         f.name
     ));
-    // A block only when shared parts are bound first.
-    let value = if value.to_string().starts_with("let ") {
-        quote!({ #value })
-    } else {
-        value
-    };
     Some(quote! {
         #doc
         pub const #name: [f64; #len] = #value;

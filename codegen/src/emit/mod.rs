@@ -531,24 +531,30 @@ struct RunTime;
 impl Ingredients for RunTime {
     type V = TokenStream;
     fn inertia(&mut self, k: usize) -> TokenStream {
+        let k = int(k);
         quote!(props[#k].inertia)
     }
     fn static_moment(&mut self, k: usize) -> TokenStream {
+        let k = int(k);
         quote!(props[#k].static_moment)
     }
     fn length(&mut self, k: usize) -> TokenStream {
+        let k = int(k);
         quote!(links[#k].length)
     }
     fn gravity(&mut self) -> TokenStream {
         quote!(Self::GRAVITY)
     }
     fn stiffness(&mut self, i: usize) -> TokenStream {
+        let i = int(i);
         quote!(passive_joints[#i].stiffness)
     }
     fn damping(&mut self, i: usize) -> TokenStream {
+        let i = int(i);
         quote!(passive_joints[#i].damping)
     }
     fn coulomb(&mut self, i: usize) -> TokenStream {
+        let i = int(i);
         quote!(passive_joints[#i].coulomb)
     }
     fn zero(&mut self) -> TokenStream {
