@@ -698,3 +698,71 @@ pub fn items(model: &Model) -> TokenStream {
         fixed(model, parts)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// The paper's 4-DOF from `robots/`.
+    fn four_dof() -> String {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/4dof.yaml");
+        let model = crate::load(std::path::Path::new(path), "robots/4dof.yaml").unwrap();
+        super::items(&model).to_string()
+    }
+
+    /// `J_3 + J_4` is written once, as `I_STAR_3`, which every formula then names; the tip's
+    /// `I*_4` is `J_4` itself.
+    #[test]
+    fn tail_inertia_sums_are_named_once() {
+        let code = four_dof();
+        assert!(
+            code.contains("pub const I_STAR_3 : f64 = Self :: J_3 + Self :: J_4 ;"),
+            "{code}"
+        );
+        assert!(!code.contains("I_STAR_4"));
+        assert_eq!(code.matches("Self :: J_3 + Self :: J_4").count(), 1 + 2);
+        assert_eq!(
+            code.matches("Self :: J_2 + Self :: J_3 + Self :: J_4")
+                .count(),
+            2
+        );
+        assert!(code.contains("TAIL_INERTIAS : [f64 ; 2] = [Self :: I_STAR_3 , Self :: J_4]"));
+    }
+
+    /// Each robust law's pre-filter is one function, called by its tail torque and its joint
+    /// states, and its coefficients one constant.
+    #[test]
+    fn each_prefilter_is_emitted_once() {
+        let code = four_dof();
+        for law in [
+            "robust2_torque",
+            "robust2_position",
+            "robust3_torque",
+            "robust3_position",
+        ] {
+            let constant = format!("PREFILTER_{}", law.to_uppercase());
+            assert_eq!(code.matches(&format!("const {constant} :")).count(), 1);
+            assert_eq!(code.matches(&format!("fn prefilter_{law} (")).count(), 1);
+            assert_eq!(
+                code.matches(&format!("Self :: prefilter_{law} (z)"))
+                    .count(),
+                2
+            );
+        }
+    }
+
+    /// The `FlatRobot` methods look every law up in one table: each law is one row.
+    #[test]
+    fn each_law_is_one_row_of_the_law_table() {
+        let code = four_dof();
+        assert_eq!(code.matches("fn law_fns (").count(), 1);
+        assert_eq!(code.matches("Self :: law_fns (law)").count(), 3);
+        for f in [
+            "motor_torques_exact",
+            "joints_from_flat_exact",
+            "flat_from_state_exact",
+        ] {
+            // The row's call, and the function itself (the exact law's also in the robust ones).
+            assert!(code.contains(&format!("Self :: {f} (")), "{f}");
+        }
+        assert_eq!(code.matches(":: flatarm :: Law :: Exact =>").count(), 1);
+    }
+}
