@@ -4,11 +4,13 @@
 //! parametric robots, the runtime and the command line:
 //!
 //! - [`spec`]: the robot description types ([`Link`], [`PassiveJoint`], [`MotorLimit`], [`Spec`]);
-//! - [`rules`]: what values a physical arm can have, and the one error type, [`ParamError`];
-//! - [`mass`]: the mass properties `D_k`, `S_k`, `J_k` (docs/physics.md, "The equations flatarm
-//!   derives");
+//! - [`rules`]: what values a physical arm can have, and the one error type, [`ParamError`]
+//!   (with [`WrongLength`], the error of a slice whose length does not fit the robot);
+//! - [`mass`]: the mass properties `D_k`, `S_k`, `J_k`, the tail inertias `I*_k` and eq. 19
+//!   (docs/physics.md, "The equations flatarm derives");
 //! - [`balance`]: the flatness (balance) check and the counterweight that would fix a link;
 //! - [`law`]: the torque laws by name, their derivative counts and least degrees;
+//! - [`fmt`]: the one significant-digit formatter ([`fmt::Sig`], [`fmt::Significant`]);
 //! - with the `alloc` feature, [`tail`]: every law's derivation, written once over an
 //!   [`algebra::Algebra`] so that the runtime evaluates it on numbers and the generator emits it
 //!   from its expression graph ([`poly`] holds the polynomial arithmetic).
