@@ -10,8 +10,8 @@
 //! The steps, one file each: `symbols` (the named constants), `dynamics` (M, b, g, the
 //! passive torques, the tip), `motor_torques` (the motor torques from the tip inward),
 //! `recursive_form` (M, b and the motor torques' rows as unrolled recursions, for long coupled
-//! chains: see [`Form`]), `laws` (every torque law, derived by `flatarm-core`'s `tail` on this crate's
-//! expression graph) and `checks` (values that overflow, designs that look wrong).
+//! chains: see [`Form`]), `laws` (every torque law, derived by `flatarm-core`'s `tail` on this
+//! crate's expression graph) and `checks` (values that overflow, designs that look wrong).
 
 mod checks;
 mod dynamics;
