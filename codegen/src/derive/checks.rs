@@ -4,10 +4,10 @@
 use flatarm_core::mass::LinkMass;
 use flatarm_core::tail::TailLaw;
 
-use crate::balance::fmt_num;
 use crate::error::Error;
 use crate::expr::{Graph, Id};
 use crate::model::Robot;
+use flatarm_core::fmt::Sig;
 
 /// Every named constant, tail coefficient and tail inertia must be a finite number: values that
 /// pass validation one by one can still overflow (`com: 1e200` makes `J_1` infinite) or underflow
@@ -93,7 +93,7 @@ pub(crate) fn plausibility(
             out.push(format!(
                 "{}: {what} is {} Hz, outside the plausible {lo} to {hi} Hz; {units}",
                 robot.file,
-                fmt_num(hz)
+                Sig(hz)
             ));
         }
     }
@@ -102,14 +102,14 @@ pub(crate) fn plausibility(
             out.push(format!(
                 "{}: links[{k}].length is {} m; {units}",
                 robot.file,
-                fmt_num(l.length)
+                Sig(l.length)
             ));
         }
         if l.mass > 1000.0 {
             out.push(format!(
                 "{}: links[{k}].mass is {} kg; {units}",
                 robot.file,
-                fmt_num(l.mass)
+                Sig(l.mass)
             ));
         }
     }

@@ -8,7 +8,7 @@ use flatarm_core::tail::{
 };
 
 use super::dynamics::Joints;
-use super::recursion::Recursion;
+use super::motor_torques::Recursion;
 use super::symbols::Symbols;
 use super::{Arg, Composed, Function, Law, Shape, emitted_laws};
 use crate::expr::{Graph, Id};
@@ -130,24 +130,124 @@ fn apply(g: &mut Graph, poly: &[Id], z: &[Id], shift: usize) -> Id {
     g.add(&terms)
 }
 
-/// For a robust law, the exact law's input `w = (D(s) / D(0))^(R-1) z`: its derivatives
-/// `0 ..= Law::Exact.derivatives(p)` as expressions of the planned `z`.
-fn filtered_signal(
+/// For a robust law, `prefilter_<law>`: the exact law's input `w = (D(s) / D(0))^(R-1) z`, its
+/// derivatives `0 ..= Law::Exact.derivatives(p)` as expressions of the planned `z` (the run-time
+/// tape's outputs) and the filter's coefficients (what the emitted code names once).
+fn prefilter(
     g: &mut Graph,
     robot: &Robot,
     syms: &Symbols,
     tl: &TailLaw<Id>,
-    z: &[Id],
-) -> Option<Vec<Id>> {
+    z_arg: &Arg,
+) -> Option<Function> {
     let Law::Robust { order, mode } = tl.law else {
         return None;
     };
     let filter = robust_prefilter(g, &tail_symbols(robot, syms), order, mode);
     let d = Law::Exact.derivatives(robot.passive_count());
-    Some((0..=d).map(|i| apply(g, &filter, z, i)).collect())
+    let outputs = (0..=d).map(|i| apply(g, &filter, &z_arg.vars, i)).collect();
+    let mode_poly = match mode {
+        flatarm_core::Mode::Torque => "D_T",
+        flatarm_core::Mode::Position => "D_P",
+    };
+    Some(Function {
+        name: format!("prefilter_{}", tl.law.suffix()),
+        doc: format!(
+            "The pre-filter of the law robust of order {order} in {mode} mode: the exact law's \
+             input `w = ({mode_poly}(s) / {mode_poly}(0))^{} z` from the planned `z`, \
+             `w^(i) = sum_m F_m z^(i+m)` for `i = 0 ..= {d}` (docs/physics.md, \"Robustness \
+             orders\").",
+            order - 1
+        ),
+        args: vec![z_arg.clone()],
+        result: Shape::Vector(d + 1),
+        outputs,
+        composed: Some(Composed::Prefilter {
+            coefficients: filter,
+        }),
+    })
 }
 
-/// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>`.
+/// The planned flat output's argument (`y1` or `z`) of a law that needs derivatives `0 ..= d`.
+fn flat_arg(g: &mut Graph, text: &LawText, d: usize) -> Arg {
+    Arg {
+        name: text.arg.into(),
+        shape: Shape::Vector(d + 1),
+        vars: (0..=d)
+            .map(|i| g.var(&format!("{}_{i}", text.arg)))
+            .collect(),
+        doc: text.arg_doc.clone(),
+    }
+}
+
+/// `motor_torques_<suffix>`: the tail torque `torque` (the function `tail`) through the
+/// recursion from the tip, on the argument `flat`; `what` says under which law and from what.
+#[allow(clippy::too_many_arguments)]
+fn motor_torques_function(
+    g: &mut Graph,
+    rec: &Recursion,
+    suffix: &str,
+    what: &str,
+    flat: Arg,
+    tail: &Function,
+    torque: Id,
+    tail_angle: Id,
+) -> Function {
+    let m0 = rec.m0();
+    let outputs = rec.torques(g, torque, tail_angle);
+    Function {
+        name: format!("motor_torques_{suffix}"),
+        doc: format!(
+            "Open-loop {} {what}: the tail torque, then the recursion from the tip.",
+            super::motor_torques_text(m0 + 1),
+        ),
+        composed: Some(Composed::Recursion {
+            tail: tail.name.clone(),
+            flat: flat.name.clone(),
+            tail_angle: rec.needs_tail_angle().then_some(tail_angle),
+        }),
+        args: vec![flat, rec.proximal.clone()],
+        result: Shape::Vector(m0 + 1),
+        outputs,
+    }
+}
+
+/// `joints_from_flat_<law>`: the joint states from the flat outputs (`states`, from
+/// [`joint_states`]), through the exact law's function on the pre-filtered signal for a robust
+/// law (`filtered`).
+fn joints_function(
+    robot: &Robot,
+    text: &LawText,
+    suffix: &str,
+    args: Vec<Arg>,
+    states: Vec<Id>,
+    filtered: Option<Composed>,
+) -> Function {
+    let m0 = robot.motors() - 1;
+    let proximal_joints = if m0 == 0 {
+        "there are no proximal joints".to_string()
+    } else {
+        format!(
+            "the proximal joints 1..={m0} are the flat outputs y_2..=y_{}",
+            m0 + 1
+        )
+    };
+    Function {
+        name: format!("joints_from_flat_{suffix}"),
+        doc: format!(
+            "Joint states `[q, qd, qdd]` of every joint from the flat outputs under {}: {proximal_joints}, \
+             the tail follows from `{}`.",
+            text.source, text.arg
+        ),
+        args,
+        result: Shape::Matrix(robot.dof(), 3),
+        outputs: states,
+        composed: filtered,
+    }
+}
+
+/// `tail_torque_<law>`, `motor_torques_<law>` and `joints_from_flat_<law>` (and a robust law's
+/// `prefilter_<law>` first).
 pub(crate) fn functions(
     g: &mut Graph,
     robot: &Robot,
@@ -156,27 +256,18 @@ pub(crate) fn functions(
     rec: &Recursion,
     tl: &TailLaw<Id>,
 ) -> Vec<Function> {
-    let n = robot.dof();
     let m0 = rec.m0();
-    let d = tl.derivatives;
     let text = law_text(tl.law, robot);
-    let z: Vec<Id> = (0..=d)
-        .map(|i| g.var(&format!("{}_{i}", text.arg)))
-        .collect();
-    let z_arg = Arg {
-        name: text.arg.into(),
-        shape: Shape::Vector(d + 1),
-        vars: z.clone(),
-        doc: text.arg_doc.clone(),
-    };
+    let z_arg = flat_arg(g, &text, tl.derivatives);
+    let z = z_arg.vars.clone();
     let torque = apply(g, &tl.torque, &z, 0);
     let tail_angle = apply(g, &tl.angles[0], &z, 0);
     let name = tl.law.suffix().to_string();
-    let filtered = filtered_signal(g, robot, syms, tl, &z);
+    let prefilter = prefilter(g, robot, syms, tl, &z_arg);
     let filter_call = |callee: &str, with_proximal: bool| {
-        filtered.as_ref().map(|w| Composed::Filtered {
+        prefilter.as_ref().map(|f| Composed::Filtered {
             callee: callee.into(),
-            w: w.clone(),
+            prefilter: f.name.clone(),
             with_proximal,
         })
     };
@@ -194,46 +285,30 @@ pub(crate) fn functions(
         outputs: vec![torque],
         composed: filter_call("tail_torque_exact", false),
     };
-    let outputs = rec.torques(g, torque, tail_angle);
-    let motors = Function {
-        name: format!("motor_torques_{name}"),
-        doc: format!(
-            "Open-loop {} from the flat outputs under {}: the tail torque, then the recursion \
-             from the tip.",
-            super::motor_torques_text(m0 + 1),
-            text.source
-        ),
-        args: vec![z_arg.clone(), rec.proximal.clone()],
-        result: Shape::Vector(m0 + 1),
-        outputs,
-        composed: Some(Composed::Recursion {
-            tail: tail.name.clone(),
-            flat: text.arg.into(),
-            tail_angle: rec.needs_tail_angle().then_some(tail_angle),
-        }),
-    };
+    let what = format!("from the flat outputs under {}", text.source);
+    let motors = motor_torques_function(
+        g,
+        rec,
+        &name,
+        &what,
+        z_arg.clone(),
+        &tail,
+        torque,
+        tail_angle,
+    );
     let states = joint_states(g, v, tl, &z, m0, syms.zero);
-    let proximal_joints = if m0 == 0 {
-        "there are no proximal joints".to_string()
-    } else {
-        format!(
-            "the proximal joints 1..={m0} are the flat outputs y_2..=y_{}",
-            m0 + 1
-        )
-    };
-    let joints = Function {
-        name: format!("joints_from_flat_{name}"),
-        doc: format!(
-            "Joint states `[q, qd, qdd]` of every joint from the flat outputs under {}: {proximal_joints}, \
-             the tail follows from `{}`.",
-            text.source, text.arg
-        ),
-        args: vec![z_arg, rec.proximal.clone()],
-        result: Shape::Matrix(n, 3),
-        outputs: states,
-        composed: filter_call("joints_from_flat_exact", true),
-    };
-    vec![tail, motors, joints]
+    let joints = joints_function(
+        robot,
+        &text,
+        &name,
+        vec![z_arg, rec.proximal.clone()],
+        states,
+        filter_call("joints_from_flat_exact", true),
+    );
+    prefilter
+        .into_iter()
+        .chain([tail, motors, joints])
+        .collect()
 }
 
 /// `[q, qd, qdd]` of every joint, row by row: the proximal joints are `y_2..`, the tail's
@@ -285,9 +360,10 @@ pub(crate) fn coulomb_functions(
     let m0 = rec.m0();
     let n = robot.dof();
     let joint = robot.passive_joint(0);
-    let friction = g.symbol(
+    let friction = syms.named(
+        g,
+        robot,
         &format!("F_{joint}"),
-        robot.passive[0].coulomb,
         &format!("`F_{joint}`: kinetic Coulomb friction of passive joint {joint}, N m."),
         crate::expr::Role::Coulomb(0),
     );
@@ -340,24 +416,9 @@ pub(crate) fn coulomb_functions(
         outputs: vec![torque],
         composed: None,
     };
-    let outputs = rec.torques(g, torque, d[4]);
-    let motors = Function {
-        name: "motor_torques_coulomb".into(),
-        doc: format!(
-            "Open-loop {} under the coulomb law from the planned deflection \
-             (`flatarm::motion::laws::coulomb::CoulombTail`): the tail torque, then the recursion \
-             from the tip.",
-            super::motor_torques_text(m0 + 1)
-        ),
-        args: vec![arg, rec.proximal.clone()],
-        result: Shape::Vector(m0 + 1),
-        outputs,
-        composed: Some(Composed::Recursion {
-            tail: tail.name.clone(),
-            flat: "deflection".into(),
-            tail_angle: rec.needs_tail_angle().then_some(d[4]),
-        }),
-    };
+    let what = "under the coulomb law from the planned deflection \
+                (`flatarm::motion::laws::coulomb::CoulombTail`)";
+    let motors = motor_torques_function(g, rec, "coulomb", what, arg, &tail, torque, d[4]);
     vec![tail, motors]
 }
 
@@ -406,6 +467,36 @@ pub(crate) fn proximal_from_state(robot: &Robot, v: &Joints, tau: &Arg) -> Funct
     }
 }
 
+/// The head of `flat_from_state_<law>`'s doc: what it computes and how.
+fn from_state_doc(tl: &TailLaw<Id>, text: &LawText, name: &str) -> String {
+    format!(
+        "The planned flat output's derivatives `[z, z', ..., z^({})]` under {} from a measured \
+         state (the angles `q`, velocities `qd` and the motor torques now): the inverse of \
+         `joints_from_flat_{name}` and `motor_torques_{name}` at one instant, for a replan from any \
+         state (docs/physics.md, \"From a measured state to the flat outputs\"). From the tip \
+         inward, each passive joint's deflection rate and the torque into the next link give two \
+         more derivatives; the proximal flat outputs are `proximal_from_state`.",
+        tl.derivatives, text.source
+    )
+}
+
+/// A robust law's argument `free`: the derivatives `d_exact + 1 ..= derivatives` of `z` that a
+/// state leaves free.
+fn free_arg(free_vars: &[Id], d_exact: usize, derivatives: usize) -> Arg {
+    let free = free_vars.len();
+    Arg {
+        name: "free".into(),
+        shape: Shape::Vector(free),
+        vars: free_vars.to_vec(),
+        doc: format!(
+            "`[z^({}), ..., z^({derivatives})]`: the {free} highest derivatives, which a state \
+             leaves free (the pre-filter's own state): a running plan's to continue it smoothly, \
+             or zeros",
+            d_exact + 1,
+        ),
+    }
+}
+
 /// `flat_from_state_<law>(q, qd, tau[, free])` for the laws on the damped flat output: the
 /// inverse of the tail's relations at one instant (`flatarm_core::tail::exact_from_measurement`,
 /// docs/physics.md, "From a measured state to the flat outputs"); `None` for the paper's
@@ -423,7 +514,8 @@ pub(crate) fn flat_from_state(
     exact: &Option<Vec<Id>>,
 ) -> Option<Function> {
     let p = robot.passive_count();
-    let free = free_derivatives(tl.law, p)?;
+    // Only the laws on the damped flat output have an inverse.
+    free_derivatives(tl.law, p)?;
     let n = robot.dof();
     let m0 = rec.m0();
     let sym = tail_symbols(robot, syms);
@@ -431,15 +523,7 @@ pub(crate) fn flat_from_state(
     let name = tl.law.suffix().to_string();
     let d_exact = Law::Exact.derivatives(p);
     let mut args = vec![v.q_arg(), v.qd_arg(), tau.clone()];
-    let doc_head = format!(
-        "The planned flat output's derivatives `[z, z', ..., z^({})]` under {} from a measured \
-         state (the angles `q`, velocities `qd` and the motor torques now): the inverse of \
-         `joints_from_flat_{name}` and `motor_torques_{name}` at one instant, for a replan from any \
-         state (docs/physics.md, \"From a measured state to the flat outputs\"). From the tip \
-         inward, each passive joint's deflection rate and the torque into the next link give two \
-         more derivatives; the proximal flat outputs are `proximal_from_state`.",
-        tl.derivatives, text.source
-    );
+    let doc_head = from_state_doc(tl, &text, &name);
     let (outputs, composed, doc) = match tl.law {
         Law::Exact => {
             let gravity = rec.tail_gravity(g, v.th[m0]);
@@ -458,18 +542,7 @@ pub(crate) fn flat_from_state(
             let free_vars: Vec<Id> = (d_exact + 1..=tl.derivatives)
                 .map(|i| g.var(&format!("z_{i}")))
                 .collect();
-            args.push(Arg {
-                name: "free".into(),
-                shape: Shape::Vector(free),
-                vars: free_vars.clone(),
-                doc: format!(
-                    "`[z^({}), ..., z^({})]`: the {free} highest derivatives, which a state leaves \
-                     free (the pre-filter's own state): a running plan's to continue it smoothly, \
-                     or zeros",
-                    d_exact + 1,
-                    tl.derivatives
-                ),
-            });
+            args.push(free_arg(&free_vars, d_exact, tl.derivatives));
             let w_vars: Vec<Id> = (0..=d_exact).map(|i| g.var(&format!("w_{i}"))).collect();
             let over_w = robust_from_exact(g, &sym, order, mode, &w_vars, &free_vars);
             let full = robust_from_exact(g, &sym, order, mode, exact, &free_vars);

@@ -8,22 +8,23 @@
 //! tip inward, `tau_k = tau_{k+1} + row_k` (the paper's Newton-Euler recursion, eqs. 6 and 15).
 //!
 //! The steps, one file each: `symbols` (the named constants), `dynamics` (M, b, g, the
-//! passive torques, the tip), `recursion` (the motor torques from the tip inward), `recursive`
-//! (M, b and the motor torques' rows as unrolled recursions, for long coupled chains: see
-//! [`Form`]), `laws` (every torque law, derived by `flatarm-core`'s `tail` on this crate's
-//! expression graph) and `checks` (values that overflow, designs that look wrong).
+//! passive torques, the tip), `motor_torques` (the motor torques from the tip inward),
+//! `recursive_form` (M, b and the motor torques' rows as unrolled recursions, for long coupled
+//! chains: see [`Form`]), `laws` (every torque law, derived by `flatarm-core`'s `tail` on this
+//! crate's expression graph) and `checks` (values that overflow, designs that look wrong).
 
 mod checks;
 mod dynamics;
 mod laws;
-mod recursion;
-mod recursive;
+mod motor_torques;
+mod recursive_form;
 mod symbols;
 
 pub use checks::PLAUSIBLE_FREQUENCY_HZ;
 pub use flatarm_core::law::{Law, Mode};
 use flatarm_core::mass::LinkMass;
 use flatarm_core::tail::TailLaw;
+pub(crate) use symbols::Ingredients;
 
 use crate::balance::{self, LinkBalance};
 use crate::error::Error;
@@ -168,14 +169,21 @@ pub enum Composed {
         /// The tail's absolute angle from the flat output under the law, where gravity needs it.
         tail_angle: Option<Id>,
     },
+    /// A robust law's pre-filter `w = (D(s) / D(0))^(R-1) z`, the exact law's input, from the
+    /// polynomial's coefficients `F_0 ..= F_d`: `w^(i) = sum_m F_m z^(i+m)`, the coefficients a
+    /// named constant `PREFILTER_<LAW>` (a parametric robot computes them in the function).
+    Prefilter {
+        /// `F_0 ..= F_d`, constant expressions (`F_0 = 1`).
+        coefficients: Vec<Id>,
+    },
     /// A robust law's tail torque or joint states: the exact law's function applied to the
-    /// planned signal filtered by `(D(s) / D(0))^(R-1)`,
-    /// `let w = [...]; Self::<callee>(&w[, proximal])`.
+    /// planned signal through the law's pre-filter,
+    /// `Self::<callee>(&Self::<prefilter>(z)[, proximal])`.
     Filtered {
         /// The exact law's function.
         callee: String,
-        /// The filtered signal's derivatives `w_0 ..=` as expressions of the planned `z`.
-        w: Vec<Id>,
+        /// The law's `prefilter_<law>` function ([`Composed::Prefilter`]).
+        prefilter: String,
         /// Whether the callee takes `proximal` too.
         with_proximal: bool,
     },
@@ -289,10 +297,11 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
     let props = balance::check(robot)?;
     let balance = balance::report(robot, &props);
     let mut g = Graph::new();
+    g.set_tail_start(robot.motors() - 1);
     let syms = symbols::Symbols::new(&mut g, robot, &props);
     let vars = dynamics::Joints::new(&mut g, robot.dof());
     let mut functions = dynamics::functions(&mut g, robot, &syms, &vars);
-    let recursion = recursion::Recursion::new(&mut g, robot, &syms, &vars);
+    let recursion = motor_torques::Recursion::new(&mut g, robot, &syms, &vars);
     functions.push(recursion.function(&mut g));
     let tail = laws::tails(&mut g, robot, &syms);
     for t in &tail {
@@ -322,15 +331,16 @@ pub fn derive(robot: &Robot) -> Result<Model, Error> {
             functions.push(f);
         }
     }
-    let m0 = robot.motors() - 1;
-    let tail_inertias: Vec<f64> = (m0..robot.dof())
-        .map(|k| props[k..].iter().map(|p| p.inertia).sum())
-        .collect();
+    let mut tail_inertias = vec![0.0; robot.passive_count() + 1];
+    flatarm_core::mass::tail_inertias(&props, &mut tail_inertias);
     checks::finite(robot, &g, &tail, &tail_inertias)?;
-    let natural_frequency = (robot.passive_count() == 1).then(|| {
-        let (i1, i2) = (tail_inertias[0], tail_inertias[1]);
-        (robot.passive[0].stiffness * i1 / (i2 * (i1 - i2))).sqrt()
-    });
+    let natural_frequency = match tail_inertias[..] {
+        [i1, i2] => Some(
+            flatarm_core::mass::natural_frequency_squared(robot.passive[0].stiffness, [i1, i2])
+                .sqrt(),
+        ),
+        _ => None,
+    };
     let warnings = checks::plausibility(robot, &props, natural_frequency);
     Ok(Model {
         robot: robot.clone(),
