@@ -56,10 +56,3 @@ pub fn check(robot: &Robot) -> Result<Vec<LinkMass>, Error> {
         })
     }
 }
-
-/// Four significant digits, as a human reads a design value: [`Sig`] as a `String`. Kept for
-/// the command line's report only (the generator formats through [`Sig`]); its callers are to
-/// move to `flatarm_core::fmt::Sig`, after which this goes.
-pub fn fmt_num(x: f64) -> String {
-    Sig(x).to_string()
-}

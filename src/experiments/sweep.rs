@@ -21,6 +21,7 @@
 //! deterministic, and the results are collected in input order (no reduction depends on the
 //! schedule). Run a sweep inside a `rayon::ThreadPool::install` to choose the threads.
 
+use flatarm_core::WrongLength;
 use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -87,16 +88,8 @@ pub enum SweepError {
     )]
     RateInPositionMode(f64),
     /// The start or target configuration does not fit the arm.
-    #[error(
-        "the start or target configuration has {found} joint angles, but the arm has {expected} \
-         joints"
-    )]
-    StartLength {
-        /// Joints of the arm.
-        expected: usize,
-        /// Angles given.
-        found: usize,
-    },
+    #[error(transparent)]
+    Length(#[from] WrongLength),
     /// The perturbed arm is not a valid description.
     #[error(transparent)]
     Arm(#[from] ReferenceError),
@@ -309,23 +302,14 @@ pub fn residual_with<R: FlatRobot + ?Sized>(
     }
     let nominal = trial.robot.spec();
     let n = nominal.dof();
-    for q in [trial.start, trial.target] {
-        if q.len() != n {
-            return Err(SweepError::StartLength {
-                expected: n,
-                found: q.len(),
-            });
-        }
-    }
+    flatarm_core::check_len("the start configuration", n, trial.start.len())?;
+    flatarm_core::check_len("the target configuration", n, trial.target.len())?;
     if passive.len() != nominal.passive_count() {
-        return Err(SweepError::Arm(ReferenceError::Param(
-            flatarm_core::rules::WrongLength {
-                what: "passive joints",
-                expected: nominal.passive_count(),
-                found: passive.len(),
-            }
-            .into(),
-        )));
+        return Err(SweepError::Arm(ReferenceError::Length(WrongLength {
+            what: "passive joints",
+            expected: nominal.passive_count(),
+            found: passive.len(),
+        })));
     }
     let truth = Perturbed {
         robot: trial.robot,

@@ -31,6 +31,7 @@
 
 use crate::{FlatRobot, Spec};
 use crate::{Link, PassiveJoint};
+use flatarm_core::WrongLength;
 
 /// Why a [`Spec`] or a state was rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -52,16 +53,9 @@ pub enum ReferenceError {
     /// A parameter breaks one of flatarm's rules ([`flatarm_core::rules`]).
     #[error("{0}")]
     Param(flatarm_core::ParamError),
-    /// A slice has the wrong length.
-    #[error("`{what}` has length {got}, expected {expected}")]
-    Length {
-        /// Which argument, e.g. `"q"`.
-        what: &'static str,
-        /// The length the spec implies.
-        expected: usize,
-        /// The length that was passed.
-        got: usize,
-    },
+    /// A slice has the wrong length for the spec.
+    #[error(transparent)]
+    Length(#[from] WrongLength),
 }
 
 /// Checks that `spec` describes a physical arm: at least one link, `p <= n`, and every value
@@ -85,16 +79,9 @@ pub fn validate(spec: &Spec) -> Result<(), ReferenceError> {
     Ok(())
 }
 
+/// [`flatarm_core::check_len`], as a reference-model error.
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ReferenceError> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(ReferenceError::Length {
-            what,
-            expected,
-            got,
-        })
-    }
+    Ok(flatarm_core::check_len(what, expected, got)?)
 }
 
 /// Entry `i` of `s`, or `0` past its end (the "copy what fits" contract).
@@ -1106,11 +1093,11 @@ mod tests {
         let s = spec(&two, &[], G);
         assert_eq!(
             inverse_dynamics_checked(&s, &[0.0], &[0.0, 0.0], &[0.0, 0.0]),
-            Err(ReferenceError::Length {
+            Err(ReferenceError::Length(WrongLength {
                 what: "q",
                 expected: 2,
-                got: 1
-            })
+                found: 1,
+            }))
         );
         // Unchecked functions with wrong lengths: no panic, missing inputs read as zero.
         let mut tau = [0.0; 1];

@@ -2,9 +2,9 @@
 //! constants and the laws' smoothness needs, as the `check` command and the main job print it.
 
 use crate::datasheet::Equation;
+use flatarm::fmt::Sig;
 use flatarm::motion::laws::{self, Mode};
 use flatarm_codegen::Model;
-use flatarm_codegen::balance::fmt_num;
 use flatarm_codegen::derive::Shape;
 use flatarm_codegen::formula::{Formula, name_mathml};
 use flatarm_codegen::model::Robot;
@@ -17,7 +17,7 @@ pub fn friction_line(joint: usize, pj: &flatarm::PassiveJoint) -> String {
     let stiction = if pj.stiction > pj.coulomb {
         format!(
             ", stiction F_s = {} N m (breakaway band F_s/k = +-{:.4} deg)",
-            fmt_num(pj.stiction),
+            Sig(pj.stiction),
             band(pj.stiction)
         )
     } else {
@@ -26,7 +26,7 @@ pub fn friction_line(joint: usize, pj: &flatarm::PassiveJoint) -> String {
     format!(
         "passive joint {joint}: Coulomb friction F = {} N m{stiction}; stick band F/k = +-{:.4} deg \
          (+-{:.4e} rad)",
-        fmt_num(pj.coulomb),
+        Sig(pj.coulomb),
         band(pj.coulomb),
         pj.coulomb / pj.stiffness
     )
@@ -62,7 +62,7 @@ pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
              {:.3e} N m; {} reversal(s): {}",
             tail.degree(),
             tail.newton_steps(),
-            fmt_num(tail.friction()),
+            Sig(tail.friction()),
             tail.breakaway(),
             tail.reversals().len(),
             reversals.join("; ")
@@ -78,7 +78,7 @@ pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
                  friction {} N m: it may stick there; give the motion less time",
                 r.t,
                 r.force,
-                fmt_num(tail.stiction())
+                Sig(tail.stiction())
             );
         }
     }
@@ -89,8 +89,8 @@ pub fn friction_plan<R: flatarm::FlatRobot + ?Sized>(
              {} N m, w = {:.4} rad/s the tail's natural frequency, A = {:.2} deg the exact law's \
              planned peak deflection)",
             e.equivalent,
-            fmt_num(e.damping),
-            fmt_num(e.coulomb),
+            Sig(e.damping),
+            Sig(e.coulomb),
             e.frequency,
             e.amplitude.to_degrees()
         );
@@ -129,7 +129,7 @@ fn balance_table(s: &mut String, model: &Model) {
     let plane = match r.plane {
         flatarm_codegen::model::Plane::Horizontal => "horizontal plane".to_string(),
         flatarm_codegen::model::Plane::Vertical => {
-            format!("vertical plane, g = {} m/s^2", fmt_num(r.gravity))
+            format!("vertical plane, g = {} m/s^2", Sig(r.gravity))
         }
     };
     let _ = writeln!(
@@ -141,11 +141,7 @@ fn balance_table(s: &mut String, model: &Model) {
         r.motors(),
         r.passive_count()
     );
-    let _ = writeln!(
-        s,
-        "  balance (tolerance {} mm):",
-        fmt_num(r.tolerance * 1e3)
-    );
+    let _ = writeln!(s, "  balance (tolerance {} mm):", Sig(r.tolerance * 1e3));
     let _ = writeln!(
         s,
         "    link  S_k [kg m]      CoM offset [mm]  J_k [kg m^2]   check"
@@ -220,8 +216,8 @@ fn range_lines(s: &mut String, r: &Robot) {
     let limits: Vec<String> = (r.motor_limits.iter().enumerate())
         .filter(|(_, l)| l.max_torque.is_some() || l.max_speed.is_some())
         .map(|(i, l)| {
-            let torque = l.max_torque.map(|t| format!("{} N m", fmt_num(t)));
-            let speed = l.max_speed.map(|w| format!("{} rad/s", fmt_num(w)));
+            let torque = l.max_torque.map(|t| format!("{} N m", Sig(t)));
+            let speed = l.max_speed.map(|w| format!("{} rad/s", Sig(w)));
             let both: Vec<String> = [torque, speed].into_iter().flatten().collect();
             format!("motor {}: {}", i + 1, both.join(", "))
         })
@@ -231,14 +227,14 @@ fn range_lines(s: &mut String, r: &Robot) {
     }
     for (i, (d, u)) in r.max_deflection.iter().zip(&r.uncertainty).enumerate() {
         let range = d.map_or("no range given".to_string(), |d| {
-            format!("range +-{} deg", fmt_num(d.to_degrees()))
+            format!("range +-{} deg", Sig(d.to_degrees()))
         });
         let _ = writeln!(
             s,
             "  passive joint {}: {range}; k known to +-{} %, c to +-{} %",
             r.passive_joint(i),
-            fmt_num(100.0 * u.stiffness),
-            fmt_num(100.0 * u.damping)
+            Sig(100.0 * u.stiffness),
+            Sig(100.0 * u.damping)
         );
     }
     for (i, pj) in r.passive.iter().enumerate() {

@@ -33,6 +33,7 @@ pub mod limit;
 pub mod linear;
 pub mod race;
 
+use flatarm_core::WrongLength;
 use std::fmt;
 
 use rayon::prelude::*;
@@ -93,15 +94,8 @@ pub enum BestError {
     #[error("{0}")]
     Param(#[from] ParamError),
     /// The requirement's lists do not fit the arm.
-    #[error("{what} needs {expected} entries for this arm, got {found}")]
-    Length {
-        /// Which list.
-        what: &'static str,
-        /// Its length for this arm.
-        expected: usize,
-        /// The length given.
-        found: usize,
-    },
+    #[error(transparent)]
+    Length(#[from] WrongLength),
     /// The motion itself cannot be planned.
     #[error(transparent)]
     Law(#[from] LawError),
@@ -244,13 +238,7 @@ impl Requirement {
             ("max_deflection", p, self.max_deflection.len()),
             ("the uncertainty", p, self.uncertainty.len()),
         ] {
-            if expected != found {
-                return Err(BestError::Length {
-                    what,
-                    expected,
-                    found,
-                });
-            }
+            flatarm_core::check_len(what, expected, found)?;
         }
         for (i, l) in self.limits.iter().enumerate() {
             if let Some(e) = rules::motor_violations(i + 1, l).next() {

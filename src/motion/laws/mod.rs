@@ -33,6 +33,7 @@ pub use via::through_via;
 use crate::motion::plan::PlanError;
 use crate::motion::simulate::SimError;
 use flatarm_core::ParamError;
+use flatarm_core::WrongLength;
 
 /// Why a torque law could not be set up or evaluated.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -111,16 +112,9 @@ pub enum LawError {
     /// The `coulomb` law cannot be planned.
     #[error(transparent)]
     Coulomb(#[from] coulomb::CoulombError),
-    /// An output slice has the wrong length.
-    #[error("{what} has length {found}, but {expected} is needed")]
-    WrongLength {
-        /// Which slice.
-        what: &'static str,
-        /// The length needed.
-        expected: usize,
-        /// The length given.
-        found: usize,
-    },
+    /// A slice has the wrong length for the robot.
+    #[error(transparent)]
+    WrongLength(#[from] WrongLength),
 }
 
 #[cfg(test)]

@@ -317,11 +317,11 @@ impl<'r, R: FlatRobot + ?Sized> Motion<'r, R> {
     pub fn motor_torques(&self, t: f64, tau: &mut [f64]) -> Result<(), LawError> {
         let motors = self.plan.motors();
         if tau.len() != motors {
-            return Err(LawError::WrongLength {
+            return Err(LawError::WrongLength(flatarm_core::WrongLength {
                 what: "motor torque slice",
                 expected: motors,
                 found: tau.len(),
-            });
+            }));
         }
         if !t.is_finite() {
             return Err(LawError::BadTime { t });

@@ -387,11 +387,11 @@ fn motion_wiring_and_errors() {
     assert!(motion.torques(f64::NAN)[0].is_nan());
     assert!(matches!(
         motion.motor_torques(0.1, &mut [0.0, 0.0]),
-        Err(LawError::WrongLength {
+        Err(LawError::WrongLength(flatarm_core::WrongLength {
             expected: 1,
             found: 2,
             ..
-        })
+        }))
     ));
     assert!(matches!(
         motion.motor_torques(f64::INFINITY, &mut [0.0]),

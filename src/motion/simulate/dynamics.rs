@@ -467,10 +467,10 @@ mod tests {
         let (mut qdd, mut tau) = ([0.0; 3], [0.0; 2]);
         assert!(matches!(
             hybrid_dynamics(&r, &q, &qd, &mut qdd, &mut tau[..1]),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 what: "tau_motor",
                 ..
-            })
+            }))
         ));
         let bad = Bad(vec![1.0, 0.5, 0.0, 1.0], vec![links[0]; 2]);
         assert_eq!(

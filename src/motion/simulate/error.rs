@@ -1,6 +1,7 @@
 //! Why a simulation fails, and what is wrong with a mass matrix.
 
 use core::fmt;
+use flatarm_core::WrongLength;
 
 /// What is wrong with a mass matrix.
 ///
@@ -27,16 +28,9 @@ pub enum MassMatrixProblem {
 /// Why a simulation or integration failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
-    /// A slice has the wrong length.
-    #[error("`{what}` has length {got}, expected {expected}")]
-    Length {
-        /// Which argument, e.g. `"q0"`.
-        what: &'static str,
-        /// The length the robot implies.
-        expected: usize,
-        /// The length that was passed.
-        got: usize,
-    },
+    /// A slice has the wrong length for the robot.
+    #[error(transparent)]
+    Length(#[from] WrongLength),
     /// The robot's spec has more passive joints than joints.
     #[error("{passive} passive joints but only {joints} joints")]
     TooManyPassive {
@@ -159,16 +153,9 @@ pub enum SimError {
     },
 }
 
+/// [`flatarm_core::check_len`], as a simulation error.
 pub(super) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), SimError> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(SimError::Length {
-            what,
-            expected,
-            got,
-        })
-    }
+    Ok(flatarm_core::check_len(what, expected, got)?)
 }
 
 /// " at t = ... s" when the time is known, nothing otherwise.
@@ -192,12 +179,12 @@ mod tests {
     fn messages_read_as_before() {
         let cases = [
             (
-                SimError::Length {
+                SimError::Length(WrongLength {
                     what: "q0",
                     expected: 3,
-                    got: 2,
-                },
-                "`q0` has length 2, expected 3",
+                    found: 2,
+                }),
+                "q0: expected 3 values, got 2",
             ),
             (
                 SimError::TooManyPassive {

@@ -185,11 +185,11 @@ impl SampledProfile {
             });
         }
         if values.is_empty() || !values.len().is_multiple_of(motors) {
-            return Err(SimError::Length {
+            return Err(SimError::Length(flatarm_core::WrongLength {
                 what: "values (a non-zero multiple of motors)",
                 expected: motors * values.len().div_ceil(motors).max(1),
-                got: values.len(),
-            });
+                found: values.len(),
+            }));
         }
         if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
             return Err(SimError::InvalidArgument {

@@ -316,10 +316,10 @@ mod tests {
         let motion = Cubic::new(&[0.0, 0.0], &[1.0, 1.0], 0.5);
         assert!(matches!(
             simulate_prescribed(&r, &motion, &[0.0; 2], &[0.0], 1.0, &o),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 what: "passive_q0",
                 ..
-            })
+            }))
         ));
         assert!(matches!(
             simulate_prescribed(&r, &motion, &[0.0], &[f64::NAN], 1.0, &o),
@@ -328,11 +328,11 @@ mod tests {
         let three = Cubic::new(&[0.0; 3], &[1.0; 3], 0.5);
         assert!(matches!(
             simulate_prescribed(&r, &three, &[0.0], &[0.0], 1.0, &o),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 what: "reference motors",
                 expected: 2,
-                got: 3
-            })
+                found: 3,
+            }))
         ));
         let nan = |t: f64, q: &mut [f64], _: &mut [f64], qdd: &mut [f64]| {
             q[0] = t;

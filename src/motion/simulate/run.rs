@@ -420,7 +420,10 @@ mod tests {
         let z = ZeroTorque;
         assert!(matches!(
             simulate(&r, &z, &[0.0; 2], &[0.0; 3], 1.0, &o),
-            Err(SimError::Length { what: "q0", .. })
+            Err(SimError::Length(flatarm_core::WrongLength {
+                what: "q0",
+                ..
+            }))
         ));
         assert!(matches!(
             simulate(&r, &z, &[0.0; 3], &[0.0; 3], -1.0, &o),
@@ -438,11 +441,11 @@ mod tests {
         let p = SampledProfile::new(0.1, 3, vec![0.0; 3], AfterEnd::Zero).unwrap();
         assert!(matches!(
             simulate(&r, &p, &[0.0; 3], &[0.0; 3], 1.0, &o),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 what: "input torques",
                 expected: 2,
-                got: 3
-            })
+                found: 3,
+            }))
         ));
         let nan_input = |_: f64, tau: &mut [f64]| tau[0] = f64::NAN;
         assert!(matches!(

@@ -185,27 +185,27 @@ mod tests {
         ));
         assert!(matches!(
             new(&[1.0, 1.0], &[0.0]),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 expected: 2,
-                got: 1,
+                found: 1,
                 ..
-            })
+            }))
         ));
         // The reference and the feedforward must drive as many motors as there are gains.
         assert!(matches!(
             new(&[1.0], &[0.0]),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 what: "servo reference motors",
                 ..
-            })
+            }))
         ));
         let ff = SampledProfile::new(0.1, 3, vec![0.0; 3], AfterEnd::Zero).unwrap();
         assert!(matches!(
             Servo::new(&[1.0, 1.0], &[0.0, 0.0], &reference, &ff),
-            Err(SimError::Length {
+            Err(SimError::Length(flatarm_core::WrongLength {
                 what: "servo feedforward torques",
                 ..
-            })
+            }))
         ));
         let ok = new(&[0.0, 2.0], &[0.0, 0.5]).unwrap();
         assert_eq!((ok.kp(), ok.kd()), (&[0.0, 2.0][..], &[0.0, 0.5][..]));
