@@ -3,7 +3,7 @@
 //! recompilation.
 
 use flatarm::{FlatRobot, Law, Spec};
-use flatarm_codegen::derive::Function;
+use flatarm_codegen::derive::{Derived, Function};
 use flatarm_codegen::expr::{Node, Tape};
 use flatarm_codegen::{Error, Model};
 use std::cell::RefCell;
@@ -82,16 +82,16 @@ impl TapeRobot {
 
     /// Wraps a derived model.
     pub fn new(model: Model) -> Self {
-        let compile = |name: &str| {
+        let compile = |which: Derived| {
             let f = model
-                .function(name)
-                .unwrap_or_else(|| unreachable!("the generator always derives `{name}`"));
+                .derived(which)
+                .unwrap_or_else(|| unreachable!("the generator always derives {which:?}"));
             Compiled::new(&model, f)
         };
         let mut laws: Vec<Law> = model.laws().collect();
         let law_joints = laws
             .iter()
-            .map(|l| compile(&format!("joints_from_flat_{}", l.suffix())))
+            .map(|&l| compile(Derived::JointsFromFlat(l)))
             .collect();
         // The coulomb law has motor torques from the planned deflection, and no joint states.
         if model.coulomb {
@@ -99,24 +99,20 @@ impl TapeRobot {
         }
         let law_torques = laws
             .iter()
-            .map(|l| compile(&format!("motor_torques_{}", l.suffix())))
+            .map(|&l| compile(Derived::MotorTorques(l)))
             .collect();
         // The coulomb law has no flat_from_state (its planned signal is the deflection).
         let law_states = laws
             .iter()
-            .map(|l| {
-                model
-                    .function(&format!("flat_from_state_{}", l.suffix()))
-                    .map(|f| Compiled::new(&model, f))
-            })
+            .map(|&l| (model.derived(Derived::FlatFromState(l))).map(|f| Compiled::new(&model, f)))
             .collect();
         let nvars = model.graph.vars().len();
         TapeRobot {
-            mass_matrix: compile("mass_matrix"),
-            coriolis: compile("coriolis"),
-            gravity: compile("gravity"),
-            tip: compile("tip"),
-            proximal_torques: compile("proximal_torques"),
+            mass_matrix: compile(Derived::MassMatrix),
+            coriolis: compile(Derived::Coriolis),
+            gravity: compile(Derived::Gravity),
+            tip: compile(Derived::Tip),
+            proximal_torques: compile(Derived::ProximalTorques),
             laws,
             law_torques,
             law_joints,

@@ -2,10 +2,11 @@
 //! constants and the laws' smoothness needs, as the `check` command and the main job print it.
 
 use crate::datasheet::Equation;
+use flatarm::Law;
 use flatarm::fmt::Sig;
 use flatarm::motion::laws::{self, Mode};
 use flatarm_codegen::Model;
-use flatarm_codegen::derive::Shape;
+use flatarm_codegen::derive::{Derived, Shape};
 use flatarm_codegen::formula::{Formula, name_mathml};
 use flatarm_codegen::model::Robot;
 use std::fmt::Write;
@@ -261,22 +262,26 @@ pub fn equations(model: &Model) -> Vec<Equation> {
     let g = &model.graph;
     let n = model.robot.dof();
     let m0 = model.robot.motors();
+    let laws = model.laws().chain(model.coulomb.then_some(Law::Coulomb));
+    let shown = [
+        Derived::MassMatrix,
+        Derived::Coriolis,
+        Derived::Gravity,
+        Derived::Tip,
+    ]
+    .into_iter()
+    .chain(laws.map(Derived::TailTorque));
     let mut out = Vec::new();
-    for f in &model.functions {
-        let law = f.name.strip_prefix("tail_torque_");
-        let shown = matches!(
-            f.name.as_str(),
-            "mass_matrix" | "coriolis" | "gravity" | "tip"
-        ) || law.is_some();
-        if !shown {
+    for which in shown {
+        let Some(f) = model.derived(which) else {
             continue;
-        }
+        };
         for (i, &o) in f.outputs.iter().enumerate() {
             let (row, col) = match f.result {
                 Shape::Matrix(_, c) => (i / c + 1, i % c + 1),
                 _ => (i + 1, 0),
             };
-            if f.name == "mass_matrix" && i % n < i / n {
+            if which == Derived::MassMatrix && i % n < i / n {
                 continue; // symmetric: the upper triangle says it all
             }
             let lhs = match f.result {
@@ -284,15 +289,18 @@ pub fn equations(model: &Model) -> Vec<Equation> {
                 Shape::Vector(_) => format!("{}[{row}]", f.name),
                 Shape::Scalar => f.name.clone(),
             };
-            let (name, note) = match (f.name.as_str(), law) {
-                ("mass_matrix", _) => (format!("M_{row}_{col}"), "mass matrix".to_string()),
-                ("coriolis", _) => (format!("b_{row}"), "Coriolis and centrifugal".into()),
-                ("gravity", _) => (format!("g_{row}"), "gravity".into()),
-                ("tip", _) => (
+            let (name, note) = match which {
+                Derived::MassMatrix => (format!("M_{row}_{col}"), "mass matrix".to_string()),
+                Derived::Coriolis => (format!("b_{row}"), "Coriolis and centrifugal".into()),
+                Derived::Gravity => (format!("g_{row}"), "gravity".into()),
+                Derived::Tip => (
                     format!("{}_tip", if row == 1 { "x" } else { "y" }),
                     "end effector".into(),
                 ),
-                (_, Some(l)) => (format!("T_{m0}"), format!("torque into the tail, law {l}")),
+                Derived::TailTorque(l) => (
+                    format!("T_{m0}"),
+                    format!("torque into the tail, law {}", l.suffix()),
+                ),
                 _ => (f.name.clone(), String::new()),
             };
             let rhs = Formula::of(g, o);

@@ -1,6 +1,7 @@
 //! The rigid-body dynamics in relative joint angles (paper eq. 1): the mass matrix, the Coriolis
 //! and gravity vectors, the passive joints' spring and damper torques and the tip position.
 
+use super::names::Derived;
 use super::recursive_form;
 use super::symbols::Symbols;
 use super::{Arg, Form, Function, Shape, suffix_sums, sum2};
@@ -128,7 +129,7 @@ fn mass_matrix_closed(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
         }
     }
     Function {
-        name: "mass_matrix".into(),
+        name: Derived::MassMatrix.name(),
         doc: format!(
             "Mass matrix `M(q)` in relative joint angles (paper eq. 1): `M = T^T H T` with \
              `H_kl = h_kl cos(th_k - th_l)`, so `M_ij = sum_{{k >= i, l >= j}} H_kl`. Symmetric; its \
@@ -157,7 +158,7 @@ fn coriolis_closed(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
         })
         .collect();
     Function {
-        name: "coriolis".into(),
+        name: Derived::Coriolis.name(),
         doc: format!(
             "Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): \
              `b_i = sum_{{k >= i}} sum_l h_kl sin(th_k - th_l) thd_l^2`; zero in the balanced tail.\n\n{}",
@@ -183,7 +184,7 @@ fn gravity(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
         })
         .collect();
     Function {
-        name: "gravity".into(),
+        name: Derived::Gravity.name(),
         doc: "Gravity vector `g(q)` in relative joint angles (paper eq. 1): `g_i = sum_{k >= i} g S_k \
               cos(th_k)`, gravity along -y; zero in a horizontal plane and in the balanced tail."
             .into(),
@@ -210,7 +211,7 @@ fn passive_torques(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints) -> 
         })
         .collect();
     Function {
-        name: "passive_torques".into(),
+        name: Derived::PassiveTorques.name(),
         doc: "Torques of the passive joints' springs and dampers on their links, \
               `tau_j = -k_j q_j - c_j qd_j` (paper eq. 1's `-K q - C qd`), N m."
             .into(),
@@ -236,7 +237,7 @@ fn tip(g: &mut Graph, syms: &Symbols, v: &Joints) -> Function {
         })
         .collect();
     Function {
-        name: "tip".into(),
+        name: Derived::Tip.name(),
         doc: "End-effector position `[x, y]` (tip of the last link) in the base frame, m: \
               `x = sum_k a_k cos(th_k)`, `y = sum_k a_k sin(th_k)`."
             .into(),

@@ -2,6 +2,7 @@
 //! run on the expression graph, then for each law its tail torque, its motor torques (the tail
 //! torque through the recursion) and the joint states from the flat outputs.
 
+use super::names::Derived;
 use flatarm_core::tail::{
     TailLaw, TailMeasurement, TailSymbols, exact_from_measurement, free_derivatives,
     robust_from_exact, robust_prefilter, tail_law,
@@ -151,7 +152,7 @@ fn prefilter(
         flatarm_core::Mode::Position => "D_P",
     };
     Some(Function {
-        name: format!("prefilter_{}", tl.law.suffix()),
+        name: Derived::Prefilter(tl.law).name(),
         doc: format!(
             "The pre-filter of the law robust of order {order} in {mode} mode: the exact law's \
              input `w = ({mode_poly}(s) / {mode_poly}(0))^{} z` from the planned `z`, \
@@ -186,7 +187,7 @@ fn flat_arg(g: &mut Graph, text: &LawText, d: usize) -> Arg {
 fn motor_torques_function(
     g: &mut Graph,
     rec: &Recursion,
-    suffix: &str,
+    law: Law,
     what: &str,
     flat: Arg,
     tail: &Function,
@@ -196,7 +197,7 @@ fn motor_torques_function(
     let m0 = rec.m0();
     let outputs = rec.torques(g, torque, tail_angle);
     Function {
-        name: format!("motor_torques_{suffix}"),
+        name: Derived::MotorTorques(law).name(),
         doc: format!(
             "Open-loop {} {what}: the tail torque, then the recursion from the tip.",
             super::motor_torques_text(m0 + 1),
@@ -218,7 +219,7 @@ fn motor_torques_function(
 fn joints_function(
     robot: &Robot,
     text: &LawText,
-    suffix: &str,
+    law: Law,
     args: Vec<Arg>,
     states: Vec<Id>,
     filtered: Option<Composed>,
@@ -233,7 +234,7 @@ fn joints_function(
         )
     };
     Function {
-        name: format!("joints_from_flat_{suffix}"),
+        name: Derived::JointsFromFlat(law).name(),
         doc: format!(
             "Joint states `[q, qd, qdd]` of every joint from the flat outputs under {}: {proximal_joints}, \
              the tail follows from `{}`.",
@@ -262,7 +263,6 @@ pub(crate) fn functions(
     let z = z_arg.vars.clone();
     let torque = apply(g, &tl.torque, &z, 0);
     let tail_angle = apply(g, &tl.angles[0], &z, 0);
-    let name = tl.law.suffix().to_string();
     let prefilter = prefilter(g, robot, syms, tl, &z_arg);
     let filter_call = |callee: &str, with_proximal: bool| {
         prefilter.as_ref().map(|f| Composed::Filtered {
@@ -272,7 +272,7 @@ pub(crate) fn functions(
         })
     };
     let tail = Function {
-        name: format!("tail_torque_{name}"),
+        name: Derived::TailTorque(tl.law).name(),
         doc: format!(
             "Torque motor {} passes to the balanced tail under {}, as a linear function of the \
              derivatives of `{}`.",
@@ -289,7 +289,7 @@ pub(crate) fn functions(
     let motors = motor_torques_function(
         g,
         rec,
-        &name,
+        tl.law,
         &what,
         z_arg.clone(),
         &tail,
@@ -300,7 +300,7 @@ pub(crate) fn functions(
     let joints = joints_function(
         robot,
         &text,
-        &name,
+        tl.law,
         vec![z_arg, rec.proximal.clone()],
         states,
         filter_call("joints_from_flat_exact", true),
@@ -369,7 +369,7 @@ pub(crate) fn coulomb_functions(
     );
     let d: Vec<Id> = (0..5).map(|i| g.var(&format!("deflection_{i}"))).collect();
     let arg = Arg {
-        name: "deflection".into(),
+        name: Derived::Deflection.name(),
         shape: Shape::Vector(5),
         vars: d.clone(),
         doc: format!(
@@ -401,7 +401,7 @@ pub(crate) fn coulomb_functions(
     let inertial = g.mul(&[j_m0, d[2]]);
     let torque = g.sub(passed, inertial);
     let tail = Function {
-        name: "tail_torque_coulomb".into(),
+        name: Derived::TailTorque(Law::Coulomb).name(),
         doc: format!(
             "Torque motor {} passes to the balanced tail under the coulomb law (exact Coulomb \
              compensation, docs/physics.md, \"Coulomb friction at the passive joint\"): \
@@ -418,7 +418,7 @@ pub(crate) fn coulomb_functions(
     };
     let what = "under the coulomb law from the planned deflection \
                 (`flatarm::motion::laws::coulomb::CoulombTail`)";
-    let motors = motor_torques_function(g, rec, "coulomb", what, arg, &tail, torque, d[4]);
+    let motors = motor_torques_function(g, rec, Law::Coulomb, what, arg, &tail, torque, d[4]);
     vec![tail, motors]
 }
 
@@ -458,7 +458,7 @@ pub(crate) fn proximal_from_state(robot: &Robot, v: &Joints, tau: &Arg) -> Funct
         )
     };
     Function {
-        name: "proximal_from_state".into(),
+        name: Derived::ProximalFromState.name(),
         doc,
         args: vec![v.q_arg(), v.qd_arg(), tau.clone()],
         result: Shape::Matrix(m0, 3),
@@ -567,7 +567,7 @@ pub(crate) fn flat_from_state(
         _ => return None,
     };
     Some(Function {
-        name: format!("flat_from_state_{name}"),
+        name: Derived::FlatFromState(tl.law).name(),
         doc,
         args,
         result: Shape::Vector(tl.derivatives + 1),

@@ -17,6 +17,7 @@ mod checks;
 mod dynamics;
 mod laws;
 mod motor_torques;
+mod names;
 mod recursive_form;
 mod symbols;
 
@@ -24,6 +25,7 @@ pub use checks::PLAUSIBLE_FREQUENCY_HZ;
 pub use flatarm_core::law::{Law, Mode};
 use flatarm_core::mass::LinkMass;
 use flatarm_core::tail::TailLaw;
+pub use names::Derived;
 pub(crate) use symbols::Ingredients;
 
 use crate::balance::{self, LinkBalance};

@@ -3,6 +3,7 @@
 //! `tau_k = tau_(k+1) + row_k` over the proximal rows `k < m0`, which do not involve the tail.
 
 use super::dynamics::Joints;
+use super::names::Derived;
 use super::symbols::Symbols;
 use super::{Arg, Form, Function, Shape, sum2};
 use crate::expr::{Graph, Id};
@@ -121,7 +122,7 @@ impl Recursion {
         let tail_angle = g.var("tail_angle");
         let outputs = self.torques(g, tail_torque, tail_angle);
         Function {
-            name: "proximal_torques".into(),
+            name: Derived::ProximalTorques.name(),
             doc: format!(
                 "{1} by the recursion from the tip (paper eqs. 6, 15), given \
                  the torque that motor {0} passes to the balanced tail (`tail_torque`, from any torque \

@@ -21,6 +21,7 @@
 //! `M_kk = M_(k+1)(k+1) + J_k + 2 a_k e_k·v_(k+1)`: O(1) work per entry.
 
 use super::dynamics::Joints;
+use super::names::Derived;
 use super::symbols::Symbols;
 use super::{Function, Shape, suffix_sums, sum2};
 use crate::expr::{Graph, Id, SymmetricFill};
@@ -154,7 +155,7 @@ pub(crate) fn coriolis(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Joints)
     let mut rows = rows(g, syms, v, m0, false);
     rows.resize(n, syms.zero);
     Function {
-        name: "coriolis".into(),
+        name: Derived::Coriolis.name(),
         doc: format!(
             "Coriolis and centrifugal vector `b(q, qd)` in relative joint angles (paper eq. 1): \
              `b_i = sum_{{k >= i}} row_k` with `row_k = sum_l h_kl sin(th_k - th_l) thd_l^2`; zero \
@@ -239,7 +240,7 @@ pub(crate) fn mass_matrix(g: &mut Graph, robot: &Robot, syms: &Symbols, v: &Join
     }
     let mm = entries(g, &diag, &row1, &pos, &first, zero);
     Function {
-        name: "mass_matrix".into(),
+        name: Derived::MassMatrix.name(),
         doc: mass_matrix_doc(n, syms),
         args: vec![v.q_arg()],
         result: Shape::Matrix(n, n),
