@@ -228,3 +228,49 @@ fn recursive_code_is_linear_in_n() {
         }
     }
 }
+
+/// Every function the generator derives for the robots of `robots/` is named by [`Derived`], so
+/// that a consumer finds each through [`Model::derived`]; and each of a robot's laws has its
+/// motor torques there.
+#[test]
+fn every_derived_function_is_named_by_what_it_computes() {
+    use super::{Derived, Law};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    for file in ["2dof", "2dof_coulomb", "3dof_two_springs", "3dof_vertical", "4dof"] {
+        let text = std::fs::read_to_string(root.join(format!("{file}.yaml"))).unwrap();
+        let m = from_yaml(&text, file).unwrap();
+        let laws: Vec<Law> = m.laws().chain(m.coulomb.then_some(Law::Coulomb)).collect();
+        let fixed = [
+            Derived::MassMatrix,
+            Derived::Coriolis,
+            Derived::Gravity,
+            Derived::PassiveTorques,
+            Derived::Tip,
+            Derived::ProximalTorques,
+            Derived::ProximalFromState,
+            Derived::Deflection,
+        ];
+        let per_law = [
+            Derived::TailTorque as fn(Law) -> Derived,
+            Derived::MotorTorques,
+            Derived::JointsFromFlat,
+            Derived::FlatFromState,
+            Derived::Prefilter,
+        ];
+        let kinds: Vec<Derived> = fixed
+            .into_iter()
+            .chain(laws.iter().flat_map(|&l| per_law.iter().map(move |k| k(l))))
+            .collect();
+        for f in &m.functions {
+            assert!(
+                kinds.iter().any(|k| k.name() == f.name),
+                "{file}: `{}` has no Derived kind",
+                f.name
+            );
+        }
+        for &l in &laws {
+            assert!(m.derived(Derived::MotorTorques(l)).is_some(), "{file}: {l}");
+        }
+        assert!(m.derived(Derived::MassMatrix).is_some());
+    }
+}
