@@ -41,6 +41,7 @@ fn main() {
         mode: flatarm::Mode::Torque,
         watch: 3.0,
         torque_cap: None,
+        restart_free: false,
     };
     let t0 = std::time::Instant::now();
     let s = study(&Paper2dof, p.as_mut(), &base, 0.01f64.to_radians()).expect("the study runs");

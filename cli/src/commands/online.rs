@@ -310,6 +310,7 @@ fn feedback(path: &Path, args: &MotionArgs, sim: &SimulateArgs, online: &OnlineA
         mode: args.mode.into(),
         watch: sim.window.max(1.0),
         torque_cap: (!online.no_torque_cap).then(|| open_loop.clone()),
+        restart_free: false,
     };
     let r = run::feedback(&s.robot, planner.as_mut(), &f).context("feedback by replanning")?;
     let (passive, motor) = r.residual(f.tf + 1.0, &f.target);

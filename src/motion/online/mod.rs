@@ -62,6 +62,10 @@ pub const MIN_DURATION: f64 = 1e-3;
 /// Longest motion a replan makes, s (`plan::MAX_DURATION`).
 pub const MAX_DURATION: f64 = 1000.0;
 
+/// The torque steps [`Online::replan_min_time`] and [`Online::stop`] try, in order, as shares of
+/// the measured state's torque, when no motion continuing that torque stays within the limits.
+pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
+
 /// A measured state of an arm with `N` joints and `M` motors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State<const N: usize, const M: usize> {
@@ -96,6 +100,13 @@ pub enum Start<'a, const N: usize, const M: usize> {
     /// target for a running motion (the torque and as many of its derivatives as the degree
     /// allows are continuous).
     Plan(f64),
+    /// A measured state, the derivatives it does not determine (above the law's, and a robust
+    /// law's pre-filter state) taken from the current plan at `t` seconds since its replan: a
+    /// feedback loop's replan, which corrects what the state shows and keeps following the
+    /// plan in what it cannot see (with [`Start::State`] those restart at zero on every replan,
+    /// and above the law's least degree the loop diverges). Before any plan, as
+    /// [`Start::State`].
+    Measured(&'a State<N, M>, f64),
 }
 
 impl<'a, const N: usize, const M: usize> From<&'a State<N, M>> for Start<'a, N, M> {
@@ -235,6 +246,29 @@ pub enum OnlineError {
         /// Its peak over its limit at the longest time tried.
         ratio: f64,
     },
+    /// No motion keeps a passive joint within its range ([`Online::set_max_deflection`]).
+    #[error(
+        "no motion within {MAX_DURATION} s keeps passive joint {joint} within its max_deflection: \
+         it needs {ratio:.3} times its range (the present state itself may exceed it)"
+    )]
+    DeflectionInfeasible {
+        /// The joint, 1-based.
+        joint: usize,
+        /// Its peak over its range at the longest time tried.
+        ratio: f64,
+    },
+    /// A passive joint's range that is not a finite number `> 0`, or a list of ranges of the
+    /// wrong length.
+    #[error(
+        "max_deflection {value} of joint {joint} is not valid: give one range per passive joint \
+         (joint 0: the list's length), each > 0 rad or none"
+    )]
+    BadDeflection {
+        /// The joint, 1-based (0: the list's length is wrong, `value` is it).
+        joint: usize,
+        /// The value given.
+        value: f64,
+    },
     /// The planned torques or states are not finite numbers (a state the straight-line code
     /// cannot map, far outside any arm's range).
     #[error("the plan is not finite at t = {t} s: the state is beyond double precision")]
@@ -283,6 +317,13 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     /// `th_m0 = sum_i speed[i] z^(i)` (the law's, probed from its generated joints): its speed
     /// without the other joints' states, for the limits' many samples.
     th_m0: [f64; CAP],
+    /// Each joint's range (`f64::INFINITY`: none; only passive joints have one).
+    max_deflection: [f64; N],
+    /// The passive deflections as polynomials in the planned signal, `q_j = sum_i defl[j][i]
+    /// z^(i)` (probed, as `th_m0`), when the law's are linear in it and independent of the
+    /// proximal joints (`defl_linear`; else they are evaluated by the generated joints).
+    defl: [[f64; CAP]; N],
+    defl_linear: bool,
 }
 
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Clone for Online<'_, R, N, M> {
@@ -372,18 +413,77 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             robot.law_joints(law, &unit[..=d], &[[0.0; 3]; M][..M - 1], &mut joints);
             *c = joints[..M].iter().map(|j| j[0]).sum();
         }
+        let (defl, defl_linear) = Self::probe_deflections(robot, law, d);
         Ok(Online {
             robot,
             law,
             d,
             free,
             th_m0,
+            max_deflection: [f64::INFINITY; N],
+            defl,
+            defl_linear,
             basis: Basis::new((degree - 1) / 2),
             proximal_basis: Basis::new((proximal_degree - 1) / 2),
             segs: [Segment::rest(0.0); M],
             planned: false,
             guess: 1.0,
         })
+    }
+
+    /// The passive deflections' coefficients in the planned signal's derivatives (the law's
+    /// joints at unit derivatives), and whether that linear map is exact: checked at a mixed
+    /// point with the proximal joints moving.
+    fn probe_deflections(robot: &R, law: Law, d: usize) -> ([[f64; CAP]; N], bool) {
+        let mut defl = [[0.0; CAP]; N];
+        let prox0 = [[0.0; 3]; M];
+        for i in 0..=d {
+            let mut unit = [0.0; CAP];
+            unit[i] = 1.0;
+            let mut joints = [[0.0; 3]; N];
+            robot.law_joints(law, &unit[..=d], &prox0[..M - 1], &mut joints);
+            for j in M..N {
+                defl[j][i] = joints[j][0];
+            }
+        }
+        let z: [f64; CAP] = core::array::from_fn(|i| 0.7 - 0.31 * i as f64);
+        let prox: [[f64; 3]; M] = core::array::from_fn(|k| [0.4 + k as f64, -1.3, 2.1]);
+        let mut joints = [[0.0; 3]; N];
+        robot.law_joints(law, &z[..=d], &prox[..M - 1], &mut joints);
+        let linear = (M..N).all(|j| {
+            let v: f64 = (0..=d).map(|i| defl[j][i] * z[i]).sum();
+            let size: f64 = (0..=d).map(|i| (defl[j][i] * z[i]).abs()).sum();
+            (v - joints[j][0]).abs() <= 1e-12 * size.max(1e-300)
+        });
+        (defl, linear)
+    }
+
+    /// The passive deflections of `tabs` at `t` into `out[M..]` (rad).
+    #[inline]
+    fn deflections_into(&self, tabs: &[Table; M], t: f64, out: &mut [f64; N]) {
+        let z = tabs[0].eval_all(t);
+        if self.defl_linear {
+            for j in M..N {
+                out[j] = (0..=self.d).map(|i| self.defl[j][i] * z[i]).sum();
+            }
+            return;
+        }
+        let mut prox = [[0.0; 3]; M];
+        for k in 0..M - 1 {
+            let v = tabs[k + 1].eval_all(t);
+            prox[k] = [v[0], v[1], v[2]];
+        }
+        let mut joints = [[0.0; 3]; N];
+        self.robot
+            .law_joints(self.law, &z[..=self.d], &prox[..M - 1], &mut joints);
+        for j in M..N {
+            out[j] = joints[j][0];
+        }
+    }
+
+    /// Whether any passive joint has a range.
+    fn bounds_deflection(&self) -> bool {
+        self.max_deflection.iter().any(|m| m.is_finite())
     }
 
     /// The robot.
@@ -481,10 +581,19 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     }
 
     /// The flat outputs' derivatives at the start, in seconds: `starts[0]` the law's planned
-    /// signal, `starts[k]` proximal joint `k`.
-    fn starts(&self, start: Start<'_, N, M>) -> Result<[[f64; CAP]; M], OnlineError> {
-        let state = match start {
-            Start::State(s) => s,
+    /// signal, `starts[k]` proximal joint `k`; with `torque`, a state's motor torques replaced
+    /// by it (a torque step at the replan: [`Online::replan_min_time`]'s fallback).
+    fn starts(
+        &self,
+        start: Start<'_, N, M>,
+        torque: Option<&[f64; M]>,
+    ) -> Result<[[f64; CAP]; M], OnlineError> {
+        let (state, on) = match start {
+            Start::State(s) => (s, None),
+            Start::Measured(s, t) => {
+                finite("the time in the plan", t)?;
+                (s, self.planned.then(|| self.plan_derivatives(t)))
+            }
             Start::Plan(t) => {
                 finite("the time in the plan", t)?;
                 if !self.planned {
@@ -494,20 +603,24 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             }
         };
         Self::check_state(state)?;
-        let mut starts = [[0.0; CAP]; M];
-        // The state's own: z^(0..=d) (a robust law's free derivatives zero), proximal 0..=2.
-        let free = [0.0; CAP];
+        let tau = torque.unwrap_or(&state.tau);
+        // What the state leaves free: zero, or the plan's (its highest derivatives, a robust
+        // law's pre-filter state among them).
+        let mut starts = on.unwrap_or([[0.0; CAP]; M]);
+        let mut free = [0.0; CAP];
+        free[..self.free].copy_from_slice(&starts[0][self.d + 1 - self.free..=self.d]);
+        // The state's own: z^(0..=d), proximal 0..=2.
         self.robot.law_flat_from_state(
             self.law,
             &state.q,
             &state.qd,
-            &state.tau,
+            tau,
             &free[..self.free],
             &mut starts[0][..=self.d],
         );
         let mut prox = [[0.0; 3]; M];
         self.robot
-            .proximal_from_state(&state.q, &state.qd, &state.tau, &mut prox[..M - 1]);
+            .proximal_from_state(&state.q, &state.qd, tau, &mut prox[..M - 1]);
         for k in 0..M - 1 {
             starts[k + 1][..3].copy_from_slice(&prox[k]);
         }
@@ -583,18 +696,26 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return Err(OnlineError::BadDuration { tf });
         }
         Self::check_target(target)?;
-        let starts = self.starts(start.into())?;
+        let starts = self.starts(start.into(), None)?;
         self.segs = self.segments(&starts, Some(&Self::ends(target)), tf);
         self.planned = true;
         Ok(())
     }
 
     /// Replans from `start` to rest at `target` in the shortest time that keeps every motor
-    /// within `limits` at the true extrema of its torque and speed (to [`TIME_TOLERANCE`]);
-    /// returns that time.
+    /// within `limits` at the true extrema of its torque and speed, and every passive joint
+    /// within its range ([`Online::set_max_deflection`]), to [`TIME_TOLERANCE`]; returns that
+    /// time.
+    ///
+    /// From a measured state the new torque starts at the state's. Where no motion from that
+    /// torque stays within the limits (a motor at its limit with its torque still rising, or at
+    /// its speed limit still accelerating), the replan steps the torque to
+    /// [`TORQUE_STEPS`] times the state's (a step that a torque-controlled motor makes at
+    /// once, within its limit) and takes the first that has a motion within the limits.
     ///
     /// # Errors
-    /// As [`Online::replan`], [`OnlineError::BadLimits`], [`OnlineError::Infeasible`].
+    /// As [`Online::replan`], [`OnlineError::BadLimits`], [`OnlineError::Infeasible`],
+    /// [`OnlineError::DeflectionInfeasible`].
     pub fn replan_min_time<'s>(
         &mut self,
         start: impl Into<Start<'s, N, M>>,
@@ -602,15 +723,16 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
         Self::check_target(target)?;
-        let starts = self.starts(start.into())?;
         let ends = Self::ends(target);
-        self.shortest(&starts, Some(&ends), limits)
+        self.search(start.into(), Some(&ends), limits)
     }
 
     /// Brings the arm from `start` to rest, wherever that is, in the shortest time within
-    /// `limits` (each flat output comes to rest where its `int y''^2` over the motion is least,
-    /// so the stop is smooth and takes the way it was going); returns that time. The passive
-    /// joints end at rest too: no residual.
+    /// `limits` and the passive joints' ranges (each flat output comes to rest where its
+    /// `int y''^2` over the motion is least, so the stop is smooth and takes the way it was
+    /// going); returns that time. The passive joints end at rest too: no residual. A torque step
+    /// where the continuous torque has no motion within the limits, as
+    /// [`Online::replan_min_time`].
     ///
     /// # Errors
     /// As [`Online::replan_min_time`].
@@ -619,8 +741,71 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         start: impl Into<Start<'s, N, M>>,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
-        let starts = self.starts(start.into())?;
-        self.shortest(&starts, None, limits)
+        self.search(start.into(), None, limits)
+    }
+
+    /// The shortest motion from `start`, with the torque continuous or, where that has no
+    /// motion within the limits, stepped ([`TORQUE_STEPS`]).
+    fn search(
+        &mut self,
+        start: Start<'_, N, M>,
+        ends: Option<&[f64; M]>,
+        limits: &[MotorLimit; M],
+    ) -> Result<f64, OnlineError> {
+        let starts = self.starts(start, None)?;
+        let error = match self.shortest(&starts, ends, limits) {
+            Err(
+                e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
+            ) => e,
+            done => return done,
+        };
+        let (Start::State(state) | Start::Measured(state, _)) = start else {
+            return Err(error);
+        };
+        for scale in TORQUE_STEPS {
+            let tau = core::array::from_fn(|i| state.tau[i] * scale);
+            let starts = self.starts(start, Some(&tau))?;
+            if let Ok(tf) = self.shortest(&starts, ends, limits) {
+                return Ok(tf);
+            }
+        }
+        Err(error)
+    }
+
+    /// Each passive joint's range, the largest `|q_j|` its spring allows (rad; `None`: no
+    /// bound), for [`Online::replan_min_time`] and [`Online::stop`]: one entry per passive
+    /// joint, as a robot file's `max_deflection`. No bound until this is called.
+    ///
+    /// # Errors
+    /// [`OnlineError::BadDeflection`] for a list of the wrong length or a range that is not a
+    /// finite number `> 0`.
+    pub fn set_max_deflection(&mut self, max: &[Option<f64>]) -> Result<(), OnlineError> {
+        if max.len() != N - M {
+            return Err(OnlineError::BadDeflection {
+                joint: 0,
+                value: max.len() as f64,
+            });
+        }
+        for (i, m) in max.iter().enumerate() {
+            if let Some(v) = *m {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(OnlineError::BadDeflection {
+                        joint: M + i + 1,
+                        value: v,
+                    });
+                }
+            }
+        }
+        for (i, m) in max.iter().enumerate() {
+            self.max_deflection[M + i] = m.unwrap_or(f64::INFINITY);
+        }
+        Ok(())
+    }
+
+    /// The passive joints' ranges (rad, `f64::INFINITY` where unbounded; the motor joints'
+    /// entries are unbounded too).
+    pub fn max_deflection(&self) -> [f64; N] {
+        self.max_deflection
     }
 
     /// The plan at `t` seconds since the last replan: the motor torques and every joint's
@@ -689,27 +874,6 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         speed[M - 1] = thd - before;
         self.robot
             .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], tau);
-    }
-
-    /// The plan of `tabs` at `t` into `out`.
-    #[inline]
-    fn sample_into(&self, tabs: &[Table; M], t: f64, out: &mut Sample<N, M>) {
-        let z = tabs[0].eval_all(t);
-        let mut prox = [[0.0; 3]; M];
-        for k in 0..M - 1 {
-            let v = tabs[k + 1].eval_all(t);
-            prox[k] = [v[0], v[1], v[2]];
-        }
-        self.robot
-            .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], &mut out.tau);
-        let mut joints = [[0.0; 3]; N];
-        self.robot
-            .law_joints(self.law, &z[..=self.d], &prox[..M - 1], &mut joints);
-        for j in 0..N {
-            out.q[j] = joints[j][0];
-            out.qd[j] = joints[j][1];
-            out.qdd[j] = joints[j][2];
-        }
     }
 
     /// The current plan's peaks at their true extrema, against `limits`.

@@ -26,6 +26,18 @@ pub enum DynStart<'a> {
     },
     /// The current plan at `t` s since its replan, continued.
     Plan(f64),
+    /// A measured state, what it leaves free taken from the current plan at `t` s since its
+    /// replan ([`Start::Measured`]).
+    Measured {
+        /// Angles, rad.
+        q: &'a [f64],
+        /// Velocities, rad/s.
+        qd: &'a [f64],
+        /// Motor torques, N m.
+        tau: &'a [f64],
+        /// Time in the current plan, s.
+        t: f64,
+    },
 }
 
 /// [`Online`] for an arm of any size, through slices (what the command line, which loads any
@@ -75,6 +87,11 @@ pub trait Planner<'r> {
     /// # Errors
     /// As [`Online::usage`].
     fn usage(&self, limits: &[MotorLimit]) -> Result<(f64, usize, Vec<f64>), OnlineError>;
+    /// [`Online::set_max_deflection`].
+    ///
+    /// # Errors
+    /// As [`Online::set_max_deflection`].
+    fn set_max_deflection(&mut self, max: &[Option<f64>]) -> Result<(), OnlineError>;
     /// A copy, with its plan.
     fn boxed_clone(&self) -> Box<dyn Planner<'r> + 'r>;
     /// `n` and `n - p`.
@@ -98,7 +115,7 @@ fn limits_of<const M: usize>(l: &[MotorLimit]) -> Result<[MotorLimit; M], Online
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> {
     fn dyn_state(start: DynStart<'_>) -> Result<Option<State<N, M>>, OnlineError> {
         Ok(match start {
-            DynStart::State { q, qd, tau } => Some(State {
+            DynStart::State { q, qd, tau } | DynStart::Measured { q, qd, tau, .. } => Some(State {
                 q: fixed(q, N, M)?,
                 qd: fixed(qd, N, M)?,
                 tau: fixed(tau, N, M)?,
@@ -112,9 +129,10 @@ macro_rules! with_start {
     ($start:expr, |$s:ident| $body:expr) => {{
         let state = Self::dyn_state($start)?;
         let $s: Start<'_, N, M> = match (&state, $start) {
+            (Some(st), DynStart::Measured { t, .. }) => Start::Measured(st, t),
             (Some(st), _) => Start::State(st),
             (None, DynStart::Plan(t)) => Start::Plan(t),
-            (None, DynStart::State { .. }) => unreachable!("a state is converted above"),
+            (None, _) => unreachable!("a state is converted above"),
         };
         $body
     }};
@@ -185,6 +203,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Planner<'r>
         let limits = limits_of::<M>(limits)?;
         let u = Online::usage(self, &limits)?;
         Ok((u.ratio, u.motor, u.torque.iter().map(|p| p.value).collect()))
+    }
+
+    fn set_max_deflection(&mut self, max: &[Option<f64>]) -> Result<(), OnlineError> {
+        Online::set_max_deflection(self, max)
     }
 
     fn boxed_clone(&self) -> Box<dyn Planner<'r> + 'r> {
@@ -559,6 +581,11 @@ pub struct Feedback {
     /// replan whose horizon would need more is stretched to the shortest time within them.
     /// [`open_loop_peaks`] gives the open-loop law's.
     pub torque_cap: Option<Vec<f64>>,
+    /// Replan from the bare measured state ([`Start::State`]: the derivatives it leaves free
+    /// restart at zero on every replan) instead of continuing them from the plan being followed
+    /// ([`Start::Measured`]); above the law's least degree the loop then diverges (for
+    /// comparison).
+    pub restart_free: bool,
 }
 
 /// What a feedback run did.
@@ -653,11 +680,90 @@ impl Noise {
     }
 }
 
+/// The plant of a feedback run: the independent Newton-Euler model of `robot`'s arm, each
+/// stiffness times `1 + k_error`.
+fn perturbed_plant<R: FlatRobot + ?Sized>(
+    robot: &R,
+    k_error: f64,
+) -> Result<ReferenceRobot, RunError> {
+    let spec = robot.spec();
+    let passive: Vec<PassiveJoint> = spec
+        .passive
+        .iter()
+        .map(|pj| PassiveJoint {
+            stiffness: pj.stiffness * (1.0 + k_error),
+            ..*pj
+        })
+        .collect();
+    ReferenceRobot::new(&crate::Spec {
+        passive: &passive,
+        ..spec
+    })
+    .map_err(|e| RunError::Event(format!("the plant: {e}")))
+}
+
+/// The angles the loop reads: with noise; in position mode the motor joints are where the
+/// servo holds them, on the reference, and only the passive encoders are read.
+fn measure(q: &[f64], run: &Feedback, m: usize, noise: &mut Noise) -> Vec<f64> {
+    q.iter()
+        .enumerate()
+        .map(|(j, v)| {
+            let e = run.noise * noise.normal();
+            if run.mode == Mode::Position && j < m {
+                *v
+            } else {
+                v + e
+            }
+        })
+        .collect()
+}
+
+/// One replan of the loop at `t` from the measured `q`, `qd` and the torque now, `since` s into
+/// the running plan (`None` before the first): over `max(t_f - t, horizon)`, held within the
+/// torque cap (stretched to the shortest time within it; where the state itself is beyond it,
+/// the horizon).
+#[allow(clippy::too_many_arguments)]
+fn replan_step(
+    planner: &mut dyn Planner<'_>,
+    run: &Feedback,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    since: Option<f64>,
+    t: f64,
+) -> Result<(), RunError> {
+    let e = |error| RunError::Online { t, error };
+    let state = match since {
+        Some(s) if !run.restart_free => DynStart::Measured { q, qd, tau, t: s },
+        _ => DynStart::State { q, qd, tau },
+    };
+    let horizon = (run.tf - t).max(run.horizon);
+    let Some(cap) = &run.torque_cap else {
+        return planner.replan(state, &run.target, horizon).map_err(e);
+    };
+    let limits: Vec<MotorLimit> = cap
+        .iter()
+        .map(|&c| MotorLimit {
+            max_torque: Some(c),
+            max_speed: None,
+        })
+        .collect();
+    // Tried on a copy: the stretched replan must continue the same running plan.
+    let mut trial = planner.boxed_clone();
+    trial.replan(state, &run.target, horizon).map_err(e)?;
+    let (ratio, _, _) = trial.usage(&limits).map_err(e)?;
+    if ratio > 1.0 && planner.replan_min_time(state, &run.target, &limits).is_ok() {
+        return Ok(());
+    }
+    planner.replan(state, &run.target, horizon).map_err(e)
+}
+
 /// Feedback by replanning: the plant (the independent Newton-Euler model of `robot`'s arm, each
 /// stiffness times `1 + k_error`) is measured every `every` seconds (angles with noise), and the
-/// planner (the model's) replans from that state to the target over `max(t_f - t, horizon)`;
-/// between replans the plant gets the latest plan's torques (torque mode) or follows its motor
-/// joints exactly (position mode, ideal position control).
+/// planner (the model's) replans from that state to the target over `max(t_f - t, horizon)`
+/// (what the state leaves free continued from the plan it follows, unless
+/// [`Feedback::restart_free`]); between replans the plant gets the latest plan's torques (torque
+/// mode) or follows its motor joints exactly (position mode, ideal position control).
 ///
 /// # Errors
 /// [`RunError::Online`] when a replan fails, [`RunError::Sim`].
@@ -666,21 +772,8 @@ pub fn feedback<R: FlatRobot + ?Sized>(
     planner: &mut dyn Planner<'_>,
     run: &Feedback,
 ) -> Result<FeedbackRun, RunError> {
-    let spec = robot.spec();
-    let (n, m) = (spec.dof(), spec.motors());
-    let passive: Vec<PassiveJoint> = spec
-        .passive
-        .iter()
-        .map(|pj| PassiveJoint {
-            stiffness: pj.stiffness * (1.0 + run.k_error),
-            ..*pj
-        })
-        .collect();
-    let plant = ReferenceRobot::new(&crate::Spec {
-        passive: &passive,
-        ..spec
-    })
-    .map_err(|e| RunError::Event(format!("the plant: {e}")))?;
+    let (n, m) = (robot.spec().dof(), robot.spec().motors());
+    let plant = perturbed_plant(robot, run.k_error)?;
     let end = run.tf + run.watch;
     let every = run.every.clamp(MIN_DURATION, MAX_DURATION);
     let mut noise = Noise(run.seed);
@@ -692,114 +785,116 @@ pub fn feedback<R: FlatRobot + ?Sized>(
         tau: Vec::new(),
         replans: 0,
     };
-    let options = SimOptions::default();
-    let mut t = 0.0;
+    let (mut t, mut since) = (0.0, None);
     while t < end - 1e-12 {
-        // Measure and replan. In position mode the motor joints are where the servo holds
-        // them, on the reference: only the passive encoders are read (with their noise).
-        let measured: Vec<f64> = q
-            .iter()
-            .enumerate()
-            .map(|(j, v)| {
-                let e = run.noise * noise.normal();
-                if run.mode == Mode::Position && j < m {
-                    *v
-                } else {
-                    v + e
-                }
-            })
-            .collect();
-        let horizon = (run.tf - t).max(run.horizon);
-        planner
-            .replan(
-                DynStart::State {
-                    q: &measured,
-                    qd: &qd,
-                    tau: &tau_now,
-                },
-                &run.target,
-                horizon,
-            )
-            .map_err(|error| RunError::Online { t, error })?;
-        if let Some(cap) = &run.torque_cap {
-            let limits: Vec<MotorLimit> = cap
-                .iter()
-                .map(|&c| MotorLimit {
-                    max_torque: Some(c),
-                    max_speed: None,
-                })
-                .collect();
-            let (ratio, _, _) = planner
-                .usage(&limits)
-                .map_err(|error| RunError::Online { t, error })?;
-            if ratio > 1.0 {
-                let state = DynStart::State {
-                    q: &measured,
-                    qd: &qd,
-                    tau: &tau_now,
-                };
-                // Within the cap if it can be; else (the state itself beyond it) the horizon.
-                if planner
-                    .replan_min_time(state, &run.target, &limits)
-                    .is_err()
-                {
-                    planner
-                        .replan(state, &run.target, horizon)
-                        .map_err(|error| RunError::Online { t, error })?;
-                }
-            }
-        }
+        let measured = measure(&q, run, m, &mut noise);
+        replan_step(planner, run, &measured, &qd, &tau_now, since, t)?;
         out.replans += 1;
         let step = every.min(end - t);
-        let local = |s: f64, tau: &mut [f64], a: &mut [f64], b: &mut [f64], c: &mut [f64]| {
-            if planner.sample(s, tau, a, b, c).is_err() {
-                tau.fill(f64::NAN);
-                a.fill(f64::NAN);
-            }
-        };
-        let traj = match run.mode {
-            Mode::Torque => {
-                let input = |s: f64, tau: &mut [f64]| {
-                    let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                    local(s, tau, &mut a, &mut b, &mut c);
-                };
-                simulate(&plant, &input, &q, &qd, step, &options)?
-            }
-            Mode::Position => {
-                let reference = |s: f64, qm: &mut [f64], qdm: &mut [f64], qddm: &mut [f64]| {
-                    let mut tau = vec![0.0; m];
-                    let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                    local(s, &mut tau, &mut a, &mut b, &mut c);
-                    qm.copy_from_slice(&a[..m]);
-                    qdm.copy_from_slice(&b[..m]);
-                    qddm.copy_from_slice(&c[..m]);
-                };
-                simulate_prescribed(&plant, &reference, &q[m..], &qd[m..], step, &options)?
-            }
-        };
-        for s in &traj.samples {
-            if s.t >= step - 1e-12 && t + step < end - 1e-12 {
-                break; // the next chunk records it
-            }
-            out.t.push(t + s.t);
-            out.q.push(s.q.clone());
-            out.tau.push(s.tau.clone());
+        let last = follow(
+            &plant,
+            planner,
+            run.mode,
+            (&q, &qd),
+            step,
+            t + step < end - 1e-12,
+        )?;
+        for (s, (qs, taus)) in last.record {
+            out.t.push(t + s);
+            out.q.push(qs);
+            out.tau.push(taus);
         }
-        let last = traj.samples.last().expect("a sample at the chunk's end");
-        q.clone_from(&last.q);
-        qd.clone_from(&last.qd);
-        // The torque now: the plan's (torque mode), or what realises its acceleration (position
-        // mode), as the model sees it.
-        let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut tau = vec![0.0; m];
-        local(step, &mut tau, &mut a, &mut b, &mut c);
-        tau_now = match run.mode {
-            Mode::Torque => tau,
-            Mode::Position => planner.torques_for(&q, &qd, &c[..m]),
-        };
+        (q, qd) = (last.q, last.qd);
+        tau_now = torque_now(planner, run.mode, &q, &qd, step, n, m);
+        since = Some(step);
         t += step;
     }
     Ok(out)
+}
+
+/// What [`follow`] gives: the samples to record, and the state at the chunk's end.
+struct Chunk {
+    record: Vec<(f64, (Vec<f64>, Vec<f64>))>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+}
+
+/// The plant from `(q, qd)` over `step` s of the planner's plan: its torques (torque mode) or
+/// its motor joints (position mode). The chunk's last sample is recorded only at the run's end
+/// (`more`: the next chunk records it).
+fn follow(
+    plant: &ReferenceRobot,
+    planner: &dyn Planner<'_>,
+    mode: Mode,
+    (q, qd): (&[f64], &[f64]),
+    step: f64,
+    more: bool,
+) -> Result<Chunk, RunError> {
+    let (n, m) = planner.sizes();
+    let options = SimOptions::default();
+    let local = |s: f64, tau: &mut [f64], a: &mut [f64], b: &mut [f64], c: &mut [f64]| {
+        if planner.sample(s, tau, a, b, c).is_err() {
+            tau.fill(f64::NAN);
+            a.fill(f64::NAN);
+        }
+    };
+    let traj = match mode {
+        Mode::Torque => {
+            let input = |s: f64, tau: &mut [f64]| {
+                let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                local(s, tau, &mut a, &mut b, &mut c);
+            };
+            simulate(plant, &input, q, qd, step, &options)?
+        }
+        Mode::Position => {
+            let reference = |s: f64, qm: &mut [f64], qdm: &mut [f64], qddm: &mut [f64]| {
+                let mut tau = vec![0.0; m];
+                let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                local(s, &mut tau, &mut a, &mut b, &mut c);
+                qm.copy_from_slice(&a[..m]);
+                qdm.copy_from_slice(&b[..m]);
+                qddm.copy_from_slice(&c[..m]);
+            };
+            simulate_prescribed(plant, &reference, &q[m..], &qd[m..], step, &options)?
+        }
+    };
+    let record = traj
+        .samples
+        .iter()
+        .take_while(|s| !(s.t >= step - 1e-12 && more))
+        .map(|s| (s.t, (s.q.clone(), s.tau.clone())))
+        .collect();
+    let last = traj.samples.last().expect("a sample at the chunk's end");
+    Ok(Chunk {
+        record,
+        q: last.q.clone(),
+        qd: last.qd.clone(),
+    })
+}
+
+/// The torque now, `step` s into the plan: the plan's (torque mode), or what realises its
+/// acceleration (position mode), as the model sees it.
+fn torque_now(
+    planner: &dyn Planner<'_>,
+    mode: Mode,
+    q: &[f64],
+    qd: &[f64],
+    step: f64,
+    n: usize,
+    m: usize,
+) -> Vec<f64> {
+    let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut tau = vec![0.0; m];
+    if planner
+        .sample(step, &mut tau, &mut a, &mut b, &mut c)
+        .is_err()
+    {
+        tau.fill(f64::NAN);
+    }
+    match mode {
+        Mode::Torque => tau,
+        Mode::Position => planner.torques_for(q, qd, &c[..m]),
+    }
 }
 
 /// One feedback run's figures.

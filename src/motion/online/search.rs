@@ -5,7 +5,7 @@
 //! (where a motion from rest is a straight line: torques go as `1 / t_f^2`, speeds as `1 / t_f`).
 
 use super::segment::{Segment, Table};
-use super::{CAP, MAX_DURATION, MIN_DURATION, Online, OnlineError, Sample};
+use super::{CAP, MAX_DURATION, MIN_DURATION, Online, OnlineError};
 use crate::FlatRobot;
 use crate::math::brent_max;
 use flatarm_core::MotorLimit;
@@ -77,9 +77,18 @@ pub struct Usage<const M: usize> {
     pub torque: [Peak; M],
     /// Largest `|qd|` of each motor's joint, rad/s.
     pub speed: [Peak; M],
-    /// The largest peak-to-limit ratio (at most 1 within the limits).
+    /// The largest passive deflection among the joints with a range
+    /// ([`Online::set_max_deflection`]), rad (0 when none has one).
+    pub deflection: Peak,
+    /// Its joint, 1-based (0: no joint has a range).
+    pub deflection_joint: usize,
+    /// The motors' largest peak-to-limit ratio.
+    pub motor_ratio: f64,
+    /// The largest passive deflection over its range.
+    pub deflection_ratio: f64,
+    /// The largest of the two ratios (at most 1 within the limits and ranges).
     pub ratio: f64,
-    /// The motor it belongs to, 0-based.
+    /// The motor of `motor_ratio`, 0-based.
     pub motor: usize,
 }
 
@@ -105,10 +114,132 @@ pub(super) fn check_limits<const M: usize>(limits: &[MotorLimit; M]) -> Result<(
 fn inverse(l: Option<f64>) -> f64 {
     l.map_or(0.0, |v| 1.0 / v)
 }
+/// The channels' values on the grid: each motor's torque and speed, each passive deflection.
+struct Grid<const N: usize, const M: usize> {
+    torque: [[f64; M]; GRID + 1],
+    speed: [[f64; M]; GRID + 1],
+    deflection: [[f64; N]; GRID + 1],
+}
+
+/// Which value a channel is.
+#[derive(Clone, Copy, Debug)]
+enum Channel {
+    Torque(usize),
+    Speed(usize),
+    Deflection(usize),
+}
+
+/// Why a search failed: its worst ratio at the longest time tried, and what it belongs to.
+#[derive(Clone, Copy, Debug, Default)]
+struct Worst {
+    ratio: f64,
+    motor: usize,
+    /// The passive joint (0-based) when a deflection bound it.
+    joint: Option<usize>,
+}
+
+impl Worst {
+    fn of<const M: usize>(u: &Usage<M>) -> Self {
+        if u.deflection_ratio > u.motor_ratio {
+            Worst {
+                ratio: u.deflection_ratio,
+                motor: u.motor,
+                joint: u.deflection_joint.checked_sub(1),
+            }
+        } else {
+            Worst {
+                ratio: u.motor_ratio,
+                motor: u.motor,
+                joint: None,
+            }
+        }
+    }
+
+    fn error(self) -> OnlineError {
+        match self.joint {
+            Some(j) => OnlineError::DeflectionInfeasible {
+                joint: j + 1,
+                ratio: self.ratio,
+            },
+            None => OnlineError::Infeasible {
+                motor: self.motor + 1,
+                ratio: self.ratio,
+            },
+        }
+    }
+}
+
+/// One search's inputs and scratch: the start, the end, the limits, the tables, and the worst
+/// ratio seen last.
+struct Probe<'s, const M: usize> {
+    starts: &'s [[f64; CAP]; M],
+    ends: Option<&'s [f64; M]>,
+    limits: &'s [MotorLimit; M],
+    tabs: [Table; M],
+    worst: Worst,
+}
+
+/// `ln t_f`'s bounds.
+fn x_range() -> (f64, f64) {
+    (libm::log(MIN_DURATION), libm::log(MAX_DURATION))
+}
+
+/// The highest of a grid's `|values|` and its index.
+fn grid_top(g: &[f64]) -> (usize, f64) {
+    let (mut best, mut top) = (0, 0.0);
+    for (i, v) in g.iter().enumerate() {
+        if v.abs() > top {
+            (best, top) = (i, v.abs());
+        }
+    }
+    (best, top)
+}
+
+/// The grid's candidate maxima of `|g|`: interior local maxima and an end that is higher than
+/// its neighbour (the start of a replan from a moving state often is: its torque keeps rising
+/// from the state's), at least [`CANDIDATE_SHARE`] of the top: the [`CANDIDATES`] highest (a
+/// motion that swings many times has many about as high; a lower one cannot beat the highest
+/// by more than the grid's error). `usize::MAX` marks an empty slot.
+fn candidates(g: &[f64], top: f64) -> [(f64, usize); CANDIDATES] {
+    let last = g.len() - 1;
+    let a = |i: usize| g[i].abs();
+    let mut cands = [(0.0f64, usize::MAX); CANDIDATES];
+    for i in 0..=last {
+        let left = if i == 0 { 0.0 } else { a(i - 1) };
+        let right = if i == last { 0.0 } else { a(i + 1) };
+        if !(a(i) >= left && a(i) >= right && a(i) >= CANDIDATE_SHARE * top) {
+            continue;
+        }
+        // Replace the lowest kept (an empty slot first) if this one is higher.
+        let mut slot = 0;
+        for j in 1..CANDIDATES {
+            let key = |c: (f64, usize)| if c.1 == usize::MAX { -1.0 } else { c.0 };
+            if key(cands[j]) < key(cands[slot]) {
+                slot = j;
+            }
+        }
+        if cands[slot].1 == usize::MAX || a(i) > cands[slot].0 {
+            cands[slot] = (a(i), i);
+        }
+    }
+    cands
+}
+
+/// The parabola through the grid's three values about interior point `i`: its top and where
+/// (in grid steps from `i`).
+fn parabola(g: &[f64], i: usize) -> (f64, f64) {
+    let (a, b, c) = (g[i - 1].abs(), g[i].abs(), g[i + 1].abs());
+    let den = a - 2.0 * b + c;
+    if den < 0.0 {
+        (b - 0.125 * (a - c) * (a - c) / den, 0.5 * (a - c) / den)
+    } else {
+        (b, 0.0)
+    }
+}
 
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> {
-    /// The peaks of `segs` against `limits`: every channel on the grid, then the candidate local
-    /// maxima refined as `acc` says.
+    /// The peaks of `segs` against `limits` (and the passive joints' ranges): every channel on
+    /// the grid, then the candidate local maxima refined as `acc` says.
     pub(super) fn usage_of(
         &self,
         segs: &[Segment; M],
@@ -119,72 +250,129 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let tf = segs[0].tf;
         self.fill_tables(segs, tabs);
         let tabs = &*tabs;
-        let inv_t: [f64; M] = core::array::from_fn(|i| inverse(limits[i].max_torque));
-        let inv_s: [f64; M] = core::array::from_fn(|i| inverse(limits[i].max_speed));
         let grid_n = acc.grid.clamp(2, GRID);
-        let mut grid_t = [[0.0; M]; GRID + 1];
-        let mut grid_s = [[0.0; M]; GRID + 1];
-        let mut bad = false;
-        for i in 0..=grid_n {
-            let t = tf * i as f64 / grid_n as f64;
-            let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
-            self.limited_into(tabs, t, &mut tau, &mut speed);
-            grid_t[i] = tau;
-            grid_s[i] = speed;
-            for k in 0..M {
-                bad |= !(tau[k].is_finite() && speed[k].is_finite());
-            }
-        }
         let mut usage = Usage {
             torque: [Peak::default(); M],
             speed: [Peak::default(); M],
+            deflection: Peak::default(),
+            deflection_joint: 0,
+            motor_ratio: 0.0,
+            deflection_ratio: 0.0,
             ratio: 0.0,
             motor: 0,
         };
-        if bad {
+        let mut grid = Grid::<N, M> {
+            torque: [[0.0; M]; GRID + 1],
+            speed: [[0.0; M]; GRID + 1],
+            deflection: [[0.0; N]; GRID + 1],
+        };
+        if !self.fill_grid(tabs, tf, grid_n, &mut grid) {
             usage.ratio = f64::INFINITY;
+            usage.motor_ratio = f64::INFINITY;
             return usage;
         }
+        let dt = tf / grid_n as f64;
+        let mut column = [0.0; GRID + 1];
         for k in 0..M {
-            for (kind, grid, inv) in [(0, &grid_t, inv_t[k]), (1, &grid_s, inv_s[k])] {
-                let peak = self.channel_peak(tabs, tf, &grid[..=grid_n], k, kind, inv, acc);
+            for channel in [Channel::Torque(k), Channel::Speed(k)] {
+                let (inv, peak) = match channel {
+                    Channel::Torque(_) => {
+                        column_of(&grid.torque[..=grid_n], k, &mut column);
+                        (inverse(limits[k].max_torque), &mut usage.torque[k])
+                    }
+                    _ => {
+                        column_of(&grid.speed[..=grid_n], k, &mut column);
+                        (inverse(limits[k].max_speed), &mut usage.speed[k])
+                    }
+                };
+                *peak = self.channel_peak(tabs, &column[..=grid_n], dt, channel, inv, acc);
                 let ratio = peak.value * inv;
-                if kind == 0 {
-                    usage.torque[k] = peak;
-                } else {
-                    usage.speed[k] = peak;
-                }
-                if ratio > usage.ratio {
-                    usage.ratio = ratio;
+                if ratio > usage.motor_ratio {
+                    usage.motor_ratio = ratio;
                     usage.motor = k;
                 }
             }
         }
+        for j in M..N {
+            let inv = 1.0 / self.max_deflection[j];
+            if inv == 0.0 {
+                continue;
+            }
+            column_of(&grid.deflection[..=grid_n], j, &mut column);
+            let peak = self.channel_peak(
+                tabs,
+                &column[..=grid_n],
+                dt,
+                Channel::Deflection(j),
+                inv,
+                acc,
+            );
+            if peak.value * inv > usage.deflection_ratio {
+                usage.deflection_ratio = peak.value * inv;
+                usage.deflection = peak;
+                usage.deflection_joint = j + 1;
+            }
+        }
+        usage.ratio = usage.motor_ratio.max(usage.deflection_ratio);
         usage
+    }
+
+    /// Every channel at the grid's `grid_n + 1` times into `grid`; `false` where a value is not
+    /// finite.
+    fn fill_grid(&self, tabs: &[Table; M], tf: f64, grid_n: usize, grid: &mut Grid<N, M>) -> bool {
+        let bounded = self.bounds_deflection();
+        let mut finite = true;
+        for i in 0..=grid_n {
+            let t = tf * i as f64 / grid_n as f64;
+            let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
+            self.limited_into(tabs, t, &mut tau, &mut speed);
+            grid.torque[i] = tau;
+            grid.speed[i] = speed;
+            for k in 0..M {
+                finite &= tau[k].is_finite() && speed[k].is_finite();
+            }
+            if bounded {
+                self.deflections_into(tabs, t, &mut grid.deflection[i]);
+                finite &= grid.deflection[i][M..].iter().all(|v| v.is_finite());
+            }
+        }
+        finite
+    }
+
+    /// One channel's value at `t`.
+    #[inline]
+    fn channel_at(&self, tabs: &[Table; M], t: f64, channel: Channel) -> f64 {
+        match channel {
+            Channel::Torque(k) | Channel::Speed(k) => {
+                let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
+                self.limited_into(tabs, t, &mut tau, &mut speed);
+                if matches!(channel, Channel::Torque(_)) {
+                    tau[k]
+                } else {
+                    speed[k]
+                }
+            }
+            Channel::Deflection(j) => {
+                let mut q = [0.0; N];
+                self.deflections_into(tabs, t, &mut q);
+                q[j]
+            }
+        }
     }
 
     /// One channel's peak: the grid's largest `|value|`, and each candidate local maximum
     /// refined by Brent's method when it may matter.
-    #[allow(clippy::too_many_arguments)]
     fn channel_peak(
         &self,
         tabs: &[Table; M],
-        tf: f64,
-        grid: &[[f64; M]],
-        k: usize,
-        kind: usize,
+        grid: &[f64],
+        dt: f64,
+        channel: Channel,
         inv: f64,
         acc: Accuracy,
     ) -> Peak {
         let last = grid.len() - 1;
-        let g = |i: usize| grid[i][k].abs();
-        let (mut best, mut top) = (0, 0.0);
-        for i in 0..=last {
-            if g(i) > top {
-                (best, top) = (i, g(i));
-            }
-        }
-        let dt = tf / last as f64;
+        let (best, top) = grid_top(grid);
         let mut peak = Peak {
             value: top,
             t: best as f64 * dt,
@@ -192,50 +380,16 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         if acc.decide > 0.0 && (inv == 0.0 || top * inv < acc.decide) {
             return peak;
         }
-        // Interior local maxima of the grid, and an end that is higher than its neighbour (the
-        // start of a replan from a moving state often is: its torque keeps rising from the
-        // state's), each bracketed by its grid neighbours: the [`CANDIDATES`] highest of them
-        // (a motion that swings many times has many about as high; a lower one cannot beat the
-        // highest by more than the grid's error).
-        let mut cands = [(0.0f64, usize::MAX); CANDIDATES];
-        for i in 0..=last {
-            let left = if i == 0 { 0.0 } else { g(i - 1) };
-            let right = if i == last { 0.0 } else { g(i + 1) };
-            if !(g(i) >= left && g(i) >= right && g(i) >= CANDIDATE_SHARE * top) {
-                continue;
-            }
-            // Keep the highest: replace the lowest kept if this one is higher.
-            let (slot, low) =
-                cands
-                    .iter()
-                    .enumerate()
-                    .fold((0, f64::INFINITY), |(si, sv), (j, c)| {
-                        let v = if c.1 == usize::MAX { -1.0 } else { c.0 };
-                        if v < sv { (j, v) } else { (si, sv) }
-                    });
-            if g(i) > low {
-                cands[slot] = (g(i), i);
-            }
-        }
-        for &(_, i) in &cands {
+        for (_, i) in candidates(grid, top) {
             if i == usize::MAX {
                 continue;
             }
-            let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
             if acc.decide > 0.0 && i > 0 && i < last {
-                // The parabola through the three grid values: when it is clearly on one side
-                // of the limit, the decision needs no more.
-                let (a, b, c) = (g(i - 1), g(i), g(i + 1));
-                let den = a - 2.0 * b + c;
-                let v = if den < 0.0 {
-                    b - 0.125 * (a - c) * (a - c) / den
-                } else {
-                    b
-                };
-                let r = v * inv;
-                if !(0.99..=1.01).contains(&r) {
+                // When the parabola through the three grid values is clearly on one side of
+                // the limit, the decision needs no more.
+                let (v, shift) = parabola(grid, i);
+                if !(0.99..=1.01).contains(&(v * inv)) {
                     if v > peak.value {
-                        let shift = if den < 0.0 { 0.5 * (a - c) / den } else { 0.0 };
                         peak = Peak {
                             value: v,
                             t: (i as f64 + shift) * dt,
@@ -244,12 +398,11 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                     continue;
                 }
             }
-            let sign = grid[i][k].signum();
+            let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
+            let sign = grid[i].signum();
             let (t, v) = brent_max(
                 |t| {
-                    let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
-                    self.limited_into(tabs, t, &mut tau, &mut speed);
-                    let v = if kind == 0 { tau[k] } else { speed[k] };
+                    let v = self.channel_at(tabs, t, channel);
                     if v.is_finite() {
                         sign * v
                     } else {
@@ -267,33 +420,29 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         peak
     }
 
-    /// The shortest motion from `starts` (to `ends`, or a stop) within `limits`; the planner
-    /// keeps it.
-    ///
-    /// The peak-to-limit ratio against `t_f` falls steeply for short motions (torques as
-    /// `t_f^-2`) and, from a moving state, rises again for long ones (the state's acceleration
-    /// carried over a long time swings the arm far): the feasible times are an interval, and the
-    /// search finds its lower end. In `x = ln t_f`, `f = ln ratio`: a feasible point first
-    /// (marching downhill from the first guess, the last shortest time; a golden-section search
-    /// for the least ratio when the march passes it), then the crossing to its left, bracketed
-    /// and found by regula falsi (Illinois) to [`TIME_TOLERANCE`].
-    pub(super) fn shortest(
-        &mut self,
-        starts: &[[f64; CAP]; M],
-        ends: Option<&[f64; M]>,
-        limits: &[MotorLimit; M],
-    ) -> Result<f64, OnlineError> {
-        check_limits(limits)?;
-        // The state's own torque and speed are the motion's at t = 0, whatever t_f: beyond a
-        // limit, no motion is within it.
-        let mut now = Sample::<N, M>::default();
-        let mut tabs = [Table::EMPTY; M];
-        let segs = self.segments(starts, ends, 1.0);
-        self.fill_tables(&segs, &mut tabs);
-        self.sample_into(&tabs, 0.0, &mut now);
+    /// `ln` of the largest peak-to-limit ratio of the motion from `p`'s start over `exp(x)`
+    /// (while searching), and its worst kept in `p`.
+    fn probe(&self, p: &mut Probe<'_, M>, x: f64) -> f64 {
+        let segs = self.segments(p.starts, p.ends, libm::exp(x));
+        let u = self.usage_of(&segs, p.limits, Accuracy::DECIDE, &mut p.tabs);
+        p.worst = Worst::of(&u);
+        if u.ratio > 0.0 {
+            libm::log(u.ratio)
+        } else {
+            -700.0
+        }
+    }
+
+    /// The state's own torque, speed and deflection are the motion's at `t = 0`, whatever
+    /// `t_f`: beyond a limit, no motion is within it.
+    fn check_now(&self, p: &mut Probe<'_, M>) -> Result<(), OnlineError> {
+        let segs = self.segments(p.starts, p.ends, 1.0);
+        self.fill_tables(&segs, &mut p.tabs);
+        let (mut tau, mut speed, mut q) = ([0.0; M], [0.0; M], [0.0; N]);
+        self.limited_into(&p.tabs, 0.0, &mut tau, &mut speed);
         for k in 0..M {
-            let r = (now.tau[k].abs() * inverse(limits[k].max_torque))
-                .max(now.qd[k].abs() * inverse(limits[k].max_speed));
+            let r = (tau[k].abs() * inverse(p.limits[k].max_torque))
+                .max(speed[k].abs() * inverse(p.limits[k].max_speed));
             if r > 1.0 {
                 return Err(OnlineError::Infeasible {
                     motor: k + 1,
@@ -301,135 +450,179 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 });
             }
         }
-        let (x_min, x_max) = (libm::log(MIN_DURATION), libm::log(MAX_DURATION));
-        let mut worst = (0usize, 0.0f64);
-        let mut f = |this: &Self, x: f64| -> f64 {
-            let segs = this.segments(starts, ends, libm::exp(x));
-            let u = this.usage_of(&segs, limits, Accuracy::DECIDE, &mut tabs);
-            worst = (u.motor, u.ratio);
-            if u.ratio > 0.0 {
-                libm::log(u.ratio)
-            } else {
-                -700.0
-            }
-        };
-        let infeasible = |worst: (usize, f64)| OnlineError::Infeasible {
-            motor: worst.0 + 1,
-            ratio: worst.1,
-        };
-        // 1. A feasible point.
-        let x0 = libm::log(self.guess).max(x_min).min(x_max);
-        let f0 = f(self, x0);
-        let (mut xh, mut fh) = (x0, f0);
-        // A point to its left, if the march passed one on the way (infeasible, f > 0).
-        let mut left: Option<(f64, f64)> = None;
-        if f0 > 0.0 {
-            let step0 = 0.1;
-            let x1 = (x0 + step0).min(x_max);
-            let f1 = f(self, x1);
-            let dir = if f1 < f0 { 1.0 } else { -1.0 };
-            let (mut xa, mut fa) = if dir > 0.0 { (x1, f1) } else { (x0, f0) };
-            let (mut xp, mut fp) = if dir > 0.0 { (x0, f0) } else { (x1, f1) };
-            if fa <= 0.0 {
-                left = Some((xp, fp));
-                (xh, fh) = (xa, fa);
-            } else {
-                // The least step grows, so that a flat ratio is crossed in a few steps.
-                let mut least = 0.05;
-                loop {
-                    // Aim at the crossing by the local slope, within [least, 2] in ln t_f.
-                    let slope = (fa - fp) / (xa - xp);
-                    let step = if slope * dir < 0.0 {
-                        (fa / -(slope * dir)).clamp(least, 2.0_f64.max(least))
-                    } else {
-                        0.5_f64.max(least)
-                    };
-                    least *= 1.6;
-                    let xn = (xa + dir * step * 1.05).max(x_min).min(x_max);
-                    if xn == xa {
-                        return Err(infeasible(worst));
-                    }
-                    let fnew = f(self, xn);
-                    if fnew <= 0.0 {
-                        if dir > 0.0 {
-                            left = Some((xa, fa));
-                        }
-                        (xh, fh) = (xn, fnew);
-                        break;
-                    }
-                    if fnew >= fa {
-                        // Past the least ratio: find it between xp and xn.
-                        let (mut a, mut b) = if dir > 0.0 { (xp, xn) } else { (xn, xp) };
-                        let g = 0.381_966_011_250_105;
-                        let mut c = a + g * (b - a);
-                        let mut d = b - g * (b - a);
-                        let (mut fc, mut fd) = (f(self, c), f(self, d));
-                        let mut found = None;
-                        for _ in 0..40 {
-                            if fc <= 0.0 {
-                                found = Some((c, fc));
-                                break;
-                            }
-                            if fd <= 0.0 {
-                                found = Some((d, fd));
-                                break;
-                            }
-                            if b - a < 1e-2 {
-                                break;
-                            }
-                            if fc < fd {
-                                (b, d, fd) = (d, c, fc);
-                                c = a + g * (b - a);
-                                fc = f(self, c);
-                            } else {
-                                (a, c, fc) = (c, d, fd);
-                                d = b - g * (b - a);
-                                fd = f(self, d);
-                            }
-                        }
-                        let Some(p) = found else {
-                            return Err(infeasible(worst));
-                        };
-                        (xh, fh) = p;
-                        break;
-                    }
-                    (xp, fp, xa, fa) = (xa, fa, xn, fnew);
+        if self.bounds_deflection() {
+            self.deflections_into(&p.tabs, 0.0, &mut q);
+            for j in M..N {
+                let r = q[j].abs() / self.max_deflection[j];
+                if r > 1.0 {
+                    return Err(OnlineError::DeflectionInfeasible {
+                        joint: j + 1,
+                        ratio: r,
+                    });
                 }
             }
         }
-        // 2. An infeasible point to the left of the feasible one.
-        let (mut xl, mut fl) = match left {
-            Some(p) if p.0 < xh => p,
-            _ => {
-                let (mut xa, mut fa) = (xh, fh);
-                let mut least = 0.02;
-                loop {
-                    // Torques fall as t_f^-2: the crossing by that slope, a little beyond (the
-                    // least step growing, so that a flat ratio is crossed in a few steps).
-                    let step = (-fa / 2.0).clamp(least, 2.0_f64.max(least)) * 1.1;
-                    least *= 1.6;
-                    let xn = (xa - step).max(x_min);
-                    if xn >= xa {
-                        // Feasible at the shortest time a replan makes.
-                        let segs = self.segments(starts, ends, MIN_DURATION);
-                        return self.keep(segs, MIN_DURATION);
-                    }
-                    let fnew = f(self, xn);
-                    if fnew > 0.0 {
-                        (xh, fh) = (xa, fa);
-                        break (xn, fnew);
-                    }
-                    (xa, fa) = (xn, fnew);
-                }
-            }
+        Ok(())
+    }
+
+    /// The shortest motion from `starts` (to `ends`, or a stop) within `limits` and the passive
+    /// joints' ranges; the planner keeps it.
+    ///
+    /// The peak-to-limit ratio against `t_f` falls steeply for short motions (torques as
+    /// `t_f^-2`) and, from a moving state, rises again for long ones (the state's acceleration
+    /// carried over a long time swings the arm far): the feasible times are an interval, and the
+    /// search finds its lower end. In `x = ln t_f`, `f = ln ratio`: a feasible point first
+    /// ([`Online::feasible_point`]), then an infeasible one to its left
+    /// ([`Online::left_bracket`]), the crossing between them by regula falsi
+    /// ([`Online::crossing`]) to [`TIME_TOLERANCE`], and a last check at full accuracy
+    /// ([`Online::confirm`]).
+    pub(super) fn shortest(
+        &mut self,
+        starts: &[[f64; CAP]; M],
+        ends: Option<&[f64; M]>,
+        limits: &[MotorLimit; M],
+    ) -> Result<f64, OnlineError> {
+        check_limits(limits)?;
+        let mut p = Probe {
+            starts,
+            ends,
+            limits,
+            tabs: [Table::EMPTY; M],
+            worst: Worst::default(),
         };
-        // 3. The secant (regula falsi) on the bracket, each point nudged by a little under half
-        // the tolerance towards the end that did not move last, so that, the function being
-        // nearly straight in these coordinates, the bracket closes from both sides.
+        self.check_now(&mut p)?;
+        let (x_min, x_max) = x_range();
+        let x0 = libm::log(self.guess).max(x_min).min(x_max);
+        let (high, left) = self.feasible_point(&mut p, x0)?;
+        let low = match left {
+            Some(l) if l.0 < high.0 => Some((l, high)),
+            _ => self.left_bracket(&mut p, high),
+        };
+        let Some((low, high)) = low else {
+            // Feasible at the shortest time a replan makes.
+            let segs = self.segments(starts, ends, MIN_DURATION);
+            return self.keep(segs, MIN_DURATION);
+        };
+        let xh = self.crossing(&mut p, low, high);
+        self.confirm(&mut p, libm::exp(xh))
+    }
+
+    /// A feasible `(x, f)` (`f <= 0`) from `(x0, f(x0))`, and an infeasible point to its left
+    /// when the way there passed one: marching downhill (aimed at the crossing by the local
+    /// slope, the least step growing so that a flat ratio is crossed in a few steps); a
+    /// golden-section search for the least ratio when the march passes it.
+    fn feasible_point(
+        &self,
+        p: &mut Probe<'_, M>,
+        x0: f64,
+    ) -> Result<((f64, f64), Option<(f64, f64)>), OnlineError> {
+        let (x_min, x_max) = x_range();
+        let f0 = self.probe(p, x0);
+        if f0 <= 0.0 {
+            return Ok(((x0, f0), None));
+        }
+        // Torques fall as t_f^-2: aim at the crossing by that slope, a little beyond.
+        let x1 = (x0 + (0.5 * f0 * 1.05).clamp(0.1, 2.0)).min(x_max);
+        let f1 = self.probe(p, x1);
+        let dir = if f1 < f0 { 1.0 } else { -1.0 };
+        let (mut xa, mut fa) = if dir > 0.0 { (x1, f1) } else { (x0, f0) };
+        let (mut xp, mut fp) = if dir > 0.0 { (x0, f0) } else { (x1, f1) };
+        if fa <= 0.0 {
+            return Ok(((xa, fa), Some((xp, fp))));
+        }
+        let mut least = 0.05;
+        loop {
+            let slope = (fa - fp) / (xa - xp);
+            let step = if slope * dir < 0.0 {
+                (fa / -(slope * dir)).clamp(least, 2.0_f64.max(least))
+            } else {
+                0.5_f64.max(least)
+            };
+            least *= 1.6;
+            let xn = (xa + dir * step * 1.05).max(x_min).min(x_max);
+            if xn == xa {
+                return Err(p.worst.error());
+            }
+            let fnew = self.probe(p, xn);
+            if fnew <= 0.0 {
+                let left = (dir > 0.0).then_some((xa, fa));
+                return Ok(((xn, fnew), left));
+            }
+            if fnew >= fa {
+                // Past the least ratio: find it between xp and xn.
+                let (a, b) = if dir > 0.0 { (xp, xn) } else { (xn, xp) };
+                let found = self.golden_feasible(p, a, b).ok_or(p.worst.error())?;
+                return Ok((found, None));
+            }
+            (xp, fp, xa, fa) = (xa, fa, xn, fnew);
+        }
+    }
+
+    /// A feasible point in `[a, b]` by a golden-section search for the least ratio (to 1e-2 in
+    /// `ln t_f`), if there is one.
+    fn golden_feasible(&self, p: &mut Probe<'_, M>, mut a: f64, mut b: f64) -> Option<(f64, f64)> {
+        let g = 0.381_966_011_250_105;
+        let mut c = a + g * (b - a);
+        let mut d = b - g * (b - a);
+        let (mut fc, mut fd) = (self.probe(p, c), self.probe(p, d));
+        for _ in 0..40 {
+            if fc <= 0.0 {
+                return Some((c, fc));
+            }
+            if fd <= 0.0 {
+                return Some((d, fd));
+            }
+            if b - a < 1e-2 {
+                break;
+            }
+            if fc < fd {
+                (b, d, fd) = (d, c, fc);
+                c = a + g * (b - a);
+                fc = self.probe(p, c);
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = b - g * (b - a);
+                fd = self.probe(p, d);
+            }
+        }
+        None
+    }
+
+    /// An infeasible point to the left of the feasible `high`, and the feasible point next to
+    /// it: marching left by the torques' `t_f^-2` slope, a little beyond the crossing it
+    /// predicts (the least step growing). `None`: feasible down to [`MIN_DURATION`].
+    fn left_bracket(
+        &self,
+        p: &mut Probe<'_, M>,
+        high: (f64, f64),
+    ) -> Option<((f64, f64), (f64, f64))> {
+        let (x_min, _) = x_range();
+        let (mut xa, mut fa) = high;
+        let mut least = 0.02;
+        loop {
+            let step = (-fa / 2.0).clamp(least, 2.0_f64.max(least)) * 1.1;
+            least *= 1.6;
+            let xn = (xa - step).max(x_min);
+            if xn >= xa {
+                return None;
+            }
+            let fnew = self.probe(p, xn);
+            if fnew > 0.0 {
+                return Some(((xn, fnew), (xa, fa)));
+            }
+            (xa, fa) = (xn, fnew);
+        }
+    }
+
+    /// The crossing in `[low, high]` (`f(low) > 0 >= f(high)`) to [`TIME_TOLERANCE`]: regula
+    /// falsi, each point nudged by a little under half the tolerance towards the end that did
+    /// not move last, so that, the function being nearly straight in these coordinates, the
+    /// bracket closes from both sides; bisection where the secant does not halve the bracket in
+    /// two steps (the ratio jumps where the binding peak changes). Returns the feasible end.
+    fn crossing(&self, p: &mut Probe<'_, M>, low: (f64, f64), high: (f64, f64)) -> f64 {
+        let ((mut xl, mut fl), (mut xh, mut fh)) = (low, high);
         let tol = libm::log(1.0 + TIME_TOLERANCE);
         let mut side = 0i8;
-        // The widths of the last two brackets: where the secant does not halve the bracket
-        // in two steps (the ratio jumps where the binding peak changes), bisection does.
         let mut widths = [f64::INFINITY; 2];
         for _ in 0..60 {
             let width = xh - xl;
@@ -446,7 +639,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 x = 0.5 * (xl + xh);
             }
             widths = [widths[1], width];
-            let fx = f(self, x);
+            let fx = self.probe(p, x);
             if fx <= 0.0 {
                 (xh, fh) = (x, fx);
                 side = 1;
@@ -455,30 +648,41 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 side = -1;
             }
         }
-        let mut tf = libm::exp(xh);
-        // Confirmed with every candidate refined to rounding; where the search's coarser look
-        // was a little optimistic, a little longer (doubling steps from the tolerance).
+        xh
+    }
+
+    /// `tf` confirmed with every candidate refined to rounding; where the search's coarser look
+    /// was a little optimistic, a little longer (doubling steps from the tolerance). The planner
+    /// keeps the motion.
+    fn confirm(&mut self, p: &mut Probe<'_, M>, mut tf: f64) -> Result<f64, OnlineError> {
         let mut step = TIME_TOLERANCE;
         for _ in 0..24 {
-            let segs = self.segments(starts, ends, tf);
-            let u = self.usage_of(&segs, limits, Accuracy::CONFIRM, &mut tabs);
+            let segs = self.segments(p.starts, p.ends, tf);
+            let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs);
             if u.ratio <= 1.0 {
                 self.guess = tf;
                 return self.keep(segs, tf);
             }
-            worst = (u.motor, u.ratio);
+            p.worst = Worst::of(&u);
             tf *= 1.0 + step;
             step *= 2.0;
             if tf > MAX_DURATION {
                 break;
             }
         }
-        Err(infeasible(worst))
+        Err(p.worst.error())
     }
 
     fn keep(&mut self, segs: [Segment; M], tf: f64) -> Result<f64, OnlineError> {
         self.segs = segs;
         self.planned = true;
         Ok(tf)
+    }
+}
+
+/// Column `k` of a grid's rows into `out`.
+fn column_of<const K: usize>(rows: &[[f64; K]], k: usize, out: &mut [f64; GRID + 1]) {
+    for (o, row) in out.iter_mut().zip(rows) {
+        *o = row[k];
     }
 }
