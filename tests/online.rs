@@ -415,3 +415,240 @@ fn random_states_give_finite_plans_or_typed_errors() {
     }
     assert!(ok > 600, "{ok} of 1200 succeeded");
 }
+
+/// A stop whose profile is sampled at 2 kHz ends on a sample (`set_sample_period`): at degree 11
+/// the torque's second derivative jumps at the stop's end, and a jump between two samples leaves
+/// 6e-5 deg on the Newton-Euler replay of the 4-DOF's stop from mid-motion; on a sample it leaves
+/// <= 1e-5 deg, within the limits.
+#[test]
+fn a_stop_on_a_sample_meets_the_residual_at_degree_11() {
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let start = rad([-20.0, -20.0, -20.0, 0.0]);
+    let spec = Paper4dof.spec();
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    let tf = 0.8;
+    a.replan(
+        &State::rest(start, [0.0; 3]),
+        &rad([185.0, 35.0, 20.0, 0.0]),
+        tf,
+    )
+    .unwrap();
+    let at = tf / 2.0;
+    let mut free = a.clone();
+    let t_free = free.stop(Start::Plan(at), &limits).unwrap();
+    let mut b = a.clone();
+    b.set_sample_period(Some(1.0 / RATE)).unwrap();
+    let t_stop = b.stop(Start::Plan(at), &limits).unwrap();
+    let steps = t_stop * RATE;
+    assert!((steps - steps.round()).abs() < 1e-9, "{steps}");
+    assert!(
+        t_stop >= t_free && t_stop < t_free + 1.0 / RATE,
+        "{t_stop} {t_free}"
+    );
+    assert!(b.usage(&limits).unwrap().ratio <= 1.0);
+    let tau = profile(RATE, &a, &b, at, at + t_stop);
+    let r = residual_after(RATE, &spec, &start, &tau, at + t_stop);
+    let tau_f = profile(RATE, &a, &free, at, at + t_free);
+    let r_f = residual_after(RATE, &spec, &start, &tau_f, at + t_free);
+    eprintln!(
+        "4-DOF stop, degree 11, 2 kHz: ending between samples {r_f:.2e} deg ({t_free:.5} s), on \
+         a sample {r:.2e} deg ({t_stop:.5} s)"
+    );
+    assert!(r <= 1e-5, "{r:e} deg");
+    for (i, l) in limits.iter().enumerate() {
+        let peak = tau.iter().fold(0.0f64, |m, x| m.max(x[i].abs()));
+        assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
+    }
+}
+
+/// A passive joint's range: the shortest motion and the stop keep it (on the plan, at its true
+/// extrema, and on the Newton-Euler replay), it binds where the motors alone would not, and a
+/// state beyond it or a range that is not one get typed errors.
+#[test]
+fn the_passive_range_is_kept() {
+    let limits = Paper2dof::MOTOR_LIMITS;
+    let range = 30f64.to_radians();
+    let rest = State::rest([0.0; 2], [0.0]);
+    let target = rad([180.0, 0.0]);
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    let free = a.replan_min_time(&rest, &target, &limits).unwrap();
+    let free_defl = (0..=4000)
+        .map(|i| a.sample(free * i as f64 / 4000.0).unwrap().q[1].abs())
+        .fold(0.0, f64::max);
+    assert!(free_defl > range, "{}", free_defl.to_degrees());
+    a.set_max_deflection(&[Some(range)]).unwrap();
+    let tf = a.replan_min_time(&rest, &target, &limits).unwrap();
+    let u = a.usage(&limits).unwrap();
+    let planned = (0..=20_000)
+        .map(|i| a.sample(tf * i as f64 / 20_000.0).unwrap().q[1].abs())
+        .fold(0.0, f64::max);
+    let tau = profile(20_000.0, &a, &a, 10.0, tf);
+    let input = SampledProfile::from_samples(1.0 / 20_000.0, &tau, AfterEnd::Hold).unwrap();
+    let traj = replay(&Paper2dof.spec(), 0.0, &input, &[0.0; 2], tf);
+    let replayed = largest_after(&traj, 0.0, 1);
+    eprintln!(
+        "2-DOF, 0 -> 180 deg: shortest {free:.4} s deflecting {:.2} deg; within 30 deg {tf:.4} s, \
+         planned peak {:.5} deg (usage {:.5} deg, joint {}), replayed {:.5} deg",
+        free_defl.to_degrees(),
+        planned.to_degrees(),
+        u.deflection.value.to_degrees(),
+        u.deflection_joint,
+        replayed.to_degrees()
+    );
+    assert!(tf > free, "{tf} {free}");
+    assert_eq!(u.deflection_joint, 2);
+    assert!(
+        planned <= range * (1.0 + 1e-9) && planned >= range * 0.999,
+        "{planned}"
+    );
+    assert!(replayed <= range * (1.0 + 1e-4), "{replayed}");
+    // A stop from mid-motion keeps it too.
+    let mid = a.sample(tf / 2.0).unwrap().state();
+    let t_stop = a.stop(&mid, &limits).unwrap();
+    let stop_peak = (0..=4000)
+        .map(|i| a.sample(t_stop * i as f64 / 4000.0).unwrap().q[1].abs())
+        .fold(0.0, f64::max);
+    assert!(stop_peak <= range * (1.0 + 1e-9), "{stop_peak}");
+    // Typed errors.
+    let mut beyond = rest;
+    beyond.q[1] = 40f64.to_radians();
+    assert!(matches!(
+        a.stop(&beyond, &limits),
+        Err(OnlineError::DeflectionInfeasible { joint: 2, .. })
+    ));
+    assert!(matches!(
+        a.set_max_deflection(&[Some(-1.0)]),
+        Err(OnlineError::BadDeflection { joint: 2, .. })
+    ));
+    assert!(matches!(
+        a.set_max_deflection(&[Some(1.0), None]),
+        Err(OnlineError::BadDeflection { joint: 0, .. })
+    ));
+}
+
+/// States along a shortest motion of the 4-DOF (the planner's own, so reachable within the
+/// limits): from each, a shortest replan to a new target exists. Where the continuous torque
+/// has none (a motor near its limit with its torque still rising), the replan steps the torque
+/// (a torque-controlled motor does that at once); every plan stays within the limits and, on
+/// the Newton-Euler model from that state, ends at rest.
+#[test]
+fn every_state_of_a_shortest_motion_has_a_replan() {
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let start = rad([-20.0, -20.0, -20.0, 0.0]);
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    let tf = a
+        .replan_min_time(
+            &State::rest(start, [0.0; 3]),
+            &rad([185.0, 35.0, 20.0, 0.0]),
+            &limits,
+        )
+        .unwrap();
+    let target = rad([60.0, 10.0, -30.0, 0.0]);
+    let (mut stepped, mut failed) = (0, Vec::new());
+    for i in 1..400 {
+        let state = a.sample(tf * i as f64 / 400.0).unwrap().state();
+        let mut b = a.clone();
+        let t_new = match b.replan_min_time(&state, &target, &limits) {
+            Ok(t) => t,
+            Err(e) => {
+                failed.push((i, e));
+                continue;
+            }
+        };
+        assert!(b.usage(&limits).unwrap().ratio <= 1.0);
+        let s0 = b.sample(0.0).unwrap();
+        for (x, y) in
+            s0.q.iter()
+                .chain(&s0.qd)
+                .zip(state.q.iter().chain(&state.qd))
+        {
+            assert!((x - y).abs() < 1e-9, "state {i}: {x} vs {y}");
+        }
+        let same = |x: &f64, y: &f64| (x - y).abs() <= 1e-9 * y.abs().max(1e-3);
+        if s0.tau.iter().zip(&state.tau).all(|(x, y)| same(x, y)) {
+            continue;
+        }
+        stepped += 1;
+        if stepped > 2 {
+            continue;
+        }
+        let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper4dof.spec()).unwrap();
+        let input = |t: f64, tau: &mut [f64]| tau.copy_from_slice(&b.sample(t).unwrap().tau);
+        let traj = flatarm::motion::simulate::simulate(
+            &truth,
+            &input,
+            &state.q,
+            &state.qd,
+            t_new + 1.0,
+            &flatarm::motion::simulate::SimOptions::default(),
+        )
+        .unwrap();
+        let r = largest_after(&traj, t_new, 3).to_degrees();
+        eprintln!(
+            "4-DOF state {i}: torque stepped from {:?} to {:?}, {t_new:.4} s, {r:.2e} deg after",
+            state.tau, s0.tau
+        );
+        assert!(r <= 1e-5, "{r:e} deg");
+    }
+    eprintln!("{stepped} of 399 states needed a torque step; failed: {failed:?}");
+    assert!(failed.is_empty(), "{failed:?}");
+}
+
+/// Feedback by replanning above the least degree: the derivatives a measured state leaves free
+/// continued from the plan being followed (`Start::Measured`), the 2-DOF's loop at degree 11
+/// meets 0.01 deg from 1 s after t_f with the stiffness 10 % off, within the open-loop law's peak
+/// torque; restarting them at zero on every replan diverges. Under the robust law R = 2 (degree
+/// 13) continuing them is far better than restarting them, but does not meet 0.01 deg
+/// (docs/results.md).
+#[test]
+fn feedback_above_the_least_degree_converges() {
+    use flatarm::motion::online::run::{Feedback, feedback, open_loop_peaks, planner};
+    let base = Feedback {
+        start: vec![0.0, 0.0],
+        target: vec![std::f64::consts::PI, 0.0],
+        tf: 1.0,
+        every: 0.02,
+        horizon: 0.4,
+        k_error: 0.1,
+        noise: 0.0,
+        seed: 1,
+        mode: flatarm::Mode::Torque,
+        watch: 1.5,
+        torque_cap: None,
+        restart_free: false,
+    };
+    let robust = Law::robust(2, flatarm::Mode::Torque).unwrap();
+    for (law, degree) in [(Law::Exact, 11), (robust, 13)] {
+        let mut p = planner(&Paper2dof, law, degree, 5).unwrap();
+        let peaks = open_loop_peaks(p.as_mut(), &base.start, &base.target, base.tf).unwrap();
+        let run = Feedback {
+            torque_cap: Some(peaks.clone()),
+            ..base.clone()
+        };
+        let r = feedback(&Paper2dof, p.as_mut(), &run).unwrap();
+        let residual = r.residual(base.tf + 1.0, &base.target).0.to_degrees();
+        let restarted = feedback(
+            &Paper2dof,
+            p.as_mut(),
+            &Feedback {
+                restart_free: true,
+                ..run.clone()
+            },
+        )
+        .map(|r| r.residual(base.tf + 1.0, &base.target).0.to_degrees());
+        eprintln!(
+            "feedback, {law} law, degree {degree}, k +10 %, every 20 ms: {residual:.5} deg, peak \
+             {:.5} N m (open loop {:.5}); free derivatives restarted: {restarted:?}",
+            r.peak_torque(),
+            peaks[0]
+        );
+        assert!(r.peak_torque() <= peaks[0] * (1.0 + 1e-9));
+        let restarted = restarted.unwrap_or(f64::INFINITY);
+        if law == Law::Exact {
+            assert!(residual <= 0.01, "{residual} deg");
+            assert!(restarted > 1.0, "{restarted} deg");
+        } else {
+            assert!(residual < 0.5 * restarted, "{residual} vs {restarted} deg");
+        }
+    }
+}

@@ -324,6 +324,8 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     /// proximal joints (`defl_linear`; else they are evaluated by the generated joints).
     defl: [[f64; CAP]; N],
     defl_linear: bool,
+    /// The drive's sample period, s (0: none): the searches end their motions on it.
+    period: f64,
 }
 
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Clone for Online<'_, R, N, M> {
@@ -423,6 +425,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             max_deflection: [f64::INFINITY; N],
             defl,
             defl_linear,
+            period: 0.0,
             basis: Basis::new((degree - 1) / 2),
             proximal_basis: Basis::new((proximal_degree - 1) / 2),
             segs: [Segment::rest(0.0); M],
@@ -709,9 +712,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ///
     /// From a measured state the new torque starts at the state's. Where no motion from that
     /// torque stays within the limits (a motor at its limit with its torque still rising, or at
-    /// its speed limit still accelerating), the replan steps the torque to
-    /// [`TORQUE_STEPS`] times the state's (a step that a torque-controlled motor makes at
-    /// once, within its limit) and takes the first that has a motion within the limits.
+    /// its speed limit still accelerating), the replan steps the torque (a step that a
+    /// torque-controlled motor makes at once) to, in turn, half the state's, the torques that
+    /// hold the motor joints' speeds, zero and minus half the state's ([`TORQUE_STEPS`]), each
+    /// within the limits, and takes the first that has a motion within the limits.
     ///
     /// # Errors
     /// As [`Online::replan`], [`OnlineError::BadLimits`], [`OnlineError::Infeasible`],
@@ -762,8 +766,33 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         let (Start::State(state) | Start::Measured(state, _)) = start else {
             return Err(error);
         };
-        for scale in TORQUE_STEPS {
-            let tau = core::array::from_fn(|i| state.tau[i] * scale);
+        // A state whose torque is beyond a limit already is not one a motion within the limits
+        // passes through: no step.
+        let within = state
+            .tau
+            .iter()
+            .zip(limits)
+            .all(|(t, l)| l.max_torque.is_none_or(|max| t.abs() <= max));
+        if !within {
+            return Err(error);
+        }
+        // The torques that hold the motor joints' speeds (their accelerations zero): where a
+        // speed is at its limit and still rising, the one step that stops it rising.
+        let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
+        let candidates = [
+            core::array::from_fn(|i| state.tau[i] * TORQUE_STEPS[0]),
+            hold,
+            core::array::from_fn(|i| state.tau[i] * TORQUE_STEPS[1]),
+            core::array::from_fn(|i| state.tau[i] * TORQUE_STEPS[2]),
+        ];
+        for tau in candidates {
+            let within = tau
+                .iter()
+                .zip(limits)
+                .all(|(t, l)| t.is_finite() && l.max_torque.is_none_or(|max| t.abs() <= max));
+            if !within {
+                continue;
+            }
             let starts = self.starts(start, Some(&tau))?;
             if let Ok(tf) = self.shortest(&starts, ends, limits) {
                 return Ok(tf);
@@ -800,6 +829,38 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             self.max_deflection[M + i] = m.unwrap_or(f64::INFINITY);
         }
         Ok(())
+    }
+
+    /// The period at which the plan's torques are sampled for the drive (s; `None`, the default:
+    /// not sampled). [`Online::replan_min_time`] and [`Online::stop`] then round their time up to
+    /// a whole number of periods (still within the limits): at the end of a motion the torque's
+    /// first derivative that the degree does not match jumps, and a jump between two samples
+    /// leaves a residual of the order of the period cubed on the replayed profile, one on a
+    /// sample of the order of its fourth power (docs/online.md). Replan on a sample too.
+    ///
+    /// # Errors
+    /// [`OnlineError::BadDuration`] for a period that is not a finite number in
+    /// [`MIN_DURATION`]`/ 1000 ..= 1` s.
+    pub fn set_sample_period(&mut self, period: Option<f64>) -> Result<(), OnlineError> {
+        match period {
+            None => self.period = 0.0,
+            Some(h) if h.is_finite() && (MIN_DURATION * 1e-3..=1.0).contains(&h) => {
+                self.period = h;
+            }
+            Some(h) => return Err(OnlineError::BadDuration { tf: h }),
+        }
+        Ok(())
+    }
+
+    /// `tf` rounded up to a whole number of sample periods ([`Online::set_sample_period`]).
+    fn on_grid(&self, tf: f64) -> f64 {
+        if self.period > 0.0 {
+            // The rounding's own error must not drop a period.
+            let k = libm::ceil(tf / self.period * (1.0 - 1e-12));
+            (k * self.period).max(self.period)
+        } else {
+            tf
+        }
     }
 
     /// The passive joints' ranges (rad, `f64::INFINITY` where unbounded; the motor joints'

@@ -500,8 +500,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         };
         let Some((low, high)) = low else {
             // Feasible at the shortest time a replan makes.
-            let segs = self.segments(starts, ends, MIN_DURATION);
-            return self.keep(segs, MIN_DURATION);
+            return self.confirm(&mut p, MIN_DURATION);
         };
         let xh = self.crossing(&mut p, low, high);
         self.confirm(&mut p, libm::exp(xh))
@@ -654,8 +653,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// `tf` confirmed with every candidate refined to rounding; where the search's coarser look
     /// was a little optimistic, a little longer (doubling steps from the tolerance). The planner
     /// keeps the motion.
-    fn confirm(&mut self, p: &mut Probe<'_, M>, mut tf: f64) -> Result<f64, OnlineError> {
+    fn confirm(&mut self, p: &mut Probe<'_, M>, tf: f64) -> Result<f64, OnlineError> {
         let mut step = TIME_TOLERANCE;
+        let mut tf = self.on_grid(tf);
         for _ in 0..24 {
             let segs = self.segments(p.starts, p.ends, tf);
             let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs);
@@ -664,7 +664,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 return self.keep(segs, tf);
             }
             p.worst = Worst::of(&u);
-            tf *= 1.0 + step;
+            tf = self.on_grid(tf * (1.0 + step)).max(tf + self.period);
             step *= 2.0;
             if tf > MAX_DURATION {
                 break;
