@@ -21,7 +21,7 @@ mod online_inputs;
 use clock::Clock;
 use flatarm::motion::online::{Online, OnlineError};
 use flatarm::{FlatRobot, Law, MotorLimit};
-use online_inputs::{Input, walk};
+use online_inputs::{Input, ranges, walk};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -32,6 +32,8 @@ flatarm::flat_robot!("robots/4dof.yaml");
 #[derive(Default)]
 struct Times {
     wall: Vec<f64>,
+    /// Every call on the thread's CPU clock.
+    cpu: Vec<f64>,
     cpu_worst: f64,
     errors: usize,
     /// The worst of the calls that succeeded (a search that ends in a typed error is longer).
@@ -42,14 +44,18 @@ impl Times {
     fn report(&mut self, what: &str) {
         let n = self.wall.len();
         self.wall.sort_by(f64::total_cmp);
+        self.cpu.sort_by(f64::total_cmp);
         let mean = self.wall.iter().sum::<f64>() / n as f64;
-        let pct = |p: f64| self.wall[((n as f64 * p) as usize).min(n - 1)];
+        let pct = |v: &[f64], p: f64| v[((n as f64 * p) as usize).min(n - 1)] * 1e6;
         println!(
-            "  {what:<16} mean {:>8.2} us   median {:>8.2}   p99.9 {:>8.2}   worst {:>8.2} (cpu clock {:>8.2}; of the successes {:>8.2})   {} calls, {} typed errors",
+            "  {what:<16} mean {:>8.2} us   median {:>8.2}   p99.9 {:>8.2}   p99.99 {:>8.2}   worst {:>9.2}   cpu clock: p99.9 {:>8.2} p99.99 {:>8.2} worst {:>9.2} (of the successes {:>9.2})   {} calls, {} typed errors",
             mean * 1e6,
-            pct(0.5) * 1e6,
-            pct(0.999) * 1e6,
+            pct(&self.wall, 0.5),
+            pct(&self.wall, 0.999),
+            pct(&self.wall, 0.9999),
             self.wall[n - 1] * 1e6,
+            pct(&self.cpu, 0.999),
+            pct(&self.cpu, 0.9999),
             self.cpu_worst * 1e6,
             self.ok_worst * 1e6,
             n,
@@ -79,6 +85,7 @@ fn timed<T>(times: &mut Times, overhead: f64, f: impl FnOnce() -> Result<T, Onli
     let cpu = c0.elapsed().as_secs_f64();
     times.wall.push((wall - overhead).max(0.0));
     times.cpu_worst = times.cpu_worst.max(cpu);
+    times.cpu.push(cpu);
     if r.is_err() {
         times.errors += 1;
     } else {
@@ -90,16 +97,19 @@ fn bench<R: FlatRobot, const N: usize, const M: usize>(
     name: &str,
     robot: &R,
     limits: &[MotorLimit; M],
+    file: &str,
     runs: usize,
     calls: usize,
     overhead: f64,
 ) {
     let mut online = Online::<_, N, M>::new(robot, Law::Exact, 11, 5).unwrap();
+    let ranges = ranges(file);
+    online.set_max_deflection(&ranges).unwrap();
     let (mut replan, mut min_time, mut stop) =
         (Times::default(), Times::default(), Times::default());
     let start = Instant::now();
     for run in 0..runs {
-        let inputs: Vec<Input<N, M>> = walk(robot, limits, calls, 1000 + run as u64);
+        let inputs: Vec<Input<N, M>> = walk(robot, limits, &ranges, calls, 1000 + run as u64);
         for x in &inputs {
             timed(&mut replan, overhead, || {
                 online.replan(&x.state, &x.target, x.tf)
@@ -147,6 +157,7 @@ fn main() {
         "2-DOF",
         &Paper2dof,
         &Paper2dof::MOTOR_LIMITS,
+        "robots/2dof.yaml",
         runs,
         calls,
         overhead,
@@ -155,6 +166,7 @@ fn main() {
         "4-DOF",
         &Paper4dof,
         &Paper4dof::MOTOR_LIMITS,
+        "robots/4dof.yaml",
         runs,
         calls,
         overhead,

@@ -3,13 +3,13 @@
 //!     cargo run --release --example online_states [-- STATES]     # default 1e6 per arm
 //!
 //! The states are a random walk of the planner itself, so every one is reachable within the
-//! motor limits: from each, a shortest replan to a random target or a shortest stop (in turn),
-//! then the next state is that plan at a random time. From every state it also makes a
-//! fixed-time replan to a random target (in 0.05 to 3 s), a shortest replan and a stop, and
-//! samples each plan at 9 times; every torque and reference must be finite, and every error a
-//! typed one (counted): `Infeasible` (no motion within the limits continues the state: a state
-//! at a limit whose torque is still rising), `OutOfRange` (a state the walk reached with a
-//! spring beyond one turn, outside the model). The figures are in docs/online.md.
+//! limits with a margin: from each, a shortest replan to a random target or a shortest stop (in
+//! turn) within 95 % of every motor limit and passive range (`benches/support/online_inputs.rs`),
+//! then the next state is that plan at a random time. From every state the planner under test
+//! (the full limits and the robot file's `max_deflection`) makes a fixed-time replan to a random
+//! target (in 0.05 to 3 s), a shortest replan and a stop, and samples each plan at 9 times; every
+//! torque and reference must be finite, and every error a typed one (counted). The figures are in
+//! docs/online.md.
 
 use flatarm::motion::online::{Online, OnlineError, State};
 use flatarm::{FlatRobot, Law, MotorLimit};
@@ -18,21 +18,10 @@ use std::time::Instant;
 flatarm::flat_robot!("robots/2dof.yaml");
 flatarm::flat_robot!("robots/4dof.yaml");
 
-/// splitmix64.
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+#[path = "../benches/support/online_inputs.rs"]
+#[allow(dead_code)]
+mod online_inputs;
+use online_inputs::{MARGIN, Rng, ranges, with_margin};
 
 #[derive(Default, Debug)]
 struct Count {
@@ -43,6 +32,8 @@ struct Count {
     out_of_range: usize,
     other_errors: usize,
     non_finite: usize,
+    /// Steps of the walk itself that failed (and restarted it at rest).
+    walk_failures: usize,
 }
 
 fn finite<const N: usize, const M: usize>(o: &Online<'_, impl FlatRobot, N, M>, c: &mut Count) {
@@ -71,7 +62,7 @@ fn finite<const N: usize, const M: usize>(o: &Online<'_, impl FlatRobot, N, M>, 
 fn tally<T>(r: Result<T, OnlineError>, c: &mut Count) -> bool {
     match r {
         Ok(_) => true,
-        Err(OnlineError::Infeasible { .. }) => {
+        Err(OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }) => {
             c.infeasible += 1;
             false
         }
@@ -93,12 +84,18 @@ fn tally<T>(r: Result<T, OnlineError>, c: &mut Count) -> bool {
 fn walk<R: FlatRobot, const N: usize, const M: usize>(
     robot: &R,
     limits: &[MotorLimit; M],
+    file: &str,
     states: usize,
     seed: u64,
 ) -> Count {
     let mut rng = Rng(seed);
+    let ranges = ranges(file);
     let mut walker = Online::<_, N, M>::new(robot, Law::Exact, 11, 5).unwrap();
     let mut probe = walker.clone();
+    probe.set_max_deflection(&ranges).unwrap();
+    let margined: Vec<Option<f64>> = ranges.iter().map(|r| r.map(|v| v * MARGIN)).collect();
+    walker.set_max_deflection(&margined).unwrap();
+    let walk_limits = with_margin(limits);
     let mut c = Count::default();
     let target = |rng: &mut Rng| -> [f64; N] {
         std::array::from_fn(|j| if j < M { rng.range(-3.2, 3.2) } else { 0.0 })
@@ -124,13 +121,13 @@ fn walk<R: FlatRobot, const N: usize, const M: usize>(
         }
         // The walk: a shortest replan or a stop, then the next state at a random time of it.
         let ok = if c.states % 4 == 0 {
-            tally(walker.stop(&state, limits), &mut c)
+            walker.stop(&state, &walk_limits).is_ok()
         } else {
-            tally(
-                walker.replan_min_time(&state, &target(&mut rng), limits),
-                &mut c,
-            )
+            walker
+                .replan_min_time(&state, &target(&mut rng), &walk_limits)
+                .is_ok()
         };
+        c.walk_failures += usize::from(!ok);
         if !ok {
             state = State::rest([0.0; N], [0.0; M]);
             walker.replan(&state, &[0.0; N], 1.0).unwrap();
@@ -148,11 +145,23 @@ fn main() {
         .map(|s| s.parse::<f64>().expect("a number of states") as usize)
         .unwrap_or(1_000_000);
     let start = Instant::now();
-    let c2 = walk::<_, 2, 1>(&Paper2dof, &Paper2dof::MOTOR_LIMITS, states, 1);
+    let c2 = walk::<_, 2, 1>(
+        &Paper2dof,
+        &Paper2dof::MOTOR_LIMITS,
+        "robots/2dof.yaml",
+        states,
+        1,
+    );
     let t2 = start.elapsed();
     println!("2-DOF: {c2:?} in {:.1} s", t2.as_secs_f64());
     let start = Instant::now();
-    let c4 = walk::<_, 4, 3>(&Paper4dof, &Paper4dof::MOTOR_LIMITS, states, 2);
+    let c4 = walk::<_, 4, 3>(
+        &Paper4dof,
+        &Paper4dof::MOTOR_LIMITS,
+        "robots/4dof.yaml",
+        states,
+        2,
+    );
     let t4 = start.elapsed();
     println!("4-DOF: {c4:?} in {:.1} s", t4.as_secs_f64());
     let bad = c2.non_finite + c4.non_finite + c2.other_errors + c4.other_errors;
