@@ -29,6 +29,7 @@ struct Count {
     plans: usize,
     samples: usize,
     infeasible: usize,
+    deflection_infeasible: usize,
     out_of_range: usize,
     other_errors: usize,
     non_finite: usize,
@@ -62,8 +63,18 @@ fn finite<const N: usize, const M: usize>(o: &Online<'_, impl FlatRobot, N, M>, 
 fn tally<T>(r: Result<T, OnlineError>, c: &mut Count) -> bool {
     match r {
         Ok(_) => true,
-        Err(OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }) => {
+        Err(e @ OnlineError::Infeasible { .. }) => {
             c.infeasible += 1;
+            if c.infeasible <= 3 && std::env::var_os("ONLINE_STATES_VERBOSE").is_some() {
+                eprintln!("  {e}");
+            }
+            false
+        }
+        Err(e @ OnlineError::DeflectionInfeasible { .. }) => {
+            c.deflection_infeasible += 1;
+            if c.deflection_infeasible <= 3 && std::env::var_os("ONLINE_STATES_VERBOSE").is_some() {
+                eprintln!("  {e}");
+            }
             false
         }
         Err(OnlineError::OutOfRange { .. }) => {
@@ -89,7 +100,12 @@ fn walk<R: FlatRobot, const N: usize, const M: usize>(
     seed: u64,
 ) -> Count {
     let mut rng = Rng(seed);
-    let ranges = ranges(file);
+    // ONLINE_STATES_NO_RANGES=1: the motor limits alone (the passive ranges unbounded).
+    let ranges = if std::env::var_os("ONLINE_STATES_NO_RANGES").is_some() {
+        vec![None; N - M]
+    } else {
+        ranges(file)
+    };
     let mut walker = Online::<_, N, M>::new(robot, Law::Exact, 11, 5).unwrap();
     let mut probe = walker.clone();
     probe.set_max_deflection(&ranges).unwrap();
@@ -110,10 +126,19 @@ fn walk<R: FlatRobot, const N: usize, const M: usize>(
         ) {
             finite(&probe, &mut c);
         }
-        if tally(
-            probe.replan_min_time(&state, &target(&mut rng), limits),
-            &mut c,
-        ) {
+        let goal = target(&mut rng);
+        let r = probe.replan_min_time(&state, &goal, limits);
+        if r.is_err() && std::env::var_os("ONLINE_STATES_SCAN").is_some() {
+            // Is there a feasible time the search missed? A fine scan of ln t_f.
+            let mut scan = probe.clone();
+            let found = (0..3000).find_map(|i| {
+                let tf = 1e-3 * 1e6f64.powf(i as f64 / 3000.0);
+                scan.replan(&state, &goal, tf).ok()?;
+                (scan.usage(limits).ok()?.ratio <= 1.0).then_some(tf)
+            });
+            eprintln!("  scan after {r:?}: {found:?}");
+        }
+        if tally(r, &mut c) {
             finite(&probe, &mut c);
         }
         if tally(probe.stop(&state, limits), &mut c) {
