@@ -919,6 +919,19 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// at, without the joints' full states.
     #[inline]
     fn limited_into(&self, tabs: &[Table; M], t: f64, tau: &mut [f64; M], speed: &mut [f64; M]) {
+        self.limited_z(tabs, t, tau, speed);
+    }
+
+    /// As [`Online::limited_into`], returning the planned signal's derivatives at `t` (for the
+    /// passive deflections of the same instant).
+    #[inline]
+    fn limited_z(
+        &self,
+        tabs: &[Table; M],
+        t: f64,
+        tau: &mut [f64; M],
+        speed: &mut [f64; M],
+    ) -> [f64; segment::KCAP] {
         let z = tabs[0].eval_all(t);
         let mut prox = [[0.0; 3]; M];
         let mut before = 0.0;
@@ -935,6 +948,20 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         speed[M - 1] = thd - before;
         self.robot
             .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], tau);
+        z
+    }
+
+    /// The passive deflections from the planned signal's derivatives `z` at `t` (the linear
+    /// map, or the generated joints from `tabs`) into `out[M..]`.
+    #[inline]
+    fn deflections_from(&self, tabs: &[Table; M], t: f64, z: &[f64], out: &mut [f64; N]) {
+        if self.defl_linear {
+            for j in M..N {
+                out[j] = (0..=self.d).map(|i| self.defl[j][i] * z[i]).sum();
+            }
+        } else {
+            self.deflections_into(tabs, t, out);
+        }
     }
 
     /// The current plan's peaks at their true extrema, against `limits`.
@@ -947,7 +974,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         }
         search::check_limits(limits)?;
         let mut tabs = [Table::EMPTY; M];
-        Ok(self.usage_of(&self.segs, limits, search::Accuracy::EXACT, &mut tabs))
+        let mut grid = search::Grid::ZERO;
+        Ok(self.usage_of(
+            &self.segs,
+            limits,
+            search::Accuracy::EXACT,
+            &mut tabs,
+            &mut grid,
+        ))
     }
 
     /// The motor torques that realise the motor joints' accelerations `qdd_motor` at `(q, qd)`

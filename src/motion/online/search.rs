@@ -115,10 +115,19 @@ fn inverse(l: Option<f64>) -> f64 {
     l.map_or(0.0, |v| 1.0 / v)
 }
 /// The channels' values on the grid: each motor's torque and speed, each passive deflection.
-struct Grid<const N: usize, const M: usize> {
+pub(super) struct Grid<const N: usize, const M: usize> {
     torque: [[f64; M]; GRID + 1],
     speed: [[f64; M]; GRID + 1],
     deflection: [[f64; N]; GRID + 1],
+}
+
+impl<const N: usize, const M: usize> Grid<N, M> {
+    /// Zeros (a search keeps one and reuses it).
+    pub(super) const ZERO: Self = Grid {
+        torque: [[0.0; M]; GRID + 1],
+        speed: [[0.0; M]; GRID + 1],
+        deflection: [[0.0; N]; GRID + 1],
+    };
 }
 
 /// Which value a channel is.
@@ -171,11 +180,12 @@ impl Worst {
 
 /// One search's inputs and scratch: the start, the end, the limits, the tables, and the worst
 /// ratio seen last.
-struct Probe<'s, const M: usize> {
+struct Probe<'s, const N: usize, const M: usize> {
     starts: &'s [[f64; CAP]; M],
     ends: Option<&'s [f64; M]>,
     limits: &'s [MotorLimit; M],
     tabs: [Table; M],
+    grid: Grid<N, M>,
     worst: Worst,
 }
 
@@ -246,6 +256,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         limits: &[MotorLimit; M],
         acc: Accuracy,
         tabs: &mut [Table; M],
+        grid: &mut Grid<N, M>,
     ) -> Usage<M> {
         let tf = segs[0].tf;
         self.fill_tables(segs, tabs);
@@ -261,12 +272,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             ratio: 0.0,
             motor: 0,
         };
-        let mut grid = Grid::<N, M> {
-            torque: [[0.0; M]; GRID + 1],
-            speed: [[0.0; M]; GRID + 1],
-            deflection: [[0.0; N]; GRID + 1],
-        };
-        if !self.fill_grid(tabs, tf, grid_n, &mut grid) {
+        if !self.fill_grid(tabs, tf, grid_n, grid) {
             usage.ratio = f64::INFINITY;
             usage.motor_ratio = f64::INFINITY;
             return usage;
@@ -325,14 +331,14 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         for i in 0..=grid_n {
             let t = tf * i as f64 / grid_n as f64;
             let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
-            self.limited_into(tabs, t, &mut tau, &mut speed);
+            let z = self.limited_z(tabs, t, &mut tau, &mut speed);
             grid.torque[i] = tau;
             grid.speed[i] = speed;
             for k in 0..M {
                 finite &= tau[k].is_finite() && speed[k].is_finite();
             }
             if bounded {
-                self.deflections_into(tabs, t, &mut grid.deflection[i]);
+                self.deflections_from(tabs, t, &z, &mut grid.deflection[i]);
                 finite &= grid.deflection[i][M..].iter().all(|v| v.is_finite());
             }
         }
@@ -422,9 +428,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
 
     /// `ln` of the largest peak-to-limit ratio of the motion from `p`'s start over `exp(x)`
     /// (while searching), and its worst kept in `p`.
-    fn probe(&self, p: &mut Probe<'_, M>, x: f64) -> f64 {
+    fn probe(&self, p: &mut Probe<'_, N, M>, x: f64) -> f64 {
         let segs = self.segments(p.starts, p.ends, libm::exp(x));
-        let u = self.usage_of(&segs, p.limits, Accuracy::DECIDE, &mut p.tabs);
+        let u = self.usage_of(&segs, p.limits, Accuracy::DECIDE, &mut p.tabs, &mut p.grid);
         p.worst = Worst::of(&u);
         if u.ratio > 0.0 {
             libm::log(u.ratio)
@@ -435,7 +441,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
 
     /// The state's own torque, speed and deflection are the motion's at `t = 0`, whatever
     /// `t_f`: beyond a limit, no motion is within it.
-    fn check_now(&self, p: &mut Probe<'_, M>) -> Result<(), OnlineError> {
+    fn check_now(&self, p: &mut Probe<'_, N, M>) -> Result<(), OnlineError> {
         let segs = self.segments(p.starts, p.ends, 1.0);
         self.fill_tables(&segs, &mut p.tabs);
         let (mut tau, mut speed, mut q) = ([0.0; M], [0.0; M], [0.0; N]);
@@ -488,6 +494,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             ends,
             limits,
             tabs: [Table::EMPTY; M],
+            grid: Grid::ZERO,
             worst: Worst::default(),
         };
         self.check_now(&mut p)?;
@@ -512,7 +519,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// golden-section search for the least ratio when the march passes it.
     fn feasible_point(
         &self,
-        p: &mut Probe<'_, M>,
+        p: &mut Probe<'_, N, M>,
         x0: f64,
     ) -> Result<((f64, f64), Option<(f64, f64)>), OnlineError> {
         let (x_min, x_max) = x_range();
@@ -559,7 +566,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
 
     /// A feasible point in `[a, b]` by a golden-section search for the least ratio (to 1e-2 in
     /// `ln t_f`), if there is one.
-    fn golden_feasible(&self, p: &mut Probe<'_, M>, mut a: f64, mut b: f64) -> Option<(f64, f64)> {
+    fn golden_feasible(
+        &self,
+        p: &mut Probe<'_, N, M>,
+        mut a: f64,
+        mut b: f64,
+    ) -> Option<(f64, f64)> {
         let g = 0.381_966_011_250_105;
         let mut c = a + g * (b - a);
         let mut d = b - g * (b - a);
@@ -571,7 +583,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             if fd <= 0.0 {
                 return Some((d, fd));
             }
-            if b - a < 1e-2 {
+            // Narrow enough, and the least ratio clearly above the limit: no dip below it
+            // fits between the points left.
+            if b - a < 1e-2 || (b - a < 0.1 && fc.min(fd) > 0.02) {
                 break;
             }
             if fc < fd {
@@ -592,14 +606,17 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// predicts (the least step growing). `None`: feasible down to [`MIN_DURATION`].
     fn left_bracket(
         &self,
-        p: &mut Probe<'_, M>,
+        p: &mut Probe<'_, N, M>,
         high: (f64, f64),
     ) -> Option<((f64, f64), (f64, f64))> {
         let (x_min, _) = x_range();
         let (mut xa, mut fa) = high;
         let mut least = 0.02;
+        // The local slope once two points are known (torques fall as t_f^-2, speeds as t_f^-1:
+        // between -1 and -2 in these coordinates), the torques' before.
+        let mut slope = -2.0f64;
         loop {
-            let step = (-fa / 2.0).clamp(least, 2.0_f64.max(least)) * 1.1;
+            let step = (fa / slope).clamp(least, 2.0_f64.max(least)) * 1.1;
             least *= 1.6;
             let xn = (xa - step).max(x_min);
             if xn >= xa {
@@ -609,6 +626,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             if fnew > 0.0 {
                 return Some(((xn, fnew), (xa, fa)));
             }
+            let local = (fa - fnew) / (xa - xn);
+            slope = if local < -0.5 { local.max(-4.0) } else { -2.0 };
             (xa, fa) = (xn, fnew);
         }
     }
@@ -618,7 +637,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// not move last, so that, the function being nearly straight in these coordinates, the
     /// bracket closes from both sides; bisection where the secant does not halve the bracket in
     /// two steps (the ratio jumps where the binding peak changes). Returns the feasible end.
-    fn crossing(&self, p: &mut Probe<'_, M>, low: (f64, f64), high: (f64, f64)) -> f64 {
+    fn crossing(&self, p: &mut Probe<'_, N, M>, low: (f64, f64), high: (f64, f64)) -> f64 {
         let ((mut xl, mut fl), (mut xh, mut fh)) = (low, high);
         let tol = libm::log(1.0 + TIME_TOLERANCE);
         let mut side = 0i8;
@@ -653,12 +672,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// `tf` confirmed with every candidate refined to rounding; where the search's coarser look
     /// was a little optimistic, a little longer (doubling steps from the tolerance). The planner
     /// keeps the motion.
-    fn confirm(&mut self, p: &mut Probe<'_, M>, tf: f64) -> Result<f64, OnlineError> {
+    fn confirm(&mut self, p: &mut Probe<'_, N, M>, tf: f64) -> Result<f64, OnlineError> {
         let mut step = TIME_TOLERANCE;
         let mut tf = self.on_grid(tf);
         for _ in 0..24 {
             let segs = self.segments(p.starts, p.ends, tf);
-            let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs);
+            let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs, &mut p.grid);
             if u.ratio <= 1.0 {
                 self.guess = tf;
                 return self.keep(segs, tf);

@@ -62,9 +62,23 @@ impl Table {
     }
 
     /// Every derivative the table holds at `t`, by value (entries from `kmax` on are zero).
+    /// Only the lanes that can hold a derivative are computed (4, 8 or all [`KCAP`]): a
+    /// proximal output's table holds 3.
     #[inline]
     pub(super) fn eval_all(&self, t: f64) -> [f64; KCAP] {
-        let mut v = [0.0; KCAP];
+        if self.kmax <= 4 {
+            widen(self.eval_lanes::<4>(t))
+        } else if self.kmax <= 8 {
+            widen(self.eval_lanes::<8>(t))
+        } else {
+            self.eval_lanes::<KCAP>(t)
+        }
+    }
+
+    /// Derivatives `0 .. L` at `t` (`L <= KCAP`).
+    #[inline]
+    fn eval_lanes<const L: usize>(&self, t: f64) -> [f64; L] {
+        let mut v = [0.0; L];
         if !(t < self.tf) {
             v[0] = self.end;
             return v;
@@ -76,12 +90,20 @@ impl Table {
             (&self.d1, 1.0 - tau)
         };
         for row in d[..self.n].iter().rev() {
-            for (vk, c) in v.iter_mut().zip(row) {
+            for (vk, c) in v.iter_mut().zip(&row[..L]) {
                 *vk = *vk * x + c;
             }
         }
         v
     }
+}
+
+/// `v` in a [`KCAP`] array, zeros after.
+#[inline]
+fn widen<const L: usize>(v: [f64; L]) -> [f64; KCAP] {
+    let mut out = [0.0; KCAP];
+    out[..L].copy_from_slice(&v);
+    out
 }
 
 /// `y(t)` on `[0, t_f]`: derivatives `0 ..= r` given at `0`, at rest at `end` from `t_f` on; a
