@@ -135,12 +135,14 @@ fn setup(path: &Path, args: &MotionArgs, json: bool) -> Result<Setup> {
 
 fn timeline<'r>(s: &'r Setup, events: &[Event]) -> Result<Timeline<'r>> {
     let p = s.robot.spec().passive_count();
-    let planner = run::planner(
+    let mut planner = run::planner(
         &s.robot,
         s.job.law,
         s.job.y1_degree(p),
         s.job.proximal_degree,
     )?;
+    // The shortest replans and the stops keep the springs within the file's ranges.
+    planner.set_max_deflection(&s.robot.model().robot.max_deflection)?;
     Ok(Timeline::open_loop(
         planner,
         &s.job.start,
@@ -292,10 +294,11 @@ fn feedback(path: &Path, args: &MotionArgs, sim: &SimulateArgs, online: &OnlineA
         bail!("--replan-every is the feedback: drop the servo gains");
     }
     let p = s.robot.spec().passive_count();
-    // The least degree: above it the derivatives a measured state leaves free start at zero on
-    // every replan, which the loop does not tolerate (docs/online.md).
+    // The least degree by default (the figures of docs/online.md); above it the derivatives a
+    // measured state leaves free are continued from the plan being followed.
     let degree = args.degree.unwrap_or_else(|| s.job.law.min_degree(p));
     let mut planner = run::planner(&s.robot, s.job.law, degree, s.job.proximal_degree)?;
+    planner.set_max_deflection(&s.robot.model().robot.max_deflection)?;
     let every = online.replan_every.unwrap_or(0.02);
     let open_loop = run::open_loop_peaks(planner.as_mut(), &s.job.start, &s.job.end, s.job.time)?;
     let f = Feedback {

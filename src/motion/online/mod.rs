@@ -816,13 +816,13 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             });
         }
         for (i, m) in max.iter().enumerate() {
-            if let Some(v) = *m {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(OnlineError::BadDeflection {
-                        joint: M + i + 1,
-                        value: v,
-                    });
-                }
+            if let Some(v) = *m
+                && !(v.is_finite() && v > 0.0)
+            {
+                return Err(OnlineError::BadDeflection {
+                    joint: M + i + 1,
+                    value: v,
+                });
             }
         }
         for (i, m) in max.iter().enumerate() {

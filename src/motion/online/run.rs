@@ -812,9 +812,12 @@ pub fn feedback<R: FlatRobot + ?Sized>(
     Ok(out)
 }
 
+/// One recorded sample: its time in the chunk, the plant's angles and the torques applied.
+type Recorded = (f64, (Vec<f64>, Vec<f64>));
+
 /// What [`follow`] gives: the samples to record, and the state at the chunk's end.
 struct Chunk {
-    record: Vec<(f64, (Vec<f64>, Vec<f64>))>,
+    record: Vec<Recorded>,
     q: Vec<f64>,
     qd: Vec<f64>,
 }

@@ -189,6 +189,9 @@ struct Probe<'s, const N: usize, const M: usize> {
     worst: Worst,
 }
 
+/// A point of the search: `(ln t_f, ln ratio)`.
+type Point = (f64, f64);
+
 /// `ln t_f`'s bounds.
 fn x_range() -> (f64, f64) {
     (libm::log(MIN_DURATION), libm::log(MAX_DURATION))
@@ -521,7 +524,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         &self,
         p: &mut Probe<'_, N, M>,
         x0: f64,
-    ) -> Result<((f64, f64), Option<(f64, f64)>), OnlineError> {
+    ) -> Result<(Point, Option<Point>), OnlineError> {
         let (x_min, x_max) = x_range();
         let f0 = self.probe(p, x0);
         if f0 <= 0.0 {
