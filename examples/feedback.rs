@@ -5,7 +5,11 @@
 //! mode; the rate it needs and the stiffness errors where it stops meeting 0.01 deg. The
 //! figures of docs/results.md ("Feedback by replanning"):
 //!
-//!     cargo run --release --example feedback
+//!     cargo run --release --example feedback [-- DEGREE [R]]
+//!
+//! `DEGREE` (default 9, the exact law's least) plans above the least degree, the derivatives a
+//! measured state leaves free continued from the plan being followed; `R` (2 or 3) plans under
+//! the robust law of that order in torque mode instead of the exact law.
 
 use flatarm::Law;
 use flatarm::motion::online::run::{Feedback, FeedbackFigures, planner, study};
@@ -28,7 +32,17 @@ fn row(f: &FeedbackFigures) -> String {
 }
 
 fn main() {
-    let mut p = planner(&Paper2dof, Law::Exact, 9, 5).expect("the 2-DOF has the exact law");
+    let mut args = std::env::args().skip(1);
+    let degree: usize = args.next().map_or(9, |a| a.parse().expect("a degree"));
+    let law = match args.next() {
+        Some(r) => Law::robust(
+            r.parse().expect("a robustness order"),
+            flatarm::Mode::Torque,
+        )
+        .expect("an order of 2 or more"),
+        None => Law::Exact,
+    };
+    let mut p = planner(&Paper2dof, law, degree, 5).expect("the 2-DOF emits the law");
     let base = Feedback {
         start: vec![0.0, 0.0],
         target: vec![std::f64::consts::PI, 0.0],
@@ -53,7 +67,8 @@ fn main() {
         println!("{} (open loop)", row(f));
     }
     println!(
-        "the studied cases (every 20 ms, horizon 0.4 s, degree 9, within the open-loop peak):"
+        "the studied cases ({law} law, degree {degree}, every 20 ms, horizon 0.4 s, within the \
+         open-loop peak):"
     );
     for f in &s.cases {
         println!("{}", row(f));
