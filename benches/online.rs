@@ -7,6 +7,9 @@
 //!
 //!     cargo bench --bench online [-- RUNS [CALLS]]
 //!
+//! `FLATARM_BENCH_NO_RANGES=1` leaves the springs' ranges (`max_deflection`) out, for the walk
+//! and the planner: the motor limits alone.
+//!
 //! Each call is timed by the wall clock (`Instant`, whose own cost, measured here, is taken off);
 //! the worst is also given on the thread's CPU clock, which leaves out the time the thread spent
 //! descheduled (the machine's other builds share its two cores). Targets: `replan`
@@ -46,14 +49,16 @@ impl Times {
         self.wall.sort_by(f64::total_cmp);
         self.cpu.sort_by(f64::total_cmp);
         let mean = self.wall.iter().sum::<f64>() / n as f64;
+        let cpu_mean = self.cpu.iter().sum::<f64>() / n as f64;
         let pct = |v: &[f64], p: f64| v[((n as f64 * p) as usize).min(n - 1)] * 1e6;
         println!(
-            "  {what:<16} mean {:>8.2} us   median {:>8.2}   p99.9 {:>8.2}   p99.99 {:>8.2}   worst {:>9.2}   cpu clock: p99.9 {:>8.2} p99.99 {:>8.2} worst {:>9.2} (of the successes {:>9.2})   {} calls, {} typed errors",
+            "  {what:<16} mean {:>8.2} us   median {:>8.2}   p99.9 {:>8.2}   p99.99 {:>8.2}   worst {:>9.2}   cpu clock: mean {:>8.2} p99.9 {:>8.2} p99.99 {:>8.2} worst {:>9.2} (of the successes {:>9.2})   {} calls, {} typed errors",
             mean * 1e6,
             pct(&self.wall, 0.5),
             pct(&self.wall, 0.999),
             pct(&self.wall, 0.9999),
             self.wall[n - 1] * 1e6,
+            cpu_mean * 1e6,
             pct(&self.cpu, 0.999),
             pct(&self.cpu, 0.9999),
             self.cpu_worst * 1e6,
@@ -103,7 +108,12 @@ fn bench<R: FlatRobot, const N: usize, const M: usize>(
     overhead: f64,
 ) {
     let mut online = Online::<_, N, M>::new(robot, Law::Exact, 11, 5).unwrap();
-    let ranges = ranges(file);
+    // FLATARM_BENCH_NO_RANGES=1: the motor limits alone (the springs' ranges unbounded).
+    let ranges = if std::env::var_os("FLATARM_BENCH_NO_RANGES").is_some() {
+        vec![None; N - M]
+    } else {
+        ranges(file)
+    };
     online.set_max_deflection(&ranges).unwrap();
     let (mut replan, mut min_time, mut stop) =
         (Times::default(), Times::default(), Times::default());
