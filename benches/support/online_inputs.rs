@@ -64,8 +64,8 @@ pub struct Input<const N: usize, const M: usize> {
 
 /// `count` inputs along a random walk: from each state a shortest replan to a random target
 /// (every fourth step a shortest stop) within [`MARGIN`] of the limits and of the passive
-/// `ranges`, the next state that plan at a random time. A step that fails (it never does on
-/// these arms) restarts the walk at rest.
+/// `ranges`, the next state that plan at a random time. A step that fails, or a state with a
+/// spring beyond one turn, restarts the walk at rest.
 pub fn walk<R: FlatRobot, const N: usize, const M: usize>(
     robot: &R,
     limits: &[MotorLimit; M],
@@ -96,6 +96,15 @@ pub fn walk<R: FlatRobot, const N: usize, const M: usize>(
         }
         let t = rng.range(0.0, walker.duration());
         state = walker.sample(t).unwrap().state();
+        // Without ranges a shortest motion can wind a spring beyond one turn: outside the
+        // model, not a state to time.
+        if state.q[M..]
+            .iter()
+            .any(|q| q.abs() > flatarm::motion::online::MAX_DEFLECTION)
+        {
+            state = State::rest([0.0; N], [0.0; M]);
+            continue;
+        }
         out.push(Input {
             state,
             target: target::<N, M>(&mut rng),
