@@ -12,12 +12,12 @@
 //! The new plan continues the state and the torque without a jump, and its torques end at rest
 //! at the new `t_f` exactly as a plan from rest does: no residual on the model. Derivatives that
 //! the state does not determine (above the law's, and a robust law's pre-filter state) start at
-//! zero.
+//! zero ([`Start::State`]) or are taken from the plan being followed ([`Start::Measured`]).
 //!
 //! Everything here is `no_std` and allocation-free: the planner is fixed-size
 //! ([`Online<R, N, M>`] for `N` joints and `M` motors), its arrays bounded by [`MAX_DEGREE`].
 //! [`Online::replan_min_time`] and [`Online::stop`] search the shortest time within the motor
-//! limits at the limits' true extrema (a grid of [`GRID`] intervals brackets every local maximum,
+//! limits and the springs' ranges ([`Online::set_max_deflection`]) at their true extrema (a grid of [`GRID`] intervals brackets every local maximum,
 //! Brent's method refines it, as `flatarm::motion::limits` does for planned motions).
 
 // The kernels index fixed-size arrays as the equations do (joint k, derivative i), and the
@@ -62,8 +62,9 @@ pub const MIN_DURATION: f64 = 1e-3;
 /// Longest motion a replan makes, s (`plan::MAX_DURATION`).
 pub const MAX_DURATION: f64 = 1000.0;
 
-/// The torque steps [`Online::replan_min_time`] and [`Online::stop`] try, in order, as shares of
-/// the measured state's torque, when no motion continuing that torque stays within the limits.
+/// The shares of the measured state's torque that [`Online::replan_min_time`] and
+/// [`Online::stop`] step to when no motion continuing that torque stays within the limits: the
+/// first, then the torques that hold the motor joints' speeds, then the other two.
 pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
 
 /// A measured state of an arm with `N` joints and `M` motors.
