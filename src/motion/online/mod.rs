@@ -17,8 +17,9 @@
 //! Everything here is `no_std` and allocation-free: the planner is fixed-size
 //! ([`Online<R, N, M>`] for `N` joints and `M` motors), its arrays bounded by [`MAX_DEGREE`].
 //! [`Online::replan_min_time`] and [`Online::stop`] search the shortest time within the motor
-//! limits and the springs' ranges ([`Online::set_max_deflection`]) at their true extrema (a grid of [`GRID`] intervals brackets every local maximum,
-//! Brent's method refines it, as `flatarm::motion::limits` does for planned motions).
+//! limits and the springs' ranges ([`Online::set_max_deflection`]) at their true extrema (a
+//! grid of [`GRID`] intervals brackets every local maximum, Brent's method refines it, as
+//! `flatarm::motion::limits` does for planned motions).
 
 // The kernels index fixed-size arrays as the equations do (joint k, derivative i), and the
 // negated comparisons are NaN guards that must fail on NaN.
