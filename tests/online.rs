@@ -192,7 +192,8 @@ fn a_retarget_at_half_time_leaves_nothing_after_the_new_end() {
 
 /// A stop from mid-motion (the 2-DOF at its fastest, the 4-DOF): the shortest stop within the
 /// file's motor limits, its torques and speeds within them at their true extrema; replayed at
-/// 2 kHz, <= 1e-5 deg after it (the 4-DOF at degree 13; at 11, 5.6e-5).
+/// 2 kHz, <= 1e-5 deg after it (the 4-DOF at degree 13; at 11, 6.2e-5 with its end between two
+/// samples, and 7.3e-7 ended on one: `a_stop_on_a_sample_meets_the_residual_at_degree_11`).
 #[test]
 fn a_stop_from_mid_motion_rests_within_the_limits() {
     let limits = Paper2dof::MOTOR_LIMITS;
@@ -218,9 +219,9 @@ fn a_stop_from_mid_motion_rests_within_the_limits() {
     assert!(peak <= limits[0].max_torque.unwrap(), "{peak}");
 
     // The 4-DOF: a stop from mid-way through section 5's motion in 0.8 s, motor 3 at its limit.
-    // The stop is short (0.21 s), and at degree 11 a 2 kHz profile of so short a motion leaves
-    // more than the target: 5.6e-5 deg (the rest-to-rest motion at its own shortest time,
-    // 0.473 s, leaves 1.2e-5 by itself). Degree 13 leaves 1e-7 (docs/online.md).
+    // At degree 11 the torque's second derivative jumps at the stop's end, which falls between
+    // two 2 kHz samples here: 6.2e-5 deg (ended on a sample, 7.3e-7: the test below). Degree 13
+    // leaves 1.7e-7 (docs/online.md).
     let limits = Paper4dof::MOTOR_LIMITS;
     let start = rad([-20.0, -20.0, -20.0, 0.0]);
     for (degree, bound) in [(11, 1e-4), (13, 1e-5)] {
