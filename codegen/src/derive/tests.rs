@@ -236,7 +236,13 @@ fn recursive_code_is_linear_in_n() {
 fn every_derived_function_is_named_by_what_it_computes() {
     use super::{Derived, Law};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
-    for file in ["2dof", "2dof_coulomb", "3dof_two_springs", "3dof_vertical", "4dof"] {
+    for file in [
+        "2dof",
+        "2dof_coulomb",
+        "3dof_two_springs",
+        "3dof_vertical",
+        "4dof",
+    ] {
         let text = std::fs::read_to_string(root.join(format!("{file}.yaml"))).unwrap();
         let m = from_yaml(&text, file).unwrap();
         let laws: Vec<Law> = m.laws().chain(m.coulomb.then_some(Law::Coulomb)).collect();
