@@ -67,7 +67,7 @@ impl OnlineArgs {
             .iter()
             .map(|(deg, at)| Event::Retarget {
                 at: *at,
-                target: deg.iter().map(|d| d.to_radians()).collect(),
+                target: flatarm_cli::motion::radians(deg),
             })
             .collect();
         if let Some(at) = self.stop_at {
@@ -276,12 +276,12 @@ pub fn simulate(
     let result = job::run_commands(&s.robot, &commands, &job)?;
     let name = &s.robot.model().robot.name;
     if sim.json {
-        let value = flatarm_cli::io::metrics_json(name, &result.metrics, None);
+        let value = flatarm_cli::render::metrics::json(name, &result.metrics, None);
         return out(&(serde_json::to_string_pretty(&value)? + "\n"));
     }
     let t_end = result.trajectory.samples.last().map_or(0.0, |x| x.t);
     let mut text = describe(&t, &events);
-    text += &flatarm_cli::io::metrics_table(name, &result.metrics, t_end, None);
+    text += &flatarm_cli::render::metrics::table(name, &result.metrics, t_end, None);
     out(&text)
 }
 

@@ -214,10 +214,10 @@ fn print_metrics(robot: &TapeRobot, result: &Outcome, sim: &SimulateArgs) -> Res
     let name = &robot.model().robot.name;
     let source = sim.profile.as_ref().map(|p| p.display().to_string());
     if sim.json {
-        let value = flatarm_cli::io::metrics_json(name, &result.metrics, source.as_deref());
+        let value = flatarm_cli::render::metrics::json(name, &result.metrics, source.as_deref());
         out(&(serde_json::to_string_pretty(&value)? + "\n"))
     } else {
-        out(&flatarm_cli::io::metrics_table(
+        out(&flatarm_cli::render::metrics::table(
             name,
             &result.metrics,
             t_end,

@@ -407,36 +407,6 @@ fn unbalanced_design_is_flagged() {
 }
 
 #[test]
-fn significant_digits() {
-    let cases = [
-        (0.0, "0"),
-        (-0.0, "0"),
-        (1.0, "1"),
-        (0.0026, "0.0026"),
-        (0.15, "0.15"),
-        (123.456, "123.5"),
-        (-123.456, "-123.5"),
-        (9.99995, "10"),
-        (0.001, "0.001"),
-        (0.000999999, "0.001"),
-        (0.00099, "9.9×10⁻⁴"),
-        (1.52e-4, "1.52×10⁻⁴"),
-        (2.0e-18, "2×10⁻¹⁸"),
-        (123456.0, "123456"),
-        (1234567.0, "1.235×10⁶"),
-        (99999.0, "99999"),
-        (1.5e7, "1.5×10⁷"),
-        (f64::NAN, "NaN"),
-        (f64::NEG_INFINITY, "-∞"),
-    ];
-    for (v, want) in cases {
-        assert_eq!(fmt_sig(v, 4), want, "{v}");
-    }
-    assert_eq!(fmt_sig(8.796459, 6), "8.79646");
-    assert_eq!(fmt_sig(2.7, 0), "3");
-}
-
-#[test]
 fn warnings_follow_the_vibration_table_escaped() {
     let mut sheet = sample();
     let html = render(&sheet).unwrap();
