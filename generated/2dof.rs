@@ -786,27 +786,14 @@ impl Paper2dof {
         tau: &[f64; 1],
         free: &[f64; 2],
     ) -> [f64; 7] {
-        let w = &Self::flat_from_state_exact(q, qd, tau);
-        let [w_0, w_1, w_2, w_3, w_4] = *w;
-        let [z_5, z_6] = *free;
-        let t1 = w_4 - Self::C_2 / Self::K_2 * z_5
-            - Self::J_1 * Self::J_2 / Self::K_2 / Self::I_STAR_1 * z_6;
-        let t2 = w_3 - Self::C_2 / Self::K_2 * t1
-            - Self::J_1 * Self::J_2 / Self::K_2 / Self::I_STAR_1 * z_5;
-        let t3 = w_2 - Self::C_2 / Self::K_2 * t2
-            - Self::J_1 * Self::J_2 / Self::K_2 / Self::I_STAR_1 * t1;
-        let t4 = w_1 - Self::C_2 / Self::K_2 * t3
-            - Self::J_1 * Self::J_2 / Self::K_2 / Self::I_STAR_1 * t2;
-        [
-            w_0 - Self::C_2 / Self::K_2 * t4
-                - Self::J_1 * Self::J_2 / Self::K_2 / Self::I_STAR_1 * t3,
-            t4,
-            t3,
-            t2,
-            t1,
-            z_5,
-            z_6,
-        ]
+        let w = Self::flat_from_state_exact(q, qd, tau);
+        let f = Self::PREFILTER_ROBUST2_TORQUE;
+        let mut z = [0.0; 7];
+        z[5..].copy_from_slice(free);
+        for j in (0..5).rev() {
+            z[j] = w[j] - f[1] * z[j + 1] - f[2] * z[j + 2];
+        }
+        z
     }
     /// The planned flat output's derivatives `[z, z', ..., z^(6)]` under the law robust of order 2
     /// in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P`
@@ -836,22 +823,14 @@ impl Paper2dof {
         tau: &[f64; 1],
         free: &[f64; 2],
     ) -> [f64; 7] {
-        let w = &Self::flat_from_state_exact(q, qd, tau);
-        let [w_0, w_1, w_2, w_3, w_4] = *w;
-        let [z_5, z_6] = *free;
-        let t1 = w_4 - Self::C_2 / Self::K_2 * z_5 - Self::J_2 / Self::K_2 * z_6;
-        let t2 = w_3 - Self::C_2 / Self::K_2 * t1 - Self::J_2 / Self::K_2 * z_5;
-        let t3 = w_2 - Self::C_2 / Self::K_2 * t2 - Self::J_2 / Self::K_2 * t1;
-        let t4 = w_1 - Self::C_2 / Self::K_2 * t3 - Self::J_2 / Self::K_2 * t2;
-        [
-            w_0 - Self::C_2 / Self::K_2 * t4 - Self::J_2 / Self::K_2 * t3,
-            t4,
-            t3,
-            t2,
-            t1,
-            z_5,
-            z_6,
-        ]
+        let w = Self::flat_from_state_exact(q, qd, tau);
+        let f = Self::PREFILTER_ROBUST2_POSITION;
+        let mut z = [0.0; 7];
+        z[5..].copy_from_slice(free);
+        for j in (0..5).rev() {
+            z[j] = w[j] - f[1] * z[j + 1] - f[2] * z[j + 2];
+        }
+        z
     }
     /// The planned flat output's derivatives `[z, z', ..., z^(8)]` under the law robust of order 3
     /// in torque mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_T`
@@ -881,46 +860,15 @@ impl Paper2dof {
         tau: &[f64; 1],
         free: &[f64; 4],
     ) -> [f64; 9] {
-        let w = &Self::flat_from_state_exact(q, qd, tau);
-        let [w_0, w_1, w_2, w_3, w_4] = *w;
-        let [z_5, z_6, z_7, z_8] = *free;
-        let t1 = Self::C_2 * Self::C_2 / Self::K_2
-            + 2.0 * Self::J_1 * Self::J_2 / Self::I_STAR_1;
-        let t2 = w_4 - 2.0 * Self::C_2 / Self::K_2 * z_5 - t1 / Self::K_2 * z_6
-            - 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 * z_7
-            - Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 / Self::I_STAR_1 * z_8;
-        let t3 = w_3 - 2.0 * Self::C_2 / Self::K_2 * t2 - t1 / Self::K_2 * z_5
-            - 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 * z_6
-            - Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 / Self::I_STAR_1 * z_7;
-        let t4 = w_2 - 2.0 * Self::C_2 / Self::K_2 * t3 - t1 / Self::K_2 * t2
-            - 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 * z_5
-            - Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 / Self::I_STAR_1 * z_6;
-        let t5 = w_1 - 2.0 * Self::C_2 / Self::K_2 * t4 - t1 / Self::K_2 * t3
-            - 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 * t2
-            - Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2
-                / Self::I_STAR_1 / Self::I_STAR_1 * z_5;
-        [
-            w_0 - 2.0 * Self::C_2 / Self::K_2 * t5 - t1 / Self::K_2 * t4
-                - 2.0 * Self::J_1 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2
-                    / Self::I_STAR_1 * t3
-                - Self::J_1 * Self::J_1 * Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2
-                    / Self::I_STAR_1 / Self::I_STAR_1 * t2,
-            t5,
-            t4,
-            t3,
-            t2,
-            z_5,
-            z_6,
-            z_7,
-            z_8,
-        ]
+        let w = Self::flat_from_state_exact(q, qd, tau);
+        let f = Self::PREFILTER_ROBUST3_TORQUE;
+        let mut z = [0.0; 9];
+        z[5..].copy_from_slice(free);
+        for j in (0..5).rev() {
+            z[j] = w[j] - f[1] * z[j + 1] - f[2] * z[j + 2] - f[3] * z[j + 3]
+                - f[4] * z[j + 4];
+        }
+        z
     }
     /// The planned flat output's derivatives `[z, z', ..., z^(8)]` under the law robust of order 3
     /// in position mode: zeros of multiplicity 3 at the roots of the mode polynomial `D_P`
@@ -950,39 +898,15 @@ impl Paper2dof {
         tau: &[f64; 1],
         free: &[f64; 4],
     ) -> [f64; 9] {
-        let w = &Self::flat_from_state_exact(q, qd, tau);
-        let [w_0, w_1, w_2, w_3, w_4] = *w;
-        let [z_5, z_6, z_7, z_8] = *free;
-        let t1 = w_4 - 2.0 * Self::C_2 / Self::K_2 * z_5
-            - (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2 * z_6
-            - 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_7
-            - Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_8;
-        let t2 = w_3 - 2.0 * Self::C_2 / Self::K_2 * t1
-            - (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2 * z_5
-            - 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_6
-            - Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_7;
-        let t3 = -2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * z_5
-            - Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_6 + w_2
-            - 2.0 * Self::C_2 / Self::K_2 * t2
-            - (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2 * t1;
-        let t4 = -Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * z_5 + w_1
-            - 2.0 * Self::C_2 / Self::K_2 * t3
-            - (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2 * t2
-            - 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * t1;
-        [
-            w_0 - 2.0 * Self::C_2 / Self::K_2 * t4
-                - (Self::C_2 * Self::C_2 / Self::K_2 + 2.0 * Self::J_2) / Self::K_2 * t3
-                - 2.0 * Self::J_2 * Self::C_2 / Self::K_2 / Self::K_2 * t2
-                - Self::J_2 * Self::J_2 / Self::K_2 / Self::K_2 * t1,
-            t4,
-            t3,
-            t2,
-            t1,
-            z_5,
-            z_6,
-            z_7,
-            z_8,
-        ]
+        let w = Self::flat_from_state_exact(q, qd, tau);
+        let f = Self::PREFILTER_ROBUST3_POSITION;
+        let mut z = [0.0; 9];
+        z[5..].copy_from_slice(free);
+        for j in (0..5).rev() {
+            z[j] = w[j] - f[1] * z[j + 1] - f[2] * z[j + 2] - f[3] * z[j + 3]
+                - f[4] * z[j + 4];
+        }
+        z
     }
 }
 #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]

@@ -800,60 +800,15 @@ impl TwoSprings3dof {
         tau: &[f64; 1],
         free: &[f64; 4],
     ) -> [f64; 11] {
-        let w = &Self::flat_from_state_exact(q, qd, tau);
-        let [w_0, w_1, w_2, w_3, w_4, w_5, w_6] = *w;
-        let [z_7, z_8, z_9, z_10] = *free;
-        let t1 = (Self::J_2 * Self::J_3
-            + Self::C_2 * Self::C_3 * Self::I_STAR_2 / Self::K_2) / Self::K_3
-            + Self::J_1
-                * (Self::I_STAR_2 / Self::K_2
-                    + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3);
-        let t2 = Self::J_2 * Self::J_3 * Self::C_2
-            + Self::J_1 * (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2);
-        let t3 = w_6 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7
-            - t1 / Self::I_STAR_1 * z_8
-            - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * z_9
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
-                * z_10;
-        let t4 = w_5 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t3
-            - t1 / Self::I_STAR_1 * z_7
-            - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * z_8
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
-                * z_9;
-        let t5 = w_4 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t4
-            - t1 / Self::I_STAR_1 * t3
-            - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * z_7
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
-                * z_8;
-        let t6 = w_3 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t5
-            - t1 / Self::I_STAR_1 * t4 - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t3
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
-                * z_7;
-        let t7 = w_2 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t6
-            - t1 / Self::I_STAR_1 * t5 - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t4
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
-                * t3;
-        let t8 = w_1 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t7
-            - t1 / Self::I_STAR_1 * t6 - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t5
-            - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 / Self::I_STAR_1
-                * t4;
-        [
-            w_0 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t8
-                - t1 / Self::I_STAR_1 * t7
-                - t2 / Self::K_3 / Self::K_2 / Self::I_STAR_1 * t6
-                - Self::J_1 * Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2
-                    / Self::I_STAR_1 * t5,
-            t8,
-            t7,
-            t6,
-            t5,
-            t4,
-            t3,
-            z_7,
-            z_8,
-            z_9,
-            z_10,
-        ]
+        let w = Self::flat_from_state_exact(q, qd, tau);
+        let f = Self::PREFILTER_ROBUST2_TORQUE;
+        let mut z = [0.0; 11];
+        z[7..].copy_from_slice(free);
+        for j in (0..7).rev() {
+            z[j] = w[j] - f[1] * z[j + 1] - f[2] * z[j + 2] - f[3] * z[j + 3]
+                - f[4] * z[j + 4];
+        }
+        z
     }
     /// The planned flat output's derivatives `[z, z', ..., z^(10)]` under the law robust of order 2
     /// in position mode: zeros of multiplicity 2 at the roots of the mode polynomial `D_P`
@@ -883,45 +838,15 @@ impl TwoSprings3dof {
         tau: &[f64; 1],
         free: &[f64; 4],
     ) -> [f64; 11] {
-        let w = &Self::flat_from_state_exact(q, qd, tau);
-        let [w_0, w_1, w_2, w_3, w_4, w_5, w_6] = *w;
-        let [z_7, z_8, z_9, z_10] = *free;
-        let t1 = Self::I_STAR_2 / Self::K_2
-            + (Self::J_3 + Self::C_2 * Self::C_3 / Self::K_2) / Self::K_3;
-        let t2 = w_6 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * z_7 - t1 * z_8
-            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                / Self::K_2 * z_9 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_10;
-        let t3 = w_5 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t2 - t1 * z_7
-            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                / Self::K_2 * z_8 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_9;
-        let t4 = w_4 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t3 - t1 * t2
-            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                / Self::K_2 * z_7 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_8;
-        let t5 = w_3 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t4 - t1 * t3
-            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                / Self::K_2 * t2 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * z_7;
-        let t6 = w_2 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t5 - t1 * t4
-            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                / Self::K_2 * t3 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t2;
-        let t7 = w_1 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t6 - t1 * t5
-            - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                / Self::K_2 * t4 - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t3;
-        [
-            w_0 - (Self::C_3 / Self::K_3 + Self::C_2 / Self::K_2) * t7 - t1 * t6
-                - (Self::J_3 * Self::C_2 + Self::C_3 * Self::I_STAR_2) / Self::K_3
-                    / Self::K_2 * t5
-                - Self::J_2 * Self::J_3 / Self::K_3 / Self::K_2 * t4,
-            t7,
-            t6,
-            t5,
-            t4,
-            t3,
-            t2,
-            z_7,
-            z_8,
-            z_9,
-            z_10,
-        ]
+        let w = Self::flat_from_state_exact(q, qd, tau);
+        let f = Self::PREFILTER_ROBUST2_POSITION;
+        let mut z = [0.0; 11];
+        z[7..].copy_from_slice(free);
+        for j in (0..7).rev() {
+            z[j] = w[j] - f[1] * z[j + 1] - f[2] * z[j + 2] - f[3] * z[j + 3]
+                - f[4] * z[j + 4];
+        }
+        z
     }
 }
 #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]

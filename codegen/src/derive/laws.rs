@@ -543,18 +543,12 @@ pub(crate) fn flat_from_state(
                 .map(|i| g.var(&format!("z_{i}")))
                 .collect();
             args.push(free_arg(&free_vars, d_exact, tl.derivatives));
-            let w_vars: Vec<Id> = (0..=d_exact).map(|i| g.var(&format!("w_{i}"))).collect();
-            let over_w = robust_from_exact(g, &sym, order, mode, &w_vars, &free_vars);
             let full = robust_from_exact(g, &sym, order, mode, exact, &free_vars);
             let composed = Composed::FromExact {
-                callee: "flat_from_state_exact".into(),
-                w: Arg {
-                    name: "w".into(),
-                    shape: Shape::Vector(d_exact + 1),
-                    vars: w_vars,
-                    doc: String::new(),
-                },
-                outputs: over_w,
+                callee: Derived::FlatFromState(Law::Exact).name(),
+                prefilter: Derived::Prefilter(tl.law).name(),
+                coefficients: robust_prefilter(g, &sym, order, mode),
+                exact: d_exact + 1,
             };
             let doc = format!(
                 "{doc_head} The exact law's `w = (D(s) / D(0))^{} z` comes from \

@@ -189,15 +189,19 @@ pub enum Composed {
         /// Whether the callee takes `proximal` too.
         with_proximal: bool,
     },
-    /// A robust law's flat outputs from a state: the exact law's, then the pre-filter undone,
-    /// `let w = &Self::<callee>(q, qd, tau);` and the body of `outputs` over `w` and `free`.
+    /// A robust law's flat outputs from a state: the exact law's `w = Self::<callee>(q, qd,
+    /// tau)`, then the pre-filter undone from the top, `z^(j) = w^(j) - sum_(m >= 1) F_m
+    /// z^(j+m)`, over the function's `free` highest derivatives, with the pre-filter's
+    /// coefficients `F` named once (its constant, or their expression for a parametric robot).
     FromExact {
         /// The exact law's `flat_from_state_exact`.
         callee: String,
-        /// The argument `w`: the exact law's outputs as variables.
-        w: Arg,
-        /// The robust law's planned signal over `w` and the function's `free` argument.
-        outputs: Vec<Id>,
+        /// The law's `prefilter_<law>`, whose coefficients these are.
+        prefilter: String,
+        /// The coefficients `F_0 ..= F_d`.
+        coefficients: Vec<Id>,
+        /// How many derivatives the exact law's `w` has.
+        exact: usize,
     },
     /// The proximal flat outputs from a state by the forward dynamics:
     /// `::flatarm::math::proximal_from_state(M(q), b(q, qd), g(q), passive torques, q, qd, tau)`.

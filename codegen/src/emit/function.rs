@@ -63,19 +63,12 @@ fn composed(cx: Ctx<'_>, f: &Function, c: &Composed) -> TokenStream {
             };
             cx.call(callee, args)
         }
-        Composed::FromExact { callee, w, outputs } => {
-            // The robust law's signal over the exact law's outputs `w` and the free derivatives.
-            let args = std::iter::once(w.clone())
-                .chain(f.args.iter().skip(3).cloned())
-                .collect();
-            let b = cx.body_of(args, f.result, outputs.clone());
-            let c = cx.call(callee, quote!(q, qd, tau));
-            quote! {
-                // w: the exact law's flat output, (D(s) / D(0))^(R-1) z.
-                let w = &#c;
-                #b
-            }
-        }
+        Composed::FromExact {
+            callee,
+            prefilter,
+            coefficients,
+            exact,
+        } => from_exact(cx, f, callee, (prefilter, coefficients), *exact),
         Composed::ForwardDynamics => {
             let m = cx.call("mass_matrix", quote!(q));
             let b = cx.call("coriolis", quote!(q, qd));
@@ -162,6 +155,53 @@ fn prefilter(cx: Ctx<'_>, f: &Function, coefficients: &[Id]) -> TokenStream {
     quote! {
         let f = #coefficients_of;
         ::core::array::from_fn(|i| #(#terms)+*)
+    }
+}
+
+/// A robust law's flat outputs from a state: the exact law's `w`, then the pre-filter undone
+/// from the top over the `free` highest derivatives, `z^(j) = w^(j) - sum_(m >= 1) F_m z^(j+m)`.
+fn from_exact(
+    cx: Ctx<'_>,
+    f: &Function,
+    callee: &str,
+    (prefilter, coefficients): (&str, &[Id]),
+    exact: usize,
+) -> TokenStream {
+    let coefficients_of = if cx.parametric {
+        coefficients_expr(cx, coefficients)
+    } else {
+        let name = ident(&prefilter.to_uppercase());
+        quote!(Self::#name)
+    };
+    let terms = coefficients
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter_map(|(m, &c)| {
+            let m = proc_macro2::Literal::usize_unsuffixed(m);
+            match cx.g.const_value(c) {
+                Some(0.0) => None,
+                Some(1.0) => Some(quote!(- z[j + #m])),
+                _ => Some(quote!(- f[#m] * z[j + #m])),
+            }
+        });
+    let len = match f.result {
+        Shape::Vector(len) => len,
+        _ => exact,
+    };
+    let len = proc_macro2::Literal::usize_unsuffixed(len);
+    let low = proc_macro2::Literal::usize_unsuffixed(exact);
+    let w = cx.call(callee, quote!(q, qd, tau));
+    quote! {
+        // w: the exact law's flat output, (D(s) / D(0))^(R-1) z.
+        let w = #w;
+        let f = #coefficients_of;
+        let mut z = [0.0; #len];
+        z[#low..].copy_from_slice(free);
+        for j in (0..#low).rev() {
+            z[j] = w[j] #(#terms)*;
+        }
+        z
     }
 }
 
