@@ -527,6 +527,84 @@ fn the_passive_range_is_kept() {
     ));
 }
 
+/// Near a spring's range with its deflection still growing, no direct motion to a target the
+/// other way stays within the range; the shortest replan then stops first (where the arm was
+/// going) and goes from rest there. Every such plan continues the state, stays within the
+/// limits and the range at their true extrema, is continuous at the junction, and on the
+/// Newton-Euler model ends at rest at the target within the range.
+#[test]
+fn a_replan_near_the_range_stops_first() {
+    let limits = Paper2dof::MOTOR_LIMITS;
+    let range = 30f64.to_radians();
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    a.set_max_deflection(&[Some(range)]).unwrap();
+    let tf = a
+        .replan_min_time(&State::rest([0.0; 2], [0.0]), &rad([180.0, 0.0]), &limits)
+        .unwrap();
+    let target = rad([-90.0, 0.0]);
+    let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper2dof.spec()).unwrap();
+    let (mut staged, mut direct) = (0, 0);
+    for i in 1..100 {
+        let state = a.sample(tf * i as f64 / 100.0).unwrap().state();
+        let mut b = a.clone();
+        let t_new = b.replan_min_time(&state, &target, &limits).unwrap();
+        let u = b.usage(&limits).unwrap();
+        assert!(u.ratio <= 1.0, "state {i}: ratio {}", u.ratio);
+        let s0 = b.sample(0.0).unwrap();
+        for (x, y) in
+            s0.q.iter()
+                .chain(&s0.qd)
+                .zip(state.q.iter().chain(&state.qd))
+        {
+            assert!((x - y).abs() < 1e-9, "state {i}: {x} vs {y}");
+        }
+        let Some(ts) = b.second_stage() else {
+            direct += 1;
+            continue;
+        };
+        staged += 1;
+        assert!(ts > 0.0 && ts < t_new, "{ts} {t_new}");
+        // At the junction the arm is at rest and the torque continuous.
+        let (before, after) = (b.sample(ts - 1e-9).unwrap(), b.sample(ts).unwrap());
+        assert!(before.qd.iter().chain(&after.qd).all(|v| v.abs() < 1e-6));
+        assert!(
+            (before.tau[0] - after.tau[0]).abs() < 1e-6,
+            "{before:?} {after:?}"
+        );
+        assert!((b.end()[0] - target[0]).abs() < 1e-12);
+        if staged > 3 {
+            continue;
+        }
+        let input = |t: f64, tau: &mut [f64]| tau.copy_from_slice(&b.sample(t).unwrap().tau);
+        let traj = flatarm::motion::simulate::simulate(
+            &truth,
+            &input,
+            &state.q,
+            &state.qd,
+            t_new + 1.0,
+            &flatarm::motion::simulate::SimOptions::default(),
+        )
+        .unwrap();
+        let peak = largest_after(&traj, 0.0, 1);
+        let r = largest_after(&traj, t_new, 1).to_degrees();
+        let q_end = traj.samples.last().unwrap().q[0];
+        eprintln!(
+            "2-DOF state {i} (deflection {:.2} deg, rate {:.1} deg/s): stop {ts:.4} s, then \
+             {:.4} s; peak {:.4} deg, {r:.2e} deg after, q1 {:.6} deg",
+            state.q[1].to_degrees(),
+            state.qd[1].to_degrees(),
+            t_new - ts,
+            peak.to_degrees(),
+            q_end.to_degrees()
+        );
+        assert!(peak <= range * (1.0 + 1e-4), "{}", peak.to_degrees());
+        assert!(r <= 1e-5, "{r:e} deg");
+        assert!((q_end - target[0]).abs() < 1e-6, "{q_end}");
+    }
+    eprintln!("{staged} of 99 states stopped first, {direct} went directly");
+    assert!(staged > 0 && direct > 0, "{staged} {direct}");
+}
+
 /// States along a shortest motion of the 4-DOF (the planner's own, so reachable within the
 /// limits): from each, a shortest replan to a new target exists. Where the continuous torque
 /// has none (a motor near its limit with its torque still rising), the replan steps the torque

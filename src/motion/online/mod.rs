@@ -68,6 +68,25 @@ pub const MAX_DURATION: f64 = 1000.0;
 /// first, then the torques that hold the motor joints' speeds, then the other two.
 pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
 
+/// For a stop that no torque step brings within the limits: the first derivative of the planned
+/// signal that the state leaves free (degree above the law's least), set in turn to the
+/// state's highest derivative times each of these, 1/s (the state's own torque kept).
+pub const FREE_STEPS: [f64; 12] = [
+    1.0, -1.0, 3.0, -3.0, 10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0, -300.0,
+];
+
+/// For a stop that neither a torque step nor [`FREE_STEPS`] brings within the limits: a stop at
+/// a chosen point rather than where `int y''^2` is least, each flat output's present value plus
+/// its rate times each of these leads in turn, s (the arm carried on further, or less far).
+pub const STOP_LEADS: [f64; 6] = [0.05, 0.1, 0.2, 0.4, 0.8, 1.6];
+
+/// Every torque finite and within its limit.
+fn within_torque<const M: usize>(tau: &[f64; M], limits: &[MotorLimit; M]) -> bool {
+    tau.iter()
+        .zip(limits)
+        .all(|(t, l)| t.is_finite() && l.max_torque.is_none_or(|max| t.abs() <= max))
+}
+
 /// A measured state of an arm with `N` joints and `M` motors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State<const N: usize, const M: usize> {
@@ -312,6 +331,9 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     proximal_basis: Basis,
     /// The current plan: output 0 the law's planned signal, 1.. the proximal joints.
     segs: [Segment; M],
+    /// A second stage from rest where `segs` ends, after it: a shortest replan that first
+    /// stops ([`Online::replan_min_time`]).
+    then: Option<[Segment; M]>,
     planned: bool,
     /// The last shortest time found, the next search's first guess.
     guess: f64,
@@ -431,6 +453,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             basis: Basis::new((degree - 1) / 2),
             proximal_basis: Basis::new((proximal_degree - 1) / 2),
             segs: [Segment::rest(0.0); M],
+            then: None,
             planned: false,
             guess: 1.0,
         })
@@ -503,18 +526,37 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
 
     /// The current plan's motion time, s (0 before any plan).
     pub fn duration(&self) -> f64 {
-        if self.planned { self.segs[0].tf } else { 0.0 }
+        match (self.planned, &self.then) {
+            (false, _) => 0.0,
+            (true, None) => self.segs[0].tf,
+            (true, Some(then)) => self.segs[0].tf + then[0].tf,
+        }
+    }
+
+    /// The stage of the current plan at `t` s since its replan, and the time into it.
+    fn stage_at(&self, t: f64) -> (&[Segment; M], f64) {
+        match &self.then {
+            Some(then) if t >= self.segs[0].tf => (then, t - self.segs[0].tf),
+            _ => (&self.segs, t),
+        }
+    }
+
+    /// When the current plan's second stage starts, s since its replan (`None`: the plan is
+    /// one stage): a shortest replan that stops first and then goes from rest.
+    pub fn second_stage(&self) -> Option<f64> {
+        self.then.as_ref().map(|_| self.segs[0].tf)
     }
 
     /// Where the current plan comes to rest: every joint's angle (passive joints 0).
     pub fn end(&self) -> [f64; N] {
+        let segs = self.then.as_ref().unwrap_or(&self.segs);
         let mut q = [0.0; N];
         let mut before = 0.0;
         for k in 0..M - 1 {
-            q[k] = self.segs[k + 1].end;
+            q[k] = segs[k + 1].end;
             before += q[k];
         }
-        q[M - 1] = self.segs[0].end - before;
+        q[M - 1] = segs[0].end - before;
         q
     }
 
@@ -577,9 +619,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     fn plan_derivatives(&self, t: f64) -> [[f64; CAP]; M] {
         let mut out = [[0.0; CAP]; M];
         if self.planned {
+            let (segs, t) = self.stage_at(t);
             for (k, o) in out.iter_mut().enumerate() {
                 let r = self.basis(k).r;
-                self.segs[k].eval(t, &mut o[..=r]);
+                segs[k].eval(t, &mut o[..=r]);
             }
         }
         out
@@ -703,6 +746,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         Self::check_target(target)?;
         let starts = self.starts(start.into(), None)?;
         self.segs = self.segments(&starts, Some(&Self::ends(target)), tf);
+        self.then = None;
         self.planned = true;
         Ok(())
     }
@@ -750,9 +794,51 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         self.search(start.into(), None, limits)
     }
 
-    /// The shortest motion from `start`, with the torque continuous or, where that has no
-    /// motion within the limits, stepped ([`TORQUE_STEPS`]).
+    /// The shortest motion from `start`: directly ([`Online::stepped`]) or, for a new target
+    /// that no direct motion reaches within the limits, a stop first and then the motion from
+    /// rest there (each the shortest). A failed search leaves the current plan as it was.
     fn search(
+        &mut self,
+        start: Start<'_, N, M>,
+        ends: Option<&[f64; M]>,
+        limits: &[MotorLimit; M],
+    ) -> Result<f64, OnlineError> {
+        let before = (self.segs, self.then, self.planned);
+        let error = match self.stepped(start, ends, limits) {
+            Err(
+                e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
+            ) => e,
+            done => return done,
+        };
+        let Some(ends) = ends else {
+            return Err(error);
+        };
+        // Near a spring's range with its deflection still growing, every direct motion to a new
+        // target overshoots the range, while a stop (free to end where the arm was going) turns
+        // it back; from rest every target is reached within the limits in a long enough time.
+        let go = self.stepped(start, None, limits).and_then(|t_stop| {
+            let stop = self.segs;
+            let rest = core::array::from_fn(|k| {
+                let mut a = [0.0; CAP];
+                a[0] = stop[k].end;
+                a
+            });
+            let t_go = self.shortest(&rest, Some(ends), limits)?;
+            self.then = Some(self.segs);
+            self.segs = stop;
+            Ok(t_stop + t_go)
+        });
+        if go.is_err() {
+            (self.segs, self.then, self.planned) = before;
+        }
+        go.map_err(|_| error)
+    }
+
+    /// The shortest direct motion from `start`, with the torque continuous or, where that has
+    /// no motion within the limits, stepped ([`TORQUE_STEPS`]); for a stop, then, the torques
+    /// at the limits ([`Online::limit_steps`]), the first derivative the state leaves free set
+    /// ([`FREE_STEPS`]) and the end chosen ([`STOP_LEADS`]).
+    fn stepped(
         &mut self,
         start: Start<'_, N, M>,
         ends: Option<&[f64; M]>,
@@ -765,42 +851,79 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             ) => e,
             done => return done,
         };
-        let (Start::State(state) | Start::Measured(state, _)) = start else {
-            return Err(error);
-        };
-        // A state whose torque is beyond a limit already is not one a motion within the limits
-        // passes through: no step.
-        let within = state
-            .tau
-            .iter()
-            .zip(limits)
-            .all(|(t, l)| l.max_torque.is_none_or(|max| t.abs() <= max));
-        if !within {
-            return Err(error);
-        }
-        // The torques that hold the motor joints' speeds (their accelerations zero): where a
-        // speed is at its limit and still rising, the one step that stops it rising.
-        let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
-        let candidates = [
-            core::array::from_fn(|i| state.tau[i] * TORQUE_STEPS[0]),
-            hold,
-            core::array::from_fn(|i| state.tau[i] * TORQUE_STEPS[1]),
-            core::array::from_fn(|i| state.tau[i] * TORQUE_STEPS[2]),
-        ];
-        for tau in candidates {
-            let within = tau
-                .iter()
-                .zip(limits)
-                .all(|(t, l)| t.is_finite() && l.max_torque.is_none_or(|max| t.abs() <= max));
-            if !within {
-                continue;
+        if let Start::State(state) | Start::Measured(state, _) = start {
+            // A state whose torque is beyond a limit already is not one a motion within the
+            // limits passes through: no step.
+            if !within_torque(&state.tau, limits) {
+                return Err(error);
             }
-            let starts = self.starts(start, Some(&tau))?;
-            if let Ok(tf) = self.shortest(&starts, ends, limits) {
-                return Ok(tf);
+            // The torques that hold the motor joints' speeds (their accelerations zero): where
+            // a speed is at its limit and still rising, the one step that stops it rising.
+            let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
+            let shares = TORQUE_STEPS.map(|f| core::array::from_fn(|i| state.tau[i] * f));
+            let steps = [shares[0], hold, shares[1], shares[2]];
+            for tau in steps {
+                if let Some(tf) = self.try_torque(start, &tau, ends, limits) {
+                    return Ok(tf);
+                }
+            }
+            if ends.is_none() {
+                // A stop may brake as hard as the motors allow.
+                for combo in 0..1usize << M {
+                    let tau = Self::limit_steps(limits, combo);
+                    if let Some(tf) = self.try_torque(start, &tau, ends, limits) {
+                        return Ok(tf);
+                    }
+                }
+            }
+        }
+        if ends.is_none() && self.basis.r > self.d && starts[0][self.d] != 0.0 {
+            // The derivative above the state's, which the plan may choose: a stop that brakes
+            // the spring harder or softer from the same torque.
+            let scale = starts[0][self.d].abs();
+            for f in FREE_STEPS {
+                let mut s = starts;
+                s[0][self.d + 1] = scale * f;
+                if let Ok(tf) = self.shortest(&s, ends, limits) {
+                    return Ok(tf);
+                }
+            }
+        }
+        if ends.is_none() {
+            // A stop elsewhere than at its end of least `int y''^2`.
+            for lead in STOP_LEADS {
+                let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
+                if let Ok(tf) = self.shortest(&starts, Some(&e), limits) {
+                    return Ok(tf);
+                }
             }
         }
         Err(error)
+    }
+
+    /// The motor torques at the limits: motor `i` at `+max` where bit `i` of `combo` is set,
+    /// else at `-max` (0 where it has no torque limit).
+    fn limit_steps(limits: &[MotorLimit; M], combo: usize) -> [f64; M] {
+        core::array::from_fn(|i| {
+            let max = limits[i].max_torque.unwrap_or(0.0);
+            if combo >> i & 1 == 1 { max } else { -max }
+        })
+    }
+
+    /// The shortest motion from `start` with its torques stepped to `tau` (`None` where `tau`
+    /// is beyond a limit or has no motion within them).
+    fn try_torque(
+        &mut self,
+        start: Start<'_, N, M>,
+        tau: &[f64; M],
+        ends: Option<&[f64; M]>,
+        limits: &[MotorLimit; M],
+    ) -> Option<f64> {
+        if !within_torque(tau, limits) {
+            return None;
+        }
+        let starts = self.starts(start, Some(tau)).ok()?;
+        self.shortest(&starts, ends, limits).ok()
     }
 
     /// Each passive joint's range, the largest `|q_j|` its spring allows (rad; `None`: no
@@ -885,10 +1008,11 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         let mut s = Sample::default();
         // One sample: the direct evaluation (a table pays off over many).
         let mut z = [0.0; CAP];
-        self.segs[0].eval(t, &mut z[..=self.d]);
+        let (segs, t_in) = self.stage_at(t);
+        segs[0].eval(t_in, &mut z[..=self.d]);
         let mut prox = [[0.0; 3]; M];
         for k in 0..M - 1 {
-            self.segs[k + 1].eval(t, &mut prox[k]);
+            segs[k + 1].eval(t_in, &mut prox[k]);
         }
         self.robot
             .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], &mut s.tau);
@@ -977,13 +1101,15 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         search::check_limits(limits)?;
         let mut tabs = [Table::EMPTY; M];
         let mut grid = search::Grid::ZERO;
-        Ok(self.usage_of(
-            &self.segs,
-            limits,
-            search::Accuracy::EXACT,
-            &mut tabs,
-            &mut grid,
-        ))
+        let exact = search::Accuracy::EXACT;
+        let first = self.usage_of(&self.segs, limits, exact, &mut tabs, &mut grid);
+        Ok(match &self.then {
+            None => first,
+            Some(then) => {
+                let second = self.usage_of(then, limits, exact, &mut tabs, &mut grid);
+                first.merge(&second, self.segs[0].tf)
+            }
+        })
     }
 
     /// The motor torques that realise the motor joints' accelerations `qdd_motor` at `(q, qd)`

@@ -77,6 +77,8 @@ pub trait Planner<'r> {
     ) -> Result<(), OnlineError>;
     /// [`Online::duration`].
     fn duration(&self) -> f64;
+    /// [`Online::second_stage`].
+    fn second_stage(&self) -> Option<f64>;
     /// [`Online::end`].
     fn end(&self) -> Vec<f64>;
     /// [`Online::torques_for`].
@@ -182,6 +184,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Planner<'r>
 
     fn duration(&self) -> f64 {
         Online::duration(self)
+    }
+
+    fn second_stage(&self) -> Option<f64> {
+        Online::second_stage(self)
     }
 
     fn end(&self) -> Vec<f64> {
@@ -412,7 +418,19 @@ impl<'r> Timeline<'r> {
             pieces.push((at, next));
             last = at;
         }
-        let mut breakpoints: Vec<f64> = pieces.iter().skip(1).map(|p| p.0).collect();
+        // Where a piece starts, where one that stops first starts its second stage, and the end.
+        let mut breakpoints = Vec::new();
+        for (i, (t0, p)) in pieces.iter().enumerate() {
+            if i > 0 {
+                breakpoints.push(*t0);
+            }
+            let next = pieces.get(i + 1).map_or(f64::INFINITY, |q| q.0);
+            if let Some(ts) = p.second_stage().map(|ts| t0 + ts)
+                && ts < next
+            {
+                breakpoints.push(ts);
+            }
+        }
         let (t0, lastp) = pieces.last().expect("a piece");
         breakpoints.push(t0 + lastp.duration());
         Ok(Timeline {

@@ -92,6 +92,38 @@ pub struct Usage<const M: usize> {
     pub motor: usize,
 }
 
+impl<const M: usize> Usage<M> {
+    /// The peaks of a plan made of this one and `later`, which starts `shift` s after it.
+    pub(super) fn merge(&self, later: &Usage<M>, shift: f64) -> Usage<M> {
+        let pick = |a: Peak, b: Peak| {
+            if b.value > a.value {
+                Peak {
+                    value: b.value,
+                    t: b.t + shift,
+                }
+            } else {
+                a
+            }
+        };
+        let mut u = *self;
+        for k in 0..M {
+            u.torque[k] = pick(self.torque[k], later.torque[k]);
+            u.speed[k] = pick(self.speed[k], later.speed[k]);
+        }
+        if later.deflection_ratio > self.deflection_ratio {
+            u.deflection = pick(Peak::default(), later.deflection);
+            u.deflection_joint = later.deflection_joint;
+            u.deflection_ratio = later.deflection_ratio;
+        }
+        if later.motor_ratio > self.motor_ratio {
+            u.motor_ratio = later.motor_ratio;
+            u.motor = later.motor;
+        }
+        u.ratio = u.motor_ratio.max(u.deflection_ratio);
+        u
+    }
+}
+
 /// At least one limit, every limit finite and `> 0`.
 pub(super) fn check_limits<const M: usize>(limits: &[MotorLimit; M]) -> Result<(), OnlineError> {
     let mut any = false;
@@ -697,6 +729,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
 
     fn keep(&mut self, segs: [Segment; M], tf: f64) -> Result<f64, OnlineError> {
         self.segs = segs;
+        self.then = None;
         self.planned = true;
         Ok(tf)
     }
