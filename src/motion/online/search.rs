@@ -668,35 +668,67 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     }
 
     /// The crossing in `[low, high]` (`f(low) > 0 >= f(high)`) to [`TIME_TOLERANCE`]: regula
-    /// falsi, each point nudged by a little under half the tolerance towards the end that did
-    /// not move last, so that, the function being nearly straight in these coordinates, the
-    /// bracket closes from both sides; bisection where the secant does not halve the bracket in
-    /// two steps (the ratio jumps where the binding peak changes). Returns the feasible end.
+    /// falsi (inverse quadratic interpolation once a third point is known), each point nudged
+    /// by a little under half the tolerance towards the end that did not move last, so that,
+    /// the function being nearly straight in these coordinates, the bracket closes from both
+    /// sides; where the estimate is within half the tolerance of an end, one step of most of the
+    /// tolerance from that end closes it; bisection where the estimate does not halve the
+    /// bracket in two steps (the ratio jumps where the binding peak changes). Returns the
+    /// feasible end.
     fn crossing(&self, p: &mut Probe<'_, N, M>, low: (f64, f64), high: (f64, f64)) -> f64 {
         let ((mut xl, mut fl), (mut xh, mut fh)) = (low, high);
         let tol = libm::log(1.0 + TIME_TOLERANCE);
         let mut side = 0i8;
         let mut widths = [f64::INFINITY; 2];
+        let mut third: Option<(f64, f64)> = None;
         for _ in 0..60 {
             let width = xh - xl;
             if width < tol {
                 break;
             }
-            let mut x = xh - fh * width / (fh - fl);
-            x += match side {
-                1 => -0.4 * tol,
-                -1 => 0.4 * tol,
-                _ => 0.0,
-            };
-            if !(x > xl + 0.05 * tol && x < xh - 0.05 * tol) || width > 0.5 * widths[0] {
-                x = 0.5 * (xl + xh);
+            let mut secant = xh - fh * width / (fh - fl);
+            if let Some((xc, fc)) = third {
+                // Inverse quadratic interpolation through the bracket and the point it dropped:
+                // the ratio's curvature, where the binding peak moves with t_f.
+                let (fa, fb) = (fl, fh);
+                if fc != fa && fc != fb && fa != fb {
+                    let q = xl * fb * fc / ((fa - fb) * (fa - fc))
+                        + xh * fa * fc / ((fb - fa) * (fb - fc))
+                        + xc * fa * fb / ((fc - fa) * (fc - fb));
+                    if q > xl && q < xh {
+                        secant = q;
+                    }
+                }
             }
+            let x = if xh - secant < 0.45 * tol {
+                // The crossing is next to the feasible end: one step left of it closes the
+                // bracket if the secant is right, and moves that end by most of the tolerance
+                // if not.
+                xh - 0.9 * tol
+            } else if secant - xl < 0.45 * tol {
+                xl + 0.9 * tol
+            } else {
+                let x = secant
+                    + match side {
+                        1 => -0.4 * tol,
+                        -1 => 0.4 * tol,
+                        _ => 0.0,
+                    };
+                if !(x > xl + 0.05 * tol && x < xh - 0.05 * tol) || width > 0.5 * widths[0] {
+                    0.5 * (xl + xh)
+                } else {
+                    x
+                }
+            };
             widths = [widths[1], width];
             let fx = self.probe(p, x);
+
             if fx <= 0.0 {
+                third = Some((xh, fh));
                 (xh, fh) = (x, fx);
                 side = 1;
             } else {
+                third = Some((xl, fl));
                 (xl, fl) = (x, fx);
                 side = -1;
             }

@@ -62,12 +62,14 @@ impl Table {
     }
 
     /// Every derivative the table holds at `t`, by value (entries from `kmax` on are zero).
-    /// Only the lanes that can hold a derivative are computed (4, 8 or all [`KCAP`]): a
+    /// Only the lanes that can hold a derivative are computed (4, 6, 8 or all [`KCAP`]): a
     /// proximal output's table holds 3.
     #[inline]
     pub(super) fn eval_all(&self, t: f64) -> [f64; KCAP] {
         if self.kmax <= 4 {
             widen(self.eval_lanes::<4>(t))
+        } else if self.kmax <= 6 {
+            widen(self.eval_lanes::<6>(t))
         } else if self.kmax <= 8 {
             widen(self.eval_lanes::<8>(t))
         } else {
