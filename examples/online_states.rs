@@ -138,10 +138,18 @@ fn walk<R: FlatRobot, const N: usize, const M: usize>(
             });
             eprintln!("  scan after {r:?}: {found:?}");
         }
+        let verbose = std::env::var_os("ONLINE_STATES_VERBOSE").is_some();
+        if r.is_err() && verbose {
+            eprintln!("  shortest replan from {state:?} to {goal:?}");
+        }
         if tally(r, &mut c) {
             finite(&probe, &mut c);
         }
-        if tally(probe.stop(&state, limits), &mut c) {
+        let r = probe.stop(&state, limits);
+        if r.is_err() && verbose {
+            eprintln!("  stop from {state:?}");
+        }
+        if tally(r, &mut c) {
             finite(&probe, &mut c);
         }
         // The walk: a shortest replan or a stop, then the next state at a random time of it.

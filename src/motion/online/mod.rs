@@ -68,17 +68,17 @@ pub const MAX_DURATION: f64 = 1000.0;
 /// first, then the torques that hold the motor joints' speeds, then the other two.
 pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
 
-/// For a stop that no torque step brings within the limits: the first derivative of the planned
-/// signal that the state leaves free (degree above the law's least), set in turn to the
-/// state's highest derivative times each of these, 1/s (the state's own torque kept).
-pub const FREE_STEPS: [f64; 12] = [
-    1.0, -1.0, 3.0, -3.0, 10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0, -300.0,
-];
+/// For a stop that no torque step and no chosen end ([`STOP_LEADS`]) brings within the limits:
+/// the first derivative of the planned signal that the state leaves free (degree above the
+/// law's least), set in turn to the state's highest derivative times each of these, 1/s (the
+/// state's own torque kept). In the order that rescued the most stops of the random walk of
+/// the benchmark.
+pub const FREE_STEPS: [f64; 8] = [10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0, -300.0];
 
-/// For a stop that neither a torque step nor [`FREE_STEPS`] brings within the limits: a stop at
-/// a chosen point rather than where `int y''^2` is least, each flat output's present value plus
-/// its rate times each of these leads in turn, s (the arm carried on further, or less far).
-pub const STOP_LEADS: [f64; 6] = [0.05, 0.1, 0.2, 0.4, 0.8, 1.6];
+/// For a stop that no torque step brings within the limits: a stop at a chosen point rather than
+/// where `int y''^2` is least, each flat output's present value plus its rate times each of
+/// these leads in turn, s (the state's own torque kept).
+pub const STOP_LEADS: [f64; 4] = [0.05, 0.1, 0.2, 0.4];
 
 /// Every torque finite and within its limit.
 fn within_torque<const M: usize>(tau: &[f64; M], limits: &[MotorLimit; M]) -> bool {
@@ -794,51 +794,12 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         self.search(start.into(), None, limits)
     }
 
-    /// The shortest motion from `start`: directly ([`Online::stepped`]) or, for a new target
-    /// that no direct motion reaches within the limits, a stop first and then the motion from
-    /// rest there (each the shortest). A failed search leaves the current plan as it was.
+    /// The shortest motion from `start`: directly, with the torque continuous; where that has
+    /// no motion within the limits, with the torque stepped ([`Online::steps`]) or, for a new
+    /// target, a stop first and then the motion from rest there ([`Online::stop_then_go`]),
+    /// the latter first where a spring's range is what bound. A failed search leaves the
+    /// current plan as it was.
     fn search(
-        &mut self,
-        start: Start<'_, N, M>,
-        ends: Option<&[f64; M]>,
-        limits: &[MotorLimit; M],
-    ) -> Result<f64, OnlineError> {
-        let before = (self.segs, self.then, self.planned);
-        let error = match self.stepped(start, ends, limits) {
-            Err(
-                e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
-            ) => e,
-            done => return done,
-        };
-        let Some(ends) = ends else {
-            return Err(error);
-        };
-        // Near a spring's range with its deflection still growing, every direct motion to a new
-        // target overshoots the range, while a stop (free to end where the arm was going) turns
-        // it back; from rest every target is reached within the limits in a long enough time.
-        let go = self.stepped(start, None, limits).and_then(|t_stop| {
-            let stop = self.segs;
-            let rest = core::array::from_fn(|k| {
-                let mut a = [0.0; CAP];
-                a[0] = stop[k].end;
-                a
-            });
-            let t_go = self.shortest(&rest, Some(ends), limits)?;
-            self.then = Some(self.segs);
-            self.segs = stop;
-            Ok(t_stop + t_go)
-        });
-        if go.is_err() {
-            (self.segs, self.then, self.planned) = before;
-        }
-        go.map_err(|_| error)
-    }
-
-    /// The shortest direct motion from `start`, with the torque continuous or, where that has
-    /// no motion within the limits, stepped ([`TORQUE_STEPS`]); for a stop, then, the torques
-    /// at the limits ([`Online::limit_steps`]), the first derivative the state leaves free set
-    /// ([`FREE_STEPS`]) and the end chosen ([`STOP_LEADS`]).
-    fn stepped(
         &mut self,
         start: Start<'_, N, M>,
         ends: Option<&[f64; M]>,
@@ -851,54 +812,136 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             ) => e,
             done => return done,
         };
+        let Some(ends) = ends else {
+            return self.steps(start, &starts, None, limits).ok_or(error);
+        };
+        let spring = matches!(error, OnlineError::DeflectionInfeasible { .. });
+        if spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
+            return Ok(tf);
+        }
+        if let Some(tf) = self.steps(start, &starts, Some(ends), limits) {
+            return Ok(tf);
+        }
+        if !spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
+            return Ok(tf);
+        }
+        Err(error)
+    }
+
+    /// The shortest stop from `start` and then the shortest motion from rest there to `ends`,
+    /// as one plan of two stages. Near a spring's range with its deflection still growing,
+    /// every direct motion to a new target overshoots the range, while a stop (free to end
+    /// where the arm was going) turns it back; from rest every target is reached within the
+    /// limits in a long enough time.
+    fn stop_then_go(
+        &mut self,
+        start: Start<'_, N, M>,
+        ends: &[f64; M],
+        limits: &[MotorLimit; M],
+    ) -> Option<f64> {
+        let before = (self.segs, self.then, self.planned);
+        let t_stop = self.search(start, None, limits).ok()?;
+        let stop = self.segs;
+        let rest = core::array::from_fn(|k| {
+            let mut a = [0.0; CAP];
+            a[0] = stop[k].end;
+            a
+        });
+        match self.shortest(&rest, Some(ends), limits) {
+            Ok(t_go) => {
+                self.then = Some(self.segs);
+                self.segs = stop;
+                Some(t_stop + t_go)
+            }
+            Err(_) => {
+                (self.segs, self.then, self.planned) = before;
+                None
+            }
+        }
+    }
+
+    /// Where the continuous torque (`starts`) has no motion within the limits: the torque
+    /// stepped to each of [`TORQUE_STEPS`] and the speed-holding torques; for a stop, then, the
+    /// end chosen ([`STOP_LEADS`]), the torques at the limits ([`Online::limit_stop`]) and the
+    /// first derivative the state leaves free ([`Online::free_stop`]). The first that has a
+    /// motion within the limits is kept.
+    fn steps(
+        &mut self,
+        start: Start<'_, N, M>,
+        starts: &[[f64; CAP]; M],
+        ends: Option<&[f64; M]>,
+        limits: &[MotorLimit; M],
+    ) -> Option<f64> {
         if let Start::State(state) | Start::Measured(state, _) = start {
             // A state whose torque is beyond a limit already is not one a motion within the
             // limits passes through: no step.
             if !within_torque(&state.tau, limits) {
-                return Err(error);
+                return None;
             }
             // The torques that hold the motor joints' speeds (their accelerations zero): where
             // a speed is at its limit and still rising, the one step that stops it rising.
             let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
             let shares = TORQUE_STEPS.map(|f| core::array::from_fn(|i| state.tau[i] * f));
-            let steps = [shares[0], hold, shares[1], shares[2]];
-            for tau in steps {
-                if let Some(tf) = self.try_torque(start, &tau, ends, limits) {
-                    return Ok(tf);
-                }
-            }
-            if ends.is_none() {
-                // A stop may brake as hard as the motors allow.
-                for combo in 0..1usize << M {
-                    let tau = Self::limit_steps(limits, combo);
-                    if let Some(tf) = self.try_torque(start, &tau, ends, limits) {
-                        return Ok(tf);
-                    }
+            for tau in &[shares[0], hold, shares[1], shares[2]] {
+                if let Some(tf) = self.try_torque(start, tau, ends, limits) {
+                    return Some(tf);
                 }
             }
         }
-        if ends.is_none() && self.basis.r > self.d && starts[0][self.d] != 0.0 {
-            // The derivative above the state's, which the plan may choose: a stop that brakes
-            // the spring harder or softer from the same torque.
-            let scale = starts[0][self.d].abs();
-            for f in FREE_STEPS {
-                let mut s = starts;
-                s[0][self.d + 1] = scale * f;
-                if let Ok(tf) = self.shortest(&s, ends, limits) {
-                    return Ok(tf);
-                }
+        if ends.is_some() {
+            return None;
+        }
+        // A stop elsewhere than at its end of least `int y''^2`, from the state's own torque.
+        for lead in STOP_LEADS {
+            let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
+            if let Ok(tf) = self.shortest(starts, Some(&e), limits) {
+                return Some(tf);
             }
         }
-        if ends.is_none() {
-            // A stop elsewhere than at its end of least `int y''^2`.
-            for lead in STOP_LEADS {
-                let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
-                if let Ok(tf) = self.shortest(&starts, Some(&e), limits) {
-                    return Ok(tf);
-                }
+        // The hardest braking the motors allow (`2^m` combinations), and the derivative above
+        // the state's ([`FREE_STEPS`]): the smaller family first.
+        let limits_first = (1usize << M) <= FREE_STEPS.len();
+        for family in [limits_first, !limits_first] {
+            let found = if family {
+                self.limit_stop(start, limits)
+            } else {
+                self.free_stop(starts, limits)
+            };
+            if found.is_some() {
+                return found;
             }
         }
-        Err(error)
+        None
+    }
+
+    /// A stop from `start` with every motor's torque stepped to `+max` or `-max`, each of the
+    /// `2^m` combinations in turn (none where the state's torque is beyond a limit already).
+    fn limit_stop(&mut self, start: Start<'_, N, M>, limits: &[MotorLimit; M]) -> Option<f64> {
+        let (Start::State(state) | Start::Measured(state, _)) = start else {
+            return None;
+        };
+        if !within_torque(&state.tau, limits) {
+            return None;
+        }
+        (0..1usize << M).find_map(|combo| {
+            let tau = Self::limit_steps(limits, combo);
+            self.try_torque(start, &tau, None, limits)
+        })
+    }
+
+    /// A stop from `starts` with the first derivative the state leaves free set to the state's
+    /// highest derivative times each of [`FREE_STEPS`] in turn (none where the degree leaves
+    /// nothing free): a stop that brakes the spring sooner or later from the same torque.
+    fn free_stop(&mut self, starts: &[[f64; CAP]; M], limits: &[MotorLimit; M]) -> Option<f64> {
+        if self.basis.r <= self.d || starts[0][self.d] == 0.0 {
+            return None;
+        }
+        let scale = starts[0][self.d].abs();
+        FREE_STEPS.iter().find_map(|f| {
+            let mut s = *starts;
+            s[0][self.d + 1] = scale * f;
+            self.shortest(&s, None, limits).ok()
+        })
     }
 
     /// The motor torques at the limits: motor `i` at `+max` where bit `i` of `combo` is set,

@@ -66,14 +66,11 @@ impl Table {
     /// proximal output's table holds 3.
     #[inline]
     pub(super) fn eval_all(&self, t: f64) -> [f64; KCAP] {
-        if self.kmax <= 4 {
-            widen(self.eval_lanes::<4>(t))
-        } else if self.kmax <= 6 {
-            widen(self.eval_lanes::<6>(t))
-        } else if self.kmax <= 8 {
-            widen(self.eval_lanes::<8>(t))
-        } else {
-            self.eval_lanes::<KCAP>(t)
+        match lanes(self.kmax) {
+            4 => widen(self.eval_lanes::<4>(t)),
+            6 => widen(self.eval_lanes::<6>(t)),
+            8 => widen(self.eval_lanes::<8>(t)),
+            _ => self.eval_lanes::<KCAP>(t),
         }
     }
 
@@ -97,6 +94,18 @@ impl Table {
             }
         }
         v
+    }
+}
+
+/// The lanes [`Table::eval_all`] computes for a table of `kmax` derivatives (those past `kmax`
+/// are zero).
+#[inline]
+fn lanes(kmax: usize) -> usize {
+    match kmax {
+        0..=4 => 4,
+        5 | 6 => 6,
+        7 | 8 => 8,
+        _ => KCAP,
     }
 }
 
