@@ -572,6 +572,35 @@ fn a_replan_near_the_range_stops_first() {
             "{before:?} {after:?}"
         );
         assert!((b.end()[0] - target[0]).abs() < 1e-12);
+        // The usage covers both stages: its peaks are the dense samples' largest, and when.
+        let dense: Vec<_> = (0..=40_000)
+            .map(|j| {
+                let t = t_new * j as f64 / 40_000.0;
+                (t, b.sample(t).unwrap())
+            })
+            .collect();
+        let tau_max = dense
+            .iter()
+            .map(|(_, s)| s.tau[0].abs())
+            .fold(0.0, f64::max);
+        let defl_max = dense.iter().map(|(_, s)| s.q[1].abs()).fold(0.0, f64::max);
+        assert!(
+            u.torque[0].value >= tau_max && u.torque[0].value <= tau_max * (1.0 + 1e-6),
+            "{:?} against {tau_max}",
+            u.torque[0]
+        );
+        // Its time is the whole plan's (the second stage's peaks shifted by the first's time).
+        let at = b.sample(u.torque[0].t).unwrap().tau[0].abs();
+        assert!(
+            (at - u.torque[0].value).abs() <= 1e-9 * at,
+            "{:?} {at}",
+            u.torque[0]
+        );
+        assert!(
+            u.deflection.value >= defl_max && u.deflection.value <= defl_max * (1.0 + 1e-6),
+            "{:?} against {defl_max}",
+            u.deflection
+        );
         if staged > 3 {
             continue;
         }
