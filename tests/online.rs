@@ -66,6 +66,44 @@ fn residual_after(
         .to_degrees()
 }
 
+/// `plan`'s first sample, which must continue `state`'s angles and velocities (state number
+/// `i`, for the message).
+fn continues<R: FlatRobot, const N: usize, const M: usize>(
+    plan: &Online<'_, R, N, M>,
+    state: &State<N, M>,
+    i: usize,
+) -> flatarm::motion::online::Sample<N, M> {
+    let s0 = plan.sample(0.0).unwrap();
+    for (x, y) in
+        s0.q.iter()
+            .chain(&s0.qd)
+            .zip(state.q.iter().chain(&state.qd))
+    {
+        assert!((x - y).abs() < 1e-9, "state {i}: {x} vs {y}");
+    }
+    s0
+}
+
+/// `plan`'s continuous torques applied open loop to the Newton-Euler model `truth` from `state`,
+/// for `end` s.
+fn replay_from<R: FlatRobot, const N: usize, const M: usize>(
+    truth: &flatarm::model::newton_euler::ReferenceRobot,
+    plan: &Online<'_, R, N, M>,
+    state: &State<N, M>,
+    end: f64,
+) -> flatarm::motion::simulate::Trajectory {
+    let input = |t: f64, tau: &mut [f64]| tau.copy_from_slice(&plan.sample(t).unwrap().tau);
+    flatarm::motion::simulate::simulate(
+        truth,
+        &input,
+        &state.q,
+        &state.qd,
+        end,
+        &flatarm::motion::simulate::SimOptions::default(),
+    )
+    .unwrap()
+}
+
 #[test]
 fn a_replan_continues_the_state_and_the_torque() {
     let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
@@ -550,14 +588,7 @@ fn a_replan_near_the_range_stops_first() {
         let t_new = b.replan_min_time(&state, &target, &limits).unwrap();
         let u = b.usage(&limits).unwrap();
         assert!(u.ratio <= 1.0, "state {i}: ratio {}", u.ratio);
-        let s0 = b.sample(0.0).unwrap();
-        for (x, y) in
-            s0.q.iter()
-                .chain(&s0.qd)
-                .zip(state.q.iter().chain(&state.qd))
-        {
-            assert!((x - y).abs() < 1e-9, "state {i}: {x} vs {y}");
-        }
+        continues(&b, &state, i);
         let Some(ts) = b.second_stage() else {
             direct += 1;
             continue;
@@ -604,16 +635,7 @@ fn a_replan_near_the_range_stops_first() {
         if staged > 3 {
             continue;
         }
-        let input = |t: f64, tau: &mut [f64]| tau.copy_from_slice(&b.sample(t).unwrap().tau);
-        let traj = flatarm::motion::simulate::simulate(
-            &truth,
-            &input,
-            &state.q,
-            &state.qd,
-            t_new + 1.0,
-            &flatarm::motion::simulate::SimOptions::default(),
-        )
-        .unwrap();
+        let traj = replay_from(&truth, &b, &state, t_new + 1.0);
         let peak = largest_after(&traj, 0.0, 1);
         let r = largest_after(&traj, t_new, 1).to_degrees();
         let q_end = traj.samples.last().unwrap().q[0];
@@ -664,14 +686,7 @@ fn every_state_of_a_shortest_motion_has_a_replan() {
             }
         };
         assert!(b.usage(&limits).unwrap().ratio <= 1.0);
-        let s0 = b.sample(0.0).unwrap();
-        for (x, y) in
-            s0.q.iter()
-                .chain(&s0.qd)
-                .zip(state.q.iter().chain(&state.qd))
-        {
-            assert!((x - y).abs() < 1e-9, "state {i}: {x} vs {y}");
-        }
+        let s0 = continues(&b, &state, i);
         let same = |x: &f64, y: &f64| (x - y).abs() <= 1e-9 * y.abs().max(1e-3);
         if s0.tau.iter().zip(&state.tau).all(|(x, y)| same(x, y)) {
             continue;
@@ -681,16 +696,7 @@ fn every_state_of_a_shortest_motion_has_a_replan() {
             continue;
         }
         let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper4dof.spec()).unwrap();
-        let input = |t: f64, tau: &mut [f64]| tau.copy_from_slice(&b.sample(t).unwrap().tau);
-        let traj = flatarm::motion::simulate::simulate(
-            &truth,
-            &input,
-            &state.q,
-            &state.qd,
-            t_new + 1.0,
-            &flatarm::motion::simulate::SimOptions::default(),
-        )
-        .unwrap();
+        let traj = replay_from(&truth, &b, &state, t_new + 1.0);
         let r = largest_after(&traj, t_new, 3).to_degrees();
         eprintln!(
             "4-DOF state {i}: torque stepped from {:?} to {:?}, {t_new:.4} s, {r:.2e} deg after",
