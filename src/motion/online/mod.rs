@@ -763,6 +763,12 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// hold the motor joints' speeds, zero and minus half the state's ([`TORQUE_STEPS`]), each
     /// within the limits, and takes the first that has a motion within the limits.
     ///
+    /// Where no direct motion reaches the target within the limits (near a spring's range with
+    /// its deflection still growing, every one overshoots the range), the plan stops first, in
+    /// the shortest time ([`Online::stop`]), and goes from rest there in the shortest time: two
+    /// stages ([`Online::second_stage`]), the shortest of that form, not the shortest motion.
+    /// That is tried before the torque steps where a range is what bound.
+    ///
     /// # Errors
     /// As [`Online::replan`], [`OnlineError::BadLimits`], [`OnlineError::Infeasible`],
     /// [`OnlineError::DeflectionInfeasible`].
@@ -782,7 +788,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// `int y''^2` over the motion is least, so the stop is smooth and takes the way it was
     /// going); returns that time. The passive joints end at rest too: no residual. A torque step
     /// where the continuous torque has no motion within the limits, as
-    /// [`Online::replan_min_time`].
+    /// [`Online::replan_min_time`]; where none has one either, a stop at a chosen end
+    /// ([`STOP_LEADS`]), with the torques stepped to the limits, or with the first derivative
+    /// the state leaves free chosen ([`FREE_STEPS`]).
     ///
     /// # Errors
     /// As [`Online::replan_min_time`].
