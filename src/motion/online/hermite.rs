@@ -116,6 +116,106 @@ impl Basis {
     }
 }
 
+/// A stop's end and its free start derivatives chosen together: among the polynomials that
+/// start with the normalised derivatives `a_0 .. a_(f-1)` (what a state determines) and end at
+/// rest, the end `e` and the derivatives `a_f ..= a_r` (what it leaves free) of least
+/// `int (y'')^2`, as linear maps of the given ones. For the exact law's planned signal of one
+/// passive joint, `y''` is the passive deflection over `-J_n`: the stop of least deflection
+/// energy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FreeStop {
+    /// `f`: the first free derivative (`f > r`: none, and this is the plain stop).
+    pub(super) first: usize,
+    /// `e = a_0 - sum_(j < f) a_j u[j]`.
+    pub(super) u: [f64; RCAP],
+    /// `a_(f + i) = sum_(j < f) a_j free[i][j]`.
+    pub(super) free: [[f64; RCAP]; RCAP],
+}
+
+impl FreeStop {
+    /// The maps for `basis` with derivatives `first ..= r` free (none if `first > r`).
+    pub(super) fn new(basis: &Basis, first: usize) -> Self {
+        let r = basis.r;
+        let mut out = FreeStop {
+            first,
+            u: [0.0; RCAP],
+            free: [[0.0; RCAP]; RCAP],
+        };
+        if first == 0 || first > r {
+            out.first = r + 1;
+            // e = sum_j a_j stop[j] = a_0 - sum_j a_j (delta_0j - stop[j]).
+            for j in 0..=r {
+                out.u[j] = if j == 0 { 1.0 } else { 0.0 } - basis.stop[j];
+            }
+            return out;
+        }
+        // Unknowns x = (u, a_first, ..., a_r) with u = a_0 - e, y'' = u A_0'' + sum a_j A_j'':
+        // the normal equations G_xx x = -G_xk a_k for each given a_k, k = 1 .. first - 1
+        // (a_0 enters through u only).
+        let unknown = |i: usize| if i == 0 { 0 } else { first + i - 1 };
+        let n = r - first + 2;
+        let g = |i: usize, j: usize| second_derivative_product(&basis.at0[i], &basis.at0[j]);
+        let mut m = [[0.0; RCAP + 1]; RCAP + 1];
+        for i in 0..n {
+            for j in 0..n {
+                m[i][j] = g(unknown(i), unknown(j));
+            }
+        }
+        for k in 1..first {
+            let mut rhs = [0.0; RCAP + 1];
+            for (i, v) in rhs.iter_mut().enumerate().take(n) {
+                *v = -g(unknown(i), k);
+            }
+            let x = solve(m, rhs, n);
+            out.u[k] = x[0];
+            for i in 1..n {
+                out.free[i - 1][k] = x[i];
+            }
+        }
+        out
+    }
+
+    /// The end and the free derivatives for the given normalised derivatives `a[..first]`,
+    /// written into `a[first..=r]`; returns the end.
+    pub(super) fn apply(&self, a: &mut [f64; CAP], r: usize) -> f64 {
+        let f = self.first.min(r + 1);
+        let e = a[0] - (0..f).map(|j| a[j] * self.u[j]).sum::<f64>();
+        for i in 0..(r + 1).saturating_sub(f) {
+            a[f + i] = (0..f).map(|j| a[j] * self.free[i][j]).sum();
+        }
+        e
+    }
+}
+
+/// `m x = b` for the leading `n x n` block, by Gaussian elimination with partial pivoting (the
+/// Gram matrices here are positive definite).
+fn solve(
+    mut m: [[f64; RCAP + 1]; RCAP + 1],
+    mut b: [f64; RCAP + 1],
+    n: usize,
+) -> [f64; RCAP + 1] {
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+            .unwrap_or(c);
+        m.swap(c, p);
+        b.swap(c, p);
+        for i in c + 1..n {
+            let f = m[i][c] / m[c][c];
+            for j in c..n {
+                m[i][j] -= f * m[c][j];
+            }
+            b[i] -= f * b[c];
+        }
+    }
+    let mut x = [0.0; RCAP + 1];
+    for c in (0..n).rev() {
+        let s: f64 = (c + 1..n).map(|j| m[c][j] * x[j]).sum();
+        x[c] = (b[c] - s) / m[c][c];
+    }
+    x
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,6 +255,61 @@ mod tests {
             // The end value of a motion from rest at 0 to rest is 0, and the weights are finite.
             assert!(b.stop.iter().all(|s| s.is_finite()));
             assert!((b.stop[0] - 1.0).abs() < 1e-12);
+        }
+    }
+
+    /// `int_0^1 (y'')^2` by Simpson's rule on 2000 intervals (an independent quadrature).
+    fn bending(b: &Basis, a: &[f64], e: f64) -> f64 {
+        let mut c = [0.0; CAP];
+        c[0] = e;
+        for (j, &aj) in a.iter().enumerate() {
+            let w = if j == 0 { aj - e } else { aj };
+            for i in 0..CAP {
+                c[i] += w * b.at0[j][i];
+            }
+        }
+        let n = 2000;
+        (0..=n)
+            .map(|i| {
+                let u = i as f64 / n as f64;
+                let wgt = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                wgt * derivative(&c, u, 2).powi(2)
+            })
+            .sum::<f64>()
+            / (3.0 * n as f64)
+    }
+
+    #[test]
+    fn the_free_stop_bends_least() {
+        for (r, first) in [(5, 5), (6, 5), (5, 3), (2, 3)] {
+            let b = Basis::new(r);
+            let fs = FreeStop::new(&b, first);
+            let mut a = [0.0; CAP];
+            let given = [0.3, -1.2, 2.5, 0.7, -4.0];
+            a[..first.min(r + 1)].copy_from_slice(&given[..first.min(r + 1)]);
+            let e = fs.apply(&mut a, r);
+            let best = bending(&b, &a[..=r], e);
+            // Moving the end or any free derivative bends more.
+            for d in [1e-3, -1e-3] {
+                assert!(bending(&b, &a[..=r], e + d) > best, "r {r} end");
+                for j in first..=r {
+                    // A free derivative's basis function is small (`u^j / j!`): a step of its
+                    // own size.
+                    let mut p = a;
+                    p[j] += d * 10.0 * a[j].abs().max(1.0);
+                    assert!(
+                        bending(&b, &p[..=r], e) > best,
+                        "r {r} a_{j}: {} against {best}, e {e}, a {a:?}, end moved {}",
+                        bending(&b, &p[..=r], e),
+                        bending(&b, &a[..=r], e + d)
+                    );
+                }
+            }
+            // With nothing free it is the plain stop.
+            if first > r {
+                let plain: f64 = (0..=r).map(|j| a[j] * b.stop[j]).sum();
+                assert!((plain - e).abs() < 1e-12, "{plain} {e}");
+            }
         }
     }
 }

@@ -33,7 +33,7 @@ mod segment;
 
 use crate::FlatRobot;
 use flatarm_core::{Law, MotorLimit};
-use hermite::Basis;
+use hermite::{Basis, FreeStop};
 use segment::{Segment, Table};
 
 pub use search::{GRID, Peak, TIME_TOLERANCE, Usage};
@@ -79,6 +79,18 @@ pub const FREE_STEPS: [f64; 8] = [10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0
 /// where `int y''^2` is least, each flat output's present value plus its rate times each of
 /// these leads in turn, s (the state's own torque kept).
 pub const STOP_LEADS: [f64; 4] = [0.05, 0.1, 0.2, 0.4];
+
+/// Where a planned motion ends.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum End<'a, const M: usize> {
+    /// At rest at these flat-output values.
+    At(&'a [f64; M]),
+    /// A stop: each output at rest where its `int y''^2` is least.
+    Stop,
+    /// A stop whose planned signal also takes the derivatives the state leaves free where its
+    /// `int y''^2` is least ([`FreeStop`]).
+    StopFree,
+}
 
 /// Every torque finite and within its limit.
 fn within_torque<const M: usize>(tau: &[f64; M], limits: &[MotorLimit; M]) -> bool {
@@ -329,6 +341,8 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     free: usize,
     basis: Basis,
     proximal_basis: Basis,
+    /// The planned signal's stop with its free derivatives chosen ([`End::StopFree`]).
+    free_stop: FreeStop,
     /// The current plan: output 0 the law's planned signal, 1.. the proximal joints.
     segs: [Segment; M],
     /// A second stage from rest where `segs` ends, after it: a shortest replan that first
@@ -440,6 +454,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             *c = joints[..M].iter().map(|j| j[0]).sum();
         }
         let (defl, defl_linear) = Self::probe_deflections(robot, law, d);
+        let basis = Basis::new((degree - 1) / 2);
         Ok(Online {
             robot,
             law,
@@ -450,8 +465,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             defl,
             defl_linear,
             period: 0.0,
-            basis: Basis::new((degree - 1) / 2),
+            basis,
             proximal_basis: Basis::new((proximal_degree - 1) / 2),
+            free_stop: FreeStop::new(&basis, d + 1),
             segs: [Segment::rest(0.0); M],
             then: None,
             planned: false,
@@ -711,15 +727,15 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         a
     }
 
-    /// The segments from `starts` over `tf`, to `ends` (or, with `None`, to the end of least
-    /// `int y''^2` of each output: a stop).
-    fn segments(&self, starts: &[[f64; CAP]; M], ends: Option<&[f64; M]>, tf: f64) -> [Segment; M] {
+    /// The segments from `starts` over `tf`, to `end`.
+    fn segments(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> [Segment; M] {
         core::array::from_fn(|k| {
             let basis = self.basis(k);
-            let a = self.normalised(k, &starts[k], tf);
-            let end = match ends {
-                Some(e) => e[k],
-                None => (0..=basis.r).map(|j| a[j] * basis.stop[j]).sum(),
+            let mut a = self.normalised(k, &starts[k], tf);
+            let end = match end {
+                End::At(e) => e[k],
+                End::StopFree if k == 0 => self.free_stop.apply(&mut a, basis.r),
+                End::Stop | End::StopFree => (0..=basis.r).map(|j| a[j] * basis.stop[j]).sum(),
             };
             Segment::new(basis, &a[..=basis.r], end, tf)
         })
@@ -745,7 +761,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         }
         Self::check_target(target)?;
         let starts = self.starts(start.into(), None)?;
-        self.segs = self.segments(&starts, Some(&Self::ends(target)), tf);
+        self.segs = self.segments(&starts, End::At(&Self::ends(target)), tf);
         self.then = None;
         self.planned = true;
         Ok(())
@@ -780,7 +796,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ) -> Result<f64, OnlineError> {
         Self::check_target(target)?;
         let ends = Self::ends(target);
-        self.search(start.into(), Some(&ends), limits)
+        self.search(start.into(), End::At(&ends), limits)
     }
 
     /// Brings the arm from `start` to rest, wherever that is, in the shortest time within
@@ -799,7 +815,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         start: impl Into<Start<'s, N, M>>,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
-        self.search(start.into(), None, limits)
+        self.search(start.into(), End::Stop, limits)
     }
 
     /// The shortest motion from `start`: directly, with the torque continuous; where that has
@@ -810,24 +826,24 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     fn search(
         &mut self,
         start: Start<'_, N, M>,
-        ends: Option<&[f64; M]>,
+        end: End<'_, M>,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
         let starts = self.starts(start, None)?;
-        let error = match self.shortest(&starts, ends, limits) {
+        let error = match self.shortest(&starts, end, limits) {
             Err(
                 e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
             ) => e,
             done => return done,
         };
-        let Some(ends) = ends else {
-            return self.steps(start, &starts, None, limits).ok_or(error);
+        let End::At(ends) = end else {
+            return self.steps(start, &starts, End::Stop, limits).ok_or(error);
         };
         let spring = matches!(error, OnlineError::DeflectionInfeasible { .. });
         if spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
             return Ok(tf);
         }
-        if let Some(tf) = self.steps(start, &starts, Some(ends), limits) {
+        if let Some(tf) = self.steps(start, &starts, end, limits) {
             return Ok(tf);
         }
         if !spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
@@ -848,14 +864,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
     ) -> Option<f64> {
         let before = (self.segs, self.then, self.planned);
-        let t_stop = self.search(start, None, limits).ok()?;
+        let t_stop = self.search(start, End::Stop, limits).ok()?;
         let stop = self.segs;
         let rest = core::array::from_fn(|k| {
             let mut a = [0.0; CAP];
             a[0] = stop[k].end;
             a
         });
-        match self.shortest(&rest, Some(ends), limits) {
+        match self.shortest(&rest, End::At(ends), limits) {
             Ok(t_go) => {
                 self.then = Some(self.segs);
                 self.segs = stop;
@@ -877,7 +893,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         &mut self,
         start: Start<'_, N, M>,
         starts: &[[f64; CAP]; M],
-        ends: Option<&[f64; M]>,
+        end: End<'_, M>,
         limits: &[MotorLimit; M],
     ) -> Option<f64> {
         if let Start::State(state) | Start::Measured(state, _) = start {
@@ -891,18 +907,25 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
             let shares = TORQUE_STEPS.map(|f| core::array::from_fn(|i| state.tau[i] * f));
             for tau in &[shares[0], hold, shares[1], shares[2]] {
-                if let Some(tf) = self.try_torque(start, tau, ends, limits) {
+                if let Some(tf) = self.try_torque(start, tau, end, limits) {
                     return Some(tf);
                 }
             }
         }
-        if ends.is_some() {
+        if matches!(end, End::At(_)) {
             return None;
+        }
+        // The stop of least bending with the free derivatives chosen too, from the state's own
+        // torque.
+        if self.free_stop.first <= self.basis.r
+            && let Ok(tf) = self.shortest(starts, End::StopFree, limits)
+        {
+            return Some(tf);
         }
         // A stop elsewhere than at its end of least `int y''^2`, from the state's own torque.
         for lead in STOP_LEADS {
             let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
-            if let Ok(tf) = self.shortest(starts, Some(&e), limits) {
+            if let Ok(tf) = self.shortest(starts, End::At(&e), limits) {
                 return Some(tf);
             }
         }
@@ -933,7 +956,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         }
         (0..1usize << M).find_map(|combo| {
             let tau = Self::limit_steps(limits, combo);
-            self.try_torque(start, &tau, None, limits)
+            self.try_torque(start, &tau, End::Stop, limits)
         })
     }
 
@@ -948,7 +971,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         FREE_STEPS.iter().find_map(|f| {
             let mut s = *starts;
             s[0][self.d + 1] = scale * f;
-            self.shortest(&s, None, limits).ok()
+            self.shortest(&s, End::Stop, limits).ok()
         })
     }
 
@@ -967,14 +990,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         &mut self,
         start: Start<'_, N, M>,
         tau: &[f64; M],
-        ends: Option<&[f64; M]>,
+        end: End<'_, M>,
         limits: &[MotorLimit; M],
     ) -> Option<f64> {
         if !within_torque(tau, limits) {
             return None;
         }
         let starts = self.starts(start, Some(tau)).ok()?;
-        self.shortest(&starts, ends, limits).ok()
+        self.shortest(&starts, end, limits).ok()
     }
 
     /// Each passive joint's range, the largest `|q_j|` its spring allows (rad; `None`: no

@@ -5,7 +5,7 @@
 //! (where a motion from rest is a straight line: torques go as `1 / t_f^2`, speeds as `1 / t_f`).
 
 use super::segment::{Segment, Table};
-use super::{CAP, MAX_DURATION, MIN_DURATION, Online, OnlineError};
+use super::{CAP, End, MAX_DURATION, MIN_DURATION, Online, OnlineError};
 use crate::FlatRobot;
 use crate::math::brent_max;
 use flatarm_core::MotorLimit;
@@ -214,7 +214,7 @@ impl Worst {
 /// ratio seen last.
 struct Probe<'s, const N: usize, const M: usize> {
     starts: &'s [[f64; CAP]; M],
-    ends: Option<&'s [f64; M]>,
+    end: End<'s, M>,
     limits: &'s [MotorLimit; M],
     tabs: [Table; M],
     grid: Grid<N, M>,
@@ -464,7 +464,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// `ln` of the largest peak-to-limit ratio of the motion from `p`'s start over `exp(x)`
     /// (while searching), and its worst kept in `p`.
     fn probe(&self, p: &mut Probe<'_, N, M>, x: f64) -> f64 {
-        let segs = self.segments(p.starts, p.ends, libm::exp(x));
+        let segs = self.segments(p.starts, p.end, libm::exp(x));
         let u = self.usage_of(&segs, p.limits, Accuracy::DECIDE, &mut p.tabs, &mut p.grid);
         p.worst = Worst::of(&u);
         if u.ratio > 0.0 {
@@ -477,7 +477,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// The state's own torque, speed and deflection are the motion's at `t = 0`, whatever
     /// `t_f`: beyond a limit, no motion is within it.
     fn check_now(&self, p: &mut Probe<'_, N, M>) -> Result<(), OnlineError> {
-        let segs = self.segments(p.starts, p.ends, 1.0);
+        let segs = self.segments(p.starts, p.end, 1.0);
         self.fill_tables(&segs, &mut p.tabs);
         let (mut tau, mut speed, mut q) = ([0.0; M], [0.0; M], [0.0; N]);
         self.limited_into(&p.tabs, 0.0, &mut tau, &mut speed);
@@ -506,7 +506,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         Ok(())
     }
 
-    /// The shortest motion from `starts` (to `ends`, or a stop) within `limits` and the passive
+    /// The shortest motion from `starts` (to `end`) within `limits` and the passive
     /// joints' ranges; the planner keeps it.
     ///
     /// The peak-to-limit ratio against `t_f` falls steeply for short motions (torques as
@@ -520,13 +520,13 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     pub(super) fn shortest(
         &mut self,
         starts: &[[f64; CAP]; M],
-        ends: Option<&[f64; M]>,
+        end: End<'_, M>,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
         check_limits(limits)?;
         let mut p = Probe {
             starts,
-            ends,
+            end,
             limits,
             tabs: [Table::EMPTY; M],
             grid: Grid::ZERO,
@@ -743,7 +743,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let mut step = TIME_TOLERANCE;
         let mut tf = self.on_grid(tf);
         for _ in 0..24 {
-            let segs = self.segments(p.starts, p.ends, tf);
+            let segs = self.segments(p.starts, p.end, tf);
             let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs, &mut p.grid);
             if u.ratio <= 1.0 {
                 self.guess = tf;
