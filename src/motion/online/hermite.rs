@@ -189,11 +189,7 @@ impl FreeStop {
 
 /// `m x = b` for the leading `n x n` block, by Gaussian elimination with partial pivoting (the
 /// Gram matrices here are positive definite).
-fn solve(
-    mut m: [[f64; RCAP + 1]; RCAP + 1],
-    mut b: [f64; RCAP + 1],
-    n: usize,
-) -> [f64; RCAP + 1] {
+fn solve(mut m: [[f64; RCAP + 1]; RCAP + 1], mut b: [f64; RCAP + 1], n: usize) -> [f64; RCAP + 1] {
     for c in 0..n {
         let p = (c..n)
             .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
@@ -272,7 +268,13 @@ mod tests {
         (0..=n)
             .map(|i| {
                 let u = i as f64 / n as f64;
-                let wgt = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let wgt = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 wgt * derivative(&c, u, 2).powi(2)
             })
             .sum::<f64>()

@@ -68,14 +68,16 @@ pub const MAX_DURATION: f64 = 1000.0;
 /// first, then the torques that hold the motor joints' speeds, then the other two.
 pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
 
-/// For a stop that no torque step and no chosen end ([`STOP_LEADS`]) brings within the limits:
+/// For a stop that no torque step, no stop of least bending and no chosen end ([`STOP_LEADS`])
+/// brings within the limits:
 /// the first derivative of the planned signal that the state leaves free (degree above the
 /// law's least), set in turn to the state's highest derivative times each of these, 1/s (the
 /// state's own torque kept). In the order that rescued the most stops of the random walk of
 /// the benchmark.
 pub const FREE_STEPS: [f64; 8] = [10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0, -300.0];
 
-/// For a stop that no torque step brings within the limits: a stop at a chosen point rather than
+/// For a stop that neither a torque step nor the stop of least bending with the free
+/// derivatives chosen brings within the limits: a stop at a chosen point rather than
 /// where `int y''^2` is least, each flat output's present value plus its rate times each of
 /// these leads in turn, s (the state's own torque kept).
 pub const STOP_LEADS: [f64; 4] = [0.05, 0.1, 0.2, 0.4];
@@ -804,9 +806,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// `int y''^2` over the motion is least, so the stop is smooth and takes the way it was
     /// going); returns that time. The passive joints end at rest too: no residual. A torque step
     /// where the continuous torque has no motion within the limits, as
-    /// [`Online::replan_min_time`]; where none has one either, a stop at a chosen end
-    /// ([`STOP_LEADS`]), with the torques stepped to the limits, or with the first derivative
-    /// the state leaves free chosen ([`FREE_STEPS`]).
+    /// [`Online::replan_min_time`]; where none has one either, the stop of least bending with
+    /// the derivatives the state leaves free chosen too, a stop at a chosen end
+    /// ([`STOP_LEADS`]), with the torques stepped to the limits, or with the first free
+    /// derivative scaled ([`FREE_STEPS`]).
     ///
     /// # Errors
     /// As [`Online::replan_min_time`].
@@ -886,7 +889,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
 
     /// Where the continuous torque (`starts`) has no motion within the limits: the torque
     /// stepped to each of [`TORQUE_STEPS`] and the speed-holding torques; for a stop, then, the
-    /// end chosen ([`STOP_LEADS`]), the torques at the limits ([`Online::limit_stop`]) and the
+    /// stop of least bending with the free derivatives chosen ([`End::StopFree`]), the end
+    /// chosen ([`STOP_LEADS`]), the torques at the limits ([`Online::limit_stop`]) and the
     /// first derivative the state leaves free ([`Online::free_stop`]). The first that has a
     /// motion within the limits is kept.
     fn steps(
