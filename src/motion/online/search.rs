@@ -722,7 +722,6 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             };
             widths = [widths[1], width];
             let fx = self.probe(p, x);
-
             if fx <= 0.0 {
                 third = Some((xh, fh));
                 (xh, fh) = (x, fx);
