@@ -160,6 +160,9 @@ fn walk<R: FlatRobot, const N: usize, const M: usize>(
                 .replan_min_time(&state, &target(&mut rng), &walk_limits)
                 .is_ok()
         };
+        if !ok && verbose {
+            eprintln!("  the walk failed from {state:?}");
+        }
         c.walk_failures += usize::from(!ok);
         if !ok {
             state = State::rest([0.0; N], [0.0; M]);

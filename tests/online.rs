@@ -766,3 +766,82 @@ fn feedback_above_the_least_degree_converges() {
         }
     }
 }
+
+/// A state the limits leave no slack at (taken from a walk along shortest motions within 95 % of
+/// the 4-DOF's limits and its spring's 120 deg range, where the walker's own plan was binding):
+/// a stop exists (the rest of that motion), yet the shortest stop of least bending has a local
+/// minimum of its peak-to-limit ratio near 0.2 s that the time search alone cannot leave when it
+/// starts there (the time of the planner's previous search: a shortest move of 10 deg, 0.19 s).
+/// The stop is found whatever that previous time, stays within the limits and the range on dense
+/// samples, and on the Newton-Euler model ends at rest.
+#[test]
+fn a_stop_without_slack_is_found_from_any_previous_time() {
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let range = 120f64.to_radians();
+    let state = State {
+        q: [
+            0.05293979436288543,
+            -0.5313313755302189,
+            -2.4279892633695717,
+            0.3084319942723952,
+        ],
+        qd: [
+            6.908422204460781,
+            6.814183192345952,
+            -56.24670463248995,
+            53.44080448812598,
+        ],
+        tau: [
+            0.2617136893296393,
+            -0.37080985153132967,
+            -0.016659446064346217,
+        ],
+    };
+    let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper4dof.spec()).unwrap();
+    let mut times = Vec::new();
+    // The previous searches: none, shortest moves of the first joint by 10 deg (the trap) and
+    // by 180 deg (0.48 s).
+    for previous in [None, Some(10.0), Some(180.0)] {
+        let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+        a.set_max_deflection(&[Some(range)]).unwrap();
+        if let Some(deg) = previous {
+            let rest = State::rest([0.0; 4], [0.0; 3]);
+            a.replan_min_time(&rest, &rad([deg, 0.0, 0.0, 0.0]), &limits)
+                .unwrap();
+        }
+        let t_stop = a.stop(&state, &limits).unwrap();
+        let u = a.usage(&limits).unwrap();
+        assert!(u.ratio <= 1.0, "{u:?}");
+        continues(&a, &state, 0);
+        let dense: Vec<_> = (0..=20_000)
+            .map(|j| a.sample(t_stop * j as f64 / 20_000.0).unwrap())
+            .collect();
+        for (i, l) in limits.iter().enumerate() {
+            let peak = dense.iter().map(|s| s.tau[i].abs()).fold(0.0, f64::max);
+            assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
+            let speed = dense.iter().map(|s| s.qd[i].abs()).fold(0.0, f64::max);
+            assert!(speed <= l.max_speed.unwrap(), "motor {}: {speed}", i + 1);
+        }
+        let deflection = dense.iter().map(|s| s.q[3].abs()).fold(0.0, f64::max);
+        assert!(deflection <= range * (1.0 + 1e-9), "{deflection}");
+        let end = dense.last().unwrap();
+        assert!(end.qd.iter().all(|v| v.abs() < 1e-9), "{end:?}");
+        let traj = replay_from(&truth, &a, &state, t_stop + 1.0);
+        let r = largest_after(&traj, t_stop, 3).to_degrees();
+        let peak = largest_after(&traj, 0.0, 3);
+        eprintln!(
+            "previous search {previous:?}: stop in {t_stop:.4} s (ratio {:.5}, motor {}), \
+             replayed peak deflection {:.2} deg, {r:.2e} deg after",
+            u.ratio,
+            u.motor + 1,
+            peak.to_degrees()
+        );
+        assert!(r <= 1e-5, "{r:e} deg");
+        assert!(peak <= range * (1.0 + 1e-4), "{}", peak.to_degrees());
+        times.push(t_stop);
+    }
+    // The same stop each time, to the search's tolerance.
+    for t in &times {
+        assert!((t - times[0]).abs() <= 1e-3 * times[0], "{times:?}");
+    }
+}

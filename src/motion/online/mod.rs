@@ -30,13 +30,15 @@ mod hermite;
 pub mod run;
 mod search;
 mod segment;
+mod simplex;
 
 use crate::FlatRobot;
 use flatarm_core::{Law, MotorLimit};
 use hermite::{Basis, FreeStop};
 use segment::{Segment, Table};
 
-pub use search::{GRID, Peak, TIME_TOLERANCE, Usage};
+pub use search::{GRID, Peak, SCAN_FROM, SCAN_POINTS, SCAN_TO, TIME_TOLERANCE, Usage};
+pub use simplex::SIMPLEX_EVALUATIONS;
 
 /// Highest polynomial degree the planner takes (the planner's `plan::MAX_DEGREE`).
 pub const MAX_DEGREE: usize = 25;
@@ -833,7 +835,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
         let starts = self.starts(start, None)?;
-        let error = match self.shortest(&starts, end, limits) {
+        let stop = !matches!(end, End::At(_));
+        let error = match self.shortest(&starts, end, limits, stop) {
             Err(
                 e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
             ) => e,
@@ -874,7 +877,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             a[0] = stop[k].end;
             a
         });
-        match self.shortest(&rest, End::At(ends), limits) {
+        match self.shortest(&rest, End::At(ends), limits, false) {
             Ok(t_go) => {
                 self.then = Some(self.segs);
                 self.segs = stop;
@@ -922,14 +925,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         // The stop of least bending with the free derivatives chosen too, from the state's own
         // torque.
         if self.free_stop.first <= self.basis.r
-            && let Ok(tf) = self.shortest(starts, End::StopFree, limits)
+            && let Ok(tf) = self.shortest(starts, End::StopFree, limits, true)
         {
             return Some(tf);
         }
         // A stop elsewhere than at its end of least `int y''^2`, from the state's own torque.
         for lead in STOP_LEADS {
             let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
-            if let Ok(tf) = self.shortest(starts, End::At(&e), limits) {
+            if let Ok(tf) = self.shortest(starts, End::At(&e), limits, true) {
                 return Some(tf);
             }
         }
@@ -946,7 +949,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
                 return found;
             }
         }
-        None
+        // The last resort: the time, the ends and the free derivative chosen at once.
+        self.simplex_stop(starts, limits)
     }
 
     /// A stop from `start` with every motor's torque stepped to `+max` or `-max`, each of the
@@ -975,7 +979,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         FREE_STEPS.iter().find_map(|f| {
             let mut s = *starts;
             s[0][self.d + 1] = scale * f;
-            self.shortest(&s, End::Stop, limits).ok()
+            self.shortest(&s, End::Stop, limits, true).ok()
         })
     }
 
@@ -1001,7 +1005,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return None;
         }
         let starts = self.starts(start, Some(tau)).ok()?;
-        self.shortest(&starts, end, limits).ok()
+        let stop = !matches!(end, End::At(_));
+        self.shortest(&starts, end, limits, stop).ok()
     }
 
     /// Each passive joint's range, the largest `|q_j|` its spring allows (rad; `None`: no

@@ -23,6 +23,14 @@ pub const TIME_TOLERANCE: f64 = 1e-4;
 /// `limits::extrema`).
 const CANDIDATE_SHARE: f64 = 0.8;
 
+/// The scan of times where a stop's local search found nothing ([`Online::shortest`]): this
+/// many, evenly in `ln t_f` (about five to a decade) from [`SCAN_FROM`] to [`SCAN_TO`] s.
+pub const SCAN_POINTS: usize = 24;
+/// The scan's shortest time, s.
+pub const SCAN_FROM: f64 = 0.005;
+/// The scan's longest time, s.
+pub const SCAN_TO: f64 = 200.0;
+
 /// Most candidate maxima refined per channel: the highest on the grid.
 const CANDIDATES: usize = 4;
 
@@ -54,7 +62,7 @@ impl Accuracy {
     /// While searching: what decides feasibility near the limits. Half the grid, and the
     /// peaks to 1e-4 of their bracket in time, which puts their value within about 1e-8 (the
     /// time's tolerance moves the ratio by 2e-4).
-    const DECIDE: Accuracy = Accuracy {
+    pub(super) const DECIDE: Accuracy = Accuracy {
         grid: GRID / 2,
         decide: 0.9,
         tol: 1e-4,
@@ -516,12 +524,16 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// ([`Online::feasible_point`]), then an infeasible one to its left
     /// ([`Online::left_bracket`]), the crossing between them by regula falsi
     /// ([`Online::crossing`]) to [`TIME_TOLERANCE`], and a last check at full accuracy
-    /// ([`Online::confirm`]).
+    /// ([`Online::confirm`]). With `scan`, where that local search finds no feasible point
+    /// (the ratio can have a dip that holds the march short of a lower one), a scan of the
+    /// times ([`Online::scan_feasible`]) looks again: for a stop, which a reachable state
+    /// always has, a miss is the search's.
     pub(super) fn shortest(
         &mut self,
         starts: &[[f64; CAP]; M],
         end: End<'_, M>,
         limits: &[MotorLimit; M],
+        scan: bool,
     ) -> Result<f64, OnlineError> {
         check_limits(limits)?;
         let mut p = Probe {
@@ -535,7 +547,10 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         self.check_now(&mut p)?;
         let (x_min, x_max) = x_range();
         let x0 = libm::log(self.guess).max(x_min).min(x_max);
-        let (high, left) = self.feasible_point(&mut p, x0)?;
+        let (high, left) = match self.feasible_point(&mut p, x0) {
+            Err(e) if scan => self.scan_feasible(&mut p).ok_or(e)?,
+            found => found?,
+        };
         let low = match left {
             Some(l) if l.0 < high.0 => Some((l, high)),
             _ => self.left_bracket(&mut p, high),
@@ -597,6 +612,42 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
             (xp, fp, xa, fa) = (xa, fa, xn, fnew);
         }
+    }
+
+    /// A feasible point on a scan of [`SCAN_POINTS`] times from [`SCAN_FROM`] to [`SCAN_TO`] s
+    /// (with the infeasible one before it), or in the dip about one of the scan's three lowest
+    /// local minima (by [`Online::golden_feasible`]).
+    fn scan_feasible(&self, p: &mut Probe<'_, N, M>) -> Option<(Point, Option<Point>)> {
+        let (from, to) = (libm::log(SCAN_FROM), libm::log(SCAN_TO));
+        let mut pts = [(0.0, 0.0); SCAN_POINTS];
+        for i in 0..SCAN_POINTS {
+            let x = from + (to - from) * i as f64 / (SCAN_POINTS - 1) as f64;
+            let f = self.probe(p, x);
+            pts[i] = (x, f);
+            if f <= 0.0 {
+                return Some(((x, f), i.checked_sub(1).map(|j| pts[j])));
+            }
+        }
+        let mut dips = [usize::MAX; 3];
+        for i in 1..SCAN_POINTS - 1 {
+            if !(pts[i].1 <= pts[i - 1].1 && pts[i].1 <= pts[i + 1].1) {
+                continue;
+            }
+            // Keep the three lowest, lowest first.
+            let mut at = i;
+            for slot in &mut dips {
+                if *slot == usize::MAX || pts[at].1 < pts[*slot].1 {
+                    core::mem::swap(slot, &mut at);
+                    if at == usize::MAX {
+                        break;
+                    }
+                }
+            }
+        }
+        dips.iter()
+            .filter(|&&i| i != usize::MAX)
+            .find_map(|&i| self.golden_feasible(p, pts[i - 1].0, pts[i + 1].0))
+            .map(|found| (found, None))
     }
 
     /// A feasible point in `[a, b]` by a golden-section search for the least ratio (to 1e-2 in
