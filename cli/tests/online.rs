@@ -173,6 +173,45 @@ fn feedback_by_replanning_meets_the_targets() {
     }
 }
 
+/// Feedback by replanning under a robust law runs, and warns that it has not been seen to
+/// converge, naming the law that does; under the exact law there is no such warning.
+#[test]
+fn feedback_under_a_robust_law_warns() {
+    let args = |law: &'static str, degree: &'static str| {
+        vec![
+            "simulate",
+            "robots/2dof.yaml",
+            "--from",
+            "0,0",
+            "--to",
+            "180,0",
+            "--time",
+            "1",
+            "--law",
+            law,
+            "--degree",
+            degree,
+            "--replan-every",
+            "100",
+            "--plant-k-error",
+            "10%",
+        ]
+    };
+    let o = flatarm(&args("robust:2", "13"));
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("feedback by replanning"), "{out}");
+    assert!(
+        err.contains("warning: feedback by replanning under the robust law R = 2")
+            && err.contains("--law exact converges"),
+        "{err}"
+    );
+    let o = flatarm(&args("exact", "9"));
+    let (_, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("warning"), "{err}");
+}
+
 #[test]
 fn bad_online_arguments_are_errors() {
     let base = [

@@ -8,9 +8,9 @@ use super::{load, out};
 use crate::args::{ModeArg, MotionArgs, SimulateArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use flatarm::FlatRobot;
 use flatarm::experiments::job::{self, Commands, Drive};
 use flatarm::motion::online::run::{self, Event, Feedback, Timeline, Timing};
+use flatarm::{FlatRobot, Law};
 use flatarm_cli::io::{Output, check_outputs};
 use flatarm_cli::motion::TimeArg;
 use std::fmt::Write as _;
@@ -297,6 +297,14 @@ fn feedback(path: &Path, args: &MotionArgs, sim: &SimulateArgs, online: &OnlineA
     // The least degree by default (the figures of docs/online.md); above it the derivatives a
     // measured state leaves free are continued from the plan being followed.
     let degree = args.degree.unwrap_or_else(|| s.job.law.min_degree(p));
+    if let Law::Robust { order, .. } = s.job.law {
+        // Not an error: the figures of docs/online.md are reproduced with it.
+        eprintln!(
+            "warning: feedback by replanning under the robust law R = {order} has not converged \
+             in any case measured (its pre-filter state is the plan's, not the arm's; \
+             docs/online.md); --law exact converges"
+        );
+    }
     let mut planner = run::planner(&s.robot, s.job.law, degree, s.job.proximal_degree)?;
     planner.set_max_deflection(&s.robot.model().robot.max_deflection)?;
     let every = online.replan_every.unwrap_or(0.02);

@@ -835,27 +835,58 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
         let starts = self.starts(start, None)?;
-        let stop = !matches!(end, End::At(_));
-        let error = match self.shortest(&starts, end, limits, stop) {
+        let End::At(ends) = end else {
+            // A stop: every family's local search first, then, where none has a stop within
+            // the limits, the same families with their times scanned, and last the simplex.
+            // The scans cost a few dozen probes each, so only the stops that need them pay.
+            let error = match self.stop_families(start, &starts, limits, false) {
+                Err(
+                    e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
+                ) => e,
+                done => return done,
+            };
+            if let Ok(tf) = self.stop_families(start, &starts, limits, true) {
+                return Ok(tf);
+            }
+            return self.simplex_stop(&starts, limits).ok_or(error);
+        };
+        let error = match self.shortest(&starts, end, limits, false) {
             Err(
                 e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
             ) => e,
             done => return done,
         };
-        let End::At(ends) = end else {
-            return self.steps(start, &starts, End::Stop, limits).ok_or(error);
-        };
         let spring = matches!(error, OnlineError::DeflectionInfeasible { .. });
         if spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
             return Ok(tf);
         }
-        if let Some(tf) = self.steps(start, &starts, end, limits) {
+        if let Some(tf) = self.steps(start, &starts, end, limits, false) {
             return Ok(tf);
         }
         if !spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
             return Ok(tf);
         }
         Err(error)
+    }
+
+    /// The shortest stop from `start` in the stop's families in turn: from the state's own
+    /// torque, then those of [`Online::steps`]; with `scan`, each family's times scanned where
+    /// its local search finds nothing ([`Online::shortest`]).
+    fn stop_families(
+        &mut self,
+        start: Start<'_, N, M>,
+        starts: &[[f64; CAP]; M],
+        limits: &[MotorLimit; M],
+        scan: bool,
+    ) -> Result<f64, OnlineError> {
+        let error = match self.shortest(starts, End::Stop, limits, scan) {
+            Err(
+                e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
+            ) => e,
+            done => return done,
+        };
+        self.steps(start, starts, End::Stop, limits, scan)
+            .ok_or(error)
     }
 
     /// The shortest stop from `start` and then the shortest motion from rest there to `ends`,
@@ -902,6 +933,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         starts: &[[f64; CAP]; M],
         end: End<'_, M>,
         limits: &[MotorLimit; M],
+        scan: bool,
     ) -> Option<f64> {
         if let Start::State(state) | Start::Measured(state, _) = start {
             // A state whose torque is beyond a limit already is not one a motion within the
@@ -914,7 +946,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
             let shares = TORQUE_STEPS.map(|f| core::array::from_fn(|i| state.tau[i] * f));
             for tau in &[shares[0], hold, shares[1], shares[2]] {
-                if let Some(tf) = self.try_torque(start, tau, end, limits) {
+                if let Some(tf) = self.try_torque(start, tau, end, limits, scan) {
                     return Some(tf);
                 }
             }
@@ -925,14 +957,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         // The stop of least bending with the free derivatives chosen too, from the state's own
         // torque.
         if self.free_stop.first <= self.basis.r
-            && let Ok(tf) = self.shortest(starts, End::StopFree, limits, true)
+            && let Ok(tf) = self.shortest(starts, End::StopFree, limits, scan)
         {
             return Some(tf);
         }
         // A stop elsewhere than at its end of least `int y''^2`, from the state's own torque.
         for lead in STOP_LEADS {
             let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
-            if let Ok(tf) = self.shortest(starts, End::At(&e), limits, true) {
+            if let Ok(tf) = self.shortest(starts, End::At(&e), limits, scan) {
                 return Some(tf);
             }
         }
@@ -941,21 +973,25 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         let limits_first = (1usize << M) <= FREE_STEPS.len();
         for family in [limits_first, !limits_first] {
             let found = if family {
-                self.limit_stop(start, limits)
+                self.limit_stop(start, limits, scan)
             } else {
-                self.free_stop(starts, limits)
+                self.free_stop(starts, limits, scan)
             };
             if found.is_some() {
                 return found;
             }
         }
-        // The last resort: the time, the ends and the free derivative chosen at once.
-        self.simplex_stop(starts, limits)
+        None
     }
 
     /// A stop from `start` with every motor's torque stepped to `+max` or `-max`, each of the
     /// `2^m` combinations in turn (none where the state's torque is beyond a limit already).
-    fn limit_stop(&mut self, start: Start<'_, N, M>, limits: &[MotorLimit; M]) -> Option<f64> {
+    fn limit_stop(
+        &mut self,
+        start: Start<'_, N, M>,
+        limits: &[MotorLimit; M],
+        scan: bool,
+    ) -> Option<f64> {
         let (Start::State(state) | Start::Measured(state, _)) = start else {
             return None;
         };
@@ -964,14 +1000,19 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         }
         (0..1usize << M).find_map(|combo| {
             let tau = Self::limit_steps(limits, combo);
-            self.try_torque(start, &tau, End::Stop, limits)
+            self.try_torque(start, &tau, End::Stop, limits, scan)
         })
     }
 
     /// A stop from `starts` with the first derivative the state leaves free set to the state's
     /// highest derivative times each of [`FREE_STEPS`] in turn (none where the degree leaves
     /// nothing free): a stop that brakes the spring sooner or later from the same torque.
-    fn free_stop(&mut self, starts: &[[f64; CAP]; M], limits: &[MotorLimit; M]) -> Option<f64> {
+    fn free_stop(
+        &mut self,
+        starts: &[[f64; CAP]; M],
+        limits: &[MotorLimit; M],
+        scan: bool,
+    ) -> Option<f64> {
         if self.basis.r <= self.d || starts[0][self.d] == 0.0 {
             return None;
         }
@@ -979,7 +1020,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         FREE_STEPS.iter().find_map(|f| {
             let mut s = *starts;
             s[0][self.d + 1] = scale * f;
-            self.shortest(&s, End::Stop, limits, true).ok()
+            self.shortest(&s, End::Stop, limits, scan).ok()
         })
     }
 
@@ -1000,13 +1041,13 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         tau: &[f64; M],
         end: End<'_, M>,
         limits: &[MotorLimit; M],
+        scan: bool,
     ) -> Option<f64> {
         if !within_torque(tau, limits) {
             return None;
         }
         let starts = self.starts(start, Some(tau)).ok()?;
-        let stop = !matches!(end, End::At(_));
-        self.shortest(&starts, end, limits, stop).ok()
+        self.shortest(&starts, end, limits, scan).ok()
     }
 
     /// Each passive joint's range, the largest `|q_j|` its spring allows (rad; `None`: no
