@@ -173,8 +173,8 @@ fn feedback_by_replanning_meets_the_targets() {
     }
 }
 
-/// Feedback by replanning under a robust law runs, and warns that it has not been seen to
-/// converge, naming the law that does; under the exact law there is no such warning.
+/// Feedback by replanning under a robust law runs, and warns that it has been seen to diverge,
+/// naming the law that converges; under the exact law there is no such warning.
 #[test]
 fn feedback_under_a_robust_law_warns() {
     let args = |law: &'static str, degree: &'static str| {

@@ -300,9 +300,9 @@ fn feedback(path: &Path, args: &MotionArgs, sim: &SimulateArgs, online: &OnlineA
     if let Law::Robust { order, .. } = s.job.law {
         // Not an error: the figures of docs/online.md are reproduced with it.
         eprintln!(
-            "warning: feedback by replanning under the robust law R = {order} has not converged \
-             in any case measured (its pre-filter state is the plan's, not the arm's; \
-             docs/online.md); --law exact converges"
+            "warning: feedback by replanning under the robust law R = {order} has been seen to \
+             diverge for stiffness errors of a few percent (its pre-filter state is the plan's, \
+             not the arm's; docs/online.md); --law exact converges"
         );
     }
     let mut planner = run::planner(&s.robot, s.job.law, degree, s.job.proximal_degree)?;
