@@ -126,27 +126,29 @@ fn simulate_runs_retargets_and_stops_open_loop_and_in_position_mode() {
     assert!(peak3 <= 0.8 + 1e-9, "motor 3 within 0.8 N m: {out}");
 }
 
+/// `simulate` of the feedback figures' motion (the 2-DOF, 0 -> 180 deg in 1 s) with `extra`.
+fn feedback_run<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "simulate",
+        "robots/2dof.yaml",
+        "--from",
+        "0,0",
+        "--to",
+        "180,0",
+        "--time",
+        "1",
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 /// The feedback targets on the 2-DOF (0 -> 180 deg in 1 s): <= 0.01 deg from 1 s after
 /// t_f for a plant stiffness off by +10 %, -10 % and +20 %, <= 0.02 deg with 0.01 deg of encoder
 /// noise, at a peak torque no higher than the open-loop law's (0.0107 N m).
 #[test]
 fn feedback_by_replanning_meets_the_targets() {
     let run_every = |every: &str, k: &str, extra: &[&str]| {
-        let mut args = vec![
-            "simulate",
-            "robots/2dof.yaml",
-            "--from",
-            "0,0",
-            "--to",
-            "180,0",
-            "--time",
-            "1",
-            "--replan-every",
-            every,
-            "--plant-k-error",
-            k,
-            "--json",
-        ];
+        let mut args = feedback_run(&["--replan-every", every, "--plant-k-error", k, "--json"]);
         args.extend_from_slice(extra);
         let o = flatarm(&args);
         let (out, err) = text(&o);
@@ -178,15 +180,7 @@ fn feedback_by_replanning_meets_the_targets() {
 #[test]
 fn feedback_under_a_robust_law_warns() {
     let args = |law: &'static str, degree: &'static str| {
-        vec![
-            "simulate",
-            "robots/2dof.yaml",
-            "--from",
-            "0,0",
-            "--to",
-            "180,0",
-            "--time",
-            "1",
+        feedback_run(&[
             "--law",
             law,
             "--degree",
@@ -195,7 +189,7 @@ fn feedback_under_a_robust_law_warns() {
             "100",
             "--plant-k-error",
             "10%",
-        ]
+        ])
     };
     let o = flatarm(&args("robust:2", "13"));
     let (out, err) = text(&o);
