@@ -8,7 +8,9 @@
 //!     cargo bench --bench online [-- RUNS [CALLS]]
 //!
 //! `FLATARM_BENCH_NO_RANGES=1` leaves the springs' ranges (`max_deflection`) out, for the walk
-//! and the planner: the motor limits alone.
+//! and the planner: the motor limits alone. `FLATARM_BENCH_BUDGET=N` gives the planner a budget
+//! of `N` probes a search (`Online::set_probe_budget`); the searches it refuses are counted
+//! among the typed errors.
 //!
 //! Each call is timed by the wall clock (`Instant`, whose own cost, measured here, is taken off);
 //! the worst is also given on the thread's CPU clock, which leaves out the time the thread spent
@@ -41,6 +43,8 @@ struct Times {
     errors: usize,
     /// The worst of the calls that succeeded (a search that ends in a typed error is longer).
     ok_worst: f64,
+    /// The probes of every search (`Online::last_probes`; none for a fixed-time replan).
+    probes: Vec<usize>,
 }
 
 impl Times {
@@ -66,6 +70,20 @@ impl Times {
             n,
             self.errors
         );
+        if !self.probes.is_empty() {
+            self.probes.sort_unstable();
+            let k = self.probes.len();
+            let at = |p: f64| self.probes[((k as f64 * p) as usize).min(k - 1)];
+            println!(
+                "  {:<16} probes: mean {:.2}   median {}   p99.9 {}   p99.99 {}   most {}",
+                "",
+                self.probes.iter().sum::<usize>() as f64 / k as f64,
+                at(0.5),
+                at(0.999),
+                at(0.9999),
+                self.probes[k - 1]
+            );
+        }
     }
 }
 
@@ -115,6 +133,12 @@ fn bench<R: FlatRobot, const N: usize, const M: usize>(
         ranges(file)
     };
     online.set_max_deflection(&ranges).unwrap();
+    if let Some(b) = std::env::var("FLATARM_BENCH_BUDGET")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        online.set_probe_budget(Some(b)).unwrap();
+    }
     let (mut replan, mut min_time, mut stop) =
         (Times::default(), Times::default(), Times::default());
     let start = Instant::now();
@@ -129,9 +153,11 @@ fn bench<R: FlatRobot, const N: usize, const M: usize>(
             timed(&mut min_time, overhead, || {
                 online.replan_min_time(&x.state, &x.target, limits)
             });
+            min_time.probes.push(online.last_probes());
         }
         for x in &inputs {
             timed(&mut stop, overhead, || online.stop(&x.state, limits));
+            stop.probes.push(online.last_probes());
         }
     }
     println!(

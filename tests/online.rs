@@ -845,3 +845,99 @@ fn a_stop_without_slack_is_found_from_any_previous_time() {
         assert!((t - times[0]).abs() <= 1e-3 * times[0], "{times:?}");
     }
 }
+
+/// A probe budget bounds a search's work and changes nothing else: along the 4-DOF's shortest
+/// motion, every shortest replan and stop given exactly the probes it made without a budget
+/// returns the same time and plan; given one fewer it returns `OverBudget` and leaves the plan
+/// as it was. The stop without slack above, which needs hundreds of probes, is refused within
+/// a budget of 40.
+#[test]
+fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let start = rad([-20.0, -20.0, -20.0, 0.0]);
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    a.set_max_deflection(&[Some(120f64.to_radians())]).unwrap();
+    let tf = a
+        .replan_min_time(
+            &State::rest(start, [0.0; 3]),
+            &rad([185.0, 35.0, 20.0, 0.0]),
+            &limits,
+        )
+        .unwrap();
+    let target = rad([60.0, 10.0, -30.0, 0.0]);
+    let mut most = 0;
+    for i in 1..40 {
+        let state = a.sample(tf * i as f64 / 40.0).unwrap().state();
+        for stop in [false, true] {
+            let call = |b: &mut Online<'_, Paper4dof, 4, 3>| {
+                if stop {
+                    b.stop(&state, &limits)
+                } else {
+                    b.replan_min_time(&state, &target, &limits)
+                }
+            };
+            let mut free = a.clone();
+            let t_free = call(&mut free).unwrap();
+            let probes = free.last_probes();
+            most = most.max(probes);
+            assert!(probes > 0);
+            let mut exact = a.clone();
+            exact.set_probe_budget(Some(probes)).unwrap();
+            assert_eq!(call(&mut exact), Ok(t_free), "state {i}, stop {stop}");
+            assert_eq!(exact.last_probes(), probes);
+            for t in [0.0, 0.3 * t_free, t_free] {
+                assert_eq!(exact.sample(t), free.sample(t));
+            }
+            let mut short = a.clone();
+            short.set_probe_budget(Some(probes - 1)).unwrap_or(());
+            if probes > 1 {
+                assert_eq!(
+                    call(&mut short),
+                    Err(OnlineError::OverBudget { budget: probes - 1 }),
+                    "state {i}, stop {stop}"
+                );
+                for t in [0.0, 0.1, tf] {
+                    assert_eq!(short.sample(t), a.sample(t));
+                }
+            }
+        }
+    }
+    eprintln!("at most {most} probes along the motion");
+    let hard = State {
+        q: [
+            0.05293979436288543,
+            -0.5313313755302189,
+            -2.4279892633695717,
+            0.3084319942723952,
+        ],
+        qd: [
+            6.908422204460781,
+            6.814183192345952,
+            -56.24670463248995,
+            53.44080448812598,
+        ],
+        tau: [
+            0.2617136893296393,
+            -0.37080985153132967,
+            -0.016659446064346217,
+        ],
+    };
+    let mut b = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    b.set_max_deflection(&[Some(120f64.to_radians())]).unwrap();
+    let rest = State::rest([0.0; 4], [0.0; 3]);
+    b.replan_min_time(&rest, &rad([10.0, 0.0, 0.0, 0.0]), &limits)
+        .unwrap();
+    let mut c = b.clone();
+    c.stop(&hard, &limits).unwrap();
+    eprintln!("the stop without slack: {} probes", c.last_probes());
+    assert!(c.last_probes() > 40, "{}", c.last_probes());
+    b.set_probe_budget(Some(40)).unwrap();
+    assert_eq!(
+        b.stop(&hard, &limits),
+        Err(OnlineError::OverBudget { budget: 40 })
+    );
+    assert!(matches!(
+        b.set_probe_budget(Some(0)),
+        Err(OnlineError::OverBudget { budget: 0 })
+    ));
+}

@@ -33,6 +33,7 @@ mod segment;
 mod simplex;
 
 use crate::FlatRobot;
+use core::cell::Cell;
 use flatarm_core::{Law, MotorLimit};
 use hermite::{Basis, FreeStop};
 use segment::{Segment, Table};
@@ -316,6 +317,16 @@ pub enum OnlineError {
     /// `sample` before any plan.
     #[error("no plan yet: call replan, replan_min_time or stop first")]
     NoPlan,
+    /// A search that would have needed more evaluations of a motion's limits than its budget
+    /// ([`Online::set_probe_budget`]); the plan is as it was.
+    #[error(
+        "the search needed more than its budget of {budget} probes (set_probe_budget): \
+         raise the budget, or treat the state as one to stop from by other means"
+    )]
+    OverBudget {
+        /// The budget.
+        budget: usize,
+    },
 }
 
 /// The online planner of a robot with `N` joints and `M` motors under one law: holds the
@@ -368,11 +379,18 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     defl_linear: bool,
     /// The drive's sample period, s (0: none): the searches end their motions on it.
     period: f64,
+    /// The most probes one `replan_min_time` or `stop` may make (`usize::MAX`: no budget).
+    budget: usize,
+    /// The probes the present search has made.
+    spent: Cell<usize>,
 }
 
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Clone for Online<'_, R, N, M> {
     fn clone(&self) -> Self {
-        Online { ..*self }
+        Online {
+            spent: self.spent.clone(),
+            ..*self
+        }
     }
 }
 
@@ -476,6 +494,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             then: None,
             planned: false,
             guess: 1.0,
+            budget: usize::MAX,
+            spent: Cell::new(0),
         })
     }
 
@@ -800,7 +820,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ) -> Result<f64, OnlineError> {
         Self::check_target(target)?;
         let ends = Self::ends(target);
-        self.search(start.into(), End::At(&ends), limits)
+        self.spent.set(0);
+        let found = self.search(start.into(), End::At(&ends), limits);
+        self.within_budget(found)
     }
 
     /// Brings the arm from `start` to rest, wherever that is, in the shortest time within
@@ -820,7 +842,57 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         start: impl Into<Start<'s, N, M>>,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
-        self.search(start.into(), End::Stop, limits)
+        self.spent.set(0);
+        let found = self.search(start.into(), End::Stop, limits);
+        self.within_budget(found)
+    }
+
+    /// Bounds the work of one [`Online::replan_min_time`] or [`Online::stop`]: at most
+    /// `probes` evaluations of a motion's limits (each a grid of the motion and its peaks
+    /// refined; a few microseconds, docs/performance.md), `None` for no bound (the default).
+    /// A search that would need more returns [`OnlineError::OverBudget`] and leaves the plan as
+    /// it was; every plan it does return is within the limits as without a budget. For a
+    /// controller that must answer within a fixed time: most searches take under ten probes,
+    /// and the stops whose every family fails first take hundreds.
+    ///
+    /// # Errors
+    /// [`OnlineError::OverBudget`] for a budget of 0.
+    pub fn set_probe_budget(&mut self, probes: Option<usize>) -> Result<(), OnlineError> {
+        match probes {
+            Some(0) => Err(OnlineError::OverBudget { budget: 0 }),
+            Some(b) => {
+                self.budget = b;
+                Ok(())
+            }
+            None => {
+                self.budget = usize::MAX;
+                Ok(())
+            }
+        }
+    }
+
+    /// The probes the last [`Online::replan_min_time`] or [`Online::stop`] made (more than the
+    /// budget where it ran out, the refused ones counted): what a budget must allow for it.
+    pub fn last_probes(&self) -> usize {
+        self.spent.get()
+    }
+
+    /// Whether the present search may make one more probe (and counts it).
+    pub(super) fn charge(&self) -> bool {
+        let n = self.spent.get().saturating_add(1);
+        self.spent.set(n);
+        n <= self.budget
+    }
+
+    /// A search's result, its failure told as [`OnlineError::OverBudget`] where the budget ran
+    /// out (what failed then is not known to have no motion).
+    fn within_budget(&self, found: Result<f64, OnlineError>) -> Result<f64, OnlineError> {
+        match found {
+            Err(_) if self.spent.get() > self.budget => Err(OnlineError::OverBudget {
+                budget: self.budget,
+            }),
+            other => other,
+        }
     }
 
     /// The shortest motion from `start`: directly, with the torque continuous; where that has

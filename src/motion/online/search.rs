@@ -472,6 +472,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// `ln` of the largest peak-to-limit ratio of the motion from `p`'s start over `exp(x)`
     /// (while searching), and its worst kept in `p`.
     fn probe(&self, p: &mut Probe<'_, N, M>, x: f64) -> f64 {
+        if !self.charge() {
+            return f64::INFINITY;
+        }
         let segs = self.segments(p.starts, p.end, libm::exp(x));
         let u = self.usage_of(&segs, p.limits, Accuracy::DECIDE, &mut p.tabs, &mut p.grid);
         p.worst = Worst::of(&u);
@@ -536,6 +539,11 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         scan: bool,
     ) -> Result<f64, OnlineError> {
         check_limits(limits)?;
+        if self.spent.get() >= self.budget {
+            return Err(OnlineError::OverBudget {
+                budget: self.budget,
+            });
+        }
         let mut p = Probe {
             starts,
             end,
@@ -793,6 +801,11 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let mut step = TIME_TOLERANCE;
         let mut tf = self.on_grid(tf);
         for _ in 0..24 {
+            if !self.charge() {
+                return Err(OnlineError::OverBudget {
+                    budget: self.budget,
+                });
+            }
             let segs = self.segments(p.starts, p.end, tf);
             let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs, &mut p.grid);
             if u.ratio <= 1.0 {

@@ -64,6 +64,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// `ln` of the largest peak-to-limit ratio of the member at `v` (the searches' accuracy).
     fn family_ratio(&self, f: &mut Family<'_, N, M>, v: &[f64; DIM]) -> f64 {
         f.evaluations += 1;
+        if !self.charge() {
+            return f64::INFINITY;
+        }
         let x = v[0];
         if !(libm::log(MIN_DURATION)..=libm::log(MAX_DURATION)).contains(&x) {
             return f64::INFINITY;
@@ -105,6 +108,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         // times, its ends the base the search moves from.
         let mut best = (f64::INFINITY, 1.0, [0.0; M]);
         for i in 0..SCAN_POINTS {
+            if !self.charge() {
+                return None;
+            }
             let tf =
                 SCAN_FROM * libm::pow(SCAN_TO / SCAN_FROM, i as f64 / (SCAN_POINTS - 1) as f64);
             let segs = self.segments(starts, End::Stop, tf);
@@ -151,7 +157,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 if let Some(i) = (0..=n).find(|&i| val[i] <= 0.0) {
                     return Some(pts[i]);
                 }
-                if f.evaluations >= SIMPLEX_EVALUATIONS {
+                if f.evaluations >= SIMPLEX_EVALUATIONS || self.spent.get() > self.budget {
                     return None;
                 }
                 // Order: best first.
