@@ -265,7 +265,8 @@ pub fn check_error(parameter: Parameter, value: f64) -> Result<(), SweepError> {
 ///
 /// # Errors
 /// [`SweepError::BadError`] for an error out of range, [`SweepError::BadWindow`],
-/// [`SweepError::StartLength`], and the simulation's and metrics' errors.
+/// [`SweepError::Length`] for a start of the wrong length, and the simulation's and metrics'
+/// errors.
 pub fn residual<R: FlatRobot + ?Sized>(
     trial: &Trial<R>,
     k_error: f64,

@@ -13,7 +13,8 @@
 //!     within the limits and its residual within the tolerance.
 //!
 //! - **The limit** where the arm's tail and torques are linear (one motor, one passive joint,
-//!   torque mode): the shortest torque command of any shape ([`super::limit`]).
+//!   torque mode): the shortest torque command of any shape (`super::limit`, with the
+//!   `optimise` feature).
 //!
 //! A shaped motion is judged as the flat laws are: its limits on the rigid arm's inverse
 //! dynamics (the torques that its command applies in torque mode), its residual on the tail's

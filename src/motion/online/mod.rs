@@ -811,7 +811,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ///
     /// # Errors
     /// As [`Online::replan`], [`OnlineError::BadLimits`], [`OnlineError::Infeasible`],
-    /// [`OnlineError::DeflectionInfeasible`].
+    /// [`OnlineError::DeflectionInfeasible`], and [`OnlineError::OverBudget`] under a probe
+    /// budget ([`Online::set_probe_budget`]).
     pub fn replan_min_time<'s>(
         &mut self,
         start: impl Into<Start<'s, N, M>>,
@@ -833,7 +834,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// [`Online::replan_min_time`]; where none has one either, the stop of least bending with
     /// the derivatives the state leaves free chosen too, a stop at a chosen end
     /// ([`STOP_LEADS`]), with the torques stepped to the limits, or with the first free
-    /// derivative scaled ([`FREE_STEPS`]).
+    /// derivative scaled ([`FREE_STEPS`]); where all of those fail, each again with its times
+    /// scanned ([`SCAN_POINTS`]), and last a simplex search over the stop's time, ends and free
+    /// derivative at once (at most [`SIMPLEX_EVALUATIONS`] probes).
     ///
     /// # Errors
     /// As [`Online::replan_min_time`].

@@ -23,7 +23,7 @@ pub const TIME_TOLERANCE: f64 = 1e-4;
 /// `limits::extrema`).
 const CANDIDATE_SHARE: f64 = 0.8;
 
-/// The scan of times where a stop's local search found nothing ([`Online::shortest`]): this
+/// The scan of times where a stop's local search found nothing (the shortest-time search): this
 /// many, evenly in `ln t_f` (about five to a decade) from [`SCAN_FROM`] to [`SCAN_TO`] s.
 pub const SCAN_POINTS: usize = 24;
 /// The scan's shortest time, s.
