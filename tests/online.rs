@@ -771,9 +771,9 @@ fn feedback_above_the_least_degree_converges() {
 /// the 4-DOF's limits and its spring's 120 deg range, where the walker's own plan was binding):
 /// a stop exists (the rest of that motion), yet the shortest stop of least bending has a local
 /// minimum of its peak-to-limit ratio near 0.2 s that the time search alone cannot leave when it
-/// starts there (the time of the planner's previous search: a shortest move of 10 deg, 0.19 s).
-/// The stop is found whatever that previous time, stays within the limits and the range on dense
-/// samples, and on the Newton-Euler model ends at rest.
+/// starts there (the time of the planner's previous stop: one from the middle of a shortest
+/// 140 deg move, 0.197 s). The stop is found whatever that previous time, stays within the limits
+/// and the range on dense samples, and on the Newton-Euler model ends at rest.
 #[test]
 fn a_stop_without_slack_is_found_from_any_previous_time() {
     let limits = Paper4dof::MOTOR_LIMITS;
@@ -799,15 +799,18 @@ fn a_stop_without_slack_is_found_from_any_previous_time() {
     };
     let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper4dof.spec()).unwrap();
     let mut times = Vec::new();
-    // The previous searches: none, shortest moves of the first joint by 10 deg (the trap) and
-    // by 180 deg (0.48 s).
-    for previous in [None, Some(10.0), Some(180.0)] {
+    // The previous stops: none, and the stops from the middle of shortest moves of the first
+    // joint by 140 deg (0.197 s, the trap) and by 80 deg (0.505 s).
+    for previous in [None, Some(140.0), Some(80.0)] {
         let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
         a.set_max_deflection(&[Some(range)]).unwrap();
         if let Some(deg) = previous {
             let rest = State::rest([0.0; 4], [0.0; 3]);
-            a.replan_min_time(&rest, &rad([deg, 0.0, 0.0, 0.0]), &limits)
+            let t = a
+                .replan_min_time(&rest, &rad([deg, 0.0, 0.0, 0.0]), &limits)
                 .unwrap();
+            let mid = a.sample(t / 2.0).unwrap().state();
+            a.stop(&mid, &limits).unwrap();
         }
         let t_stop = a.stop(&state, &limits).unwrap();
         let u = a.usage(&limits).unwrap();
@@ -925,7 +928,10 @@ fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
     let mut b = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
     b.set_max_deflection(&[Some(120f64.to_radians())]).unwrap();
     let rest = State::rest([0.0; 4], [0.0; 3]);
-    b.replan_min_time(&rest, &rad([10.0, 0.0, 0.0, 0.0]), &limits)
+    let t = b
+        .replan_min_time(&rest, &rad([140.0, 0.0, 0.0, 0.0]), &limits)
+        .unwrap();
+    b.stop(&b.sample(t / 2.0).unwrap().state(), &limits)
         .unwrap();
     let mut c = b.clone();
     c.stop(&hard, &limits).unwrap();

@@ -41,6 +41,10 @@ use segment::{Segment, Table};
 pub use search::{GRID, Peak, SCAN_FROM, SCAN_POINTS, SCAN_TO, TIME_TOLERANCE, Usage};
 pub use simplex::SIMPLEX_EVALUATIONS;
 
+/// The first guesses' slots: a search to a target, and a stop.
+const MOVE: usize = 0;
+const STOP: usize = 1;
+
 /// Highest polynomial degree the planner takes (the planner's `plan::MAX_DEGREE`).
 pub const MAX_DEGREE: usize = 25;
 
@@ -364,8 +368,12 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     /// stops ([`Online::replan_min_time`]).
     then: Option<[Segment; M]>,
     planned: bool,
-    /// The last shortest time found, the next search's first guess.
-    guess: f64,
+    /// The last shortest time found of each kind of search (to a target, [`MOVE`]; a stop,
+    /// [`STOP`]), the next one's first guess: a stop from a moving state is often much shorter
+    /// than a motion to a new target, and a shortest replan that stops first makes both.
+    guess: [f64; 2],
+    /// The kind of the present search, its slot in `guess`.
+    slot: usize,
     /// The last motor link's absolute angle as a polynomial in the planned signal,
     /// `th_m0 = sum_i speed[i] z^(i)` (the law's, probed from its generated joints): its speed
     /// without the other joints' states, for the limits' many samples.
@@ -493,7 +501,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             segs: [Segment::rest(0.0); M],
             then: None,
             planned: false,
-            guess: 1.0,
+            guess: [1.0; 2],
+            slot: MOVE,
             budget: usize::MAX,
             spent: Cell::new(0),
         })
@@ -911,6 +920,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ) -> Result<f64, OnlineError> {
         let starts = self.starts(start, None)?;
         let End::At(ends) = end else {
+            self.slot = STOP;
             // A stop: every family's local search first, then, where none has a stop within
             // the limits, the same families with their times scanned, and last the simplex.
             // The scans cost a few dozen probes each, so only the stops that need them pay.
@@ -925,6 +935,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             }
             return self.simplex_stop(&starts, limits).ok_or(error);
         };
+        self.slot = MOVE;
         let error = match self.shortest(&starts, end, limits, false) {
             Err(
                 e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
@@ -935,6 +946,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         if spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
             return Ok(tf);
         }
+        self.slot = MOVE;
         if let Some(tf) = self.steps(start, &starts, end, limits, false) {
             return Ok(tf);
         }
@@ -977,6 +989,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ) -> Option<f64> {
         let before = (self.segs, self.then, self.planned);
         let t_stop = self.search(start, End::Stop, limits).ok()?;
+        self.slot = MOVE;
         let stop = self.segs;
         let rest = core::array::from_fn(|k| {
             let mut a = [0.0; CAP];

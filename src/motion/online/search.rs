@@ -554,7 +554,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         };
         self.check_now(&mut p)?;
         let (x_min, x_max) = x_range();
-        let x0 = libm::log(self.guess).max(x_min).min(x_max);
+        let x0 = libm::log(self.guess[self.slot]).max(x_min).min(x_max);
         let (high, left) = match self.feasible_point(&mut p, x0) {
             Err(e) if scan => self.scan_feasible(&mut p).ok_or(e)?,
             found => found?,
@@ -809,7 +809,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             let segs = self.segments(p.starts, p.end, tf);
             let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs, &mut p.grid);
             if u.ratio <= 1.0 {
-                self.guess = tf;
+                self.guess[self.slot] = tf;
                 return self.keep(segs, tf);
             }
             p.worst = Worst::of(&u);

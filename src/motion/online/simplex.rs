@@ -126,7 +126,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let found = self.nelder_mead(&mut f, v0)?;
         let (s, e) = f.member(&found);
         // The member is within the limits at `found[0]`: the shortest time of it from there.
-        self.guess = libm::exp(found[0]);
+        self.guess[self.slot] = libm::exp(found[0]);
         self.shortest(&s, End::At(&e), limits, true).ok()
     }
 
