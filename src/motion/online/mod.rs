@@ -101,6 +101,17 @@ pub(super) enum End<'a, const M: usize> {
     StopFree,
 }
 
+/// The error of a search that found no motion within the limits, which the next family may
+/// still find; `None` where the search is done (a motion, or an error no family changes).
+fn no_motion(found: &Result<f64, OnlineError>) -> Option<OnlineError> {
+    match found {
+        Err(e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. })) => {
+            Some(*e)
+        }
+        _ => None,
+    }
+}
+
 /// Every torque finite and within its limit.
 fn within_torque<const M: usize>(tau: &[f64; M], limits: &[MotorLimit; M]) -> bool {
     tau.iter()
@@ -924,11 +935,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             // A stop: every family's local search first, then, where none has a stop within
             // the limits, the same families with their times scanned, and last the simplex.
             // The scans cost a few dozen probes each, so only the stops that need them pay.
-            let error = match self.stop_families(start, &starts, limits, false) {
-                Err(
-                    e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
-                ) => e,
-                done => return done,
+            let found = self.stop_families(start, &starts, limits, false);
+            let Some(error) = no_motion(&found) else {
+                return found;
             };
             if let Ok(tf) = self.stop_families(start, &starts, limits, true) {
                 return Ok(tf);
@@ -936,11 +945,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return self.simplex_stop(&starts, limits).ok_or(error);
         };
         self.slot = MOVE;
-        let error = match self.shortest(&starts, end, limits, false) {
-            Err(
-                e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
-            ) => e,
-            done => return done,
+        let found = self.shortest(&starts, end, limits, false);
+        let Some(error) = no_motion(&found) else {
+            return found;
         };
         let spring = matches!(error, OnlineError::DeflectionInfeasible { .. });
         if spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
@@ -966,11 +973,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
         scan: bool,
     ) -> Result<f64, OnlineError> {
-        let error = match self.shortest(starts, End::Stop, limits, scan) {
-            Err(
-                e @ (OnlineError::Infeasible { .. } | OnlineError::DeflectionInfeasible { .. }),
-            ) => e,
-            done => return done,
+        let found = self.shortest(starts, End::Stop, limits, scan);
+        let Some(error) = no_motion(&found) else {
+            return found;
         };
         self.steps(start, starts, End::Stop, limits, scan)
             .ok_or(error)
