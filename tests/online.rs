@@ -656,6 +656,21 @@ fn a_replan_near_the_range_stops_first() {
     assert!(staged > 0 && direct > 0, "{staged} {direct}");
 }
 
+/// The 4-DOF's shortest motion of section 5 (-20, -20, -20 -> 185, 35, 20 deg) within the file's
+/// motor limits and the spring's `range`, as planned, and its time.
+fn shortest_section_5(range: Option<f64>) -> (Online<'static, Paper4dof, 4, 3>, f64) {
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    a.set_max_deflection(&[range]).unwrap();
+    let tf = a
+        .replan_min_time(
+            &State::rest(rad([-20.0, -20.0, -20.0, 0.0]), [0.0; 3]),
+            &rad([185.0, 35.0, 20.0, 0.0]),
+            &Paper4dof::MOTOR_LIMITS,
+        )
+        .unwrap();
+    (a, tf)
+}
+
 /// States along a shortest motion of the 4-DOF (the planner's own, so reachable within the
 /// limits): from each, a shortest replan to a new target exists. Where the continuous torque
 /// has none (a motor near its limit with its torque still rising), the replan steps the torque
@@ -664,15 +679,7 @@ fn a_replan_near_the_range_stops_first() {
 #[test]
 fn every_state_of_a_shortest_motion_has_a_replan() {
     let limits = Paper4dof::MOTOR_LIMITS;
-    let start = rad([-20.0, -20.0, -20.0, 0.0]);
-    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
-    let tf = a
-        .replan_min_time(
-            &State::rest(start, [0.0; 3]),
-            &rad([185.0, 35.0, 20.0, 0.0]),
-            &limits,
-        )
-        .unwrap();
+    let (a, tf) = shortest_section_5(None);
     let target = rad([60.0, 10.0, -30.0, 0.0]);
     let (mut stepped, mut failed) = (0, Vec::new());
     for i in 1..400 {
@@ -767,18 +774,9 @@ fn feedback_above_the_least_degree_converges() {
     }
 }
 
-/// A state the limits leave no slack at (taken from a walk along shortest motions within 95 % of
-/// the 4-DOF's limits and its spring's 120 deg range, where the walker's own plan was binding):
-/// a stop exists (the rest of that motion), yet the shortest stop of least bending has a local
-/// minimum of its peak-to-limit ratio near 0.2 s that the time search alone cannot leave when it
-/// starts there (the time of the planner's previous stop: one from the middle of a shortest
-/// 140 deg move, 0.197 s). The stop is found whatever that previous time, stays within the limits
-/// and the range on dense samples, and on the Newton-Euler model ends at rest.
-#[test]
-fn a_stop_without_slack_is_found_from_any_previous_time() {
-    let limits = Paper4dof::MOTOR_LIMITS;
-    let range = 120f64.to_radians();
-    let state = State {
+/// A state of the 4-DOF that the limits leave no slack at (below).
+fn without_slack() -> State<4, 3> {
+    State {
         q: [
             0.05293979436288543,
             -0.5313313755302189,
@@ -796,7 +794,21 @@ fn a_stop_without_slack_is_found_from_any_previous_time() {
             -0.37080985153132967,
             -0.016659446064346217,
         ],
-    };
+    }
+}
+
+/// A state the limits leave no slack at (taken from a walk along shortest motions within 95 % of
+/// the 4-DOF's limits and its spring's 120 deg range, where the walker's own plan was binding):
+/// a stop exists (the rest of that motion), yet the shortest stop of least bending has a local
+/// minimum of its peak-to-limit ratio near 0.2 s that the time search alone cannot leave when it
+/// starts there (the time of the planner's previous stop: one from the middle of a shortest
+/// 140 deg move, 0.197 s). The stop is found whatever that previous time, stays within the limits
+/// and the range on dense samples, and on the Newton-Euler model ends at rest.
+#[test]
+fn a_stop_without_slack_is_found_from_any_previous_time() {
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let range = 120f64.to_radians();
+    let state = without_slack();
     let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper4dof.spec()).unwrap();
     let mut times = Vec::new();
     // The previous stops: none, and the stops from the middle of shortest moves of the first
@@ -857,16 +869,7 @@ fn a_stop_without_slack_is_found_from_any_previous_time() {
 #[test]
 fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
     let limits = Paper4dof::MOTOR_LIMITS;
-    let start = rad([-20.0, -20.0, -20.0, 0.0]);
-    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
-    a.set_max_deflection(&[Some(120f64.to_radians())]).unwrap();
-    let tf = a
-        .replan_min_time(
-            &State::rest(start, [0.0; 3]),
-            &rad([185.0, 35.0, 20.0, 0.0]),
-            &limits,
-        )
-        .unwrap();
+    let (a, tf) = shortest_section_5(Some(120f64.to_radians()));
     let target = rad([60.0, 10.0, -30.0, 0.0]);
     let mut most = 0;
     for i in 1..40 {
@@ -906,25 +909,7 @@ fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
         }
     }
     eprintln!("at most {most} probes along the motion");
-    let hard = State {
-        q: [
-            0.05293979436288543,
-            -0.5313313755302189,
-            -2.4279892633695717,
-            0.3084319942723952,
-        ],
-        qd: [
-            6.908422204460781,
-            6.814183192345952,
-            -56.24670463248995,
-            53.44080448812598,
-        ],
-        tau: [
-            0.2617136893296393,
-            -0.37080985153132967,
-            -0.016659446064346217,
-        ],
-    };
+    let hard = without_slack();
     let mut b = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
     b.set_max_deflection(&[Some(120f64.to_radians())]).unwrap();
     let rest = State::rest([0.0; 4], [0.0; 3]);
