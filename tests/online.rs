@@ -931,4 +931,7 @@ fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
         b.set_probe_budget(Some(0)),
         Err(OnlineError::OverBudget { budget: 0 })
     ));
+    // The probe count does not cost the planner its `Send` and `Sync`.
+    fn shareable<T: Send + Sync>(_: &T) {}
+    shareable(&b);
 }

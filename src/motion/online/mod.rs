@@ -33,7 +33,7 @@ mod segment;
 mod simplex;
 
 use crate::FlatRobot;
-use core::cell::Cell;
+use core::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use flatarm_core::{Law, MotorLimit};
 use hermite::{Basis, FreeStop};
 use segment::{Segment, Table};
@@ -400,14 +400,15 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     period: f64,
     /// The most probes one `replan_min_time` or `stop` may make (`usize::MAX`: no budget).
     budget: usize,
-    /// The probes the present search has made.
-    spent: Cell<usize>,
+    /// The probes the present search has made (atomic only so that the planner stays `Sync`;
+    /// plain loads and stores, which every target has).
+    spent: AtomicUsize,
 }
 
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Clone for Online<'_, R, N, M> {
     fn clone(&self) -> Self {
         Online {
-            spent: self.spent.clone(),
+            spent: AtomicUsize::new(self.spent()),
             ..*self
         }
     }
@@ -515,7 +516,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             guess: [1.0; 2],
             slot: MOVE,
             budget: usize::MAX,
-            spent: Cell::new(0),
+            spent: AtomicUsize::new(0),
         })
     }
 
@@ -841,7 +842,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ) -> Result<f64, OnlineError> {
         Self::check_target(target)?;
         let ends = Self::ends(target);
-        self.spent.set(0);
+        self.spent.store(0, Relaxed);
         let found = self.search(start.into(), End::At(&ends), limits);
         self.within_budget(found)
     }
@@ -865,7 +866,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         start: impl Into<Start<'s, N, M>>,
         limits: &[MotorLimit; M],
     ) -> Result<f64, OnlineError> {
-        self.spent.set(0);
+        self.spent.store(0, Relaxed);
         let found = self.search(start.into(), End::Stop, limits);
         self.within_budget(found)
     }
@@ -897,13 +898,22 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// The probes the last [`Online::replan_min_time`] or [`Online::stop`] made (more than the
     /// budget where it ran out, the refused ones counted): what a budget must allow for it.
     pub fn last_probes(&self) -> usize {
-        self.spent.get()
+        self.spent()
+    }
+
+    fn spent(&self) -> usize {
+        self.spent.load(Relaxed)
+    }
+
+    /// Whether the present search has run out of its budget.
+    pub(super) fn over_budget(&self) -> bool {
+        self.spent() > self.budget
     }
 
     /// Whether the present search may make one more probe (and counts it).
     pub(super) fn charge(&self) -> bool {
-        let n = self.spent.get().saturating_add(1);
-        self.spent.set(n);
+        let n = self.spent().saturating_add(1);
+        self.spent.store(n, Relaxed);
         n <= self.budget
     }
 
@@ -911,7 +921,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// out (what failed then is not known to have no motion).
     fn within_budget(&self, found: Result<f64, OnlineError>) -> Result<f64, OnlineError> {
         match found {
-            Err(_) if self.spent.get() > self.budget => Err(OnlineError::OverBudget {
+            Err(_) if self.over_budget() => Err(OnlineError::OverBudget {
                 budget: self.budget,
             }),
             other => other,

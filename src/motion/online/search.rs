@@ -539,7 +539,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         scan: bool,
     ) -> Result<f64, OnlineError> {
         check_limits(limits)?;
-        if self.spent.get() >= self.budget {
+        if self.last_probes() >= self.budget {
             return Err(OnlineError::OverBudget {
                 budget: self.budget,
             });

@@ -157,7 +157,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 if let Some(i) = (0..=n).find(|&i| val[i] <= 0.0) {
                     return Some(pts[i]);
                 }
-                if f.evaluations >= SIMPLEX_EVALUATIONS || self.spent.get() > self.budget {
+                if f.evaluations >= SIMPLEX_EVALUATIONS || self.over_budget() {
                     return None;
                 }
                 // Order: best first.
