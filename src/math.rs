@@ -440,9 +440,37 @@ pub fn brent_max(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, rel: f64
     (x, -fx)
 }
 
+/// `int_lo^hi f` by the composite Simpson rule on `n` (even) intervals: the tests' independent
+/// quadrature.
+#[cfg(test)]
+pub(crate) fn simpson(lo: f64, hi: f64, n: usize, f: impl Fn(f64) -> f64) -> f64 {
+    let h = (hi - lo) / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|i| {
+            let weight = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            weight * f(lo + i as f64 * h)
+        })
+        .sum();
+    sum * h / 3.0
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{sin_cos, sin_cos_all};
+    use super::{simpson, sin_cos, sin_cos_all};
+
+    /// Simpson's rule is exact for cubics.
+    #[test]
+    fn simpson_is_exact_for_a_cubic() {
+        let v = simpson(-1.0, 2.0, 6, |x| x * x * x - 2.0 * x + 1.0);
+        // x^4/4 - x^2 + x from -1 to 2: (4 - 4 + 2) - (1/4 - 1 - 1) = 3.75.
+        assert!((v - 3.75).abs() < 1e-12, "{v}");
+    }
 
     /// Against the platform's functions over the fast range, near multiples of pi/4 (where the
     /// quadrant changes), at its edge and beyond it.

@@ -834,21 +834,10 @@ mod tests {
         let (mut th, mut w) = (0.0, 0.0);
         for piece in tail.steps().windows(2) {
             let (lo, hi) = (piece[0], piece[1]);
-            let n = 2000;
-            let h = (hi - lo) / n as f64;
-            for i in 0..=n {
-                let t = (lo + i as f64 * h).clamp(lo + 1e-13, hi - 1e-13);
-                let weight = if i == 0 || i == n {
-                    1.0
-                } else if i % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                let a = tail.state(t).th_n[2];
-                w += weight * h / 3.0 * a;
-                th += weight * h / 3.0 * (1.0 - t) * a;
-            }
+            // Inside the piece: the acceleration steps at its ends.
+            let a = |t: f64| tail.state(t.clamp(lo + 1e-13, hi - 1e-13)).th_n[2];
+            w += crate::math::simpson(lo, hi, 2000, a);
+            th += crate::math::simpson(lo, hi, 2000, |t| (1.0 - t) * a(t));
         }
         assert!((th - pi).abs() < 1e-9 && w.abs() < 1e-9, "{th} {w}");
         // The torque steps by (I*/J_n) 2F at each reversal.

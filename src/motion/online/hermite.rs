@@ -264,21 +264,7 @@ mod tests {
                 c[i] += w * b.at0[j][i];
             }
         }
-        let n = 2000;
-        (0..=n)
-            .map(|i| {
-                let u = i as f64 / n as f64;
-                let wgt = if i == 0 || i == n {
-                    1.0
-                } else if i % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                wgt * derivative(&c, u, 2).powi(2)
-            })
-            .sum::<f64>()
-            / (3.0 * n as f64)
+        crate::math::simpson(0.0, 1.0, 2000, |u| derivative(&c, u, 2).powi(2))
     }
 
     #[test]
