@@ -656,6 +656,69 @@ fn a_replan_near_the_range_stops_first() {
     assert!(staged > 0 && direct > 0, "{staged} {direct}");
 }
 
+/// A shortest replan that stops first is not beaten by a direct motion: no direct motion from
+/// the state's own torque or any torque step reaches the target within the limits and the range
+/// in less time. Checked by brute force (fixed-time replans on a dense scan of times, each judged
+/// at its true extrema), not by the search's own rules, on the states where the 2-DOF's planner
+/// stopped first. (Before torque steps were tried ahead of a stop first where a spring bound,
+/// 4 of these states failed it.)
+#[test]
+fn a_replan_that_stops_first_is_not_beaten_by_a_direct_motion() {
+    let limits = Paper2dof::MOTOR_LIMITS;
+    let range = 30f64.to_radians();
+    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
+    a.set_max_deflection(&[Some(range)]).unwrap();
+    let tf = a
+        .replan_min_time(&State::rest([0.0; 2], [0.0]), &rad([180.0, 0.0]), &limits)
+        .unwrap();
+    let target = rad([-90.0, 0.0]);
+    let max_torque = limits[0].max_torque.unwrap();
+    let (mut staged, mut stepped) = (0, 0);
+    for i in (1..100).step_by(2) {
+        let state = a.sample(tf * i as f64 / 100.0).unwrap().state();
+        let mut b = a.clone();
+        let t_new = b.replan_min_time(&state, &target, &limits).unwrap();
+        let torque = b.sample(0.0).unwrap().tau[0];
+        if (torque - state.tau[0]).abs() > 1e-9 * max_torque {
+            stepped += 1;
+        }
+        if b.second_stage().is_none() {
+            continue;
+        }
+        staged += 1;
+        // The state's torque and every step the planner may take (half of it, the torque that
+        // holds the motor's speed, zero, minus half), each over 1 ms .. 1000 s.
+        let hold = b.torques_for(&state.q, &state.qd, &[0.0])[0];
+        for tau in [1.0, 0.5, 0.0, -0.5]
+            .map(|f| state.tau[0] * f)
+            .into_iter()
+            .chain([hold])
+        {
+            if tau.abs() > max_torque {
+                continue;
+            }
+            let from = State {
+                tau: [tau],
+                ..state
+            };
+            let mut c = a.clone();
+            for n in 0..=300 {
+                let t = 1e-3 * 1e6f64.powf(n as f64 / 300.0);
+                c.replan(&from, &target, t).unwrap();
+                let ratio = c.usage(&limits).unwrap().ratio;
+                assert!(
+                    ratio > 1.0 || t >= t_new,
+                    "state {i} stopped first ({t_new:.4} s), yet the torque {tau:.5} N m (the \
+                     state's {:.5}) reaches the target directly in {t:.4} s (ratio {ratio:.4})",
+                    state.tau[0]
+                );
+            }
+        }
+    }
+    eprintln!("{staged} of 50 states stopped first; {stepped} replans stepped the torque");
+    assert!(staged > 0, "no state stopped first");
+}
+
 /// The 4-DOF's shortest motion of section 5 (-20, -20, -20 -> 185, 35, 20 deg) within the file's
 /// motor limits and the spring's `range`, as planned, and its time.
 fn shortest_section_5(range: Option<f64>) -> (Online<'static, Paper4dof, 4, 3>, f64) {

@@ -28,6 +28,8 @@
 mod hermite;
 #[cfg(feature = "std")]
 pub mod run;
+#[doc(hidden)]
+mod screen;
 mod search;
 mod segment;
 mod simplex;
@@ -38,6 +40,7 @@ use flatarm_core::{Law, MotorLimit};
 use hermite::{Basis, FreeStop};
 use segment::{Segment, Table};
 
+pub use screen::SCREEN_POINTS;
 pub use search::{GRID, Peak, SCAN_FROM, SCAN_POINTS, SCAN_TO, TIME_TOLERANCE, Usage};
 pub use simplex::SIMPLEX_EVALUATIONS;
 
@@ -396,6 +399,8 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     /// proximal joints (`defl_linear`; else they are evaluated by the generated joints).
     defl: [[f64; CAP]; N],
     defl_linear: bool,
+    /// The deflection screen's table ([`screen`]).
+    screen: screen::Screen,
     /// The drive's sample period, s (0: none): the searches end their motions on it.
     period: f64,
     /// The most probes one `replan_min_time` or `stop` may make (`usize::MAX`: no budget).
@@ -510,6 +515,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             basis,
             proximal_basis: Basis::new((proximal_degree - 1) / 2),
             free_stop: FreeStop::new(&basis, d + 1),
+            screen: screen::Screen::new(&basis, &defl, M, defl_linear),
             segs: [Segment::rest(0.0); M],
             then: None,
             planned: false,
@@ -774,16 +780,33 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
 
     /// The segments from `starts` over `tf`, to `end`.
     fn segments(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> [Segment; M] {
-        core::array::from_fn(|k| {
-            let basis = self.basis(k);
-            let mut a = self.normalised(k, &starts[k], tf);
-            let end = match end {
-                End::At(e) => e[k],
-                End::StopFree if k == 0 => self.free_stop.apply(&mut a, basis.r),
-                End::Stop | End::StopFree => (0..=basis.r).map(|j| a[j] * basis.stop[j]).sum(),
-            };
-            Segment::new(basis, &a[..=basis.r], end, tf)
-        })
+        core::array::from_fn(|k| self.segment(k, &starts[k], end, tf))
+    }
+
+    /// Output `k`'s segment from `start` over `tf`, to `end`.
+    fn segment(&self, k: usize, start: &[f64; CAP], end: End<'_, M>, tf: f64) -> Segment {
+        let (a, end) = self.normalised_to(k, start, end, tf);
+        let basis = self.basis(k);
+        Segment::new(basis, &a[..=basis.r], end, tf)
+    }
+
+    /// Output `k`'s normalised start derivatives over `tf` (the free ones chosen, for
+    /// [`End::StopFree`]) and its end value.
+    fn normalised_to(
+        &self,
+        k: usize,
+        start: &[f64; CAP],
+        end: End<'_, M>,
+        tf: f64,
+    ) -> ([f64; CAP], f64) {
+        let basis = self.basis(k);
+        let mut a = self.normalised(k, start, tf);
+        let end = match end {
+            End::At(e) => e[k],
+            End::StopFree if k == 0 => self.free_stop.apply(&mut a, basis.r),
+            End::Stop | End::StopFree => (0..=basis.r).map(|j| a[j] * basis.stop[j]).sum(),
+        };
+        (a, end)
     }
 
     /// Replans from `start` (a measured [`State`], or the current plan at a time: [`Start`]) to
@@ -959,15 +982,13 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         let Some(error) = no_motion(&found) else {
             return found;
         };
-        let spring = matches!(error, OnlineError::DeflectionInfeasible { .. });
-        if spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
-            return Ok(tf);
-        }
-        self.slot = MOVE;
+        // A direct motion with the torque stepped before a stop first: the deflection screen
+        // makes the steps that a spring's range rules out cheap to rule out, and a direct
+        // motion, where one exists, is as short or shorter far more often than not.
         if let Some(tf) = self.steps(start, &starts, end, limits, false) {
             return Ok(tf);
         }
-        if !spring && let Some(tf) = self.stop_then_go(start, ends, limits) {
+        if let Some(tf) = self.stop_then_go(start, ends, limits) {
             return Ok(tf);
         }
         Err(error)

@@ -15,6 +15,9 @@ use flatarm_core::MotorLimit;
 /// apart than `1 / GRID`.
 pub const GRID: usize = 64;
 
+/// Grid intervals while a search decides (half of [`GRID`]).
+pub(super) const DECIDE_GRID: usize = GRID / 2;
+
 /// The search stops when the bracket `[lo, hi]` has `hi / lo - 1` below this (0.01 %, as
 /// `limits::TIME_TOLERANCE`); the time returned is `hi`, which is within the limits.
 pub const TIME_TOLERANCE: f64 = 1e-4;
@@ -63,7 +66,7 @@ impl Accuracy {
     /// peaks to 1e-4 of their bracket in time, which puts their value within about 1e-8 (the
     /// time's tolerance moves the ratio by 2e-4).
     pub(super) const DECIDE: Accuracy = Accuracy {
-        grid: GRID / 2,
+        grid: DECIDE_GRID,
         decide: 0.9,
         tol: 1e-4,
     };
@@ -230,10 +233,10 @@ struct Probe<'s, const N: usize, const M: usize> {
 }
 
 /// A point of the search: `(ln t_f, ln ratio)`.
-type Point = (f64, f64);
+pub(super) type Point = (f64, f64);
 
 /// `ln t_f`'s bounds.
-fn x_range() -> (f64, f64) {
+pub(super) fn x_range() -> (f64, f64) {
     (libm::log(MIN_DURATION), libm::log(MAX_DURATION))
 }
 
@@ -555,6 +558,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         self.check_now(&mut p)?;
         let (x_min, x_max) = x_range();
         let x0 = libm::log(self.guess[self.slot]).max(x_min).min(x_max);
+        if let Some((ratio, joint)) = self.screen(starts, end, x0) {
+            return Err(OnlineError::DeflectionInfeasible {
+                joint: joint + 1,
+                ratio,
+            });
+        }
         let (high, left) = match self.feasible_point(&mut p, x0) {
             Err(e) if scan => self.scan_feasible(&mut p).ok_or(e)?,
             found => found?,
@@ -571,128 +580,22 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         self.confirm(&mut p, libm::exp(xh))
     }
 
-    /// A feasible `(x, f)` (`f <= 0`) from `(x0, f(x0))`, and an infeasible point to its left
-    /// when the way there passed one: marching downhill (aimed at the crossing by the local
-    /// slope, the least step growing so that a flat ratio is crossed in a few steps); a
-    /// golden-section search for the least ratio when the march passes it.
+    /// A feasible `(x, f)` from `x0` and an infeasible point to its left when the way there
+    /// passed one ([`march`]).
     fn feasible_point(
         &self,
         p: &mut Probe<'_, N, M>,
         x0: f64,
     ) -> Result<(Point, Option<Point>), OnlineError> {
-        let (x_min, x_max) = x_range();
-        let f0 = self.probe(p, x0);
-        if f0 <= 0.0 {
-            return Ok(((x0, f0), None));
-        }
-        // Torques fall as t_f^-2: aim at the crossing by that slope, a little beyond.
-        let x1 = (x0 + (0.5 * f0 * 1.05).clamp(0.1, 2.0)).min(x_max);
-        let f1 = self.probe(p, x1);
-        let dir = if f1 < f0 { 1.0 } else { -1.0 };
-        let (mut xa, mut fa) = if dir > 0.0 { (x1, f1) } else { (x0, f0) };
-        let (mut xp, mut fp) = if dir > 0.0 { (x0, f0) } else { (x1, f1) };
-        if fa <= 0.0 {
-            return Ok(((xa, fa), Some((xp, fp))));
-        }
-        let mut least = 0.05;
-        loop {
-            let slope = (fa - fp) / (xa - xp);
-            let step = if slope * dir < 0.0 {
-                (fa / -(slope * dir)).clamp(least, 2.0_f64.max(least))
-            } else {
-                0.5_f64.max(least)
-            };
-            least *= 1.6;
-            let xn = (xa + dir * step * 1.05).max(x_min).min(x_max);
-            if xn == xa {
-                return Err(p.worst.error());
-            }
-            let fnew = self.probe(p, xn);
-            if fnew <= 0.0 {
-                let left = (dir > 0.0).then_some((xa, fa));
-                return Ok(((xn, fnew), left));
-            }
-            if fnew >= fa {
-                // Past the least ratio: find it between xp and xn.
-                let (a, b) = if dir > 0.0 { (xp, xn) } else { (xn, xp) };
-                let found = self.golden_feasible(p, a, b).ok_or(p.worst.error())?;
-                return Ok((found, None));
-            }
-            (xp, fp, xa, fa) = (xa, fa, xn, fnew);
-        }
+        let found = march(&mut |x| self.probe(p, x), x0);
+        found.ok_or_else(|| p.worst.error())
     }
 
     /// A feasible point on a scan of [`SCAN_POINTS`] times from [`SCAN_FROM`] to [`SCAN_TO`] s
-    /// (with the infeasible one before it), or in the dip about one of the scan's three lowest
-    /// local minima (by [`Online::golden_feasible`]).
+    /// ([`scan`]).
     fn scan_feasible(&self, p: &mut Probe<'_, N, M>) -> Option<(Point, Option<Point>)> {
         let (from, to) = (libm::log(SCAN_FROM), libm::log(SCAN_TO));
-        let mut pts = [(0.0, 0.0); SCAN_POINTS];
-        for i in 0..SCAN_POINTS {
-            let x = from + (to - from) * i as f64 / (SCAN_POINTS - 1) as f64;
-            let f = self.probe(p, x);
-            pts[i] = (x, f);
-            if f <= 0.0 {
-                return Some(((x, f), i.checked_sub(1).map(|j| pts[j])));
-            }
-        }
-        let mut dips = [usize::MAX; 3];
-        for i in 1..SCAN_POINTS - 1 {
-            if !(pts[i].1 <= pts[i - 1].1 && pts[i].1 <= pts[i + 1].1) {
-                continue;
-            }
-            // Keep the three lowest, lowest first.
-            let mut at = i;
-            for slot in &mut dips {
-                if *slot == usize::MAX || pts[at].1 < pts[*slot].1 {
-                    core::mem::swap(slot, &mut at);
-                    if at == usize::MAX {
-                        break;
-                    }
-                }
-            }
-        }
-        dips.iter()
-            .filter(|&&i| i != usize::MAX)
-            .find_map(|&i| self.golden_feasible(p, pts[i - 1].0, pts[i + 1].0))
-            .map(|found| (found, None))
-    }
-
-    /// A feasible point in `[a, b]` by a golden-section search for the least ratio (to 1e-2 in
-    /// `ln t_f`), if there is one.
-    fn golden_feasible(
-        &self,
-        p: &mut Probe<'_, N, M>,
-        mut a: f64,
-        mut b: f64,
-    ) -> Option<(f64, f64)> {
-        let g = 0.381_966_011_250_105;
-        let mut c = a + g * (b - a);
-        let mut d = b - g * (b - a);
-        let (mut fc, mut fd) = (self.probe(p, c), self.probe(p, d));
-        for _ in 0..40 {
-            if fc <= 0.0 {
-                return Some((c, fc));
-            }
-            if fd <= 0.0 {
-                return Some((d, fd));
-            }
-            // Narrow enough, and the least ratio clearly above the limit: no dip below it
-            // fits between the points left.
-            if b - a < 1e-2 || (b - a < 0.1 && fc.min(fd) > 0.02) {
-                break;
-            }
-            if fc < fd {
-                (b, d, fd) = (d, c, fc);
-                c = a + g * (b - a);
-                fc = self.probe(p, c);
-            } else {
-                (a, c, fc) = (c, d, fd);
-                d = b - g * (b - a);
-                fd = self.probe(p, d);
-            }
-        }
-        None
+        scan::<SCAN_POINTS>(&mut |x| self.probe(p, x), from, to)
     }
 
     /// An infeasible point to the left of the feasible `high`, and the feasible point next to
@@ -828,6 +731,124 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         self.planned = true;
         Ok(tf)
     }
+}
+
+/// A feasible `(x, f)` (`f <= 0`) from `(x0, f(x0))`, and an infeasible point to its left
+/// when the way there passed one: marching downhill (aimed at the crossing by the local slope,
+/// the least step growing so that a flat ratio is crossed in a few steps); a golden-section
+/// search for the least ratio when the march passes it. `None`: the least ratio it found is
+/// above the limit.
+pub(super) fn march(f: &mut impl FnMut(f64) -> f64, x0: f64) -> Option<(Point, Option<Point>)> {
+    let (x_min, x_max) = x_range();
+    let f0 = f(x0);
+    if f0 <= 0.0 {
+        return Some(((x0, f0), None));
+    }
+    // Torques fall as t_f^-2: aim at the crossing by that slope, a little beyond.
+    let x1 = (x0 + (0.5 * f0 * 1.05).clamp(0.1, 2.0)).min(x_max);
+    let f1 = f(x1);
+    let dir = if f1 < f0 { 1.0 } else { -1.0 };
+    let (mut xa, mut fa) = if dir > 0.0 { (x1, f1) } else { (x0, f0) };
+    let (mut xp, mut fp) = if dir > 0.0 { (x0, f0) } else { (x1, f1) };
+    if fa <= 0.0 {
+        return Some(((xa, fa), Some((xp, fp))));
+    }
+    let mut least = 0.05;
+    loop {
+        let slope = (fa - fp) / (xa - xp);
+        let step = if slope * dir < 0.0 {
+            (fa / -(slope * dir)).clamp(least, 2.0_f64.max(least))
+        } else {
+            0.5_f64.max(least)
+        };
+        least *= 1.6;
+        let xn = (xa + dir * step * 1.05).max(x_min).min(x_max);
+        if xn == xa {
+            return None;
+        }
+        let fnew = f(xn);
+        if fnew <= 0.0 {
+            let left = (dir > 0.0).then_some((xa, fa));
+            return Some(((xn, fnew), left));
+        }
+        if fnew >= fa {
+            // Past the least ratio: find it between xp and xn.
+            let (a, b) = if dir > 0.0 { (xp, xn) } else { (xn, xp) };
+            return golden(f, a, b).map(|found| (found, None));
+        }
+        (xp, fp, xa, fa) = (xa, fa, xn, fnew);
+    }
+}
+
+/// A feasible point on a scan of `P` times evenly in `x` from `from` to `to` (with the
+/// infeasible one before it), or in the dip about one of the scan's three lowest local minima
+/// (by [`golden`]).
+pub(super) fn scan<const P: usize>(
+    f: &mut impl FnMut(f64) -> f64,
+    from: f64,
+    to: f64,
+) -> Option<(Point, Option<Point>)> {
+    let mut pts = [(0.0, 0.0); P];
+    for i in 0..P {
+        let x = from + (to - from) * i as f64 / (P - 1) as f64;
+        let v = f(x);
+        pts[i] = (x, v);
+        if v <= 0.0 {
+            return Some(((x, v), i.checked_sub(1).map(|j| pts[j])));
+        }
+    }
+    let mut dips = [usize::MAX; 3];
+    for i in 1..P - 1 {
+        if !(pts[i].1 <= pts[i - 1].1 && pts[i].1 <= pts[i + 1].1) {
+            continue;
+        }
+        // Keep the three lowest, lowest first.
+        let mut at = i;
+        for slot in &mut dips {
+            if *slot == usize::MAX || pts[at].1 < pts[*slot].1 {
+                core::mem::swap(slot, &mut at);
+                if at == usize::MAX {
+                    break;
+                }
+            }
+        }
+    }
+    dips.iter()
+        .filter(|&&i| i != usize::MAX)
+        .find_map(|&i| golden(f, pts[i - 1].0, pts[i + 1].0))
+        .map(|found| (found, None))
+}
+
+/// A feasible point in `[a, b]` by a golden-section search for the least ratio (to 1e-2 in
+/// `ln t_f`), if there is one.
+fn golden(f: &mut impl FnMut(f64) -> f64, mut a: f64, mut b: f64) -> Option<Point> {
+    let g = 0.381_966_011_250_105;
+    let mut c = a + g * (b - a);
+    let mut d = b - g * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..40 {
+        if fc <= 0.0 {
+            return Some((c, fc));
+        }
+        if fd <= 0.0 {
+            return Some((d, fd));
+        }
+        // Narrow enough, and the least ratio clearly above the limit: no dip below it fits
+        // between the points left.
+        if b - a < 1e-2 || (b - a < 0.1 && fc.min(fd) > 0.02) {
+            break;
+        }
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = a + g * (b - a);
+            fc = f(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = b - g * (b - a);
+            fd = f(d);
+        }
+    }
+    None
 }
 
 /// Column `k` of a grid's rows into `out`.

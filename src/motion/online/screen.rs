@@ -1,0 +1,218 @@
+//! The deflection screen: whether the springs' ranges alone rule out every time a search could
+//! take, decided from the planned signal's polynomial without the torques.
+//!
+//! Near a spring's range with the deflection still growing, every motion to a new target
+//! overshoots the range, for every `t_f`. The search learns that only by ruling out each time
+//! with a full probe (the torques of every motor on a grid, their peaks refined): about eleven
+//! probes. The passive deflections are a fixed linear combination of the planned signal's
+//! derivatives (the exact law's is `-J_n y''`), and the planned signal is the Hermite basis
+//! weighted by the normalised start derivatives, so on the search's grid a deflection is a
+//! small matrix product of those weights with the basis's derivatives there, tabulated once per
+//! planner. Its largest grid value is a lower bound of the probe's deflection peak (the probe
+//! looks at the same times, and refines), so where it is above the range at every time the
+//! screen tries, no time of the search is within it.
+
+use super::hermite::Basis;
+use super::search::{DECIDE_GRID, march, scan, x_range};
+use super::segment::Segment;
+use super::{CAP, End, Online, RCAP};
+use crate::FlatRobot;
+
+/// The times the screen scans after its march from the search's first guess, evenly in
+/// `ln t_f` over the whole range a search covers (about three to a factor of ten).
+pub const SCREEN_POINTS: usize = 40;
+
+/// Most derivative orders of the planned signal the passive deflections may use for the
+/// screen to run (the exact law's use one, a robust law of order `R` `R`); with more, the
+/// searches run without it.
+const SCREEN_ORDERS: usize = 4;
+
+/// The screen's grid points.
+const POINTS: usize = DECIDE_GRID + 1;
+
+/// The planned signal's basis tabulated on the search's grid for the deflection screen.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Screen {
+    /// The derivative orders the passive deflections use, `count` of them (0: no screen).
+    orders: [usize; SCREEN_ORDERS],
+    count: usize,
+    /// `table[o][j][i]`: derivative `orders[o]` of basis function `j` (in normalised time) at
+    /// `tau = i / DECIDE_GRID`.
+    table: [[[f64; POINTS]; RCAP]; SCREEN_ORDERS],
+}
+
+impl Screen {
+    /// The screen of `basis` for deflections `defl[j][k]` (the planned signal's derivative `k`
+    /// in passive joint `j`, joints `m..`); none where they are not linear (`linear`) or use
+    /// more than [`SCREEN_ORDERS`] orders.
+    pub(super) fn new<const N: usize>(
+        basis: &Basis,
+        defl: &[[f64; CAP]; N],
+        m: usize,
+        linear: bool,
+    ) -> Self {
+        let mut screen = Screen {
+            orders: [0; SCREEN_ORDERS],
+            count: 0,
+            table: [[[0.0; POINTS]; RCAP]; SCREEN_ORDERS],
+        };
+        if !linear {
+            return screen;
+        }
+        for k in 0..CAP {
+            if !defl[m..].iter().any(|row| row[k] != 0.0) {
+                continue;
+            }
+            // The deflections use derivatives the basis does not match at its start (a degree
+            // below the law's): nothing to screen with.
+            if k > basis.r || screen.count == SCREEN_ORDERS {
+                screen.count = 0;
+                return screen;
+            }
+            screen.orders[screen.count] = k;
+            screen.count += 1;
+        }
+        let mut d = [0.0; CAP];
+        for j in 0..=basis.r {
+            let mut unit = [0.0; CAP];
+            unit[j] = 1.0;
+            let s = Segment::new(basis, &unit[..=basis.r], 0.0, 1.0);
+            for i in 0..POINTS {
+                s.eval(i as f64 / DECIDE_GRID as f64, &mut d);
+                for o in 0..screen.count {
+                    screen.table[o][j][i] = d[screen.orders[o]];
+                }
+            }
+        }
+        screen
+    }
+}
+
+impl Screen {
+    /// A deflection `sum_k defl[k] y^(k)` on the grid, for the planned signal with normalised
+    /// start derivatives `a` (`a[j] = y^(j)(0) t_f^j`, `j = 0 ..= r`) at rest at `e` from `tf`.
+    pub(super) fn values(&self, a: &[f64], e: f64, tf: f64, defl: &[f64; CAP]) -> [f64; POINTS] {
+        let inv = 1.0 / tf;
+        let mut q = [0.0; POINTS];
+        for o in 0..self.count {
+            let k = self.orders[o];
+            // Derivative k in seconds: t_f^-k.
+            let mut c = defl[k];
+            for _ in 0..k {
+                c *= inv;
+            }
+            if c == 0.0 {
+                continue;
+            }
+            // y = e + (a_0 - e) A_0 + sum_(j >= 1) a_j A_j.
+            if k == 0 {
+                for qi in &mut q {
+                    *qi += c * e;
+                }
+            }
+            for (j, (aj, row)) in a.iter().zip(&self.table[o]).enumerate() {
+                let f = c * if j == 0 { aj - e } else { *aj };
+                for (qi, b) in q.iter_mut().zip(row) {
+                    *qi += f * b;
+                }
+            }
+        }
+        q
+    }
+}
+
+impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> {
+    /// `ln` of the passive deflections' largest value on the search's grid over their ranges
+    /// for the motion from `start` (the planned signal's) to `end` over `exp(x)`, and that
+    /// joint (0-based).
+    fn deflection_bound(&self, start: &[f64; CAP], end: End<'_, M>, x: f64) -> (f64, usize) {
+        let sc = &self.screen;
+        let tf = libm::exp(x);
+        let (a, e) = self.normalised_to(0, start, end, tf);
+        let (mut top, mut joint) = (0.0f64, M);
+        for j in M..N {
+            let inv_range = 1.0 / self.max_deflection[j];
+            if inv_range == 0.0 {
+                continue;
+            }
+            let q = sc.values(&a[..=self.basis.r], e, tf, &self.defl[j]);
+            let most = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            // A value that is not finite rules nothing out.
+            if !most.is_finite() {
+                return (-700.0, j);
+            }
+            if most * inv_range > top {
+                (top, joint) = (most * inv_range, j);
+            }
+        }
+        (if top > 0.0 { libm::log(top) } else { -700.0 }, joint)
+    }
+
+    /// Whether the springs' ranges alone rule out every time of a search from `starts` to
+    /// `end`: `Some((ratio, joint))`, the least deflection-to-range ratio the screen found and
+    /// its joint (0-based), where its march from `x0` (the search's first guess, as the search
+    /// marches) and then a scan of [`SCREEN_POINTS`] times over the whole range find none
+    /// within the range. A point costs a small share of a probe.
+    pub(super) fn screen(
+        &self,
+        starts: &[[f64; CAP]; M],
+        end: End<'_, M>,
+        x0: f64,
+    ) -> Option<(f64, usize)> {
+        if self.screen.count == 0 || !self.bounds_deflection() {
+            return None;
+        }
+        let mut least = (f64::INFINITY, M);
+        let mut g = |x| {
+            let (v, j) = self.deflection_bound(&starts[0], end, x);
+            if v < least.0 {
+                least = (v, j);
+            }
+            v
+        };
+        let (x_min, x_max) = x_range();
+        if march(&mut g, x0).is_some() || scan::<SCREEN_POINTS>(&mut g, x_min, x_max).is_some() {
+            return None;
+        }
+        Some((libm::exp(least.0), least.1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_deflection_on_the_grid_is_the_segments_derivatives_combined() {
+        let basis = Basis::new(5);
+        let tf = 0.8;
+        let phys = [0.3, -2.0, 15.0, 40.0, -300.0, 1000.0];
+        let a: [f64; 6] = core::array::from_fn(|j| phys[j] * libm::pow(tf, j as f64));
+        let e = 1.2;
+        // Two passive joints, the second using derivatives 0, 2 and 3 (a robust law's kind).
+        let mut defl = [[0.0; CAP]; 3];
+        defl[2][0] = 0.4;
+        defl[2][2] = -7e-3;
+        defl[2][3] = 2e-4;
+        let screen = Screen::new(&basis, &defl, 1, true);
+        assert_eq!(&screen.orders[..screen.count], &[0, 2, 3]);
+        let q = screen.values(&a, e, tf, &defl[2]);
+        let s = Segment::new(&basis, &a, e, tf);
+        for (i, qi) in q.iter().enumerate() {
+            let mut d = [0.0; 4];
+            s.eval(tf * i as f64 / DECIDE_GRID as f64, &mut d);
+            let want = defl[2][0] * d[0] + defl[2][2] * d[2] + defl[2][3] * d[3];
+            let size =
+                (defl[2][0] * d[0]).abs() + (defl[2][2] * d[2]).abs() + (defl[2][3] * d[3]).abs();
+            assert!(
+                (qi - want).abs() <= 1e-12 * size.max(1.0),
+                "point {i}: {qi} against {want}"
+            );
+        }
+        // Deflections that are not linear, or use derivatives the basis does not match at its
+        // start, are not screened.
+        assert_eq!(Screen::new(&basis, &defl, 1, false).count, 0);
+        defl[1][6] = 1.0;
+        assert_eq!(Screen::new(&basis, &defl, 1, true).count, 0);
+    }
+}
