@@ -900,7 +900,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// A search that would need more returns [`OnlineError::OverBudget`] and leaves the plan as
     /// it was; every plan it does return is within the limits as without a budget. For a
     /// controller that must answer within a fixed time: most searches take under ten probes,
-    /// and the stops whose every family fails first take hundreds.
+    /// and the stops whose every family fails first take hundreds. The deflection screen's
+    /// points, which only rule a search out (a thirtieth of a probe each, at most about a
+    /// hundred per search), are not counted.
     ///
     /// # Errors
     /// [`OnlineError::OverBudget`] for a budget of 0.
