@@ -25,10 +25,11 @@
 // negated comparisons are NaN guards that must fail on NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+#[doc(hidden)]
+mod grid_basis;
 mod hermite;
 #[cfg(feature = "std")]
 pub mod run;
-#[doc(hidden)]
 mod screen;
 mod search;
 mod segment;
@@ -401,6 +402,8 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     defl_linear: bool,
     /// The deflection screen's table ([`screen`]).
     screen: screen::Screen,
+    /// The bases on the searches' grids ([`grid_basis`]).
+    grid_basis: grid_basis::GridBasis,
     /// The drive's sample period, s (0: none): the searches end their motions on it.
     period: f64,
     /// The most probes one `replan_min_time` or `stop` may make (`usize::MAX`: no budget).
@@ -502,6 +505,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         }
         let (defl, defl_linear) = Self::probe_deflections(robot, law, d);
         let basis = Basis::new((degree - 1) / 2);
+        let proximal_basis = Basis::new((proximal_degree - 1) / 2);
         Ok(Online {
             robot,
             law,
@@ -513,9 +517,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             defl_linear,
             period: 0.0,
             basis,
-            proximal_basis: Basis::new((proximal_degree - 1) / 2),
+            proximal_basis,
             free_stop: FreeStop::new(&basis, d + 1),
             screen: screen::Screen::new(&basis, &defl, M, defl_linear),
+            grid_basis: grid_basis::GridBasis::new(&basis, d + 1, &proximal_basis),
             segs: [Segment::rest(0.0); M],
             then: None,
             planned: false,
@@ -558,15 +563,26 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     fn deflections_into(&self, tabs: &[Table; M], t: f64, out: &mut [f64; N]) {
         let z = tabs[0].eval_all(t);
         if self.defl_linear {
-            for j in M..N {
-                out[j] = (0..=self.d).map(|i| self.defl[j][i] * z[i]).sum();
-            }
+            self.deflections_of(&z, &[[0.0; 3]; M], out);
             return;
         }
         let mut prox = [[0.0; 3]; M];
         for k in 0..M - 1 {
             let v = tabs[k + 1].eval_all(t);
             prox[k] = [v[0], v[1], v[2]];
+        }
+        self.deflections_of(&z, &prox, out);
+    }
+
+    /// The passive deflections into `out[M..]` (rad) from the planned signal's derivatives `z`
+    /// and the proximal joints' states `prox` (which the linear map does not use).
+    #[inline]
+    fn deflections_of(&self, z: &[f64], prox: &[[f64; 3]; M], out: &mut [f64; N]) {
+        if self.defl_linear {
+            for j in M..N {
+                out[j] = (0..=self.d).map(|i| self.defl[j][i] * z[i]).sum();
+            }
+            return;
         }
         let mut joints = [[0.0; 3]; N];
         self.robot
@@ -781,6 +797,24 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// The segments from `starts` over `tf`, to `end`.
     fn segments(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> [Segment; M] {
         core::array::from_fn(|k| self.segment(k, &starts[k], end, tf))
+    }
+
+    /// Each output's normalised start derivatives and end value over `tf` ([`Online::normalised_to`]).
+    fn weights(
+        &self,
+        starts: &[[f64; CAP]; M],
+        end: End<'_, M>,
+        tf: f64,
+    ) -> [([f64; CAP], f64); M] {
+        core::array::from_fn(|k| self.normalised_to(k, &starts[k], end, tf))
+    }
+
+    /// The segments of `weights` over `tf`.
+    fn segments_of(&self, weights: &[([f64; CAP], f64); M], tf: f64) -> [Segment; M] {
+        core::array::from_fn(|k| {
+            let basis = self.basis(k);
+            Segment::new(basis, &weights[k].0[..=basis.r], weights[k].1, tf)
+        })
     }
 
     /// Output `k`'s segment from `start` over `tf`, to `end`.
@@ -1310,12 +1344,28 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     ) -> [f64; segment::KCAP] {
         let z = tabs[0].eval_all(t);
         let mut prox = [[0.0; 3]; M];
-        let mut before = 0.0;
         for k in 0..M - 1 {
             let v = tabs[k + 1].eval_all(t);
             prox[k] = [v[0], v[1], v[2]];
-            speed[k] = v[1];
-            before += v[1];
+        }
+        self.limited_of(&z, &prox, tau, speed);
+        z
+    }
+
+    /// The motor torques and the motor joints' speeds from the planned signal's derivatives
+    /// `z` and the proximal joints' states `prox`.
+    #[inline]
+    fn limited_of(
+        &self,
+        z: &[f64],
+        prox: &[[f64; 3]; M],
+        tau: &mut [f64; M],
+        speed: &mut [f64; M],
+    ) {
+        let mut before = 0.0;
+        for k in 0..M - 1 {
+            speed[k] = prox[k][1];
+            before += prox[k][1];
         }
         let mut thd = 0.0;
         for i in 0..self.d {
@@ -1324,7 +1374,6 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         speed[M - 1] = thd - before;
         self.robot
             .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], tau);
-        z
     }
 
     /// The passive deflections from the planned signal's derivatives `z` at `t` (the linear

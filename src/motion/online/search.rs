@@ -4,10 +4,11 @@
 //! regula falsi on the logarithm of the peak-to-limit ratio against the logarithm of the time
 //! (where a motion from rest is a straight line: torques go as `1 / t_f^2`, speeds as `1 / t_f`).
 
+use super::grid_basis::{ORDERS, Scaled, Times};
 use super::segment::{Segment, Table};
 use super::{CAP, End, MAX_DURATION, MIN_DURATION, Online, OnlineError};
 use crate::FlatRobot;
-use crate::math::brent_max;
+use crate::math::{brent_max, brent_max_seeded};
 use flatarm_core::MotorLimit;
 
 /// Grid intervals over a replanned motion: its torques are polynomials of degree at most 21 in
@@ -33,6 +34,10 @@ pub const SCAN_POINTS: usize = 24;
 pub const SCAN_FROM: f64 = 0.005;
 /// The scan's longest time, s.
 pub const SCAN_TO: f64 = 200.0;
+
+/// A probe whose every other grid time already has a channel this far beyond its limit is
+/// infeasible without a closer look ([`Online::far_beyond`]).
+const FAR: f64 = 1.25;
 
 /// Most candidate maxima refined per channel: the highest on the grid.
 const CANDIDATES: usize = 4;
@@ -68,7 +73,7 @@ impl Accuracy {
     pub(super) const DECIDE: Accuracy = Accuracy {
         grid: DECIDE_GRID,
         decide: 0.9,
-        tol: 1e-4,
+        tol: 3e-3,
     };
 }
 
@@ -228,9 +233,18 @@ struct Probe<'s, const N: usize, const M: usize> {
     end: End<'s, M>,
     limits: &'s [MotorLimit; M],
     tabs: [Table; M],
-    grid: Grid<N, M>,
+    /// Two grids: the next probe's, and the last feasible probe's (which the last check can
+    /// build on when it looks at the same time).
+    grids: [Grid<N, M>; 2],
+    /// The grid the next probe fills.
+    live: usize,
+    /// The time of the last feasible probe, whose grid is the other one (NaN: none yet).
+    kept: f64,
     worst: Worst,
 }
+
+/// Each output's normalised start derivatives and end value ([`Online::weights`]).
+pub(super) type Weights<const M: usize> = [([f64; CAP], f64); M];
 
 /// A point of the search: `(ln t_f, ln ratio)`.
 pub(super) type Point = (f64, f64);
@@ -304,9 +318,24 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         tabs: &mut [Table; M],
         grid: &mut Grid<N, M>,
     ) -> Usage<M> {
-        let tf = segs[0].tf;
         self.fill_tables(segs, tabs);
-        let tabs = &*tabs;
+        self.usage_in(None, limits, acc, tabs, grid, false)
+    }
+
+    /// As [`Online::usage_of`], for the motion already in `tabs` (and in `scaled`); with `halved`,
+    /// `grid`'s first `acc.grid / 2 + 1` rows already hold it on the grid of half as many
+    /// intervals, whose times are every other time of this grid, so only the others are
+    /// computed.
+    fn usage_in(
+        &self,
+        scaled: Option<&[Scaled; M]>,
+        limits: &[MotorLimit; M],
+        acc: Accuracy,
+        tabs: &[Table; M],
+        grid: &mut Grid<N, M>,
+        halved: bool,
+    ) -> Usage<M> {
+        let tf = tabs[0].tf();
         let grid_n = acc.grid.clamp(2, GRID);
         let mut usage = Usage {
             torque: [Peak::default(); M],
@@ -318,7 +347,14 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             ratio: 0.0,
             motor: 0,
         };
-        if !self.fill_grid(tabs, tf, grid_n, grid) {
+        if !self.fill_grid(
+            tabs,
+            scaled,
+            tf,
+            grid_n,
+            grid,
+            halved && grid_n.is_multiple_of(2),
+        ) {
             usage.ratio = f64::INFINITY;
             usage.motor_ratio = f64::INFINITY;
             return usage;
@@ -370,11 +406,44 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     }
 
     /// Every channel at the grid's `grid_n + 1` times into `grid`; `false` where a value is not
-    /// finite.
-    fn fill_grid(&self, tabs: &[Table; M], tf: f64, grid_n: usize, grid: &mut Grid<N, M>) -> bool {
+    /// finite. With `halved`, rows `0 ..= grid_n / 2` hold the grid of `grid_n / 2` intervals
+    /// (finite): they move to the even rows, whose times they are to the bit (`t_f i / n` with
+    /// `i` and `n` both doubled), and only the odd rows are computed. With the motion's
+    /// `weights`, from the tabulated bases ([`super::grid_basis`]) where they cover the grid;
+    /// else from `tabs`.
+    fn fill_grid(
+        &self,
+        tabs: &[Table; M],
+        scaled: Option<&[Scaled; M]>,
+        tf: f64,
+        grid_n: usize,
+        grid: &mut Grid<N, M>,
+        halved: bool,
+    ) -> bool {
+        if halved {
+            // From the top down, so that no row is overwritten before it has moved.
+            for j in (1..=grid_n / 2).rev() {
+                grid.torque[2 * j] = grid.torque[j];
+                grid.speed[2 * j] = grid.speed[j];
+                grid.deflection[2 * j] = grid.deflection[j];
+            }
+        }
+        let sets: &[Times] = match (grid_n, halved) {
+            (n, false) if n == GRID / 4 => &[Times::Coarse],
+            (DECIDE_GRID, false) => &[Times::Coarse, Times::Between],
+            (DECIDE_GRID, true) => &[Times::Between],
+            (GRID, false) => &[Times::Coarse, Times::Between, Times::Odd],
+            (GRID, true) => &[Times::Odd],
+            _ => &[],
+        };
+        if let Some(sc) = scaled.filter(|_| self.grid_basis.usable() && !sets.is_empty()) {
+            return sets.iter().all(|&set| self.fill_set(sc, set, grid_n, grid));
+        }
         let bounded = self.bounds_deflection();
         let mut finite = true;
-        for i in 0..=grid_n {
+        let stride = if halved { 2 } else { 1 };
+        let first = stride - 1;
+        for i in (first..=grid_n).step_by(stride) {
             let t = tf * i as f64 / grid_n as f64;
             let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
             let z = self.limited_z(tabs, t, &mut tau, &mut speed);
@@ -386,6 +455,55 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             if bounded {
                 self.deflections_from(tabs, t, &z, &mut grid.deflection[i]);
                 finite &= grid.deflection[i][M..].iter().all(|v| v.is_finite());
+            }
+        }
+        finite
+    }
+
+    /// Every output's weights of `weights` over `tf` for the tabulated bases.
+    fn scaled(&self, weights: &Weights<M>, tf: f64) -> [Scaled; M] {
+        core::array::from_fn(|k| self.grid_basis.scaled(k, &weights[k].0, weights[k].1, tf))
+    }
+
+    /// The rows of `set` of the grid of `grid_n` intervals from the motion's `scaled` weights
+    /// ([`Online::scaled`]): the outputs' derivatives a few times at once, then the generated
+    /// torques time by time. `false` where a value is not finite.
+    fn fill_set(
+        &self,
+        scaled: &[Scaled; M],
+        set: Times,
+        grid_n: usize,
+        grid: &mut Grid<N, M>,
+    ) -> bool {
+        const C: usize = 8;
+        let gb = &self.grid_basis;
+        let bounded = self.bounds_deflection();
+        let mut finite = true;
+        let n = set.len();
+        let mut z = [[0.0; C]; ORDERS];
+        // The proximal outputs are outputs 1 .. M; the last slot is unused.
+        let mut prox = [[[0.0; C]; ORDERS]; M];
+        for m0 in (0..n).step_by(C) {
+            gb.chunk::<C>(&scaled[0], set, m0, &mut z);
+            for k in 1..M {
+                gb.chunk::<C>(&scaled[k], set, m0, &mut prox[k - 1]);
+            }
+            for q in 0..C.min(n - m0) {
+                let i = set.row(m0 + q, grid_n);
+                let zq: [f64; ORDERS] = core::array::from_fn(|o| z[o][q]);
+                let pq: [[f64; 3]; M] =
+                    core::array::from_fn(|k| [prox[k][0][q], prox[k][1][q], prox[k][2][q]]);
+                let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
+                self.limited_of(&zq, &pq, &mut tau, &mut speed);
+                grid.torque[i] = tau;
+                grid.speed[i] = speed;
+                for k in 0..M {
+                    finite &= tau[k].is_finite() && speed[k].is_finite();
+                }
+                if bounded {
+                    self.deflections_of(&zq, &pq, &mut grid.deflection[i]);
+                    finite &= grid.deflection[i][M..].iter().all(|v| v.is_finite());
+                }
             }
         }
         finite
@@ -452,24 +570,74 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
             let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
             let sign = grid[i].signum();
-            let (t, v) = brent_max(
-                |t| {
-                    let v = self.channel_at(tabs, t, channel);
-                    if v.is_finite() {
-                        sign * v
-                    } else {
-                        f64::NEG_INFINITY
-                    }
-                },
-                lo as f64 * dt,
-                hi as f64 * dt,
-                acc.tol,
-            );
+            let f = |t| {
+                let v = self.channel_at(tabs, t, channel);
+                if v.is_finite() {
+                    sign * v
+                } else {
+                    f64::NEG_INFINITY
+                }
+            };
+            // An interior maximum starts from the grid's parabola; an end from a golden step.
+            let (t, v) = if i > 0 && i < last {
+                let at = |j: usize| (j as f64 * dt, sign * grid[j]);
+                brent_max_seeded(f, at(lo), at(i), at(hi), acc.tol)
+            } else {
+                brent_max(f, lo as f64 * dt, hi as f64 * dt, acc.tol)
+            };
             if v > peak.value {
                 peak = Peak { value: v, t };
             }
         }
         peak
+    }
+
+    /// The motion in `tabs` on every other time of the search's grid, into `grid`'s first
+    /// rows: where a channel there is already [`FAR`] beyond its limit, the worst of them (a
+    /// lower bound of the motion's, close enough to aim the search by); `None` otherwise, and
+    /// the rest of the grid is to be filled (`halved`).
+    fn far_beyond(
+        &self,
+        tabs: &[Table; M],
+        scaled: &[Scaled; M],
+        tf: f64,
+        limits: &[MotorLimit; M],
+        grid: &mut Grid<N, M>,
+    ) -> Option<Worst> {
+        let n = DECIDE_GRID / 2;
+        if !self.fill_grid(tabs, Some(scaled), tf, n, grid, false) {
+            return Some(Worst {
+                ratio: f64::INFINITY,
+                motor: 0,
+                joint: None,
+            });
+        }
+        let mut worst = Worst::default();
+        for i in 0..=n {
+            for k in 0..M {
+                let r = (grid.torque[i][k].abs() * inverse(limits[k].max_torque))
+                    .max(grid.speed[i][k].abs() * inverse(limits[k].max_speed));
+                if r > worst.ratio {
+                    (worst.ratio, worst.motor) = (r, k);
+                }
+            }
+        }
+        if self.bounds_deflection() {
+            let motor = worst.motor;
+            for i in 0..=n {
+                for j in M..N {
+                    let r = grid.deflection[i][j].abs() / self.max_deflection[j];
+                    if r > worst.ratio {
+                        worst = Worst {
+                            ratio: r,
+                            motor,
+                            joint: Some(j),
+                        };
+                    }
+                }
+            }
+        }
+        (worst.ratio >= FAR).then_some(worst)
     }
 
     /// `ln` of the largest peak-to-limit ratio of the motion from `p`'s start over `exp(x)`
@@ -478,9 +646,21 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         if !self.charge() {
             return f64::INFINITY;
         }
-        let segs = self.segments(p.starts, p.end, libm::exp(x));
-        let u = self.usage_of(&segs, p.limits, Accuracy::DECIDE, &mut p.tabs, &mut p.grid);
+        let tf = libm::exp(x);
+        let w = self.weights(p.starts, p.end, tf);
+        self.fill_tables(&self.segments_of(&w, tf), &mut p.tabs);
+        let w = self.scaled(&w, tf);
+        let grid = &mut p.grids[p.live];
+        if let Some(far) = self.far_beyond(&p.tabs, &w, tf, p.limits, grid) {
+            p.worst = far;
+            return libm::log(far.ratio);
+        }
+        let u = self.usage_in(Some(&w), p.limits, Accuracy::DECIDE, &p.tabs, grid, true);
         p.worst = Worst::of(&u);
+        if u.ratio <= 1.0 {
+            p.kept = tf;
+            p.live = 1 - p.live;
+        }
         if u.ratio > 0.0 {
             libm::log(u.ratio)
         } else {
@@ -552,7 +732,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             end,
             limits,
             tabs: [Table::EMPTY; M],
-            grid: Grid::ZERO,
+            grids: [Grid::ZERO; 2],
+            live: 0,
+            kept: f64::NAN,
             worst: Worst::default(),
         };
         self.check_now(&mut p)?;
@@ -709,8 +891,16 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                     budget: self.budget,
                 });
             }
-            let segs = self.segments(p.starts, p.end, tf);
-            let u = self.usage_of(&segs, p.limits, Accuracy::CONFIRM, &mut p.tabs, &mut p.grid);
+            let w = self.weights(p.starts, p.end, tf);
+            let segs = self.segments_of(&w, tf);
+            self.fill_tables(&segs, &mut p.tabs);
+            let w = self.scaled(&w, tf);
+            // The last feasible probe at this very time has every other row of the grid.
+            let halved = tf == p.kept && Accuracy::CONFIRM.grid == 2 * DECIDE_GRID;
+            let grid = &mut p.grids[if halved { 1 - p.live } else { p.live }];
+            let acc = Accuracy::CONFIRM;
+            let u = self.usage_in(Some(&w), p.limits, acc, &p.tabs, grid, halved);
+            p.kept = f64::NAN;
             if u.ratio <= 1.0 {
                 self.guess[self.slot] = tf;
                 return self.keep(segs, tf);
