@@ -570,8 +570,10 @@ fn the_passive_range_is_kept() {
 /// going) and goes from rest there. Every such plan continues the state, stays within the
 /// limits and the range at their true extrema, is continuous at the junction, and on the
 /// Newton-Euler model ends at rest at the target within the range.
-#[test]
-fn a_replan_near_the_range_stops_first() {
+/// The 2-DOF's planner with its spring held within 30 deg, holding the shortest 0 -> 180 deg
+/// motion from rest within the file's limits: the planner, the limits, the range (rad) and
+/// that motion's time.
+fn within_thirty_degrees() -> (Online<'static, Paper2dof, 2, 1>, [MotorLimit; 1], f64, f64) {
     let limits = Paper2dof::MOTOR_LIMITS;
     let range = 30f64.to_radians();
     let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
@@ -579,6 +581,12 @@ fn a_replan_near_the_range_stops_first() {
     let tf = a
         .replan_min_time(&State::rest([0.0; 2], [0.0]), &rad([180.0, 0.0]), &limits)
         .unwrap();
+    (a, limits, range, tf)
+}
+
+#[test]
+fn a_replan_near_the_range_stops_first() {
+    let (a, limits, range, tf) = within_thirty_degrees();
     let target = rad([-90.0, 0.0]);
     let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper2dof.spec()).unwrap();
     let (mut staged, mut direct) = (0, 0);
@@ -664,13 +672,7 @@ fn a_replan_near_the_range_stops_first() {
 /// 4 of these states failed it.)
 #[test]
 fn a_replan_that_stops_first_is_not_beaten_by_a_direct_motion() {
-    let limits = Paper2dof::MOTOR_LIMITS;
-    let range = 30f64.to_radians();
-    let mut a = Online::<_, 2, 1>::new(&Paper2dof, Law::Exact, 11, 5).unwrap();
-    a.set_max_deflection(&[Some(range)]).unwrap();
-    let tf = a
-        .replan_min_time(&State::rest([0.0; 2], [0.0]), &rad([180.0, 0.0]), &limits)
-        .unwrap();
+    let (a, limits, _, tf) = within_thirty_degrees();
     let target = rad([-90.0, 0.0]);
     let max_torque = limits[0].max_torque.unwrap();
     let (mut staged, mut stepped) = (0, 0);
