@@ -409,8 +409,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// finite. With `halved`, rows `0 ..= grid_n / 2` hold the grid of `grid_n / 2` intervals
     /// (finite): they move to the even rows, whose times they are to the bit (`t_f i / n` with
     /// `i` and `n` both doubled), and only the odd rows are computed. With the motion's
-    /// `weights`, from the tabulated bases ([`super::grid_basis`]) where they cover the grid;
-    /// else from `tabs`.
+    /// `scaled` weights, from the tabulated bases ([`super::grid_basis`]) where they cover the
+    /// grid; else from `tabs`.
     fn fill_grid(
         &self,
         tabs: &[Table; M],
