@@ -796,32 +796,20 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
 
     /// The segments from `starts` over `tf`, to `end`.
     fn segments(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> [Segment; M] {
-        core::array::from_fn(|k| self.segment(k, &starts[k], end, tf))
+        self.segments_of(&self.weights(starts, end, tf), tf)
     }
 
     /// Each output's normalised start derivatives and end value over `tf` ([`Online::normalised_to`]).
-    fn weights(
-        &self,
-        starts: &[[f64; CAP]; M],
-        end: End<'_, M>,
-        tf: f64,
-    ) -> [([f64; CAP], f64); M] {
+    fn weights(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> search::Weights<M> {
         core::array::from_fn(|k| self.normalised_to(k, &starts[k], end, tf))
     }
 
     /// The segments of `weights` over `tf`.
-    fn segments_of(&self, weights: &[([f64; CAP], f64); M], tf: f64) -> [Segment; M] {
+    fn segments_of(&self, weights: &search::Weights<M>, tf: f64) -> [Segment; M] {
         core::array::from_fn(|k| {
             let basis = self.basis(k);
             Segment::new(basis, &weights[k].0[..=basis.r], weights[k].1, tf)
         })
-    }
-
-    /// Output `k`'s segment from `start` over `tf`, to `end`.
-    fn segment(&self, k: usize, start: &[f64; CAP], end: End<'_, M>, tf: f64) -> Segment {
-        let (a, end) = self.normalised_to(k, start, end, tf);
-        let basis = self.basis(k);
-        Segment::new(basis, &a[..=basis.r], end, tf)
     }
 
     /// Output `k`'s normalised start derivatives over `tf` (the free ones chosen, for
