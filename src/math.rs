@@ -242,9 +242,17 @@ fn kernel(x: f64) -> (f64, f64) {
 #[inline(always)]
 pub fn array<const N: usize>(src: &[f64]) -> [f64; N] {
     // The usual case first, a copy of fixed size (no call of `memcpy` for a few numbers).
-    if let Some(head) = src.first_chunk::<N>() {
-        return *head;
+    match src.first_chunk::<N>() {
+        Some(head) => *head,
+        None => short_array(src),
     }
+}
+
+/// [`array`] of a short `src`: out of line, so that the compiler does not fold the two copies
+/// into one `memcpy` call of variable length.
+#[cold]
+#[inline(never)]
+fn short_array<const N: usize>(src: &[f64]) -> [f64; N] {
     let mut out = [0.0; N];
     for (o, s) in out.iter_mut().zip(src) {
         *o = *s;
@@ -256,11 +264,18 @@ pub fn array<const N: usize>(src: &[f64]) -> [f64; N] {
 /// [`crate::FlatRobot`] implementations.
 #[inline(always)]
 pub fn copy_into(dst: &mut [f64], src: &[f64]) {
-    // Inlined on an array `src`, its length is known: a copy of fixed size.
-    if let Some(d) = dst.get_mut(..src.len()) {
-        d.copy_from_slice(src);
-        return;
+    // Inlined on an array `src`, its length is known: a copy of fixed size (the short case out
+    // of line, else the two fold into one `memcpy` call of variable length).
+    match dst.get_mut(..src.len()) {
+        Some(d) => d.copy_from_slice(src),
+        None => copy_short(dst, src),
     }
+}
+
+/// [`copy_into`] where `dst` is the shorter.
+#[cold]
+#[inline(never)]
+fn copy_short(dst: &mut [f64], src: &[f64]) {
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
     }
@@ -269,9 +284,16 @@ pub fn copy_into(dst: &mut [f64], src: &[f64]) {
 /// Copies rows of `[q, qd, qdd]` into a fixed-size array, zero-filling what `src` lacks.
 #[inline(always)]
 pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
-    if let Some(head) = src.first_chunk::<N>() {
-        return *head;
+    match src.first_chunk::<N>() {
+        Some(head) => *head,
+        None => short_rows(src),
     }
+}
+
+/// [`rows`] of a short `src` (out of line, as [`short_array`]).
+#[cold]
+#[inline(never)]
+fn short_rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
     let mut out = [[0.0; 3]; N];
     for (o, s) in out.iter_mut().zip(src) {
         *o = *s;
@@ -282,10 +304,16 @@ pub fn rows<const N: usize>(src: &[[f64; 3]]) -> [[f64; 3]; N] {
 /// Copies rows of `[q, qd, qdd]` into `dst` as far as both reach.
 #[inline(always)]
 pub fn copy_rows(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
-    if let Some(d) = dst.get_mut(..src.len()) {
-        d.copy_from_slice(src);
-        return;
+    match dst.get_mut(..src.len()) {
+        Some(d) => d.copy_from_slice(src),
+        None => copy_rows_short(dst, src),
     }
+}
+
+/// [`copy_rows`] where `dst` is the shorter (out of line, as [`copy_short`]).
+#[cold]
+#[inline(never)]
+fn copy_rows_short(dst: &mut [[f64; 3]], src: &[[f64; 3]]) {
     for (d, s) in dst.iter_mut().zip(src) {
         *d = *s;
     }

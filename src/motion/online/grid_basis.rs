@@ -76,6 +76,15 @@ struct Block {
     r: usize,
 }
 
+impl Block {
+    /// No block (no table).
+    const NONE: Block = Block {
+        first: 0,
+        orders: 0,
+        r: 0,
+    };
+}
+
 /// The bases' derivatives at the grid's times.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct GridBasis {
@@ -136,28 +145,22 @@ impl GridBasis {
         self.blocks.is_some()
     }
 
-    /// Output `k`'s weights for each derivative order, for the segment with normalised start
-    /// derivatives `a` (`a[j] = y^(j)(0) t_f^j`) at rest at `e` from `tf`.
-    pub(super) fn scaled(&self, k: usize, a: &[f64; CAP], e: f64, tf: f64) -> Scaled {
-        let block = self.blocks.map_or(
-            Block {
-                first: 0,
-                orders: 0,
-                r: 0,
-            },
-            |b| b[(k > 0) as usize],
-        );
+    /// Output `k`'s weights for each derivative order into `out`, for the segment with
+    /// normalised start derivatives `a` (`a[j] = y^(j)(0) t_f^j`) at rest at `e` from `tf`.
+    /// In place: a probe sets one each time, and a copy of it costs about what filling it does.
+    pub(super) fn scale_into(&self, k: usize, a: &[f64; CAP], e: f64, tf: f64, out: &mut Scaled) {
+        let block = self.blocks.map_or(Block::NONE, |b| b[(k > 0) as usize]);
         let inv = 1.0 / tf;
-        let mut w = [[0.0; JCAP]; ORDERS];
         let mut scale = 1.0;
-        for row in w.iter_mut().take(block.orders) {
+        for row in out.w.iter_mut().take(block.orders) {
             // y = e + (a_0 - e) A_0 + sum_(j >= 1) a_j A_j; derivative o in s: t_f^-o.
             for (j, wj) in row.iter_mut().enumerate().take(block.r + 1) {
                 *wj = scale * if j == 0 { a[0] - e } else { a[j] };
             }
             scale *= inv;
         }
-        Scaled { w, e, block }
+        out.e = e;
+        out.block = block;
     }
 
     /// Derivatives `0 .. orders` of the segment `s` at the `C` times of `set` from `m0`
@@ -199,6 +202,15 @@ pub(super) struct Scaled {
     block: Block,
 }
 
+impl Scaled {
+    /// Zeros, to be set by [`GridBasis::scale_into`].
+    pub(super) const ZERO: Scaled = Scaled {
+        w: [[0.0; JCAP]; ORDERS],
+        e: 0.0,
+        block: Block::NONE,
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::search::DECIDE_GRID;
@@ -223,7 +235,8 @@ mod tests {
             let e = 1.1;
             let s = Segment::new(b, &a[..=b.r], e, tf);
             let orders = if k == 0 { 5 } else { 3 };
-            let sc = g.scaled(k, &a, e, tf);
+            let mut sc = Scaled::ZERO;
+            g.scale_into(k, &a, e, tf, &mut sc);
             for set in [Times::Coarse, Times::Between, Times::Odd] {
                 let mut out = [[0.0; SET]; ORDERS];
                 for m0 in (0..set.len()).step_by(4) {

@@ -782,26 +782,36 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         }
     }
 
-    /// The normalised start derivatives of output `k` over `tf`.
-    fn normalised(&self, k: usize, start: &[f64; CAP], tf: f64) -> [f64; CAP] {
+    /// The normalised start derivatives of output `k` over `tf` into `a` (entries past the
+    /// basis's `r` left as they are).
+    fn normalised(&self, k: usize, start: &[f64; CAP], tf: f64, a: &mut [f64; CAP]) {
         let r = self.basis(k).r;
-        let mut a = [0.0; CAP];
         let mut s = 1.0;
         for j in 0..=r {
             a[j] = start[j] * s;
             s *= tf;
         }
-        a
     }
 
     /// The segments from `starts` over `tf`, to `end`.
     fn segments(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> [Segment; M] {
-        self.segments_of(&self.weights(starts, end, tf), tf)
+        let mut w = [([0.0; CAP], 0.0); M];
+        self.weights_into(starts, end, tf, &mut w);
+        self.segments_of(&w, tf)
     }
 
-    /// Each output's normalised start derivatives and end value over `tf` ([`Online::normalised_to`]).
-    fn weights(&self, starts: &[[f64; CAP]; M], end: End<'_, M>, tf: f64) -> search::Weights<M> {
-        core::array::from_fn(|k| self.normalised_to(k, &starts[k], end, tf))
+    /// Each output's normalised start derivatives and end value over `tf`
+    /// ([`Online::normalised_to`]) into `out`.
+    fn weights_into(
+        &self,
+        starts: &[[f64; CAP]; M],
+        end: End<'_, M>,
+        tf: f64,
+        out: &mut search::Weights<M>,
+    ) {
+        for (k, (a, e)) in out.iter_mut().enumerate() {
+            *e = self.normalised_to(k, &starts[k], end, tf, a);
+        }
     }
 
     /// The segments of `weights` over `tf`.
@@ -812,23 +822,23 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         })
     }
 
-    /// Output `k`'s normalised start derivatives over `tf` (the free ones chosen, for
-    /// [`End::StopFree`]) and its end value.
+    /// Output `k`'s normalised start derivatives over `tf` into `a` (the free ones chosen, for
+    /// [`End::StopFree`]); returns its end value.
     fn normalised_to(
         &self,
         k: usize,
         start: &[f64; CAP],
         end: End<'_, M>,
         tf: f64,
-    ) -> ([f64; CAP], f64) {
+        a: &mut [f64; CAP],
+    ) -> f64 {
         let basis = self.basis(k);
-        let mut a = self.normalised(k, start, tf);
-        let end = match end {
+        self.normalised(k, start, tf, a);
+        match end {
             End::At(e) => e[k],
-            End::StopFree if k == 0 => self.free_stop.apply(&mut a, basis.r),
+            End::StopFree if k == 0 => self.free_stop.apply(a, basis.r),
             End::Stop | End::StopFree => (0..=basis.r).map(|j| a[j] * basis.stop[j]).sum(),
-        };
-        (a, end)
+        }
     }
 
     /// Replans from `start` (a measured [`State`], or the current plan at a time: [`Start`]) to
@@ -1386,14 +1396,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return Err(OnlineError::NoPlan);
         }
         search::check_limits(limits)?;
-        let mut tabs = [Table::EMPTY; M];
+        let mut trial = search::Trial::EMPTY;
         let mut grid = search::Grid::ZERO;
         let exact = search::Accuracy::EXACT;
-        let first = self.usage_of(&self.segs, limits, exact, &mut tabs, &mut grid);
+        let first = self.usage_of(&self.segs, limits, exact, &mut trial, &mut grid);
         Ok(match &self.then {
             None => first,
             Some(then) => {
-                let second = self.usage_of(then, limits, exact, &mut tabs, &mut grid);
+                let second = self.usage_of(then, limits, exact, &mut trial, &mut grid);
                 first.merge(&second, self.segs[0].tf)
             }
         })

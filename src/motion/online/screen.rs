@@ -128,7 +128,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     fn deflection_bound(&self, start: &[f64; CAP], end: End<'_, M>, x: f64) -> (f64, usize) {
         let sc = &self.screen;
         let tf = libm::exp(x);
-        let (a, e) = self.normalised_to(0, start, end, tf);
+        let mut a = [0.0; CAP];
+        let e = self.normalised_to(0, start, end, tf, &mut a);
         let (mut top, mut joint) = (0.0f64, M);
         for j in M..N {
             let inv_range = 1.0 / self.max_deflection[j];

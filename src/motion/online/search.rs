@@ -178,6 +178,37 @@ impl<const N: usize, const M: usize> Grid<N, M> {
     };
 }
 
+/// A motion under test: each output's weights over `tf` and, where the tabulated bases cover
+/// the law, their scaled form, from which the grid is filled; the polynomial tables only once a
+/// peak's refinement (or a law the bases do not cover) needs them.
+pub(super) struct Trial<const M: usize> {
+    tf: f64,
+    weights: Weights<M>,
+    scaled: [Scaled; M],
+    /// Whether `scaled` holds the motion (not for a trial set from segments).
+    has_scaled: bool,
+    tabs: [Table; M],
+    /// Whether `tabs` hold the motion.
+    filled: bool,
+}
+
+impl<const M: usize> Trial<M> {
+    /// No motion yet (a search keeps one and reuses it).
+    pub(super) const EMPTY: Self = Trial {
+        tf: 0.0,
+        weights: [([0.0; CAP], 0.0); M],
+        scaled: [Scaled::ZERO; M],
+        has_scaled: false,
+        tabs: [Table::EMPTY; M],
+        filled: false,
+    };
+
+    /// Each output's end value.
+    pub(super) fn ends(&self) -> [f64; M] {
+        core::array::from_fn(|k| self.weights[k].1)
+    }
+}
+
 /// Which value a channel is.
 #[derive(Clone, Copy, Debug)]
 enum Channel {
@@ -232,7 +263,7 @@ struct Probe<'s, const N: usize, const M: usize> {
     starts: &'s [[f64; CAP]; M],
     end: End<'s, M>,
     limits: &'s [MotorLimit; M],
-    tabs: [Table; M],
+    trial: Trial<M>,
     /// Two grids: the next probe's, and the last feasible probe's (which the last check can
     /// build on when it looks at the same time).
     grids: [Grid<N, M>; 2],
@@ -315,27 +346,59 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         segs: &[Segment; M],
         limits: &[MotorLimit; M],
         acc: Accuracy,
-        tabs: &mut [Table; M],
+        trial: &mut Trial<M>,
         grid: &mut Grid<N, M>,
     ) -> Usage<M> {
-        self.fill_tables(segs, tabs);
-        self.usage_in(None, limits, acc, tabs, grid, false)
+        self.fill_tables(segs, &mut trial.tabs);
+        trial.tf = segs[0].tf;
+        trial.has_scaled = false;
+        trial.filled = true;
+        self.usage_in(trial, limits, acc, grid, false)
     }
 
-    /// As [`Online::usage_of`], for the motion already in `tabs` (and in `scaled`); with `halved`,
-    /// `grid`'s first `acc.grid / 2 + 1` rows already hold it on the grid of half as many
-    /// intervals, whose times are every other time of this grid, so only the others are
-    /// computed.
-    fn usage_in(
+    /// `trial` set to the motion from `starts` to `end` over `tf`: its weights, and their
+    /// scaled form where the tabulated bases cover the law; its tables are filled when needed
+    /// ([`Online::tables`]).
+    pub(super) fn set_trial(
         &self,
-        scaled: Option<&[Scaled; M]>,
+        starts: &[[f64; CAP]; M],
+        end: End<'_, M>,
+        tf: f64,
+        trial: &mut Trial<M>,
+    ) {
+        self.weights_into(starts, end, tf, &mut trial.weights);
+        trial.tf = tf;
+        trial.has_scaled = self.grid_basis.usable();
+        if trial.has_scaled {
+            for (k, (w, sc)) in trial.weights.iter().zip(&mut trial.scaled).enumerate() {
+                self.grid_basis.scale_into(k, &w.0, w.1, tf, sc);
+            }
+        }
+        trial.filled = false;
+    }
+
+    /// `trial`'s tables, filled on the first call since it was set.
+    fn tables<'t>(&self, trial: &'t mut Trial<M>) -> &'t [Table; M] {
+        if !trial.filled {
+            let segs = self.segments_of(&trial.weights, trial.tf);
+            self.fill_tables(&segs, &mut trial.tabs);
+            trial.filled = true;
+        }
+        &trial.tabs
+    }
+
+    /// As [`Online::usage_of`], for the motion in `trial`; with `halved`, `grid`'s first
+    /// `acc.grid / 2 + 1` rows already hold it on the grid of half as many intervals, whose
+    /// times are every other time of this grid, so only the others are computed.
+    pub(super) fn usage_in(
+        &self,
+        trial: &mut Trial<M>,
         limits: &[MotorLimit; M],
         acc: Accuracy,
-        tabs: &[Table; M],
         grid: &mut Grid<N, M>,
         halved: bool,
     ) -> Usage<M> {
-        let tf = tabs[0].tf();
+        let tf = trial.tf;
         let grid_n = acc.grid.clamp(2, GRID);
         let mut usage = Usage {
             torque: [Peak::default(); M],
@@ -347,14 +410,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             ratio: 0.0,
             motor: 0,
         };
-        if !self.fill_grid(
-            tabs,
-            scaled,
-            tf,
-            grid_n,
-            grid,
-            halved && grid_n.is_multiple_of(2),
-        ) {
+        if !self.fill_grid(trial, grid_n, grid, halved && grid_n.is_multiple_of(2)) {
             usage.ratio = f64::INFINITY;
             usage.motor_ratio = f64::INFINITY;
             return usage;
@@ -373,7 +429,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                         (inverse(limits[k].max_speed), &mut usage.speed[k])
                     }
                 };
-                *peak = self.channel_peak(tabs, &column[..=grid_n], dt, channel, inv, acc);
+                *peak = self.channel_peak(trial, &column[..=grid_n], dt, channel, inv, acc);
                 let ratio = peak.value * inv;
                 if ratio > usage.motor_ratio {
                     usage.motor_ratio = ratio;
@@ -388,7 +444,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
             column_of(&grid.deflection[..=grid_n], j, &mut column);
             let peak = self.channel_peak(
-                tabs,
+                trial,
                 &column[..=grid_n],
                 dt,
                 Channel::Deflection(j),
@@ -408,14 +464,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// Every channel at the grid's `grid_n + 1` times into `grid`; `false` where a value is not
     /// finite. With `halved`, rows `0 ..= grid_n / 2` hold the grid of `grid_n / 2` intervals
     /// (finite): they move to the even rows, whose times they are to the bit (`t_f i / n` with
-    /// `i` and `n` both doubled), and only the odd rows are computed. With the motion's
-    /// `scaled` weights, from the tabulated bases ([`super::grid_basis`]) where they cover the
-    /// grid; else from `tabs`.
+    /// `i` and `n` both doubled), and only the odd rows are computed. From the trial's scaled
+    /// weights and the tabulated bases ([`super::grid_basis`]) where they cover the grid; else
+    /// from its tables.
     fn fill_grid(
         &self,
-        tabs: &[Table; M],
-        scaled: Option<&[Scaled; M]>,
-        tf: f64,
+        trial: &mut Trial<M>,
         grid_n: usize,
         grid: &mut Grid<N, M>,
         halved: bool,
@@ -436,9 +490,13 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             (GRID, true) => &[Times::Odd],
             _ => &[],
         };
-        if let Some(sc) = scaled.filter(|_| self.grid_basis.usable() && !sets.is_empty()) {
-            return sets.iter().all(|&set| self.fill_set(sc, set, grid_n, grid));
+        if trial.has_scaled && !sets.is_empty() {
+            return sets
+                .iter()
+                .all(|&set| self.fill_set(&trial.scaled, set, grid_n, grid));
         }
+        let tf = trial.tf;
+        let tabs = self.tables(trial);
         let bounded = self.bounds_deflection();
         let mut finite = true;
         let stride = if halved { 2 } else { 1 };
@@ -458,11 +516,6 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
         }
         finite
-    }
-
-    /// Every output's weights of `weights` over `tf` for the tabulated bases.
-    fn scaled(&self, weights: &Weights<M>, tf: f64) -> [Scaled; M] {
-        core::array::from_fn(|k| self.grid_basis.scaled(k, &weights[k].0, weights[k].1, tf))
     }
 
     /// The rows of `set` of the grid of `grid_n` intervals from the motion's `scaled` weights
@@ -534,7 +587,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// refined by Brent's method when it may matter.
     fn channel_peak(
         &self,
-        tabs: &[Table; M],
+        trial: &mut Trial<M>,
         grid: &[f64],
         dt: f64,
         channel: Channel,
@@ -570,6 +623,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
             let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
             let sign = grid[i].signum();
+            let tabs = self.tables(trial);
             let f = |t| {
                 let v = self.channel_at(tabs, t, channel);
                 if v.is_finite() {
@@ -592,20 +646,18 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         peak
     }
 
-    /// The motion in `tabs` on every other time of the search's grid, into `grid`'s first
+    /// The trial's motion on every other time of the search's grid, into `grid`'s first
     /// rows: where a channel there is already [`FAR`] beyond its limit, the worst of them (a
     /// lower bound of the motion's, close enough to aim the search by); `None` otherwise, and
     /// the rest of the grid is to be filled (`halved`).
     fn far_beyond(
         &self,
-        tabs: &[Table; M],
-        scaled: &[Scaled; M],
-        tf: f64,
+        trial: &mut Trial<M>,
         limits: &[MotorLimit; M],
         grid: &mut Grid<N, M>,
     ) -> Option<Worst> {
         let n = DECIDE_GRID / 2;
-        if !self.fill_grid(tabs, Some(scaled), tf, n, grid, false) {
+        if !self.fill_grid(trial, n, grid, false) {
             return Some(Worst {
                 ratio: f64::INFINITY,
                 motor: 0,
@@ -647,15 +699,13 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             return f64::INFINITY;
         }
         let tf = libm::exp(x);
-        let w = self.weights(p.starts, p.end, tf);
-        self.fill_tables(&self.segments_of(&w, tf), &mut p.tabs);
-        let w = self.scaled(&w, tf);
+        self.set_trial(p.starts, p.end, tf, &mut p.trial);
         let grid = &mut p.grids[p.live];
-        if let Some(far) = self.far_beyond(&p.tabs, &w, tf, p.limits, grid) {
+        if let Some(far) = self.far_beyond(&mut p.trial, p.limits, grid) {
             p.worst = far;
             return libm::log(far.ratio);
         }
-        let u = self.usage_in(Some(&w), p.limits, Accuracy::DECIDE, &p.tabs, grid, true);
+        let u = self.usage_in(&mut p.trial, p.limits, Accuracy::DECIDE, grid, true);
         p.worst = Worst::of(&u);
         if u.ratio <= 1.0 {
             p.kept = tf;
@@ -671,10 +721,10 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// The state's own torque, speed and deflection are the motion's at `t = 0`, whatever
     /// `t_f`: beyond a limit, no motion is within it.
     fn check_now(&self, p: &mut Probe<'_, N, M>) -> Result<(), OnlineError> {
-        let segs = self.segments(p.starts, p.end, 1.0);
-        self.fill_tables(&segs, &mut p.tabs);
+        self.set_trial(p.starts, p.end, 1.0, &mut p.trial);
+        let tabs = self.tables(&mut p.trial);
         let (mut tau, mut speed, mut q) = ([0.0; M], [0.0; M], [0.0; N]);
-        self.limited_into(&p.tabs, 0.0, &mut tau, &mut speed);
+        self.limited_into(tabs, 0.0, &mut tau, &mut speed);
         for k in 0..M {
             let r = (tau[k].abs() * inverse(p.limits[k].max_torque))
                 .max(speed[k].abs() * inverse(p.limits[k].max_speed));
@@ -686,7 +736,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
         }
         if self.bounds_deflection() {
-            self.deflections_into(&p.tabs, 0.0, &mut q);
+            self.deflections_into(tabs, 0.0, &mut q);
             for j in M..N {
                 let r = q[j].abs() / self.max_deflection[j];
                 if r > 1.0 {
@@ -731,7 +781,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             starts,
             end,
             limits,
-            tabs: [Table::EMPTY; M],
+            trial: Trial::EMPTY,
             grids: [Grid::ZERO; 2],
             live: 0,
             kept: f64::NAN,
@@ -891,19 +941,16 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                     budget: self.budget,
                 });
             }
-            let w = self.weights(p.starts, p.end, tf);
-            let segs = self.segments_of(&w, tf);
-            self.fill_tables(&segs, &mut p.tabs);
-            let w = self.scaled(&w, tf);
+            self.set_trial(p.starts, p.end, tf, &mut p.trial);
             // The last feasible probe at this very time has every other row of the grid.
             let halved = tf == p.kept && Accuracy::CONFIRM.grid == 2 * DECIDE_GRID;
             let grid = &mut p.grids[if halved { 1 - p.live } else { p.live }];
             let acc = Accuracy::CONFIRM;
-            let u = self.usage_in(Some(&w), p.limits, acc, &p.tabs, grid, halved);
+            let u = self.usage_in(&mut p.trial, p.limits, acc, grid, halved);
             p.kept = f64::NAN;
             if u.ratio <= 1.0 {
                 self.guess[self.slot] = tf;
-                return self.keep(segs, tf);
+                return self.keep(self.segments_of(&p.trial.weights, tf), tf);
             }
             p.worst = Worst::of(&u);
             tf = self.on_grid(tf * (1.0 + step)).max(tf + self.period);

@@ -61,11 +61,6 @@ impl Table {
         }
     }
 
-    /// The segment's `t_f`, s.
-    pub(super) fn tf(&self) -> f64 {
-        self.tf
-    }
-
     /// Every derivative the table holds at `t`, by value (entries from `kmax` on are zero).
     /// Only the lanes that can hold a derivative are computed (4, 6, 8 or all [`KCAP`]): a
     /// proximal output's table holds 3.

@@ -10,8 +10,7 @@
 //! search minimises the largest peak-to-limit ratio over the family and stops at the first
 //! member within the limits; the shortest time of that member then follows as for any stop.
 
-use super::search::{Accuracy, Grid, SCAN_FROM, SCAN_POINTS, SCAN_TO};
-use super::segment::Table;
+use super::search::{Accuracy, Grid, SCAN_FROM, SCAN_POINTS, SCAN_TO, Trial};
 use super::{CAP, End, MAX_DURATION, MIN_DURATION, Online};
 use crate::FlatRobot;
 use flatarm_core::MotorLimit;
@@ -40,7 +39,7 @@ struct Family<'s, const N: usize, const M: usize> {
     free: Option<(usize, f64)>,
     /// Parameters in use.
     dim: usize,
-    tabs: [Table; M],
+    trial: Trial<M>,
     grid: Grid<N, M>,
     evaluations: usize,
 }
@@ -72,8 +71,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             return f64::INFINITY;
         }
         let (s, e) = f.member(v);
-        let segs = self.segments(&s, End::At(&e), libm::exp(x));
-        let u = self.usage_of(&segs, f.limits, Accuracy::DECIDE, &mut f.tabs, &mut f.grid);
+        self.set_trial(&s, End::At(&e), libm::exp(x), &mut f.trial);
+        let u = self.usage_in(&mut f.trial, f.limits, Accuracy::DECIDE, &mut f.grid, false);
         if u.ratio.is_nan() {
             f64::INFINITY
         } else if u.ratio > 0.0 {
@@ -100,7 +99,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             base: [0.0; M],
             free,
             dim: 1 + M.min(ENDS) + usize::from(free.is_some()),
-            tabs: [Table::EMPTY; M],
+            trial: Trial::EMPTY,
             grid: Grid::ZERO,
             evaluations: 0,
         };
@@ -113,11 +112,11 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
             let tf =
                 SCAN_FROM * libm::pow(SCAN_TO / SCAN_FROM, i as f64 / (SCAN_POINTS - 1) as f64);
-            let segs = self.segments(starts, End::Stop, tf);
-            let u = self.usage_of(&segs, limits, Accuracy::DECIDE, &mut f.tabs, &mut f.grid);
+            self.set_trial(starts, End::Stop, tf, &mut f.trial);
+            let u = self.usage_in(&mut f.trial, limits, Accuracy::DECIDE, &mut f.grid, false);
             f.evaluations += 1;
             if u.ratio < best.0 {
-                best = (u.ratio, tf, core::array::from_fn(|k| segs[k].end));
+                best = (u.ratio, tf, f.trial.ends());
             }
         }
         f.base = best.2;
