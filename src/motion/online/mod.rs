@@ -1319,8 +1319,15 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     #[inline]
     fn fill_tables(&self, segs: &[Segment; M], tabs: &mut [Table; M]) {
         for (k, (s, t)) in segs.iter().zip(tabs.iter_mut()).enumerate() {
-            s.fill(if k == 0 { self.d + 1 } else { 3 }, t);
+            s.fill(self.table_orders(k), t);
         }
+    }
+
+    /// The derivatives output `k`'s table holds: the law's signal to derivative `d`, a
+    /// proximal output to 2.
+    #[inline]
+    fn table_orders(&self, k: usize) -> usize {
+        if k == 0 { self.d + 1 } else { 3 }
     }
 
     /// The motor torques and the motor joints' speeds of `tabs` at `t`: what the limits look

@@ -380,8 +380,11 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// `trial`'s tables, filled on the first call since it was set.
     fn tables<'t>(&self, trial: &'t mut Trial<M>) -> &'t [Table; M] {
         if !trial.filled {
-            let segs = self.segments_of(&trial.weights, trial.tf);
-            self.fill_tables(&segs, &mut trial.tabs);
+            // Segment by segment, each straight into its table (no array of segments to copy).
+            for (k, ((a, e), tab)) in trial.weights.iter().zip(&mut trial.tabs).enumerate() {
+                let basis = self.basis(k);
+                Segment::new(basis, &a[..=basis.r], *e, trial.tf).fill(self.table_orders(k), tab);
+            }
             trial.filled = true;
         }
         &trial.tabs
