@@ -30,15 +30,24 @@ const SCREEN_ORDERS: usize = 4;
 /// The screen's grid points.
 const POINTS: usize = DECIDE_GRID + 1;
 
+/// The grid's even points (`i = 0, 2, ..`), which the screen looks at first, and its odd ones.
+const EVEN: usize = DECIDE_GRID / 2 + 1;
+const ODD: usize = DECIDE_GRID / 2;
+
+/// One half of the screen's table: `[o][j][m]`, derivative `orders[o]` of basis function `j`
+/// at the half's `m`-th point.
+type Half<const P: usize> = [[[f64; P]; RCAP]; SCREEN_ORDERS];
+
 /// The planned signal's basis tabulated on the search's grid for the deflection screen.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Screen {
     /// The derivative orders the passive deflections use, `count` of them (0: no screen).
     orders: [usize; SCREEN_ORDERS],
     count: usize,
-    /// `table[o][j][i]`: derivative `orders[o]` of basis function `j` (in normalised time) at
-    /// `tau = i / DECIDE_GRID`.
-    table: [[[f64; POINTS]; RCAP]; SCREEN_ORDERS],
+    /// Derivative `orders[o]` of basis function `j` (in normalised time) at `tau = i /
+    /// DECIDE_GRID`: `even[o][j][i / 2]` for even `i`, `odd[o][j][i / 2]` for odd `i`.
+    even: Half<EVEN>,
+    odd: Half<ODD>,
 }
 
 impl Screen {
@@ -54,7 +63,8 @@ impl Screen {
         let mut screen = Screen {
             orders: [0; SCREEN_ORDERS],
             count: 0,
-            table: [[[0.0; POINTS]; RCAP]; SCREEN_ORDERS],
+            even: [[[0.0; EVEN]; RCAP]; SCREEN_ORDERS],
+            odd: [[[0.0; ODD]; RCAP]; SCREEN_ORDERS],
         };
         if !linear {
             return screen;
@@ -80,7 +90,12 @@ impl Screen {
             for i in 0..POINTS {
                 s.eval(i as f64 / DECIDE_GRID as f64, &mut d);
                 for o in 0..screen.count {
-                    screen.table[o][j][i] = d[screen.orders[o]];
+                    let v = d[screen.orders[o]];
+                    if i % 2 == 0 {
+                        screen.even[o][j][i / 2] = v;
+                    } else {
+                        screen.odd[o][j][i / 2] = v;
+                    }
                 }
             }
         }
@@ -91,9 +106,26 @@ impl Screen {
 impl Screen {
     /// A deflection `sum_k defl[k] y^(k)` on the grid, for the planned signal with normalised
     /// start derivatives `a` (`a[j] = y^(j)(0) t_f^j`, `j = 0 ..= r`) at rest at `e` from `tf`.
-    pub(super) fn values(&self, a: &[f64], e: f64, tf: f64, defl: &[f64; CAP]) -> [f64; POINTS] {
+    #[cfg(test)]
+    fn values(&self, a: &[f64], e: f64, tf: f64, defl: &[f64; CAP]) -> [f64; POINTS] {
+        let (even, odd) = (
+            self.half(&self.even, a, e, tf, defl),
+            self.half(&self.odd, a, e, tf, defl),
+        );
+        core::array::from_fn(|i| if i % 2 == 0 { even[i / 2] } else { odd[i / 2] })
+    }
+
+    /// As [`Screen::values`], at the points of one half of the grid.
+    fn half<const P: usize>(
+        &self,
+        table: &Half<P>,
+        a: &[f64],
+        e: f64,
+        tf: f64,
+        defl: &[f64; CAP],
+    ) -> [f64; P] {
         let inv = 1.0 / tf;
-        let mut q = [0.0; POINTS];
+        let mut q = [0.0; P];
         for o in 0..self.count {
             let k = self.orders[o];
             // Derivative k in seconds: t_f^-k.
@@ -110,7 +142,7 @@ impl Screen {
                     *qi += c * e;
                 }
             }
-            for (j, (aj, row)) in a.iter().zip(&self.table[o]).enumerate() {
+            for (j, (aj, row)) in a.iter().zip(&table[o]).enumerate() {
                 let f = c * if j == 0 { aj - e } else { *aj };
                 for (qi, b) in q.iter_mut().zip(row) {
                     *qi += f * b;
@@ -124,26 +156,36 @@ impl Screen {
 impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> {
     /// `ln` of the passive deflections' largest value on the search's grid over their ranges
     /// for the motion from `start` (the planned signal's) to `end` over `exp(x)`, and that
-    /// joint (0-based).
+    /// joint (0-based). Where the grid's even points already go beyond a range, their largest
+    /// (a lower bound of the grid's, which is all the screen needs there) without the odd.
     fn deflection_bound(&self, start: &[f64; CAP], end: End<'_, M>, x: f64) -> (f64, usize) {
         let sc = &self.screen;
         let tf = libm::exp(x);
         let mut a = [0.0; CAP];
         let e = self.normalised_to(0, start, end, tf, &mut a);
+        let a = &a[..=self.basis.r];
         let (mut top, mut joint) = (0.0f64, M);
-        for j in M..N {
-            let inv_range = 1.0 / self.max_deflection[j];
-            if inv_range == 0.0 {
-                continue;
+        for odd in [false, true] {
+            for j in M..N {
+                let inv_range = 1.0 / self.max_deflection[j];
+                if inv_range == 0.0 {
+                    continue;
+                }
+                let most = if odd {
+                    largest(&sc.half(&sc.odd, a, e, tf, &self.defl[j]))
+                } else {
+                    largest(&sc.half(&sc.even, a, e, tf, &self.defl[j]))
+                };
+                // A value that is not finite rules nothing out.
+                if !most.is_finite() {
+                    return (-700.0, j);
+                }
+                if most * inv_range > top {
+                    (top, joint) = (most * inv_range, j);
+                }
             }
-            let q = sc.values(&a[..=self.basis.r], e, tf, &self.defl[j]);
-            let most = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            // A value that is not finite rules nothing out.
-            if !most.is_finite() {
-                return (-700.0, j);
-            }
-            if most * inv_range > top {
-                (top, joint) = (most * inv_range, j);
+            if top > 1.0 {
+                break;
             }
         }
         (if top > 0.0 { libm::log(top) } else { -700.0 }, joint)
@@ -176,6 +218,16 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             return None;
         }
         Some((libm::exp(least.0), least.1))
+    }
+}
+
+/// The largest `|v|`; NaN where one is NaN (`f64::max` would pass over it).
+fn largest(v: &[f64]) -> f64 {
+    let most = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if v.iter().sum::<f64>().is_nan() {
+        f64::NAN
+    } else {
+        most
     }
 }
 
