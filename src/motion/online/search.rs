@@ -521,8 +521,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         finite
     }
 
-    /// The rows of `set` of the grid of `grid_n` intervals from the motion's `scaled` weights
-    /// ([`Online::scaled`]): the outputs' derivatives a few times at once, then the generated
+    /// The rows of `set` of the grid of `grid_n` intervals from a trial's `scaled` weights
+    /// ([`Online::set_trial`]): the outputs' derivatives a few times at once, then the generated
     /// torques time by time. `false` where a value is not finite.
     fn fill_set(
         &self,
@@ -534,7 +534,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         const C: usize = 8;
         let gb = &self.grid_basis;
         let bounded = self.bounds_deflection();
-        let mut finite = true;
+        // `v - v` is 0 for a finite `v` and NaN for any other: one sum checks every value
+        // without a branch per value.
+        let mut spread = 0.0;
         let n = set.len();
         let mut z = [[0.0; C]; ORDERS];
         // The proximal outputs are outputs 1 .. M; the last slot is unused.
@@ -554,15 +556,18 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 grid.torque[i] = tau;
                 grid.speed[i] = speed;
                 for k in 0..M {
-                    finite &= tau[k].is_finite() && speed[k].is_finite();
+                    spread += (tau[k] - tau[k]) + (speed[k] - speed[k]);
                 }
                 if bounded {
-                    self.deflections_of(&zq, &pq, &mut grid.deflection[i]);
-                    finite &= grid.deflection[i][M..].iter().all(|v| v.is_finite());
+                    let row = &mut grid.deflection[i];
+                    self.deflections_of(&zq, &pq, row);
+                    for v in &row[M..] {
+                        spread += v - v;
+                    }
                 }
             }
         }
-        finite
+        spread == 0.0
     }
 
     /// One channel's value at `t`.
