@@ -221,19 +221,51 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     }
 }
 
-/// The largest `|v|`; NaN where one is NaN (`f64::max` would pass over it).
+/// The largest `|v|`; NaN where a value is not finite (`f64::max` would pass over a NaN). Four
+/// lanes, each a running maximum and a running `x - x` (0 for a finite `x`, NaN else), which
+/// the compiler keeps in vector registers (a fold of `f64::max` it cannot reorder).
 fn largest(v: &[f64]) -> f64 {
-    let most = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    if v.iter().sum::<f64>().is_nan() {
-        f64::NAN
-    } else {
-        most
+    let (mut most, mut spread) = ([0.0f64; 4], [0.0f64; 4]);
+    let mut chunks = v.chunks_exact(4);
+    for c in &mut chunks {
+        for l in 0..4 {
+            let a = c[l].abs();
+            most[l] = if a > most[l] { a } else { most[l] };
+            spread[l] += c[l] - c[l];
+        }
     }
+    let (mut top, mut bad) = (0.0f64, spread.iter().sum::<f64>());
+    for x in chunks.remainder() {
+        top = top.max(x.abs());
+        bad += x - x;
+    }
+    if bad.is_nan() {
+        return f64::NAN;
+    }
+    most.iter().fold(top, |m, x| m.max(*x))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lanes' maximum is the plain one, whatever the length; a NaN or an infinity anywhere
+    /// gives NaN.
+    #[test]
+    fn the_largest_value_is_the_plain_maximum_and_sees_nan() {
+        for n in 0..12 {
+            let v: Vec<f64> = (0..n).map(|i| ((i * 7 % 5) as f64 - 2.2) * 1.5).collect();
+            let plain = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert_eq!(largest(&v), plain, "{v:?}");
+            for at in 0..n {
+                let mut w = v.clone();
+                w[at] = f64::NAN;
+                assert!(largest(&w).is_nan(), "NaN at {at} of {n}");
+                w[at] = f64::NEG_INFINITY;
+                assert!(largest(&w).is_nan(), "infinity at {at} of {n}");
+            }
+        }
+    }
 
     #[test]
     fn a_deflection_on_the_grid_is_the_segments_derivatives_combined() {
