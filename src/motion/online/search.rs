@@ -729,10 +729,19 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// The state's own torque, speed and deflection are the motion's at `t = 0`, whatever
     /// `t_f`: beyond a limit, no motion is within it.
     fn check_now(&self, p: &mut Probe<'_, N, M>) -> Result<(), OnlineError> {
-        self.set_trial(p.starts, p.end, 1.0, &mut p.trial);
-        let tabs = self.tables(&mut p.trial);
+        // Over 1 s the normalised start derivatives are the derivatives themselves (the free
+        // ones of a stop chosen): the motion at `t = 0` with no polynomial to evaluate.
+        let w = &mut p.trial.weights;
+        self.weights_into(p.starts, p.end, 1.0, w);
+        p.trial.filled = false;
+        p.trial.has_scaled = false;
+        let z = &w[0].0[..=self.d];
+        let prox: [[f64; 3]; M] = core::array::from_fn(|k| match w.get(k + 1) {
+            Some((a, _)) => [a[0], a[1], a[2]],
+            None => [0.0; 3],
+        });
         let (mut tau, mut speed, mut q) = ([0.0; M], [0.0; M], [0.0; N]);
-        self.limited_into(tabs, 0.0, &mut tau, &mut speed);
+        self.limited_of(z, &prox, &mut tau, &mut speed);
         for k in 0..M {
             let r = (tau[k].abs() * inverse(p.limits[k].max_torque))
                 .max(speed[k].abs() * inverse(p.limits[k].max_speed));
@@ -744,7 +753,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
         }
         if self.bounds_deflection() {
-            self.deflections_into(tabs, 0.0, &mut q);
+            self.deflections_of(z, &prox, &mut q);
             for j in M..N {
                 let r = q[j].abs() / self.max_deflection[j];
                 if r > 1.0 {
