@@ -862,6 +862,48 @@ fn without_slack() -> State<4, 3> {
     }
 }
 
+/// `a`'s shortest stop from `state`, checked: within `limits` at its true extrema and on dense
+/// samples, within the spring's `range`, continuing the state, and at rest after it on the
+/// Newton-Euler model `truth` (at most 1e-5 deg). Returns its time.
+fn checked_stop(
+    a: &mut Online<'_, Paper4dof, 4, 3>,
+    state: &State<4, 3>,
+    limits: &[MotorLimit; 3],
+    range: f64,
+    truth: &flatarm::model::newton_euler::ReferenceRobot,
+) -> f64 {
+    let t_stop = a.stop(state, limits).unwrap();
+    let u = a.usage(limits).unwrap();
+    assert!(u.ratio <= 1.0, "{u:?}");
+    continues(a, state, 0);
+    let dense: Vec<_> = (0..=20_000)
+        .map(|j| a.sample(t_stop * j as f64 / 20_000.0).unwrap())
+        .collect();
+    for (i, l) in limits.iter().enumerate() {
+        let peak = dense.iter().map(|s| s.tau[i].abs()).fold(0.0, f64::max);
+        assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
+        let speed = dense.iter().map(|s| s.qd[i].abs()).fold(0.0, f64::max);
+        assert!(speed <= l.max_speed.unwrap(), "motor {}: {speed}", i + 1);
+    }
+    let deflection = dense.iter().map(|s| s.q[3].abs()).fold(0.0, f64::max);
+    assert!(deflection <= range * (1.0 + 1e-9), "{deflection}");
+    let end = dense.last().unwrap();
+    assert!(end.qd.iter().all(|v| v.abs() < 1e-9), "{end:?}");
+    let traj = replay_from(truth, a, state, t_stop + 1.0);
+    let r = largest_after(&traj, t_stop, 3).to_degrees();
+    let peak = largest_after(&traj, 0.0, 3);
+    eprintln!(
+        "stop in {t_stop:.4} s (ratio {:.5}, motor {}), \
+         replayed peak deflection {:.2} deg, {r:.2e} deg after",
+        u.ratio,
+        u.motor + 1,
+        peak.to_degrees()
+    );
+    assert!(r <= 1e-5, "{r:e} deg");
+    assert!(peak <= range * (1.0 + 1e-4), "{}", peak.to_degrees());
+    t_stop
+}
+
 /// A state the limits leave no slack at (taken from a walk along shortest motions within 95 % of
 /// the 4-DOF's limits and its spring's 120 deg range, where the walker's own plan was binding):
 /// a stop exists (the rest of that motion), yet the shortest stop of least bending has a local
@@ -889,41 +931,51 @@ fn a_stop_without_slack_is_found_from_any_previous_time() {
             let mid = a.sample(t / 2.0).unwrap().state();
             a.stop(&mid, &limits).unwrap();
         }
-        let t_stop = a.stop(&state, &limits).unwrap();
-        let u = a.usage(&limits).unwrap();
-        assert!(u.ratio <= 1.0, "{u:?}");
-        continues(&a, &state, 0);
-        let dense: Vec<_> = (0..=20_000)
-            .map(|j| a.sample(t_stop * j as f64 / 20_000.0).unwrap())
-            .collect();
-        for (i, l) in limits.iter().enumerate() {
-            let peak = dense.iter().map(|s| s.tau[i].abs()).fold(0.0, f64::max);
-            assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
-            let speed = dense.iter().map(|s| s.qd[i].abs()).fold(0.0, f64::max);
-            assert!(speed <= l.max_speed.unwrap(), "motor {}: {speed}", i + 1);
-        }
-        let deflection = dense.iter().map(|s| s.q[3].abs()).fold(0.0, f64::max);
-        assert!(deflection <= range * (1.0 + 1e-9), "{deflection}");
-        let end = dense.last().unwrap();
-        assert!(end.qd.iter().all(|v| v.abs() < 1e-9), "{end:?}");
-        let traj = replay_from(&truth, &a, &state, t_stop + 1.0);
-        let r = largest_after(&traj, t_stop, 3).to_degrees();
-        let peak = largest_after(&traj, 0.0, 3);
-        eprintln!(
-            "previous search {previous:?}: stop in {t_stop:.4} s (ratio {:.5}, motor {}), \
-             replayed peak deflection {:.2} deg, {r:.2e} deg after",
-            u.ratio,
-            u.motor + 1,
-            peak.to_degrees()
-        );
-        assert!(r <= 1e-5, "{r:e} deg");
-        assert!(peak <= range * (1.0 + 1e-4), "{}", peak.to_degrees());
+        eprint!("previous search {previous:?}: ");
+        let t_stop = checked_stop(&mut a, &state, &limits, range, &truth);
         times.push(t_stop);
     }
     // The same stop each time, to the search's tolerance.
     for t in &times {
         assert!((t - times[0]).abs() <= 1e-3 * times[0], "{times:?}");
     }
+}
+
+/// A state of the 4-DOF where the planned signal's highest derivative that the state fixes
+/// (`W''''`) passes near zero while the one above it, which the state leaves free (`W^(5)`), is
+/// thousands of times larger (taken from the benchmark's walk, which reached it on a shortest
+/// motion within 95 % of the limits and of the spring's 120 deg range, 0.15 s from that
+/// motion's end, where the free derivative was 6,750 times the state's highest): a stop exists
+/// (the rest of that motion), and is found once the free derivative is stepped far enough. The
+/// stop is checked as the one above; a shortest replan to a new target from the same state
+/// stays within the limits.
+#[test]
+fn a_stop_whose_free_derivative_dwarfs_the_state_is_found() {
+    let limits = Paper4dof::MOTOR_LIMITS;
+    let range = 120f64.to_radians();
+    let state = State {
+        q: [
+            1.0092731183527217,
+            2.186500268470951,
+            -0.24614076109343463,
+            0.1990955441375054,
+        ],
+        qd: [
+            12.70937449301451,
+            -7.910231893332738,
+            -48.88869088436826,
+            54.802017563111775,
+        ],
+        tau: [1.4282349243077013, 1.042690483565386, -0.02027993724290657],
+    };
+    let truth = flatarm::model::newton_euler::ReferenceRobot::new(&Paper4dof.spec()).unwrap();
+    let mut a = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
+    a.set_max_deflection(&[Some(range)]).unwrap();
+    checked_stop(&mut a, &state, &limits, range, &truth);
+    a.replan_min_time(&state, &[0.16258, 0.11302, 0.13728, 0.0], &limits)
+        .unwrap();
+    let u = a.usage(&limits).unwrap();
+    assert!(u.ratio <= 1.0, "{u:?}");
 }
 
 /// A probe budget bounds a search's work and changes nothing else: along the 4-DOF's shortest

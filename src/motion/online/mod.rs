@@ -87,6 +87,12 @@ pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
 /// the benchmark.
 pub const FREE_STEPS: [f64; 8] = [10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0, -300.0];
 
+/// After [`FREE_STEPS`], once every family's times have been scanned too (the last resort
+/// before the simplex): the free derivative far larger than the state's highest, for a state
+/// whose highest derivative passes near zero while a stop needs the one above it thousands of
+/// times larger (one state in 655,360 of the benchmark's walk).
+pub const FAR_FREE_STEPS: [f64; 6] = [1e3, -1e3, 3e3, -3e3, 1e4, -1e4];
+
 /// For a stop that neither a torque step nor the stop of least bending with the free
 /// derivatives chosen brings within the limits: a stop at a chosen point rather than
 /// where `int y''^2` is least, each flat output's present value plus its rate times each of
@@ -1163,8 +1169,9 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     }
 
     /// A stop from `starts` with the first derivative the state leaves free set to the state's
-    /// highest derivative times each of [`FREE_STEPS`] in turn (none where the degree leaves
-    /// nothing free): a stop that brakes the spring sooner or later from the same torque.
+    /// highest derivative times each of [`FREE_STEPS`] in turn, and with `scan` then of
+    /// [`FAR_FREE_STEPS`] (none where the degree leaves nothing free): a stop that brakes the
+    /// spring sooner or later from the same torque.
     fn free_stop(
         &mut self,
         starts: &[[f64; CAP]; M],
@@ -1175,7 +1182,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return None;
         }
         let scale = starts[0][self.d].abs();
-        FREE_STEPS.iter().find_map(|f| {
+        let far: &[f64] = if scan { &FAR_FREE_STEPS } else { &[] };
+        FREE_STEPS.iter().chain(far).find_map(|f| {
             let mut s = *starts;
             s[0][self.d + 1] = scale * f;
             self.shortest(&s, End::Stop, limits, scan).ok()

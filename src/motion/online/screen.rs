@@ -222,7 +222,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
 }
 
 /// The largest `|v|`; NaN where a value is not finite (`f64::max` would pass over a NaN). Four
-/// lanes, each a running maximum and a running `x - x` (0 for a finite `x`, NaN else), which
+/// lanes, each a running maximum and a running sum of `0 x` (0 for a finite `x`, NaN else), which
 /// the compiler keeps in vector registers (a fold of `f64::max` it cannot reorder).
 fn largest(v: &[f64]) -> f64 {
     let (mut most, mut spread) = ([0.0f64; 4], [0.0f64; 4]);
@@ -231,13 +231,13 @@ fn largest(v: &[f64]) -> f64 {
         for l in 0..4 {
             let a = c[l].abs();
             most[l] = if a > most[l] { a } else { most[l] };
-            spread[l] += c[l] - c[l];
+            spread[l] += c[l] * 0.0;
         }
     }
     let (mut top, mut bad) = (0.0f64, spread.iter().sum::<f64>());
     for x in chunks.remainder() {
         top = top.max(x.abs());
-        bad += x - x;
+        bad += x * 0.0;
     }
     if bad.is_nan() {
         return f64::NAN;

@@ -534,7 +534,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         const C: usize = 8;
         let gb = &self.grid_basis;
         let bounded = self.bounds_deflection();
-        // `v - v` is 0 for a finite `v` and NaN for any other: one sum checks every value
+        // `0 v` is 0 for a finite `v` and NaN for any other: one sum checks every value
         // without a branch per value.
         let mut spread = 0.0;
         let n = set.len();
@@ -556,13 +556,13 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 grid.torque[i] = tau;
                 grid.speed[i] = speed;
                 for k in 0..M {
-                    spread += (tau[k] - tau[k]) + (speed[k] - speed[k]);
+                    spread += tau[k] * 0.0 + speed[k] * 0.0;
                 }
                 if bounded {
                     let row = &mut grid.deflection[i];
                     self.deflections_of(&zq, &pq, row);
                     for v in &row[M..] {
-                        spread += v - v;
+                        spread += v * 0.0;
                     }
                 }
             }
