@@ -42,6 +42,10 @@ const FAR: f64 = 1.25;
 /// Most candidate maxima refined per channel: the highest on the grid.
 const CANDIDATES: usize = 4;
 
+/// The share of the time's tolerance within which the crossing's estimate closes the bracket
+/// with one step from the nearer end.
+const CLOSE: f64 = 0.95;
+
 /// How exactly [`Online::usage_of`] finds the peaks.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Accuracy {
@@ -882,10 +886,10 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// falsi (inverse quadratic interpolation once a third point is known), each point nudged
     /// by a little under half the tolerance towards the end that did not move last, so that,
     /// the function being nearly straight in these coordinates, the bracket closes from both
-    /// sides; where the estimate is within half the tolerance of an end, one step of most of the
-    /// tolerance from that end closes it; bisection where the estimate does not halve the
-    /// bracket in two steps (the ratio jumps where the binding peak changes). Returns the
-    /// feasible end.
+    /// sides; where the estimate is within the tolerance of an end, one step of most of the
+    /// tolerance from that end ([`CLOSE`]) closes it; bisection where the estimate does not
+    /// halve the bracket in two steps (the ratio jumps where the binding peak changes). Returns
+    /// the feasible end.
     fn crossing(&self, p: &mut Probe<'_, N, M>, low: (f64, f64), high: (f64, f64)) -> f64 {
         let ((mut xl, mut fl), (mut xh, mut fh)) = (low, high);
         let tol = libm::log(1.0 + TIME_TOLERANCE);
@@ -911,13 +915,13 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                     }
                 }
             }
-            let x = if xh - secant < 0.45 * tol {
-                // The crossing is next to the feasible end: one step left of it closes the
-                // bracket if the secant is right, and moves that end by most of the tolerance
-                // if not.
-                xh - 0.9 * tol
-            } else if secant - xl < 0.45 * tol {
-                xl + 0.9 * tol
+            let x = if xh - secant < CLOSE * tol {
+                // The crossing is within the tolerance of the feasible end: one step left of it
+                // closes the bracket if the estimate is right, and moves that end by most of
+                // the tolerance if not.
+                xh - CLOSE * tol
+            } else if secant - xl < CLOSE * tol {
+                xl + CLOSE * tol
             } else {
                 let x = secant
                     + match side {
