@@ -737,8 +737,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         // ones of a stop chosen): the motion at `t = 0` with no polynomial to evaluate.
         let w = &mut p.trial.weights;
         self.weights_into(p.starts, p.end, 1.0, w);
-        p.trial.filled = false;
-        p.trial.has_scaled = false;
+        (p.trial.tf, p.trial.filled, p.trial.has_scaled) = (1.0, false, false);
         let z = &w[0].0[..=self.d];
         let prox: [[f64; 3]; M] = core::array::from_fn(|k| match w.get(k + 1) {
             Some((a, _)) => [a[0], a[1], a[2]],
