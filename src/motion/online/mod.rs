@@ -822,10 +822,13 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
 
     /// The segments of `weights` over `tf`.
     fn segments_of(&self, weights: &search::Weights<M>, tf: f64) -> [Segment; M] {
-        core::array::from_fn(|k| {
-            let basis = self.basis(k);
-            Segment::new(basis, &weights[k].0[..=basis.r], weights[k].1, tf)
-        })
+        core::array::from_fn(|k| self.segment_of(k, &weights[k], tf))
+    }
+
+    /// Output `k`'s segment of its weights `(a, e)` over `tf`.
+    fn segment_of(&self, k: usize, (a, e): &([f64; CAP], f64), tf: f64) -> Segment {
+        let basis = self.basis(k);
+        Segment::new(basis, &a[..=basis.r], *e, tf)
     }
 
     /// Output `k`'s normalised start derivatives over `tf` into `a` (the free ones chosen, for

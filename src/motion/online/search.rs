@@ -385,9 +385,9 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     fn tables<'t>(&self, trial: &'t mut Trial<M>) -> &'t [Table; M] {
         if !trial.filled {
             // Segment by segment, each straight into its table (no array of segments to copy).
-            for (k, ((a, e), tab)) in trial.weights.iter().zip(&mut trial.tabs).enumerate() {
-                let basis = self.basis(k);
-                Segment::new(basis, &a[..=basis.r], *e, trial.tf).fill(self.table_orders(k), tab);
+            for (k, (w, tab)) in trial.weights.iter().zip(&mut trial.tabs).enumerate() {
+                self.segment_of(k, w, trial.tf)
+                    .fill(self.table_orders(k), tab);
             }
             trial.filled = true;
         }
