@@ -403,7 +403,9 @@ pub fn proximal_from_state<const N: usize, const P: usize, const M: usize, const
 pub fn brent_max(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, rel: f64) -> (f64, f64) {
     let x = a + GOLDEN * (b - a);
     let fx = -f(x);
-    brent_from(|t| -f(t), a, b, rel, [(x, fx); 3], 0.0)
+    let tol = rel * (b - a).abs().max(f64::MIN_POSITIVE);
+    let (t, v) = brent_from(|t| -f(t), a, b, tol, [(x, fx); 3], 0.0, |_, _| false);
+    (t, -v)
 }
 
 /// As [`brent_max`], where `f` is known at `a < x < b` and `f(x)` is the highest of the three
@@ -418,27 +420,46 @@ pub fn brent_max_seeded(
     rel: f64,
 ) -> (f64, f64) {
     // w and v are the bracket's ends; a step as long as the bracket lets the parabola in.
-    brent_from(|t| -f(t), a, b, rel, [(x, -fx), (a, -fa), (b, -fb)], b - a)
+    let tol = rel * (b - a).abs().max(f64::MIN_POSITIVE);
+    let seed = [(x, -fx), (a, -fa), (b, -fb)];
+    let (t, v) = brent_from(|t| -f(t), a, b, tol, seed, b - a, |_, _| false);
+    (t, -v)
+}
+
+/// The minimum of `f` on `[a, b]` by Brent's method, where `f` is known at `a < x < b` and
+/// `f(x)` is the lowest of the three (as [`brent_max_seeded`]), to `tol` in `x`, or sooner
+/// where `done(width, least)` says the bracket's width and the least value found are enough:
+/// `(x, f(x))` of the least value found.
+pub fn brent_min_seeded(
+    f: impl FnMut(f64) -> f64,
+    (a, fa): (f64, f64),
+    (x, fx): (f64, f64),
+    (b, fb): (f64, f64),
+    tol: f64,
+    done: impl FnMut(f64, f64) -> bool,
+) -> (f64, f64) {
+    brent_from(f, a, b, tol, [(x, fx), (a, fa), (b, fb)], b - a, done)
 }
 
 /// The golden section's share.
 const GOLDEN: f64 = 0.381_966_011_250_105;
 
-/// Brent's minimisation of `g` on `[a, b]` from its best point `x`, second best `w` and
-/// previous `v` (with their values) and the step before last `e`.
+/// Brent's minimisation of `g` on `[a, b]` to `tol` from its best point `x`, second best `w`
+/// and previous `v` (with their values) and the step before last `e`, stopping sooner where
+/// `done(b - a, g(x))`.
 fn brent_from(
     mut g: impl FnMut(f64) -> f64,
     mut a: f64,
     mut b: f64,
-    rel: f64,
+    tol: f64,
     [(mut x, mut fx), (mut w, mut fw), (mut v, mut fv)]: [(f64, f64); 3],
     e0: f64,
+    mut done: impl FnMut(f64, f64) -> bool,
 ) -> (f64, f64) {
-    let tol = rel * (b - a).abs().max(f64::MIN_POSITIVE);
     let (mut d, mut e): (f64, f64) = (e0, e0);
     for _ in 0..100 {
         let m = 0.5 * (a + b);
-        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) || done(b - a, fx) {
             break;
         }
         let mut golden = true;
@@ -492,7 +513,7 @@ fn brent_from(
             }
         }
     }
-    (x, -fx)
+    (x, fx)
 }
 
 /// `int_lo^hi f` by the composite Simpson rule on `n` (even) intervals: the tests' independent
@@ -517,7 +538,7 @@ pub(crate) fn simpson(lo: f64, hi: f64, n: usize, f: impl Fn(f64) -> f64) -> f64
 
 #[cfg(test)]
 mod tests {
-    use super::{brent_max, brent_max_seeded, simpson, sin_cos, sin_cos_all};
+    use super::{brent_max, brent_max_seeded, brent_min_seeded, simpson, sin_cos, sin_cos_all};
 
     /// Simpson's rule is exact for cubics.
     #[test]
@@ -550,6 +571,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The seeded minimiser finds the minimum calculus gives (`x^2 - ln x` is least at
+    /// `x = 1/sqrt 2`), in fewer evaluations than golden sections need for the same width, and
+    /// stops as soon as its `done` says.
+    #[test]
+    fn a_seeded_brent_finds_the_minimum_calculus_gives() {
+        let f = |x: f64| x * x - x.ln();
+        let best = core::f64::consts::FRAC_1_SQRT_2;
+        let (a, x, b) = (0.2, 0.9, 2.0);
+        let tol = 1e-6;
+        let mut n = 0;
+        let (t, v) = brent_min_seeded(
+            |x| {
+                n += 1;
+                f(x)
+            },
+            (a, f(a)),
+            (x, f(x)),
+            (b, f(b)),
+            tol,
+            |_, _| false,
+        );
+        assert!((t - best).abs() < 4.0 * tol, "{t}");
+        assert!((v - f(best)).abs() < 1e-10, "{v}");
+        // Golden sections narrow 1.8 to 4e-6 in ln(4e-6 / 1.8) / ln(0.618) = 27 evaluations.
+        assert!(n < 20, "{n} evaluations");
+        // Told to stop once a value below 0.9 is found: the first that is.
+        let mut seen = Vec::new();
+        let (_, v) = brent_min_seeded(
+            |x| {
+                seen.push(f(x));
+                f(x)
+            },
+            (a, f(a)),
+            (x, f(x)),
+            (b, f(b)),
+            tol,
+            |_, least| least < 0.9,
+        );
+        let first = seen
+            .iter()
+            .position(|&y| y < 0.9)
+            .expect("a value below 0.9");
+        assert_eq!((seen.len(), v), (first + 1, seen[first]));
     }
 
     /// Against the platform's functions over the fast range, near multiples of pi/4 (where the
