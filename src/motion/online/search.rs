@@ -50,9 +50,13 @@ const CLOSE: f64 = 0.95;
 /// point.
 const DIP_WIDTH: f64 = 1e-2;
 
-/// [`dip`] stops at ten times [`DIP_WIDTH`] where the least ratio found is this far above the
-/// limit in `ln` (2 %).
-const DIP_MARGIN: f64 = 0.02;
+/// [`dip`] stops sooner where its bracket is narrower than the first of a pair (in `ln t_f`)
+/// and the least ratio found is above the limit by more than the second (in `ln`: 2 %, 10 %).
+/// A feasible dip hiding between the points left would have to fall that much that steeply.
+/// The second pair took the calls of over 60 probes on the benchmark's first 32,768 states
+/// from 63 to 16 (the 4-DOF's shortest replans) and from 88 to 27 (the 2-DOF's), and changed 46
+/// times of 131,072, 45 of them shorter (a later family found a shorter motion).
+const DIP_STOPS: [(f64, f64); 2] = [(10.0 * DIP_WIDTH, 0.02), (0.5, 0.1)];
 
 /// How exactly [`Online::usage_of`] finds the peaks.
 #[derive(Clone, Copy, Debug)]
@@ -1104,7 +1108,7 @@ fn dip(f: &mut impl FnMut(f64) -> f64, a: Point, x: Point, b: Point) -> Option<P
     // Narrow enough, and the least ratio clearly above the limit: no dip below it fits between
     // the points left.
     brent_min_seeded(g, a, x, b, 0.25 * DIP_WIDTH, |width, least| {
-        least <= 0.0 || (width < 10.0 * DIP_WIDTH && least > DIP_MARGIN)
+        least <= 0.0 || DIP_STOPS.iter().any(|&(w, l)| width < w && least > l)
     });
     found
 }
