@@ -76,8 +76,10 @@ pub const MAX_DURATION: f64 = 1000.0;
 
 /// The shares of the measured state's torque that [`Online::replan_min_time`] and
 /// [`Online::stop`] step to when no motion continuing that torque stays within the limits: the
-/// first, then the torques that hold the motor joints' speeds, then the other two.
-pub const TORQUE_STEPS: [f64; 3] = [0.5, 0.0, -0.5];
+/// first, then the torques that hold the motor joints' speeds, then the second. (A step to zero
+/// torque, once between them, found a motion for 34 of the 9,196 searches on the benchmark's
+/// first 32,768 states of each arm and kind that tried it, at a cost of about 5,100 probes.)
+pub const TORQUE_STEPS: [f64; 2] = [0.5, -0.5];
 
 /// For a stop that no torque step, no stop of least bending and no chosen end ([`STOP_LEADS`])
 /// brings within the limits:
@@ -885,7 +887,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// torque stays within the limits (a motor at its limit with its torque still rising, or at
     /// its speed limit still accelerating), the replan steps the torque (a step that a
     /// torque-controlled motor makes at once) to, in turn, half the state's, the torques that
-    /// hold the motor joints' speeds, zero and minus half the state's ([`TORQUE_STEPS`]), each
+    /// hold the motor joints' speeds, and minus half the state's ([`TORQUE_STEPS`]), each
     /// within the limits, and takes the first that has a motion within the limits.
     ///
     /// Where no direct motion reaches the target within the limits (near a spring's range with
@@ -1112,7 +1114,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             // a speed is at its limit and still rising, the one step that stops it rising.
             let hold = self.torques_for(&state.q, &state.qd, &[0.0; M]);
             let shares = TORQUE_STEPS.map(|f| core::array::from_fn(|i| state.tau[i] * f));
-            for tau in &[shares[0], hold, shares[1], shares[2]] {
+            for tau in &[shares[0], hold, shares[1]] {
                 if let Some(tf) = self.try_torque(start, tau, end, limits, scan) {
                     return Some(tf);
                 }
