@@ -42,6 +42,7 @@ use hermite::{Basis, FreeStop};
 use segment::{Segment, Table};
 
 pub use screen::SCREEN_POINTS;
+use search::Look;
 pub use search::{GRID, Peak, SCAN_FROM, SCAN_POINTS, SCAN_TO, TIME_TOLERANCE, Usage};
 pub use simplex::SIMPLEX_EVALUATIONS;
 
@@ -1023,7 +1024,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return self.simplex_stop(&starts, limits).ok_or(error);
         };
         self.slot = MOVE;
-        let found = self.shortest(&starts, end, limits, false);
+        let found = self.shortest(&starts, end, limits, Look::March);
         let Some(error) = no_motion(&found) else {
             return found;
         };
@@ -1049,7 +1050,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
         scan: bool,
     ) -> Result<f64, OnlineError> {
-        let found = self.shortest(starts, End::Stop, limits, scan);
+        let found = self.shortest(starts, End::Stop, limits, Look::of_pass(scan));
         let Some(error) = no_motion(&found) else {
             return found;
         };
@@ -1077,7 +1078,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             a[0] = stop[k].end;
             a
         });
-        match self.shortest(&rest, End::At(ends), limits, false) {
+        match self.shortest(&rest, End::At(ends), limits, Look::March) {
             Ok(t_go) => {
                 self.then = Some(self.segs);
                 self.segs = stop;
@@ -1126,14 +1127,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         // The stop of least bending with the free derivatives chosen too, from the state's own
         // torque.
         if self.free_stop.first <= self.basis.r
-            && let Ok(tf) = self.shortest(starts, End::StopFree, limits, scan)
+            && let Ok(tf) = self.shortest(starts, End::StopFree, limits, Look::of_pass(scan))
         {
             return Some(tf);
         }
         // A stop elsewhere than at its end of least `int y''^2`, from the state's own torque.
         for lead in STOP_LEADS {
             let e: [f64; M] = core::array::from_fn(|k| starts[k][0] + starts[k][1] * lead);
-            if let Ok(tf) = self.shortest(starts, End::At(&e), limits, scan) {
+            if let Ok(tf) = self.shortest(starts, End::At(&e), limits, Look::of_pass(scan)) {
                 return Some(tf);
             }
         }
@@ -1187,12 +1188,15 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return None;
         }
         let scale = starts[0][self.d].abs();
+        // The far steps are new to the second pass: they march first.
+        let near = FREE_STEPS.iter().map(|f| (f, Look::of_pass(scan)));
         let far: &[f64] = if scan { &FAR_FREE_STEPS } else { &[] };
-        FREE_STEPS.iter().chain(far).find_map(|f| {
-            let mut s = *starts;
-            s[0][self.d + 1] = scale * f;
-            self.shortest(&s, End::Stop, limits, scan).ok()
-        })
+        near.chain(far.iter().map(|f| (f, Look::Both)))
+            .find_map(|(f, look)| {
+                let mut s = *starts;
+                s[0][self.d + 1] = scale * f;
+                self.shortest(&s, End::Stop, limits, look).ok()
+            })
     }
 
     /// The motor torques at the limits: motor `i` at `+max` where bit `i` of `combo` is set,
@@ -1218,7 +1222,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             return None;
         }
         let starts = self.starts(start, Some(tau)).ok()?;
-        self.shortest(&starts, end, limits, scan).ok()
+        self.shortest(&starts, end, limits, Look::of_pass(scan))
+            .ok()
     }
 
     /// Each passive joint's range, the largest `|q_j|` its spring allows (rad; `None`: no

@@ -58,6 +58,25 @@ const DIP_WIDTH: f64 = 1e-2;
 /// times of 131,072, 45 of them shorter (a later family found a shorter motion).
 const DIP_STOPS: [(f64, f64); 2] = [(10.0 * DIP_WIDTH, 0.02), (0.5, 0.1)];
 
+/// How a shortest-time search looks for its first feasible time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Look {
+    /// The march from the last search's time ([`march`]).
+    March,
+    /// The scan of times alone ([`scan`]): for a stop's second pass, where the march from the
+    /// same state and the same first guess found nothing already.
+    Scan,
+    /// The march, then the scan where it finds nothing: a search new to the stop's second pass.
+    Both,
+}
+
+impl Look {
+    /// The look of a stop's family in its first pass (`false`) or its second.
+    pub(super) fn of_pass(second: bool) -> Look {
+        if second { Look::Scan } else { Look::March }
+    }
+}
+
 /// How exactly [`Online::usage_of`] finds the peaks.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Accuracy {
@@ -792,16 +811,16 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
     /// ([`Online::feasible_point`]), then an infeasible one to its left
     /// ([`Online::left_bracket`]), the crossing between them by regula falsi
     /// ([`Online::crossing`]) to [`TIME_TOLERANCE`], and a last check at full accuracy
-    /// ([`Online::confirm`]). With `scan`, where that local search finds no feasible point
-    /// (the ratio can have a dip that holds the march short of a lower one), a scan of the
-    /// times ([`Online::scan_feasible`]) looks again: for a stop, which a reachable state
-    /// always has, a miss is the search's.
+    /// ([`Online::confirm`]). Where that local search finds no feasible point (the ratio can
+    /// have a dip that holds the march short of a lower one), a scan of the times
+    /// ([`Online::scan_feasible`]) looks again as `look` says: for a stop, which a reachable
+    /// state always has, a miss is the search's.
     pub(super) fn shortest(
         &mut self,
         starts: &[[f64; CAP]; M],
         end: End<'_, M>,
         limits: &[MotorLimit; M],
-        scan: bool,
+        look: Look,
     ) -> Result<f64, OnlineError> {
         check_limits(limits)?;
         if self.last_probes() >= self.budget {
@@ -828,9 +847,13 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 ratio,
             });
         }
-        let (high, left) = match self.feasible_point(&mut p, x0) {
-            Err(e) if scan => self.scan_feasible(&mut p).ok_or(e)?,
-            found => found?,
+        let (high, left) = match look {
+            Look::March => self.feasible_point(&mut p, x0)?,
+            Look::Scan => self.scan_feasible(&mut p).ok_or_else(|| p.worst.error())?,
+            Look::Both => match self.feasible_point(&mut p, x0) {
+                Err(e) => self.scan_feasible(&mut p).ok_or(e)?,
+                found => found?,
+            },
         };
         let low = match left {
             Some(l) if l.0 < high.0 => Some((l, high)),

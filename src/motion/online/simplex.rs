@@ -10,7 +10,7 @@
 //! search minimises the largest peak-to-limit ratio over the family and stops at the first
 //! member within the limits; the shortest time of that member then follows as for any stop.
 
-use super::search::{Accuracy, Grid, SCAN_FROM, SCAN_POINTS, SCAN_TO, Trial};
+use super::search::{Accuracy, Grid, Look, SCAN_FROM, SCAN_POINTS, SCAN_TO, Trial};
 use super::{CAP, End, MAX_DURATION, MIN_DURATION, Online};
 use crate::FlatRobot;
 use flatarm_core::MotorLimit;
@@ -126,7 +126,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let (s, e) = f.member(&found);
         // The member is within the limits at `found[0]`: the shortest time of it from there.
         self.guess[self.slot] = libm::exp(found[0]);
-        self.shortest(&s, End::At(&e), limits, true).ok()
+        self.shortest(&s, End::At(&e), limits, Look::Both).ok()
     }
 
     /// Nelder and Mead's simplex from `v0`, restarted about its best point when it shrinks
