@@ -688,8 +688,8 @@ fn a_replan_that_stops_first_is_not_beaten_by_a_direct_motion() {
             continue;
         }
         staged += 1;
-        // The state's torque and every step the planner may take (half of it, the torque that
-        // holds the motor's speed, zero, minus half), each over 1 ms .. 1000 s.
+        // The state's torque, every step the planner may take (half of it, the torque that
+        // holds the motor's speed, minus half) and zero, each over 1 ms .. 1000 s.
         let hold = b.torques_for(&state.q, &state.qd, &[0.0])[0];
         for tau in [1.0, 0.5, 0.0, -0.5]
             .map(|f| state.tau[0] * f)
