@@ -1142,3 +1142,110 @@ fn column_of<const K: usize>(rows: &[[f64; K]], k: usize, out: &mut [f64; GRID +
         *o = row[k];
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{DIP_STOPS, DIP_WIDTH, Point, dip, march};
+
+    /// Golden sections on `[a, b]` until `DIP_STOPS` or `DIP_WIDTH` end them, or a value
+    /// `<= 0`: the search `dip` replaced, counted in evaluations.
+    fn golden_evaluations(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> usize {
+        let g = 0.381_966_011_250_105;
+        let (mut c, mut d) = (a + g * (b - a), b - g * (b - a));
+        let (mut fc, mut fd) = (f(c), f(d));
+        let mut n = 2;
+        loop {
+            let least = fc.min(fd);
+            let w = b - a;
+            if least <= 0.0 || w < DIP_WIDTH || DIP_STOPS.iter().any(|&(sw, l)| w < sw && least > l)
+            {
+                return n;
+            }
+            if fc < fd {
+                (b, d, fd) = (d, c, fc);
+                c = a + g * (b - a);
+                fc = f(c);
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = b - g * (b - a);
+                fd = f(d);
+            }
+            n += 1;
+        }
+    }
+
+    fn at(f: impl Fn(f64) -> f64, x: f64) -> Point {
+        (x, f(x))
+    }
+
+    /// A narrow dip below the limit (the least ratio 4e-3 below it, the feasible window 0.063
+    /// wide in `ln t_f`) is found, at a point that is feasible, in fewer evaluations than
+    /// golden sections take.
+    #[test]
+    fn a_dip_below_the_limit_is_found() {
+        let f = |x: f64| 4.0 * (x - 0.3) * (x - 0.3) - 4e-3;
+        let mut n = 0;
+        let found = dip(
+            &mut |x| {
+                n += 1;
+                f(x)
+            },
+            at(f, -1.0),
+            at(f, 0.6),
+            at(f, 1.5),
+        );
+        let (x, v) = found.expect("a feasible point");
+        assert!(v <= 0.0 && (x - 0.3).abs() < 0.032, "{x} {v}");
+        let golden = golden_evaluations(f, -1.0, 1.5);
+        assert!(
+            n < golden,
+            "{n} evaluations against golden sections' {golden}"
+        );
+    }
+
+    /// A dip whose least ratio is 15 % above the limit holds no feasible point, and the search
+    /// says so in fewer evaluations than golden sections take to rule it out.
+    #[test]
+    fn a_dip_above_the_limit_is_ruled_out_soon() {
+        let f = |x: f64| (x - 0.3) * (x - 0.3) + 0.15;
+        let mut n = 0;
+        let found = dip(
+            &mut |x| {
+                n += 1;
+                f(x)
+            },
+            at(f, -1.0),
+            at(f, 0.6),
+            at(f, 1.5),
+        );
+        assert!(found.is_none());
+        let golden = golden_evaluations(f, -1.0, 1.5);
+        assert!(
+            n < golden,
+            "{n} evaluations against golden sections' {golden}"
+        );
+    }
+
+    /// The march from a plateau over a narrow feasible dip (the shape of the ratio from a
+    /// moving state: flat for short motions, a dip, then steep for long ones) finds a feasible
+    /// point, and the ratio there is what the function says.
+    #[test]
+    fn the_march_finds_a_narrow_dip_past_a_plateau() {
+        let f = |x: f64| {
+            let plateau = 0.4 - 0.02 * x;
+            let dip = 0.45 * libm::exp(-((x - 0.5) / 0.15) * ((x - 0.5) / 0.15));
+            let wall = if x > 0.7 { 3.0 * (x - 0.7) } else { 0.0 };
+            plateau - dip + wall
+        };
+        let mut seen = Vec::new();
+        let found = march(
+            &mut |x| {
+                seen.push((x, f(x)));
+                f(x)
+            },
+            -0.5,
+        );
+        let ((x, v), _) = found.unwrap_or_else(|| panic!("no feasible point: {seen:?}"));
+        assert!(v <= 0.0 && v == f(x), "{x} {v}");
+    }
+}
