@@ -1041,8 +1041,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     }
 
     /// The shortest stop from `start` in the stop's families in turn: from the state's own
-    /// torque, then those of [`Online::steps`]; with `scan`, each family's times scanned where
-    /// its local search finds nothing ([`Online::shortest`]).
+    /// torque, then those of [`Online::steps`]; with `scan` (the second pass), each family's
+    /// times scanned instead, where its march found nothing in the first ([`Look`]).
     fn stop_families(
         &mut self,
         start: Start<'_, N, M>,
