@@ -1174,8 +1174,27 @@ mod tests {
         }
     }
 
-    fn at(f: impl Fn(f64) -> f64, x: f64) -> Point {
-        (x, f(x))
+    /// [`dip`] on `[-1, 1.5]` from `0.6`, checked to take fewer evaluations than golden
+    /// sections.
+    fn counted_dip(f: impl Fn(f64) -> f64 + Copy) -> Option<Point> {
+        let mut n = 0;
+        let at = |x: f64| (x, f(x));
+        let (a, x, b) = (at(-1.0), at(0.6), at(1.5));
+        let found = dip(
+            &mut |x| {
+                n += 1;
+                f(x)
+            },
+            a,
+            x,
+            b,
+        );
+        let golden = golden_evaluations(f, -1.0, 1.5);
+        assert!(
+            n < golden,
+            "{n} evaluations against golden sections' {golden}"
+        );
+        found
     }
 
     /// A narrow dip below the limit (the least ratio 4e-3 below it, the feasible window 0.063
@@ -1184,23 +1203,8 @@ mod tests {
     #[test]
     fn a_dip_below_the_limit_is_found() {
         let f = |x: f64| 4.0 * (x - 0.3) * (x - 0.3) - 4e-3;
-        let mut n = 0;
-        let found = dip(
-            &mut |x| {
-                n += 1;
-                f(x)
-            },
-            at(f, -1.0),
-            at(f, 0.6),
-            at(f, 1.5),
-        );
-        let (x, v) = found.expect("a feasible point");
+        let (x, v) = counted_dip(f).expect("a feasible point");
         assert!(v <= 0.0 && (x - 0.3).abs() < 0.032, "{x} {v}");
-        let golden = golden_evaluations(f, -1.0, 1.5);
-        assert!(
-            n < golden,
-            "{n} evaluations against golden sections' {golden}"
-        );
     }
 
     /// A dip whose least ratio is 15 % above the limit holds no feasible point, and the search
@@ -1208,22 +1212,7 @@ mod tests {
     #[test]
     fn a_dip_above_the_limit_is_ruled_out_soon() {
         let f = |x: f64| (x - 0.3) * (x - 0.3) + 0.15;
-        let mut n = 0;
-        let found = dip(
-            &mut |x| {
-                n += 1;
-                f(x)
-            },
-            at(f, -1.0),
-            at(f, 0.6),
-            at(f, 1.5),
-        );
-        assert!(found.is_none());
-        let golden = golden_evaluations(f, -1.0, 1.5);
-        assert!(
-            n < golden,
-            "{n} evaluations against golden sections' {golden}"
-        );
+        assert!(counted_dip(f).is_none());
     }
 
     /// The march from a plateau over a narrow feasible dip (the shape of the ratio from a
