@@ -10,7 +10,8 @@
 //! `FLATARM_BENCH_NO_RANGES=1` leaves the springs' ranges (`max_deflection`) out, for the walk
 //! and the planner: the motor limits alone. `FLATARM_BENCH_BUDGET=N` gives the planner a budget
 //! of `N` probes a search (`Online::set_probe_budget`); the searches it refuses are counted
-//! among the typed errors.
+//! among the typed errors, those that keep a time found before the budget ran out (within the
+//! limits, not refined) are counted apart.
 //!
 //! Each call is timed by the wall clock (`Instant`, whose own cost, measured here, is taken off);
 //! the worst is also given on the thread's CPU clock, which leaves out the time the thread spent
@@ -45,6 +46,9 @@ struct Times {
     ok_worst: f64,
     /// The probes of every search (`Online::last_probes`; none for a fixed-time replan).
     probes: Vec<usize>,
+    /// The searches that succeeded with more probes than the budget: a time found before the
+    /// budget ran out, kept unrefined.
+    kept_at_budget: usize,
 }
 
 impl Times {
@@ -75,13 +79,14 @@ impl Times {
             let k = self.probes.len();
             let at = |p: f64| self.probes[((k as f64 * p) as usize).min(k - 1)];
             println!(
-                "  {:<16} probes: mean {:.2}   median {}   p99.9 {}   p99.99 {}   most {}",
+                "  {:<16} probes: mean {:.2}   median {}   p99.9 {}   p99.99 {}   most {}   kept at the budget {}",
                 "",
                 self.probes.iter().sum::<usize>() as f64 / k as f64,
                 at(0.5),
                 at(0.999),
                 at(0.9999),
-                self.probes[k - 1]
+                self.probes[k - 1],
+                self.kept_at_budget
             );
         }
     }
@@ -100,7 +105,8 @@ fn clock_overhead() -> f64 {
     v[v.len() / 2]
 }
 
-fn timed<T>(times: &mut Times, overhead: f64, f: impl FnOnce() -> Result<T, OnlineError>) {
+/// Times `f` into `times`; whether it succeeded.
+fn timed<T>(times: &mut Times, overhead: f64, f: impl FnOnce() -> Result<T, OnlineError>) -> bool {
     let c0 = Clock::now();
     let t0 = Instant::now();
     let r = black_box(f());
@@ -114,6 +120,7 @@ fn timed<T>(times: &mut Times, overhead: f64, f: impl FnOnce() -> Result<T, Onli
     } else {
         times.ok_worst = times.ok_worst.max(cpu);
     }
+    r.is_ok()
 }
 
 fn bench<R: FlatRobot, const N: usize, const M: usize>(
@@ -133,12 +140,11 @@ fn bench<R: FlatRobot, const N: usize, const M: usize>(
         ranges(file)
     };
     online.set_max_deflection(&ranges).unwrap();
-    if let Some(b) = std::env::var("FLATARM_BENCH_BUDGET")
+    let budget: Option<usize> = std::env::var("FLATARM_BENCH_BUDGET")
         .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        online.set_probe_budget(Some(b)).unwrap();
-    }
+        .and_then(|v| v.parse().ok());
+    online.set_probe_budget(budget).unwrap();
+    let over = |probes: usize| budget.is_some_and(|b| probes > b);
     let (mut replan, mut min_time, mut stop) =
         (Times::default(), Times::default(), Times::default());
     let start = Instant::now();
@@ -150,14 +156,16 @@ fn bench<R: FlatRobot, const N: usize, const M: usize>(
             });
         }
         for x in &inputs {
-            timed(&mut min_time, overhead, || {
+            let ok = timed(&mut min_time, overhead, || {
                 online.replan_min_time(&x.state, &x.target, limits)
             });
             min_time.probes.push(online.last_probes());
+            min_time.kept_at_budget += usize::from(ok && over(online.last_probes()));
         }
         for x in &inputs {
-            timed(&mut stop, overhead, || online.stop(&x.state, limits));
+            let ok = timed(&mut stop, overhead, || online.stop(&x.state, limits));
             stop.probes.push(online.last_probes());
+            stop.kept_at_budget += usize::from(ok && over(online.last_probes()));
         }
     }
     println!(

@@ -862,6 +862,29 @@ fn without_slack() -> State<4, 3> {
     }
 }
 
+/// `a`'s plan over `0 ..= t_end`, on 20,001 samples: within `limits` and the spring's `range`,
+/// and at rest at the end.
+fn within_on_dense(
+    a: &Online<'_, Paper4dof, 4, 3>,
+    t_end: f64,
+    limits: &[MotorLimit; 3],
+    range: f64,
+) {
+    let dense: Vec<_> = (0..=20_000)
+        .map(|j| a.sample(t_end * j as f64 / 20_000.0).unwrap())
+        .collect();
+    for (i, l) in limits.iter().enumerate() {
+        let peak = dense.iter().map(|s| s.tau[i].abs()).fold(0.0, f64::max);
+        assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
+        let speed = dense.iter().map(|s| s.qd[i].abs()).fold(0.0, f64::max);
+        assert!(speed <= l.max_speed.unwrap(), "motor {}: {speed}", i + 1);
+    }
+    let deflection = dense.iter().map(|s| s.q[3].abs()).fold(0.0, f64::max);
+    assert!(deflection <= range * (1.0 + 1e-9), "{deflection}");
+    let end = dense.last().unwrap();
+    assert!(end.qd.iter().all(|v| v.abs() < 1e-9), "{end:?}");
+}
+
 /// `a`'s shortest stop from `state`, checked: within `limits` at its true extrema and on dense
 /// samples, within the spring's `range`, continuing the state, and at rest after it on the
 /// Newton-Euler model `truth` (at most 1e-5 deg). Returns its time.
@@ -876,19 +899,7 @@ fn checked_stop(
     let u = a.usage(limits).unwrap();
     assert!(u.ratio <= 1.0, "{u:?}");
     continues(a, state, 0);
-    let dense: Vec<_> = (0..=20_000)
-        .map(|j| a.sample(t_stop * j as f64 / 20_000.0).unwrap())
-        .collect();
-    for (i, l) in limits.iter().enumerate() {
-        let peak = dense.iter().map(|s| s.tau[i].abs()).fold(0.0, f64::max);
-        assert!(peak <= l.max_torque.unwrap(), "motor {}: {peak}", i + 1);
-        let speed = dense.iter().map(|s| s.qd[i].abs()).fold(0.0, f64::max);
-        assert!(speed <= l.max_speed.unwrap(), "motor {}: {speed}", i + 1);
-    }
-    let deflection = dense.iter().map(|s| s.q[3].abs()).fold(0.0, f64::max);
-    assert!(deflection <= range * (1.0 + 1e-9), "{deflection}");
-    let end = dense.last().unwrap();
-    assert!(end.qd.iter().all(|v| v.abs() < 1e-9), "{end:?}");
+    within_on_dense(a, t_stop, limits, range);
     let traj = replay_from(truth, a, state, t_stop + 1.0);
     let r = largest_after(&traj, t_stop, 3).to_degrees();
     let peak = largest_after(&traj, 0.0, 3);
@@ -980,15 +991,19 @@ fn a_stop_whose_free_derivative_dwarfs_the_state_is_found() {
 
 /// A probe budget bounds a search's work and changes nothing else: along the 4-DOF's shortest
 /// motion, every shortest replan and stop given exactly the probes it made without a budget
-/// returns the same time and plan; given one fewer it returns `OverBudget` and leaves the plan
-/// as it was. The stop without slack above, which needs hundreds of probes, is refused within
-/// a budget of 40.
+/// returns the same time and plan. Given fewer (one fewer, and half), it either returns
+/// `OverBudget` and leaves the plan as it was, or, where the budget ran out after the search
+/// had found a time within the limits, keeps that time's plan, checked one probe beyond the
+/// budget: within the limits and the range on dense samples, and no shorter than the shortest.
+/// Both happen. The stop without slack above, which needs hundreds of probes, is refused
+/// within a budget of 40.
 #[test]
 fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
     let limits = Paper4dof::MOTOR_LIMITS;
-    let (a, tf) = shortest_section_5(Some(120f64.to_radians()));
+    let range = 120f64.to_radians();
+    let (a, tf) = shortest_section_5(Some(range));
     let target = rad([60.0, 10.0, -30.0, 0.0]);
-    let mut most = 0;
+    let (mut most, mut refused, mut kept) = (0, 0, 0);
     for i in 1..40 {
         let state = a.sample(tf * i as f64 / 40.0).unwrap().state();
         for stop in [false, true] {
@@ -1011,21 +1026,36 @@ fn a_probe_budget_bounds_the_search_and_changes_nothing_else() {
             for t in [0.0, 0.3 * t_free, t_free] {
                 assert_eq!(exact.sample(t), free.sample(t));
             }
-            let mut short = a.clone();
-            short.set_probe_budget(Some(probes - 1)).unwrap_or(());
-            if probes > 1 {
-                assert_eq!(
-                    call(&mut short),
-                    Err(OnlineError::OverBudget { budget: probes - 1 }),
-                    "state {i}, stop {stop}"
-                );
-                for t in [0.0, 0.1, tf] {
-                    assert_eq!(short.sample(t), a.sample(t));
+            for budget in [probes - 1, probes / 2] {
+                if budget == 0 {
+                    continue;
+                }
+                let mut short = a.clone();
+                short.set_probe_budget(Some(budget)).unwrap();
+                match call(&mut short) {
+                    Ok(t) => {
+                        assert!(short.last_probes() > budget, "state {i}, stop {stop}");
+                        assert!(t >= t_free * (1.0 - 1e-12), "{t} against {t_free}");
+                        within_on_dense(&short, t, &limits, range);
+                        kept += 1;
+                    }
+                    Err(e) => {
+                        assert_eq!(
+                            e,
+                            OnlineError::OverBudget { budget },
+                            "state {i}, stop {stop}"
+                        );
+                        for t in [0.0, 0.1, tf] {
+                            assert_eq!(short.sample(t), a.sample(t));
+                        }
+                        refused += 1;
+                    }
                 }
             }
         }
     }
-    eprintln!("at most {most} probes along the motion");
+    eprintln!("at most {most} probes along the motion; under less: {kept} kept, {refused} refused");
+    assert!(kept > 0 && refused > 0, "{kept} kept, {refused} refused");
     let hard = without_slack();
     let mut b = Online::<_, 4, 3>::new(&Paper4dof, Law::Exact, 11, 5).unwrap();
     b.set_max_deflection(&[Some(120f64.to_radians())]).unwrap();

@@ -345,8 +345,9 @@ pub enum OnlineError {
     /// `sample` before any plan.
     #[error("no plan yet: call replan, replan_min_time or stop first")]
     NoPlan,
-    /// A search that would have needed more evaluations of a motion's limits than its budget
-    /// ([`Online::set_probe_budget`]); the plan is as it was.
+    /// A search that ran out of its budget of evaluations of a motion's limits
+    /// ([`Online::set_probe_budget`]) before it found a time within them; the plan is as it
+    /// was.
     #[error(
         "the search needed more than its budget of {budget} probes (set_probe_budget): \
          raise the budget, or treat the state as one to stop from by other means"
@@ -941,12 +942,16 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// Bounds the work of one [`Online::replan_min_time`] or [`Online::stop`]: at most
     /// `probes` evaluations of a motion's limits (each a grid of the motion and its peaks
     /// refined; a few microseconds, docs/performance.md), `None` for no bound (the default).
-    /// A search that would need more returns [`OnlineError::OverBudget`] and leaves the plan as
-    /// it was; every plan it does return is within the limits as without a budget. For a
-    /// controller that must answer within a fixed time: most searches take under ten probes,
-    /// and the stops whose every family fails first take hundreds. The deflection screen's
-    /// points, which only rule a search out (a thirtieth of a probe each, at most about a
-    /// hundred per search), are not counted.
+    /// A search that runs out before it has found a time within the limits returns
+    /// [`OnlineError::OverBudget`] and leaves the plan as it was. One that runs out after,
+    /// while it narrows that time down, keeps the shortest time it has found, checked at full
+    /// accuracy with one probe beyond the budget: a plan within the limits (every plan
+    /// returned is, as without a budget), but not refined to [`TIME_TOLERANCE`]. An `Ok` with
+    /// [`Online::last_probes`] above the budget is such a plan. For a controller that must
+    /// answer within a fixed time: most searches take under ten probes, and the stops whose
+    /// every family fails first take hundreds. The deflection screen's points, which only rule
+    /// a search out (a thirtieth of a probe each, at most about a hundred per search), are not
+    /// counted.
     ///
     /// # Errors
     /// [`OnlineError::OverBudget`] for a budget of 0.
@@ -966,6 +971,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
 
     /// The probes the last [`Online::replan_min_time`] or [`Online::stop`] made (more than the
     /// budget where it ran out, the refused ones counted): what a budget must allow for it.
+    /// Above the budget after an `Ok`, the time returned is within the limits but not the
+    /// shortest to [`TIME_TOLERANCE`] ([`Online::set_probe_budget`]).
     pub fn last_probes(&self) -> usize {
         self.spent()
     }

@@ -986,12 +986,14 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
 
     /// `tf` confirmed with every candidate refined to rounding; where the search's coarser look
     /// was a little optimistic, a little longer (doubling steps from the tolerance). The planner
-    /// keeps the motion.
+    /// keeps the motion. The first check is made even where the search's budget has run out
+    /// ([`Online::set_probe_budget`]): `tf` is the shortest time the search has found within
+    /// the limits, and one probe more makes it a plan rather than a refusal.
     fn confirm(&mut self, p: &mut Probe<'_, N, M>, tf: f64) -> Result<f64, OnlineError> {
         let mut step = TIME_TOLERANCE;
         let mut tf = self.on_grid(tf);
-        for _ in 0..24 {
-            if !self.charge() {
+        for check in 0..24 {
+            if !self.charge() && check > 0 {
                 return Err(OnlineError::OverBudget {
                     budget: self.budget,
                 });
