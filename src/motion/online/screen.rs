@@ -115,7 +115,8 @@ impl Screen {
         core::array::from_fn(|i| if i % 2 == 0 { even[i / 2] } else { odd[i / 2] })
     }
 
-    /// As [`Screen::values`], at the points of one half of the grid.
+    /// A deflection `sum_k defl[k] y^(k)` at the points of one half of the grid (`table`), for
+    /// the planned signal with normalised start derivatives `a` at rest at `e` from `tf`.
     fn half<const P: usize>(
         &self,
         table: &Half<P>,

@@ -309,7 +309,7 @@ struct Probe<'s, const N: usize, const M: usize> {
     worst: Worst,
 }
 
-/// Each output's normalised start derivatives and end value ([`Online::weights`]).
+/// Each output's normalised start derivatives and end value ([`Online::weights_into`]).
 pub(super) type Weights<const M: usize> = [([f64; CAP], f64); M];
 
 /// A point of the search: `(ln t_f, ln ratio)`.
