@@ -921,7 +921,10 @@ fn checked_stop(
 /// minimum of its peak-to-limit ratio near 0.2 s that the time search alone cannot leave when it
 /// starts there (the time of the planner's previous stop: one from the middle of a shortest
 /// 140 deg move, 0.197 s). The stop is found whatever that previous time, stays within the limits
-/// and the range on dense samples, and on the Newton-Euler model ends at rest.
+/// and the range on dense samples, and on the Newton-Euler model ends at rest. From the trap it
+/// is never longer than from no previous stop: there every local search fails, and a free swing
+/// (`SWING_STEPS`) finds a stop of 0.333 s, shorter than the 0.4625 s found from the other two
+/// (which agree).
 #[test]
 fn a_stop_without_slack_is_found_from_any_previous_time() {
     let limits = Paper4dof::MOTOR_LIMITS;
@@ -946,10 +949,9 @@ fn a_stop_without_slack_is_found_from_any_previous_time() {
         let t_stop = checked_stop(&mut a, &state, &limits, range, &truth);
         times.push(t_stop);
     }
-    // The same stop each time, to the search's tolerance.
-    for t in &times {
-        assert!((t - times[0]).abs() <= 1e-3 * times[0], "{times:?}");
-    }
+    // Outside the trap the same stop, to the search's tolerance; from it none longer.
+    assert!((times[2] - times[0]).abs() <= 1e-3 * times[0], "{times:?}");
+    assert!(times[1] <= times[0] * (1.0 + 1e-3), "{times:?}");
 }
 
 /// A state of the 4-DOF where the planned signal's highest derivative that the state fixes

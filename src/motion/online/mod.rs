@@ -82,8 +82,19 @@ pub const MAX_DURATION: f64 = 1000.0;
 /// first 32,768 states of each arm and kind that tried it, at a cost of about 5,100 probes.)
 pub const TORQUE_STEPS: [f64; 2] = [0.5, -0.5];
 
-/// For a stop that no torque step, no stop of least bending and no chosen end ([`STOP_LEADS`])
-/// brings within the limits:
+/// For a stop that no torque step, no stop of least bending, no chosen end ([`STOP_LEADS`]) and
+/// no torques at the limits bring within the limits, where one joint is passive: the first
+/// derivative of the planned signal that the state leaves free (degree above the law's least)
+/// set as a free swing's, `y^(d+1) = -c (k / J) y^(d-1)` with the spring's `k` and the last
+/// link's inertia `J`, for each of these `c` in turn (the state's own torque kept). On the
+/// benchmark's walks the stops that a free derivative found had `c` from 0.3 to 30; tried
+/// before [`FREE_STEPS`], this family took the calls of over 100 probes from 107 to 24 on 2.6
+/// million, the most probes from 773 to 232, and 95 of the 138 times it changed came out
+/// shorter (down to 0.67), 43 longer (up to 1.09).
+pub const SWING_STEPS: [f64; 7] = [4.0, 2.0, 8.0, 1.0, 16.0, 0.5, 32.0];
+
+/// For a stop that no torque step, no stop of least bending, no chosen end ([`STOP_LEADS`]) and
+/// no swing ([`SWING_STEPS`]) brings within the limits:
 /// the first derivative of the planned signal that the state leaves free (degree above the
 /// law's least), set in turn to the state's highest derivative (its size) times each of these,
 /// 1/s (the state's own torque kept), each sign against the derivative two orders below the
@@ -419,6 +430,10 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     period: f64,
     /// The most probes one `replan_min_time` or `stop` may make (`usize::MAX`: no budget).
     budget: usize,
+    /// The tail's `k / J` (1/s^2, from the robot's spring and mass matrix) where one joint is
+    /// passive, else 0: a free swing has `y'' = -(k / J) y` in every derivative
+    /// ([`SWING_STEPS`]).
+    swing: f64,
     /// The probes the present search has made (atomic only so that the planner stays `Sync`;
     /// plain loads and stores, which every target has).
     spent: AtomicUsize,
@@ -538,6 +553,14 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             guess: [1.0; 2],
             slot: MOVE,
             budget: usize::MAX,
+            swing: if p == 1 {
+                // The last joint's own inertia, whatever the others' angles.
+                let mut m = [[0.0; N]; N];
+                robot.mass_matrix(&[0.0; N], m.as_flattened_mut());
+                spec.passive[0].stiffness / m[N - 1][N - 1]
+            } else {
+                0.0
+            },
             spent: AtomicUsize::new(0),
         })
     }
@@ -924,9 +947,10 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// [`Online::replan_min_time`]; where none has one either, the stop of least bending with
     /// the derivatives the state leaves free chosen too, a stop at a chosen end
     /// ([`STOP_LEADS`]), with the torques stepped to the limits, or with the first free
-    /// derivative scaled ([`FREE_STEPS`]); where all of those fail, each again with its times
-    /// scanned ([`SCAN_POINTS`]), and last a simplex search over the stop's time, ends and free
-    /// derivative at once (at most [`SIMPLEX_EVALUATIONS`] probes).
+    /// derivative set as a free swing's ([`SWING_STEPS`]) or scaled ([`FREE_STEPS`]); where all
+    /// of those fail, each again with its times scanned ([`SCAN_POINTS`]), and last a simplex
+    /// search over the stop's time, ends and free derivative at once (at most
+    /// [`SIMPLEX_EVALUATIONS`] probes).
     ///
     /// # Errors
     /// As [`Online::replan_min_time`].
@@ -1193,24 +1217,33 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         limits: &[MotorLimit; M],
         scan: bool,
     ) -> Option<f64> {
-        if self.basis.r <= self.d || starts[0][self.d] == 0.0 {
+        if self.basis.r <= self.d {
             return None;
         }
+        let (rate, highest) = (self.swing, starts[0][self.d]);
+        let below = self.d.checked_sub(1).map_or(0.0, |o| starts[0][o]);
+        // As a free swing at the spring's rate: `y^(d+1) = -c (k / J) y^(d-1)`.
+        let swings = SWING_STEPS
+            .iter()
+            .filter(|_| rate > 0.0 && below != 0.0)
+            .map(|c| (-c * rate * below, Look::of_pass(scan)));
         // Each step against the derivative two orders below first (as a swing's second
         // derivative opposes it): the stops this family finds brake the spring. On the
         // benchmark's walks every free step that found a stop did, and trying that sign first
         // changed no time of 2.6 million.
-        let below = self.d.checked_sub(1).map_or(0.0, |o| starts[0][o]);
-        let scale = starts[0][self.d].abs() * if below > 0.0 { -1.0 } else { 1.0 };
-        // The far steps are new to the second pass: they march first.
+        let scale = highest.abs() * if below > 0.0 { -1.0 } else { 1.0 };
         let near = FREE_STEPS.iter().map(|f| (f, Look::of_pass(scan)));
+        // The far steps are new to the second pass: they march first.
         let far: &[f64] = if scan { &FAR_FREE_STEPS } else { &[] };
-        near.chain(far.iter().map(|f| (f, Look::Both)))
-            .find_map(|(f, look)| {
-                let mut s = *starts;
-                s[0][self.d + 1] = scale * f;
-                self.shortest(&s, End::Stop, limits, look).ok()
-            })
+        let steps = near
+            .chain(far.iter().map(|f| (f, Look::Both)))
+            .filter(|_| highest != 0.0)
+            .map(|(f, look)| (scale * f, look));
+        swings.chain(steps).find_map(|(free, look)| {
+            let mut s = *starts;
+            s[0][self.d + 1] = free;
+            self.shortest(&s, End::Stop, limits, look).ok()
+        })
     }
 
     /// The motor torques at the limits: motor `i` at `+max` where bit `i` of `combo` is set,
