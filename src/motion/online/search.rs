@@ -1122,20 +1122,13 @@ pub(super) fn scan<const P: usize>(
 /// the least ratio of a smooth dip in fewer probes than golden sections: on the benchmark's
 /// states, a dip that holds no feasible point is ruled out in about 40 % fewer probes.
 fn dip(f: &mut impl FnMut(f64) -> f64, a: Point, x: Point, b: Point) -> Option<Point> {
-    let mut found = None;
-    let g = |t: f64| {
-        let v = f(t);
-        if v <= 0.0 && found.is_none() {
-            found = Some((t, v));
-        }
-        v
-    };
-    // Narrow enough, and the least ratio clearly above the limit: no dip below it fits between
-    // the points left.
-    brent_min_seeded(g, a, x, b, 0.25 * DIP_WIDTH, |width, least| {
+    // The search stops at the first feasible point, which is then its least. Else: narrow
+    // enough, and the least ratio clearly above the limit: no dip below it fits between the
+    // points left.
+    let least = brent_min_seeded(f, a, x, b, 0.25 * DIP_WIDTH, |width, least| {
         least <= 0.0 || DIP_STOPS.iter().any(|&(w, l)| width < w && least > l)
     });
-    found
+    (least.1 <= 0.0).then_some(least)
 }
 
 /// Column `k` of a grid's rows into `out`.
