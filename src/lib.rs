@@ -23,6 +23,11 @@
 
 pub use flatarm_macros::flat_robot;
 
+// The generated code names this crate `::flatarm`; the unit tests that generate robots need
+// that name for the crate itself.
+#[cfg(test)]
+extern crate self as flatarm;
+
 #[doc(hidden)]
 pub mod math;
 

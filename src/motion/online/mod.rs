@@ -34,6 +34,8 @@ mod screen;
 mod search;
 mod segment;
 mod simplex;
+#[cfg(test)]
+mod tests;
 
 use crate::FlatRobot;
 use core::sync::atomic::{AtomicUsize, Ordering::Relaxed};
@@ -108,6 +110,16 @@ pub const FREE_STEPS: [f64; 8] = [10.0, -10.0, 30.0, -30.0, 100.0, -100.0, 300.0
 /// times larger (one state in 655,360 of the benchmark's walk).
 pub const FAR_FREE_STEPS: [f64; 6] = [1e3, -1e3, 3e3, -3e3, 1e4, -1e4];
 
+/// A family of the free derivative ([`SWING_STEPS`], [`FREE_STEPS`], [`FAR_FREE_STEPS`]) ends
+/// where two of its members in a row end their search at the peak-to-limit ratio that the stop
+/// they perturb (the state's own torque, the same pass) ended at, to within this share (in
+/// `ln`): the free derivative then does not reach the peak that binds, which the derivatives the
+/// state fixes set, and the family's other members fail as those did. On the benchmark's 20
+/// walks of both arms (2.6 million calls) this changed no time and took the most probes of one
+/// stop from 232 to 187 (4-DOF) and from 218 to 174 (2-DOF), and of one shortest replan of the
+/// 4-DOF from 186 to 156. It ends a family in 8 of those calls; at 3 % a time changed.
+pub const SAME_FAILURE: f64 = 0.01;
+
 /// For a stop that neither a torque step nor the stop of least bending with the free
 /// derivatives chosen brings within the limits: a stop at a chosen point rather than
 /// where `int y''^2` is least, each flat output's present value plus its rate times each of
@@ -124,6 +136,17 @@ pub(super) enum End<'a, const M: usize> {
     /// A stop whose planned signal also takes the derivatives the state leaves free where its
     /// `int y''^2` is least ([`FreeStop`]).
     StopFree,
+}
+
+/// The peak-to-limit ratio a search that found no motion within the limits ended at (`None`
+/// for any other outcome).
+fn failed_at(found: &Result<f64, OnlineError>) -> Option<f64> {
+    match found {
+        Err(
+            OnlineError::Infeasible { ratio, .. } | OnlineError::DeflectionInfeasible { ratio, .. },
+        ) => Some(*ratio),
+        _ => None,
+    }
 }
 
 /// The error of a search that found no motion within the limits, which the next family may
@@ -409,6 +432,8 @@ pub struct Online<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> {
     /// [`STOP`]), the next one's first guess: a stop from a moving state is often much shorter
     /// than a motion to a new target, and a shortest replan that stops first makes both.
     guess: [f64; 2],
+    /// [`SAME_FAILURE`] (a field so that the tests can turn the rule off and compare).
+    same_failure: f64,
     /// The kind of the present search, its slot in `guess`.
     slot: usize,
     /// The last motor link's absolute angle as a polynomial in the planned signal,
@@ -551,6 +576,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             then: None,
             planned: false,
             guess: [1.0; 2],
+            same_failure: SAME_FAILURE,
             slot: MOVE,
             budget: usize::MAX,
             swing: if p == 1 {
@@ -1063,7 +1089,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         // A direct motion with the torque stepped before a stop first: the deflection screen
         // makes the steps that a spring's range rules out cheap to rule out, and a direct
         // motion, where one exists, is as short or shorter far more often than not.
-        if let Some(tf) = self.steps(start, &starts, end, limits, false) {
+        if let Some(tf) = self.steps(start, &starts, end, limits, false, f64::NAN) {
             return Ok(tf);
         }
         if let Some(tf) = self.stop_then_go(start, ends, limits) {
@@ -1086,7 +1112,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         let Some(error) = no_motion(&found) else {
             return found;
         };
-        self.steps(start, starts, End::Stop, limits, scan)
+        let base = failed_at(&found).unwrap_or(f64::NAN);
+        self.steps(start, starts, End::Stop, limits, scan, base)
             .ok_or(error)
     }
 
@@ -1127,8 +1154,8 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
     /// stepped to each of [`TORQUE_STEPS`] and the speed-holding torques; for a stop, then, the
     /// stop of least bending with the free derivatives chosen ([`End::StopFree`]), the end
     /// chosen ([`STOP_LEADS`]), the torques at the limits ([`Online::limit_stop`]) and the
-    /// first derivative the state leaves free ([`Online::free_stop`]). The first that has a
-    /// motion within the limits is kept.
+    /// first derivative the state leaves free ([`Online::free_stop`]; `base`, the ratio the stop
+    /// from `starts` ended at). The first that has a motion within the limits is kept.
     fn steps(
         &mut self,
         start: Start<'_, N, M>,
@@ -1136,6 +1163,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         end: End<'_, M>,
         limits: &[MotorLimit; M],
         scan: bool,
+        base: f64,
     ) -> Option<f64> {
         if let Start::State(state) | Start::Measured(state, _) = start {
             // A state whose torque is beyond a limit already is not one a motion within the
@@ -1177,7 +1205,7 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             let found = if family {
                 self.limit_stop(start, limits, scan)
             } else {
-                self.free_stop(starts, limits, scan)
+                self.free_stop(starts, limits, scan, base)
             };
             if found.is_some() {
                 return found;
@@ -1206,16 +1234,18 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         })
     }
 
-    /// A stop from `starts` with the first derivative the state leaves free set to the state's
-    /// highest derivative times each of [`FREE_STEPS`] in turn, and with `scan` then of
-    /// [`FAR_FREE_STEPS`], each against the derivative two orders below first (none where the
-    /// degree leaves nothing free): a stop that brakes the spring sooner or later from the same
-    /// torque.
+    /// A stop from `starts` with the first derivative the state leaves free set as a free swing's
+    /// ([`SWING_STEPS`]), then to the state's highest derivative times each of [`FREE_STEPS`] in
+    /// turn, and with `scan` then of [`FAR_FREE_STEPS`], each against the derivative two orders
+    /// below first (none where the degree leaves nothing free): a stop that brakes the spring
+    /// sooner or later from the same torque. Each of the three families ends early as
+    /// [`SAME_FAILURE`] says, against `base`, the ratio the stop from `starts` ended at.
     fn free_stop(
         &mut self,
         starts: &[[f64; CAP]; M],
         limits: &[MotorLimit; M],
         scan: bool,
+        base: f64,
     ) -> Option<f64> {
         if self.basis.r <= self.d {
             return None;
@@ -1226,24 +1256,41 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         let swings = SWING_STEPS
             .iter()
             .filter(|_| rate > 0.0 && below != 0.0)
-            .map(|c| (-c * rate * below, Look::of_pass(scan)));
+            .map(|c| (0, -c * rate * below, Look::of_pass(scan)));
         // Each step against the derivative two orders below first (as a swing's second
         // derivative opposes it): the stops this family finds brake the spring. On the
         // benchmark's walks every free step that found a stop did, and trying that sign first
         // changed no time of 2.6 million.
         let scale = highest.abs() * if below > 0.0 { -1.0 } else { 1.0 };
-        let near = FREE_STEPS.iter().map(|f| (f, Look::of_pass(scan)));
+        let near = FREE_STEPS.iter().map(|f| (1, f, Look::of_pass(scan)));
         // The far steps are new to the second pass: they march first.
         let far: &[f64] = if scan { &FAR_FREE_STEPS } else { &[] };
         let steps = near
-            .chain(far.iter().map(|f| (f, Look::Both)))
+            .chain(far.iter().map(|f| (2, f, Look::Both)))
             .filter(|_| highest != 0.0)
-            .map(|(f, look)| (scale * f, look));
-        swings.chain(steps).find_map(|(free, look)| {
+            .map(|(family, f, look)| (family, scale * f, look));
+        // The family in turn and how many of its members in a row failed as the base did.
+        let (mut family, mut same) = (0, 0);
+        for (of, free, look) in swings.chain(steps) {
+            if of != family {
+                (family, same) = (of, 0);
+            }
+            if same >= 2 {
+                continue;
+            }
             let mut s = *starts;
             s[0][self.d + 1] = free;
-            self.shortest(&s, End::Stop, limits, look).ok()
-        })
+            let found = self.shortest(&s, End::Stop, limits, look);
+            if found.is_ok() {
+                return found.ok();
+            }
+            match failed_at(&found) {
+                Some(r) if (libm::log(r) - libm::log(base)).abs() < self.same_failure => same += 1,
+                Some(_) => same = 0,
+                None => {}
+            }
+        }
+        None
     }
 
     /// The motor torques at the limits: motor `i` at `+max` where bit `i` of `combo` is set,
