@@ -912,7 +912,8 @@ impl Paper2dof {
 #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
 impl Paper2dof {
     /// The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor torques
-    /// (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; `None` for a
+    /// (`z`, the proximal outputs `p`, into `tau`), the same at `::flatarm::LANES` points at once
+    /// (lane `l` of each array the `l`-th point's), the joint states (into `joints`; `None` for a
     /// law on the planned deflection) and the flat outputs from a state (`q`, `qd`, `tau`, the free
     /// derivatives, into `z`; `None` for the paper's truncated laws). `None` for a law not emitted,
     /// which the runtime derives instead.
@@ -921,6 +922,12 @@ impl Paper2dof {
     ) -> ::core::option::Option<
         (
             fn(&Self, &[f64], &[[f64; 3]; 0], &mut [f64]),
+            fn(
+                &Self,
+                &[[f64; ::flatarm::LANES]],
+                &[[[f64; ::flatarm::LANES]; 3]],
+                &mut [[f64; ::flatarm::LANES]],
+            ),
             ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; 0], &mut [[f64; 3]])>,
             ::core::option::Option<
                 fn(&Self, &[f64; 2], &[f64; 2], &[f64; 1], &[f64], &mut [f64]),
@@ -928,13 +935,19 @@ impl Paper2dof {
         ),
     > {
         use ::core::option::Option::{None, Some};
-        use ::flatarm::math::{array, copy_into, copy_rows};
+        use ::flatarm::math::{array, copy_into, copy_rows, each_lane};
         match law.normalized() {
             ::flatarm::Law::Frictionless => {
                 Some((
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_frictionless(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_frictionless(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -949,6 +962,12 @@ impl Paper2dof {
                         tau,
                         &Self::motor_torques_first_order(&array(z), p),
                     ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_first_order(z, p),
+                    ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
                         &Self::joints_from_flat_first_order(&array(z), p),
@@ -961,6 +980,12 @@ impl Paper2dof {
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_exact(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_exact(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -978,6 +1003,12 @@ impl Paper2dof {
                         tau,
                         &Self::motor_torques_robust2_torque(&array(z), p),
                     ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust2_torque(z, p),
+                    ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
                         &Self::joints_from_flat_robust2_torque(&array(z), p),
@@ -993,6 +1024,12 @@ impl Paper2dof {
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_robust2_position(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust2_position(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -1010,6 +1047,12 @@ impl Paper2dof {
                         tau,
                         &Self::motor_torques_robust3_torque(&array(z), p),
                     ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust3_torque(z, p),
+                    ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
                         &Self::joints_from_flat_robust3_torque(&array(z), p),
@@ -1025,6 +1068,12 @@ impl Paper2dof {
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_robust3_position(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust3_position(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -1097,10 +1146,23 @@ impl ::flatarm::FlatRobot for Paper2dof {
         proximal: &[[f64; 3]],
         tau: &mut [f64],
     ) -> bool {
-        let Some((torques, _, _)) = Self::law_fns(law) else {
+        let Some((torques, _, _, _)) = Self::law_fns(law) else {
             return false;
         };
         torques(self, z, &::flatarm::math::rows(proximal), tau);
+        true
+    }
+    fn law_motor_torques_lanes(
+        &self,
+        law: ::flatarm::Law,
+        z: &[[f64; ::flatarm::LANES]],
+        proximal: &[[[f64; ::flatarm::LANES]; 3]],
+        tau: &mut [[f64; ::flatarm::LANES]],
+    ) -> bool {
+        let Some((_, lanes, _, _)) = Self::law_fns(law) else {
+            return false;
+        };
+        lanes(self, z, proximal, tau);
         true
     }
     fn law_joints(
@@ -1110,7 +1172,7 @@ impl ::flatarm::FlatRobot for Paper2dof {
         proximal: &[[f64; 3]],
         joints: &mut [[f64; 3]],
     ) -> bool {
-        let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+        let Some((_, _, Some(joints_of), _)) = Self::law_fns(law) else {
             return false;
         };
         joints_of(self, z, &::flatarm::math::rows(proximal), joints);
@@ -1125,7 +1187,7 @@ impl ::flatarm::FlatRobot for Paper2dof {
         free: &[f64],
         z: &mut [f64],
     ) -> bool {
-        let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+        let Some((_, _, _, Some(from_state))) = Self::law_fns(law) else {
             return false;
         };
         use ::flatarm::math::array;

@@ -1010,7 +1010,8 @@ impl Paper4dof {
 #[allow(dead_code, clippy::all, clippy::pedantic, clippy::nursery)]
 impl Paper4dof {
     /// The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor torques
-    /// (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; `None` for a
+    /// (`z`, the proximal outputs `p`, into `tau`), the same at `::flatarm::LANES` points at once
+    /// (lane `l` of each array the `l`-th point's), the joint states (into `joints`; `None` for a
     /// law on the planned deflection) and the flat outputs from a state (`q`, `qd`, `tau`, the free
     /// derivatives, into `z`; `None` for the paper's truncated laws). `None` for a law not emitted,
     /// which the runtime derives instead.
@@ -1019,6 +1020,12 @@ impl Paper4dof {
     ) -> ::core::option::Option<
         (
             fn(&Self, &[f64], &[[f64; 3]; 2], &mut [f64]),
+            fn(
+                &Self,
+                &[[f64; ::flatarm::LANES]],
+                &[[[f64; ::flatarm::LANES]; 3]],
+                &mut [[f64; ::flatarm::LANES]],
+            ),
             ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; 2], &mut [[f64; 3]])>,
             ::core::option::Option<
                 fn(&Self, &[f64; 4], &[f64; 4], &[f64; 3], &[f64], &mut [f64]),
@@ -1026,13 +1033,19 @@ impl Paper4dof {
         ),
     > {
         use ::core::option::Option::{None, Some};
-        use ::flatarm::math::{array, copy_into, copy_rows};
+        use ::flatarm::math::{array, copy_into, copy_rows, each_lane};
         match law.normalized() {
             ::flatarm::Law::Frictionless => {
                 Some((
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_frictionless(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_frictionless(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -1047,6 +1060,12 @@ impl Paper4dof {
                         tau,
                         &Self::motor_torques_first_order(&array(z), p),
                     ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_first_order(z, p),
+                    ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
                         &Self::joints_from_flat_first_order(&array(z), p),
@@ -1059,6 +1078,12 @@ impl Paper4dof {
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_exact(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_exact(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -1076,6 +1101,12 @@ impl Paper4dof {
                         tau,
                         &Self::motor_torques_robust2_torque(&array(z), p),
                     ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust2_torque(z, p),
+                    ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
                         &Self::joints_from_flat_robust2_torque(&array(z), p),
@@ -1091,6 +1122,12 @@ impl Paper4dof {
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_robust2_position(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust2_position(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -1108,6 +1145,12 @@ impl Paper4dof {
                         tau,
                         &Self::motor_torques_robust3_torque(&array(z), p),
                     ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust3_torque(z, p),
+                    ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
                         &Self::joints_from_flat_robust3_torque(&array(z), p),
@@ -1123,6 +1166,12 @@ impl Paper4dof {
                     |_, z, p, tau| copy_into(
                         tau,
                         &Self::motor_torques_robust3_position(&array(z), p),
+                    ),
+                    |_, z, p, tau| each_lane(
+                        z,
+                        p,
+                        tau,
+                        |z, p| Self::motor_torques_robust3_position(z, p),
                     ),
                     Some(|_, z, p, joints| copy_rows(
                         joints,
@@ -1195,10 +1244,23 @@ impl ::flatarm::FlatRobot for Paper4dof {
         proximal: &[[f64; 3]],
         tau: &mut [f64],
     ) -> bool {
-        let Some((torques, _, _)) = Self::law_fns(law) else {
+        let Some((torques, _, _, _)) = Self::law_fns(law) else {
             return false;
         };
         torques(self, z, &::flatarm::math::rows(proximal), tau);
+        true
+    }
+    fn law_motor_torques_lanes(
+        &self,
+        law: ::flatarm::Law,
+        z: &[[f64; ::flatarm::LANES]],
+        proximal: &[[[f64; ::flatarm::LANES]; 3]],
+        tau: &mut [[f64; ::flatarm::LANES]],
+    ) -> bool {
+        let Some((_, lanes, _, _)) = Self::law_fns(law) else {
+            return false;
+        };
+        lanes(self, z, proximal, tau);
         true
     }
     fn law_joints(
@@ -1208,7 +1270,7 @@ impl ::flatarm::FlatRobot for Paper4dof {
         proximal: &[[f64; 3]],
         joints: &mut [[f64; 3]],
     ) -> bool {
-        let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+        let Some((_, _, Some(joints_of), _)) = Self::law_fns(law) else {
             return false;
         };
         joints_of(self, z, &::flatarm::math::rows(proximal), joints);
@@ -1223,7 +1285,7 @@ impl ::flatarm::FlatRobot for Paper4dof {
         free: &[f64],
         z: &mut [f64],
     ) -> bool {
-        let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+        let Some((_, _, _, Some(from_state))) = Self::law_fns(law) else {
             return false;
         };
         use ::flatarm::math::array;

@@ -31,7 +31,7 @@ extern crate self as flatarm;
 #[doc(hidden)]
 pub mod math;
 
-pub use model::FlatRobot;
+pub use model::{FlatRobot, LANES};
 
 // The one copy of the description types and the rules (the `flatarm-core` crate), re-exported so
 // that generated code and users name them through `flatarm`.

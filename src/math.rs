@@ -4,6 +4,8 @@
 //!
 //! With the `std` feature these are the platform's `f64` methods; without it, `libm`'s.
 
+use crate::LANES;
+
 /// Sine of `x` (radians).
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
@@ -235,6 +237,41 @@ fn kernel(x: f64) -> (f64, f64) {
         sk + (sk * cos_r_1 + ck * sin_r),
         ck + (ck * cos_r_1 - sk * sin_r),
     )
+}
+
+/// Evaluates `f` at each of the [`LANES`] points whose inputs are lane `l` of `z` (`z[d][l]`)
+/// and of `proximal` (`proximal[k][o][l]`), each as the fixed-size array `f` takes (zero-filled
+/// where the slices are short), into lane `l` of `tau` (as far as it reaches): the loop of
+/// [`crate::FlatRobot::law_motor_torques_lanes`] around a generated law's torques.
+#[inline(always)]
+pub fn each_lane<const K: usize, const P: usize, const T: usize>(
+    z: &[[f64; LANES]],
+    proximal: &[[[f64; LANES]; 3]],
+    tau: &mut [[f64; LANES]],
+    f: impl Fn(&[f64; K], &[[f64; 3]; P]) -> [f64; T],
+) {
+    // Fixed sizes once, so that each lane reads without a check.
+    let z: [[f64; LANES]; K] = match z.first_chunk::<K>() {
+        Some(head) => *head,
+        None => core::array::from_fn(|d| z.get(d).copied().unwrap_or([0.0; LANES])),
+    };
+    let p: [[[f64; LANES]; 3]; P] = match proximal.first_chunk::<P>() {
+        Some(head) => *head,
+        None => core::array::from_fn(|k| proximal.get(k).copied().unwrap_or([[0.0; LANES]; 3])),
+    };
+    let mut out = [[0.0; LANES]; T];
+    for l in 0..LANES {
+        let t = f(
+            &core::array::from_fn(|d| z[d][l]),
+            &core::array::from_fn(|k| core::array::from_fn(|o| p[k][o][l])),
+        );
+        for i in 0..T {
+            out[i][l] = t[i];
+        }
+    }
+    for (d, s) in tau.iter_mut().zip(&out) {
+        *d = *s;
+    }
 }
 
 /// Copies `src` into a fixed-size array, zero-filling what `src` lacks: the slice-to-array step of

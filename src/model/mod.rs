@@ -3,7 +3,7 @@
 
 mod robot;
 
-pub use robot::FlatRobot;
+pub use robot::{FlatRobot, LANES};
 
 #[cfg(feature = "std")]
 pub mod newton_euler;

@@ -3,6 +3,10 @@
 
 pub use flatarm_core::{Law, MotorLimit, Spec};
 
+/// How many points [`FlatRobot::law_motor_torques_lanes`] evaluates in one call: the online
+/// planner's grids are filled this many times at once.
+pub const LANES: usize = 8;
+
 /// A differentially flat arm whose dynamics flatarm can evaluate.
 ///
 /// Generated robots (`flat_robot!`) implement it with straight-line code; the command line
@@ -63,6 +67,23 @@ pub trait FlatRobot {
         z: &[f64],
         proximal: &[[f64; 3]],
         tau: &mut [f64],
+    ) -> bool {
+        let _ = (law, z, proximal, tau);
+        false
+    }
+
+    /// [`FlatRobot::law_motor_torques`] at [`LANES`] points at once, lane `l` of each array the
+    /// `l`-th point's: `z[d][l]`, `proximal[k][o][l]` (`o` = 0, 1, 2: angle, speed and
+    /// acceleration) into `tau[i][l]`. One call and one look-up of `law` for all of them, where
+    /// `law_motor_torques` costs a call through the law table per point. `false` (and `tau`
+    /// untouched) when the type does not emit `law` this way; the caller then takes the points
+    /// one at a time.
+    fn law_motor_torques_lanes(
+        &self,
+        law: Law,
+        z: &[[f64; LANES]],
+        proximal: &[[[f64; LANES]; 3]],
+        tau: &mut [[f64; LANES]],
     ) -> bool {
         let _ = (law, z, proximal, tau);
         false

@@ -227,6 +227,8 @@ fn law_row(model: &Model, law: Law, c: Caller) -> TokenStream {
     let suffix = law.suffix();
     let r = c.receiver();
     let torques = c.on(&format!("motor_torques_{suffix}"));
+    // The same function at each lane in turn, inlined: one call through the table for all.
+    let lanes = quote!(|#r, z, p, tau| each_lane(z, p, tau, |z, p| #torques(z, p)));
     let torques = quote!(|#r, z, p, tau| copy_into(tau, &#torques(&array(z), p)));
     let joints = if law == Law::Coulomb {
         quote!(None)
@@ -246,7 +248,7 @@ fn law_row(model: &Model, law: Law, c: Caller) -> TokenStream {
             }
         }
     };
-    quote!(#path => Some((#torques, #joints, #from_state)),)
+    quote!(#path => Some((#torques, #lanes, #joints, #from_state)),)
 }
 
 /// The law table, `law_fns`: every emitted law's functions on slices, one row per law, which
@@ -258,7 +260,8 @@ fn law_table(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
     let (n, motors, m0) = (int(r.dof()), int(r.motors()), int(r.motors() - 1));
     let doc = doc_attrs(
         "The emitted laws' functions on slices, one row per law of [`Self::LAWS`]: the motor \
-         torques (`z`, the proximal outputs `p`, into `tau`), the joint states (into `joints`; \
+         torques (`z`, the proximal outputs `p`, into `tau`), the same at `::flatarm::LANES` \
+         points at once (lane `l` of each array the `l`-th point's), the joint states (into `joints`; \
          `None` for a law on the planned deflection) and the flat outputs from a state (`q`, `qd`, \
          `tau`, the free derivatives, into `z`; `None` for the paper's truncated laws). `None` \
          for a law not emitted, which the runtime derives instead.",
@@ -271,13 +274,19 @@ fn law_table(model: &Model, ty: &proc_macro2::Ident) -> TokenStream {
                 law: ::flatarm::Law,
             ) -> ::core::option::Option<(
                 fn(&Self, &[f64], &[[f64; 3]; #m0], &mut [f64]),
+                fn(
+                    &Self,
+                    &[[f64; ::flatarm::LANES]],
+                    &[[[f64; ::flatarm::LANES]; 3]],
+                    &mut [[f64; ::flatarm::LANES]],
+                ),
                 ::core::option::Option<fn(&Self, &[f64], &[[f64; 3]; #m0], &mut [[f64; 3]])>,
                 ::core::option::Option<
                     fn(&Self, &[f64; #n], &[f64; #n], &[f64; #motors], &[f64], &mut [f64]),
                 >,
             )> {
                 use ::core::option::Option::{None, Some};
-                use ::flatarm::math::{array, copy_into, copy_rows};
+                use ::flatarm::math::{array, copy_into, copy_rows, each_lane};
                 match law.normalized() {
                     #(#rows)*
                     _ => None,
@@ -312,21 +321,28 @@ fn law_methods() -> TokenStream {
             &Self::LAWS
         }
         fn law_motor_torques(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], tau: &mut [f64]) -> bool {
-            let Some((torques, _, _)) = Self::law_fns(law) else {
+            let Some((torques, _, _, _)) = Self::law_fns(law) else {
                 return false;
             };
             torques(self, z, &::flatarm::math::rows(proximal), tau);
             true
         }
+        fn law_motor_torques_lanes(&self, law: ::flatarm::Law, z: &[[f64; ::flatarm::LANES]], proximal: &[[[f64; ::flatarm::LANES]; 3]], tau: &mut [[f64; ::flatarm::LANES]]) -> bool {
+            let Some((_, lanes, _, _)) = Self::law_fns(law) else {
+                return false;
+            };
+            lanes(self, z, proximal, tau);
+            true
+        }
         fn law_joints(&self, law: ::flatarm::Law, z: &[f64], proximal: &[[f64; 3]], joints: &mut [[f64; 3]]) -> bool {
-            let Some((_, Some(joints_of), _)) = Self::law_fns(law) else {
+            let Some((_, _, Some(joints_of), _)) = Self::law_fns(law) else {
                 return false;
             };
             joints_of(self, z, &::flatarm::math::rows(proximal), joints);
             true
         }
         fn law_flat_from_state(&self, law: ::flatarm::Law, q: &[f64], qd: &[f64], tau: &[f64], free: &[f64], z: &mut [f64]) -> bool {
-            let Some((_, _, Some(from_state))) = Self::law_fns(law) else {
+            let Some((_, _, _, Some(from_state))) = Self::law_fns(law) else {
                 return false;
             };
             use ::flatarm::math::array;
@@ -754,7 +770,7 @@ mod tests {
     fn each_law_is_one_row_of_the_law_table() {
         let code = four_dof();
         assert_eq!(code.matches("fn law_fns (").count(), 1);
-        assert_eq!(code.matches("Self :: law_fns (law)").count(), 3);
+        assert_eq!(code.matches("Self :: law_fns (law)").count(), 4);
         for f in [
             "motor_torques_exact",
             "joints_from_flat_exact",

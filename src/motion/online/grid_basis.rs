@@ -165,18 +165,18 @@ impl GridBasis {
 
     /// Derivatives `0 .. orders` of the segment `s` at the `C` times of `set` from `m0`
     /// into `out[o][q]`, time `m0 + q` (past the set's last, values to be ignored; the rows
-    /// from `orders` on are left as they are).
+    /// from `orders` on are left as they are, and orders beyond `out` are not computed).
     #[inline(always)]
     pub(super) fn chunk<const C: usize>(
         &self,
         s: &Scaled,
         set: Times,
         m0: usize,
-        out: &mut [[f64; C]; ORDERS],
+        out: &mut [[f64; C]],
     ) {
         let b = s.block;
         let table = &self.table[set.index()];
-        for o in 0..b.orders {
+        for o in 0..b.orders.min(out.len()) {
             let mut y = [if o == 0 { s.e } else { 0.0 }; C];
             let first = b.first + o * (b.r + 1);
             for (col, w) in table[first..=first + b.r].iter().zip(&s.w[o]) {

@@ -1479,6 +1479,15 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
         tau: &mut [f64; M],
         speed: &mut [f64; M],
     ) {
+        self.speeds_of(z, prox, speed);
+        self.robot
+            .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], tau);
+    }
+
+    /// The motor joints' speeds from the planned signal's derivatives `z` and the proximal
+    /// joints' states `prox`.
+    #[inline]
+    fn speeds_of(&self, z: &[f64], prox: &[[f64; 3]; M], speed: &mut [f64; M]) {
         let mut before = 0.0;
         for k in 0..M - 1 {
             speed[k] = prox[k][1];
@@ -1489,8 +1498,6 @@ impl<'r, R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'r, R, N,
             thd += self.th_m0[i] * z[i + 1];
         }
         speed[M - 1] = thd - before;
-        self.robot
-            .law_motor_torques(self.law, &z[..=self.d], &prox[..M - 1], tau);
     }
 
     /// The passive deflections from the planned signal's derivatives `z` at `t` (the linear

@@ -566,7 +566,8 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         grid_n: usize,
         grid: &mut Grid<N, M>,
     ) -> bool {
-        const C: usize = 8;
+        // The generated torques take this many times in one call.
+        const C: usize = crate::LANES;
         let gb = &self.grid_basis;
         let bounded = self.bounds_deflection();
         // `0 v` is 0 for a finite `v` and NaN for any other: one sum checks every value
@@ -574,20 +575,35 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         let mut spread = 0.0;
         let n = set.len();
         let mut z = [[0.0; C]; ORDERS];
-        // The proximal outputs are outputs 1 .. M; the last slot is unused.
-        let mut prox = [[[0.0; C]; ORDERS]; M];
+        // The proximal outputs are outputs 1 .. M (their angle, speed and acceleration); the
+        // last slot is unused.
+        let mut prox = [[[0.0; C]; 3]; M];
         for m0 in (0..n).step_by(C) {
             gb.chunk::<C>(&scaled[0], set, m0, &mut z);
             for k in 1..M {
                 gb.chunk::<C>(&scaled[k], set, m0, &mut prox[k - 1]);
             }
+            // The torques of the chunk's times in one call where the robot's code takes them so
+            // (one look-up of the law, not one per time); else time by time below.
+            let mut taus = [[0.0; C]; M];
+            let lanes = self.robot.law_motor_torques_lanes(
+                self.law,
+                z.get(..=self.d).unwrap_or(&z),
+                &prox[..M - 1],
+                &mut taus,
+            );
             for q in 0..C.min(n - m0) {
                 let i = set.row(m0 + q, grid_n);
                 let zq: [f64; ORDERS] = core::array::from_fn(|o| z[o][q]);
                 let pq: [[f64; 3]; M] =
                     core::array::from_fn(|k| [prox[k][0][q], prox[k][1][q], prox[k][2][q]]);
                 let (mut tau, mut speed) = ([0.0; M], [0.0; M]);
-                self.limited_of(&zq, &pq, &mut tau, &mut speed);
+                if lanes {
+                    self.speeds_of(&zq, &pq, &mut speed);
+                    tau = core::array::from_fn(|k| taus[k][q]);
+                } else {
+                    self.limited_of(&zq, &pq, &mut tau, &mut speed);
+                }
                 grid.torque[i] = tau;
                 grid.speed[i] = speed;
                 for k in 0..M {
