@@ -724,10 +724,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             });
         }
         let mut worst = Worst::default();
+        // The limits' inverses once, not a division per time.
+        let inv: [(f64, f64); M] =
+            core::array::from_fn(|k| (inverse(limits[k].max_torque), inverse(limits[k].max_speed)));
         for i in 0..=n {
             for k in 0..M {
-                let r = (grid.torque[i][k].abs() * inverse(limits[k].max_torque))
-                    .max(grid.speed[i][k].abs() * inverse(limits[k].max_speed));
+                let r = (grid.torque[i][k].abs() * inv[k].0).max(grid.speed[i][k].abs() * inv[k].1);
                 if r > worst.ratio {
                     (worst.ratio, worst.motor) = (r, k);
                 }
