@@ -250,14 +250,22 @@ pub fn each_lane<const K: usize, const P: usize, const T: usize>(
     tau: &mut [[f64; LANES]],
     f: impl Fn(&[f64; K], &[[f64; 3]; P]) -> [f64; T],
 ) {
-    // Fixed sizes once, so that each lane reads without a check.
-    let z: [[f64; LANES]; K] = match z.first_chunk::<K>() {
-        Some(head) => *head,
-        None => core::array::from_fn(|d| z.get(d).copied().unwrap_or([0.0; LANES])),
+    // Fixed sizes once, so that each lane reads without a check (a copy only of a short slice).
+    let (z_short, p_short);
+    let z: &[[f64; LANES]; K] = match z.first_chunk::<K>() {
+        Some(head) => head,
+        None => {
+            z_short = core::array::from_fn(|d| z.get(d).copied().unwrap_or([0.0; LANES]));
+            &z_short
+        }
     };
-    let p: [[[f64; LANES]; 3]; P] = match proximal.first_chunk::<P>() {
-        Some(head) => *head,
-        None => core::array::from_fn(|k| proximal.get(k).copied().unwrap_or([[0.0; LANES]; 3])),
+    let p: &[[[f64; LANES]; 3]; P] = match proximal.first_chunk::<P>() {
+        Some(head) => head,
+        None => {
+            p_short =
+                core::array::from_fn(|k| proximal.get(k).copied().unwrap_or([[0.0; LANES]; 3]));
+            &p_short
+        }
     };
     let mut out = [[0.0; LANES]; T];
     for l in 0..LANES {

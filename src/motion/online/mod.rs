@@ -141,10 +141,10 @@ pub(super) enum End<'a, const M: usize> {
 /// The peak-to-limit ratio a search that found no motion within the limits ended at (`None`
 /// for any other outcome).
 fn failed_at(found: &Result<f64, OnlineError>) -> Option<f64> {
-    match found {
-        Err(
-            OnlineError::Infeasible { ratio, .. } | OnlineError::DeflectionInfeasible { ratio, .. },
-        ) => Some(*ratio),
+    match no_motion(found)? {
+        OnlineError::Infeasible { ratio, .. } | OnlineError::DeflectionInfeasible { ratio, .. } => {
+            Some(ratio)
+        }
         _ => None,
     }
 }
