@@ -223,8 +223,8 @@ pub(super) struct Trial<const M: usize> {
     /// Whether `scaled` holds the motion (not for a trial set from segments).
     has_scaled: bool,
     tabs: [Table; M],
-    /// Whether `tabs` hold the motion.
-    filled: bool,
+    /// Which of `tabs` hold the motion.
+    filled: [bool; M],
 }
 
 impl<const M: usize> Trial<M> {
@@ -235,7 +235,7 @@ impl<const M: usize> Trial<M> {
         scaled: [Scaled::ZERO; M],
         has_scaled: false,
         tabs: [Table::EMPTY; M],
-        filled: false,
+        filled: [false; M],
     };
 
     /// Each output's end value.
@@ -387,7 +387,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         self.fill_tables(segs, &mut trial.tabs);
         trial.tf = segs[0].tf;
         trial.has_scaled = false;
-        trial.filled = true;
+        trial.filled = [true; M];
         self.usage_in(trial, limits, acc, grid, false)
     }
 
@@ -409,18 +409,19 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 self.grid_basis.scale_into(k, &w.0, w.1, tf, sc);
             }
         }
-        trial.filled = false;
+        trial.filled = [false; M];
     }
 
-    /// `trial`'s tables, filled on the first call since it was set.
-    fn tables<'t>(&self, trial: &'t mut Trial<M>) -> &'t [Table; M] {
-        if !trial.filled {
-            // Segment by segment, each straight into its table (no array of segments to copy).
-            for (k, (w, tab)) in trial.weights.iter().zip(&mut trial.tabs).enumerate() {
-                self.segment_of(k, w, trial.tf)
-                    .fill(self.table_orders(k), tab);
+    /// `trial`'s tables, the first `outputs` of them filled where they are not yet since it was
+    /// set (a deflection of the linear map needs only the planned signal's).
+    fn tables<'t>(&self, trial: &'t mut Trial<M>, outputs: usize) -> &'t [Table; M] {
+        // Segment by segment, each straight into its table (no array of segments to copy).
+        for k in 0..outputs.min(M) {
+            if !trial.filled[k] {
+                self.segment_of(k, &trial.weights[k], trial.tf)
+                    .fill(self.table_orders(k), &mut trial.tabs[k]);
+                trial.filled[k] = true;
             }
-            trial.filled = true;
         }
         &trial.tabs
     }
@@ -534,7 +535,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
                 .all(|&set| self.fill_set(&trial.scaled, set, grid_n, grid));
         }
         let tf = trial.tf;
-        let tabs = self.tables(trial);
+        let tabs = self.tables(trial, M);
         let bounded = self.bounds_deflection();
         let mut finite = true;
         let stride = if halved { 2 } else { 1 };
@@ -682,7 +683,12 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
             }
             let (lo, hi) = (i.saturating_sub(1), (i + 1).min(last));
             let sign = grid[i].signum();
-            let tabs = self.tables(trial);
+            // A deflection of the linear map is the planned signal's alone.
+            let outputs = match channel {
+                Channel::Deflection(_) if self.defl_linear => 1,
+                _ => M,
+            };
+            let tabs = self.tables(trial, outputs);
             let f = |t| {
                 let v = self.channel_at(tabs, t, channel);
                 if v.is_finite() {
@@ -786,7 +792,7 @@ impl<R: FlatRobot + ?Sized, const N: usize, const M: usize> Online<'_, R, N, M> 
         // ones of a stop chosen): the motion at `t = 0` with no polynomial to evaluate.
         let w = &mut p.trial.weights;
         self.weights_into(p.starts, p.end, 1.0, w);
-        (p.trial.tf, p.trial.filled, p.trial.has_scaled) = (1.0, false, false);
+        (p.trial.tf, p.trial.filled, p.trial.has_scaled) = (1.0, [false; M], false);
         let z = &w[0].0[..=self.d];
         let prox: [[f64; 3]; M] = core::array::from_fn(|k| match w.get(k + 1) {
             Some((a, _)) => [a[0], a[1], a[2]],
